@@ -35,6 +35,7 @@ using arm_msgs::refusal_t;
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr int kRefusalsLogged = 5;
+constexpr int kMaxScheduled = 64;  // scheduled bus requests held at once (a bound on memory)
 constexpr double kMaxWaitSlice = 0.02;  // [s] longest blocking wait in run()
 constexpr int kSaturationFlags = int{arm_state_t::JOINT_FLAG_VOLTAGE_SATURATED} |
                                  int{arm_state_t::JOINT_FLAG_CURRENT_SATURATED} |
@@ -106,6 +107,7 @@ ControllerNode::ControllerNode(lcm::LCM& lcm, const model::RobotDescription& rob
   context.dt = options_.dt;
   switch_ = std::make_unique<LawSwitch>(default_registry(), context, options_.max_torque_jump);
 
+  session_ = options_.sender_id > 0 ? options_.sender_id : messages::random_session_id();
   if (!options_.law.empty()) {
     // Validate now (so a bad --law fails at start with its reason); activation at the first state.
     if (!default_registry().contains(options_.law)) {
@@ -118,11 +120,53 @@ ControllerNode::ControllerNode(lcm::LCM& lcm, const model::RobotDescription& rob
     auto probe = default_registry().create(options_.law);
     const ConfigureResult c = probe->configure(context, options_.parameters);
     if (!c.ok) throw std::invalid_argument(fmt::format("--law {}: {}", options_.law, c.reason));
-    deferred_ =
-        Deferred{0, 0, controller_select_t::ACTION_SELECT, options_.law, options_.parameters};
+    Timed t;
+    t.action = controller_select_t::ACTION_SELECT;
+    t.law = options_.law;
+    t.values = options_.parameters;
+    t.origin = "--law";
+    schedule(std::move(t));
   }
 
-  session_ = options_.sender_id > 0 ? options_.sender_id : messages::random_session_id();
+  // Scenario events: checked now (a bad event fails at start, naming where it came from), applied
+  // at the first state at or after their time.
+  for (std::size_t i = 0; i < options_.schedule.size(); ++i) {
+    const ScheduledEvent& e = options_.schedule[i];
+    const std::string where = e.origin.empty() ? fmt::format("schedule[{}]", i) : e.origin;
+    if (!std::isfinite(e.at) || e.at < 0.0) {
+      throw std::invalid_argument(
+          fmt::format("{}: event time must be a finite number of seconds >= 0, got {}", where,
+                      e.at));
+    }
+    Timed t;
+    t.apply_utime = std::llround(e.at * 1e6);
+    t.sender = session_;
+    t.request_id = static_cast<std::int64_t>(i) + 1;
+    t.origin = where;
+    if (e.kind == ScheduledEvent::Kind::kSetPoint) {
+      if (static_cast<int>(e.set_point.size()) != n) {
+        throw std::invalid_argument(fmt::format("{}: set point has {} entries but robot '{}' has {}",
+                                                where, e.set_point.size(), robot_.model.name, n));
+      }
+      t.set_point = true;
+      t.q = Eigen::Map<const Eigen::VectorXd>(e.set_point.data(), n);
+      if (!t.q.allFinite()) {
+        throw std::invalid_argument(fmt::format("{}: set point has a non-finite entry", where));
+      }
+    } else {
+      if (!default_registry().contains(e.law)) {
+        throw std::invalid_argument(fmt::format("{}: unknown law '{}'", where, e.law));
+      }
+      auto probe = default_registry().create(e.law);
+      const ConfigureResult c = probe->configure(context, e.parameters);
+      if (!c.ok) throw std::invalid_argument(fmt::format("{}: law {}: {}", where, e.law, c.reason));
+      t.action = controller_select_t::ACTION_SELECT;
+      t.law = e.law;
+      t.values = e.parameters;
+    }
+    schedule(std::move(t));
+  }
+
   start_wall_ = messages::steady_seconds();
   last_state_wall_ = wall();
   last_status_wall_ = wall();
@@ -355,12 +399,77 @@ void ControllerNode::on_select(const lcm::ReceiveBuffer* rbuf, const std::string
     values[m->param_names[static_cast<std::size_t>(i)]].push_back(
         m->param_values[static_cast<std::size_t>(i)]);
   }
-  if (!have_state_) {
-    // Answered at the first state (a law is activated from a state).
-    deferred_ = Deferred{m->sender_id, m->request_id, m->action, m->law_name, values};
+  if (m->apply_at_utime < 0) {
+    refuse(channel, type, m->sender_id, m->seq, refusal_t::REASON_OUT_OF_RANGE, "apply_at_utime",
+           "must be >= 0 (0 = at the next state)");
+    return;
+  }
+  const bool later = m->apply_at_utime > 0 && (!have_state_ || m->apply_at_utime > state_utime_);
+  if (!have_state_ || later) {
+    // Held until its time (a law is activated from a state, so a request before the first state
+    // waits for it too).
+    if (bus_scheduled() >= kMaxScheduled) {
+      refuse(channel, type, m->sender_id, m->seq, refusal_t::REASON_NOT_ALLOWED, "apply_at_utime",
+             fmt::format("{} scheduled requests are already waiting (the limit)", kMaxScheduled));
+      last_request_id_ = m->request_id;
+      last_request_sender_ = m->sender_id;
+      last_request_result_ = controller_status_t::RESULT_REFUSED;
+      publish_status();
+      return;
+    }
+    Timed t;
+    t.apply_utime = m->apply_at_utime;
+    t.from_bus = true;
+    t.sender = m->sender_id;
+    t.request_id = m->request_id;
+    t.action = m->action;
+    t.law = m->law_name;
+    t.values = values;
+    t.origin = fmt::format("request {} of sender {}", m->request_id, m->sender_id);
+    schedule(std::move(t));
+    if (later) {
+      last_request_id_ = m->request_id;
+      last_request_sender_ = m->sender_id;
+      last_request_result_ = controller_status_t::RESULT_SCHEDULED;
+      publish_status();
+    }
     return;
   }
   handle_select(m->sender_id, m->request_id, m->action, m->law_name, values);
+}
+
+void ControllerNode::schedule(Timed t) {
+  // upper_bound: equal times keep their arrival order.
+  const auto at = std::upper_bound(
+      timed_.begin(), timed_.end(), t.apply_utime,
+      [](std::int64_t u, const Timed& x) { return u < x.apply_utime; });
+  timed_.insert(at, std::move(t));
+}
+
+int ControllerNode::bus_scheduled() const {
+  return static_cast<int>(std::count_if(timed_.begin(), timed_.end(),
+                                        [](const Timed& t) { return t.from_bus; }));
+}
+
+void ControllerNode::apply_due(std::int64_t utime) {
+  while (!timed_.empty() && timed_.front().apply_utime <= utime) {
+    Timed t = std::move(timed_.front());
+    timed_.erase(timed_.begin());
+    if (t.set_point) {
+      set_point_ = t.q;
+      Wire& w = *wire_;
+      w.knots.clear();
+      w.traj_sender = 0;
+      w.traj_id = 0;
+      w.traj_version = -1;
+      w.traj_changed = true;
+      if (options_.log)
+        fmt::print(stderr, "{}: {}: new set point at t = {} s\n", options_.node_name, t.origin,
+                   static_cast<double>(utime) * 1e-6);
+      continue;
+    }
+    handle_select(t.sender, t.request_id, t.action, t.law, t.values);
+  }
 }
 
 void ControllerNode::handle_select(std::int64_t sender, std::int64_t request_id, int action,
@@ -484,13 +593,9 @@ void ControllerNode::on_state(const lcm::ReceiveBuffer* rbuf, const std::string&
     if (set_point_.size() == 0) set_point_ = state_.q;  // hold where the arm is
     last_status_utime_ = s->utime;
   }
+  apply_due(state_utime_);  // set points first change the reference this cycle uses
   const Reference ref = reference_at(state_utime_);
   if (resumed && switch_->has_active()) switch_->reactivate(state_, ref);
-  if (deferred_) {
-    const Deferred d = *deferred_;
-    deferred_.reset();
-    handle_select(d.sender, d.request_id, d.action, d.law, d.values);
-  }
 
   ++counters_.cycles;
   bool armed = false;
@@ -629,16 +734,29 @@ void ControllerNode::publish_status() {
   st.utime = stamp();
   st.sender_id = session_;
   st.seq = ++status_seq_;
-  if (stale_ || (!switch_->has_active() && !switch_->has_pending())) {
+  st.note.clear();
+  if (stale_) {
+    st.lifecycle_state = controller_status_t::STATE_STALE;
+    st.note = fmt::format(
+        "no state for {} s (--state-timeout; last seq {}): not commanding; the plant's watchdog "
+        "holds the arm until states resume",
+        options_.state_timeout, state_seq_);
+  } else if (!switch_->has_active() && !switch_->has_pending()) {
     st.lifecycle_state = controller_status_t::STATE_INACTIVE;
+    st.note = "no law selected: states are answered unarmed (select one with CONTROLLER_SELECT)";
   } else if (faulted_) {
     st.lifecycle_state = controller_status_t::STATE_FAULT;
+    st.note = "the active law's last output was not finite or it threw: commands go out unarmed";
   } else if (switch_->has_pending()) {
     st.lifecycle_state = controller_status_t::STATE_SWAPPING;
   } else {
     st.lifecycle_state = controller_status_t::STATE_ACTIVE;
   }
   st.active_law = switch_->active_name();
+  const bool reporting = switch_->active() != nullptr && !stale_ && lyapunov_seq_ >= 0 &&
+                         wire_->lyapunov.law_name == st.active_law;
+  st.v = reporting ? wire_->lyapunov.v : kNaN;
+  st.vdot = reporting ? wire_->lyapunov.vdot_measured : kNaN;
   st.param_names.clear();
   st.param_values.clear();
   if (const ControlLaw* law = switch_->active()) {
@@ -668,16 +786,10 @@ void ControllerNode::publish_status() {
   st.num_swaps = switch_->num_swaps();
   st.num_refused = switch_->num_refusals();
   st.last_refusal_reason = switch_->last_refusal_reason();
-  if (stale_) {
-    // The message has no free-text note; the timeout is said here (documented in the README).
-    st.last_refusal_reason = fmt::format(
-        "no state for {} s (--state-timeout): not commanding; the plant's watchdog "
-        "holds the arm",
-        options_.state_timeout);
-  }
   st.last_request_id = last_request_id_;
   st.last_request_sender_id = last_request_sender_;
   st.last_request_result = last_request_result_;
+  st.num_scheduled = static_cast<std::int32_t>(timed_.size());
   st.active_trajectory_id = wire_->traj_id;
   st.active_trajectory_version = wire_->traj_id != 0 ? wire_->traj_version : -1;
   st.active_objective_id = 0;

@@ -28,6 +28,21 @@ namespace arm::controller {
 
 enum class ControllerClock { kLockstep, kRealtime };
 
+/// A timed event of a scenario for the controller, applied at the first state whose time is at
+/// or after `at` (state time: sim time in lockstep, so the effect is on a defined cycle and the
+/// run repeats bit for bit). kSelect swaps to `law` with `parameters` under the usual swap rules
+/// (a refusal is reported in the status like any other); kSetPoint replaces the reference by a
+/// fixed joint set point `set_point` (this drops any received trajectory).
+struct ScheduledEvent {
+  enum class Kind { kSelect, kSetPoint };
+  Kind kind = Kind::kSelect;
+  double at = 0.0;  ///< [s] state time
+  std::string law;
+  ParameterValues parameters;
+  std::vector<double> set_point;  ///< [rad], one per joint
+  std::string origin;             ///< where it came from, for messages ("scenario.yaml: events[2]")
+};
+
 struct ControllerNodeOptions {
   std::string prefix;  ///< channel prefix; "" = the robot's name
   ControllerClock clock = ControllerClock::kRealtime;
@@ -38,6 +53,7 @@ struct ControllerNodeOptions {
   double status_period = 0.1;     ///< [s] status every this much state time (lockstep: sim time)
   double dt = 1e-3;               ///< [s] the control period laws are told
   std::vector<double> set_point;  ///< [rad] reference when none was received; empty = first q
+  std::vector<ScheduledEvent> schedule;  ///< timed events (any order; applied in time order)
   std::int64_t sender_id = 0;     ///< session id; 0 = random (62 bits)
   bool log = true;                ///< print refusals and state-timeout lines on stderr
   std::string node_name = "arm-controller";
@@ -111,14 +127,24 @@ class ControllerNode {
   JointState state_;           // newest state processed
   Eigen::VectorXd set_point_;  // reference when there is no trajectory
   std::optional<Reference> last_reference_;
-  // a selection that arrived before the first state (answered at the first state)
-  struct Deferred {
+  // A selection waiting for its time: one that arrived before the first state (apply_utime 0,
+  // answered at the first state), a controller_select_t with apply_at_utime in the future, or a
+  // scenario event. Kept in (apply_utime, arrival) order.
+  struct Timed {
+    std::int64_t apply_utime = 0;  // [us] state time
+    bool from_bus = false;         // counts against kMaxScheduled
+    bool set_point = false;        // a set-point event (else a selection)
     std::int64_t sender = 0, request_id = 0;
     int action = 0;
     std::string law;
     ParameterValues values;
+    Eigen::VectorXd q;  // set-point events
+    std::string origin;
   };
-  std::optional<Deferred> deferred_;
+  void schedule(Timed t);
+  void apply_due(std::int64_t utime);
+  [[nodiscard]] int bus_scheduled() const;
+  std::vector<Timed> timed_;
 
   std::int64_t session_ = 0;
   std::int64_t plant_session_ = 0;  // sender of the newest state

@@ -140,8 +140,10 @@ struct Observer {
     refusals.push_back(*r);
   }
 
-  void select(std::int64_t request, const std::string& law, const ParameterValues& values = {}) {
+  void select(std::int64_t request, const std::string& law, const ParameterValues& values = {},
+              std::int64_t apply_at_utime = 0) {
     controller_select_t m;
+    m.apply_at_utime = apply_at_utime;
     m.utime = 0;
     m.sender_id = kTool;
     m.seq = request;
@@ -183,6 +185,9 @@ struct Observer {
   // A select whose num_params is -1 (lcm-gen's decode would throw) and 7 bytes of garbage.
   void malformed_selects() {
     controller_select_t m;
+    m.apply_at_utime = 0;
+    m.utime = 0;
+    m.seq = 0;
     m.sender_id = kTool;
     m.request_id = 1000;
     m.action = controller_select_t::ACTION_SELECT;
@@ -281,6 +286,13 @@ TEST(ControllerNodeMemq, ConvergesSwapsRefusesAndRepeatsBitForBit) {
   EXPECT_LT(error_at(a.states.back()), 1e-3);
   EXPECT_GT(std::abs(a.states[500].q[0]), 0.1) << "the arm moved";
 
+  // The newest status carries the active law's V (computed torque's is finite and >= 0).
+  ASSERT_FALSE(a.statuses.empty());
+  EXPECT_EQ(a.statuses.back().active_law, "computed_torque");
+  EXPECT_TRUE(std::isfinite(a.statuses.back().v) && a.statuses.back().v >= 0.0)
+      << a.statuses.back().v;
+  EXPECT_TRUE(a.statuses.back().note.empty()) << a.statuses.back().note;
+
   // The swap: a status reports it, with the request answered.
   bool saw_swap = false, saw_refusal = false;
   for (const auto& st : a.statuses) {
@@ -354,6 +366,8 @@ TEST(ControllerNodeMemq, WithoutALawStatesAreAnsweredUnarmed) {
   EXPECT_TRUE(obs.reports.empty());
   ASSERT_FALSE(obs.statuses.empty());
   EXPECT_EQ(obs.statuses.back().lifecycle_state, controller_status_t::STATE_INACTIVE);
+  EXPECT_NE(obs.statuses.back().note.find("no law selected"), std::string::npos);
+  EXPECT_TRUE(std::isnan(obs.statuses.back().v));
 }
 
 TEST(ControllerNodeMemq, BadOptionsAndABadInitialLawAreErrors) {
@@ -415,10 +429,10 @@ TEST(ControllerNodeMemq, RealtimeStateTimeoutStopsCommandingAndSaysSo) {
   EXPECT_EQ(controller.counters().state_timeouts, 1);
   ASSERT_FALSE(obs.statuses.empty());
   const controller_status_t& st = obs.statuses.back();
-  EXPECT_EQ(st.lifecycle_state, controller_status_t::STATE_INACTIVE);
+  EXPECT_EQ(st.lifecycle_state, controller_status_t::STATE_STALE);
   EXPECT_EQ(st.active_law, "pd_gravity") << "the law stays selected";
-  EXPECT_NE(st.last_refusal_reason.find("no state for"), std::string::npos)
-      << st.last_refusal_reason;
+  EXPECT_NE(st.note.find("no state for"), std::string::npos) << st.note;
+  EXPECT_TRUE(std::isnan(st.v)) << "no Lyapunov value is claimed while not commanding";
   EXPECT_EQ(obs.commands.size(), 5u) << "no command without a state";
 
   send_state();  // states resume
@@ -498,6 +512,100 @@ TEST(ControllerNodeMemq, ResendGetsTheCachedCommandAndSaturationWithdrawsTheCert
   state(3, 0);  // state 2 was lost
   EXPECT_EQ(controller.counters().states_missed, 1);
   EXPECT_EQ(obs.reports.back().status, lyapunov_report_t::CERT_CERTIFIED);
+}
+
+// Timed selections: a scenario event and a controller_select_t with apply_at_utime both take
+// effect on the cycle of the first state at or after their time, so a lockstep run with them
+// repeats bit for bit whatever the timing of the messages.
+TEST(ControllerNodeMemq, ScheduledSelectionsTakeEffectAtTheirStateTime) {
+  lcm::LCM lcm("memq://");
+  const auto robot = two_link();
+  plant::PlantNode plant(lcm, robot, rigid(), plant_opts(1.0));
+  ControllerNodeOptions o = controller_opts();
+  ScheduledEvent ct;
+  ct.kind = ScheduledEvent::Kind::kSelect;
+  ct.at = 0.4;
+  ct.law = "computed_torque";
+  ct.parameters = {{"kp", {100.0}}, {"kd", {20.0}}};
+  ct.origin = "test: events[0]";
+  ScheduledEvent goal;
+  goal.kind = ScheduledEvent::Kind::kSetPoint;
+  goal.at = 0.2;
+  goal.set_point = {0.5, 0.25};
+  goal.origin = "test: events[1]";
+  o.schedule = {ct, goal};  // out of time order on purpose
+  ControllerNode controller(lcm, robot, o);
+  Observer obs(lcm);
+  bool sent = false;
+  obs.script = [&](const arm_state_t& s) {
+    // Sent early (at t = 0.1 s) for t = 0.7 s: held, answered SCHEDULED now, ACCEPTED then.
+    if (s.seq == 100 && !sent) {
+      obs.select(7, "pd_gravity", {{"kp", {20.0, 10.0}}, {"kd", {3.0, 0.5}}}, 700'000);
+      sent = true;
+    }
+  };
+  EXPECT_EQ(plant.run(), 0);
+  obs.script = nullptr;
+  while (lcm.handleTimeout(0) > 0) {
+  }
+  // The law that computed each command: pd_gravity, computed_torque from the state at 0.4 s,
+  // pd_gravity again from the state at 0.7 s (utime is exact: k dt in integer microseconds).
+  ASSERT_GT(obs.commands.size(), 900u);
+  for (const auto& c : obs.commands) {
+    const char* expected = c.utime < 400'000   ? "pd_gravity"
+                           : c.utime < 700'000 ? "computed_torque"
+                                               : "pd_gravity";
+    ASSERT_EQ(c.law_name, expected) << "command at utime " << c.utime;
+  }
+  bool saw_scheduled = false, saw_accepted = false;
+  for (const auto& st : obs.statuses) {
+    if (st.last_request_id == 7 && st.last_request_sender_id == kTool) {
+      if (st.last_request_result == controller_status_t::RESULT_SCHEDULED) {
+        saw_scheduled = true;
+        EXPECT_GE(st.num_scheduled, 1);
+      }
+      if (st.last_request_result == controller_status_t::RESULT_ACCEPTED) saw_accepted = true;
+    }
+  }
+  EXPECT_TRUE(saw_scheduled);
+  EXPECT_TRUE(saw_accepted);
+  EXPECT_EQ(obs.statuses.back().num_scheduled, 0);
+  EXPECT_EQ(controller.law_switch().num_swaps(), 3);  // the initial law, and two swaps
+  // The set point of t = 0.2 s is the reference from then on: the arm ends there (1e-2 rad:
+  // pd_gravity's slowest decay rate is ~4/s, and 0.3 s of it follows the computed-torque leg).
+  const arm_state_t& last = obs.states.back();
+  EXPECT_NEAR(last.q[0], 0.5, 2e-2);
+  EXPECT_NEAR(last.q[1], 0.25, 2e-2);
+}
+
+TEST(ControllerNodeMemq, BadScheduledEventsAreErrorsNamingTheirOrigin) {
+  lcm::LCM lcm("memq://");
+  const auto robot = two_link();
+  auto expect_error = [&](const ScheduledEvent& e, const std::string& text) {
+    ControllerNodeOptions o = controller_opts();
+    o.schedule = {e};
+    try {
+      ControllerNode c(lcm, robot, o);
+      ADD_FAILURE() << "accepted: " << text;
+    } catch (const std::invalid_argument& x) {
+      EXPECT_NE(std::string(x.what()).find("scn.yaml: events[3]"), std::string::npos) << x.what();
+      EXPECT_NE(std::string(x.what()).find(text), std::string::npos) << x.what();
+    }
+  };
+  ScheduledEvent e;
+  e.origin = "scn.yaml: events[3]";
+  e.law = "no_such_law";
+  expect_error(e, "unknown law 'no_such_law'");
+  e.law = "pd_gravity";
+  e.parameters = {{"kp", {-1.0, 1.0}}};
+  expect_error(e, "kp");
+  e.parameters = {};
+  e.at = -1.0;
+  expect_error(e, ">= 0");
+  e.at = 1.0;
+  e.kind = ScheduledEvent::Kind::kSetPoint;
+  e.set_point = {1.0};
+  expect_error(e, "1 entries");
 }
 
 }  // namespace
