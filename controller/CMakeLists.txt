@@ -11,6 +11,7 @@ add_library(arm_controller
   src/computed_torque.cpp
   src/inverse_dynamics_pd.cpp
   src/pd_tracking.cpp
+  src/tracking_envelope.cpp
   src/inertia_square_root.cpp
   src/resolved_acceleration.cpp
 )

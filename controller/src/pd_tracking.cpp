@@ -14,7 +14,10 @@
 // (exact gravity; q_r' taken from the reference when it carries one, else zero). For a set
 // point it certifies convergence (Theorem 3). For a moving reference Theorem 4 bounds the
 // error in an envelope built from Proposition 5's quadratic V with gamma_0 of eq. 26; that
-// envelope is not computed yet, so a moving reference is reported without a certificate.
+// envelope is computed by theorem4_envelope() (tracking_envelope.hpp, tested against closed
+// loops), but this law's on-line report does not carry it yet (it needs |e(0)| and delta_0 from
+// the reference: the Lyapunov report of issue 6), so a moving reference is reported without a
+// certificate.
 #include <fmt/format.h>
 
 #include "arm/model/dynamics.hpp"

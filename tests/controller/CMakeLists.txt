@@ -9,3 +9,8 @@ arm_add_test(controller_seed_claims_test
                      ${CMAKE_CURRENT_LIST_DIR}/closed_loop.cpp
                      ${CMAKE_CURRENT_LIST_DIR}/../model/test_support.cpp
              LIBS arm_controller arm_plant)
+arm_add_test(controller_tracking_envelope_test
+             SOURCES ${CMAKE_CURRENT_LIST_DIR}/tracking_envelope_test.cpp
+                     ${CMAKE_CURRENT_LIST_DIR}/closed_loop.cpp
+                     ${CMAKE_CURRENT_LIST_DIR}/../model/test_support.cpp
+             LIBS arm_controller arm_plant)
