@@ -65,6 +65,10 @@ static int run_controller(int argc, char** argv) {
                  "refused")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
+  app.add_option("--lyapunov-every", opt.lyapunov_every,
+                 "[cycles] publish <prefix>/LYAPUNOV on every N-th cycle only (V' is then "
+                 "differenced over N cycles); fewer datagrams per cycle on a loaded bus")
+      ->check(CLI::PositiveNumber);
   app.add_option("--status-period", opt.status_period,
                  "[s] status period (lockstep: sim time, realtime: wall time)")
       ->capture_default_str()

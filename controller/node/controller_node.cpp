@@ -81,6 +81,10 @@ ControllerNode::ControllerNode(lcm::LCM& lcm, const model::RobotDescription& rob
   if (!(options_.dt > 0.0) || !std::isfinite(options_.dt)) {
     throw std::invalid_argument(fmt::format("--dt must be > 0 s, got {}", options_.dt));
   }
+  if (options_.lyapunov_every < 1) {
+    throw std::invalid_argument(fmt::format("--lyapunov-every must be >= 1 (cycles), got {}",
+                                            options_.lyapunov_every));
+  }
   if (!(options_.max_torque_jump > 0.0)) {
     throw std::invalid_argument(
         fmt::format("--max-torque-jump must be > 0 N m, got {}", options_.max_torque_jump));
@@ -621,7 +625,13 @@ void ControllerNode::on_state(const lcm::ReceiveBuffer* rbuf, const std::string&
   }
   publish_command(armed, tau);
   const bool swapped = switch_->swapped_last_cycle();
-  if (armed) publish_lyapunov(ref, swapped || new_plant || resumed);
+  // LYAPUNOV on every `lyapunov_every`-th cycle (V' is then differenced over that many cycles);
+  // a swap, a new plant or resumed states between two reports still break the difference.
+  lyapunov_break_ = lyapunov_break_ || swapped || new_plant || resumed || !armed;
+  if (armed && (counters_.cycles - 1) % options_.lyapunov_every == 0) {
+    publish_lyapunov(ref, lyapunov_break_);
+    lyapunov_break_ = false;
+  }
   wire_->traj_changed = false;
 
   const double dtc = wall() - t0;

@@ -51,6 +51,7 @@ struct ControllerNodeOptions {
   double state_timeout = 0.1;  ///< [s] wall time without a state before commanding stops (realtime)
   double max_torque_jump = 10.0;  ///< [N m] per joint, on a swap
   double status_period = 0.1;     ///< [s] status every this much state time (lockstep: sim time)
+  int lyapunov_every = 1;         ///< publish LYAPUNOV on every this many-th cycle (>= 1)
   double dt = 1e-3;               ///< [s] the control period laws are told
   std::vector<double> set_point;  ///< [rad] reference when none was received; empty = first q
   std::vector<ScheduledEvent> schedule;  ///< timed events (any order; applied in time order)
@@ -168,6 +169,7 @@ class ControllerNode {
   bool have_prev_v_ = false;
   bool stale_ = false;
   bool faulted_ = false;
+  bool lyapunov_break_ = false;  // V' must not be differenced across the next report
 };
 
 }  // namespace arm::controller

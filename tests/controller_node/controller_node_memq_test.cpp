@@ -578,6 +578,35 @@ TEST(ControllerNodeMemq, ScheduledSelectionsTakeEffectAtTheirStateTime) {
   EXPECT_NEAR(last.q[1], 0.25, 2e-2);
 }
 
+// --lyapunov-every 10: one report per 10 cycles, on states 0, 10, 20, ..., with V' differenced
+// over those 10 cycles (NaN on the first report only).
+TEST(ControllerNodeMemq, LyapunovReportsCanBeThinnedOut) {
+  lcm::LCM lcm("memq://");
+  const auto robot = two_link();
+  plant::PlantNode plant(lcm, robot, rigid(), plant_opts(0.5));
+  ControllerNodeOptions o = controller_opts();
+  o.lyapunov_every = 10;
+  ControllerNode controller(lcm, robot, o);
+  Observer obs(lcm);
+  obs.set_point(kGoal);
+  EXPECT_EQ(plant.run(), 0);
+  while (lcm.handleTimeout(0) > 0) {
+  }
+  ASSERT_EQ(obs.reports.size(), 51u);  // states 0, 10, ..., 500
+  for (std::size_t i = 0; i < obs.reports.size(); ++i) {
+    const auto& r = obs.reports[i];
+    EXPECT_EQ(r.state_seq, static_cast<std::int64_t>(10 * i));
+    if (i == 0) {
+      EXPECT_TRUE(std::isnan(r.vdot_measured));
+    } else {
+      ASSERT_TRUE(std::isfinite(r.vdot_measured)) << i;
+    }
+  }
+  ControllerNodeOptions bad = controller_opts();
+  bad.lyapunov_every = 0;
+  EXPECT_THROW(ControllerNode(lcm, robot, bad), std::invalid_argument);
+}
+
 TEST(ControllerNodeMemq, BadScheduledEventsAreErrorsNamingTheirOrigin) {
   lcm::LCM lcm("memq://");
   const auto robot = two_link();
