@@ -1,5 +1,5 @@
-# Timing of the model library against Orocos KDL, and of the plant against MuJoCo
-# (bench/run.sh builds Release and runs both).
+# Timing of the model library against Orocos KDL, of the plant against MuJoCo, and of the bus
+# against raw UDP and memq:// (bench/run.sh builds Release and runs them).
 find_package(benchmark REQUIRED)
 find_package(orocos_kdl REQUIRED)
 
@@ -22,3 +22,12 @@ add_executable(plant_bench plant_bench.cpp mjcf_from_model.cpp)
 target_include_directories(plant_bench PRIVATE ${MUJOCO_INCLUDE_DIR})
 target_link_libraries(plant_bench PRIVATE arm_plant arm_model ${MUJOCO_LIBRARY} benchmark::benchmark)
 target_compile_definitions(plant_bench PRIVATE ARM_SHARE_DIR="${ARM_SHARE_DIR}")
+
+# The bus benchmarks (bench/bus_bench.sh runs them in a network namespace): the round trip
+# state -> command over LCM against raw UDP sockets, and the lockstep closed loop in one process
+# over memq://, the peer of arm-plant + arm-controller over udpm://.
+add_executable(bus_roundtrip bus_roundtrip.cpp)
+target_link_libraries(bus_roundtrip PRIVATE arm_model arm_messages CLI11::CLI11 fmt::fmt)
+add_executable(bus_lockstep_memq bus_lockstep_memq.cpp)
+target_link_libraries(bus_lockstep_memq PRIVATE arm_plant_node arm_controller_node arm_plant arm_model
+                      CLI11::CLI11 fmt::fmt)
