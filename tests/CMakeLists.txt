@@ -47,3 +47,4 @@ target_include_directories(mjcf_from_model_test PRIVATE ${PROJECT_SOURCE_DIR}/be
 include(plant_node/CMakeLists.txt)
 include(controller/CMakeLists.txt)
 include(controller_node/CMakeLists.txt)
+include(bench_support/CMakeLists.txt)
