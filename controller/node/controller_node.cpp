@@ -35,7 +35,7 @@ using arm_msgs::refusal_t;
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr int kRefusalsLogged = 5;
-constexpr int kMaxScheduled = 64;  // scheduled bus requests held at once (a bound on memory)
+constexpr int kMaxScheduled = 64;       // scheduled bus requests held at once (a bound on memory)
 constexpr double kMaxWaitSlice = 0.02;  // [s] longest blocking wait in run()
 constexpr int kSaturationFlags = int{arm_state_t::JOINT_FLAG_VOLTAGE_SATURATED} |
                                  int{arm_state_t::JOINT_FLAG_CURRENT_SATURATED} |
@@ -82,8 +82,8 @@ ControllerNode::ControllerNode(lcm::LCM& lcm, const model::RobotDescription& rob
     throw std::invalid_argument(fmt::format("--dt must be > 0 s, got {}", options_.dt));
   }
   if (options_.lyapunov_every < 1) {
-    throw std::invalid_argument(fmt::format("--lyapunov-every must be >= 1 (cycles), got {}",
-                                            options_.lyapunov_every));
+    throw std::invalid_argument(
+        fmt::format("--lyapunov-every must be >= 1 (cycles), got {}", options_.lyapunov_every));
   }
   if (!(options_.max_torque_jump > 0.0)) {
     throw std::invalid_argument(
@@ -138,9 +138,8 @@ ControllerNode::ControllerNode(lcm::LCM& lcm, const model::RobotDescription& rob
     const ScheduledEvent& e = options_.schedule[i];
     const std::string where = e.origin.empty() ? fmt::format("schedule[{}]", i) : e.origin;
     if (!std::isfinite(e.at) || e.at < 0.0) {
-      throw std::invalid_argument(
-          fmt::format("{}: event time must be a finite number of seconds >= 0, got {}", where,
-                      e.at));
+      throw std::invalid_argument(fmt::format(
+          "{}: event time must be a finite number of seconds >= 0, got {}", where, e.at));
     }
     Timed t;
     t.apply_utime = std::llround(e.at * 1e6);
@@ -149,8 +148,9 @@ ControllerNode::ControllerNode(lcm::LCM& lcm, const model::RobotDescription& rob
     t.origin = where;
     if (e.kind == ScheduledEvent::Kind::kSetPoint) {
       if (static_cast<int>(e.set_point.size()) != n) {
-        throw std::invalid_argument(fmt::format("{}: set point has {} entries but robot '{}' has {}",
-                                                where, e.set_point.size(), robot_.model.name, n));
+        throw std::invalid_argument(
+            fmt::format("{}: set point has {} entries but robot '{}' has {}", where,
+                        e.set_point.size(), robot_.model.name, n));
       }
       t.set_point = true;
       t.q = Eigen::Map<const Eigen::VectorXd>(e.set_point.data(), n);
@@ -444,15 +444,15 @@ void ControllerNode::on_select(const lcm::ReceiveBuffer* rbuf, const std::string
 
 void ControllerNode::schedule(Timed t) {
   // upper_bound: equal times keep their arrival order.
-  const auto at = std::upper_bound(
-      timed_.begin(), timed_.end(), t.apply_utime,
-      [](std::int64_t u, const Timed& x) { return u < x.apply_utime; });
+  const auto at =
+      std::upper_bound(timed_.begin(), timed_.end(), t.apply_utime,
+                       [](std::int64_t u, const Timed& x) { return u < x.apply_utime; });
   timed_.insert(at, std::move(t));
 }
 
 int ControllerNode::bus_scheduled() const {
-  return static_cast<int>(std::count_if(timed_.begin(), timed_.end(),
-                                        [](const Timed& t) { return t.from_bus; }));
+  return static_cast<int>(
+      std::count_if(timed_.begin(), timed_.end(), [](const Timed& t) { return t.from_bus; }));
 }
 
 void ControllerNode::apply_due(std::int64_t utime) {

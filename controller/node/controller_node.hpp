@@ -55,8 +55,8 @@ struct ControllerNodeOptions {
   double dt = 1e-3;               ///< [s] the control period laws are told
   std::vector<double> set_point;  ///< [rad] reference when none was received; empty = first q
   std::vector<ScheduledEvent> schedule;  ///< timed events (any order; applied in time order)
-  std::int64_t sender_id = 0;     ///< session id; 0 = random (62 bits)
-  bool log = true;                ///< print refusals and state-timeout lines on stderr
+  std::int64_t sender_id = 0;            ///< session id; 0 = random (62 bits)
+  bool log = true;                       ///< print refusals and state-timeout lines on stderr
   std::string node_name = "arm-controller";
 };
 

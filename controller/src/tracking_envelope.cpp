@@ -86,8 +86,8 @@ TrackingEnvelope theorem4_envelope(const TrackingProblem& p, double e0_norm) {
     return out;
   };
   if (!(p.omega > 0.0) || !(p.zeta > 0.0))
-    return fail(fmt::format("w = {} and zeta = {} must be > 0 (kp = w^2, kd = 2 w zeta)", p.omega,
-                            p.zeta));
+    return fail(
+        fmt::format("w = {} and zeta = {} must be > 0 (kp = w^2, kd = 2 w zeta)", p.omega, p.zeta));
   if (!(p.nu_M > 0.0) || !(p.mu_M >= p.nu_M))
     return fail(fmt::format("inertia bounds need 0 < nu_M <= mu_M, got {} and {}", p.nu_M, p.mu_M));
   if (!(p.mu_hat >= 0.0) || !(p.domain_radius > 0.0) || !(p.delta0 >= 0.0) || !(e0_norm >= 0.0))
@@ -97,8 +97,8 @@ TrackingEnvelope theorem4_envelope(const TrackingProblem& p, double e0_norm) {
                             p.domain_radius));
   const double w = p.omega, z = p.zeta;
   // eq. 26, derived (see the header): P > 0, Q > 0, and the Coriolis term dominated.
-  out.gamma0_min = std::max({z / std::sqrt(p.nu_M), z * z / p.nu_M,
-                             1.0 + p.mu_hat * p.domain_radius / p.nu_M});
+  out.gamma0_min =
+      std::max({z / std::sqrt(p.nu_M), z * z / p.nu_M, 1.0 + p.mu_hat * p.domain_radius / p.nu_M});
   // gamma_0 is free above the bound (the law does not depend on it): scan upwards for the
   // smallest peak chi + beta. Geometric steps; the first is strictly above the bound.
   double best = std::numeric_limits<double>::infinity();

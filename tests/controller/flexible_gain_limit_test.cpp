@@ -73,9 +73,9 @@ ParameterValues gains(const Arm& a, double g) {
 // sample, as the plant and run_closed_loop do.
 double sampled_spectral_radius(const Arm& a, double g, double dt) {
   Eigen::Matrix4d A;
-  A << 0, 1, 0, 0,                                     //
+  A << 0, 1, 0, 0,                                       //
       -a.k / a.jl, -a.b / a.jl, a.k / a.jl, a.b / a.jl,  //
-      0, 0, 0, 1,                                      //
+      0, 0, 0, 1,                                        //
       a.k / a.jm, a.b / a.jm, -a.k / a.jm, -a.b / a.jm;
   Eigen::Matrix<double, 5, 5> aug = Eigen::Matrix<double, 5, 5>::Zero();
   aug.topLeftCorner<4, 4>() = A * dt;
@@ -95,9 +95,9 @@ double continuous_abscissa(const Arm& a, double g) {
   const ParameterValues p = gains(a, g);
   const double kp = p.at("kp")[0], kd = p.at("kd")[0];
   Eigen::Matrix4d A;
-  A << 0, 1, 0, 0,                                     //
+  A << 0, 1, 0, 0,                                       //
       -a.k / a.jl, -a.b / a.jl, a.k / a.jl, a.b / a.jl,  //
-      0, 0, 0, 1,                                      //
+      0, 0, 0, 1,                                        //
       (a.k - kp) / a.jm, (a.b - kd) / a.jm, -a.k / a.jm, -a.b / a.jm;
   return A.eigenvalues().real().maxCoeff();
 }
@@ -151,13 +151,12 @@ TEST(FlexibleGainLimit, HighGainPdDestabilisesTheFlexibleJointWherePredicted) {
       bisect([&](double g) { return sampled_spectral_radius(a, g, dt) > 1.0; }, 1.0, 1e4, 1e-4);
   const double continuous =
       bisect([&](double g) { return continuous_abscissa(a, g) > 0.0; }, 1.0, 1e5, 1e-4);
-  const double measured = bisect([&](double g) { return unstable_on_plant(a, g); },
-                                 predicted / 4.0, predicted * 4.0, 5e-3);
+  const double measured = bisect([&](double g) { return unstable_on_plant(a, g); }, predicted / 4.0,
+                                 predicted * 4.0, 5e-3);
   const ParameterValues crit = gains(a, measured);
-  std::cout << "flexible 1-DOF arm (mode "
-            << std::sqrt(a.k * (1 / a.jl + 1 / a.jm)) / (2 * M_PI) << " Hz): critical gain factor "
-            << measured << " on the plant (kp " << crit.at("kp")[0] << " N m/rad, kd "
-            << crit.at("kd")[0] << " N m s/rad), " << predicted
+  std::cout << "flexible 1-DOF arm (mode " << std::sqrt(a.k * (1 / a.jl + 1 / a.jm)) / (2 * M_PI)
+            << " Hz): critical gain factor " << measured << " on the plant (kp " << crit.at("kp")[0]
+            << " N m/rad, kd " << crit.at("kd")[0] << " N m s/rad), " << predicted
             << " predicted by the sampled linear model, " << continuous << " in continuous time\n";
   EXPECT_NEAR(measured / predicted, 1.0, 0.03);
   // Without the spring (rigid gear, eq. 2 with the rotor's inertia added) the same gains, and

@@ -121,9 +121,9 @@ TEST(TrackingEnvelope, PendulumTrackingStaysInsideTheTheorem4Envelope) {
   TrackingProblem p{omega, zeta, m, m, 0.0, 50.0, amplitude * rate};
   const TrackingEnvelope t4 = theorem4_envelope(p, e0);
   ASSERT_TRUE(t4.valid) << t4.reason;
-  std::cout << "pendulum: gamma0 " << t4.gamma0 << " (eq. 26 bound " << t4.gamma0_min
-            << "), decay " << t4.envelope.decay_rate << " /s, chi " << t4.envelope.chi
-            << ", ultimate " << t4.envelope.ultimate << "\n";
+  std::cout << "pendulum: gamma0 " << t4.gamma0 << " (eq. 26 bound " << t4.gamma0_min << "), decay "
+            << t4.envelope.decay_rate << " /s, chi " << t4.envelope.chi << ", ultimate "
+            << t4.envelope.ultimate << "\n";
   const Tracked run =
       track(robot, omega, zeta, amplitude, rate, Eigen::VectorXd::Zero(1), e0, t4.envelope, 20.0);
   std::cout << "  worst |e| / envelope " << run.worst_ratio << ", late |e| " << run.late_error
@@ -157,13 +157,13 @@ TEST(TrackingEnvelope, TwoLinkTrackingStaysInsideTheTheorem4Envelope) {
   const double m_mid = std::sqrt(ib.smallest * ib.largest);
   const double omega = std::sqrt(m_mid), zeta = 0.7 * std::sqrt(m_mid);
   const double amplitude = 1e-3, rate = 0.2, e0 = 0.02;
-  TrackingProblem p{omega, zeta, ib.smallest, ib.largest, mu_hat, 1.0,
-                    amplitude * rate * std::sqrt(2.0)};
+  TrackingProblem p{
+      omega, zeta, ib.smallest, ib.largest, mu_hat, 1.0, amplitude * rate * std::sqrt(2.0)};
   const TrackingEnvelope t4 = theorem4_envelope(p, e0 * std::sqrt(2.0));
   std::cout << "2-link: nu_M " << ib.smallest << ", mu_M " << ib.largest << ", mu_hat " << mu_hat
-            << "; " << (t4.valid ? "valid" : t4.reason) << "; gamma0 " << t4.gamma0
-            << ", decay " << t4.envelope.decay_rate << " /s, chi " << t4.envelope.chi
-            << ", ultimate " << t4.envelope.ultimate << "\n";
+            << "; " << (t4.valid ? "valid" : t4.reason) << "; gamma0 " << t4.gamma0 << ", decay "
+            << t4.envelope.decay_rate << " /s, chi " << t4.envelope.chi << ", ultimate "
+            << t4.envelope.ultimate << "\n";
   ASSERT_TRUE(t4.valid) << t4.reason;
   Eigen::VectorXd q0(2);
   q0 << 0.3, 0.6;

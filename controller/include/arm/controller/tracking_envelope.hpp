@@ -55,9 +55,9 @@ struct TrackingProblem {
 };
 
 struct TrackingEnvelope {
-  bool valid = false;   ///< the hypotheses hold and the envelope stays inside the domain
-  std::string reason;   ///< why not (empty when valid)
-  double gamma0 = 0.0;  ///< chosen by eq. 26 (the smallest peak bound among admissible values)
+  bool valid = false;       ///< the hypotheses hold and the envelope stays inside the domain
+  std::string reason;       ///< why not (empty when valid)
+  double gamma0 = 0.0;      ///< chosen by eq. 26 (the smallest peak bound among admissible values)
   double gamma0_min = 0.0;  ///< the right-hand side of eq. 26
   QuadraticBounds bounds;
   Envelope envelope;  ///< of e = (q - q_r, q'), rad and rad/s stacked into one Euclidean norm
