@@ -220,10 +220,11 @@ std::string ControllerNode::summary_line() const {
   const auto& c = counters_;
   return fmt::format(
       "{}: {} cycles, commands sent {} ({} re-sent), states missed {}, inputs refused {}, "
-      "selections answered {} (swaps {}, refused {}), state timeouts {}, law faults {}",
+      "selections answered {} (swaps {}, refused {}), state timeouts {}, law faults {}, "
+      "certificate violations {}",
       options_.node_name, c.cycles, c.commands_sent, c.command_resends, c.states_missed,
       c.inputs_refused, c.selects_answered, switch_->num_swaps(), switch_->num_refusals(),
-      c.state_timeouts, c.law_faults);
+      c.state_timeouts, c.law_faults, c.lyapunov_violations);
 }
 
 void ControllerNode::refuse(const std::string& channel, const char* type, std::int64_t sender,
@@ -687,17 +688,17 @@ void ControllerNode::publish_lyapunov(const Reference& reference, bool discontin
   m.trajectory_id = wire_->traj_id;
   m.v_unit = v.unit;
   m.v = std::isfinite(v.value) ? v.value : kNaN;
-  const bool can_difference = have_prev_v_ && !discontinuous && !wire_->traj_changed &&
-                              (state_flags_ & arm_state_t::ARM_FLAG_RESET) == 0 &&
-                              state_utime_ > prev_v_utime_ && std::isfinite(m.v);
-  m.vdot_measured =
-      can_difference ? (m.v - prev_v_) / (static_cast<double>(state_utime_ - prev_v_utime_) * 1e-6)
-                     : kNaN;
-  prev_v_ = m.v;
-  prev_v_utime_ = state_utime_;
-  have_prev_v_ = std::isfinite(m.v);
+  // V' along the measured motion and the certificate test (LyapunovMonitor: measured slope against
+  // the trapezoid mean of the predicted V', with its tolerance and persistence). Not differenced
+  // across a swap, a reset, a new plant session or a change of reference.
+  if (discontinuous || wire_->traj_changed || (state_flags_ & arm_state_t::ARM_FLAG_RESET) != 0) {
+    monitor_.reset();
+  }
+  const LyapunovVerdict verdict =
+      monitor_.update({static_cast<double>(state_utime_) * 1e-6, m.v, v.derivative, v.certified});
+  m.vdot_measured = verdict.vdot_measured;
   m.vdot_predicted = v.derivative && std::isfinite(*v.derivative) ? *v.derivative : kNaN;
-  m.vdot_tolerance = kNaN;  // the violation test is not run (see the report)
+  m.vdot_tolerance = verdict.checked ? verdict.tolerance : kNaN;
   const Eigen::VectorXd eq = state_.q - reference.q;
   const Eigen::VectorXd eqd = reference.qd.size() == state_.qd.size()
                                   ? Eigen::VectorXd(state_.qd - reference.qd)
@@ -728,6 +729,10 @@ void ControllerNode::publish_lyapunov(const Reference& reference, bool discontin
   if (!withdrawn.empty()) {
     m.status = lyapunov_report_t::CERT_NO_CERTIFICATE;
     m.reason = withdrawn;
+  } else if (v.certified && verdict.violated) {
+    m.status = lyapunov_report_t::CERT_VIOLATED;
+    m.reason = verdict.reason;
+    ++counters_.lyapunov_violations;
   } else if (v.certified) {
     m.status = lyapunov_report_t::CERT_CERTIFIED;
     m.reason = "";

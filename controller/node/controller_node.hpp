@@ -16,6 +16,7 @@
 
 #include "arm/controller/control_law.hpp"
 #include "arm/controller/law_switch.hpp"
+#include "arm/controller/lyapunov_monitor.hpp"
 #include "arm/model/loaders.hpp"
 
 namespace lcm {
@@ -69,8 +70,9 @@ struct ControllerNodeCounters {
   std::int64_t selects_answered = 0;
   std::int64_t statuses_sent = 0;
   std::int64_t lyapunov_sent = 0;
-  std::int64_t state_timeouts = 0;  ///< times states stopped for --state-timeout
-  std::int64_t law_faults = 0;      ///< the law threw or commanded a non-finite torque
+  std::int64_t state_timeouts = 0;       ///< times states stopped for --state-timeout
+  std::int64_t law_faults = 0;           ///< the law threw or commanded a non-finite torque
+  std::int64_t lyapunov_violations = 0;  ///< LYAPUNOV reports with CERT_VIOLATED
 };
 
 class ControllerNode {
@@ -154,8 +156,6 @@ class ControllerNode {
   std::int64_t command_seq_ = -1, status_seq_ = -1, lyapunov_seq_ = -1, refusal_seq_ = -1;
   std::int64_t last_status_utime_ = 0;
   std::int64_t last_request_id_ = 0, last_request_sender_ = 0;
-  std::int64_t prev_v_utime_ = 0;
-  double prev_v_ = 0.0;
   double start_wall_ = 0.0;
   double last_state_wall_ = 0.0;
   double last_status_wall_ = 0.0;
@@ -166,10 +166,10 @@ class ControllerNode {
   std::vector<std::int32_t> joint_flags_;
   std::atomic<bool> stop_{false};
   bool have_state_ = false;
-  bool have_prev_v_ = false;
   bool stale_ = false;
   bool faulted_ = false;
-  bool lyapunov_break_ = false;  // V' must not be differenced across the next report
+  bool lyapunov_break_ = false;
+  LyapunovMonitor monitor_;  // V' must not be differenced across the next report
 };
 
 }  // namespace arm::controller

@@ -19,3 +19,8 @@ arm_add_test(controller_flexible_gain_limit_test
                      ${CMAKE_CURRENT_LIST_DIR}/closed_loop.cpp
                      ${CMAKE_CURRENT_LIST_DIR}/../model/test_support.cpp
              LIBS arm_controller arm_plant)
+arm_add_test(controller_lyapunov_monitor_test
+             SOURCES ${CMAKE_CURRENT_LIST_DIR}/lyapunov_monitor_test.cpp
+                     ${CMAKE_CURRENT_LIST_DIR}/closed_loop.cpp
+                     ${CMAKE_CURRENT_LIST_DIR}/../model/test_support.cpp
+             LIBS arm_controller arm_plant)

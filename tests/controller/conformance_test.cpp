@@ -8,6 +8,7 @@
 #include <string>
 
 #include "../model/test_support.hpp"
+#include "arm/controller/lyapunov_monitor.hpp"
 #include "arm/controller/registry.hpp"
 #include "arm/model/dynamics.hpp"
 #include "closed_loop.hpp"
@@ -222,7 +223,17 @@ TEST_P(EveryLaw, ClosedLoopSettlesAndCertifiedVNeverIncreases) {
   RecordProperty("robot", a.robot.model.name);
   RecordProperty("final_error", std::to_string(trace.max_error_after(5.9)));
   RecordProperty("certified", trace.always_certified() ? "yes" : "no");
+  // The on-line check (LyapunovMonitor, default tolerances) raises no violation on a nominal run.
+  LyapunovMonitor monitor;
+  long checked = 0;
+  for (std::size_t k = 0; k < trace.t.size(); ++k) {
+    const auto& r = trace.lyapunov[k];
+    const LyapunovVerdict v = monitor.update({trace.t[k], r.value, r.derivative, r.certified});
+    checked += v.checked ? 1 : 0;
+    ASSERT_FALSE(v.violated) << law->name() << ": " << v.reason;
+  }
   if (trace.always_certified()) {
+    EXPECT_GT(checked, 500) << "intervals tested before V reached its floor";
     EXPECT_LT(trace.max_error_after(5.9), 1e-2 * e0);
     const double rise = trace.max_rise_of_v();
     RecordProperty("max_rise_of_v_over_v0", std::to_string(rise / v0));

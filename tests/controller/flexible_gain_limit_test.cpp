@@ -22,48 +22,13 @@ namespace arm::controller {
 namespace {
 
 using model::testing::load_shipped;
-
-// The shipped Qube-Servo's coupling puts the rotor-against-arm mode near 500 Hz, at the 1 kHz
-// control rate's Nyquist limit; here it is softened to K_t = 0.05 N m/rad (mode ~25 Hz) with a
-// damping ratio of 0.05, a test arm, so that the instability is the transmission's and not the
-// sampler's alone. Rotor inertia (direct drive, N = 1) and link inertia are the shipped ones.
-constexpr double kStiffness = 0.05;  // [N m/rad]
-constexpr double kModeDamping = 0.05;
-
-struct Arm {
-  model::RobotDescription robot;
-  double jl = 0.0, jm = 0.0, k = 0.0, b = 0.0;  // link, rotor (joint side), spring, damper
-};
-
-Arm soft_arm() {
-  Arm a;
-  a.robot = load_shipped("pendulum_1dof");
-  model::Data d(a.robot.model);
-  a.jl = model::mass_matrix(a.robot.model, d, Eigen::VectorXd::Zero(1))(0, 0);
-  model::ActuatorSpec& act = a.robot.actuators.at(0);
-  const double n = act.gear_ratio;
-  a.jm = n * n * act.motor->rotor_inertia;
-  a.k = kStiffness;
-  const double reduced = a.jl * a.jm / (a.jl + a.jm);
-  a.b = 2.0 * kModeDamping * std::sqrt(a.k * reduced);
-  act.transmission = model::TransmissionSpec{a.k, a.b};
-  return a;
-}
-
-plant::PlantOptions flexible_options() {
-  plant::PlantOptions o;
-  o.motors = true;  // the rotor inertia, driven through an ideal current amplifier (torque mode)
-  o.inductance = false;
-  o.flexible = true;
-  o.friction = false;
-  o.saturation = false;
-  o.joint_limits = false;
-  return o;
-}
+using testing::flexible_options;
+using testing::soft_arm;
+using testing::SoftArm;
 
 // Base gains: natural frequency 10 rad/s, damping ratio 0.7 on the rigid arm of eq. 2 (link and
 // rotor inertia together).
-ParameterValues gains(const Arm& a, double g) {
+ParameterValues gains(const SoftArm& a, double g) {
   const double m = a.jl + a.jm, w = 10.0;
   return {{"kp", {g * m * w * w}}, {"kd", {g * 2.0 * 0.7 * w * m}}};
 }
@@ -71,7 +36,7 @@ ParameterValues gains(const Arm& a, double g) {
 // Largest eigenvalue modulus of the sampled loop: x = (q, q', th, th') with the rotor angle th
 // on the joint side, tau held over each dt (zero-order hold) and computed from (q, q') at the
 // sample, as the plant and run_closed_loop do.
-double sampled_spectral_radius(const Arm& a, double g, double dt) {
+double sampled_spectral_radius(const SoftArm& a, double g, double dt) {
   Eigen::Matrix4d A;
   A << 0, 1, 0, 0,                                       //
       -a.k / a.jl, -a.b / a.jl, a.k / a.jl, a.b / a.jl,  //
@@ -91,7 +56,7 @@ double sampled_spectral_radius(const Arm& a, double g, double dt) {
 }
 
 // The same model in continuous time: the largest real part of the closed-loop poles.
-double continuous_abscissa(const Arm& a, double g) {
+double continuous_abscissa(const SoftArm& a, double g) {
   const ParameterValues p = gains(a, g);
   const double kp = p.at("kp")[0], kd = p.at("kd")[0];
   Eigen::Matrix4d A;
@@ -106,7 +71,7 @@ double continuous_abscissa(const Arm& a, double g) {
 // [4, 5] s with that of [2, 3] s; a growing mode makes the ratio exceed 1. The windows start
 // late so that the rigid-body modes (decay rate ~7 /s near the critical gain, e^-14 by 2 s) have
 // died out and only the transmission mode is left in both.
-bool unstable_on_plant(const Arm& a, double g, bool flexible = true) {
+bool unstable_on_plant(const SoftArm& a, double g, bool flexible = true) {
   plant::PlantOptions o = flexible_options();
   o.flexible = flexible;
   plant::Plant plant(a.robot, o);
@@ -145,7 +110,7 @@ double bisect(const std::function<bool(double)>& unstable, double lo, double hi,
 // the mode's small damping, while the prediction discretises the linear model exactly; the
 // bisection itself stops at 0.5 %.
 TEST(FlexibleGainLimit, HighGainPdDestabilisesTheFlexibleJointWherePredicted) {
-  const Arm a = soft_arm();
+  const SoftArm a = soft_arm();
   const double dt = flexible_options().dt;
   const double predicted =
       bisect([&](double g) { return sampled_spectral_radius(a, g, dt) > 1.0; }, 1.0, 1e4, 1e-4);

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <filesystem>
 #include <functional>
+#include <iostream>
 #include <lcm/lcm-cpp.hpp>
 #include <string>
 #include <thread>
@@ -16,6 +17,7 @@
 
 #include "arm/messages/decode.hpp"
 #include "arm/model/loaders.hpp"
+#include "arm/model/parameters.hpp"
 #include "arm_msgs/arm_command_t.hpp"
 #include "arm_msgs/arm_state_t.hpp"
 #include "arm_msgs/controller_select_t.hpp"
@@ -285,6 +287,12 @@ TEST(ControllerNodeMemq, ConvergesSwapsRefusesAndRepeatsBitForBit) {
   EXPECT_LT(e_swap, 1e-3);
   EXPECT_LT(error_at(a.states.back()), 1e-3);
   EXPECT_GT(std::abs(a.states[500].q[0]), 0.1) << "the arm moved";
+
+  // The nominal run never contradicts its certificate.
+  for (const auto& r : a.reports) {
+    ASSERT_NE(r.status, lyapunov_report_t::CERT_VIOLATED) << r.reason;
+  }
+  EXPECT_EQ(a.counters.lyapunov_violations, 0);
 
   // The newest status carries the active law's V (computed torque's is finite and >= 0).
   ASSERT_FALSE(a.statuses.empty());
@@ -605,6 +613,37 @@ TEST(ControllerNodeMemq, LyapunovReportsCanBeThinnedOut) {
   ControllerNodeOptions bad = controller_opts();
   bad.lyapunov_every = 0;
   EXPECT_THROW(ControllerNode(lcm, robot, bad), std::invalid_argument);
+}
+
+// The controller's robot file has every inertial parameter at half the plant's (a wrong robot
+// file): computed torque believes its model exact and claims V' = -e'^T Kd e'. LYAPUNOV says
+// CERT_VIOLATED with the numbers within 1 s of the start (measured 0.44 s; the error starts at
+// 1 rad on joint 1 and the wrong feed-forward needs a few hundred cycles to show in V).
+TEST(ControllerNodeMemq, AWrongModelIsReportedAsACertificateViolation) {
+  lcm::LCM lcm("memq://");
+  const auto robot = two_link();
+  model::RobotDescription wrong = robot;
+  wrong.model = model::with_parameters(robot.model, 0.5 * model::parameters(robot.model));
+  plant::PlantNode plant(lcm, robot, rigid(), plant_opts(1.0));
+  ControllerNodeOptions o = controller_opts();
+  o.law = "computed_torque";
+  o.parameters = {{"kp", {100.0}}, {"kd", {20.0}}};
+  ControllerNode controller(lcm, wrong, o);
+  Observer obs(lcm);
+  obs.set_point(kGoal);
+  EXPECT_EQ(plant.run(), 0);
+  while (lcm.handleTimeout(0) > 0) {
+  }
+  const auto first = std::find_if(obs.reports.begin(), obs.reports.end(), [](const auto& r) {
+    return r.status == lyapunov_report_t::CERT_VIOLATED;
+  });
+  ASSERT_NE(first, obs.reports.end()) << "no violation reported";
+  EXPECT_LT(first->utime, 1'000'000);
+  EXPECT_NE(first->reason.find("V' measured"), std::string::npos) << first->reason;
+  EXPECT_TRUE(std::isfinite(first->vdot_tolerance));
+  EXPECT_GT(controller.counters().lyapunov_violations, 0);
+  std::cout << "wrong model: first violation at t = " << static_cast<double>(first->utime) * 1e-6
+            << " s: " << first->reason << "\n";
 }
 
 TEST(ControllerNodeMemq, BadScheduledEventsAreErrorsNamingTheirOrigin) {

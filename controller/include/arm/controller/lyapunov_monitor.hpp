@@ -1,0 +1,70 @@
+// Watches a law's certificate along the sampled motion: V' measured by differencing V between
+// consecutive states, compared with what the law predicts (its analytic V', or V' <= 0 where it
+// claims only that). A pure class, no bus: the controller node feeds it each cycle, tests feed it
+// from in-process closed loops.
+//
+// The test (a violation): over the interval [t_{k-1}, t_k] the measured slope
+// (V_k - V_{k-1}) / (t_k - t_{k-1}) is compared with the trapezoid mean of the predicted V' at
+// both ends (the mean of V' over the interval to second order in dt), plus a tolerance
+//   relative_tolerance * mean |V'_predicted|  (the zero-order hold: the law's torque is held over
+//                                              the interval, so V' differs at first order in dt)
+//   + absolute_tolerance * max(V) / dt        (rounding of V itself, relative 1e-9 by default).
+// Only a run of `persistence` consecutive excesses counts, so one noisy sample does not. Once V
+// has fallen below floor_ratio (1e-6) times the largest V seen since the last reset the test
+// stops: the error is then ~1e-3 of its peak, where the sampled loop's own residual takes over
+// (a torque held over dt while the reference moves forces the error at order dt |q_r'''|; for
+// computed torque on the 2-link tracking a 1 rad/s sine at Kp = 100 the measured V' is 27 % off
+// the continuous-time prediction once V is 1.5e-7 of its peak, which the proof does not
+// describe) and, lower still, V's increments are at the rounding of the state itself.
+#pragma once
+
+#include <limits>
+#include <optional>
+#include <string>
+
+namespace arm::controller {
+
+struct LyapunovMonitorOptions {
+  double relative_tolerance = 0.25;  ///< [-] of the predicted |V'|
+  double absolute_tolerance = 1e-9;  ///< [-] of V per step
+  int persistence = 3;               ///< consecutive excesses before a violation is declared
+  double floor_ratio = 1e-6;         ///< [-] V below this fraction of its peak is not tested
+};
+
+struct LyapunovSample {
+  double time = 0.0;           ///< [s]
+  double v = 0.0;              ///< V at this state
+  std::optional<double> vdot;  ///< the law's predicted V' here, if it gives one
+  bool certified = false;      ///< the law claims V is a Lyapunov function here
+};
+
+struct LyapunovVerdict {
+  static constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+  double vdot_measured = kNaN;  ///< [V unit/s] slope over the last interval; NaN without one
+  double vdot_expected =
+      kNaN;                 ///< [V unit/s] the trapezoid mean of the prediction (0 if V' <= 0 only)
+  double tolerance = kNaN;  ///< [V unit/s] slack of the test
+  bool checked = false;     ///< the test ran on this interval (certified at both ends)
+  bool violated = false;    ///< `persistence` consecutive intervals exceeded the prediction
+  std::string reason;       ///< what was exceeded, by how much, for how long
+};
+
+class LyapunovMonitor {
+ public:
+  explicit LyapunovMonitor(LyapunovMonitorOptions options = {}) : options_(options) {}
+  /// Forget the previous sample: V is not differenced across a swap, a reset or a new reference.
+  void reset();
+  /// The verdict for the interval ending at `sample`.
+  LyapunovVerdict update(const LyapunovSample& sample);
+  [[nodiscard]] long violations() const { return violations_; }  ///< intervals flagged so far
+  [[nodiscard]] const LyapunovMonitorOptions& options() const { return options_; }
+
+ private:
+  LyapunovMonitorOptions options_;
+  std::optional<LyapunovSample> previous_;
+  double peak_ = 0.0;
+  int run_ = 0;
+  long violations_ = 0;
+};
+
+}  // namespace arm::controller
