@@ -40,6 +40,7 @@ add_subdirectory(messages)
 add_subdirectory(model)
 add_subdirectory(plant)
 add_subdirectory(controller)
+add_subdirectory(launch/scenario)
 add_subdirectory(tools)
 
 if(ARM_BUILD_TESTS)

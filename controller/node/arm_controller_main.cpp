@@ -10,28 +10,18 @@
 #include <cstdlib>
 #include <lcm/lcm-cpp.hpp>
 #include <memory>
+#include <optional>
 
 #include "arm/controller/registry.hpp"
+#include "arm/launch/scenario.hpp"
 #include "arm/messages/node_support.hpp"
 #include "arm/model/loaders.hpp"
 #include "controller_node.hpp"
+#include "scenario_nodes.hpp"
 
 namespace {
 
-// "kp=20" or "kd[1]=0.5" -> values[name] += value. Returns an error text or "".
-std::string parse_gain(const std::string& text, arm::controller::ParameterValues& values) {
-  const auto eq = text.find('=');
-  if (eq == std::string::npos || eq == 0 || eq + 1 == text.size())
-    return fmt::format("--gain '{}' is not name=value (e.g. --gain kp=20 --gain kd[1]=0.5)", text);
-  const std::string name = text.substr(0, eq);
-  const std::string value = text.substr(eq + 1);
-  char* end = nullptr;
-  const double v = std::strtod(value.c_str(), &end);
-  if (end == value.c_str() || *end != '\0')
-    return fmt::format("--gain '{}': '{}' is not a number", text, value);
-  values[name].push_back(v);
-  return "";
-}
+using arm::launch::parse_gain;
 
 }  // namespace
 
@@ -41,12 +31,15 @@ static int run_controller(int argc, char** argv) {
       "<prefix>/ARM_STATE with one <prefix>/ARM_COMMAND, hot-swaps laws on "
       "<prefix>/CONTROLLER_SELECT, follows <prefix>/ARM_REFERENCE, publishes "
       "<prefix>/CONTROLLER_STATUS, <prefix>/LYAPUNOV and <prefix>/REFUSAL."};
-  std::string robot, robots_dir, lcm_url, clock = "realtime";
+  std::string robot, robots_dir, lcm_url, scenario, clock = "realtime";
   std::vector<std::string> gains;
   arm::controller::ControllerNodeOptions opt;
   bool list = false, quiet = false;
   app.add_option("--robot", robot, "shipped robot name (launch/robots) or a robot .yaml file");
   app.add_option("--robots-dir", robots_dir, "extra directory to search for robot files");
+  app.add_option("--scenario", scenario,
+                 "scenario YAML file: robot, clock, prefix, the controller: section (law, gains, "
+                 "...), the plant's dt and the timed events; options given here override it");
   app.add_option("--lcm-url", lcm_url, "LCM URL (default: LCM_DEFAULT_URL or LCM's default)");
   app.add_option("--prefix", opt.prefix, "channel prefix (default: the robot's name)");
   app.add_option("--law", opt.law, "initial law (registry name); default: none, answer unarmed");
@@ -96,13 +89,44 @@ static int run_controller(int argc, char** argv) {
     for (const auto& name : arm::controller::default_registry().names()) fmt::print("{}\n", name);
     return 0;
   }
-  if (robot.empty()) {
-    fmt::print(stderr, "arm-controller: error: --robot is required\n");
+  if (robot.empty() && scenario.empty()) {
+    fmt::print(stderr,
+               "arm-controller: error: --robot is required (or a --scenario with a robot: key)\n");
     return 2;
+  }
+  arm::controller::ControllerNodeOptions from_file;
+  std::optional<arm::launch::Scenario> loaded;
+  if (!scenario.empty()) {
+    try {
+      loaded = arm::launch::load_scenario(scenario, robots_dir, robot);
+    } catch (const std::exception& e) {
+      fmt::print(stderr, "arm-controller: error: {}\n", e.what());
+      return 2;
+    }
+    from_file = arm::launch::controller_options(*loaded);
+    // Options given on the command line win; the rest come from the file.
+    const auto given = [&](const char* name) { return app.count(name) > 0; };
+    if (!given("--prefix")) opt.prefix = from_file.prefix;
+    if (!given("--law") && !given("--gain")) {
+      opt.law = from_file.law;
+      opt.parameters = from_file.parameters;
+    } else if (!given("--law")) {
+      opt.law = from_file.law;  // --gain alone: new gains for the scenario's law
+    }
+    if (!given("--state-timeout")) opt.state_timeout = from_file.state_timeout;
+    if (!given("--max-torque-jump")) opt.max_torque_jump = from_file.max_torque_jump;
+    if (!given("--status-period")) opt.status_period = from_file.status_period;
+    if (!given("--dt")) opt.dt = from_file.dt;
+    if (!given("--set-point")) opt.set_point = from_file.set_point;
+    if (!given("--clock") && loaded->clock) {
+      clock =
+          from_file.clock == arm::controller::ControllerClock::kLockstep ? "lockstep" : "realtime";
+    }
+    opt.schedule = from_file.schedule;
   }
   for (const auto& g : gains) {
     if (const std::string bad = parse_gain(g, opt.parameters); !bad.empty()) {
-      fmt::print(stderr, "arm-controller: error: {}\n", bad);
+      fmt::print(stderr, "arm-controller: error: --{}\n", bad);
       return 2;
     }
   }
@@ -117,7 +141,11 @@ static int run_controller(int argc, char** argv) {
   arm::messages::install_stop_handler(nullptr, nullptr);  // remember an early signal
   arm::model::RobotDescription description;
   try {
-    description = arm::model::load_robot(robot, arm::model::robot_search_path(robots_dir));
+    if (loaded && robot.empty()) {
+      description = loaded->robot_description;
+    } else {
+      description = arm::model::load_robot(robot, arm::model::robot_search_path(robots_dir));
+    }
   } catch (const std::exception& e) {
     fmt::print(stderr, "arm-controller: error: {}\n", e.what());
     return 2;

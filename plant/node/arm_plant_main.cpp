@@ -1,5 +1,7 @@
 // arm-plant: the simulated arm on the bus. Parses the command line, loads the robot and the
-// scenario's plant: section, opens LCM and runs PlantNode until --duration or SIGINT/SIGTERM.
+// scenario (its robot, plant:, clock, duration, initial_q and prefix; the controller's sections
+// are validated but are not the plant's business), opens LCM and runs PlantNode until --duration
+// or SIGINT/SIGTERM. Options given on the command line override the scenario.
 //   arm-plant --robot planar_2link --clock lockstep --duration 5
 //   arm-plant --robot panda --scenario launch/scenarios/x.yaml --lcm-url
 //   udpm://239.255.76.67:7667?ttl=0
@@ -12,14 +14,14 @@
 #include <cstdlib>
 #include <lcm/lcm-cpp.hpp>
 #include <map>
+#include <optional>
 
+#include "arm/launch/scenario.hpp"
 #include "arm/messages/node_support.hpp"
 #include "arm/model/loaders.hpp"
 #include "arm/plant/plant.hpp"
 #include "arm/plant/plant_options.hpp"
 #include "plant_node.hpp"
-
-namespace {}  // namespace
 
 static int run_plant(int argc, char** argv) {
   CLI::App app{
@@ -32,13 +34,14 @@ static int run_plant(int argc, char** argv) {
   std::int64_t sender_id = 0;
   bool quiet = false;
   app.add_option("--robot", robot,
-                 "shipped robot name (launch/robots) or path to a robot .yaml file")
-      ->required();
+                 "shipped robot name (launch/robots) or path to a robot .yaml file (default: the "
+                 "scenario's)");
   app.add_option("--robots-dir", robots_dir,
                  "extra directory to search for robot files (also ARM_ROBOTS_PATH)");
   app.add_option("--scenario", scenario,
-                 "scenario YAML file; its plant: section sets dt, actuator parts, sensors, "
-                 "fallback gains (default: the built-in plant options)");
+                 "scenario YAML file: robot, clock, duration, initial_q, prefix and the plant: "
+                 "section (dt, actuator parts, sensors, fallback gains); options given here "
+                 "override it");
   app.add_option("--lcm-url", lcm_url,
                  "LCM URL, e.g. udpm://239.255.76.67:7667?ttl=0 or memq:// (default: "
                  "LCM_DEFAULT_URL or LCM's default)");
@@ -73,6 +76,11 @@ static int run_plant(int argc, char** argv) {
          "--sender-id", sender_id,
          "session id of this plant (> 0); default random. Fix it for byte-identical lockstep runs")
       ->check(CLI::PositiveNumber);
+  app.add_option("--progress", opt.progress_interval,
+                 "[s] print a progress line (sim time, steps/s, real-time factor) on stderr every "
+                 "this much wall time; 0 = none")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   app.add_flag("--quiet", quiet,
                "do not print refusals on stderr (they are still published and counted)");
   try {
@@ -83,22 +91,41 @@ static int run_plant(int argc, char** argv) {
     return 2;
   }
 
+  if (robot.empty() && scenario.empty()) {
+    fmt::print(stderr,
+               "arm-plant: error: --robot is required (or a --scenario with a robot: key)\n");
+    return 2;
+  }
+  arm::messages::install_stop_handler(nullptr, nullptr);  // remember an early signal
+  arm::model::RobotDescription description;
+  arm::plant::PlantOptions plant_options;
+  try {
+    std::optional<arm::launch::Scenario> s;
+    if (!scenario.empty()) s = arm::launch::load_scenario(scenario, robots_dir, robot);
+    const auto given = [&](const char* name) { return app.count(name) > 0; };
+    if (s) {
+      plant_options = s->plant;
+      if (!given("--clock") && s->clock) {
+        clock = *s->clock == arm::launch::Clock::kLockstep ? "lockstep" : "realtime";
+      }
+      if (!given("--duration") && s->duration > 0.0) opt.duration = s->duration;
+      if (!given("--initial-q")) opt.initial_q = s->initial_q;
+      if (!given("--prefix")) prefix = s->prefix;
+    }
+    if (s && robot.empty()) {
+      description = s->robot_description;
+    } else {
+      description = arm::model::load_robot(robot, arm::model::robot_search_path(robots_dir));
+    }
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "arm-plant: error: {}\n", e.what());
+    return 2;
+  }
   opt.clock =
       clock == "lockstep" ? arm::plant::ClockMode::kLockstep : arm::plant::ClockMode::kRealtime;
   opt.prefix = prefix;
   opt.sender_id = sender_id;
   opt.log_refusals = !quiet;
-
-  arm::messages::install_stop_handler(nullptr, nullptr);  // remember an early signal
-  arm::model::RobotDescription description;
-  arm::plant::PlantOptions plant_options;
-  try {
-    description = arm::model::load_robot(robot, arm::model::robot_search_path(robots_dir));
-    if (!scenario.empty()) plant_options = arm::plant::load_plant_options(scenario, "plant");
-  } catch (const std::exception& e) {
-    fmt::print(stderr, "arm-plant: error: {}\n", e.what());
-    return 2;
-  }
   if (plant_options.fallback.kp <= 0.0 && plant_options.fallback.kd <= 0.0) {
     fmt::print(stderr,
                "arm-plant: warning: plant.fallback has kp = kd = 0, so the watchdog fallback only "

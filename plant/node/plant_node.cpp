@@ -577,7 +577,27 @@ bool PlantNode::step_once() {
   applied_sender_ = gate_.command_sender();
   applied_mode_ = fallback ? kModeTorque : static_cast<int>(held_input_.mode);
   if (paused_ && step_budget_ > 0) --step_budget_;
+  if (options_.progress_interval > 0.0) report_progress();
   return true;
+}
+
+void PlantNode::report_progress() {
+  const double t = now();
+  if (t - last_progress_wall_ < options_.progress_interval) return;
+  const std::int64_t steps = plant_->step_count();
+  const double wall = t - last_progress_wall_;
+  const double rate = static_cast<double>(steps - last_progress_steps_) / wall;  // [steps/s]
+  const double sim = static_cast<double>(steps) * plant_->dt();
+  const std::string of =
+      max_steps_ > 0 ? fmt::format(" of {:.3f} s", static_cast<double>(max_steps_) * plant_->dt())
+                     : std::string();
+  fmt::print(stderr,
+             "{}: progress: t = {:.3f} s sim{}, {:.0f} steps/s, real-time factor {:.2f}, commands "
+             "applied {}, refused {}\n",
+             options_.node_name, sim, of, rate, rate * plant_->dt(), gate_.num_accepted(),
+             gate_.num_refused() + decode_refused_);
+  last_progress_wall_ = t;
+  last_progress_steps_ = steps;
 }
 
 void PlantNode::drain(int limit) {

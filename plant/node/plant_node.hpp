@@ -35,6 +35,8 @@ struct PlantNodeOptions {
   std::vector<double> initial_q;  ///< [rad]; empty = each joint at 0 clamped into its range
   std::int64_t sender_id = 0;     ///< session id; 0 = random (62 bits)
   bool log_refusals = true;       ///< print the first refusals per channel on stderr
+  /// [s] wall time between progress lines on stderr ("arm-plant: progress: t = ..."); 0 = none
+  double progress_interval = 0.0;
   std::string node_name = "arm-plant";
 };
 
@@ -103,6 +105,7 @@ class PlantNode {
               std::int64_t seq, Reason reason, const std::string& field, const std::string& text);
   void apply_reset(const Eigen::VectorXd& q, const Eigen::VectorXd& qd);
   void capture_hold_if_engaged();
+  void report_progress();
   [[nodiscard]] bool can_step() const;
   [[nodiscard]] bool done() const;
   [[nodiscard]] double now() const;          // [s] steady clock since construction
@@ -129,7 +132,9 @@ class PlantNode {
   std::int64_t max_steps_ = 0;  // 0: forever
   std::uint64_t hold_epoch_ = 0;
   double last_publish_wall_ = 0.0;  // lockstep: when the pending state was (re-)sent
-  std::int64_t step_budget_ = 0;    // ACTION_STEP steps left while paused
+  double last_progress_wall_ = 0.0;
+  std::int64_t last_progress_steps_ = 0;
+  std::int64_t step_budget_ = 0;  // ACTION_STEP steps left while paused
   // what the last step applied (for the next state)
   std::int64_t applied_seq_ = -1, applied_sender_ = 0;
   std::int64_t state_seq_ = -1;  // seq of the newest state published

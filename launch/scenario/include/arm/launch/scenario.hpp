@@ -1,0 +1,122 @@
+// Scenario files: one YAML file that says what to run (robot, plant options, clock, duration,
+// initial state, the controller's law and gains, a timed script of events) and what the run must
+// show (expect:). Pure: no bus. The nodes, arm-sim, arm-scenario and the launcher all read a
+// scenario through load_scenario(), so a file that one accepts every one accepts.
+//
+//   const arm::launch::Scenario s = arm::launch::load_scenario("launch/scenarios/x.yaml");
+//
+// Every error is an arm::launch::ScenarioError whose text names the file, the key and the reason:
+//   x.yaml: key 'controller.gains.kq': law 'pd_gravity' has no parameter 'kq'; its parameters: kp,
+//   kd
+#pragma once
+
+#include <filesystem>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "arm/controller/control_law.hpp"
+#include "arm/model/loaders.hpp"
+#include "arm/plant/plant_options.hpp"
+
+namespace arm::launch {
+
+class ScenarioError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+enum class Clock { kLockstep, kRealtime };
+
+/// A timed event of the script: at `at` seconds of state time, select a law, or change the set
+/// point. The controller applies them itself (so lockstep runs repeat bit for bit).
+struct ScenarioEvent {
+  enum class Kind { kSelect, kSetPoint };
+  Kind kind = Kind::kSelect;
+  double at = 0.0;  ///< [s] state time (sim time)
+  std::string law;  ///< kSelect: registry name
+  controller::ParameterValues gains;
+  std::vector<double> set_point;  ///< kSetPoint: [rad], one per joint
+  std::string key;                ///< "events[2]", for messages
+};
+
+/// The `controller:` section. Absent values keep the controller's defaults.
+struct ControllerSection {
+  std::string law;  ///< "" = none (answer unarmed)
+  controller::ParameterValues gains;
+  std::optional<double> state_timeout;    ///< [s]
+  std::optional<double> max_torque_jump;  ///< [N m]
+  std::optional<double> status_period;    ///< [s]
+  std::vector<double> set_point;          ///< [rad]; empty = the first state's q
+};
+
+/// One expected law change, seen in the commands: the first command of `law` answers a state
+/// whose sim time is in [at, at + window].
+struct ExpectedSwap {
+  double at = 0.0;  ///< [s]
+  std::string law;
+};
+
+/// A time window of the run [s]; `to` < 0 means the end.
+struct Window {
+  double from = 0.0;
+  double to = -1.0;
+  double tolerance = 0.0;  ///< lyapunov_non_increasing: allowed rise of V per step, times V(from)
+};
+
+/// The `expect:` section: what the end-to-end test (and the launcher's summary) checks in the
+/// log. Every check is optional; reaching the scenario's duration is always checked.
+struct Expectations {
+  std::optional<double> final_error_below;  ///< [rad] |q - q_set| at the last state (2-norm)
+  std::optional<double> final_speed_below;  ///< [rad/s] |qd| at the last state
+  std::optional<double> peak_torque_below;  ///< [N m] largest |tau_applied| of any joint
+  std::optional<double> peak_torque_above;  ///< [N m] the same, from below (saturation shown)
+  std::optional<double> final_error_above;  ///< [rad] the run must NOT converge (a liability)
+  std::optional<long> max_refusals;         ///< refusal_t messages plus refused selections
+  std::optional<std::vector<ExpectedSwap>> swaps;  ///< exactly these law changes, in order
+  /// [s] 0 (lockstep): a swap is on the first state at or after its time (one step of slack);
+  /// > 0 (realtime): within this much of its time, either side
+  double swap_window = 0.0;
+  std::optional<Window> lyapunov_non_increasing;
+  std::optional<Window> certified;  ///< every LYAPUNOV report in the window is CERT_CERTIFIED
+  [[nodiscard]] int count() const;
+};
+
+struct Scenario {
+  std::string file;  ///< as given
+  std::string name;  ///< `name:` or the file's stem
+  std::string description;
+  std::string seed;   ///< the seed section(s) it demonstrates, e.g. "2.2, eq. 3 and 5"
+  std::string robot;  ///< as written (a shipped name or a .yaml path)
+  model::RobotDescription robot_description;
+  std::string prefix;             ///< channel prefix; "" = the robot's name
+  std::optional<Clock> clock;     ///< absent: the program's default (the launcher: lockstep)
+  double duration = 0.0;          ///< [s] sim time; 0 = not given (until stopped)
+  std::vector<double> initial_q;  ///< [rad]; empty = 0 clamped into the joint ranges
+  bool has_plant_section = false;
+  plant::PlantOptions plant;
+  ControllerSection controller;
+  std::vector<ScenarioEvent> events;  ///< in time order (stable)
+  Expectations expect;
+
+  [[nodiscard]] int dof() const { return robot_description.model.dof(); }
+  [[nodiscard]] const std::string& channel_prefix() const;
+  /// The set point in force at the end: the last set_point event, else controller.set_point,
+  /// else initial_q (empty if none of them is given).
+  [[nodiscard]] std::vector<double> final_set_point() const;
+};
+
+/// Loads and validates a scenario. `robots_dir` is searched first for a shipped robot name (see
+/// model::robot_search_path); a robot given as a .yaml path is relative to the scenario's folder.
+/// `robot_override` (a command line's --robot) replaces the file's robot: key, which may then be
+/// absent. Laws and gains are checked against the controller library's registry and configured
+/// on the robot's model, so a scenario that loads also starts.
+Scenario load_scenario(const std::string& file, const std::string& robots_dir = "",
+                       const std::string& robot_override = "");
+
+/// Parses "name=value" / "name[j]=value" gains as the command lines take them; appends to
+/// `values`. Returns "" or an error text.
+std::string parse_gain(const std::string& text, controller::ParameterValues& values);
+
+}  // namespace arm::launch

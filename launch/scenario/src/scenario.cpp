@@ -1,0 +1,388 @@
+#include "arm/launch/scenario.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+
+#include "arm/controller/registry.hpp"
+#include "arm/model/yaml_reading.hpp"
+
+namespace arm::launch {
+
+namespace {
+
+using model::detail::YamlAt;
+
+constexpr double kMaxDuration = 86400.0;  // [s] a day of sim time: a typo guard, not a limit
+
+[[noreturn]] void fail(const YamlAt& at, const std::string& reason) {
+  throw ScenarioError(fmt::format("{}: key '{}': {}", at.file, at.key, reason));
+}
+
+double positive(const YamlAt& at) {
+  const double v = at.number();
+  if (!(v > 0.0)) fail(at, fmt::format("must be > 0, got {}", v));
+  return v;
+}
+
+double non_negative(const YamlAt& at) {
+  const double v = at.number();
+  if (v < 0.0) fail(at, fmt::format("must be >= 0, got {}", v));
+  return v;
+}
+
+std::vector<double> joint_vector(const YamlAt& at, int dof, const std::string& robot) {
+  if (!at.node.IsSequence()) fail(at, fmt::format("must be a list of {} numbers [rad]", dof));
+  if (static_cast<int>(at.node.size()) != dof) {
+    fail(at,
+         fmt::format("has {} entries but robot '{}' has {} joints", at.node.size(), robot, dof));
+  }
+  std::vector<double> out;
+  for (std::size_t i = 0; i < at.node.size(); ++i) out.push_back(at.at(i).number());
+  return out;
+}
+
+std::string join(const std::vector<std::string>& names) {
+  std::string out;
+  for (const auto& n : names) out += (out.empty() ? "" : ", ") + n;
+  return out;
+}
+
+// "kp" or "kp[2]" -> ("kp", 2) / ("kp", -1); nullopt if malformed.
+std::optional<std::pair<std::string, long>> split_name(const std::string& key) {
+  const auto open = key.find('[');
+  if (open == std::string::npos) return std::make_pair(key, -1L);
+  if (open == 0 || key.back() != ']' || open + 2 >= key.size()) return std::nullopt;
+  const std::string index = key.substr(open + 1, key.size() - open - 2);
+  char* end = nullptr;
+  const long j = std::strtol(index.c_str(), &end, 10);
+  if (end == index.c_str() || *end != '\0' || j < 0) return std::nullopt;
+  return std::make_pair(key.substr(0, open), j);
+}
+
+// gains: {kp: 20, kd: [3, 0.5], K1: [[..], [..]], "kd[1]": 0.5}
+controller::ParameterValues read_gains(const YamlAt& at, const std::string& law, int dof) {
+  if (!at.node.IsMap()) fail(at, "must be a mapping of parameter names to values");
+  const auto created = controller::default_registry().create(law);
+  const auto specs = created->parameter_specs();
+  std::vector<std::string> known;
+  for (const auto& s : specs) known.push_back(s.name);
+  controller::ParameterValues out;
+  for (const auto& kv : at.node) {
+    const std::string name = kv.first.as<std::string>();
+    const YamlAt value = at.child(name);
+    const auto split = split_name(name);
+    if (!split) fail(value, "a parameter name is 'name' or 'name[j]' with a joint index j >= 0");
+    if (std::find(known.begin(), known.end(), split->first) == known.end()) {
+      fail(value, fmt::format("law '{}' has no parameter '{}'; its parameters: {}", law,
+                              split->first, join(known)));
+    }
+    if (split->second >= dof) {
+      fail(value, fmt::format("joint index {} is out of range: the robot has {} joints",
+                              split->second, dof));
+    }
+    std::vector<double>& values = out[name];
+    if (value.node.IsScalar()) {
+      values.push_back(value.number());
+    } else if (value.node.IsSequence()) {
+      for (std::size_t i = 0; i < value.node.size(); ++i) {
+        const YamlAt item = value.at(i);
+        if (item.node.IsSequence()) {  // a matrix row
+          for (std::size_t k = 0; k < item.node.size(); ++k) values.push_back(item.at(k).number());
+        } else {
+          values.push_back(item.number());
+        }
+      }
+      if (values.empty()) fail(value, "is an empty list");
+    } else {
+      fail(value, "must be a number, a list of numbers (per joint) or a list of rows (a matrix)");
+    }
+  }
+  return out;
+}
+
+// The law exists, its gains configure on this robot (the controller node checks the same at
+// start; here the error can name the key).
+void check_law(const YamlAt& law_at, const YamlAt& gains_at, const std::string& law,
+               const controller::ParameterValues& gains, const model::RobotDescription& robot,
+               double dt) {
+  const auto& registry = controller::default_registry();
+  if (!registry.contains(law)) {
+    fail(law_at, fmt::format("unknown law '{}'; known laws: {}", law, join(registry.names())));
+  }
+  auto probe = registry.create(law);
+  controller::ControlContext context;
+  context.model = robot.model;
+  context.robot_model = robot.model;
+  context.dt = dt;
+  const auto r = probe->configure(context, gains);
+  if (!r.ok) fail(gains_at, fmt::format("law '{}' refuses: {}", law, r.reason));
+}
+
+std::optional<Window> read_window(const YamlAt& at, double duration, bool with_tolerance) {
+  Window w;
+  if (at.node.IsScalar()) {
+    if (!at.boolean()) return std::nullopt;
+    return w;
+  }
+  if (with_tolerance) {
+    at.only_keys({"from", "to", "tolerance"});
+  } else {
+    at.only_keys({"from", "to"});
+  }
+  if (at.has("from")) w.from = non_negative(at.child("from"));
+  if (at.has("to")) {
+    w.to = non_negative(at.child("to"));
+    if (w.to < w.from) fail(at.child("to"), fmt::format("is before 'from' ({} s)", w.from));
+  }
+  if (duration > 0.0 && w.from > duration) {
+    fail(at.child("from"), "is after the scenario's duration");
+  }
+  if (with_tolerance && at.has("tolerance")) w.tolerance = non_negative(at.child("tolerance"));
+  return w;
+}
+
+void check_time(const YamlAt& at, double t, double duration) {
+  if (duration > 0.0 && t > duration) {
+    fail(at, fmt::format("{} s is after the scenario's duration ({} s)", t, duration));
+  }
+}
+
+}  // namespace
+
+int Expectations::count() const {
+  return (final_error_below ? 1 : 0) + (final_speed_below ? 1 : 0) + (peak_torque_below ? 1 : 0) +
+         (peak_torque_above ? 1 : 0) + (final_error_above ? 1 : 0) + (max_refusals ? 1 : 0) +
+         (swaps ? 1 : 0) + (lyapunov_non_increasing ? 1 : 0) + (certified ? 1 : 0) + 1;
+}
+
+const std::string& Scenario::channel_prefix() const {
+  return prefix.empty() ? robot_description.model.name : prefix;
+}
+
+std::vector<double> Scenario::final_set_point() const {
+  for (auto it = events.rbegin(); it != events.rend(); ++it) {
+    if (it->kind == ScenarioEvent::Kind::kSetPoint) return it->set_point;
+  }
+  if (!controller.set_point.empty()) return controller.set_point;
+  return initial_q;
+}
+
+std::string parse_gain(const std::string& text, controller::ParameterValues& values) {
+  const auto eq = text.find('=');
+  if (eq == std::string::npos || eq == 0 || eq + 1 == text.size()) {
+    return fmt::format("gain '{}' is not name=value (e.g. kp=20 or kd[1]=0.5)", text);
+  }
+  const std::string name = text.substr(0, eq);
+  const std::string value = text.substr(eq + 1);
+  char* end = nullptr;
+  const double v = std::strtod(value.c_str(), &end);
+  if (end == value.c_str() || *end != '\0') {
+    return fmt::format("gain '{}': '{}' is not a number", text, value);
+  }
+  values[name].push_back(v);
+  return "";
+}
+
+Scenario load_scenario(const std::string& file, const std::string& robots_dir,
+                       const std::string& robot_override) {
+  try {
+    const YamlAt doc = model::detail::load_yaml_file(file);
+    if (!doc.node.IsMap()) {
+      throw ScenarioError(
+          fmt::format("{}: the file must be a YAML mapping (robot:, clock:, ...)", file));
+    }
+    for (const char* k : {"planner", "obstacles", "goal"}) {
+      if (doc.has(k)) {
+        fail(doc.child(k), "not supported yet (planner: issue 7/8); remove it");
+      }
+    }
+    doc.only_keys({"name", "description", "seed", "robot", "prefix", "clock", "duration",
+                   "initial_q", "plant", "controller", "events", "expect"});
+    Scenario s;
+    s.file = file;
+    s.name =
+        doc.has("name") ? doc.child("name").text() : std::filesystem::path(file).stem().string();
+    if (doc.has("description")) s.description = doc.child("description").text();
+    if (doc.has("seed")) s.seed = doc.child("seed").text();
+
+    // robot
+    if (robot_override.empty()) {
+      const YamlAt robot = doc.child("robot");
+      s.robot = robot.text();
+      std::string robot_ref = s.robot;
+      const std::filesystem::path as_path(s.robot);
+      if ((as_path.extension() == ".yaml" || as_path.extension() == ".yml") &&
+          as_path.is_relative()) {
+        robot_ref = (std::filesystem::path(file).parent_path() / as_path).string();
+      }
+      try {
+        s.robot_description = model::load_robot(robot_ref, model::robot_search_path(robots_dir));
+      } catch (const model::ModelError& e) {
+        fail(robot, e.what());
+      }
+    } else {
+      if (doc.has("robot")) (void)doc.child("robot").text();  // still a string
+      s.robot = robot_override;
+      s.robot_description = model::load_robot(robot_override, model::robot_search_path(robots_dir));
+    }
+    const int dof = s.dof();
+    const std::string& robot_name = s.robot_description.model.name;
+
+    if (doc.has("prefix")) s.prefix = doc.child("prefix").text();
+    if (doc.has("clock")) {
+      const YamlAt c = doc.child("clock");
+      const std::string clock = c.text();
+      if (clock == "lockstep") {
+        s.clock = Clock::kLockstep;
+      } else if (clock == "realtime") {
+        s.clock = Clock::kRealtime;
+      } else {
+        fail(c, fmt::format("must be lockstep or realtime, got '{}'", clock));
+      }
+    }
+    if (doc.has("duration")) {
+      const YamlAt duration = doc.child("duration");
+      s.duration = positive(duration);
+      if (s.duration > kMaxDuration) {
+        fail(duration, fmt::format("must be at most {} s, got {}", kMaxDuration, s.duration));
+      }
+    }
+    if (doc.has("initial_q")) s.initial_q = joint_vector(doc.child("initial_q"), dof, robot_name);
+
+    if (doc.has("plant")) {
+      s.has_plant_section = true;
+      try {
+        s.plant = plant::load_plant_options(file, "plant");  // its errors name file and key
+      } catch (const ScenarioError&) {
+        throw;
+      } catch (const std::exception& e) {  // ModelError or PlantError, by plant library version
+        throw ScenarioError(e.what());
+      }
+    }
+
+    if (doc.has("controller")) {
+      const YamlAt c = doc.child("controller");
+      c.only_keys(
+          {"law", "gains", "state_timeout", "max_torque_jump", "status_period", "set_point"});
+      if (c.has("law")) s.controller.law = c.child("law").text();
+      if (c.has("gains") && s.controller.law.empty()) {
+        fail(c.child("gains"), "gains need a law (controller.law)");
+      }
+      if (!s.controller.law.empty()) {
+        const YamlAt law = c.child("law");
+        if (!controller::default_registry().contains(s.controller.law)) {
+          fail(law, fmt::format("unknown law '{}'; known laws: {}", s.controller.law,
+                                join(controller::default_registry().names())));
+        }
+        const YamlAt gains = c.has("gains") ? c.child("gains") : law;
+        if (c.has("gains")) s.controller.gains = read_gains(gains, s.controller.law, dof);
+        check_law(law, gains, s.controller.law, s.controller.gains, s.robot_description,
+                  s.plant.dt);
+      }
+      if (c.has("state_timeout")) s.controller.state_timeout = positive(c.child("state_timeout"));
+      if (c.has("max_torque_jump"))
+        s.controller.max_torque_jump = positive(c.child("max_torque_jump"));
+      if (c.has("status_period")) s.controller.status_period = positive(c.child("status_period"));
+      if (c.has("set_point"))
+        s.controller.set_point = joint_vector(c.child("set_point"), dof, robot_name);
+    }
+
+    if (doc.has("events")) {
+      const YamlAt events = doc.child("events");
+      const std::size_t n = events.sequence_size();
+      for (std::size_t i = 0; i < n; ++i) {
+        const YamlAt e = events.at(i);
+        e.only_keys({"at", "select", "set_point"});
+        ScenarioEvent ev;
+        ev.key = e.key;
+        const YamlAt at = e.child("at");
+        ev.at = non_negative(at);
+        check_time(at, ev.at, s.duration);
+        if (e.has("select") == e.has("set_point")) {
+          fail(e, "an event has exactly one of 'select' and 'set_point'");
+        }
+        if (e.has("select")) {
+          const YamlAt sel = e.child("select");
+          sel.only_keys({"law", "gains"});
+          ev.kind = ScenarioEvent::Kind::kSelect;
+          const YamlAt law = sel.child("law");
+          ev.law = law.text();
+          if (!controller::default_registry().contains(ev.law)) {
+            fail(law, fmt::format("unknown law '{}'; known laws: {}", ev.law,
+                                  join(controller::default_registry().names())));
+          }
+          const YamlAt gains = sel.has("gains") ? sel.child("gains") : law;
+          if (sel.has("gains")) ev.gains = read_gains(gains, ev.law, dof);
+          check_law(law, gains, ev.law, ev.gains, s.robot_description, s.plant.dt);
+        } else {
+          ev.kind = ScenarioEvent::Kind::kSetPoint;
+          ev.set_point = joint_vector(e.child("set_point"), dof, robot_name);
+        }
+        s.events.push_back(std::move(ev));
+      }
+      std::stable_sort(s.events.begin(), s.events.end(),
+                       [](const ScenarioEvent& a, const ScenarioEvent& b) { return a.at < b.at; });
+    }
+
+    if (doc.has("expect")) {
+      const YamlAt x = doc.child("expect");
+      x.only_keys({"final_error_below", "final_error_above", "final_speed_below",
+                   "peak_torque_below", "peak_torque_above", "max_refusals", "swaps", "swap_window",
+                   "lyapunov_non_increasing", "certified"});
+      Expectations& e = s.expect;
+      const bool need_set_point = x.has("final_error_below") || x.has("final_error_above");
+      if (x.has("final_error_below")) e.final_error_below = positive(x.child("final_error_below"));
+      if (x.has("final_error_above")) e.final_error_above = positive(x.child("final_error_above"));
+      if (need_set_point && s.final_set_point().empty()) {
+        fail(x.child(x.has("final_error_below") ? "final_error_below" : "final_error_above"),
+             "needs a set point to measure the error against (controller.set_point, a "
+             "set_point event or initial_q)");
+      }
+      if (x.has("final_speed_below")) e.final_speed_below = positive(x.child("final_speed_below"));
+      if (x.has("peak_torque_below")) e.peak_torque_below = positive(x.child("peak_torque_below"));
+      if (x.has("peak_torque_above")) e.peak_torque_above = positive(x.child("peak_torque_above"));
+      if (x.has("max_refusals")) {
+        const YamlAt m = x.child("max_refusals");
+        const double v = non_negative(m);
+        if (v != std::floor(v)) fail(m, fmt::format("must be a whole number, got {}", v));
+        e.max_refusals = static_cast<long>(v);
+      }
+      if (x.has("swap_window")) e.swap_window = non_negative(x.child("swap_window"));
+      if (x.has("swaps")) {
+        const YamlAt sw = x.child("swaps");
+        std::vector<ExpectedSwap> swaps;
+        const std::size_t n = sw.sequence_size();
+        for (std::size_t i = 0; i < n; ++i) {
+          const YamlAt one = sw.at(i);
+          one.only_keys({"at", "law"});
+          ExpectedSwap es;
+          const YamlAt at = one.child("at");
+          es.at = non_negative(at);
+          check_time(at, es.at, s.duration);
+          const YamlAt law = one.child("law");
+          es.law = law.text();
+          if (!controller::default_registry().contains(es.law)) {
+            fail(law, fmt::format("unknown law '{}'; known laws: {}", es.law,
+                                  join(controller::default_registry().names())));
+          }
+          if (!swaps.empty() && es.at < swaps.back().at) fail(at, "swaps must be in time order");
+          swaps.push_back(es);
+        }
+        e.swaps = swaps;
+      }
+      if (x.has("lyapunov_non_increasing")) {
+        e.lyapunov_non_increasing =
+            read_window(x.child("lyapunov_non_increasing"), s.duration, true);
+      }
+      if (x.has("certified")) e.certified = read_window(x.child("certified"), s.duration, false);
+    }
+    return s;
+  } catch (const model::ModelError& e) {
+    throw ScenarioError(e.what());
+  }
+}
+
+}  // namespace arm::launch

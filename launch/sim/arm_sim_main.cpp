@@ -1,0 +1,169 @@
+// arm-sim: a scenario's plant and controller nodes in one process over memq://, the bus written
+// to an LCM log (lcm-logger's format) by this process. No network: the launcher's --memq.
+//   arm-sim launch/scenarios/hotswap_panda.yaml --log /tmp/run.lcm
+// One thread: PlantNode::run() dispatches every handler (the controller's and the logger's too),
+// as in tests/controller_node/controller_node_memq_test.cpp.
+#include <fmt/format.h>
+
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <cstdio>
+#include <lcm/lcm-cpp.hpp>
+#include <memory>
+#include <string>
+
+#include "arm/launch/scenario.hpp"
+#include "arm/messages/node_support.hpp"
+#include "controller_node.hpp"
+#include "plant_node.hpp"
+#include "scenario_nodes.hpp"
+
+namespace {
+
+// Writes every message on the bus to an LCM log, stamped with the wall clock like lcm-logger.
+class BusLog {
+ public:
+  BusLog(lcm::LCM& lcm, const std::string& path) : file_(path, "w") {
+    if (!file_.good()) return;
+    subscription_ = lcm.subscribe(".*", &BusLog::on_message, this);
+  }
+  [[nodiscard]] bool good() const { return subscription_ != nullptr; }
+  [[nodiscard]] long events() const { return events_; }
+  [[nodiscard]] long failures() const { return failures_; }
+
+ private:
+  void on_message(const lcm::ReceiveBuffer* rbuf, const std::string& channel) {
+    lcm::LogEvent ev{};
+    ev.eventnum = events_;
+    ev.timestamp = std::chrono::duration_cast<std::chrono::microseconds>(
+                       std::chrono::system_clock::now().time_since_epoch())
+                       .count();
+    ev.channel = channel;
+    ev.datalen = static_cast<std::int32_t>(rbuf->data_size);
+    ev.data = rbuf->data;
+    if (file_.writeEvent(&ev) == 0) {
+      ++events_;
+    } else {
+      ++failures_;
+    }
+  }
+
+  lcm::LogFile file_;
+  lcm::Subscription* subscription_ = nullptr;
+  long events_ = 0;
+  long failures_ = 0;
+};
+
+}  // namespace
+
+static int run_sim(int argc, char** argv) {
+  CLI::App app{
+      "A scenario's plant and controller in one process over memq://, logging the bus to an LCM "
+      "log file (the launcher's --memq)."};
+  std::string scenario_file, robots_dir, log_path, clock;
+  double duration = 0.0, progress = 0.0;
+  std::int64_t plant_id = 0, controller_id = 0;
+  bool quiet = false;
+  app.add_option("scenario", scenario_file, "scenario YAML file")->required();
+  app.add_option("--robots-dir", robots_dir, "extra directory to search for robot files");
+  app.add_option("--log", log_path, "LCM log file to write (default: none)");
+  app.add_option("--duration", duration, "[s] sim time (default: the scenario's)")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--clock", clock, "lockstep or realtime (default: the scenario's, else lockstep)")
+      ->check(CLI::IsMember({"realtime", "lockstep"}));
+  app.add_option("--progress", progress, "[s] wall time between progress lines on stderr; 0 = none")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--plant-sender-id", plant_id, "fix the plant's session id (> 0)")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--controller-sender-id", controller_id, "fix the controller's session id (> 0)")
+      ->check(CLI::PositiveNumber);
+  app.add_flag("--quiet", quiet, "no refusal lines on stderr");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() == 0) return app.exit(e);
+    fmt::print(stderr, "arm-sim: error: {} (arm-sim --help shows the options)\n", e.what());
+    return 2;
+  }
+  arm::launch::Scenario s;
+  try {
+    s = arm::launch::load_scenario(scenario_file, robots_dir);
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "arm-sim: error: {}\n", e.what());
+    return 2;
+  }
+  if (!clock.empty()) {
+    s.clock = clock == "lockstep" ? arm::launch::Clock::kLockstep : arm::launch::Clock::kRealtime;
+  }
+  if (!s.clock) s.clock = arm::launch::Clock::kLockstep;
+  if (duration > 0.0) s.duration = duration;
+  if (!(s.duration > 0.0)) {
+    fmt::print(stderr,
+               "arm-sim: error: {}: no duration (give duration: in the file or --duration)\n",
+               s.file);
+    return 2;
+  }
+
+  arm::messages::install_stop_handler(nullptr, nullptr);
+  lcm::LCM lcm("memq://");
+  if (!lcm.good()) {
+    fmt::print(stderr, "arm-sim: error: cannot open LCM at memq://\n");
+    return 3;
+  }
+  std::unique_ptr<BusLog> log;
+  if (!log_path.empty()) {
+    log = std::make_unique<BusLog>(lcm, log_path);
+    if (!log->good()) {
+      fmt::print(stderr, "arm-sim: error: cannot write the log file '{}'\n", log_path);
+      return 2;
+    }
+  }
+  arm::controller::ControllerNodeOptions copt;
+  copt.sender_id = controller_id;
+  copt.log = !quiet;
+  copt = arm::launch::controller_options(s, copt);
+  arm::plant::PlantNodeOptions popt;
+  popt.sender_id = plant_id;
+  popt.log_refusals = !quiet;
+  popt.progress_interval = progress;
+  popt.resend_interval = 1.0;  // memq loses nothing
+  popt = arm::launch::plant_node_options(s, popt);
+  std::unique_ptr<arm::controller::ControllerNode> controller;
+  std::unique_ptr<arm::plant::PlantNode> plant;
+  try {
+    controller = std::make_unique<arm::controller::ControllerNode>(lcm, s.robot_description, copt);
+    plant = std::make_unique<arm::plant::PlantNode>(lcm, s.robot_description, s.plant, popt);
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "arm-sim: error: {}\n", e.what());
+    return 2;
+  }
+  fmt::print(stderr, "{}\n{}\n", controller->banner(), plant->banner());
+  arm::messages::install_stop_handler(
+      [](void* p) { static_cast<arm::plant::PlantNode*>(p)->request_stop(); }, plant.get());
+  const int rc = plant->run();
+  arm::messages::remove_stop_handler();
+  // The plant's last state (and what answers it) is still queued on memq://: deliver it, so the
+  // log ends with the state at the scenario's duration.
+  for (int k = 0; k < 1000 && lcm.handleTimeout(0) > 0; ++k) {
+  }
+  const char* signalled = arm::messages::stop_signalled() ? " (stopped by signal)" : "";
+  fmt::print(stderr, "{}{}\n{}{}\n", plant->summary_line(), signalled, controller->summary_line(),
+             signalled);
+  if (log) {
+    fmt::print(stderr, "arm-sim: wrote {} events to {}{}\n", log->events(), log_path,
+               log->failures() > 0 ? fmt::format(" ({} writes failed)", log->failures()) : "");
+    if (log->failures() > 0) return 3;
+  }
+  return rc;
+}
+
+int main(int argc, char** argv) {
+  try {
+    return run_sim(argc, argv);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "arm-sim: error: %s\n", e.what());
+  } catch (...) {
+    std::fputs("arm-sim: error: unknown exception\n", stderr);
+  }
+  return 3;
+}

@@ -1,0 +1,396 @@
+#include "run_report.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <lcm/lcm-cpp.hpp>
+#include <limits>
+#include <set>
+
+#include "arm/messages/decode.hpp"
+#include "arm_msgs/arm_command_t.hpp"
+#include "arm_msgs/arm_state_t.hpp"
+#include "arm_msgs/controller_status_t.hpp"
+#include "arm_msgs/lyapunov_report_t.hpp"
+#include "arm_msgs/refusal_t.hpp"
+
+namespace arm::launch {
+
+namespace {
+
+// The header fields every message starts with, after the 8-byte fingerprint (big-endian).
+bool header(const lcm::LogEvent& ev, std::int64_t& sender, std::int64_t& seq) {
+  if (ev.datalen < 32) return false;
+  const auto* b = static_cast<const std::uint8_t*>(ev.data);
+  auto be64 = [&](int off) {
+    std::uint64_t v = 0;
+    for (int i = 0; i < 8; ++i) v = (v << 8U) | b[off + i];
+    return static_cast<std::int64_t>(v);
+  };
+  sender = be64(16);
+  seq = be64(24);
+  return true;
+}
+
+template <typename T>
+std::optional<T> decode(const lcm::LogEvent& ev) {
+  return messages::decode<T>(ev.data, ev.datalen);
+}
+
+std::string vec(const std::vector<double>& v) {
+  std::string out = "[";
+  for (std::size_t i = 0; i < v.size(); ++i) out += fmt::format("{}{:.4g}", i ? ", " : "", v[i]);
+  return out + "]";
+}
+
+double distance(const std::vector<double>& a, const std::vector<double>& b) {
+  double sum = 0.0;
+  for (std::size_t i = 0; i < a.size() && i < b.size(); ++i) sum += (a[i] - b[i]) * (a[i] - b[i]);
+  return std::sqrt(sum);
+}
+
+double norm(const std::vector<double>& a) {
+  double sum = 0.0;
+  for (double x : a) sum += x * x;
+  return std::sqrt(sum);
+}
+
+bool in_window(const Window& w, double t) {
+  return t >= w.from - 1e-9 && (w.to < 0.0 || t <= w.to + 1e-9);
+}
+
+}  // namespace
+
+RunReport read_run(const Scenario& s, const std::string& log) {
+  RunReport r;
+  r.log = log;
+  r.dt = s.plant.dt;
+  lcm::LogFile file(log, "r");
+  if (!file.good()) throw ScenarioError(fmt::format("cannot read the log file '{}'", log));
+  const std::string p = s.channel_prefix() + "/";
+  const std::string ch_state = p + "ARM_STATE", ch_command = p + "ARM_COMMAND",
+                    ch_status = p + "CONTROLLER_STATUS", ch_lyapunov = p + "LYAPUNOV",
+                    ch_refusal = p + "REFUSAL";
+  std::map<std::string, std::map<std::int64_t, std::set<std::int64_t>>> seen;
+  // sim time of each state, by (plant session, seq), to place commands and reports in sim time
+  std::map<std::pair<std::int64_t, std::int64_t>, double> state_time;
+  std::int64_t plant_session = 0;
+  std::string law;  // law of the newest armed command
+  std::set<std::pair<std::int64_t, std::int64_t>> refusals_seen;
+  std::int64_t status_seq = -1;
+  // The sim time of state `seq`: exact if the log holds it, else (a state the logger missed)
+  // from the newest logged state, at one step per seq (lockstep; realtime states may skip steps,
+  // which makes this an estimate that is never late).
+  std::int64_t known_seq = -1;
+  double known_t = 0.0;
+  auto time_of = [&](std::int64_t sender, std::int64_t seq) {
+    const auto it = state_time.find({sender, seq});
+    if (it != state_time.end()) return it->second;
+    if (known_seq < 0) return 0.0;
+    return known_t + static_cast<double>(seq - known_seq) * r.dt;
+  };
+  // Evidence of the end and of each swap comes from three channels (states, commands, Lyapunov
+  // reports), so one datagram the logger dropped does not hide it.
+  std::map<std::string, double> law_first_seen;  // law -> earliest sim time on any channel
+  std::vector<std::string> law_order;
+  auto saw_law = [&](const std::string& name, double t) {
+    if (name.empty()) return;
+    auto it = law_first_seen.find(name);
+    if (it == law_first_seen.end()) {
+      law_first_seen[name] = t;
+      law_order.push_back(name);
+    } else {
+      it->second = std::min(it->second, t);
+    }
+  };
+  while (const lcm::LogEvent* ev = file.readNextEvent()) {
+    ++r.events;
+    std::int64_t sender = 0, seq = 0;
+    if (!header(*ev, sender, seq)) continue;
+    if (ev->channel.rfind(p, 0) != 0) continue;  // another arm's channel
+    auto& stats = r.channels[ev->channel][sender];
+    ++stats.events;
+    if (seen[ev->channel][sender].insert(seq).second) {
+      ++stats.unique;
+      stats.first_seq = stats.first_seq < 0 ? seq : std::min(stats.first_seq, seq);
+      stats.last_seq = std::max(stats.last_seq, seq);
+    } else if (ev->channel == ch_state || ev->channel == ch_command) {
+      continue;  // a lockstep re-send: same content
+    }
+    if (ev->channel == ch_state) {
+      const auto m = decode<arm_msgs::arm_state_t>(*ev);
+      if (!m) {
+        ++r.undecodable;
+        continue;
+      }
+      const double t = static_cast<double>(m->sim_utime) * 1e-6;
+      state_time[{m->sender_id, m->seq}] = t;
+      known_seq = m->seq;
+      known_t = t;
+      if (m->sender_id != plant_session) {  // a new plant session: count from here
+        plant_session = m->sender_id;
+        r.states = 0;
+        r.first_t = t;
+      }
+      ++r.states;
+      r.last_t = std::max(r.last_t, t);
+      if (t >= r.final_state_t) {
+        r.final_state_t = t;
+        r.final_q = m->q;
+        r.final_qd = m->qd;
+      }
+      for (std::size_t j = 0; j < m->tau_applied.size(); ++j) {
+        const double a = std::abs(m->tau_applied[j]);
+        if (std::isfinite(a) && a > r.peak_torque) {
+          r.peak_torque = a;
+          r.peak_joint = static_cast<int>(j);
+          r.peak_t = t;
+        }
+      }
+    } else if (ev->channel == ch_command) {
+      const auto m = decode<arm_msgs::arm_command_t>(*ev);
+      if (!m) {
+        ++r.undecodable;
+        continue;
+      }
+      const double t = time_of(m->state_sender_id, m->state_seq);
+      r.last_t = std::max(r.last_t, t);
+      if (!m->armed) continue;
+      if (law.empty()) r.initial_law = m->law_name;
+      saw_law(m->law_name, t);
+      law = m->law_name;
+    } else if (ev->channel == ch_status) {
+      const auto m = decode<arm_msgs::controller_status_t>(*ev);
+      if (!m) {
+        ++r.undecodable;
+        continue;
+      }
+      if (m->seq > status_seq) {
+        status_seq = m->seq;
+        r.selections_refused = m->num_refused;
+        r.last_selection_refusal = m->last_refusal_reason;
+        r.controller_swaps = m->num_swaps;
+      }
+    } else if (ev->channel == ch_lyapunov) {
+      const auto m = decode<arm_msgs::lyapunov_report_t>(*ev);
+      if (!m) {
+        ++r.undecodable;
+        continue;
+      }
+      LyapunovSample l;
+      l.t = time_of(plant_session, m->state_seq);
+      r.last_t = std::max(r.last_t, l.t);
+      saw_law(m->law_name, l.t);
+      l.v = m->v;
+      l.continuous = std::isfinite(m->vdot_measured);
+      l.status = m->status;
+      l.law = m->law_name;
+      l.reason = m->reason;
+      r.lyapunov.push_back(std::move(l));
+    } else if (ev->channel == ch_refusal) {
+      const auto m = decode<arm_msgs::refusal_t>(*ev);
+      if (!m) {
+        ++r.undecodable;
+        continue;
+      }
+      if (!refusals_seen.insert({m->sender_id, m->seq}).second) continue;
+      ++r.refusal_messages;
+      ++r.refusals_by_node[m->node_name];
+      if (r.first_refusal.empty()) {
+        r.first_refusal = fmt::format("{} on {}: {}{}", m->node_name, m->channel,
+                                      m->field.empty() ? "" : m->field + ": ", m->reason);
+      }
+    }
+  }
+  // (lcm::LogFile stops at the end or at the first incomplete event: a cut log reads up to it.)
+  // Swaps: each law after the first, at the earliest time any channel showed it. (A law selected
+  // twice shows once; the scenarios' swap lists name distinct laws.)
+  for (std::size_t i = 1; i < law_order.size(); ++i) {
+    r.swaps.push_back({law_first_seen[law_order[i]], law_order[i - 1], law_order[i]});
+  }
+  if (r.initial_law.empty() && !law_order.empty()) r.initial_law = law_order.front();
+  return r;
+}
+
+std::vector<CheckResult> check_expectations(const Scenario& s, const RunReport& r) {
+  std::vector<CheckResult> out;
+  const Expectations& e = s.expect;
+  const double end = s.duration;
+  {
+    CheckResult c;
+    c.name = fmt::format("the run reached its duration ({} s)", end);
+    c.pass = r.last_t >= end - 0.5 * r.dt;
+    c.detail = r.last_t < 0.0 ? "no ARM_STATE in the log"
+                              : fmt::format(
+                                    "last evidence at t = {:.4f} s, last logged state at "
+                                    "{:.4f} s, {} states",
+                                    r.last_t, r.final_state_t, r.states);
+    out.push_back(c);
+  }
+  const std::vector<double> target = s.final_set_point();
+  const double error = distance(r.final_q, target);
+  if (e.final_error_below) {
+    CheckResult c;
+    c.name = fmt::format("final_error_below {} rad", *e.final_error_below);
+    c.pass = !r.final_q.empty() && error < *e.final_error_below;
+    c.detail = fmt::format("|q - q_set| = {:.3g} rad", error);
+    out.push_back(c);
+  }
+  if (e.final_error_above) {
+    CheckResult c;
+    c.name = fmt::format("final_error_above {} rad", *e.final_error_above);
+    c.pass = !r.final_q.empty() && error > *e.final_error_above;
+    c.detail = fmt::format("|q - q_set| = {:.3g} rad", error);
+    out.push_back(c);
+  }
+  if (e.final_speed_below) {
+    CheckResult c;
+    c.name = fmt::format("final_speed_below {} rad/s", *e.final_speed_below);
+    c.pass = !r.final_qd.empty() && norm(r.final_qd) < *e.final_speed_below;
+    c.detail = fmt::format("|qd| = {:.3g} rad/s", norm(r.final_qd));
+    out.push_back(c);
+  }
+  if (e.peak_torque_below) {
+    CheckResult c;
+    c.name = fmt::format("peak_torque_below {} N m", *e.peak_torque_below);
+    c.pass = r.peak_torque < *e.peak_torque_below;
+    c.detail = fmt::format("peak |tau_applied| = {:.4g} N m", r.peak_torque);
+    out.push_back(c);
+  }
+  if (e.peak_torque_above) {
+    CheckResult c;
+    c.name = fmt::format("peak_torque_above {} N m", *e.peak_torque_above);
+    c.pass = r.peak_torque > *e.peak_torque_above;
+    c.detail = fmt::format("peak |tau_applied| = {:.4g} N m", r.peak_torque);
+    out.push_back(c);
+  }
+  if (e.max_refusals) {
+    CheckResult c;
+    const std::int64_t n = r.refusal_messages + r.selections_refused;
+    c.name = fmt::format("max_refusals {}", *e.max_refusals);
+    c.pass = n <= *e.max_refusals;
+    c.detail = fmt::format("{} refusal messages, {} selections refused{}", r.refusal_messages,
+                           r.selections_refused,
+                           r.first_refusal.empty() ? "" : "; first: " + r.first_refusal);
+    out.push_back(c);
+  }
+  if (e.swaps) {
+    CheckResult c;
+    const double window = e.swap_window > 0.0 ? e.swap_window : r.dt;
+    std::string want, got;
+    for (const auto& w : *e.swaps)
+      want += fmt::format("{}{} at {} s", want.empty() ? "" : ", ", w.law, w.at);
+    for (const auto& g : r.swaps)
+      got += fmt::format("{}{} at {:.4f} s", got.empty() ? "" : ", ", g.to, g.t);
+    c.name = fmt::format("swaps [{}] (each within {} s)", want.empty() ? "none" : want, window);
+    c.pass = e.swaps->size() == r.swaps.size();
+    for (std::size_t i = 0; c.pass && i < r.swaps.size(); ++i) {
+      const auto& w = (*e.swaps)[i];
+      const auto& g = r.swaps[i];
+      // lockstep: exactly the first state at or after `at` (one step of slack); realtime
+      // (swap_window given): within the window on either side, since the request's wall time
+      // was converted from sim time while the realtime loop's lag drifts by a step or so.
+      const double early = e.swap_window > 0.0 ? e.swap_window : 1e-9;
+      c.pass = g.to == w.law && g.t >= w.at - early && g.t <= w.at + window + 1e-9;
+    }
+    c.detail = fmt::format("seen in the commands: [{}]", got.empty() ? "none" : got);
+    out.push_back(c);
+  }
+  if (e.lyapunov_non_increasing) {
+    const Window& w = *e.lyapunov_non_increasing;
+    CheckResult c;
+    c.name =
+        fmt::format("lyapunov_non_increasing from {} s to {} (rise per step <= {} V(from))", w.from,
+                    w.to < 0 ? std::string("the end") : fmt::format("{} s", w.to), w.tolerance);
+    double v0 = std::numeric_limits<double>::quiet_NaN(), worst = 0.0, worst_t = 0.0;
+    std::size_t n = 0;
+    const LyapunovSample* prev = nullptr;
+    for (const auto& l : r.lyapunov) {
+      if (!in_window(w, l.t)) {
+        prev = nullptr;
+        continue;
+      }
+      if (std::isnan(v0)) v0 = l.v;
+      if (prev != nullptr && l.continuous && prev->law == l.law) {
+        ++n;
+        if (l.v - prev->v > worst) {
+          worst = l.v - prev->v;
+          worst_t = l.t;
+        }
+      }
+      prev = &l;
+    }
+    const double allowed = w.tolerance * (std::isfinite(v0) ? v0 : 0.0);
+    c.pass = n > 0 && worst <= allowed;
+    c.detail = n == 0 ? "no LYAPUNOV reports in the window"
+                      : fmt::format(
+                            "{} steps, V(from) = {:.4g}, largest rise {:.3g} at t = {:.4f} s "
+                            "(allowed {:.3g})",
+                            n, v0, worst, worst_t, allowed);
+    out.push_back(c);
+  }
+  if (e.certified) {
+    const Window& w = *e.certified;
+    CheckResult c;
+    c.name = fmt::format("certified from {} s to {}", w.from,
+                         w.to < 0 ? std::string("the end") : fmt::format("{} s", w.to));
+    std::size_t n = 0;
+    const LyapunovSample* bad = nullptr;
+    for (const auto& l : r.lyapunov) {
+      if (!in_window(w, l.t)) continue;
+      ++n;
+      if (l.status != arm_msgs::lyapunov_report_t::CERT_CERTIFIED && bad == nullptr) bad = &l;
+    }
+    c.pass = n > 0 && bad == nullptr;
+    c.detail = n == 0           ? "no LYAPUNOV reports in the window"
+               : bad == nullptr ? fmt::format("{} reports, all CERT_CERTIFIED", n)
+                                : fmt::format("not certified at t = {:.4f} s ({}): {}", bad->t,
+                                              bad->law, bad->reason);
+    out.push_back(c);
+  }
+  return out;
+}
+
+std::string format_summary(const Scenario& s, const RunReport& r) {
+  std::string out;
+  out += fmt::format("scenario {}{}: log {} ({} events{})\n", s.name,
+                     s.seed.empty() ? "" : " (seed " + s.seed + ")", r.log, r.events,
+                     r.undecodable > 0 ? fmt::format(", {} undecodable", r.undecodable) : "");
+  if (r.last_t < 0.0) {
+    out += "  no ARM_STATE in the log\n";
+  } else {
+    out += fmt::format("  states: {} logged from t = {:.3f} s to {:.3f} s\n", r.states, r.first_t,
+                       r.final_state_t);
+    const auto target = s.final_set_point();
+    if (!target.empty()) {
+      out += fmt::format("  final error |q - q_set| = {:.3g} rad (q_set {}), |qd| = {:.3g} rad/s\n",
+                         distance(r.final_q, target), vec(target), norm(r.final_qd));
+    } else {
+      out += fmt::format("  final q {}, |qd| = {:.3g} rad/s\n", vec(r.final_q), norm(r.final_qd));
+    }
+    out += fmt::format("  peak torque {:.4g} N m (joint {} at t = {:.3f} s)\n", r.peak_torque,
+                       r.peak_joint, r.peak_t);
+  }
+  out += fmt::format("  law: {}", r.initial_law.empty() ? "none (unarmed)" : r.initial_law);
+  for (const auto& w : r.swaps) out += fmt::format(", t = {:.3f} s -> {}", w.t, w.to);
+  out += fmt::format(" ({} swaps)\n", r.swaps.size());
+  out += fmt::format("  refusals: {} messages", r.refusal_messages);
+  for (const auto& [node, n] : r.refusals_by_node) out += fmt::format(", {} from {}", n, node);
+  out += fmt::format("; selections refused {}\n", r.selections_refused);
+  if (!r.first_refusal.empty()) out += fmt::format("  first refusal: {}\n", r.first_refusal);
+  if (r.selections_refused > 0 && !r.last_selection_refusal.empty()) {
+    out += fmt::format("  last refused selection: {}\n", r.last_selection_refusal);
+  }
+  out += fmt::format("  {:<34} {:>20} {:>8} {:>8} {:>6} {:>8}\n", "channel (in the log)", "sender",
+                     "sent", "logged", "lost", "re-sent");
+  for (const auto& [channel, senders] : r.channels) {
+    for (const auto& [sender, st] : senders) {
+      out += fmt::format("  {:<34} {:>20} {:>8} {:>8} {:>6} {:>8}\n", channel, sender, st.sent(),
+                         st.unique, st.lost(), st.resent());
+    }
+  }
+  return out;
+}
+
+}  // namespace arm::launch

@@ -1,0 +1,79 @@
+// What a run did, read back from its LCM log (lcm-logger's format): the final state, peak torque,
+// law swaps, refusals, the Lyapunov reports, and messages per channel and sender (seq gaps are
+// messages the logger did not get). Then the scenario's expect: checks against it. Used by
+// arm-scenario report (the launcher's summary) and by the end-to-end tests.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "arm/launch/scenario.hpp"
+
+namespace arm::launch {
+
+struct ChannelSenderStats {
+  std::int64_t events = 0;      ///< events in the log
+  std::int64_t unique = 0;      ///< distinct seqs
+  std::int64_t first_seq = -1;  ///< lowest seq seen
+  std::int64_t last_seq = -1;   ///< highest seq seen
+  [[nodiscard]] std::int64_t sent() const { return last_seq - first_seq + 1; }
+  [[nodiscard]] std::int64_t lost() const { return sent() - unique; }
+  [[nodiscard]] std::int64_t resent() const { return events - unique; }
+};
+
+struct SwapSeen {
+  double t = 0.0;  ///< [s] sim time of the state the first command of the new law answers
+  std::string from, to;
+};
+
+struct LyapunovSample {
+  double t = 0.0;  ///< [s] sim time
+  double v = 0.0;
+  bool continuous = false;  ///< vdot_measured finite: no swap, reset or reference change before it
+  int status = 0;
+  std::string law, reason;
+};
+
+struct RunReport {
+  std::string log;
+  std::int64_t events = 0;
+  std::int64_t undecodable = 0;  ///< events on a known channel that did not decode
+  std::map<std::string, std::map<std::int64_t, ChannelSenderStats>> channels;
+  std::int64_t states = 0;      ///< distinct states of the last plant session
+  double first_t = 0.0;         ///< [s] sim time of the first logged state
+  double final_state_t = -1.0;  ///< [s] of the last logged state (final_q, final_qd)
+  double last_t = -1.0;         ///< [s] latest sim time any message shows (state, command, report)
+  std::vector<double> final_q, final_qd;
+  double peak_torque = 0.0;  ///< [N m] largest |tau_applied|
+  int peak_joint = -1;
+  double peak_t = 0.0;
+  std::string initial_law;  ///< law of the first armed command
+  std::vector<SwapSeen> swaps;
+  std::int64_t refusal_messages = 0;
+  std::map<std::string, std::int64_t> refusals_by_node;
+  std::string first_refusal;            ///< "arm-plant on x/ARM_COMMAND: field: reason"
+  std::int64_t selections_refused = 0;  ///< the controller's last status' num_refused
+  std::string last_selection_refusal;
+  std::int64_t controller_swaps = -1;  ///< the controller's last status' num_swaps; -1: no status
+  std::vector<LyapunovSample> lyapunov;
+  double dt = 1e-3;  ///< [s] the plant's step (from the scenario)
+};
+
+/// Reads the log. Throws ScenarioError if it cannot be opened.
+RunReport read_run(const Scenario& s, const std::string& log);
+
+struct CheckResult {
+  std::string name;  ///< "final_error_below 0.001 rad"
+  bool pass = false;
+  std::string detail;  ///< what was measured
+};
+
+/// Evaluates the scenario's expect: section (plus "the run reached its duration").
+std::vector<CheckResult> check_expectations(const Scenario& s, const RunReport& r);
+
+/// The human summary: final error, peak torque, swaps, refusals, messages per channel, log path.
+std::string format_summary(const Scenario& s, const RunReport& r);
+
+}  // namespace arm::launch

@@ -1,0 +1,18 @@
+// A scenario's settings as the nodes' options: shared by arm-plant, arm-controller and arm-sim,
+// so the three run a scenario the same way.
+#pragma once
+
+#include "arm/launch/scenario.hpp"
+#include "controller_node.hpp"
+#include "plant_node.hpp"
+
+namespace arm::launch {
+
+/// prefix, clock, dt (the plant's, the control period), law, gains, state timeout, torque-jump
+/// bound, status period, set point and the timed events (origin "file: events[i]").
+controller::ControllerNodeOptions controller_options(const Scenario& s,
+                                                     controller::ControllerNodeOptions base = {});
+/// prefix, clock, duration, initial_q (the rest of `base` is kept).
+plant::PlantNodeOptions plant_node_options(const Scenario& s, plant::PlantNodeOptions base = {});
+
+}  // namespace arm::launch

@@ -1,0 +1,15 @@
+# Tests of the scenario files, the launcher and armctl. Included from tests/CMakeLists.txt
+# (include(launch/CMakeLists.txt)); paths are given from this file's directory.
+set(_ln ${CMAKE_CURRENT_LIST_DIR})
+arm_add_test(scenario_loader_test SOURCES ${_ln}/scenario_loader_test.cpp LIBS arm_scenario)
+
+# Every shipped scenario through the launcher in a network namespace (and the flagship over
+# memq://), each checked against its expect: section from the log.
+add_test(NAME launch_scenarios_netns_test
+         COMMAND ${_ln}/launch_scenarios_netns_test.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+set_tests_properties(launch_scenarios_netns_test PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+
+# armctl on a running (realtime) system: select --at T, and the log shows the swap at T.
+add_test(NAME armctl_swap_netns_test
+         COMMAND ${_ln}/armctl_swap_netns_test.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+set_tests_properties(armctl_swap_netns_test PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120)

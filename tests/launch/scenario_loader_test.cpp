@@ -1,0 +1,190 @@
+// The scenario loader: every shipped scenario loads; every bad input is refused with an error
+// that names the file, the key and the reason.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "arm/launch/scenario.hpp"
+
+namespace arm::launch {
+namespace {
+
+namespace fs = std::filesystem;
+
+const fs::path kScenarios = fs::path(ARM_SHARE_DIR) / "scenarios";
+
+TEST(ScenarioLoader, EveryShippedScenarioLoadsAndStatesAnOutcome) {
+  int n = 0;
+  for (const auto& entry : fs::directory_iterator(kScenarios)) {
+    if (entry.path().extension() != ".yaml") continue;
+    SCOPED_TRACE(entry.path().string());
+    const Scenario s = load_scenario(entry.path().string());
+    EXPECT_FALSE(s.seed.empty()) << "a shipped scenario names the seed section it demonstrates";
+    EXPECT_GT(s.duration, 0.0);
+    EXPECT_TRUE(s.clock.has_value());
+    EXPECT_GT(s.expect.count(), 1) << "a shipped scenario states its expected outcome";
+    ++n;
+  }
+  EXPECT_GE(n, 5);
+}
+
+TEST(ScenarioLoader, FlagshipReadsEverySection) {
+  const Scenario s = load_scenario((kScenarios / "hotswap_panda.yaml").string());
+  EXPECT_EQ(s.robot_description.model.name, "panda");
+  EXPECT_EQ(s.dof(), 7);
+  EXPECT_EQ(*s.clock, Clock::kLockstep);
+  EXPECT_DOUBLE_EQ(s.duration, 6.0);
+  EXPECT_FALSE(s.plant.motors);
+  EXPECT_DOUBLE_EQ(s.plant.fallback.kp, 50.0);
+  EXPECT_EQ(s.controller.law, "pd_gravity");
+  ASSERT_EQ(s.controller.gains.at("kp").size(), 7U);
+  ASSERT_EQ(s.events.size(), 2U);
+  EXPECT_EQ(s.events[0].kind, ScenarioEvent::Kind::kSelect);
+  EXPECT_EQ(s.events[0].law, "computed_torque");
+  EXPECT_DOUBLE_EQ(s.events[0].at, 2.0);
+  EXPECT_EQ(s.events[1].kind, ScenarioEvent::Kind::kSetPoint);
+  EXPECT_EQ(s.final_set_point(), s.events[1].set_point);
+  ASSERT_TRUE(s.expect.swaps);
+  EXPECT_EQ(s.expect.swaps->size(), 1U);
+}
+
+struct Bad {
+  const char* what;
+  std::string yaml;
+  std::vector<std::string> says;  // substrings of the error besides the file name
+};
+
+class BadScenario : public ::testing::TestWithParam<Bad> {};
+
+TEST_P(BadScenario, ErrorNamesFileKeyAndReason) {
+  const Bad& b = GetParam();
+  const fs::path file =
+      fs::temp_directory_path() / ("arm_bad_scenario_" + std::string(b.what) + ".yaml");
+  {
+    std::ofstream out(file);
+    out << b.yaml;
+  }
+  try {
+    (void)load_scenario(file.string());
+    ADD_FAILURE() << b.what << ": accepted";
+  } catch (const ScenarioError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find(file.string()), std::string::npos) << msg;
+    for (const auto& s : b.says)
+      EXPECT_NE(msg.find(s), std::string::npos) << "'" << s << "' not in: " << msg;
+  }
+  fs::remove(file);
+}
+
+const std::string kHead = "robot: planar_2link\nclock: lockstep\nduration: 1.0\n";
+
+INSTANTIATE_TEST_SUITE_P(
+    Cases, BadScenario,
+    ::testing::Values(
+        Bad{"unknown_top_key", kHead + "speed: 3\n", {"'speed'", "unknown key", "allowed here"}},
+        Bad{"no_robot", "duration: 1\n", {"'robot'", "missing"}},
+        Bad{"unknown_robot", "robot: r2d2\nduration: 1\n", {"'robot'", "unknown robot 'r2d2'"}},
+        Bad{"bad_clock", "robot: planar_2link\nclock: fast\n", {"'clock'", "lockstep or realtime"}},
+        Bad{"negative_duration", "robot: planar_2link\nduration: -1\n", {"'duration'", "> 0"}},
+        Bad{"duration_text",
+            "robot: planar_2link\nduration: long\n",
+            {"'duration'", "finite number"}},
+        Bad{"initial_q_size",
+            kHead + "initial_q: [0.1]\n",
+            {"'initial_q'", "1 entries", "2 joints"}},
+        Bad{"plant_key", kHead + "plant: {dtt: 0.001}\n", {"'plant.dtt'", "unknown key"}},
+        Bad{"plant_dt", kHead + "plant: {dt: 1.0}\n", {"'plant.dt'", "(0, 0.1]"}},
+        Bad{"controller_key",
+            kHead + "controller: {lw: pd_gravity}\n",
+            {"'controller.lw'", "unknown key"}},
+        Bad{"unknown_law",
+            kHead + "controller: {law: magic}\n",
+            {"'controller.law'", "unknown law 'magic'", "pd_gravity"}},
+        Bad{"unknown_gain",
+            kHead + "controller: {law: pd_gravity, gains: {kq: 3}}\n",
+            {"'controller.gains.kq'", "no parameter 'kq'", "kp, kd"}},
+        Bad{"gain_index",
+            kHead + "controller: {law: pd_setpoint, gains: {\"kp[5]\": 3}}\n",
+            {"'controller.gains.kp[5]'", "out of range"}},
+        Bad{"gain_value",
+            kHead + "controller: {law: pd_gravity, gains: {kp: -3}}\n",
+            {"'controller.gains'", "refuses", "kp"}},
+        Bad{"gains_without_law",
+            kHead + "controller: {gains: {kp: 3}}\n",
+            {"'controller.gains'", "need a law"}},
+        Bad{"law_robot",
+            kHead + "controller: {law: pole_placement}\n",
+            {"'controller.law'", "refuses"}},
+        Bad{"set_point_size",
+            kHead + "controller: {law: pd_gravity, set_point: [1, 2, 3]}\n",
+            {"'controller.set_point'", "3 entries"}},
+        Bad{"timeout",
+            kHead + "controller: {state_timeout: 0}\n",
+            {"'controller.state_timeout'", "> 0"}},
+        Bad{"event_both",
+            kHead + "events:\n  - {at: 0.5, set_point: [0, 0], select: {law: pd_gravity}}\n",
+            {"'events[0]'", "exactly one of"}},
+        Bad{"event_late",
+            kHead + "events:\n  - {at: 5, set_point: [0, 0]}\n",
+            {"'events[0].at'", "after the scenario's duration"}},
+        Bad{"event_key",
+            kHead + "events:\n  - {when: 0.5, set_point: [0, 0]}\n",
+            {"'events[0].when'", "unknown key"}},
+        Bad{"event_law",
+            kHead + "events:\n  - {at: 0.5, select: {law: nope}}\n",
+            {"'events[0].select.law'", "unknown law"}},
+        Bad{"event_gain",
+            kHead + "events:\n  - {at: 0.5, select: {law: computed_torque, gains: {kp: 0}}}\n",
+            {"'events[0].select.gains'", "refuses"}},
+        Bad{"events_not_list", kHead + "events: {at: 1}\n", {"'events'", "must be a list"}},
+        Bad{"expect_key",
+            kHead + "expect: {final_err: 1}\n",
+            {"'expect.final_err'", "unknown key"}},
+        Bad{"expect_no_set_point",
+            kHead + "expect: {final_error_below: 0.1}\n",
+            {"'expect.final_error_below'", "needs a set point"}},
+        Bad{"expect_swap_law",
+            kHead + "expect: {swaps: [{at: 0.5, law: nope}]}\n",
+            {"'expect.swaps[0].law'", "unknown law"}},
+        Bad{"expect_swap_order",
+            kHead + "expect: {swaps: [{at: 0.5, law: pd_gravity}, {at: 0.2, law: pd_setpoint}]}\n",
+            {"'expect.swaps[1].at'", "time order"}},
+        Bad{"expect_refusals",
+            kHead + "expect: {max_refusals: 1.5}\n",
+            {"'expect.max_refusals'", "whole number"}},
+        Bad{"planner",
+            kHead + "planner: {method: rrt}\n",
+            {"'planner'", "not supported yet (planner: issue 7/8)"}},
+        Bad{"obstacles",
+            kHead + "obstacles: []\n",
+            {"'obstacles'", "not supported yet (planner: issue 7/8)"}},
+        Bad{"yaml_syntax", "robot: [planar_2link\n", {"line"}}),
+    [](const ::testing::TestParamInfo<Bad>& p) { return std::string(p.param.what); });
+
+TEST(ScenarioLoader, RobotOverrideReplacesTheFilesRobot) {
+  const fs::path file = fs::temp_directory_path() / "arm_scenario_override.yaml";
+  {
+    std::ofstream out(file);
+    out << "plant: {motors: false}\n";  // a plant-only file, as arm-plant --robot X --scenario F
+  }
+  const Scenario s = load_scenario(file.string(), "", "planar_2link");
+  EXPECT_EQ(s.dof(), 2);
+  EXPECT_FALSE(s.plant.motors);
+  EXPECT_DOUBLE_EQ(s.duration, 0.0);
+  fs::remove(file);
+}
+
+TEST(ScenarioLoader, ParseGain) {
+  controller::ParameterValues v;
+  EXPECT_EQ(parse_gain("kp=20", v), "");
+  EXPECT_EQ(parse_gain("kd[1]=0.5", v), "");
+  EXPECT_EQ(v.at("kp"), std::vector<double>{20.0});
+  EXPECT_NE(parse_gain("kp", v).find("not name=value"), std::string::npos);
+  EXPECT_NE(parse_gain("kp=x", v).find("not a number"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace arm::launch

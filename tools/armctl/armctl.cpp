@@ -1,0 +1,640 @@
+// armctl: talks to a running system over LCM.
+//   armctl status                                  the plant's state and the controller's status
+//   armctl laws [LAW]                              laws and their parameters (the registry)
+//   armctl select computed_torque --gain kp=100 --gain kd=20 [--at 2.0] [--validate]
+//   armctl deactivate
+//   armctl set-point 0.1,-0.5,0,-2,0,1.6,0.8       a fixed joint reference (ARM_REFERENCE)
+//   armctl pause | resume | step 10 | reset        sim control of the plant
+// Every request waits for its answer (the controller's status, the plant's next states, or a
+// refusal) and says, naming the channel, when nothing answers within --timeout. Exit codes: 0
+// done, 1 refused, 2 bad usage, 3 nothing answered (or the bus failed).
+#include <fmt/format.h>
+
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <functional>
+#include <lcm/lcm-cpp.hpp>
+#include <map>
+#include <optional>
+#include <regex>
+#include <string>
+#include <vector>
+
+#include "arm/controller/registry.hpp"
+#include "arm/messages/decode.hpp"
+#include "arm/messages/node_support.hpp"
+#include "arm_msgs/arm_state_t.hpp"
+#include "arm_msgs/controller_select_t.hpp"
+#include "arm_msgs/controller_status_t.hpp"
+#include "arm_msgs/lyapunov_report_t.hpp"
+#include "arm_msgs/reference_trajectory_t.hpp"
+#include "arm_msgs/refusal_t.hpp"
+#include "arm_msgs/sim_control_t.hpp"
+
+namespace {
+
+using arm_msgs::arm_state_t;
+using arm_msgs::controller_select_t;
+using arm_msgs::controller_status_t;
+using arm_msgs::lyapunov_report_t;
+using arm_msgs::reference_trajectory_t;
+using arm_msgs::refusal_t;
+using arm_msgs::sim_control_t;
+
+constexpr int kDone = 0, kRefused = 1, kUsage = 2, kSilent = 3;
+
+class Failure : public std::runtime_error {
+ public:
+  Failure(int code, const std::string& what) : std::runtime_error(what), code_(code) {}
+  [[nodiscard]] int code() const { return code_; }
+
+ private:
+  int code_;
+};
+
+std::string lifecycle_name(int s) {
+  switch (s) {
+    case controller_status_t::STATE_INACTIVE:
+      return "INACTIVE";
+    case controller_status_t::STATE_ACTIVE:
+      return "ACTIVE";
+    case controller_status_t::STATE_SWAPPING:
+      return "SWAPPING";
+    case controller_status_t::STATE_FAULT:
+      return "FAULT";
+    case controller_status_t::STATE_STALE:
+      return "STALE";
+    default:
+      return fmt::format("state {}", s);
+  }
+}
+
+std::string result_name(int r) {
+  switch (r) {
+    case controller_status_t::RESULT_NONE:
+      return "none";
+    case controller_status_t::RESULT_ACCEPTED:
+      return "accepted";
+    case controller_status_t::RESULT_VALIDATED:
+      return "validated";
+    case controller_status_t::RESULT_REFUSED:
+      return "refused";
+    case controller_status_t::RESULT_SCHEDULED:
+      return "scheduled";
+    default:
+      return fmt::format("result {}", r);
+  }
+}
+
+std::string arm_flags(int f) {
+  static const std::pair<int, const char*> names[] = {
+      {arm_state_t::ARM_FLAG_WATCHDOG_FALLBACK, "WATCHDOG_FALLBACK"},
+      {arm_state_t::ARM_FLAG_INVALID_COMMAND, "INVALID_COMMAND"},
+      {arm_state_t::ARM_FLAG_PAUSED, "PAUSED"},
+      {arm_state_t::ARM_FLAG_LOCKSTEP, "LOCKSTEP"},
+      {arm_state_t::ARM_FLAG_NO_COMMAND, "NO_COMMAND"},
+      {arm_state_t::ARM_FLAG_RESET, "RESET"},
+      {arm_state_t::ARM_FLAG_DISARMED, "DISARMED"}};
+  std::string out;
+  for (const auto& [bit, name] : names) {
+    if ((f & bit) != 0) out += (out.empty() ? "" : "|") + std::string(name);
+  }
+  return out.empty() ? "none" : out;
+}
+
+std::string numbers(const std::vector<double>& v) {
+  std::string out;
+  for (double x : v) out += fmt::format("{}{:.4g}", out.empty() ? "" : ", ", x);
+  return "[" + out + "]";
+}
+
+// The bus as armctl sees it: the newest message of each kind on one prefix, and the requests
+// it sends with its own session id and per-channel seq.
+class Bus {
+ public:
+  Bus(const std::string& url, std::string prefix, double timeout)
+      : lcm_(url), prefix_(std::move(prefix)), timeout_(timeout) {
+    if (!lcm_.good()) {
+      throw Failure(kSilent, fmt::format("cannot open LCM at '{}'; check --lcm-url",
+                                         url.empty() ? "the default URL" : url));
+    }
+    session_ = arm::messages::random_session_id();
+    lcm_.subscribe(".*", &Bus::on_message, this);
+  }
+
+  [[nodiscard]] const std::string& prefix() const { return prefix_; }
+  [[nodiscard]] std::string channel(const char* name) const { return prefix_ + "/" + name; }
+  [[nodiscard]] std::int64_t session() const { return session_; }
+  [[nodiscard]] double timeout() const { return timeout_; }
+
+  std::optional<arm_state_t> state;
+  std::optional<controller_status_t> status;
+  std::optional<lyapunov_report_t> lyapunov;
+  std::vector<refusal_t> refusals;  ///< since the start of armctl
+  std::int64_t states_seen = 0, statuses_seen = 0;
+  std::function<void(const controller_status_t&)> on_status;
+
+  /// Handles messages until done() or `seconds` pass; returns done().
+  bool wait(const std::function<bool()>& done, double seconds) {
+    const double end = arm::messages::steady_seconds() + seconds;
+    while (!done()) {
+      const double left = end - arm::messages::steady_seconds();
+      if (left <= 0.0) return false;
+      const int ms = std::max(1, static_cast<int>(std::min(left, 0.05) * 1000.0));
+      if (lcm_.handleTimeout(ms) < 0) throw Failure(kSilent, "LCM handle failed; check --lcm-url");
+    }
+    return true;
+  }
+
+  /// The prefix (if not given: the one arm that is on the bus) and its newest state.
+  void need_state() {
+    if (!wait([&] { return state.has_value(); }, timeout_)) {
+      throw Failure(kSilent,
+                    fmt::format("nothing answered on {} within {} s (--timeout): is the "
+                                "plant running, on this --lcm-url{}?",
+                                prefix_.empty() ? "<prefix>/ARM_STATE" : channel("ARM_STATE"),
+                                timeout_, prefix_.empty() ? "" : " and --prefix"));
+    }
+  }
+
+  /// utime for what armctl sends: the newest state's (lockstep: sim time), else wall time.
+  [[nodiscard]] std::int64_t stamp() const {
+    if (state && (state->arm_flags & arm_state_t::ARM_FLAG_LOCKSTEP) != 0) return state->utime;
+    return std::chrono::duration_cast<std::chrono::microseconds>(
+               std::chrono::system_clock::now().time_since_epoch())
+        .count();
+  }
+
+  template <typename T>
+  void publish(const char* name, T& msg) {
+    const std::string ch = channel(name);
+    msg.utime = stamp();
+    msg.sender_id = session_;
+    msg.seq = seq_[ch]++;
+    if (lcm_.publish(ch, &msg) != 0) {
+      throw Failure(kSilent, fmt::format("publishing on {} failed", ch));
+    }
+  }
+
+ private:
+  void on_message(const lcm::ReceiveBuffer* rbuf, const std::string& ch) {
+    const auto slash = ch.rfind('/');
+    if (slash == std::string::npos || slash == 0) return;
+    const std::string p = ch.substr(0, slash), name = ch.substr(slash + 1);
+    const bool ours = name == "ARM_STATE" || name == "CONTROLLER_STATUS" || name == "LYAPUNOV" ||
+                      name == "REFUSAL";
+    if (!ours) return;
+    if (prefix_.empty()) {
+      if (name != "ARM_STATE" && name != "CONTROLLER_STATUS") return;
+      prefix_ = p;  // the first arm heard (--prefix picks another)
+    }
+    if (p != prefix_) return;
+    const int size = static_cast<int>(rbuf->data_size);
+    if (name == "ARM_STATE") {
+      if (auto m = arm::messages::decode<arm_state_t>(rbuf->data, size)) {
+        state = std::move(m);
+        ++states_seen;
+      }
+    } else if (name == "CONTROLLER_STATUS") {
+      if (auto m = arm::messages::decode<controller_status_t>(rbuf->data, size)) {
+        status = std::move(m);
+        ++statuses_seen;
+        if (on_status) on_status(*status);
+      }
+    } else if (name == "LYAPUNOV") {
+      if (auto m = arm::messages::decode<lyapunov_report_t>(rbuf->data, size)) {
+        lyapunov = std::move(m);
+      }
+    } else if (auto m = arm::messages::decode<refusal_t>(rbuf->data, size)) {
+      refusals.push_back(std::move(*m));
+    }
+  }
+
+  lcm::LCM lcm_;
+  std::string prefix_;
+  double timeout_;
+  std::int64_t session_ = 0;
+  std::map<std::string, std::int64_t> seq_;
+};
+
+// ---------------------------------------------------------------------------------------------
+
+int cmd_laws(const std::string& only) {
+  const auto& registry = arm::controller::default_registry();
+  if (!only.empty() && !registry.contains(only)) {
+    std::string known;
+    for (const auto& n : registry.names()) known += (known.empty() ? "" : ", ") + n;
+    throw Failure(kUsage, fmt::format("unknown law '{}'; known laws: {}", only, known));
+  }
+  for (const auto& name : registry.names()) {
+    if (!only.empty() && name != only) continue;
+    const auto law = registry.create(name);
+    fmt::print("{} ({}): {}\n", name, law->equation(), law->description());
+    for (const auto& p : law->parameter_specs()) {
+      const char* shape = p.shape == arm::controller::ParameterShape::kScalar     ? "scalar"
+                          : p.shape == arm::controller::ParameterShape::kPerJoint ? "per joint"
+                                                                                  : "matrix";
+      const std::string range =
+          fmt::format("{}{}, {}]", p.lower_exclusive ? "(" : "[", p.lower, p.upper);
+      fmt::print("  {:<14} {:<10} [{}] default {}, range {}: {}\n", p.name, shape, p.unit,
+                 p.default_value, range, p.description);
+    }
+  }
+  return kDone;
+}
+
+void print_state(const Bus& bus) {
+  const arm_state_t& s = *bus.state;
+  fmt::print(
+      "{}: plant session {}, t = {:.3f} s sim (step {}), {}, flags {}; commands applied {} / "
+      "refused {}, watchdog trips {}, last command seq {} from {}\n  q  {}\n  qd {}\n",
+      bus.channel("ARM_STATE"), s.sender_id, static_cast<double>(s.sim_utime) * 1e-6, s.step_count,
+      (s.arm_flags & arm_state_t::ARM_FLAG_LOCKSTEP) != 0 ? "lockstep" : "realtime",
+      arm_flags(s.arm_flags), s.num_commands_applied, s.num_commands_refused, s.num_watchdog_trips,
+      s.last_command_seq, s.last_command_sender_id, numbers(s.q), numbers(s.qd));
+  std::string tau;
+  for (std::size_t j = 0; j < s.tau_applied.size(); ++j) {
+    tau += fmt::format("{}{:.4g}{}", j ? ", " : "", s.tau_applied[j],
+                       s.joint_flags[j] != 0 ? fmt::format(" (flags {})", s.joint_flags[j]) : "");
+  }
+  fmt::print("  tau_applied [{}] N m\n", tau);
+}
+
+void print_status(const Bus& bus) {
+  const controller_status_t& c = *bus.status;
+  std::string params;
+  for (int i = 0; i < c.num_params; ++i) {
+    params += fmt::format("{}{}={:.4g}", i ? " " : "", c.param_names[static_cast<std::size_t>(i)],
+                          c.param_values[static_cast<std::size_t>(i)]);
+  }
+  fmt::print(
+      "{}: controller session {}, {} law {}{}; swaps {}, selections refused {}{}; last request "
+      "{} from {}: {}; scheduled {}; cycles {}, commands sent {}, states missed {}, inputs "
+      "refused {}; V = {:.4g}, V' = {:.4g}\n",
+      bus.channel("CONTROLLER_STATUS"), c.sender_id, lifecycle_name(c.lifecycle_state),
+      c.active_law.empty() ? "none" : c.active_law, c.note.empty() ? "" : " (" + c.note + ")",
+      c.num_swaps, c.num_refused,
+      c.last_refusal_reason.empty() ? "" : " (last: " + c.last_refusal_reason + ")",
+      c.last_request_id, c.last_request_sender_id, result_name(c.last_request_result),
+      c.num_scheduled, c.num_cycles, c.num_commands_sent, c.num_states_missed, c.num_inputs_refused,
+      c.v, c.vdot);
+  if (!params.empty()) fmt::print("  parameters: {}\n", params);
+}
+
+int cmd_status(Bus& bus) {
+  // Every process: the plant (ARM_STATE), the controller (CONTROLLER_STATUS, at its period).
+  bus.wait([&] { return bus.state && bus.status; }, bus.timeout());
+  if (!bus.state && !bus.status) {
+    throw Failure(
+        kSilent, fmt::format("nothing answered on {} or {} within {} s (--timeout): is the system "
+                             "running, on this --lcm-url{}?",
+                             bus.prefix().empty() ? "<prefix>/ARM_STATE" : bus.channel("ARM_STATE"),
+                             bus.prefix().empty() ? "<prefix>/CONTROLLER_STATUS"
+                                                  : bus.channel("CONTROLLER_STATUS"),
+                             bus.timeout(), bus.prefix().empty() ? "" : " and --prefix"));
+  }
+  int rc = kDone;
+  if (bus.state) {
+    print_state(bus);
+  } else {
+    fmt::print("{}: nothing within {} s: no plant is running on this prefix\n",
+               bus.channel("ARM_STATE"), bus.timeout());
+    rc = kSilent;
+  }
+  if (bus.status) {
+    print_status(bus);
+  } else {
+    fmt::print("{}: nothing within {} s: no controller is running on this prefix\n",
+               bus.channel("CONTROLLER_STATUS"), bus.timeout());
+    rc = kSilent;
+  }
+  if (bus.lyapunov) {
+    const lyapunov_report_t& l = *bus.lyapunov;
+    fmt::print(
+        "{}: {} ({}), V = {:.4g} {}, V' measured {:.4g}, predicted {:.4g}, |e| = {:.4g}, {}{}\n",
+        bus.channel("LYAPUNOV"), l.law_name, l.seed_reference, l.v, l.v_unit, l.vdot_measured,
+        l.vdot_predicted, l.error_norm,
+        l.status == lyapunov_report_t::CERT_CERTIFIED  ? "certified"
+        : l.status == lyapunov_report_t::CERT_VIOLATED ? "VIOLATED"
+                                                       : "no certificate",
+        l.reason.empty() ? "" : ": " + l.reason);
+  }
+  if (!bus.refusals.empty()) {
+    fmt::print("{}: {} refusals while listening; newest: {} refused {} on {}: {}\n",
+               bus.channel("REFUSAL"), bus.refusals.size(), bus.refusals.back().node_name,
+               bus.refusals.back().type_name, bus.refusals.back().channel,
+               bus.refusals.back().reason);
+  }
+  return rc;
+}
+
+// A selection: sent on CONTROLLER_SELECT, answered in CONTROLLER_STATUS (last_request_*).
+int cmd_select(Bus& bus, int action, const std::string& law, const std::vector<std::string>& gains,
+               std::optional<double> at) {
+  controller_select_t m;
+  m.request_id = 1 + static_cast<std::int64_t>(arm::messages::random_session_id() % 1000000000);
+  m.action = action;
+  m.law_name = law;
+  for (const auto& g : gains) {
+    const auto eq = g.find('=');
+    char* end = nullptr;
+    const std::string value = eq == std::string::npos ? "" : g.substr(eq + 1);
+    const double v = std::strtod(value.c_str(), &end);
+    if (eq == std::string::npos || eq == 0 || value.empty() || *end != '\0') {
+      throw Failure(kUsage,
+                    fmt::format("--gain '{}' is not name=value (e.g. kp=20, kd[1]=0.5)", g));
+    }
+    m.param_names.push_back(g.substr(0, eq));
+    m.param_values.push_back(v);
+  }
+  m.num_params = static_cast<std::int32_t>(m.param_names.size());
+  m.apply_at_utime = 0;
+  std::int64_t at_utime = 0;
+  if (at) {
+    // --at is sim time; the controller compares with the state clock (sim time in lockstep,
+    // wall time in realtime): shift by the newest state's offset between the two.
+    bus.need_state();
+    at_utime = bus.state->utime - bus.state->sim_utime + std::llround(*at * 1e6);
+    if (*at * 1e6 <= static_cast<double>(bus.state->sim_utime)) {
+      fmt::print(stderr,
+                 "armctl: note: t = {} s has passed (the plant is at {:.3f} s); the controller "
+                 "applies it at the next state\n",
+                 *at, static_cast<double>(bus.state->sim_utime) * 1e-6);
+    }
+    m.apply_at_utime = std::max<std::int64_t>(at_utime, 1);
+  }
+  std::optional<controller_status_t> answer, scheduled;
+  bus.on_status = [&](const controller_status_t& s) {
+    if (s.last_request_sender_id != bus.session() || s.last_request_id != m.request_id) return;
+    if (s.last_request_result == controller_status_t::RESULT_SCHEDULED) {
+      if (!scheduled) scheduled = s;
+    } else if (!answer) {
+      answer = s;
+    }
+  };
+  if (bus.prefix().empty()) bus.need_state();  // find the arm first
+  bus.publish("CONTROLLER_SELECT", m);
+  const std::string ch_status = bus.channel("CONTROLLER_STATUS");
+  // The answer to a scheduled request comes when the plant reaches its time: wait while the
+  // states show that time has not come yet, then --timeout more.
+  double quiet_since = arm::messages::steady_seconds();
+  std::int64_t states = bus.states_seen;
+  bool reported_schedule = false;
+  while (!answer) {
+    bus.wait(
+        [&] {
+          return answer.has_value() || (scheduled && !reported_schedule) ||
+                 bus.states_seen != states;
+        },
+        0.05);
+    if (scheduled && !reported_schedule) {
+      reported_schedule = true;
+      fmt::print("{}: request {} scheduled for t = {} s (controller holds {} scheduled)\n",
+                 ch_status, m.request_id, *at, scheduled->num_scheduled);
+    }
+    const bool waiting_for_time =
+        at && scheduled && bus.state && bus.state->utime < at_utime && bus.states_seen != states;
+    states = bus.states_seen;
+    if (waiting_for_time) quiet_since = arm::messages::steady_seconds();
+    if (!answer && arm::messages::steady_seconds() - quiet_since > bus.timeout()) {
+      // A refusal of the message itself (malformed, too many scheduled) names our session.
+      for (const auto& r : bus.refusals) {
+        if (r.offending_sender_id == bus.session()) {
+          fmt::print("{}: refused by {}: {}{}\n", bus.channel("REFUSAL"), r.node_name,
+                     r.field.empty() ? "" : r.field + ": ", r.reason);
+          return kRefused;
+        }
+      }
+      throw Failure(
+          kSilent, fmt::format("no answer to request {} on {} within {} s (--timeout){}: is the "
+                               "controller running on this --lcm-url and --prefix?",
+                               m.request_id, ch_status, bus.timeout(),
+                               bus.statuses_seen == 0 ? "; no status at all was heard"
+                                                      : "; statuses were heard, none answered it"));
+    }
+  }
+  const controller_status_t& s = *answer;
+  const double t = bus.state ? static_cast<double>(bus.state->sim_utime) * 1e-6 : NAN;
+  if (s.last_request_result == controller_status_t::RESULT_REFUSED) {
+    fmt::print("{}: request {} refused: {}\n", ch_status, m.request_id, s.last_refusal_reason);
+    return kRefused;
+  }
+  fmt::print("{}: request {} {}: active law {}{}, {} swaps (plant at t = {:.3f} s)\n", ch_status,
+             m.request_id, result_name(s.last_request_result),
+             s.active_law.empty() ? "none" : s.active_law,
+             s.lifecycle_state == controller_status_t::STATE_SWAPPING
+                 ? fmt::format(" ({} takes over at the next state)", law)
+                 : "",
+             s.num_swaps, t);
+  return kDone;
+}
+
+int cmd_set_point(Bus& bus, const std::vector<double>& q) {
+  bus.need_state();
+  const arm_state_t& st = *bus.state;
+  if (static_cast<int>(q.size()) != st.num_joints) {
+    throw Failure(kUsage, fmt::format("set-point has {} values but the arm on {} has {} joints",
+                                      q.size(), bus.channel("ARM_STATE"), st.num_joints));
+  }
+  for (std::size_t i = 0; i < q.size(); ++i) {
+    if (!std::isfinite(q[i])) throw Failure(kUsage, fmt::format("set-point[{}] is not finite", i));
+  }
+  reference_trajectory_t m;
+  m.trajectory_id = arm::messages::random_session_id();
+  m.version = 0;
+  m.plan_request_id = 0;
+  m.start_utime = 0;
+  m.interpolation = reference_trajectory_t::INTERP_HOLD;
+  m.qd_norm_bound = 0.0;
+  m.num_joints = st.num_joints;
+  m.joint_names = st.joint_names;
+  arm_msgs::reference_knot_t k;
+  k.t = 0.0;
+  k.num_joints = st.num_joints;
+  k.q = q;
+  k.qd.assign(q.size(), 0.0);
+  k.qdd.assign(q.size(), 0.0);
+  m.knots = {k};
+  m.num_knots = 1;
+  bus.publish("ARM_REFERENCE", m);
+  // Taken when the controller's status names it as the trajectory in use.
+  const bool taken = bus.wait(
+      [&] {
+        if (bus.status && bus.status->active_trajectory_id == m.trajectory_id) return true;
+        for (const auto& r : bus.refusals) {
+          if (r.offending_sender_id == bus.session()) return true;
+        }
+        return false;
+      },
+      bus.timeout());
+  for (const auto& r : bus.refusals) {
+    if (r.offending_sender_id == bus.session()) {
+      fmt::print("{}: refused by {}: {}{}\n", bus.channel("REFUSAL"), r.node_name,
+                 r.field.empty() ? "" : r.field + ": ", r.reason);
+      return kRefused;
+    }
+  }
+  if (!taken) {
+    throw Failure(kSilent, fmt::format("the controller did not report the new reference in {} "
+                                       "within {} s (--timeout)",
+                                       bus.channel("CONTROLLER_STATUS"), bus.timeout()));
+  }
+  fmt::print("{}: set point {} in use (trajectory {})\n", bus.channel("CONTROLLER_STATUS"),
+             numbers(q), m.trajectory_id);
+  return kDone;
+}
+
+int cmd_sim(Bus& bus, int action, int steps) {
+  bus.need_state();
+  const std::int64_t start_step = bus.state->step_count;
+  const bool lockstep = (bus.state->arm_flags & arm_state_t::ARM_FLAG_LOCKSTEP) != 0;
+  sim_control_t m;
+  m.request_id = 1 + static_cast<std::int64_t>(arm::messages::random_session_id() % 1000000000);
+  m.action = action;
+  m.step_count = action == sim_control_t::ACTION_STEP ? steps : 0;
+  m.num_joints = 0;
+  const std::size_t refusals_before = bus.refusals.size();
+  bus.publish("SIM_CONTROL", m);
+  // Seen in the plant's states, or refused on REFUSAL. A lockstep plant that pauses publishes no
+  // new state: its pause shows as steps that stop.
+  double last_change = arm::messages::steady_seconds();
+  std::int64_t last_step = start_step;
+  auto refused = [&]() -> const refusal_t* {
+    for (std::size_t i = refusals_before; i < bus.refusals.size(); ++i) {
+      if (bus.refusals[i].offending_sender_id == bus.session()) return &bus.refusals[i];
+    }
+    return nullptr;
+  };
+  const bool ok = bus.wait(
+      [&] {
+        if (refused() != nullptr) return true;
+        const arm_state_t& s = *bus.state;
+        if (s.step_count != last_step) {
+          last_step = s.step_count;
+          last_change = arm::messages::steady_seconds();
+        }
+        const bool paused = (s.arm_flags & arm_state_t::ARM_FLAG_PAUSED) != 0;
+        switch (action) {
+          case sim_control_t::ACTION_PAUSE:
+            return paused || (lockstep && arm::messages::steady_seconds() - last_change > 0.3);
+          case sim_control_t::ACTION_RESUME:
+            return !paused && s.step_count > start_step;
+          case sim_control_t::ACTION_STEP:
+            return s.step_count >= start_step + steps;
+          case sim_control_t::ACTION_RESET:
+            return (s.arm_flags & arm_state_t::ARM_FLAG_RESET) != 0;
+          default:
+            return true;
+        }
+      },
+      bus.timeout());
+  if (const refusal_t* r = refused()) {
+    fmt::print("{}: refused by {}: {}{}\n", bus.channel("REFUSAL"), r->node_name,
+               r->field.empty() ? "" : r->field + ": ", r->reason);
+    return kRefused;
+  }
+  if (!ok) {
+    throw Failure(kSilent,
+                  fmt::format("the plant did not show the effect on {} within {} s "
+                              "(--timeout); the request went out on {}",
+                              bus.channel("ARM_STATE"), bus.timeout(), bus.channel("SIM_CONTROL")));
+  }
+  fmt::print("{}: done; plant at t = {:.3f} s sim (step {}), flags {}\n",
+             bus.channel("SIM_CONTROL"), static_cast<double>(bus.state->sim_utime) * 1e-6,
+             bus.state->step_count, arm_flags(bus.state->arm_flags));
+  return kDone;
+}
+
+}  // namespace
+
+static int run_armctl(int argc, char** argv) {
+  CLI::App app{"armctl: the command line for a running system (plant and controller on LCM)."};
+  app.require_subcommand(1);
+  std::string url, prefix;
+  double timeout = 2.0;
+  app.add_option("--lcm-url", url,
+                 "LCM URL (default: LCM_DEFAULT_URL); inside a launcher namespace: ip netns exec "
+                 "NS armctl --lcm-url 'udpm://239.255.76.67:7667?ttl=0' ...");
+  app.add_option("--prefix", prefix, "channel prefix of the arm (default: the first arm heard)");
+  app.add_option("--timeout", timeout, "[s] how long to wait for an answer")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+
+  auto* status = app.add_subcommand("status", "the plant's state and the controller's status");
+  auto* laws = app.add_subcommand("laws", "list the laws and their parameters");
+  std::string law_filter;
+  laws->add_option("law", law_filter, "only this law");
+  auto* select = app.add_subcommand("select", "swap the controller to a law (hot-swap)");
+  std::string law;
+  std::vector<std::string> gains;
+  std::optional<double> at;
+  bool validate = false, update = false;
+  select->add_option("law", law, "registry name (armctl laws)")->required();
+  select->add_option("--gain", gains, "name=value, repeatable (kp=20, kd[1]=0.5)");
+  select->add_option("--at", at, "[s] sim time at which the controller applies it (default: now)")
+      ->check(CLI::NonNegativeNumber);
+  select->add_flag("--validate", validate, "only validate (ACTION_VALIDATE_ONLY): nothing swaps");
+  select->add_flag("--update", update, "new parameters for the active law (ACTION_UPDATE_PARAMS)");
+  auto* deactivate = app.add_subcommand("deactivate", "stop the active law (commands go unarmed)");
+  auto* set_point = app.add_subcommand("set-point", "a fixed joint reference for the controller");
+  std::vector<double> q;
+  set_point->add_option("q", q, "[rad] one value per joint, comma separated")
+      ->required()
+      ->delimiter(',')
+      ->allow_extra_args(false);
+  auto* pause = app.add_subcommand("pause", "stop the plant's sim time");
+  auto* resume = app.add_subcommand("resume", "continue the plant's sim time");
+  auto* step = app.add_subcommand("step", "while paused: advance N steps");
+  int steps = 1;
+  step->add_option("n", steps, "steps (>= 1)")->check(CLI::PositiveNumber);
+  auto* reset = app.add_subcommand("reset", "the plant back to its initial state");
+  std::vector<std::string> ignored;
+  auto* obstacle = app.add_subcommand("obstacle", "add or remove an obstacle (needs the planner)");
+  obstacle->add_option("args", ignored);
+  auto* goal = app.add_subcommand("goal", "send a task goal (needs the planner)");
+  goal->add_option("args", ignored);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() == 0) return app.exit(e);
+    fmt::print(stderr, "armctl: error: {} (armctl --help shows the commands)\n", e.what());
+    return kUsage;
+  }
+  if (laws->parsed()) return cmd_laws(law_filter);
+  if (obstacle->parsed() || goal->parsed()) {
+    throw Failure(kUsage, fmt::format("{}: no planner yet (issues 7 and 8); nothing was sent",
+                                      obstacle->parsed() ? "obstacle" : "goal"));
+  }
+  if (validate && update)
+    throw Failure(kUsage, "select: --validate and --update exclude each other");
+  Bus bus(url, prefix, timeout);
+  if (status->parsed()) return cmd_status(bus);
+  if (select->parsed()) {
+    int action = controller_select_t::ACTION_SELECT;
+    if (validate) action = controller_select_t::ACTION_VALIDATE_ONLY;
+    if (update) action = controller_select_t::ACTION_UPDATE_PARAMS;
+    return cmd_select(bus, action, law, gains, at);
+  }
+  if (deactivate->parsed())
+    return cmd_select(bus, controller_select_t::ACTION_DEACTIVATE, "", {}, {});
+  if (set_point->parsed()) return cmd_set_point(bus, q);
+  if (pause->parsed()) return cmd_sim(bus, sim_control_t::ACTION_PAUSE, 0);
+  if (resume->parsed()) return cmd_sim(bus, sim_control_t::ACTION_RESUME, 0);
+  if (step->parsed()) return cmd_sim(bus, sim_control_t::ACTION_STEP, steps);
+  if (reset->parsed()) return cmd_sim(bus, sim_control_t::ACTION_RESET, 0);
+  return kUsage;
+}
+
+int main(int argc, char** argv) {
+  try {
+    return run_armctl(argc, argv);
+  } catch (const Failure& e) {
+    std::fprintf(stderr, "armctl: error: %s\n", e.what());
+    return e.code();
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "armctl: error: %s\n", e.what());
+  }
+  return kSilent;
+}
