@@ -8,7 +8,9 @@ arm_add_test(controller_node_memq_test SOURCES ${_cn}/controller_node_memq_test.
 add_test(NAME arm_controller_cli COMMAND ${_cn}/arm_controller_cli_test.sh $<TARGET_FILE:arm-controller>)
 
 # Two processes on a real bus: arm-plant and arm-controller in lockstep over udpm:// in a network
-# namespace the test creates and always removes; two runs end in byte-identical ARM_STATE.
+# namespace the test creates and always removes, with a swap requested over the bus by armctl; two
+# runs, and the same scenario in one process over memq (arm-sim), agree byte for byte.
 add_test(NAME lockstep_two_process_netns_test
-         COMMAND ${_cn}/lockstep_two_process_netns_test.sh $<TARGET_FILE:arm-plant> $<TARGET_FILE:arm-controller>)
+         COMMAND ${_cn}/lockstep_two_process_netns_test.sh $<TARGET_FILE:arm-plant> $<TARGET_FILE:arm-controller>
+                 $<TARGET_FILE:armctl> $<TARGET_FILE:arm-sim>)
 set_tests_properties(lockstep_two_process_netns_test PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120)

@@ -332,7 +332,7 @@ int cmd_status(Bus& bus) {
 
 // A selection: sent on CONTROLLER_SELECT, answered in CONTROLLER_STATUS (last_request_*).
 int cmd_select(Bus& bus, int action, const std::string& law, const std::vector<std::string>& gains,
-               std::optional<double> at) {
+               std::optional<double> at, bool sim_clock) {
   controller_select_t m;
   m.request_id = 1 + static_cast<std::int64_t>(arm::messages::random_session_id() % 1000000000);
   m.action = action;
@@ -355,9 +355,15 @@ int cmd_select(Bus& bus, int action, const std::string& law, const std::vector<s
   if (at) {
     // --at is sim time; the controller compares with the state clock (sim time in lockstep,
     // wall time in realtime): shift by the newest state's offset between the two.
-    bus.need_state();
-    at_utime = bus.state->utime - bus.state->sim_utime + std::llround(*at * 1e6);
-    if (*at * 1e6 <= static_cast<double>(bus.state->sim_utime)) {
+    if (sim_clock) {
+      // Lockstep: the state clock is sim time, so no state is needed (the request can be queued
+      // before the plant starts, which makes the swap's cycle independent of start-up timing).
+      at_utime = std::llround(*at * 1e6);
+    } else {
+      bus.need_state();
+      at_utime = bus.state->utime - bus.state->sim_utime + std::llround(*at * 1e6);
+    }
+    if (bus.state && *at * 1e6 <= static_cast<double>(bus.state->sim_utime)) {
       fmt::print(stderr,
                  "armctl: note: t = {} s has passed (the plant is at {:.3f} s); the controller "
                  "applies it at the next state\n",
@@ -393,6 +399,7 @@ int cmd_select(Bus& bus, int action, const std::string& law, const std::vector<s
       reported_schedule = true;
       fmt::print("{}: request {} scheduled for t = {} s (controller holds {} scheduled)\n",
                  ch_status, m.request_id, *at, scheduled->num_scheduled);
+      std::fflush(stdout);  // a script waiting for this line sees it now, not at exit
     }
     const bool waiting_for_time =
         at && scheduled && bus.state && bus.state->utime < at_utime && bus.states_seen != states;
@@ -570,13 +577,16 @@ static int run_armctl(int argc, char** argv) {
   std::string law;
   std::vector<std::string> gains;
   std::optional<double> at;
-  bool validate = false, update = false;
+  bool validate = false, update = false, sim_clock = false;
   select->add_option("law", law, "registry name (armctl laws)")->required();
   select->add_option("--gain", gains, "name=value, repeatable (kp=20, kd[1]=0.5)");
   select->add_option("--at", at, "[s] sim time at which the controller applies it (default: now)")
       ->check(CLI::NonNegativeNumber);
   select->add_flag("--validate", validate, "only validate (ACTION_VALIDATE_ONLY): nothing swaps");
   select->add_flag("--update", update, "new parameters for the active law (ACTION_UPDATE_PARAMS)");
+  select->add_flag("--sim-clock", sim_clock,
+                   "with --at: the controller runs lockstep (state time = sim time), so send at "
+                   "once without waiting for a state, e.g. before the plant starts");
   auto* deactivate = app.add_subcommand("deactivate", "stop the active law (commands go unarmed)");
   auto* set_point = app.add_subcommand("set-point", "a fixed joint reference for the controller");
   std::vector<double> q;
@@ -615,10 +625,11 @@ static int run_armctl(int argc, char** argv) {
     int action = controller_select_t::ACTION_SELECT;
     if (validate) action = controller_select_t::ACTION_VALIDATE_ONLY;
     if (update) action = controller_select_t::ACTION_UPDATE_PARAMS;
-    return cmd_select(bus, action, law, gains, at);
+    if (sim_clock && !at) throw Failure(kUsage, "select: --sim-clock needs --at");
+    return cmd_select(bus, action, law, gains, at, sim_clock);
   }
   if (deactivate->parsed())
-    return cmd_select(bus, controller_select_t::ACTION_DEACTIVATE, "", {}, {});
+    return cmd_select(bus, controller_select_t::ACTION_DEACTIVATE, "", {}, {}, false);
   if (set_point->parsed()) return cmd_set_point(bus, q);
   if (pause->parsed()) return cmd_sim(bus, sim_control_t::ACTION_PAUSE, 0);
   if (resume->parsed()) return cmd_sim(bus, sim_control_t::ACTION_RESUME, 0);
