@@ -24,3 +24,8 @@ arm_add_test(controller_lyapunov_monitor_test
                      ${CMAKE_CURRENT_LIST_DIR}/closed_loop.cpp
                      ${CMAKE_CURRENT_LIST_DIR}/../model/test_support.cpp
              LIBS arm_controller arm_plant)
+arm_add_test(controller_pendulum_pd_bound_test
+             SOURCES ${CMAKE_CURRENT_LIST_DIR}/pendulum_pd_bound_test.cpp
+                     ${CMAKE_CURRENT_LIST_DIR}/closed_loop.cpp
+                     ${CMAKE_CURRENT_LIST_DIR}/../model/test_support.cpp
+             LIBS arm_controller arm_plant)
