@@ -23,6 +23,8 @@ add_test(NAME messages_every_field_has_unit_and_header
                  ${CMAKE_SOURCE_DIR}/messages)
 add_test(NAME arm_model_tool_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tools/arm_model_cli_test.sh
                                          $<TARGET_FILE:arm-model>)
+add_test(NAME arm_lyapunov_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tools/arm_lyapunov_cli_test.sh
+                                       $<TARGET_FILE:arm-lyapunov>)
 arm_add_test(messages_decode_test SOURCES messages/decode_test.cpp LIBS arm_messages)
 add_test(NAME robot_files_are_sourced_and_consistent
          COMMAND Python3::Interpreter ${CMAKE_SOURCE_DIR}/launch/robots/check_robots.py)

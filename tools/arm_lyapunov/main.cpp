@@ -1,0 +1,205 @@
+// arm-lyapunov: the seed's Lyapunov constants and envelope for a robot, a law and its gains, in
+// text or JSON, and optionally a simulation on the plant library that measures the error
+// against the envelope.
+//   arm-lyapunov pendulum_1dof --law pd_setpoint --gain kp=9.2e-4 --gain kd=6.7e-4 --delta0 0.05
+//   arm-lyapunov planar_2link --law pd_tracking --gain kp=0.074 --gain kd=0.27 --amplitude 0.001
+//       --rate 0.2 --e0 0.02 --domain 1 --simulate 20 --json
+#include <fmt/format.h>
+
+#include <CLI/CLI.hpp>
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+#include "arm/controller/pendulum_pd_bound.hpp"
+#include "arm/controller/registry.hpp"
+#include "arm/controller/tracking_envelope.hpp"
+#include "arm/launch/scenario.hpp"
+#include "arm/model/dynamics.hpp"
+#include "arm/model/loaders.hpp"
+#include "arm/plant/plant.hpp"
+
+namespace {
+
+using arm::controller::Envelope;
+using nlohmann::json;
+
+struct Options {
+  std::string robot, dir, law;
+  std::vector<std::string> gains;
+  double delta0 = 0.0, e0 = 0.1, domain = 1.0, amplitude = 0.0, rate = 0.0, simulate = 0.0;
+  int samples = 2000;
+  bool json = false;
+};
+
+double scalar_gain(const arm::controller::ParameterValues& v, const char* name) {
+  const auto it = v.find(name);
+  if (it == v.end() || it->second.size() != 1)
+    throw std::invalid_argument(fmt::format("give --gain {}=<value> (one scalar)", name));
+  return it->second[0];
+}
+
+// Runs the law on the rigid plant from q0 + e0 (every joint) at rest, reference q0 + A sin(W t),
+// and returns the largest |e(t)| / envelope(t) and the largest |e| over the last half.
+std::pair<double, double> simulate(const arm::model::RobotDescription& robot,
+                                   arm::controller::ControlLaw& law, const Options& o,
+                                   const Envelope& env) {
+  const int n = robot.model.dof();
+  arm::plant::PlantOptions po;
+  po.motors = po.friction = po.saturation = po.joint_limits = false;
+  arm::plant::Plant plant(robot, po);
+  Eigen::VectorXd q0 = Eigen::VectorXd::Zero(n);
+  for (int i = 0; i < n; ++i) {
+    const auto& j = robot.model.bodies[static_cast<std::size_t>(i)].joint;
+    q0[i] = std::isfinite(j.lower) && std::isfinite(j.upper) ? 0.5 * (j.lower + j.upper) : 0.0;
+  }
+  const double e1 = o.e0 / std::sqrt(static_cast<double>(n));  // |e(0)| = e0 over all joints
+  plant.set_state(q0 + Eigen::VectorXd::Constant(n, e1), Eigen::VectorXd::Zero(n));
+  double worst = 0.0, late = 0.0;
+  const auto steps = static_cast<long>(std::llround(o.simulate / plant.dt()));
+  for (long k = 0; k <= steps; ++k) {
+    const auto& y = plant.measurement();
+    const double t = static_cast<double>(k) * plant.dt();
+    arm::controller::Reference r;
+    r.q = q0 + Eigen::VectorXd::Constant(n, o.amplitude * std::sin(o.rate * t));
+    r.qd = Eigen::VectorXd::Zero(n);
+    r.qdd = Eigen::VectorXd::Zero(n);
+    const arm::controller::JointState s{t, y.q, y.qd};
+    if (k == 0) law.activate(s, r);
+    const double e = std::sqrt((y.q - r.q).squaredNorm() + y.qd.squaredNorm());
+    worst = std::max(worst, e / env.at(t));
+    if (t >= 0.5 * o.simulate) late = std::max(late, e);
+    if (k < steps) plant.step({arm::plant::InputMode::kTorque, law.compute(s, r)});
+  }
+  return {worst, late};
+}
+
+int run(const Options& o) {
+  const auto robot = arm::model::load_robot(o.robot, arm::model::robot_search_path(o.dir));
+  const int n = robot.model.dof();
+  arm::controller::ParameterValues values;
+  for (const auto& g : o.gains) {
+    const std::string bad = arm::launch::parse_gain(g, values);
+    if (!bad.empty()) throw std::invalid_argument("--" + bad);
+  }
+  const double kp = scalar_gain(values, "kp"), kd = scalar_gain(values, "kd");
+  const double w = std::sqrt(kp), zeta = kd / (2.0 * w);
+  auto law = arm::controller::default_registry().create(o.law);
+  arm::controller::ControlContext c;
+  c.model = robot.model;
+  c.robot_model = robot.model;
+  const auto configured = law->configure(c, values);
+  if (!configured.ok)
+    throw std::invalid_argument(fmt::format("--law {}: {}", o.law, configured.reason));
+
+  json out{{"robot", robot.model.name},
+           {"law", o.law},
+           {"kp", kp},
+           {"kd", kd},
+           {"omega", w},
+           {"zeta", zeta}};
+  Envelope env;
+  bool valid = false;
+  std::string reason, text;
+  if (o.law == "pd_setpoint") {
+    if (n != 1) throw std::invalid_argument("pd_setpoint's eq. 8 bound is for a 1-DOF arm");
+    arm::model::Data d(robot.model);
+    const double m = arm::model::mass_matrix(robot.model, d, Eigen::VectorXd::Zero(1))(0, 0);
+    const auto b = arm::controller::best_pendulum_pd_bound(m, w, zeta, o.delta0, o.e0);
+    valid = b.valid;
+    reason = b.reason;
+    env = arm::controller::theorem2_envelope(b.bounds, o.e0);
+    out["seed"] = "sec. 2.2.2, eqs. 6-8, Theorem 2";
+    out["M"] = m;
+    out["gamma0"] = b.gamma0;
+    out["nu_P"] = b.nu_P;
+    out["mu_P"] = b.mu_P;
+    out["nu_Q"] = b.nu_Q;
+    out["alpha"] = {b.bounds.alpha1, b.bounds.alpha2, b.bounds.alpha3, b.bounds.alpha4};
+    text = fmt::format(
+        "M = {:.6g} kg m^2, gamma0 = {:.4g}, nu_P = {:.4g}, mu_P = {:.4g}, nu_Q = {:.4g}\n", m,
+        b.gamma0, b.nu_P, b.mu_P, b.nu_Q);
+  } else if (o.law == "pd_tracking") {
+    const auto ib = arm::model::sample_inertia_bounds(robot.model, o.samples, 1);
+    const double mu_hat = arm::controller::sample_coriolis_bound(robot.model, o.samples, 2);
+    const double delta0 =
+        o.delta0 > 0.0 ? o.delta0 : o.amplitude * o.rate * std::sqrt(static_cast<double>(n));
+    const auto t4 = arm::controller::theorem4_envelope(
+        {w, zeta, ib.smallest, ib.largest, mu_hat, o.domain, delta0}, o.e0);
+    valid = t4.valid;
+    reason = t4.reason;
+    env = t4.envelope;
+    out["seed"] = "Proposition 5, eq. 26, Theorem 4";
+    out["nu_M"] = ib.smallest;
+    out["mu_M"] = ib.largest;
+    out["mu_hat"] = mu_hat;
+    out["delta0"] = delta0;
+    out["gamma0"] = t4.gamma0;
+    out["gamma0_min"] = t4.gamma0_min;
+    out["alpha"] = {t4.bounds.alpha1, t4.bounds.alpha2, t4.bounds.alpha3, t4.bounds.alpha4};
+    text = fmt::format(
+        "nu_M = {:.4g}, mu_M = {:.4g} kg m^2, mu_hat = {:.4g} (sampled, {} configurations); "
+        "delta0 = {:.4g} rad/s; gamma0 = {:.4g} (eq. 26: > {:.4g})\n",
+        ib.smallest, ib.largest, mu_hat, o.samples, delta0, t4.gamma0, t4.gamma0_min);
+  } else {
+    throw std::invalid_argument(fmt::format(
+        "--law {}: arm-lyapunov knows the bounds of pd_setpoint (1-DOF, eq. 8) and pd_tracking "
+        "(Theorem 4)",
+        o.law));
+  }
+  out["valid"] = valid;
+  out["reason"] = reason;
+  out["envelope"] = {{"decay_rate", env.decay_rate}, {"chi", env.chi}, {"ultimate", env.ultimate}};
+  text += valid ? fmt::format("envelope |e(t)| <= exp(-{:.4g} t) {:.4g} + {:.4g}\n", env.decay_rate,
+                              env.chi, env.ultimate)
+                : fmt::format("no certificate: {}\n", reason);
+  if (valid && o.simulate > 0.0) {
+    const auto [worst, late] = simulate(robot, *law, o, env);
+    out["simulation"] = {{"duration", o.simulate},
+                         {"worst_ratio", worst},
+                         {"late_error", late},
+                         {"inside", worst <= 1.0}};
+    text += fmt::format(
+        "simulated {} s on the rigid plant: largest |e| / envelope = {:.4g} ({}); late |e| = "
+        "{:.4g}, envelope limit / late |e| = {:.4g}\n",
+        o.simulate, worst, worst <= 1.0 ? "inside" : "OUTSIDE", late, env.ultimate / late);
+  }
+  fmt::print("{}", o.json ? out.dump(2) + "\n" : text);
+  return valid ? 0 : 1;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"The seed's Lyapunov constants and envelope for a robot, a law and its gains."};
+  Options o;
+  app.add_option("robot", o.robot, "shipped robot name or robot .yaml file")->required();
+  app.add_option("--robots-dir", o.dir, "extra directory to search for robot files");
+  app.add_option("--law", o.law, "pd_setpoint (1-DOF, eq. 8) or pd_tracking (Theorem 4)")
+      ->required();
+  app.add_option("--gain", o.gains, "kp=<w^2> and kd=<2 zeta w>, scalars")->required();
+  app.add_option("--delta0", o.delta0,
+                 "pd_setpoint: bound on the disturbance |d| [rad/s^2]; pd_tracking: bound on "
+                 "|q_r'| [rad/s] (default: amplitude x rate x sqrt(n))")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--e0", o.e0, "[rad, rad/s stacked] |e(0)|")->check(CLI::NonNegativeNumber);
+  app.add_option("--domain", o.domain, "pd_tracking: radius of the domain of eq. 26")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--amplitude", o.amplitude, "[rad] reference sine amplitude (simulation)");
+  app.add_option("--rate", o.rate, "[rad/s] reference sine rate (simulation)");
+  app.add_option("--samples", o.samples, "configurations sampled for nu_M, mu_M, mu_hat")
+      ->check(CLI::Range(1, 10000000));
+  app.add_option("--simulate", o.simulate, "[s] also simulate this long and compare")
+      ->check(CLI::NonNegativeNumber);
+  app.add_flag("--json", o.json, "print JSON");
+  app.failure_message([](const CLI::App*, const CLI::Error& e) {
+    return fmt::format("arm-lyapunov: error: {} (arm-lyapunov --help shows the options)\n",
+                       e.what());
+  });
+  CLI11_PARSE(app, argc, argv);
+  try {
+    return run(o);
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "arm-lyapunov: error: {}\n", e.what());
+    return 2;
+  }
+}
