@@ -22,6 +22,8 @@
 // targets: at least 100 times faster than real time, and at most 1.5 times MuJoCo's step
 // (Euler, MuJoCo's default integrator and, like Bullet's, semi-implicit). MuJoCo's RK4 is shown
 // too. Timing is CPU time per step (controller included on both sides), median of 5 repetitions.
+// `plant_bench --steps N --row KEY --sim ours|mujoco_euler|mujoco_rk4` runs one simulation N steps
+// without timing, for callgrind's instruction counts (see run_steps).
 //
 // So that the arm moves, every simulation is driven by the same joint-space PD law about a
 // slowly moving reference, tau = k(q0) + Kp (q_ref(t) - q) - Kd q', with gains scaled by each
@@ -44,6 +46,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <limits>
 #include <memory>
@@ -562,9 +565,58 @@ void print_tables(const ab::RecordingReporter& rep, const std::vector<std::uniqu
 
 }  // namespace
 
+// --steps N --row KEY --sim ours|mujoco_euler|mujoco_rk4: N steps of one simulation of the table
+// under the same PD hold, no timing, for an instruction count that a busy machine does not
+// disturb: (callgrind's count at N = 3000) - (at N = 1000), divided by 2000, is one step.
+int run_steps(const am::RobotDescription& robot, int argc, char** argv) {
+  int steps = 0;
+  std::string key, sim;
+  for (int i = 1; i + 1 < argc; i += 2) {
+    const std::string flag = argv[i];
+    if (flag == "--steps") steps = std::atoi(argv[i + 1]);
+    if (flag == "--row") key = argv[i + 1];
+    if (flag == "--sim") sim = argv[i + 1];
+  }
+  const am::Model& model = robot.model;
+  for (Config config : configs()) {
+    if (config.key != key) continue;
+    config.plant.dt = kDt;
+    double sum = 0.0;
+    if (sim == "ours") {
+      OurCase c;
+      c.plant = std::make_unique<ap::Plant>(robot, config.plant);
+      c.input.value = Eigen::VectorXd::Zero(model.dof());
+      reset(c, model);
+      for (int k = 0; k < steps; ++k) {
+        step(c);
+        sum += c.plant->measurement().q[model.dof() - 1];
+      }
+    } else {
+      ab::MjcfOptions o = config.mj;
+      o.integrator = sim == "mujoco_rk4" ? ab::MjIntegrator::kRk4 : ab::MjIntegrator::kEuler;
+      MjCase c;
+      c.m = ab::load_mjcf_string(ab::mjcf_from_model(robot, kDt, o));
+      c.d.reset(mj_makeData(c.m.get()));
+      reset(c, model);
+      for (int k = 0; k < steps; ++k) {
+        step(c);
+        sum += c.d->qpos[model.dof() - 1];
+      }
+    }
+    std::printf("%s %s: %d steps, sum of the last joint's q %.17g\n", key.c_str(), sim.c_str(),
+                steps, sum);
+    return 0;
+  }
+  std::fprintf(stderr, "plant_bench: --steps needs --row <configuration> and --sim\n");
+  return 1;
+}
+
 int main(int argc, char** argv) {
-  benchmark::Initialize(&argc, argv);
-  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  const bool count_only = argc > 1 && std::string(argv[1]) == "--steps";
+  if (!count_only) {
+    benchmark::Initialize(&argc, argv);
+    if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  }
 
   am::RobotDescription robot;
   try {
@@ -573,6 +625,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "plant_bench: cannot load %s: %s\n", kRobot.c_str(), e.what());
     return 1;
   }
+  if (count_only) return run_steps(robot, argc, argv);
   const am::Model& model = robot.model;
 
   std::vector<std::unique_ptr<Row>> rows;

@@ -24,6 +24,8 @@ packages=(
   iproute2
   # message-file lint and small scripts
   python3
+  # armlog plot draws its PNGs with gnuplot (no X11)
+  gnuplot-nox
 )
 
 missing=()

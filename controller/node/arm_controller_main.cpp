@@ -62,6 +62,13 @@ static int run_controller(int argc, char** argv) {
                  "[cycles] publish <prefix>/LYAPUNOV on every N-th cycle only (V' is then "
                  "differenced over N cycles); fewer datagrams per cycle on a loaded bus")
       ->check(CLI::PositiveNumber);
+  app.add_option("--envelope-domain", opt.envelope_domain,
+                 "[rad, rad/s stacked] radius of the domain the laws' error envelopes are proven "
+                 "on (Theorem 4's eq. 26)")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--disturbance-bound", opt.disturbance_bound,
+                 "[rad/s^2] bound on the disturbance |d| that sec. 2.2.2's envelope assumes")
+      ->check(CLI::NonNegativeNumber);
   app.add_option("--status-period", opt.status_period,
                  "[s] status period (lockstep: sim time, realtime: wall time)")
       ->capture_default_str()

@@ -63,6 +63,7 @@ struct ControllerNode::Wire {
   std::int64_t traj_start_utime = 0;  // 0: resolve at the next state
   std::vector<Knot> knots;
   bool traj_changed = false;  // V is not differenced across a change of reference
+  double traj_speed_bound = 0.0;  // [rad/s] delta_0 of the stored trajectory (Theorem 4)
 };
 
 ControllerNode::ControllerNode(lcm::LCM& lcm, const model::RobotDescription& robot,
@@ -84,6 +85,11 @@ ControllerNode::ControllerNode(lcm::LCM& lcm, const model::RobotDescription& rob
   if (options_.lyapunov_every < 1) {
     throw std::invalid_argument(
         fmt::format("--lyapunov-every must be >= 1 (cycles), got {}", options_.lyapunov_every));
+  }
+  if (!(options_.envelope_domain > 0.0) || !(options_.disturbance_bound >= 0.0)) {
+    throw std::invalid_argument(fmt::format(
+        "--envelope-domain must be > 0 and --disturbance-bound >= 0, got {} and {}",
+        options_.envelope_domain, options_.disturbance_bound));
   }
   if (!(options_.max_torque_jump > 0.0)) {
     throw std::invalid_argument(
@@ -363,6 +369,17 @@ void ControllerNode::on_reference(const lcm::ReceiveBuffer* rbuf, const std::str
   w.traj_id = m->trajectory_id;
   w.traj_version = m->version;
   w.traj_start_utime = m->start_utime;
+  // delta_0 for Theorem 4: the sender's bound, or the largest speed the knots imply.
+  double bound = 0.0;
+  if (std::isfinite(m->qd_norm_bound) && m->qd_norm_bound >= 0.0) {
+    bound = m->qd_norm_bound;
+  } else if (m->interpolation == reference_trajectory_t::INTERP_LINEAR) {
+    for (std::size_t k = 1; k < knots.size(); ++k)
+      bound = std::max(bound, (knots[k].q - knots[k - 1].q).norm() / (knots[k].t - knots[k - 1].t));
+  } else if (m->interpolation != reference_trajectory_t::INTERP_HOLD) {
+    for (const Knot& k : knots) bound = std::max(bound, k.qd.norm());  // at the knots only
+  }
+  w.traj_speed_bound = bound;
   w.knots = std::move(knots);
   w.traj_changed = true;
 }
@@ -693,6 +710,7 @@ void ControllerNode::publish_lyapunov(const Reference& reference, bool discontin
   // across a swap, a reset, a new plant session or a change of reference.
   if (discontinuous || wire_->traj_changed || (state_flags_ & arm_state_t::ARM_FLAG_RESET) != 0) {
     monitor_.reset();
+    envelope_due_ = true;
   }
   const LyapunovVerdict verdict =
       monitor_.update({static_cast<double>(state_utime_) * 1e-6, m.v, v.derivative, v.certified});
@@ -703,10 +721,25 @@ void ControllerNode::publish_lyapunov(const Reference& reference, bool discontin
   const Eigen::VectorXd eqd = reference.qd.size() == state_.qd.size()
                                   ? Eigen::VectorXd(state_.qd - reference.qd)
                                   : state_.qd;
-  m.error_norm = std::sqrt(eq.squaredNorm() + eqd.squaredNorm());
-  m.error_bound = kNaN;
-  m.decay_rate = kNaN;
-  m.ultimate_bound = kNaN;
+  m.error_norm = v.error_norm ? *v.error_norm : std::sqrt(eq.squaredNorm() + eqd.squaredNorm());
+  // The law's envelope, computed once per segment (from a swap, a new reference, a reset) with
+  // |e| at the segment's first report as |e(0)|.
+  if (envelope_due_) {
+    envelope_due_ = false;
+    envelope_start_utime_ = state_utime_;
+    EnvelopeRequest request;
+    request.e0_norm = m.error_norm;
+    request.reference_speed_bound = wire_->knots.empty() ? 0.0 : wire_->traj_speed_bound;
+    request.disturbance_bound = options_.disturbance_bound;
+    request.domain_radius = options_.envelope_domain;
+    envelope_ = law->envelope(request);
+  }
+  const bool enveloped = envelope_ && envelope_->valid;
+  const double since = static_cast<double>(state_utime_ - envelope_start_utime_) * 1e-6;
+  m.error_bound = enveloped ? envelope_->at(since) : kNaN;
+  m.decay_rate = enveloped ? envelope_->decay_rate : kNaN;
+  m.ultimate_bound = enveloped ? envelope_->ultimate : kNaN;
+  if (enveloped) m.seed_reference = v.equation + "; envelope: " + envelope_->equation;
   // The plant's flags void the certificate: a clipped torque is not the law's torque, a hard
   // stop is an outside force, and under the fallback the law is not in control.
   std::string withdrawn;
@@ -733,7 +766,12 @@ void ControllerNode::publish_lyapunov(const Reference& reference, bool discontin
     m.status = lyapunov_report_t::CERT_VIOLATED;
     m.reason = verdict.reason;
     ++counters_.lyapunov_violations;
-  } else if (v.certified) {
+  } else if (enveloped && m.error_norm > m.error_bound) {
+    m.status = lyapunov_report_t::CERT_VIOLATED;
+    m.reason = fmt::format("|e| = {:.4g} is outside the envelope {:.4g} ({}), {:.4g} s into it",
+                           m.error_norm, m.error_bound, envelope_->equation, since);
+    ++counters_.lyapunov_violations;
+  } else if (v.certified || enveloped) {
     m.status = lyapunov_report_t::CERT_CERTIFIED;
     m.reason = "";
   } else {

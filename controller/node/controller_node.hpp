@@ -53,6 +53,8 @@ struct ControllerNodeOptions {
   double max_torque_jump = 10.0;  ///< [N m] per joint, on a swap
   double status_period = 0.1;     ///< [s] status every this much state time (lockstep: sim time)
   int lyapunov_every = 1;         ///< publish LYAPUNOV on every this many-th cycle (>= 1)
+  double envelope_domain = 1.0;   ///< [rad, rad/s] radius of the domain a law's envelope needs
+  double disturbance_bound = 0.0;  ///< [rad/s^2] |d| assumed by sec. 2.2.2's envelope
   double dt = 1e-3;               ///< [s] the control period laws are told
   std::vector<double> set_point;  ///< [rad] reference when none was received; empty = first q
   std::vector<ScheduledEvent> schedule;  ///< timed events (any order; applied in time order)
@@ -169,7 +171,10 @@ class ControllerNode {
   bool stale_ = false;
   bool faulted_ = false;
   bool lyapunov_break_ = false;
-  LyapunovMonitor monitor_;  // V' must not be differenced across the next report
+  LyapunovMonitor monitor_;
+  std::optional<CertificateEnvelope> envelope_;  // of the current segment
+  std::int64_t envelope_start_utime_ = 0;
+  bool envelope_due_ = true;  // V' must not be differenced across the next report
 };
 
 }  // namespace arm::controller

@@ -20,6 +20,9 @@
 // high-gain bound on Kp, not done here). The reason says so.
 #include <fmt/format.h>
 
+#include <cmath>
+
+#include "arm/controller/pendulum_pd_bound.hpp"
 #include "arm/model/dynamics.hpp"
 #include "law_support.hpp"
 
@@ -50,6 +53,36 @@ class PdSetpoint final : public ControlLaw {
     }
     return {};
   }
+
+ public:
+  // Sec. 2.2.2 (eqs. 6-8 and Theorem 2) for the 1-DOF arm without gravity torque.
+  std::optional<CertificateEnvelope> envelope(const EnvelopeRequest& q) const override {
+    CertificateEnvelope out;
+    out.equation = "sec. 2.2.2, eqs. 6-8, Theorem 2";
+    const model::Model& m = context().model;
+    if (m.dof() != 1) {
+      out.reason = "eq. 8's envelope is for the 1-DOF arm";
+      return out;
+    }
+    if (gravity_) {
+      out.reason = "gravity acts on the joint: " + *gravity_;
+      return out;
+    }
+    model::Data d(m);  // envelope() is const and rare (once per segment): a local workspace
+    const double inertia = model::mass_matrix(m, d, Eigen::VectorXd::Zero(1))(0, 0);
+    const double w = std::sqrt(kp_[0]), zeta = kd_[0] / (2.0 * w);
+    const PendulumPdBound b =
+        best_pendulum_pd_bound(inertia, w, zeta, q.disturbance_bound, q.e0_norm);
+    out.valid = b.valid;
+    out.reason = b.reason;
+    const Envelope e = theorem2_envelope(b.bounds, q.e0_norm);
+    out.decay_rate = e.decay_rate;
+    out.chi = e.chi;
+    out.ultimate = e.ultimate;
+    return out;
+  }
+
+ protected:
   Eigen::VectorXd on_compute(const JointState& s, const Reference& r) override {
     return kp_.cwiseProduct(r.q - s.q) - kd_.cwiseProduct(s.qd);
   }
@@ -61,6 +94,7 @@ class PdSetpoint final : public ControlLaw {
     out.value = 0.5 * s.qd.dot(model::mass_matrix(m, data(), s.q) * s.qd) +
                 0.5 * e.dot(kp_.cwiseProduct(e));
     out.derivative = -s.qd.dot(kd_.cwiseProduct(s.qd)) - s.qd.dot(model::gravity(m, data(), s.q));
+    out.error_norm = std::sqrt(e.squaredNorm() + s.qd.squaredNorm());
     if (gravity_) {
       out.reason = "no certificate under gravity without compensation: " + *gravity_ +
                    "; V' = -q'^T Kd q' - q'^T k(q) has no sign and the arm settles at Kp e = -k(q)";

@@ -20,6 +20,9 @@
 // certificate.
 #include <fmt/format.h>
 
+#include <cmath>
+
+#include "arm/controller/tracking_envelope.hpp"
 #include "arm/model/dynamics.hpp"
 #include "law_support.hpp"
 
@@ -44,8 +47,37 @@ class PdTracking final : public ControlLaw {
   ConfigureResult on_configure() override {
     kp_ = parameters().scalar("kp");
     kd_ = parameters().scalar("kd");
+    // The bounds Theorem 4 needs, over the joint range (seeded samples: an estimate of the
+    // suprema from below, see tracking_envelope.hpp).
+    const model::InertiaBounds ib = model::sample_inertia_bounds(context().model, 500, 1);
+    nu_m_ = ib.smallest;
+    mu_m_ = ib.largest;
+    mu_hat_ = sample_coriolis_bound(context().model, 500, 2);
+    gravity_ok_ = !gravity_mismatch_reason(context(), data(), robot_data(),
+                                           Eigen::VectorXd::Zero(context().model.dof()));
     return {};
   }
+
+ public:
+  std::optional<CertificateEnvelope> envelope(const EnvelopeRequest& q) const override {
+    CertificateEnvelope out;
+    out.equation = "Theorem 4, Proposition 5, eq. 26";
+    if (!gravity_ok_) {
+      out.reason = "k-hat differs from the robot's k: the error system of eq. 28 does not hold";
+      return out;
+    }
+    const double w = std::sqrt(kp_), zeta = kd_ / (2.0 * w);
+    const TrackingEnvelope t = theorem4_envelope(
+        {w, zeta, nu_m_, mu_m_, mu_hat_, q.domain_radius, q.reference_speed_bound}, q.e0_norm);
+    out.valid = t.valid;
+    out.reason = t.reason;
+    out.decay_rate = t.envelope.decay_rate;
+    out.chi = t.envelope.chi;
+    out.ultimate = t.envelope.ultimate;
+    return out;
+  }
+
+ protected:
   Eigen::VectorXd on_compute(const JointState& s, const Reference& r) override {
     return model::gravity(context().model, data(), s.q) + kp_ * (r.q - s.q) - kd_ * s.qd;
   }
@@ -57,10 +89,11 @@ class PdTracking final : public ControlLaw {
     out.value = 0.5 * s.qd.dot(model::mass_matrix(context().model, data(), s.q) * s.qd) +
                 0.5 * kp_ * e.squaredNorm();
     out.derivative = -kd_ * s.qd.squaredNorm() - kp_ * e.dot(reference_velocity(r, n));
+    out.error_norm = std::sqrt(e.squaredNorm() + s.qd.squaredNorm());  // e = (q - q_r, q')
     if (!is_set_point(r)) {
       out.reason =
-          "the reference moves: Theorem 4 bounds the error in an envelope (Proposition "
-          "5, eq. 26), which is not computed yet";
+          "the reference moves: V is not a Lyapunov function here; Theorem 4's envelope "
+          "(Proposition 5, eq. 26) is the certificate";
     } else if (auto g = gravity_mismatch_reason(context(), data(), robot_data(), s.q)) {
       out.reason = *g;
     } else {
@@ -71,6 +104,8 @@ class PdTracking final : public ControlLaw {
 
  private:
   double kp_ = 0.0, kd_ = 0.0;
+  double nu_m_ = 0.0, mu_m_ = 0.0, mu_hat_ = 0.0;
+  bool gravity_ok_ = false;
 };
 
 }  // namespace

@@ -93,15 +93,18 @@ RunReport read_run(const Scenario& s, const std::string& log) {
   // Evidence of the end and of each swap comes from three channels (states, commands, Lyapunov
   // reports), so one datagram the logger dropped does not hide it.
   std::map<std::string, double> law_first_seen;  // law -> earliest sim time on any channel
+  std::map<std::string, double> law_last_seen;   // law -> latest
   std::vector<std::string> law_order;
   auto saw_law = [&](const std::string& name, double t) {
     if (name.empty()) return;
     auto it = law_first_seen.find(name);
     if (it == law_first_seen.end()) {
       law_first_seen[name] = t;
+      law_last_seen[name] = t;
       law_order.push_back(name);
     } else {
       it->second = std::min(it->second, t);
+      law_last_seen[name] = std::max(law_last_seen[name], t);
     }
   };
   while (const lcm::LogEvent* ev = file.readNextEvent()) {
@@ -207,7 +210,8 @@ RunReport read_run(const Scenario& s, const std::string& log) {
   // Swaps: each law after the first, at the earliest time any channel showed it. (A law selected
   // twice shows once; the scenarios' swap lists name distinct laws.)
   for (std::size_t i = 1; i < law_order.size(); ++i) {
-    r.swaps.push_back({law_first_seen[law_order[i]], law_order[i - 1], law_order[i]});
+    r.swaps.push_back({law_first_seen[law_order[i]], law_order[i - 1], law_order[i],
+                       law_last_seen[law_order[i - 1]]});
   }
   if (r.initial_law.empty() && !law_order.empty()) r.initial_law = law_order.front();
   return r;
@@ -220,7 +224,9 @@ std::vector<CheckResult> check_expectations(const Scenario& s, const RunReport& 
   {
     CheckResult c;
     c.name = fmt::format("the run reached its duration ({} s)", end);
-    c.pass = r.last_t >= end - 0.5 * r.dt;
+    // The last 50 ms may be missing from a log the logger dropped datagrams of (the launcher
+    // checks the plant's exit status, which says it ran to its duration, separately).
+    c.pass = r.last_t >= end - std::max(0.5 * r.dt, 0.05);
     c.detail = r.last_t < 0.0 ? "no ARM_STATE in the log"
                               : fmt::format(
                                     "last evidence at t = {:.4f} s, last logged state at "
@@ -292,9 +298,23 @@ std::vector<CheckResult> check_expectations(const Scenario& s, const RunReport& 
       // (swap_window given): within the window on either side, since the request's wall time
       // was converted from sim time while the realtime loop's lag drifts by a step or so.
       const double early = e.swap_window > 0.0 ? e.swap_window : 1e-9;
-      c.pass = g.to == w.law && g.t >= w.at - early && g.t <= w.at + window + 1e-9;
+      if (e.swap_window > 0.0) {
+        c.pass = g.to == w.law && g.t >= w.at - early && g.t <= w.at + window + 1e-9;
+      } else {
+        // Lockstep: the evidence must bracket the requested time (the old law last seen before
+        // it, the new one first seen at or after it) and the new law must show within 50 ms:
+        // the logger may drop datagrams, so the very first command of the new law can be
+        // missing from the log while the bracket still pins the cycle.
+        c.pass = g.to == w.law && g.last_from < w.at - 1e-9 && g.t >= w.at - 1e-9 &&
+                 g.t <= w.at + std::max(window, 0.05) + 1e-9;
+      }
     }
-    c.detail = fmt::format("seen in the commands: [{}]", got.empty() ? "none" : got);
+    std::string brackets;
+    for (const auto& g : r.swaps)
+      brackets += fmt::format("{}{} last at {:.4f} s", brackets.empty() ? "" : ", ", g.from,
+                              g.last_from);
+    c.detail = fmt::format("first seen: [{}]; old law last seen: [{}]", got.empty() ? "none" : got,
+                           brackets.empty() ? "none" : brackets);
     out.push_back(c);
   }
   if (e.lyapunov_non_increasing) {

@@ -24,8 +24,9 @@ struct ChannelSenderStats {
 };
 
 struct SwapSeen {
-  double t = 0.0;  ///< [s] sim time of the state the first command of the new law answers
+  double t = 0.0;  ///< [s] sim time of the earliest logged evidence of the new law
   std::string from, to;
+  double last_from = 0.0;  ///< [s] sim time of the latest logged evidence of the old law
 };
 
 struct LyapunovSample {

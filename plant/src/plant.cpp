@@ -1,35 +1,62 @@
-// The plant's step: per sub-step, the actuator layer turns the held input into motor and
-// transmission torques, Bullet advances the links and rotors, then the sensor layer measures.
+// The plant's step: the actuator layer turns the held input into motor torques, Bullet
+// advances the links' velocities, the plant solves the joint-space impulses of the
+// transmissions, friction and hard stops, Bullet advances the positions, then the sensor layer
+// measures.
 //
 // Actuator model per joint (seed 3.2):
 //   DC motor (eq. 17):  K_tau i = torque on the rotor;  i = (v - K_b w_m) / R_a  without
 //     inductance, or  L_a di/dt + R_a i + K_b w_m = v  with it (3.2.2), integrated exactly over
-//     each sub-step with w_m held (the electrical time constant L_a / R_a may be far below dt).
+//     each step with w_m held (the electrical time constant L_a / R_a may be far below dt).
 //   Torque mode through an ideal current amplifier: i = tau / (N K_tau), limited by the current
-//     limit and by the voltage the amplifier can apply (R_a i + K_b w_m within the limit).
-//   Flexible transmission (eq. 18): the rotor is its own Bullet link (angle r on the motor
-//     side); the link gets tau_s = K_t (r / N - q) + B_t (r' / N - q') and the rotor -tau_s / N.
-//   Rigid transmission: a Bullet gear constraint r' = N q' between rotor and link.
+//     limit and by the voltage it can apply (R_a i + K_b w_m within the limit).
+//   Rotor: its own state (r, r'), a plant state beside Bullet's links, with the diagonal rotor
+//     inertia M_m of eq. 18: the seed's model (like Spong's reduced flexible-joint model, M. W.
+//     Spong, "Modeling and control of elastic joint robots", ASME J. Dyn. Syst. Meas. Control
+//     109(4), 1987, assumption that the rotor's kinetic energy is that of its own spin) has no
+//     gyroscopic coupling between rotor and link, so neither has the plant. Held in joint-side
+//     units: theta = r / N, w = r' / N, inertia J_r = N^2 J_m.
+//   Flexible transmission (eq. 18): tau_s = K_t (theta - q) + B_t (w - q') on the link, -tau_s
+//     on the rotor (joint side). Integrated by the trapezoidal rule (implicit, A-stable, and for
+//     an undamped spring energy-conserving, so the stiff spring needs no sub-steps; E. Hairer,
+//     G. Wanner, "Solving ODEs II", 2nd ed., Springer 1996, IV.3: the trapezoidal rule is
+//     A-stable): the step's transmission impulse p = h (K_t (d + d+) / 2 + B_t (d' + d'+) / 2)
+//     with d = theta - q and d+ = d + h (d' + d'+) / 2, solved together with the links'
+//     response M(q)^-1 (from Bullet) and the rotors' 1 / J_r:
+//       (E + R + A) p = C^-1 K_t d + d' + d'_free,  C = h K_t / 4 + B_t / 2,  E = C^-1 / h,
+//     A = M^-1, R = diag(1 / J_r), d'_free the relative speed the step would reach without p.
+//   Rigid transmission: the same row with zero compliance (E = 0, d = 0): the impulse that
+//     keeps w = q' (a bilateral velocity constraint), i.e. the rotor is the armature N^2 J_m of
+//     eq. 17.
 //   Friction at the joint (Armstrong-Helouvry, Dupont, Canudas de Wit, Automatica 30(7), 1994,
 //     eq. for the Stribeck curve): F(v) = F_c + (F_s - F_c) exp(-(v / v_s)^2) + b |v|, imposed as
-//     the bound of a velocity-target-zero joint motor, i.e. a velocity-level Coulomb constraint
-//     solved with the rest of the multibody (time-stepping friction after Stewart and Trinkle,
-//     IJNME 39, 1996): the joint sticks while the torque it needs to stay still is below F(0) =
-//     F_s, and slides against F(v) otherwise. The seed's delta-function stiction cannot be
-//     integrated literally; this is its standard time-stepping form.
+//     the bound of a velocity-level joint constraint (time-stepping friction after Stewart and
+//     Trinkle, IJNME 39, 1996; Anitescu and Potra, Nonlinear Dynamics 14, 1997): the step's
+//     friction impulse f in [-h F, h F] makes q'+ = 0 if it can (the joint sticks exactly below
+//     breakaway) and is at its bound, against the motion, otherwise. The seed's delta-function
+//     stiction cannot be integrated literally; this is its standard time-stepping form.
+//   Hard stops: a unilateral velocity row per joint near a limit, q'+ >= (q_min - q) / h (and
+//     the mirror at q_max), impulse >= 0: the step ends on the limit, not past it (a speculative
+//     stop, the contact form of Stewart and Trinkle); a joint found past a limit (set there) is
+//     pulled back by 0.2 of the overlap per step, Bullet's default joint-limit ERP.
+//   Friction and stop rows see the links through W = A - A (E + R + A)^-1 A (the links'
+//     response with the transmissions eliminated; (M + N^2 J_m)^-1 for rigid gears): a box LCP
+//     (M. Anitescu, F. Potra, "Formulating dynamic multi-rigid-body contact problems with
+//     friction as solvable linear complementarity problems", Nonlinear Dynamics 14, 1997) on at
+//     most 2 n joint-space rows, solved by projected Gauss-Seidel warm-started from the previous
+//     step (the method of Bullet's own constraint solver), then an exact re-solve of the rows
+//     inside their bounds (see polish_rows). The transmission impulses follow per joint from the
+//     final link velocities.
 #include "arm/plant/plant.hpp"
 
 #include <fmt/format.h>
 
-#include <Eigen/Cholesky>
+#include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
-#include <deque>
 #include <limits>
 #include <numbers>
 #include <random>
 
-#include "arm/model/dynamics.hpp"
 #include "bullet_arm.hpp"
 
 namespace arm::plant {
@@ -39,9 +66,15 @@ namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-// Sub-steps per dt so that omega h stays below this for the stiffest transmission mode: the
-// symplectic Euler update then has a frequency error of (omega h)^2 / 24 < 0.4 %.
-constexpr double kMaxOmegaH = 0.3;
+// Projected Gauss-Seidel stops when no row changes its joint's speed by more than this in a
+// sweep (or after solver_iterations sweeps) [rad/s]; far below any speed a sensor resolves.
+constexpr double kSolverTolerance = 1e-13;
+// A stop row is set up when the joint would end the step within this of its limit [rad]
+// (a small speculative margin; rows whose joint ends farther away carry no impulse anyway).
+constexpr double kStopMargin = 1e-6;
+// Past a limit, the fraction of the overlap the stop removes per step (Bullet's default ERP for
+// joint limits, btMultiBodyJointLimitConstraint).
+constexpr double kStopRecovery = 0.2;
 
 struct Joint {
   double gear = 1.0;
@@ -50,6 +83,11 @@ struct Joint {
   model::TransmissionSpec t;
   model::FrictionSpec f;
   double v_max = kInf, i_max = kInf, tau_max = kInf;
+  double rotor = 0.0;            // [kg m^2] N^2 J_m, the rotor seen at the joint
+  double decay = 0.0;            // exp(-R_a h / L_a): the current's decay over a step (inductance)
+  double compliance = 0.0;       // E of the transmission row (0: rigid)
+  double deflection_gain = 0.0;  // C^-1 K_t of the transmission row [1 / s]
+  double lower = -kInf, upper = kInf;  // hard stops [rad] (infinite: none)
 };
 
 Measurement sized(int n) {
@@ -62,6 +100,53 @@ Measurement sized(int n) {
   return m;
 }
 
+// One velocity row of the joint-space solve: it wants q'_joint = target with its impulse in
+// [lo, hi] (friction: target 0, |impulse| <= h F; lower stop: target v_min, impulse >= 0).
+struct Row {
+  int joint = 0;
+  double target = 0.0, lo = 0.0, hi = 0.0;
+  double* impulse = nullptr;  // the warm-started impulse, kept per joint and kind
+  bool stop = false;
+};
+
+// Rounds of the exact re-solve after projected Gauss-Seidel (see Impl::polish_rows).
+constexpr int kPolishRounds = 4;
+
+// Dense Cholesky factorisation S = L L^T in place (lower triangle of the leading n x n block),
+// and its solves: plain loops, because the n of an arm (<= ~10) is far below where Eigen's
+// blocked kernels pay off.
+void cholesky(Eigen::MatrixXd& s, Eigen::Index n) {
+  for (Eigen::Index j = 0; j < n; ++j) {
+    double d = s(j, j);
+    for (Eigen::Index k = 0; k < j; ++k) d -= s(j, k) * s(j, k);
+    d = std::sqrt(d);
+    s(j, j) = d;
+    for (Eigen::Index i = j + 1; i < n; ++i) {
+      double v = s(i, j);
+      for (Eigen::Index k = 0; k < j; ++k) v -= s(i, k) * s(j, k);
+      s(i, j) = v / d;
+    }
+  }
+}
+
+template <class Vector>
+void forward_substitute(const Eigen::MatrixXd& l, Eigen::Index n, Vector&& x) {  // x := L^-1 x
+  for (Eigen::Index i = 0; i < n; ++i) {
+    double v = x[i];
+    for (Eigen::Index k = 0; k < i; ++k) v -= l(i, k) * x[k];
+    x[i] = v / l(i, i);
+  }
+}
+
+void cholesky_solve(const Eigen::MatrixXd& l, Eigen::Index n, Eigen::VectorXd& x) {
+  forward_substitute(l, n, x);  // then x := L^-T x
+  for (Eigen::Index i = n - 1; i >= 0; --i) {
+    double v = x[i];
+    for (Eigen::Index k = i + 1; k < n; ++k) v -= l(k, i) * x[k];
+    x[i] = v / l(i, i);
+  }
+}
+
 }  // namespace
 
 struct Plant::Impl {
@@ -71,9 +156,23 @@ struct Plant::Impl {
   std::unique_ptr<detail::BulletArm> arm;
   int substeps = 1;
   std::int64_t steps = 0;
-  Eigen::VectorXd current;  // [A] armature currents (state when inductance is on)
+  // The actuator state beside Bullet's links: rotor angle and speed in joint-side units
+  // (theta = r / N, w = r' / N), armature currents (a state when inductance is on).
+  Eigen::VectorXd rotor_q, rotor_qd, current;
+  // Friction and stop impulses of the last step, per joint (warm start) [N m s].
+  Eigen::VectorXd friction_impulse, lower_impulse, upper_impulse;
+  // Per-step workspaces, sized once (a step allocates nothing).
+  Eigen::VectorXd tau_link, q_start, v_start, v_free, w_free, rhs, p, v_row, u, impulse;
+  Eigen::VectorXd tau_applied, voltage, transmitted;
+  Eigen::VectorXi flags, stop_active;
+  Eigen::MatrixXd a_inv, s_chol, y_mat, w_mat, g_chol;
+  Eigen::VectorXd g_rhs;
+  std::vector<int> free_rows;
+  Eigen::VectorXi joint_taken;
+  std::vector<Row> rows;
   Measurement truth, measured;
-  std::deque<Measurement> delay_line;
+  std::vector<Measurement> delay_ring;  // the last delay_steps + 1 true states
+  int ring_newest = 0, ring_count = 0;
   std::mt19937_64 rng;
 
   Impl(const model::RobotDescription& r, const PlantOptions& o)
@@ -87,12 +186,7 @@ struct Plant::Impl {
       throw PlantError(
           fmt::format("plant dt must be a positive number of seconds, got {}", options.dt));
     }
-    joints.resize(n());
-    detail::BulletArmLayout layout;
-    layout.rotors = options.motors;
-    layout.gravity = options.gravity ? m.gravity : Eigen::Vector3d::Zero();
-    layout.solver_iterations = options.solver_iterations;
-    layout.joint_limits = options.joint_limits;
+    joints.resize(static_cast<std::size_t>(n()));
     for (int i = 0; i < n(); ++i) {
       const model::ActuatorSpec& a = robot.actuators[i];
       Joint& j = joints[i];
@@ -117,6 +211,7 @@ struct Plant::Impl {
         j.inductance = options.inductance && j.m.armature_inductance > 0.0;
         j.flexible = options.flexible && a.transmission && a.transmission->stiffness > 0.0;
         if (j.flexible) j.t = *a.transmission;
+        j.rotor = j.gear * j.gear * j.m.rotor_inertia;
       }
       j.friction = options.friction && a.friction.has_value();
       if (j.friction) j.f = *a.friction;
@@ -125,36 +220,45 @@ struct Plant::Impl {
         j.i_max = a.limits.current.value_or(kInf);
         j.tau_max = a.limits.torque.value_or(m.bodies[i].joint.effort_limit);
       }
-      layout.geared.push_back(j.motor && !j.flexible);
-      layout.gear_ratio.push_back(j.gear);
-      layout.rotor_inertia.push_back(j.motor ? j.m.rotor_inertia : 0.0);
+      const model::Joint& mj = m.bodies[i].joint;
+      if (options.joint_limits) {
+        j.lower = mj.lower;
+        j.upper = mj.upper;
+      }
     }
-    layout.friction_motors = options.friction;
-    arm = std::make_unique<detail::BulletArm>(m, layout);
-    current = Eigen::VectorXd::Zero(n());
-    truth = sized(n());
-    choose_substeps();
-  }
-
-  // The stiffest two-inertia mode: omega^2 = K_t (1 / (N^2 J_m) + 1 / J_link), with J_link the
-  // joint's effective link inertia 1 / (M^-1)_ii at the start configuration.
-  void choose_substeps() {
-    substeps = options.substeps;
-    if (substeps > 0) return;
-    model::Data data(robot.model);
-    Eigen::VectorXd q0(n());
-    for (int i = 0; i < n(); ++i)
-      q0[i] = std::clamp(0.0, robot.model.bodies[i].joint.lower, robot.model.bodies[i].joint.upper);
-    const Eigen::MatrixXd m_inv = model::mass_matrix(robot.model, data, q0).inverse();
-    double omega = 0.0;
-    for (int i = 0; i < n(); ++i) {
-      const Joint& j = joints[i];
+    const Eigen::Vector3d gravity = options.gravity ? m.gravity : Eigen::Vector3d::Zero();
+    arm = std::make_unique<detail::BulletArm>(m, gravity);
+    // The trapezoidal transmission is A-stable: one physics step per dt unless asked otherwise.
+    substeps = options.substeps > 0 ? options.substeps : 1;
+    const double h = options.dt / substeps;
+    for (Joint& j : joints) {
       if (!j.flexible) continue;
-      const double rotor = j.gear * j.gear * j.m.rotor_inertia;
-      const double inv = 1.0 / rotor + m_inv(i, i);
-      omega = std::max(omega, std::sqrt(j.t.stiffness * inv) + j.t.damping * inv);
+      const double c = h * j.t.stiffness / 4.0 + j.t.damping / 2.0;
+      j.compliance = 1.0 / (h * c);
+      j.deflection_gain = j.t.stiffness / c;
     }
-    substeps = std::max(1, static_cast<int>(std::ceil(omega * options.dt / kMaxOmegaH)));
+    for (Joint& j : joints) {
+      if (j.inductance) j.decay = std::exp(-j.m.armature_resistance * h / j.m.armature_inductance);
+    }
+    const int dof = n();
+    for (Eigen::VectorXd* v :
+         {&rotor_q, &rotor_qd, &current, &friction_impulse, &lower_impulse, &upper_impulse,
+          &tau_link, &q_start, &v_start, &v_free, &w_free, &rhs, &p, &v_row, &u, &impulse,
+          &tau_applied, &voltage, &transmitted}) {
+      *v = Eigen::VectorXd::Zero(dof);
+    }
+    flags = Eigen::VectorXi::Zero(dof);
+    stop_active = Eigen::VectorXi::Zero(dof);
+    for (Eigen::MatrixXd* a : {&a_inv, &s_chol, &y_mat, &w_mat, &g_chol}) {
+      *a = Eigen::MatrixXd::Zero(dof, dof);
+    }
+    g_rhs = Eigen::VectorXd::Zero(dof);
+    joint_taken = Eigen::VectorXi::Zero(dof);
+    free_rows.reserve(static_cast<std::size_t>(dof));
+    rows.reserve(3 * static_cast<std::size_t>(dof));
+    truth = sized(dof);
+    measured = sized(dof);
+    delay_ring.assign(options.sensors.delay_steps + 1, sized(dof));
   }
 
   void check(const Eigen::VectorXd& v, const char* what) const {
@@ -168,16 +272,20 @@ struct Plant::Impl {
   void set_state(const Eigen::VectorXd& q, const Eigen::VectorXd& qd) {
     check(q, "q");
     check(qd, "qd");
-    for (int i = 0; i < n(); ++i) {
-      arm->set_joint(i, q[i], qd[i]);
-      if (joints[i].motor) arm->set_rotor(i, joints[i].gear * q[i], joints[i].gear * qd[i]);
-    }
+    for (int i = 0; i < n(); ++i) arm->set_joint(i, q[i], qd[i]);
+    rotor_q = q;
+    rotor_qd = qd;
     current.setZero();
-    update_truth(Eigen::VectorXd::Zero(n()),
-                 Eigen::VectorXd::Constant(n(), options.motors ? 0.0 : kNaN),
-                 Eigen::VectorXi::Zero(n()));
-    delay_line.clear();
-    measured = sense();
+    friction_impulse.setZero();
+    lower_impulse.setZero();
+    upper_impulse.setZero();
+    tau_applied.setZero();
+    transmitted.setZero();
+    voltage.setConstant(options.motors ? 0.0 : kNaN);
+    flags.setZero();
+    update_truth();
+    ring_count = 0;
+    sense();
   }
 
   double friction_bound(const Joint& j, double v) const {
@@ -197,121 +305,333 @@ struct Plant::Impl {
       throw PlantError("voltage commands need the motor layer (plant.motors is false)");
     }
     const double h = options.dt / substeps;
-    Eigen::VectorXd tau_applied = Eigen::VectorXd::Zero(n());
-    Eigen::VectorXd voltage = Eigen::VectorXd::Constant(n(), options.motors ? 0.0 : kNaN);
-    Eigen::VectorXi flags = Eigen::VectorXi::Zero(n());
-    for (int s = 0; s < substeps; ++s) {
-      for (int i = 0; i < n(); ++i) {
-        const Joint& j = joints[i];
-        const double u = input.value[i];
-        if (!j.motor) {
-          double tau = u;
-          if (std::abs(tau) > j.tau_max) {
-            tau = std::copysign(j.tau_max, tau);
-            flags[i] |= joint_flag::kTorqueSaturated;
-          }
-          arm->add_joint_torque(i, tau);
-          tau_applied[i] = tau;
-        } else {
-          tau_applied[i] = j.gear * motor_torque(i, j, input.mode, u, h, voltage[i], flags[i]);
-          arm->add_rotor_torque(i, tau_applied[i] / j.gear);
-          if (j.flexible) {
-            const double tau_s = spring_torque(i, j);
-            arm->add_joint_torque(i, tau_s);
-            arm->add_rotor_torque(i, -tau_s / j.gear);
-          }
-        }
-        if (j.friction)
-          arm->set_friction_limit(i, friction_bound(j, arm->qd(i)), h);
-        else if (options.friction)
-          arm->set_friction_limit(i, 0.0, h);
-      }
-      arm->step(h);
-    }
+    tau_applied.setZero();
+    voltage.setConstant(options.motors ? 0.0 : kNaN);
+    flags.setZero();
+    for (int s = 0; s < substeps; ++s) substep(input, h);
     ++steps;
-    update_truth(tau_applied, voltage, flags);
-    measured = sense();
+    update_truth();
+    sense();
     return measured;
+  }
+
+  void substep(const Input& input, double h) {
+    const int dof = n();
+    for (int i = 0; i < dof; ++i) {
+      const Joint& j = joints[i];
+      q_start[i] = arm->q(i);
+      v_start[i] = arm->qd(i);
+      const double u_i = input.value[i];
+      if (!j.motor) {
+        double tau = u_i;
+        if (std::abs(tau) > j.tau_max) {
+          tau = std::copysign(j.tau_max, tau);
+          flags[i] |= joint_flag::kTorqueSaturated;
+        }
+        tau_link[i] = tau;
+        tau_applied[i] = tau;
+      } else {
+        tau_applied[i] = j.gear * motor_torque(i, j, input.mode, u_i, voltage[i], flags[i]);
+        tau_link[i] = 0.0;  // the link is driven through the transmission row
+        w_free[i] = rotor_qd[i] + h * tau_applied[i] / j.rotor;
+      }
+    }
+    // Bullet: the links' velocities after h under gravity, velocity products and tau_link.
+    arm->advance_velocities(tau_link, h);
+    for (int i = 0; i < dof; ++i) v_free[i] = arm->qd(i);
+
+    bool have_inverse = false;
+    if (options.motors) {
+      arm->inverse_mass(a_inv);
+      have_inverse = true;
+      s_chol = a_inv;
+      for (int i = 0; i < dof; ++i) {
+        const Joint& j = joints[i];
+        s_chol(i, i) += 1.0 / j.rotor + j.compliance;
+        rhs[i] = w_free[i] - v_free[i];
+        if (j.flexible) {
+          rhs[i] += j.deflection_gain * (rotor_q[i] - q_start[i]) + (rotor_qd[i] - v_start[i]);
+        }
+      }
+      cholesky(s_chol, dof);
+      p = rhs;
+      cholesky_solve(s_chol, dof, p);
+      v_row = v_free;
+      v_row.noalias() += a_inv * p;
+    } else {
+      v_row = v_free;
+    }
+
+    impulse.setZero();
+    stop_active.setZero();
+    rows.clear();
+    for (int i = 0; i < dof; ++i) {
+      Joint& j = joints[i];
+      if (j.friction) {
+        const double bound = h * friction_bound(j, v_start[i]);
+        rows.push_back(Row{i, 0.0, -bound, bound, &friction_impulse[i], false});
+      } else {
+        friction_impulse[i] = 0.0;
+      }
+    }
+    // Stops join where the step would end at or past a limit; after a solve, a joint that the
+    // friction impulses pushed towards a limit may join too (at most once per joint).
+    u = v_row;
+    bool w_ready = false;
+    for (int pass = 0; pass <= dof; ++pass) {
+      if (!add_stop_rows(h) && pass > 0) break;
+      if (rows.empty()) break;
+      if (!have_inverse) {
+        arm->inverse_mass(a_inv);
+        have_inverse = true;
+      }
+      if (!w_ready) {
+        w_ready = true;
+        if (options.motors) {
+          // W = A - A S^-1 A = A - Y^T Y with Y = L^-1 A, S = L L^T.
+          y_mat = a_inv;
+          for (int c = 0; c < dof; ++c) forward_substitute(s_chol, dof, y_mat.col(c));
+          for (int c = 0; c < dof; ++c) {
+            for (int r = c; r < dof; ++r) {
+              w_mat(r, c) = a_inv(r, c) - y_mat.col(r).dot(y_mat.col(c));
+              w_mat(c, r) = w_mat(r, c);
+            }
+          }
+        } else {
+          w_mat = a_inv;
+        }
+      }
+      solve_rows();
+    }
+    for (int i = 0; i < dof; ++i) {
+      if (!stop_active[i]) lower_impulse[i] = upper_impulse[i] = 0.0;
+    }
+    // u now holds the final link velocities (v_row without rows, the solve's result with them);
+    // Bullet's position half-step follows.
+    for (int i = 0; i < dof; ++i) arm->set_velocity(i, u[i]);
+    arm->advance_positions(h);
+    for (int i = 0; i < dof; ++i) {
+      const Joint& j = joints[i];
+      if (!j.motor) continue;
+      const double q_new = arm->q(i);
+      // The transmission impulse from its own row, (E + R + A) p + A f = b, with A (p + f) =
+      // u - v_free the links' velocity change: per joint, (E + R) p = b - (u - v_free).
+      p[i] = (rhs[i] - (u[i] - v_free[i])) / (j.compliance + 1.0 / j.rotor);
+      transmitted[i] = p[i] / h;
+      if (j.flexible) {
+        const double w_new = w_free[i] - p[i] / j.rotor;
+        const double d = rotor_q[i] - q_start[i];
+        const double dd = rotor_qd[i] - v_start[i];
+        const double dd_new = w_new - u[i];
+        rotor_q[i] = q_new + d + 0.5 * h * (dd + dd_new);
+        rotor_qd[i] = w_new;
+      } else {
+        rotor_q[i] = q_new;  // the gear row holds w = q' exactly; no drift to correct
+        rotor_qd[i] = u[i];
+      }
+    }
+  }
+
+  // Adds a stop row for every joint with a limit that the current speeds u would carry to within
+  // kStopMargin of it, or past it; returns whether it added any.
+  bool add_stop_rows(double h) {
+    bool added = false;
+    for (int i = 0; i < n(); ++i) {
+      const Joint& j = joints[i];
+      if (stop_active[i]) continue;
+      const double q = q_start[i];
+      const double end = q + h * u[i];
+      if (end <= j.lower + kStopMargin) {
+        const double gap = q - j.lower;  // < 0: past the limit
+        const double v_min = (gap >= 0.0 ? -gap : -kStopRecovery * gap) / h;
+        lower_impulse[i] = std::max(lower_impulse[i], 0.0);
+        rows.push_back(Row{i, v_min, 0.0, kInf, &lower_impulse[i], true});
+        stop_active[i] = 1;
+        added = true;
+      } else if (end >= j.upper - kStopMargin) {
+        const double gap = j.upper - q;
+        const double v_max = (gap >= 0.0 ? gap : kStopRecovery * gap) / h;
+        upper_impulse[i] = std::min(upper_impulse[i], 0.0);
+        rows.push_back(Row{i, v_max, -kInf, 0.0, &upper_impulse[i], true});
+        stop_active[i] = 1;
+        added = true;
+      }
+    }
+    return added;
+  }
+
+  // The rows' box LCP: u = v_row + W impulse, each row's impulse in [lo, hi], and u at the row's
+  // target where the impulse is inside its bounds (above it at hi, below it at lo).
+  // Projected Gauss-Seidel sweeps (rows in order, friction first, stops last), then the rows
+  // strictly inside their bounds are re-solved exactly with the others held: PGS alone converges
+  // slowly on a coupled arm (W is far from diagonal) and would let a stuck joint creep.
+  void solve_rows() {
+    impulse.setZero();
+    for (Row& r : rows) {
+      *r.impulse = std::clamp(*r.impulse, r.lo, r.hi);  // warm start within today's bounds
+      impulse[r.joint] += *r.impulse;
+    }
+    u = v_row;
+    u.noalias() += w_mat * impulse;
+    sweep_rows(options.solver_iterations);
+    for (int round = 0; round < kPolishRounds; ++round) {
+      if (polish_rows() && complementary()) break;
+      sweep_rows(2);
+    }
+  }
+
+  void sweep_rows(int sweeps) {
+    for (int sweep = 0; sweep < sweeps; ++sweep) {
+      double largest = 0.0;
+      for (Row& r : rows) {
+        const double wjj = w_mat(r.joint, r.joint);
+        const double next = std::clamp(*r.impulse + (r.target - u[r.joint]) / wjj, r.lo, r.hi);
+        const double delta = next - *r.impulse;
+        if (delta == 0.0) continue;
+        move(r, delta);
+        largest = std::max(largest, std::abs(delta) * wjj);
+      }
+      if (largest <= kSolverTolerance) break;
+    }
+  }
+
+  void move(Row& r, double delta) {
+    *r.impulse += delta;
+    impulse[r.joint] += delta;
+    u += w_mat.col(r.joint) * delta;
+  }
+
+  // One exact step on the rows strictly inside their bounds (at most one per joint, a stop
+  // before the joint's friction row): W_FF delta = target_F - u_F, taken as far as the bounds
+  // allow (a principal-pivoting step on the LCP; K. G. Murty, "Linear Complementarity, Linear
+  // and Nonlinear Programming", Heldermann 1988, ch. 4). Returns whether the whole step fitted.
+  bool polish_rows() {
+    free_rows.clear();
+    joint_taken.setZero();
+    for (const bool stops : {true, false}) {
+      for (int k = 0; k < static_cast<int>(rows.size()); ++k) {
+        const Row& r = rows[static_cast<std::size_t>(k)];
+        if (r.stop != stops || joint_taken[r.joint]) continue;
+        if (*r.impulse > r.lo && *r.impulse < r.hi) {
+          free_rows.push_back(k);
+          joint_taken[r.joint] = 1;
+        }
+      }
+    }
+    const auto m = static_cast<Eigen::Index>(free_rows.size());
+    if (m == 0) return true;
+    for (Eigen::Index a = 0; a < m; ++a) {
+      const Row& ra = rows[static_cast<std::size_t>(free_rows[static_cast<std::size_t>(a)])];
+      g_rhs[a] = ra.target - u[ra.joint];
+      for (Eigen::Index b = 0; b <= a; ++b) {
+        const Row& rb = rows[static_cast<std::size_t>(free_rows[static_cast<std::size_t>(b)])];
+        g_chol(a, b) = w_mat(ra.joint, rb.joint);
+      }
+    }
+    cholesky(g_chol, m);
+    cholesky_solve(g_chol, m, g_rhs);
+    double t = 1.0;
+    for (Eigen::Index a = 0; a < m; ++a) {
+      const Row& r = rows[static_cast<std::size_t>(free_rows[static_cast<std::size_t>(a)])];
+      const double next = *r.impulse + g_rhs[a];
+      if (next > r.hi) t = std::min(t, (r.hi - *r.impulse) / g_rhs[a]);
+      if (next < r.lo) t = std::min(t, (r.lo - *r.impulse) / g_rhs[a]);
+    }
+    for (Eigen::Index a = 0; a < m; ++a) {
+      Row& r = rows[static_cast<std::size_t>(free_rows[static_cast<std::size_t>(a)])];
+      const double next = std::clamp(*r.impulse + t * g_rhs[a], r.lo, r.hi);
+      move(r, next - *r.impulse);
+    }
+    return t == 1.0;
+  }
+
+  // Whether every row at a bound pushes the right way (u on the side of its target that the
+  // bound stops it from reaching).
+  [[nodiscard]] bool complementary() const {
+    for (const Row& r : rows) {
+      const double gap = r.target - u[r.joint];
+      if (*r.impulse >= r.hi && gap < -kSolverTolerance) return false;
+      if (*r.impulse <= r.lo && gap > kSolverTolerance) return false;
+    }
+    return true;
   }
 
   // Motor-side torque K_tau i after the electrical model and the limits; writes the voltage
   // the amplifier applied and the saturation flags.
-  double motor_torque(int i, const Joint& j, InputMode mode, double u, double h, double& voltage,
-                      int& flags) {
-    const double w = arm->rotor_qd(i);
+  double motor_torque(int i, const Joint& j, InputMode mode, double command, double& voltage_out,
+                      int& flags_out) {
+    const double w = j.gear * rotor_qd[i];  // [rad/s] motor side
     const double back_emf = j.m.back_emf_constant * w;
     double v = 0.0;
     if (mode == InputMode::kTorque) {
-      double tau = u;
+      double tau = command;
       if (std::abs(tau) > j.tau_max) {
         tau = std::copysign(j.tau_max, tau);
-        flags |= joint_flag::kTorqueSaturated;
+        flags_out |= joint_flag::kTorqueSaturated;
       }
       double i_cmd = tau / (j.gear * j.m.torque_constant);
       if (std::abs(i_cmd) > j.i_max) {
         i_cmd = std::copysign(j.i_max, i_cmd);
-        flags |= joint_flag::kCurrentSaturated;
+        flags_out |= joint_flag::kCurrentSaturated;
       }
       v = j.m.armature_resistance * i_cmd + back_emf;  // what an ideal current amplifier applies
       if (std::abs(v) <= j.v_max) {
-        voltage = v;
+        voltage_out = v;
         current[i] = i_cmd;
         return j.m.torque_constant * i_cmd;
       }
       v = std::copysign(j.v_max, v);  // amplifier out of voltage: the current falls short
-      flags |= joint_flag::kVoltageSaturated;
+      flags_out |= joint_flag::kVoltageSaturated;
     } else {
-      v = u;
+      v = command;
       if (std::abs(v) > j.v_max) {
         v = std::copysign(j.v_max, v);
-        flags |= joint_flag::kVoltageSaturated;
+        flags_out |= joint_flag::kVoltageSaturated;
       }
     }
     const double i_ss = (v - back_emf) / j.m.armature_resistance;
     double i_new = i_ss;
     if (j.inductance) {
-      i_new = i_ss + (current[i] - i_ss) *
-                         std::exp(-j.m.armature_resistance * h / j.m.armature_inductance);
+      i_new = i_ss + (current[i] - i_ss) * j.decay;
     }
     if (std::abs(i_new) > j.i_max) {
       i_new = std::copysign(j.i_max, i_new);
-      flags |= joint_flag::kCurrentSaturated;
+      flags_out |= joint_flag::kCurrentSaturated;
     }
     current[i] = i_new;
-    voltage = v;
+    voltage_out = v;
     return j.m.torque_constant * i_new;
   }
 
   [[nodiscard]] double spring_torque(int i, const Joint& j) const {
-    return j.t.stiffness * (arm->rotor_q(i) / j.gear - arm->q(i)) +
-           j.t.damping * (arm->rotor_qd(i) / j.gear - arm->qd(i));
+    return j.t.stiffness * (rotor_q[i] - arm->q(i)) + j.t.damping * (rotor_qd[i] - arm->qd(i));
   }
 
-  void update_truth(const Eigen::VectorXd& tau_applied, const Eigen::VectorXd& voltage,
-                    Eigen::VectorXi flags) {
-    const double h = options.dt / substeps;
+  void update_truth() {
     for (int i = 0; i < n(); ++i) {
       const Joint& j = joints[i];
-      const model::Joint& mj = robot.model.bodies[i].joint;
       truth.q[i] = arm->q(i);
       truth.qd[i] = arm->qd(i);
-      truth.motor_q[i] = j.motor ? arm->rotor_q(i) : kNaN;
-      truth.motor_qd[i] = j.motor ? arm->rotor_qd(i) : kNaN;
+      truth.motor_q[i] = j.motor ? j.gear * rotor_q[i] : kNaN;
+      truth.motor_qd[i] = j.motor ? j.gear * rotor_qd[i] : kNaN;
       truth.current[i] = j.motor ? current[i] : kNaN;
       if (!j.motor) {
         truth.tau_measured[i] = tau_applied[i];
       } else if (j.flexible) {
         truth.tau_measured[i] = spring_torque(i, j);
       } else {
-        truth.tau_measured[i] = arm->gear_torque(i, h);
+        truth.tau_measured[i] = transmitted[i];
       }
-      if (truth.q[i] <= mj.lower) flags[i] |= joint_flag::kAtLowerLimit;
-      if (truth.q[i] >= mj.upper) flags[i] |= joint_flag::kAtUpperLimit;
-      if (std::abs(truth.qd[i]) > mj.velocity_limit) flags[i] |= joint_flag::kVelocityLimit;
+      int f = flags[i];
+      if (truth.q[i] <= j.lower || lower_impulse[i] > 0.0) f |= joint_flag::kAtLowerLimit;
+      if (truth.q[i] >= j.upper || upper_impulse[i] < 0.0) f |= joint_flag::kAtUpperLimit;
+      if (std::abs(truth.qd[i]) > robot.model.bodies[i].joint.velocity_limit) {
+        f |= joint_flag::kVelocityLimit;
+      }
+      truth.joint_flags[i] = f;
     }
     truth.tau_applied = tau_applied;
     truth.voltage_applied = voltage;
-    truth.joint_flags = flags;
   }
 
   static double quantize(double x, double counts) {
@@ -320,28 +640,37 @@ struct Plant::Impl {
     return std::round(x / res) * res;
   }
 
-  Measurement sense() {
+  // The delay line is a ring of the last delay_steps + 1 true states; until it is full (after
+  // set_state) the oldest state it holds is measured.
+  void sense() {
     const SensorOptions& s = options.sensors;
-    delay_line.push_back(truth);
-    while (static_cast<int>(delay_line.size()) > s.delay_steps + 1) delay_line.pop_front();
-    Measurement m = delay_line.front();
+    const int size = static_cast<int>(delay_ring.size());
+    if (size == 1) {
+      measured = truth;
+    } else {
+      ring_newest = ring_count == 0 ? 0 : (ring_newest + 1) % size;
+      ring_count = std::min(ring_count + 1, size);
+      delay_ring[static_cast<std::size_t>(ring_newest)] = truth;
+      const int oldest = (ring_newest - ring_count + 1 + size) % size;
+      measured = delay_ring[static_cast<std::size_t>(oldest)];
+    }
     std::normal_distribution<double> normal(0.0, 1.0);
     for (int i = 0; i < n(); ++i) {
-      m.q[i] = quantize(m.q[i], s.joint_encoder_counts);
-      m.motor_q[i] = quantize(m.motor_q[i], s.motor_encoder_counts);
-      if (s.q_noise > 0.0) m.q[i] += s.q_noise * normal(rng);
-      if (s.qd_noise > 0.0) m.qd[i] += s.qd_noise * normal(rng);
-      if (s.tau_noise > 0.0) m.tau_measured[i] += s.tau_noise * normal(rng);
+      measured.q[i] = quantize(measured.q[i], s.joint_encoder_counts);
+      measured.motor_q[i] = quantize(measured.motor_q[i], s.motor_encoder_counts);
+      if (s.q_noise > 0.0) measured.q[i] += s.q_noise * normal(rng);
+      if (s.qd_noise > 0.0) measured.qd[i] += s.qd_noise * normal(rng);
+      if (s.tau_noise > 0.0) measured.tau_measured[i] += s.tau_noise * normal(rng);
     }
-    return m;
   }
 
   [[nodiscard]] double energy() const {
     double e = arm->kinetic_energy() + arm->potential_energy();
     for (int i = 0; i < n(); ++i) {
       const Joint& j = joints[i];
+      if (j.motor) e += 0.5 * j.rotor * rotor_qd[i] * rotor_qd[i];
       if (j.flexible) {
-        const double d = arm->rotor_q(i) / j.gear - arm->q(i);
+        const double d = rotor_q[i] - arm->q(i);
         e += 0.5 * j.t.stiffness * d * d;
       }
     }

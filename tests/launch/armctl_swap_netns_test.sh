@@ -57,13 +57,13 @@ launch_pid=$!
 up=0
 for _ in $(seq 60); do
   # (the controller's first status may come before its first state, with no law active yet)
-  if armctl --timeout 0.3 status >"$tmp/status.out" 2>&1 && grep -q "ACTIVE law" "$tmp/status.out"; then
+  if armctl --timeout 0.3 status >"$tmp/status.out" 2>&1 && grep -q ", ACTIVE law" "$tmp/status.out"; then
     up=1; break
   fi
   sleep 0.1
 done
 if [ $up -eq 1 ]; then ok "status answers"; cat "$tmp/status.out"; else bad "status never answered"; cat "$tmp/status.out" "$tmp/launch.out"; fi
-grep -q "ACTIVE law pd_gravity" "$tmp/status.out" && ok "status shows pd_gravity active" || bad "status: no active pd_gravity"
+grep -q ", ACTIVE law pd_gravity" "$tmp/status.out" && ok "status shows pd_gravity active" || bad "status: no active pd_gravity"
 grep -q "planar_2link/ARM_STATE: plant session" "$tmp/status.out" && ok "status shows the plant" || bad "status: no plant line"
 
 if out=$(armctl select computed_torque --gain kp=100 --gain kd=20 --at 2.0 2>&1); then

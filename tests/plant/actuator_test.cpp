@@ -5,6 +5,7 @@
 #include <Eigen/Eigenvalues>
 #include <cmath>
 #include <complex>
+#include <cstdio>
 
 #include "../model/test_support.hpp"
 #include "arm/model/dynamics.hpp"
@@ -131,13 +132,14 @@ TEST(FlexibleJoint, OscillatesAtTheTwoInertiaFrequency) {
   EXPECT_NEAR(2.0 * M_PI / period, omega, 0.02 * omega);  // the 2 %
 }
 
-// At the plant's own dt the stiff transmissions of the 7-DOF arm stay stable because the plant
-// sub-steps (it picks omega h <= 0.3); one sub-step per dt would not.
+// At the plant's own dt the stiff transmissions of the 7-DOF arm stay stable in ONE step per dt:
+// the plant integrates them with the trapezoidal rule (A-stable), so it needs no sub-steps (the
+// explicit stepping it replaced needed 5 here, omega h <= 0.3).
 TEST(FlexibleJoint, StiffTransmissionsStayBoundedAtOneMillisecond) {
   const auto r = load_shipped("panda");
   PlantOptions o;  // defaults: motors, inductance, flexible, friction, saturation, dt = 1 ms
   Plant plant(r, o);
-  EXPECT_GT(plant.substeps(), 1);
+  EXPECT_EQ(plant.substeps(), 1);
   model::Data d(r.model);
   Eigen::VectorXd q0 = Eigen::VectorXd::Zero(7);
   q0[3] = -1.5;
@@ -151,6 +153,154 @@ TEST(FlexibleJoint, StiffTransmissionsStayBoundedAtOneMillisecond) {
   // Held near q0 by the PD: gravity sag through the springs is ~0.01 rad (K_t 1e4 N m/rad).
   EXPECT_LT((plant.truth().q - q0).cwiseAbs().maxCoeff(), 0.05);
   EXPECT_LT(plant.truth().qd.cwiseAbs().maxCoeff(), 0.05);
+}
+
+// The pendulum's rotor-against-arm mode with its stiffness (and so omega) chosen: rotor and arm of
+// equal inertia, K_t = omega^2 J_l / 2, no damping.
+model::RobotDescription two_inertia(double omega, double damping_ratio) {
+  auto r = pendulum();
+  const double j_l = link_inertia(r);
+  r.actuators[0].motor->rotor_inertia = j_l;  // N = 1
+  auto& t = *r.actuators[0].transmission;
+  t.stiffness = omega * omega * j_l / 2.0;
+  t.damping = 2.0 * damping_ratio * std::sqrt(t.stiffness * j_l / 2.0);
+  return r;
+}
+
+// Zero crossings of the transmission torque over `steps` steps after a push: the mean angular
+// frequency [rad/s], and the ratio of the last half-period's peak to the first's.
+struct Oscillation {
+  double omega = 0.0, amplitude_ratio = 0.0;
+  double energy_after_push = 0.0, energy_at_end = 0.0;  // [J] mechanical_energy()
+};
+
+Oscillation measure_oscillation(Plant& plant, int steps) {
+  plant.step(torque(0.05));
+  plant.step(torque(0.0));
+  const double energy_after_push = plant.mechanical_energy();
+  std::vector<double> crossings;
+  double previous = plant.truth().tau_measured[0], peak = 0.0, first_peak = 0.0, last_peak = 0.0;
+  for (int k = 1; k < steps; ++k) {
+    plant.step(torque(0.0));
+    const double now = plant.truth().tau_measured[0];
+    peak = std::max(peak, std::abs(now));
+    if ((previous < 0.0) != (now < 0.0)) {
+      crossings.push_back((k + previous / (previous - now)) * plant.dt());
+      if (crossings.size() == 2) first_peak = peak;
+      last_peak = peak;
+      peak = 0.0;
+    }
+    previous = now;
+  }
+  Oscillation o;
+  o.energy_after_push = energy_after_push;
+  o.energy_at_end = plant.mechanical_energy();
+  if (crossings.size() < 3) return o;
+  const double period =
+      2.0 * (crossings.back() - crossings.front()) / static_cast<double>(crossings.size() - 1);
+  o.omega = 2.0 * M_PI / period;
+  o.amplitude_ratio = last_peak / first_peak;
+  return o;
+}
+
+// At the plant's dt (1 ms, one step) a transmission mode like the panda's lower ones (omega h =
+// 0.24, ~38 Hz) oscillates at the two-inertia frequency within the 2 %: the trapezoidal
+// rule's frequency error is (omega h)^2 / 12 = 0.5 % there, and it adds no numerical damping
+// (amplitude kept over 2 s within 1 %).
+TEST(FlexibleJoint, AtTheMillisecondStepAPandaLikeModeKeepsItsFrequencyAndAmplitude) {
+  const double omega = 240.0;
+  PlantOptions o = motor_only();
+  o.flexible = true;
+  Plant plant(two_inertia(omega, 0.0), o);
+  ASSERT_EQ(plant.substeps(), 1);
+  const Oscillation m = measure_oscillation(plant, 2000);
+  std::printf("omega h 0.24: frequency %.4f of the two-inertia one, amplitude kept %.4f\n",
+              m.omega / omega, m.amplitude_ratio);
+  EXPECT_NEAR(m.omega, omega, 0.02 * omega);
+  EXPECT_NEAR(m.amplitude_ratio, 1.0, 0.01);
+}
+
+// A mode near the step's Nyquist limit (omega h = 1.06, the panda's stiffest, ~170 Hz) is not
+// resolved by a 1 kHz step; the trapezoidal rule keeps it stable and undamped and
+// shifts it exactly as its theory says, to (2 / h) atan(omega h / 2) (the bilinear map; Hairer
+// and Wanner, Solving ODEs II, IV.3), 8 % low here. Sub-steps (plant.substeps) resolve it.
+TEST(FlexibleJoint, AModeNearNyquistIsWarpedAsTheTrapezoidalRulePredicts) {
+  const double omega = 1056.0;
+  PlantOptions o = motor_only();
+  o.flexible = true;
+  Plant plant(two_inertia(omega, 0.0), o);
+  const Oscillation m = measure_oscillation(plant, 2000);
+  const double warped = 2.0 / o.dt * std::atan(omega * o.dt / 2.0);
+  // Undamped: the energy of the motion (less the constant gravity potential; the arm turns about
+  // a vertical axis) is conserved; sampled peaks are no measure at 6 samples per period.
+  const auto r = two_inertia(omega, 0.0);
+  model::Data d(r.model);
+  const double potential = model::potential_energy(r.model, d, Eigen::VectorXd::Zero(1));
+  const double motion = m.energy_after_push - potential;
+  std::printf(
+      "omega h 1.06: frequency %.4f of the two-inertia one (predicted %.4f), energy kept %.12f\n",
+      m.omega / omega, warped / omega, (m.energy_at_end - potential) / motion);
+  EXPECT_NEAR(m.omega, warped, 0.01 * warped);
+  EXPECT_NEAR(m.energy_at_end, m.energy_after_push, 1e-9 * motion);
+  PlantOptions sub = o;
+  sub.substeps = 4;  // omega h = 0.26: within 2 % again
+  Plant fine(two_inertia(omega, 0.0), sub);
+  EXPECT_NEAR(measure_oscillation(fine, 2000).omega, omega, 0.02 * omega);
+}
+
+// Stability far beyond the explicit limit (omega h = 2): K_t 1e4 times the shipped pendulum's,
+// omega h ~ 300 at 1 ms. With the amplifier commanding zero torque the two-inertia system is free:
+// undamped, the trapezoidal rule conserves its energy exactly (to round-off: it is the implicit
+// midpoint rule on the relative mode, and the transmission impulse leaves the momentum unchanged);
+// damped, the energy never rises.
+TEST(FlexibleJoint, AStiffSpringIsStableAndConservesEnergyFarBeyondTheExplicitLimit) {
+  for (const double zeta : {0.0, 0.05}) {
+    auto r = pendulum();
+    auto& t = *r.actuators[0].transmission;
+    t.stiffness *= 1e4;
+    const double j_m = r.actuators[0].motor->rotor_inertia;
+    t.damping = 2.0 * zeta * std::sqrt(t.stiffness * j_m);
+    PlantOptions o = motor_only();
+    o.flexible = true;
+    Plant plant(r, o);
+    ASSERT_EQ(plant.substeps(), 1);
+    const double omega = std::sqrt(t.stiffness * (1.0 / j_m + 1.0 / link_inertia(r)));
+    ASSERT_GT(omega * o.dt, 100.0);
+    plant.step(torque(0.05));  // winds the spring; from here on the system is free
+    // The energy of the motion: mechanical energy less the (constant) gravity potential.
+    model::Data d(r.model);
+    const auto motion_energy = [&] {
+      return plant.mechanical_energy() - model::potential_energy(r.model, d, plant.truth().q);
+    };
+    const double e0 = motion_energy();
+    ASSERT_GT(e0, 0.0);
+    double previous = e0, worst = 0.0, largest_rise = 0.0;
+    for (int k = 0; k < 10000; ++k) {
+      plant.step(torque(0.0));
+      ASSERT_TRUE(plant.truth().q.allFinite() && plant.truth().motor_q.allFinite());
+      const double e = motion_energy();
+      worst = std::max(worst, std::abs(e - e0));
+      largest_rise = std::max(largest_rise, e - previous);
+      previous = e;
+    }
+    std::printf(
+        "zeta %g: omega h %.0f, energy error max %.2e, largest rise in a step %.2e (of E0)\n", zeta,
+        omega * o.dt, worst / e0, largest_rise / e0);
+    // Round-off only: the gravity potential subtracted above is ~1e3 times the motion energy,
+    // so a step's energy carries ~1e-13 relative noise; a rise from the integrator would grow.
+    EXPECT_LT(largest_rise, 1e-10 * e0) << "zeta " << zeta;
+    if (zeta == 0.0) {
+      EXPECT_LT(worst, 1e-9 * e0);
+    } else {
+      // The physical damping drains the relative mode; rotor and arm turning together keep
+      // theirs: E -> P^2 / (2 (J_l + J_m)) with P their (conserved) momentum.
+      const double j_l = link_inertia(r);
+      const double momentum = j_l * plant.truth().qd[0] + j_m * plant.truth().motor_qd[0];
+      const double common = momentum * momentum / (2.0 * (j_l + j_m));
+      EXPECT_LT(previous - common, 1e-3 * (e0 - common));
+      EXPECT_GT(previous - common, -1e-9 * e0);
+    }
+  }
 }
 
 PlantOptions friction_only() {
@@ -188,6 +338,80 @@ TEST(Friction, AboveBreakawayTheJointSlidesAgainstCoulombFriction) {
   const double expect = (push - f.coulomb_positive - f.viscous * v) / link_inertia(r);
   EXPECT_NEAR(accel, expect,
               0.02 * std::abs(expect));  // Stribeck tail exp(-100) and dt-order terms
+}
+
+// Friction with the motor layer: the friction row sees the link through the transmission
+// (the rows eliminated: for a rigid gear the joint inertia is J_l + N^2 J_m).
+TEST(Friction, WithARigidGearTheJointSticksBelowBreakawayAndSlidesWithTheRotorAbove) {
+  const auto r = pendulum();
+  PlantOptions o = motor_only();
+  o.friction = true;
+  Plant plant(r, o);
+  const auto& f = *r.actuators[0].friction;
+  for (int k = 0; k < 500; ++k) plant.step(torque(0.9 * f.stiction));
+  EXPECT_LT(std::abs(plant.truth().q[0]), 1e-12);
+  EXPECT_LT(std::abs(plant.truth().motor_qd[0]), 1e-12);
+  const double push = 1.2 * f.stiction;
+  for (int k = 0; k < 500; ++k) plant.step(torque(push));
+  const double v = plant.truth().qd[0];
+  ASSERT_GT(v, 10 * f.stribeck_velocity);
+  plant.step(torque(push));
+  const double accel = (plant.truth().qd[0] - v) / o.dt;
+  const double n = r.actuators[0].gear_ratio;
+  const double inertia = link_inertia(r) + n * n * r.actuators[0].motor->rotor_inertia;
+  const double expect = (push - f.coulomb_positive - f.viscous * v) / inertia;
+  EXPECT_NEAR(accel, expect, 0.02 * std::abs(expect));
+}
+
+// A flexible joint with a stuck link: the rotor winds the spring up to the commanded torque
+// while the link does not move at all (the spring torque stays below breakaway: the command is
+// 0.45 F_s, the spring's overshoot at most twice that).
+TEST(Friction, AFlexibleJointsLinkStaysStuckWhileTheRotorWindsTheSpring) {
+  const auto r = pendulum();
+  PlantOptions o = motor_only();
+  o.flexible = true;
+  o.friction = true;
+  Plant plant(r, o);
+  const double command = 0.45 * r.actuators[0].friction->stiction;
+  for (int k = 0; k < 500; ++k) plant.step(torque(command));
+  EXPECT_LT(std::abs(plant.truth().q[0]), 1e-12);
+  EXPECT_LT(std::abs(plant.truth().qd[0]), 1e-12);
+  EXPECT_GT(plant.truth().motor_q[0], 0.0);
+  EXPECT_NEAR(plant.truth().tau_measured[0], command, 0.01 * command);
+}
+
+// Coupled stick-slip on the 7-DOF arm (no motors, no gravity): a wrist torque below its
+// breakaway moves nothing; above it, the wrist slides while every other joint stays stuck, so
+// the wrist accelerates with the inertia M_77 of the arm locked above it (not 1 / (M^-1)_77):
+// the friction rows are solved together, not joint by joint.
+TEST(Friction, OnTheSevenDofArmTheRowsStickAndSlipTogether) {
+  const auto r = load_shipped("panda");
+  PlantOptions o = friction_only();
+  o.gravity = false;
+  Plant plant(r, o);
+  Eigen::VectorXd q0(7);
+  q0 << 0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785;
+  plant.set_state(q0, Eigen::VectorXd::Zero(7));
+  const auto& f = *r.actuators[6].friction;
+  Eigen::VectorXd tau = Eigen::VectorXd::Zero(7);
+  tau[6] = 0.9 * f.stiction;
+  for (int k = 0; k < 300; ++k) plant.step(Input{InputMode::kTorque, tau});
+  EXPECT_LT((plant.truth().q - q0).cwiseAbs().maxCoeff(), 1e-12);
+  tau[6] = 1.5 * f.stiction;
+  for (int k = 0; k < 30; ++k) plant.step(Input{InputMode::kTorque, tau});
+  const double v = plant.truth().qd[6];
+  ASSERT_GT(v, 2.0 * f.stribeck_velocity);
+  plant.step(Input{InputMode::kTorque, tau});
+  EXPECT_LT(plant.truth().qd.head(6).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_LT((plant.truth().q - q0).head(6).cwiseAbs().maxCoeff(), 1e-12);
+  model::Data d(r.model);
+  const double m77 = model::mass_matrix(r.model, d, plant.truth().q)(6, 6);
+  const double accel = (plant.truth().qd[6] - v) / o.dt;
+  const double stribeck = std::exp(-(v / f.stribeck_velocity) * (v / f.stribeck_velocity));
+  const double friction =
+      f.coulomb_positive +
+      (std::max(f.stiction, f.coulomb_positive) - f.coulomb_positive) * stribeck;
+  EXPECT_NEAR(accel, (tau[6] - friction) / m77, 0.01 * std::abs((tau[6] - friction) / m77));
 }
 
 TEST(Saturation, OutOfRangeTorqueIsClampedAndFlagged) {
@@ -248,6 +472,35 @@ TEST(Lockstep, TheSameCommandSequenceGivesBitIdenticalStates) {
     ASSERT_EQ(a.measurement().qd, b.measurement().qd);
     ASSERT_EQ(a.measurement().tau_measured, b.measurement().tau_measured);
   }
+}
+
+// The same with every row of the joint-space solve in play: a joint pressed into its stop,
+// joints sticking and slipping (small torques about breakaway), the transmissions winding.
+TEST(Lockstep, WithStopsAndStictionTheStatesAreBitIdenticalToo) {
+  const auto r = load_shipped("panda");
+  Plant a(r, PlantOptions{}), b(r, PlantOptions{});
+  model::Data d(r.model);
+  Eigen::VectorXd q0(7);
+  q0 << 0.0, -0.785, 0.0, -0.2, 0.0, 1.571, 0.785;
+  a.set_state(q0, Eigen::VectorXd::Zero(7));
+  b.set_state(q0, Eigen::VectorXd::Zero(7));
+  int stopped = 0;
+  for (int k = 0; k < 500; ++k) {
+    Eigen::VectorXd tau = model::gravity(r.model, d, a.truth().q);
+    for (int i = 0; i < 7; ++i) tau[i] += 0.5 * std::sin(0.02 * k + i);
+    tau[3] += 8.0;  // into joint 4's upper stop
+    a.step(Input{InputMode::kTorque, tau});
+    b.step(Input{InputMode::kTorque, tau});
+    ASSERT_EQ(a.truth().q, b.truth().q) << "step " << k;
+    ASSERT_EQ(a.truth().qd, b.truth().qd);
+    ASSERT_EQ(a.truth().motor_q, b.truth().motor_q);
+    ASSERT_EQ(a.truth().tau_measured, b.truth().tau_measured);
+    ASSERT_EQ(a.truth().joint_flags, b.truth().joint_flags);
+    if (a.truth().joint_flags[3] & joint_flag::kAtUpperLimit) ++stopped;
+  }
+  // The link hits the stop at ~1.5 rad/s and stops dead, but its rotor winds the spring and
+  // throws it back off (a flexible joint against a rigid stop): on the stop for parts of the run.
+  EXPECT_GT(stopped, 20) << "joint 4 was on its stop for part of the run";
 }
 
 }  // namespace

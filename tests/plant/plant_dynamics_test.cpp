@@ -1,9 +1,11 @@
-// The Bullet plant against the model library and closed forms.
+// The Bullet plant against the model library and closed forms: the rigid arm and the flexible-joint
+// arm of eq. 18 against RK4 references, and the hard stops.
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
 #include <cmath>
 #include <complex>
+#include <cstdio>
 #include <numbers>
 
 #include "../model/test_support.hpp"
@@ -99,6 +101,188 @@ TEST_P(BulletVersusModel, MatchesRk4OfEquation15AndConvergesAtFirstOrder) {
 
 INSTANTIATE_TEST_SUITE_P(Arms, BulletVersusModel, ::testing::Values("planar_2link", "panda"),
                          model::testing::RobotName());
+
+// ---------------------------------------------------------------------------------------------
+// The flexible-joint arm of eq. 18 (the seed's model, Spong's reduced model: rotors with diagonal
+// inertia, no gyroscopic coupling between rotor and link) against an RK4 integration of it.
+//   link:   M(q) q'' + B(q, q') q' + k(q) = tau_s
+//   rotor:  J_r w' = tau - tau_s    (joint side: theta = r / N, w = r' / N, J_r = N^2 J_m)
+//   tau_s = K_t (theta - q) + B_t (w - q')
+// The plant runs in torque mode with its ideal current amplifier: while no limit saturates
+// (checked), the rotor torque is the command exactly, so eq. 18 with tau as input is the whole
+// model (the electrical lag does not enter; the inductance tests cover it).
+
+struct FlexibleState {
+  Eigen::VectorXd q, v, theta, w;
+};
+
+FlexibleState flexible_rate(const model::RobotDescription& r, model::Data& d,
+                            const FlexibleState& x, const Eigen::VectorXd& tau) {
+  const int n = r.model.dof();
+  Eigen::VectorXd tau_s(n), rotor_accel(n);
+  for (int i = 0; i < n; ++i) {
+    const auto& t = *r.actuators[i].transmission;
+    tau_s[i] = t.stiffness * (x.theta[i] - x.q[i]) + t.damping * (x.w[i] - x.v[i]);
+    const double jr =
+        r.actuators[i].gear_ratio * r.actuators[i].gear_ratio * r.actuators[i].motor->rotor_inertia;
+    rotor_accel[i] = (tau[i] - tau_s[i]) / jr;
+  }
+  return {x.v, model::forward_dynamics(r.model, d, x.q, x.v, tau_s), x.w, rotor_accel};
+}
+
+FlexibleState axpy(const FlexibleState& x, double a, const FlexibleState& k) {
+  return {x.q + a * k.q, x.v + a * k.v, x.theta + a * k.theta, x.w + a * k.w};
+}
+
+void rk4_flexible(const model::RobotDescription& r, model::Data& d, FlexibleState& x,
+                  const Eigen::VectorXd& tau, double h) {
+  const FlexibleState k1 = flexible_rate(r, d, x, tau);
+  const FlexibleState k2 = flexible_rate(r, d, axpy(x, 0.5 * h, k1), tau);
+  const FlexibleState k3 = flexible_rate(r, d, axpy(x, 0.5 * h, k2), tau);
+  const FlexibleState k4 = flexible_rate(r, d, axpy(x, h, k3), tau);
+  x.q += h / 6.0 * (k1.q + 2.0 * k2.q + 2.0 * k3.q + k4.q);
+  x.v += h / 6.0 * (k1.v + 2.0 * k2.v + 2.0 * k3.v + k4.v);
+  x.theta += h / 6.0 * (k1.theta + 2.0 * k2.theta + 2.0 * k3.theta + k4.theta);
+  x.w += h / 6.0 * (k1.w + 2.0 * k2.w + 2.0 * k3.w + k4.w);
+}
+
+// Worst link-position difference over 2 s between the plant (motors, flexible transmissions,
+// saturation and stops on, friction off) at step dt and RK4 of eq. 18 at dt / 20. The panda's
+// stiffest transmission mode is ~190 Hz (omega ~1200 rad/s): omega dt / 20 <= 0.06, where RK4's
+// error is ~1e-7 of the mode's, so the reference is exact by comparison.
+double max_flexible_deviation(double dt, double* worst_rotor) {
+  const auto desc = load_shipped("panda");
+  PlantOptions o;
+  o.friction = false;
+  o.dt = dt;
+  Plant plant(desc, o);
+  EXPECT_EQ(plant.substeps(), 1);
+  const model::Model& m = desc.model;
+  model::Data d(m);
+  const Eigen::VectorXd centre = mid_range(m);
+  FlexibleState x{centre, Eigen::VectorXd::Zero(m.dof()), centre, Eigen::VectorXd::Zero(m.dof())};
+  plant.set_state(x.q, x.v);
+  double worst = 0.0;
+  *worst_rotor = 0.0;
+  int flags = 0;
+  const int steps = static_cast<int>(std::lround(2.0 / dt));
+  for (int k = 0; k < steps; ++k) {
+    const double t = k * dt;
+    plant.step(
+        Input{InputMode::kTorque, torque_at(m, d, centre, t, plant.truth().q, plant.truth().qd)});
+    const Eigen::VectorXd tau = torque_at(m, d, centre, t, x.q, x.v);
+    for (int s = 0; s < 20; ++s) rk4_flexible(desc, d, x, tau, dt / 20);
+    worst = std::max(worst, (plant.truth().q - x.q).cwiseAbs().maxCoeff());
+    for (int i = 0; i < m.dof(); ++i) {
+      const double theta = plant.truth().motor_q[i] / desc.actuators[i].gear_ratio;
+      *worst_rotor = std::max(*worst_rotor, std::abs(theta - x.theta[i]));
+      flags |= plant.truth().joint_flags[i];
+    }
+  }
+  EXPECT_EQ(flags, 0) << "a limit saturated or a stop was hit: the reference would not apply";
+  return worst;
+}
+
+// The plant steps the transmissions with the trapezoidal rule in one step per dt (no
+// sub-steps), the links with Bullet's semi-implicit Euler: first order overall. Same criteria
+// as the rigid arm above: within 1e-2 rad at 1 ms, and halving dt must nearly halve the gap
+// (ratio < 0.6); a wrong spring sign, rotor inertia or gear reflection would not shrink.
+TEST(FlexibleArmVersusModel, MatchesRk4OfEquation18AtOneStepPerMillisecond) {
+  double rotor_coarse = 0.0, rotor_fine = 0.0;
+  const double coarse = max_flexible_deviation(1e-3, &rotor_coarse);
+  const double fine = max_flexible_deviation(5e-4, &rotor_fine);
+  EXPECT_LT(coarse, 1e-2);
+  EXPECT_LT(fine, 0.6 * coarse) << "coarse " << coarse << " fine " << fine;
+  EXPECT_LT(rotor_coarse, 1e-2);
+  EXPECT_LT(rotor_fine, 0.6 * rotor_coarse);
+  RecordProperty("deviation_1ms_rad", std::to_string(coarse));
+  std::printf(
+      "flexible panda vs RK4 of eq. 18: links %.3g rad at 1 ms, %.3g at 0.5 ms; rotors %.3g, "
+      "%.3g\n",
+      coarse, fine, rotor_coarse, rotor_fine);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Hard stops: a joint driven into its limit stops on it (never past it), is flagged while
+// pressed against it, and leaves it when the torque reverses.
+
+// Panda joint 4 (limits [-3.0718, -0.0698] rad) driven up into its upper stop.
+void drive_into_the_stop(const PlantOptions& o, double push) {
+  const auto r = load_shipped("panda");
+  Plant plant(r, o);
+  model::Data d(r.model);
+  Eigen::VectorXd q0(7);
+  q0 << 0.0, -0.785, 0.0, -0.5, 0.0, 1.571, 0.785;
+  plant.set_state(q0, Eigen::VectorXd::Zero(7));
+  const double upper = r.model.bodies[3].joint.upper;
+  const auto command = [&](double tau4) {
+    // Every other joint held by a PD about q0 (gravity held too, when on); joint 4 pushed.
+    const Eigen::VectorXd& q = plant.truth().q;
+    Eigen::VectorXd tau = 100.0 * (q0 - q) - 10.0 * plant.truth().qd;
+    if (o.gravity) tau += model::gravity(r.model, d, q);
+    tau[3] = tau4 + (o.gravity ? model::gravity(r.model, d, q)[3] : 0.0);
+    return Input{InputMode::kTorque, tau};
+  };
+  double peak_speed = 0.0;
+  bool reached = false;
+  for (int k = 0; k < 1000; ++k) {
+    plant.step(command(push));
+    const double q4 = plant.truth().q[3];
+    ASSERT_LE(q4, upper + 1e-9) << "step " << k << ": the stop was passed";
+    peak_speed = std::max(peak_speed, plant.truth().qd[3]);
+    if (q4 >= upper - 1e-9) reached = true;
+  }
+  ASSERT_TRUE(reached);
+  EXPECT_GT(peak_speed, 0.5) << "the joint hit the stop at speed, not by creeping";
+  // Resting on the stop: on it, still, flagged (an inelastic stop: no bounce).
+  EXPECT_NEAR(plant.truth().q[3], upper, 1e-9);
+  EXPECT_LT(std::abs(plant.truth().qd[3]), 1e-6);
+  EXPECT_TRUE(plant.truth().joint_flags[3] & joint_flag::kAtUpperLimit);
+  EXPECT_FALSE(plant.truth().joint_flags[3] & joint_flag::kAtLowerLimit);
+  for (int k = 0; k < 300; ++k) plant.step(command(-push));
+  EXPECT_LT(plant.truth().q[3], upper - 0.05) << "the torque reversed: the joint leaves the stop";
+  EXPECT_FALSE(plant.truth().joint_flags[3] & joint_flag::kAtUpperLimit);
+}
+
+TEST(HardStop, ARigidArmStopsOnTheLimitAndLeavesIt) {
+  PlantOptions o;
+  o.motors = false;
+  o.friction = false;
+  o.gravity = false;
+  drive_into_the_stop(o, 5.0);
+}
+
+// The defaults: the stop has to arrest the link through its flexible transmission while the
+// rotor keeps winding the spring, with friction on.
+TEST(HardStop, TheDefaultPlantStopsOnTheLimitAndLeavesIt) {
+  drive_into_the_stop(PlantOptions{}, 10.0);
+}
+
+TEST(HardStop, ARigidGearArrestsTheRotorWithTheLink) {
+  PlantOptions o;
+  o.flexible = false;
+  drive_into_the_stop(o, 10.0);
+}
+
+TEST(HardStop, AJointSetPastItsLimitIsPushedBackToIt) {
+  const auto r = load_shipped("panda");
+  PlantOptions o;
+  o.motors = false;
+  o.friction = false;
+  o.gravity = false;
+  Plant plant(r, o);
+  Eigen::VectorXd q0 = mid_range(r.model);
+  const double upper = r.model.bodies[3].joint.upper;
+  q0[3] = upper + 0.01;
+  plant.set_state(q0, Eigen::VectorXd::Zero(7));
+  double previous = q0[3];
+  for (int k = 0; k < 100; ++k) {
+    plant.step(Input{InputMode::kTorque, Eigen::VectorXd::Zero(7)});
+    ASSERT_LT(plant.truth().q[3], previous + 1e-12) << "the overlap never grows";
+    previous = plant.truth().q[3];
+  }
+  EXPECT_LT(plant.truth().q[3], upper + 1e-6);
+}
 
 }  // namespace
 }  // namespace arm::plant

@@ -120,6 +120,26 @@ struct LyapunovReport {
   bool certified = false;  ///< V is a Lyapunov function of this closed loop (under the model)
   std::string reason;      ///< why not certified (empty when certified)
   std::string equation;    ///< where V comes from in the seed, e.g. "eq. 5"
+  /// |e| as the law's certificate defines it (rad and rad/s stacked), for laws with an envelope.
+  std::optional<double> error_norm;
+};
+
+/// What an envelope needs beyond the law's own parameters and model.
+struct EnvelopeRequest {
+  double e0_norm = 0.0;                ///< |e| where the envelope starts (law-defined error)
+  double reference_speed_bound = 0.0;  ///< delta_0 of Theorem 4: bound on |q_r'| [rad/s]
+  double disturbance_bound = 0.0;      ///< delta_0 of sec. 2.2.2: bound on |d| [rad/s^2]
+  double domain_radius = 1.0;          ///< radius of the domain the proof needs [rad, rad/s]
+};
+
+/// A law's error envelope |e(t)| <= exp(-decay_rate t) chi + ultimate from the start of the
+/// request, or the reason it has none here.
+struct CertificateEnvelope {
+  bool valid = false;
+  std::string reason;
+  std::string equation;  ///< e.g. "Theorem 4, Proposition 5, eq. 26"
+  double decay_rate = 0.0, chi = 0.0, ultimate = 0.0;
+  [[nodiscard]] double at(double t) const;
 };
 
 struct ConfigureResult {
@@ -142,6 +162,11 @@ class ControlLaw {
   [[nodiscard]] virtual std::string description() const = 0;
   [[nodiscard]] virtual std::string equation() const = 0;  ///< the seed's equation of the law
   [[nodiscard]] virtual std::vector<ParameterSpec> parameter_specs() const = 0;
+  /// The error envelope the law's certificate gives (Theorem 2 / Theorem 4), if it has one.
+  [[nodiscard]] virtual std::optional<CertificateEnvelope> envelope(
+      const EnvelopeRequest& /*request*/) const {
+    return std::nullopt;
+  }
   /// True if compute() depends on more than (state, reference, parameters): then activate()
   /// sets that memory from the state, and re-activating restarts the law.
   [[nodiscard]] virtual bool has_memory() const { return false; }

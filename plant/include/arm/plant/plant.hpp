@@ -62,7 +62,7 @@ class Plant {
 
   [[nodiscard]] int dof() const;
   [[nodiscard]] double dt() const;
-  [[nodiscard]] int substeps() const;  ///< physics sub-steps per dt (auto-chosen if 0 in options)
+  [[nodiscard]] int substeps() const;  ///< physics sub-steps per dt (1 if 0 in options)
   [[nodiscard]] double time() const;   ///< [s] since construction (reset does not rewind it)
   [[nodiscard]] std::int64_t step_count() const;
   [[nodiscard]] const model::Model& model() const;
@@ -82,7 +82,8 @@ class Plant {
   /// The true state, no sensor effects.
   [[nodiscard]] const Measurement& truth() const;
 
-  /// [J] kinetic energy of links and rotors + gravity potential + spring energy.
+  /// [J] kinetic energy of links and rotors (the rotors' own spin, eq. 18) + gravity potential +
+  /// spring energy.
   [[nodiscard]] double mechanical_energy() const;
 
  private:

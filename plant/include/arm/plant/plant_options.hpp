@@ -26,7 +26,7 @@ struct FallbackOptions {
 
 struct PlantOptions {
   double dt = 1e-3;          ///< [s] step of the plant (one command per step)
-  int substeps = 0;          ///< physics sub-steps per dt; 0: chosen from the stiffest transmission
+  int substeps = 0;          ///< physics sub-steps per dt; 0: one (the transmissions are implicit)
   bool motors = true;        ///< DC motor layer (seed eq. 17); off: joint torques applied directly
   bool inductance = true;    ///< armature inductance (seed 3.2.2); off: i = (v - K_b w) / R_a
   bool flexible = true;      ///< flexible transmissions (seed eq. 18) where the robot has one
@@ -34,7 +34,7 @@ struct PlantOptions {
   bool saturation = true;    ///< voltage, current and torque limits where the robot has them
   bool gravity = true;       ///< false: gravity off (passive tests)
   bool joint_limits = true;  ///< hard stops at the joints' position limits
-  int solver_iterations = 10;  ///< Bullet constraint-solver iterations (friction, gears)
+  int solver_iterations = 10;  ///< Gauss-Seidel sweeps on the friction and stop rows per step
   SensorOptions sensors;
   FallbackOptions fallback;
 };

@@ -1,0 +1,722 @@
+// armlog on logs recorded in-process (tests/armlog/log_maker.cpp): the plant and controller nodes
+// in lockstep over memq://, every message written with lcm::LogFile from a ".*" subscriber.
+// The subcommands run in-process (tools/armlog/commands.hpp); armlog_cli_test.sh runs the binary.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <bit>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <lcm/lcm-cpp.hpp>
+#include <nlohmann/json.hpp>
+#include <random>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "arm/messages/decode.hpp"
+#include "arm_msgs/arm_command_t.hpp"
+#include "arm_msgs/arm_state_t.hpp"
+#include "arm_msgs/lyapunov_report_t.hpp"
+#include "commands.hpp"
+#include "common.hpp"
+#include "log_maker.hpp"
+
+namespace arm::armlog {
+namespace {
+
+namespace fs = std::filesystem;
+using arm_msgs::arm_state_t;
+
+constexpr double kDuration = 2.0;  // [s] sim time of the recorded run
+
+struct Fixture {
+  std::string dir;
+  test::RecordedRun run;
+  std::vector<std::uint8_t> bytes;  // the whole log
+};
+
+const Fixture& fixture() {
+  static const Fixture f = [] {
+    Fixture x;
+    x.dir = (fs::temp_directory_path() / ("armlog_test_" + std::to_string(getpid()))).string();
+    x.run = test::record_run(x.dir, kDuration);
+    std::ifstream in(x.run.log, std::ios::binary);
+    x.bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    return x;
+  }();
+  return f;
+}
+
+std::string write_file(const std::string& name, const std::vector<std::uint8_t>& b) {
+  const std::string path = fixture().dir + "/" + name;
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out.write(reinterpret_cast<const char*>(b.data()), static_cast<std::streamsize>(b.size()));
+  return path;
+}
+
+struct Ran {
+  int rc = 0;
+  std::string out, err;
+};
+
+Ran info(const std::string& log, bool json, bool skip = false) {
+  InfoOptions o;
+  o.log = log;
+  o.json = json;
+  o.skip_damaged = skip;
+  std::ostringstream out, err;
+  Ran r;
+  r.rc = run_info(o, out, err);
+  r.out = out.str();
+  r.err = err.str();
+  return r;
+}
+
+const nlohmann::json& channel(const nlohmann::json& j, const std::string& name) {
+  for (const auto& c : j["channels"]) {
+    if (c["channel"] == name) return c;
+  }
+  ADD_FAILURE() << "no channel " << name;
+  static const nlohmann::json none = nlohmann::json::object();
+  return none;
+}
+
+const nlohmann::json& sender(const nlohmann::json& ch, std::int64_t id) {
+  for (const auto& s : ch["senders"]) {
+    if (s["sender_id"] == id) return s;
+  }
+  ADD_FAILURE() << "no sender " << id << " on " << ch.value("channel", "?");
+  static const nlohmann::json none = nlohmann::json::object();
+  return none;
+}
+
+std::string ch(const char* suffix) { return std::string(test::kPrefix) + "/" + suffix; }
+
+// ---- info --------------------------------------------------------------------------------
+
+// Exact counts: memq:// loses nothing and the recorder sees every message, so each count must
+// equal what its sender counted, to the message.
+TEST(ArmlogInfo, CountsEqualWhatTheSendersCounted) {
+  const auto& f = fixture();
+  const Ran r = info(f.run.log, true);
+  ASSERT_EQ(r.rc, kExitOk) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["events"], f.run.event_offsets.size() - 1);
+  EXPECT_EQ(j["bytes"], f.run.event_offsets.back());
+  EXPECT_TRUE(j["damage"].empty());
+
+  const auto& plant = f.run.plant;
+  const auto& ctl = f.run.controller;
+  const auto& st = sender(channel(j, ch("ARM_STATE")), test::kPlantSession);
+  EXPECT_EQ(st["new"], plant.states_published);
+  EXPECT_EQ(st["resent"], plant.state_resends);
+  EXPECT_EQ(st["messages"], plant.states_published + plant.state_resends);
+  EXPECT_EQ(st["lost"], 0);
+  EXPECT_EQ(st["first_seq"], 0);
+  EXPECT_EQ(st["last_seq"], plant.states_published - 1);
+
+  const auto& cmd = channel(j, ch("ARM_COMMAND"));
+  EXPECT_EQ(sender(cmd, test::kControllerSession)["messages"], ctl.commands_sent);
+  EXPECT_EQ(sender(cmd, test::kControllerSession)["resent"], ctl.command_resends);
+  EXPECT_EQ(sender(cmd, test::kTool)["messages"], f.run.tool_messages_command);
+  EXPECT_EQ(sender(channel(j, ch("LYAPUNOV")), test::kControllerSession)["messages"],
+            ctl.lyapunov_sent);
+  EXPECT_EQ(sender(channel(j, ch("CONTROLLER_STATUS")), test::kControllerSession)["messages"],
+            ctl.statuses_sent);
+  // Refusals: the controller's (the malformed select) and the plant's (the 3-value command and
+  // the answer to the state made obsolete by the reset).
+  const auto& ref = channel(j, ch("REFUSAL"));
+  EXPECT_EQ(sender(ref, test::kControllerSession)["messages"], ctl.inputs_refused);
+  EXPECT_EQ(sender(ref, test::kPlantSession)["messages"],
+            plant.commands_refused + plant.sim_controls_refused);
+  EXPECT_EQ(plant.commands_refused, 2);
+  EXPECT_EQ(ctl.inputs_refused, 1);
+  EXPECT_EQ(sender(channel(j, ch("SIM_CONTROL")), test::kTool)["messages"],
+            f.run.tool_messages_sim);
+  EXPECT_EQ(plant.sim_controls_applied, f.run.tool_messages_sim);
+  // The 7-byte select is a malformed message, not log damage: counted apart from the seqs.
+  const auto& sel = channel(j, ch("CONTROLLER_SELECT"));
+  EXPECT_EQ(sel["messages"], f.run.tool_messages_select);
+  EXPECT_EQ(sel["malformed_messages"], 1);
+  EXPECT_EQ(sender(sel, test::kTool)["messages"], f.run.tool_messages_select - 1);
+  // Every channel's seqs are complete.
+  for (const auto& c : j["channels"]) {
+    for (const auto& s : c["senders"]) EXPECT_EQ(s["lost"], 0) << c["channel"];
+  }
+}
+
+// The second log lacks every 100th new state: info must count exactly those as lost.
+TEST(ArmlogInfo, CountsTheStatesTheLoggerMissed) {
+  const auto& f = fixture();
+  ASSERT_GT(f.run.dropped, 10);
+  const Ran r = info(f.run.dropped_log, true);
+  ASSERT_EQ(r.rc, kExitOk) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  const auto& st = sender(channel(j, ch("ARM_STATE")), test::kPlantSession);
+  EXPECT_EQ(st["lost"], f.run.dropped);
+  EXPECT_EQ(st["new"], f.run.plant.states_published - f.run.dropped);
+}
+
+// Seq accounting on a hand-made log: re-sends, gaps, reordering, two senders.
+TEST(ArmlogInfo, SeqAccountingOfResendsGapsAndReordering) {
+  const std::string path = fixture().dir + "/seqs.lcm";
+  {
+    lcm::LogFile log(path, "w");
+    auto put = [&](std::int64_t sender_id, std::int64_t seq) {
+      arm_state_t s{};
+      s.utime = 1000 * seq;
+      s.sender_id = sender_id;
+      s.seq = seq;
+      s.num_joints = 0;
+      std::vector<std::uint8_t> b(static_cast<std::size_t>(s.getEncodedSize()));
+      s.encode(b.data(), 0, static_cast<int>(b.size()));
+      lcm::LogEvent e{};
+      e.timestamp = 1000 * seq;
+      e.channel = "x/ARM_STATE";
+      e.datalen = static_cast<std::int32_t>(b.size());
+      e.data = b.data();
+      log.writeEvent(&e);
+    };
+    for (std::int64_t s : {0, 1, 1, 2, 5, 3, 3, 7}) put(7, s);
+    for (std::int64_t s : {10, 11}) put(8, s);  // a log that starts mid-session
+  }
+  const Ran r = info(path, true);
+  ASSERT_EQ(r.rc, kExitOk) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  const auto& c = channel(j, "x/ARM_STATE");
+  const auto& a = sender(c, 7);
+  EXPECT_EQ(a["messages"], 8);
+  EXPECT_EQ(a["new"], 6);           // 0 1 2 5 3 7
+  EXPECT_EQ(a["resent"], 2);        // the second 1 and the second 3
+  EXPECT_EQ(a["lost"], 2);          // 4 and 6
+  EXPECT_EQ(a["out_of_order"], 1);  // 3 after 5
+  const auto& b = sender(c, 8);
+  EXPECT_EQ(b["lost"], 0);  // seqs before the log began are not losses
+  EXPECT_EQ(b["first_seq"], 10);
+}
+
+// ---- damaged logs ------------------------------------------------------------------------
+
+std::size_t complete_events_before(const std::vector<std::uint64_t>& offsets, std::uint64_t cut) {
+  std::size_t k = 0;
+  while (k + 1 < offsets.size() && offsets[k + 1] <= cut) ++k;
+  return k;
+}
+
+// 100 cuts at seeded random offsets: each is read to the last complete event; the report names
+// the byte offset and number of the cut event and the exit status is 3, or 0 with
+// --skip-damaged and the count of complete events. A cut on an event boundary is a shorter,
+// undamaged log.
+TEST(ArmlogDamage, LogCutAt100RandomOffsets) {
+  const auto& f = fixture();
+  const auto& offsets = f.run.event_offsets;
+  std::mt19937_64 rng(20261213);
+  std::uniform_int_distribution<std::uint64_t> pick(0, f.bytes.size() - 1);
+  int boundaries = 0;
+  for (int trial = 0; trial < 100; ++trial) {
+    std::uint64_t cut = pick(rng);
+    if (trial == 0) cut = offsets[10];       // exactly at a boundary
+    if (trial == 1) cut = offsets[10] + 2;   // inside a magic
+    if (trial == 2) cut = offsets[10] + 27;  // inside a header
+    const std::vector<std::uint8_t> part(f.bytes.begin(),
+                                         f.bytes.begin() + static_cast<std::ptrdiff_t>(cut));
+    const std::string path = write_file("cut.lcm", part);
+    const std::size_t k = complete_events_before(offsets, cut);
+    const bool boundary = offsets[k] == cut;
+    boundaries += boundary ? 1 : 0;
+    SCOPED_TRACE(testing::Message() << "cut at byte " << cut << ", " << k << " complete events");
+
+    const Ran text = info(path, false);
+    const Ran skip = info(path, true, true);
+    const auto j = nlohmann::json::parse(skip.out);
+    EXPECT_EQ(j["events"], k);
+    EXPECT_EQ(skip.rc, kExitOk) << skip.err;
+    if (boundary) {
+      EXPECT_EQ(text.rc, kExitOk) << text.err;
+      EXPECT_TRUE(j["damage"].empty());
+      continue;
+    }
+    EXPECT_EQ(text.rc, kExitDamaged);
+    const std::string expected =
+        "at byte offset " + std::to_string(offsets[k]) + " (event #" + std::to_string(k) + ",";
+    EXPECT_NE(text.err.find(expected), std::string::npos) << text.err;
+    EXPECT_NE(text.err.find("truncated"), std::string::npos) << text.err;
+    ASSERT_EQ(j["damage"].size(), 1u);
+    EXPECT_EQ(j["damage"][0]["offset"], offsets[k]);
+    EXPECT_EQ(j["damage"][0]["event_index"], k);
+  }
+  EXPECT_GE(boundaries, 1);
+}
+
+// The other subcommands read damaged logs the same way (one reader): stop with status 3, or
+// read on with --skip-damaged.
+TEST(ArmlogDamage, EverySubcommandStopsAtTheCut) {
+  const auto& f = fixture();
+  const std::uint64_t cut = f.run.event_offsets[3000] + 40;
+  const std::vector<std::uint8_t> part(f.bytes.begin(),
+                                       f.bytes.begin() + static_cast<std::ptrdiff_t>(cut));
+  const std::string path = write_file("cut_all.lcm", part);
+  const std::string where = "at byte offset " + std::to_string(f.run.event_offsets[3000]);
+  for (bool skip : {false, true}) {
+    std::ostringstream out, err;
+    ResimOptions rs;
+    rs.log = path;
+    rs.robot = "planar_2link";
+    rs.scenario = f.run.scenario;
+    rs.skip_damaged = skip;
+    EXPECT_EQ(run_resim(rs, out, err), skip ? kExitOk : kExitDamaged) << err.str();
+    EXPECT_NE(err.str().find(where), std::string::npos) << err.str();
+    EXPECT_NE(out.str().find("reproduced bit for bit"), std::string::npos) << out.str();
+
+    CsvOptions cs;
+    cs.log = path;
+    cs.channel = ch("LYAPUNOV");
+    cs.fields = {"v"};
+    cs.skip_damaged = skip;
+    std::ostringstream out2, err2;
+    EXPECT_EQ(run_csv(cs, out2, err2), skip ? kExitOk : kExitDamaged);
+    EXPECT_NE(err2.str().find(where), std::string::npos) << err2.str();
+  }
+}
+
+// Corrupted header bytes (seeded: event, field, byte, XOR value): the damage is reported at the
+// corrupted event, and --skip-damaged resynchronises at the next event, losing only that one.
+// A corrupted timestamp or a printable change of a channel byte cannot be detected (no
+// checksum in the format), so those bytes are not corrupted here.
+TEST(ArmlogDamage, CorruptedHeaderBytesAreFoundAtTheirEvent) {
+  const auto& f = fixture();
+  const auto& offsets = f.run.event_offsets;
+  const std::size_t n = offsets.size() - 1;
+  std::mt19937_64 rng(7);
+  // header bytes: magic 0..3, event number 4..11, channel length 20..23, data length 24..27
+  const std::vector<int> bytes = {0,  1,  2,  3,  4,  5,  6,  7,  8,  9,
+                                  10, 11, 20, 21, 22, 23, 24, 25, 26, 27};
+  std::uniform_int_distribution<std::size_t> pick_event(0, n - 1);
+  std::uniform_int_distribution<std::size_t> pick_byte(0, bytes.size() - 1);
+  std::uniform_int_distribution<int> pick_xor(1, 255);
+  for (int trial = 0; trial < 40; ++trial) {
+    std::size_t k = pick_event(rng);
+    if (trial == 0) k = 0;
+    if (trial == 1) k = n - 1;
+    const int b = bytes[pick_byte(rng)];
+    const int x = pick_xor(rng);
+    std::vector<std::uint8_t> bad = f.bytes;
+    bad[offsets[k] + static_cast<std::uint64_t>(b)] ^= static_cast<std::uint8_t>(x);
+    const std::string path = write_file("corrupt.lcm", bad);
+    SCOPED_TRACE(testing::Message() << "event " << k << ", header byte " << b << " ^ " << x);
+    const Ran text = info(path, false);
+    EXPECT_EQ(text.rc, kExitDamaged);
+    EXPECT_NE(text.err.find("at byte offset " + std::to_string(offsets[k]) + " (event #" +
+                            std::to_string(k) + ","),
+              std::string::npos)
+        << text.err;
+    const Ran skip = info(path, true, true);
+    EXPECT_EQ(skip.rc, kExitOk);
+    const auto j = nlohmann::json::parse(skip.out);
+    EXPECT_EQ(j["events"], n - 1) << skip.err;
+    ASSERT_EQ(j["damage"].size(), 1u) << skip.err;
+    EXPECT_EQ(j["damage"][0]["offset"], offsets[k]);
+    EXPECT_EQ(j["damage"][0]["resume_offset"], k + 1 < n ? offsets[k + 1] : offsets[n]);
+  }
+}
+
+std::size_t event_of(const std::string& channel_name, std::int64_t seq) {
+  const auto& f = fixture();
+  for (std::size_t k = 0; k + 1 < f.run.event_offsets.size(); ++k) {
+    if (f.run.event_channels[k] != channel_name) continue;
+    const std::uint64_t data = f.run.event_offsets[k] + 28 + channel_name.size();
+    const auto s = messages::decode<arm_state_t>(
+        f.bytes.data() + data, static_cast<int>(f.run.event_offsets[k + 1] - data));
+    if (s && s->seq == seq) return k;
+  }
+  ADD_FAILURE() << "no state seq " << seq;
+  return 0;
+}
+
+// A corrupted fingerprint is a malformed message, not log damage: info reports it with its
+// event and offset and reads on; resim stops there (it cannot compare that state).
+TEST(ArmlogDamage, CorruptedPayloadFingerprintIsAMalformedMessage) {
+  const auto& f = fixture();
+  const std::size_t k = event_of(ch("ARM_STATE"), 500);
+  std::vector<std::uint8_t> bad = f.bytes;
+  bad[f.run.event_offsets[k] + 28 + ch("ARM_STATE").size() + 3] ^= 0x10;
+  const std::string path = write_file("fingerprint.lcm", bad);
+  const Ran r = info(path, true);
+  EXPECT_EQ(r.rc, kExitOk) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  const auto& st = channel(j, ch("ARM_STATE"));
+  EXPECT_EQ(st["malformed_messages"], 1);
+  EXPECT_EQ(st["first_malformed"]["event_index"], k);
+  EXPECT_EQ(st["first_malformed"]["offset"], f.run.event_offsets[k]);
+  EXPECT_EQ(sender(st, test::kPlantSession)["lost"], 1);
+
+  ResimOptions rs;
+  rs.log = path;
+  rs.robot = "planar_2link";
+  rs.scenario = f.run.scenario;
+  std::ostringstream out, err;
+  EXPECT_EQ(run_resim(rs, out, err), kExitMismatch);
+  EXPECT_NE(out.str().find("event #" + std::to_string(k)), std::string::npos) << out.str();
+  EXPECT_NE(out.str().find("malformed"), std::string::npos) << out.str();
+}
+
+// ---- resim -------------------------------------------------------------------------------
+
+// Bit for bit, no tolerance: Plant::step is a pure function of its inputs, and resim feeds it
+// the logged commands through the node's own CommandGate, so every state (flags, counters,
+// doubles) must come out byte-identical, including the refusals, the reset and the sim controls.
+TEST(ArmlogResim, ReproducesALockstepLogBitForBit) {
+  const auto& f = fixture();
+  ResimOptions o;
+  o.log = f.run.log;
+  o.robot = "planar_2link";
+  o.scenario = f.run.scenario;
+  std::ostringstream out, err;
+  ASSERT_EQ(run_resim(o, out, err), kExitOk) << out.str() << err.str();
+  EXPECT_NE(out.str().find(std::to_string(f.run.plant.states_published) +
+                           " states of plant session 4242"),
+            std::string::npos)
+      << out.str();
+  EXPECT_NE(out.str().find("refused 2"), std::string::npos) << out.str();
+}
+
+void flip_lowest_bit(std::vector<std::uint8_t>& log, std::size_t k, const std::string& field,
+                     std::size_t joint) {
+  const auto& f = fixture();
+  const std::uint64_t data = f.run.event_offsets[k] + 28 + ch("ARM_STATE").size();
+  const int size = static_cast<int>(f.run.event_offsets[k + 1] - data);
+  auto s = messages::decode<arm_state_t>(log.data() + data, size);
+  ASSERT_TRUE(s);
+  double& x = field == "q" ? s->q[joint] : s->tau_applied[joint];
+  x = std::bit_cast<double>(std::bit_cast<std::uint64_t>(x) ^ 1u);
+  ASSERT_EQ(s->encode(log.data() + data, 0, size), size);
+}
+
+// One flipped bit (the lowest mantissa bit, a relative change of 1e-16) in one logged state is
+// found, named by event, seq and field, with exit status 1.
+TEST(ArmlogResim, DetectsOneFlippedBitInALoggedState) {
+  const auto& f = fixture();
+  for (const auto& [seq, field, joint] :
+       {std::tuple<std::int64_t, std::string, std::size_t>{1000, "q", 0},
+        {1700, "tau_applied", 1}}) {
+    const std::size_t k = event_of(ch("ARM_STATE"), seq);
+    std::vector<std::uint8_t> bad = f.bytes;
+    flip_lowest_bit(bad, k, field, joint);
+    const std::string path = write_file("flipped.lcm", bad);
+    ResimOptions o;
+    o.log = path;
+    o.robot = "planar_2link";
+    o.scenario = f.run.scenario;
+    std::ostringstream out, err;
+    EXPECT_EQ(run_resim(o, out, err), kExitMismatch) << out.str();
+    const std::string expected = "MISMATCH at event #" + std::to_string(k) + " (byte offset " +
+                                 std::to_string(f.run.event_offsets[k]) + "), state seq " +
+                                 std::to_string(seq) + ": " + field + "[" + std::to_string(joint) +
+                                 "]";
+    EXPECT_NE(out.str().find(expected), std::string::npos) << out.str();
+  }
+}
+
+TEST(ArmlogResim, RefusesWhatItCannotReproduce) {
+  const auto& f = fixture();
+  ResimOptions o;
+  o.log = f.run.log;
+  o.robot = "panda";
+  std::ostringstream out, err;
+  try {
+    run_resim(o, out, err);
+    ADD_FAILURE() << "a 2-joint log on the 7-joint panda was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("2 joints but robot 'panda' has 7"), std::string::npos)
+        << e.what();
+  }
+  // Without the run's scenario the plant differs (default solver, fallback gains): the first
+  // difference is found and named.
+  o.robot = "planar_2link";
+  std::ostringstream out2, err2;
+  EXPECT_EQ(run_resim(o, out2, err2), kExitMismatch);
+  EXPECT_NE(out2.str().find("MISMATCH at event #"), std::string::npos) << out2.str();
+}
+
+// ---- replay-controller ----------------------------------------------------------------------
+
+Ran replay(const std::string& law, const controller::ParameterValues& gains, double tol = 0.0) {
+  ReplayOptions o;
+  o.log = fixture().run.log;
+  o.robot = "planar_2link";
+  o.law = law;
+  o.gains = gains;
+  o.tolerance = tol;
+  o.max_torque_jump = 1e9;
+  std::ostringstream out, err;
+  Ran r;
+  r.rc = run_replay_controller(o, out, err);
+  r.out = out.str();
+  r.err = err.str();
+  return r;
+}
+
+// Exact (tolerance 0): the law sees the same states (decoded from the logged bytes) and the same
+// reference rules as in the node, and laws are deterministic.
+TEST(ArmlogReplayController, SameLawAndGainsReproduceTheLoggedCommandsExactly) {
+  const Ran pd = replay("pd_gravity", test::pd_gravity_gains());
+  EXPECT_EQ(pd.rc, kExitOk) << pd.out << pd.err;
+  const std::string n_pd = std::to_string(test::kSwapAt + 1);
+  EXPECT_NE(pd.out.find(n_pd + " commands compared, " + n_pd + " bit-identical"), std::string::npos)
+      << pd.out;
+  const Ran ct = replay("computed_torque", test::computed_torque_gains());
+  EXPECT_EQ(ct.rc, kExitOk) << ct.out << ct.err;
+  EXPECT_NE(ct.out.find("bit-identical"), std::string::npos) << ct.out;
+}
+
+TEST(ArmlogReplayController, OtherGainsAreFoundAtTheFirstCommand) {
+  auto gains = test::pd_gravity_gains();
+  gains["kp"] = {21.0, 10.0};
+  const Ran r = replay("pd_gravity", gains);
+  EXPECT_EQ(r.rc, kExitMismatch);
+  EXPECT_NE(r.out.find("answering state 0, joint 0"), std::string::npos) << r.out;
+  // With a tolerance above the difference it passes: kp 21 vs 20 on |q - q_d| <= ~1.3 rad
+  // gives at most ~1.3 N m.
+  EXPECT_EQ(replay("pd_gravity", gains, 2.0).rc, kExitOk);
+}
+
+// ---- csv -----------------------------------------------------------------------------------
+
+std::vector<std::vector<std::string>> parse_csv(const std::string& text) {
+  std::vector<std::vector<std::string>> rows;
+  std::istringstream in(text);
+  std::string line;
+  while (std::getline(in, line)) {
+    std::vector<std::string> cells;
+    std::string cell;
+    std::istringstream l(line);
+    while (std::getline(l, cell, ',')) cells.push_back(cell);
+    rows.push_back(cells);
+  }
+  return rows;
+}
+
+// The exported numbers are the logged ones exactly (17 significant digits read back to the same
+// double), checked against LCM's own reader and lcm-gen's decoder.
+TEST(ArmlogCsv, ExportsTheLoggedNumbers) {
+  const auto& f = fixture();
+  CsvOptions o;
+  o.log = f.run.log;
+  o.channel = ch("ARM_STATE");
+  o.fields = {"seq", "q", "tau_applied[1]", "@event"};
+  std::ostringstream out, err;
+  ASSERT_EQ(run_csv(o, out, err), kExitOk) << err.str();
+  const auto rows = parse_csv(out.str());
+  ASSERT_FALSE(rows.empty());
+  EXPECT_EQ(rows[0], (std::vector<std::string>{"seq", "q[0]", "q[1]", "tau_applied[1]", "@event"}));
+
+  lcm::LogFile log(f.run.log, "r");
+  std::size_t row = 1;
+  while (const lcm::LogEvent* e = log.readNextEvent()) {
+    if (e->channel != ch("ARM_STATE")) continue;
+    const auto s = messages::decode<arm_state_t>(e->data, e->datalen);
+    ASSERT_TRUE(s);
+    ASSERT_LT(row, rows.size());
+    const auto& r = rows[row++];
+    ASSERT_EQ(r.size(), 5u);
+    EXPECT_EQ(std::stoll(r[0]), s->seq);
+    EXPECT_EQ(std::strtod(r[1].c_str(), nullptr), s->q[0]) << r[1];
+    EXPECT_EQ(std::strtod(r[2].c_str(), nullptr), s->q[1]) << r[2];
+    EXPECT_EQ(std::strtod(r[3].c_str(), nullptr), s->tau_applied[1]) << r[3];
+    EXPECT_EQ(std::stoll(r[4]), e->eventnum);
+  }
+  EXPECT_EQ(row, rows.size());
+  EXPECT_EQ(static_cast<std::int64_t>(rows.size()) - 1, f.run.plant.states_published);
+
+  // Other types: commands (whole array), Lyapunov reports, statuses (strings).
+  for (const auto& [channel_name, fields, header] :
+       {std::tuple<std::string, std::vector<std::string>, std::string>{
+            ch("ARM_COMMAND"), {"state_seq", "value"}, "state_seq,value[0],value[1]"},
+        {ch("LYAPUNOV"), {"v", "vdot_measured", "error_norm"}, "v,vdot_measured,error_norm"},
+        {ch("CONTROLLER_STATUS"), {"num_swaps", "active_law"}, "num_swaps,active_law"}}) {
+    CsvOptions c;
+    c.log = f.run.log;
+    c.channel = channel_name;
+    c.fields = fields;
+    std::ostringstream o2, e2;
+    ASSERT_EQ(run_csv(c, o2, e2), kExitOk) << e2.str();
+    EXPECT_EQ(o2.str().substr(0, header.size() + 1), header + "\n");
+  }
+  CsvOptions c;
+  c.log = f.run.log;
+  c.channel = ch("CONTROLLER_STATUS");
+  c.fields = {"num_swaps", "active_law"};
+  std::ostringstream o3, e3;
+  ASSERT_EQ(run_csv(c, o3, e3), kExitOk);
+  const auto st = parse_csv(o3.str());
+  // The first status answers the initial selection before the swap (0 swaps, no law yet).
+  EXPECT_EQ(st[1], (std::vector<std::string>{"0"}));
+  EXPECT_EQ(st[2], (std::vector<std::string>{"1", "pd_gravity"}));
+  EXPECT_EQ(st.back(), (std::vector<std::string>{"2", "computed_torque"}));
+}
+
+std::string input_error(const CsvOptions& o) {
+  std::ostringstream out, err;
+  try {
+    run_csv(o, out, err);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+TEST(ArmlogCsv, BadInputIsNamed) {
+  CsvOptions o;
+  o.log = fixture().run.log;
+  o.channel = ch("ARM_STATE");
+  o.fields = {"q", "nope"};
+  EXPECT_NE(input_error(o).find("unknown field 'nope' for arm_state_t (channel 'arm1/ARM_STATE')"),
+            std::string::npos)
+      << input_error(o);
+  o.fields = {"utime[2]"};
+  EXPECT_NE(input_error(o).find("field 'utime' of arm_state_t is not an array"), std::string::npos)
+      << input_error(o);
+  o.fields = {"q[x]"};
+  EXPECT_NE(input_error(o).find("'q[x]' is not a field name or name[index]"), std::string::npos);
+  o.fields = {};
+  o.channel = "arm1/[";
+  EXPECT_NE(input_error(o).find("--channel 'arm1/[' is not a valid regular expression"),
+            std::string::npos)
+      << input_error(o);
+  o.channel = "arm2/.*";
+  EXPECT_NE(input_error(o).find("no message on a channel matching --channel 'arm2/.*'"),
+            std::string::npos)
+      << input_error(o);
+  o.log = fixture().dir + "/no_such.lcm";
+  EXPECT_NE(input_error(o).find("cannot open log file '" + o.log + "'"), std::string::npos)
+      << input_error(o);
+}
+
+// ---- plot ----------------------------------------------------------------------------------
+
+TEST(ArmlogPlot, WritesNonEmptyPngs) {
+  PlotOptions o;
+  o.log = fixture().run.log;
+  o.out_dir = fixture().dir + "/plots";
+  std::ostringstream out, err;
+  ASSERT_EQ(run_plot(o, out, err), kExitOk) << err.str();
+  for (const char* name : {"joint_error.png", "torques.png", "lyapunov.png"}) {
+    const fs::path p = fs::path(o.out_dir) / name;
+    ASSERT_TRUE(fs::exists(p)) << p;
+    EXPECT_GT(fs::file_size(p), 10000u) << p;  // a 1200x900 figure with curves, not a blank
+    std::ifstream in(p, std::ios::binary);
+    char sig[8] = {};
+    in.read(sig, 8);
+    EXPECT_EQ(std::memcmp(sig, "\x89PNG\r\n\x1a\n", 8), 0) << p;
+  }
+  // The swaps are marked: the initial law and computed_torque.
+  std::ifstream script(fs::path(o.out_dir) / "armlog_plot_data" / "plot.gp");
+  const std::string gp((std::istreambuf_iterator<char>(script)), std::istreambuf_iterator<char>());
+  EXPECT_NE(gp.find("-> pd_gravity"), std::string::npos);
+  EXPECT_NE(gp.find("-> computed_torque"), std::string::npos);
+}
+
+// ---- play ----------------------------------------------------------------------------------
+
+struct Captured {
+  std::vector<std::string> channels;
+  std::vector<std::vector<std::uint8_t>> data;
+  Publish publish() {
+    return [this](const std::string& c, const std::uint8_t* d, std::size_t n) {
+      channels.push_back(c);
+      data.emplace_back(d, d + n);
+      return true;
+    };
+  }
+};
+
+// Timed by utime at 20x: 2 s of sim time take at least 0.1 s (a lower bound only: the machine
+// may be slower, never faster), every state in log order.
+TEST(ArmlogPlay, ChannelFilterSpeedAndUtimeClock) {
+  const auto& f = fixture();
+  PlayOptions o;
+  o.log = f.run.log;
+  o.channel = "arm1/ARM_ST.*";
+  o.clock = PlayClock::kUtime;
+  o.speed = 20.0;
+  Captured cap;
+  std::ostringstream out, err;
+  const auto t0 = std::chrono::steady_clock::now();
+  ASSERT_EQ(run_play(o, cap.publish(), out, err), kExitOk) << err.str();
+  const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_GE(took, kDuration / 20.0 * 0.95);
+  ASSERT_EQ(static_cast<std::int64_t>(cap.channels.size()), f.run.plant.states_published);
+  for (std::size_t i = 0; i < cap.data.size(); ++i) {
+    const auto s =
+        messages::decode<arm_state_t>(cap.data[i].data(), static_cast<int>(cap.data[i].size()));
+    ASSERT_TRUE(s);
+    ASSERT_EQ(s->seq, static_cast<std::int64_t>(i));
+  }
+}
+
+TEST(ArmlogPlay, StartOffsetAndRepeats) {
+  const auto& f = fixture();
+  PlayOptions o;
+  o.log = f.run.log;
+  o.channel = ch("ARM_STATE");
+  o.clock = PlayClock::kUtime;
+  o.speed = 1000.0;
+  o.start = 1.5;  // [s] of utime: states from 1.5 s on
+  o.times = 2;
+  Captured cap;
+  std::ostringstream out, err;
+  ASSERT_EQ(run_play(o, cap.publish(), out, err), kExitOk) << err.str();
+  ASSERT_FALSE(cap.data.empty());
+  const auto first =
+      messages::decode<arm_state_t>(cap.data[0].data(), static_cast<int>(cap.data[0].size()));
+  ASSERT_TRUE(first);
+  EXPECT_EQ(first->utime, 1500000);
+  // 1.5 s .. 2.0 s at 1 kHz: 501 states (the reset state is at 1.2 s), twice
+  EXPECT_EQ(cap.data.size(), 2u * 501u);
+}
+
+// Paused from the start, three 'n' keys publish exactly the first three messages; the end of
+// the key input (nothing can resume the pause) ends the play.
+TEST(ArmlogPlay, PausedStepsOneMessagePerKey) {
+  const auto& f = fixture();
+  int fds[2];
+  ASSERT_EQ(pipe(fds), 0);
+  ASSERT_EQ(write(fds[1], "nnn", 3), 3);
+  close(fds[1]);
+  PlayOptions o;
+  o.log = f.run.log;
+  o.start_paused = true;
+  o.key_fd = fds[0];
+  Captured cap;
+  std::ostringstream out, err;
+  EXPECT_EQ(run_play(o, cap.publish(), out, err), kExitOk) << err.str();
+  close(fds[0]);
+  ASSERT_EQ(cap.channels.size(), 3u);
+  for (std::size_t i = 0; i < 3; ++i) EXPECT_EQ(cap.channels[i], f.run.event_channels[i]);
+  EXPECT_NE(err.str().find("step: event #2"), std::string::npos) << err.str();
+}
+
+// 'q' quits at once, whatever is left.
+TEST(ArmlogPlay, QuitKey) {
+  int fds[2];
+  ASSERT_EQ(pipe(fds), 0);
+  ASSERT_EQ(write(fds[1], " nq", 3), 3);  // pause, one step, quit
+  PlayOptions o;
+  o.log = fixture().run.log;
+  o.interactive = true;
+  o.key_fd = fds[0];
+  Captured cap;
+  std::ostringstream out, err;
+  EXPECT_EQ(run_play(o, cap.publish(), out, err), kExitOk);
+  close(fds[0]);
+  close(fds[1]);
+  EXPECT_LT(cap.channels.size(), fixture().run.event_channels.size());
+  EXPECT_NE(out.str().find("quit"), std::string::npos) << out.str();
+}
+
+}  // namespace
+}  // namespace arm::armlog

@@ -1,0 +1,13 @@
+# armlog: tools over LCM logs (info, csv, plot, play, resim, replay-controller).
+#   armlog_lib  the subcommands as functions (tests call them in-process) and the log reader
+#   armlog      the command line
+add_library(armlog_lib STATIC log_reader.cpp message_types.cpp common.cpp info.cpp csv.cpp plot.cpp
+                              play.cpp resim.cpp replay_controller.cpp)
+target_include_directories(armlog_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+# arm_plant_gate: the plant node's CommandGate and wire-count checks (resim, payload checks);
+# arm_controller_node: its wire-count checks for states, selects and references.
+target_link_libraries(armlog_lib PUBLIC arm_messages arm_plant arm_plant_gate arm_model
+                      arm_controller_switch arm_controller_node fmt::fmt nlohmann_json::nlohmann_json)
+
+add_executable(armlog main.cpp)
+target_link_libraries(armlog PRIVATE armlog_lib CLI11::CLI11 fmt::fmt)
