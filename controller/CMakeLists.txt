@@ -12,6 +12,7 @@ add_library(arm_controller
   src/inverse_dynamics_pd.cpp
   src/pd_tracking.cpp
   src/tracking_envelope.cpp
+  src/reference_trajectory.cpp
   src/pendulum_pd_bound.cpp
   src/lyapunov_monitor.cpp
   src/inertia_square_root.cpp

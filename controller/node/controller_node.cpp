@@ -10,6 +10,7 @@
 #include <random>
 #include <stdexcept>
 
+#include "arm/controller/reference_trajectory.hpp"
 #include "arm/controller/registry.hpp"
 #include "arm/messages/decode.hpp"
 #include "arm/messages/node_support.hpp"
@@ -43,10 +44,7 @@ constexpr int kSaturationFlags = int{arm_state_t::JOINT_FLAG_VOLTAGE_SATURATED} 
 constexpr int kLimitFlags =
     int{arm_state_t::JOINT_FLAG_AT_LOWER_LIMIT} | int{arm_state_t::JOINT_FLAG_AT_UPPER_LIMIT};
 
-struct Knot {
-  double t = 0.0;
-  Eigen::VectorXd q, qd, qdd;
-};
+using Knot = TrajectoryKnot;
 
 }  // namespace
 
@@ -62,7 +60,8 @@ struct ControllerNode::Wire {
   std::int32_t traj_version = -1;
   std::int64_t traj_start_utime = 0;  // 0: resolve at the next state
   std::vector<Knot> knots;
-  bool traj_changed = false;  // V is not differenced across a change of reference
+  Interpolation interpolation = Interpolation::kHold;
+  bool traj_changed = false;      // V is not differenced across a change of reference
   double traj_speed_bound = 0.0;  // [rad/s] delta_0 of the stored trajectory (Theorem 4)
 };
 
@@ -87,9 +86,9 @@ ControllerNode::ControllerNode(lcm::LCM& lcm, const model::RobotDescription& rob
         fmt::format("--lyapunov-every must be >= 1 (cycles), got {}", options_.lyapunov_every));
   }
   if (!(options_.envelope_domain > 0.0) || !(options_.disturbance_bound >= 0.0)) {
-    throw std::invalid_argument(fmt::format(
-        "--envelope-domain must be > 0 and --disturbance-bound >= 0, got {} and {}",
-        options_.envelope_domain, options_.disturbance_bound));
+    throw std::invalid_argument(
+        fmt::format("--envelope-domain must be > 0 and --disturbance-bound >= 0, got {} and {}",
+                    options_.envelope_domain, options_.disturbance_bound));
   }
   if (!(options_.max_torque_jump > 0.0)) {
     throw std::invalid_argument(
@@ -272,19 +271,7 @@ Reference ControllerNode::reference_at(std::int64_t utime) {
   }
   if (w.traj_start_utime == 0) w.traj_start_utime = utime;  // "start now"
   const double t = static_cast<double>(utime - w.traj_start_utime) * 1e-6;
-  // The newest knot at or before t (the first knot before the trajectory starts); after the last
-  // knot, its q with zero qd and qdd.
-  std::size_t k = 0;
-  while (k + 1 < w.knots.size() && w.knots[k + 1].t <= t) ++k;
-  ref.q = w.knots[k].q;
-  if (k + 1 == w.knots.size() && t >= w.knots[k].t) {
-    ref.qd = Eigen::VectorXd::Zero(n);
-    ref.qdd = Eigen::VectorXd::Zero(n);
-  } else {
-    ref.qd = w.knots[k].qd;
-    ref.qdd = w.knots[k].qdd;
-  }
-  return ref;
+  return sample_trajectory(w.knots, w.interpolation, t);
 }
 
 void ControllerNode::on_reference(const lcm::ReceiveBuffer* rbuf, const std::string& channel) {
@@ -369,17 +356,13 @@ void ControllerNode::on_reference(const lcm::ReceiveBuffer* rbuf, const std::str
   w.traj_id = m->trajectory_id;
   w.traj_version = m->version;
   w.traj_start_utime = m->start_utime;
-  // delta_0 for Theorem 4: the sender's bound, or the largest speed the knots imply.
-  double bound = 0.0;
-  if (std::isfinite(m->qd_norm_bound) && m->qd_norm_bound >= 0.0) {
-    bound = m->qd_norm_bound;
-  } else if (m->interpolation == reference_trajectory_t::INTERP_LINEAR) {
-    for (std::size_t k = 1; k < knots.size(); ++k)
-      bound = std::max(bound, (knots[k].q - knots[k - 1].q).norm() / (knots[k].t - knots[k - 1].t));
-  } else if (m->interpolation != reference_trajectory_t::INTERP_HOLD) {
-    for (const Knot& k : knots) bound = std::max(bound, k.qd.norm());  // at the knots only
-  }
+  // delta_0 for Theorem 4: the sender's bound, or what the knots imply.
+  const auto interpolation = static_cast<Interpolation>(m->interpolation);
+  const double bound = std::isfinite(m->qd_norm_bound) && m->qd_norm_bound >= 0.0
+                           ? m->qd_norm_bound
+                           : trajectory_speed_bound(knots, interpolation);
   w.traj_speed_bound = bound;
+  w.interpolation = interpolation;
   w.knots = std::move(knots);
   w.traj_changed = true;
 }

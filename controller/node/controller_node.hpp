@@ -50,13 +50,13 @@ struct ControllerNodeOptions {
   std::string law;             ///< initial law ("" = none: answer with armed = false)
   ParameterValues parameters;  ///< its parameters
   double state_timeout = 0.1;  ///< [s] wall time without a state before commanding stops (realtime)
-  double max_torque_jump = 10.0;  ///< [N m] per joint, on a swap
-  double status_period = 0.1;     ///< [s] status every this much state time (lockstep: sim time)
-  int lyapunov_every = 1;         ///< publish LYAPUNOV on every this many-th cycle (>= 1)
-  double envelope_domain = 1.0;   ///< [rad, rad/s] radius of the domain a law's envelope needs
+  double max_torque_jump = 10.0;   ///< [N m] per joint, on a swap
+  double status_period = 0.1;      ///< [s] status every this much state time (lockstep: sim time)
+  int lyapunov_every = 1;          ///< publish LYAPUNOV on every this many-th cycle (>= 1)
+  double envelope_domain = 1.0;    ///< [rad, rad/s] radius of the domain a law's envelope needs
   double disturbance_bound = 0.0;  ///< [rad/s^2] |d| assumed by sec. 2.2.2's envelope
-  double dt = 1e-3;               ///< [s] the control period laws are told
-  std::vector<double> set_point;  ///< [rad] reference when none was received; empty = first q
+  double dt = 1e-3;                ///< [s] the control period laws are told
+  std::vector<double> set_point;   ///< [rad] reference when none was received; empty = first q
   std::vector<ScheduledEvent> schedule;  ///< timed events (any order; applied in time order)
   std::int64_t sender_id = 0;            ///< session id; 0 = random (62 bits)
   bool log = true;                       ///< print refusals and state-timeout lines on stderr

@@ -282,6 +282,8 @@ LyapunovReport ControlLaw::lyapunov(const JointState& state, const Reference& re
   return r;
 }
 
-double CertificateEnvelope::at(double t) const { return std::exp(-decay_rate * t) * chi + ultimate; }
+double CertificateEnvelope::at(double t) const {
+  return std::exp(-decay_rate * t) * chi + ultimate;
+}
 
 }  // namespace arm::controller

@@ -311,8 +311,8 @@ std::vector<CheckResult> check_expectations(const Scenario& s, const RunReport& 
     }
     std::string brackets;
     for (const auto& g : r.swaps)
-      brackets += fmt::format("{}{} last at {:.4f} s", brackets.empty() ? "" : ", ", g.from,
-                              g.last_from);
+      brackets +=
+          fmt::format("{}{} last at {:.4f} s", brackets.empty() ? "" : ", ", g.from, g.last_from);
     c.detail = fmt::format("first seen: [{}]; old law last seen: [{}]", got.empty() ? "none" : got,
                            brackets.empty() ? "none" : brackets);
     out.push_back(c);

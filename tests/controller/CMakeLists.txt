@@ -29,3 +29,5 @@ arm_add_test(controller_pendulum_pd_bound_test
                      ${CMAKE_CURRENT_LIST_DIR}/closed_loop.cpp
                      ${CMAKE_CURRENT_LIST_DIR}/../model/test_support.cpp
              LIBS arm_controller arm_plant)
+arm_add_test(controller_reference_trajectory_test
+             SOURCES ${CMAKE_CURRENT_LIST_DIR}/reference_trajectory_test.cpp LIBS arm_controller)

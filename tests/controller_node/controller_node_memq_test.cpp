@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "arm/messages/decode.hpp"
+#include "arm/model/dynamics.hpp"
 #include "arm/model/loaders.hpp"
 #include "arm/model/parameters.hpp"
 #include "arm_msgs/arm_command_t.hpp"
@@ -23,6 +24,7 @@
 #include "arm_msgs/controller_select_t.hpp"
 #include "arm_msgs/controller_status_t.hpp"
 #include "arm_msgs/lyapunov_report_t.hpp"
+#include "arm_msgs/reference_knot_t.hpp"
 #include "arm_msgs/reference_trajectory_t.hpp"
 #include "arm_msgs/refusal_t.hpp"
 #include "controller_node.hpp"
@@ -644,6 +646,74 @@ TEST(ControllerNodeMemq, AWrongModelIsReportedAsACertificateViolation) {
   EXPECT_GT(controller.counters().lyapunov_violations, 0);
   std::cout << "wrong model: first violation at t = " << static_cast<double>(first->utime) * 1e-6
             << " s: " << first->reason << "\n";
+}
+
+// The on-line Theorem 4 envelope: pd_tracking on the 1-DOF arm (kp = M: natural frequency
+// 1 rad/s, zeta = 0.7 sqrt(M)) follows a cubic-interpolated 0.5 rad, 0.2 rad/s sine (knots every
+// 0.1 s carrying q and q'). Every LYAPUNOV report carries the envelope (Theorem 4, delta_0 from
+// the trajectory's declared bound 0.1 rad/s), is certified, and the error is inside it. With
+// the bound understated 30 times, the error leaves the envelope and the report says
+// CERT_VIOLATED naming it.
+TEST(ControllerNodeMemq, TrackingReportsTheTheorem4EnvelopeAndAViolationOfIt) {
+  for (const bool honest : {true, false}) {
+    lcm::LCM lcm("memq://");
+    const auto robot =
+        model::load_robot("pendulum_1dof", {std::filesystem::path(ARM_SHARE_DIR) / "robots"});
+    model::Data d(robot.model);
+    const double m = model::mass_matrix(robot.model, d, Eigen::VectorXd::Zero(1))(0, 0);
+    plant::PlantNode plant(lcm, robot, rigid(), plant_opts(20.0));
+    ControllerNodeOptions o = controller_opts();
+    o.law = "pd_tracking";
+    o.parameters = {{"kp", {m}}, {"kd", {2.0 * std::sqrt(m) * 0.7 * std::sqrt(m)}}};
+    o.envelope_domain = 50.0;
+    o.lyapunov_every = 10;
+    ControllerNode controller(lcm, robot, o);
+    Observer obs(lcm);
+    reference_trajectory_t t;
+    t.utime = 0;
+    t.sender_id = kTool;
+    t.seq = 0;
+    t.trajectory_id = 1;
+    t.version = 0;
+    t.plan_request_id = 0;
+    t.start_utime = 0;
+    t.interpolation = reference_trajectory_t::INTERP_CUBIC;
+    t.qd_norm_bound = honest ? 0.1 : 0.1 / 30.0;
+    t.num_joints = 1;
+    t.joint_names = {robot.model.bodies[0].joint.name};
+    for (int k = 0; k <= 210; ++k) {
+      arm_msgs::reference_knot_t kn;
+      kn.t = 0.1 * k;
+      kn.num_joints = 1;
+      kn.q = {0.5 * std::sin(0.2 * kn.t)};
+      kn.qd = {0.1 * std::cos(0.2 * kn.t)};
+      kn.qdd = {-0.02 * std::sin(0.2 * kn.t)};
+      t.knots.push_back(kn);
+    }
+    t.num_knots = static_cast<std::int32_t>(t.knots.size());
+    lcm.publish(std::string(kPrefix) + "/ARM_REFERENCE", &t);
+    EXPECT_EQ(plant.run(), 0);
+    while (lcm.handleTimeout(0) > 0) {
+    }
+    ASSERT_GT(obs.reports.size(), 1000u);
+    int violated = 0;
+    for (const auto& r : obs.reports) {
+      ASSERT_TRUE(std::isfinite(r.error_bound)) << r.reason;
+      if (r.state_seq == 0) continue;  // the plant's first state is its fallback's (withdrawn)
+      if (honest) {
+        ASSERT_EQ(r.status, lyapunov_report_t::CERT_CERTIFIED) << r.reason;
+        ASSERT_LE(r.error_norm, r.error_bound);
+      } else if (r.status == lyapunov_report_t::CERT_VIOLATED) {
+        if (violated++ == 0) {
+          EXPECT_NE(r.reason.find("outside the envelope"), std::string::npos) << r.reason;
+          std::cout << "understated delta_0: " << r.reason << "\n";
+        }
+      }
+    }
+    if (!honest) {
+      EXPECT_GT(violated, 0);
+    }
+  }
 }
 
 TEST(ControllerNodeMemq, BadScheduledEventsAreErrorsNamingTheirOrigin) {

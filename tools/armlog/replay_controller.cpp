@@ -3,8 +3,8 @@
 // the logged ones.
 //
 // The state and reference handling mirrors controller/node/controller_node.cpp
-// (ControllerNode::on_state, on_reference, reference_at), which keeps it in private members;
-// see the README's requests for moving it to a shared function.
+// (ControllerNode::on_state, on_reference); the sampling itself is the shared
+// controller::sample_trajectory.
 #include <fmt/format.h>
 #include <fmt/ostream.h>
 #include <fmt/ranges.h>
@@ -15,6 +15,7 @@
 #include <optional>
 
 #include "arm/controller/law_switch.hpp"
+#include "arm/controller/reference_trajectory.hpp"
 #include "arm/controller/registry.hpp"
 #include "arm/messages/decode.hpp"
 #include "arm/model/loaders.hpp"
@@ -32,19 +33,17 @@ using arm_msgs::reference_trajectory_t;
 using controller::JointState;
 using controller::Reference;
 
-struct Knot {
-  double t = 0.0;
-  Eigen::VectorXd q, qd, qdd;
-};
+using Knot = controller::TrajectoryKnot;
 
-// The node's reference sampler: the newest knot at or before t; before the start the first knot;
-// after the end the last knot's q with zero qd and qdd; a set point without a trajectory.
+// The node's reference handling: a set point without a trajectory, else the shared sampler
+// (controller::sample_trajectory, the function the node calls) from the trajectory's start.
 struct Sampler {
   int n = 0;
   Eigen::VectorXd set_point;
   std::int64_t sender = 0, id = 0, start_utime = 0;
   std::int32_t version = -1;
   std::vector<Knot> knots;
+  controller::Interpolation interpolation = controller::Interpolation::kHold;
 
   Reference at(std::int64_t utime) {
     Reference ref;
@@ -56,17 +55,7 @@ struct Sampler {
     }
     if (start_utime == 0) start_utime = utime;
     const double t = static_cast<double>(utime - start_utime) * 1e-6;
-    std::size_t k = 0;
-    while (k + 1 < knots.size() && knots[k + 1].t <= t) ++k;
-    ref.q = knots[k].q;
-    if (k + 1 == knots.size() && t >= knots[k].t) {
-      ref.qd = Eigen::VectorXd::Zero(n);
-      ref.qdd = Eigen::VectorXd::Zero(n);
-    } else {
-      ref.qd = knots[k].qd;
-      ref.qdd = knots[k].qdd;
-    }
-    return ref;
+    return controller::sample_trajectory(knots, interpolation, t);
   }
 
   void offer(const reference_trajectory_t& m, const model::Model& model) {
@@ -99,6 +88,7 @@ struct Sampler {
     id = m.trajectory_id;
     version = m.version;
     start_utime = m.start_utime;
+    interpolation = static_cast<controller::Interpolation>(m.interpolation);
     knots = std::move(ks);
   }
 };
