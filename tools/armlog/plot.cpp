@@ -170,7 +170,8 @@ int run_plot(const PlotOptions& o, std::ostream& out, std::ostream& err) {
           if (!m) return true;
           PrefixData& d = data[prefix];
           d.lyapunov.push_back(
-              {seconds(d, m->utime), {m->v, m->vdot_measured, m->vdot_predicted, m->error_norm}});
+              {seconds(d, m->utime),
+               {m->v, m->vdot_measured, m->vdot_predicted, m->error_norm, m->error_bound}});
         } else if (type == "controller_status_t") {
           const auto m = messages::decode<arm_msgs::controller_status_t>(e.data.data(), size);
           if (!m) return true;
@@ -257,8 +258,12 @@ int run_plot(const PlotOptions& o, std::ostream& out, std::ostream& err) {
     if (have_lyap) {
       gp += "set ylabel \"|e| = |(q - q_d, qd - qd_d)| (LYAPUNOV error_norm)\"\n";
       if (all_positive(d.lyapunov, 3)) gp += "set logscale y\n";
-      gp += fmt::format("plot {} using 1:5 with lines lw 1.5 title \"error_norm\"\n",
-                        gp_string(file("lyapunov.dat")));
+      // The law's envelope (error_bound, Theorem 2/4), where the reports carry one; gnuplot
+      // leaves NaN rows out.
+      gp += fmt::format(
+          "plot {0} using 1:5 with lines lw 1.5 title \"error_norm\", {0} using 1:6 with lines "
+          "dt 2 lw 1.5 lc rgb \"#444444\" title \"envelope (error_bound)\"\n",
+          gp_string(file("lyapunov.dat")));
       gp += "unset logscale y\n";
     }
     gp += "set ylabel \"q [rad]\"\nset offsets 0, 0, graph 0.05, graph 0.05\n";
