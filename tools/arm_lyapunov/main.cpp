@@ -8,6 +8,7 @@
 
 #include <CLI/CLI.hpp>
 #include <cmath>
+#include <cstdio>
 #include <nlohmann/json.hpp>
 
 #include "arm/controller/pendulum_pd_bound.hpp"
@@ -169,7 +170,7 @@ int run(const Options& o) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+int parse_and_run(int argc, char** argv) {
   CLI::App app{"The seed's Lyapunov constants and envelope for a robot, a law and its gains."};
   Options o;
   app.add_option("robot", o.robot, "shipped robot name or robot .yaml file")->required();
@@ -202,4 +203,13 @@ int main(int argc, char** argv) {
     fmt::print(stderr, "arm-lyapunov: error: {}\n", e.what());
     return 2;
   }
+}
+
+int main(int argc, char** argv) {
+  try {
+    return parse_and_run(argc, argv);
+  } catch (...) {
+    std::fputs("arm-lyapunov: internal error (please report it with the command line)\n", stderr);
+  }
+  return 2;
 }

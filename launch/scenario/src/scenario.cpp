@@ -68,6 +68,7 @@ controller::ParameterValues read_gains(const YamlAt& at, const std::string& law,
   const auto created = controller::default_registry().create(law);
   const auto specs = created->parameter_specs();
   std::vector<std::string> known;
+  known.reserve(specs.size());
   for (const auto& s : specs) known.push_back(s.name);
   controller::ParameterValues out;
   for (const auto& kv : at.node) {
@@ -163,8 +164,8 @@ const std::string& Scenario::channel_prefix() const {
 }
 
 std::vector<double> Scenario::final_set_point() const {
-  for (auto it = events.rbegin(); it != events.rend(); ++it) {
-    if (it->kind == ScenarioEvent::Kind::kSetPoint) return it->set_point;
+  for (std::size_t i = events.size(); i-- > 0;) {  // the last set point wins
+    if (events[i].kind == ScenarioEvent::Kind::kSetPoint) return events[i].set_point;
   }
   if (!controller.set_point.empty()) return controller.set_point;
   return initial_q;
