@@ -104,16 +104,10 @@ TrackingEnvelope theorem4_envelope(const TrackingProblem& p, double e0_norm) {
   double best = std::numeric_limits<double>::infinity();
   for (int k = 1; k <= 400; ++k) {
     const double g = out.gamma0_min * std::pow(1.02, k);
-    const auto [check_lo, check_hi] = eig2(g * w * w, w * z, g * p.nu_M);
-    const auto [hat_lo, hat_hi] = eig2(g * w * w, w * z, g * p.mu_M);
-    const auto [q_lo, q_hi] = eig2(w * w, w * z, g * p.nu_M);
-    (void)check_hi;
-    (void)hat_lo;
-    (void)q_hi;
     QuadraticBounds b;
-    b.alpha1 = 0.5 * check_lo;
-    b.alpha2 = 0.5 * hat_hi;
-    b.alpha3 = w * z * q_lo / p.mu_M;
+    b.alpha1 = 0.5 * eig2(g * w * w, w * z, g * p.nu_M).first;         // nu(P_check) / 2
+    b.alpha2 = 0.5 * eig2(g * w * w, w * z, g * p.mu_M).second;        // mu(P_hat) / 2
+    b.alpha3 = w * z * eig2(w * w, w * z, g * p.nu_M).first / p.mu_M;  // w zeta nu(Q) / mu_M
     b.alpha4 = p.delta0 * w * std::sqrt(g * g * w * w + z * z);
     if (!(b.alpha1 > 0.0) || !(b.alpha3 > 0.0)) continue;
     const Envelope env = theorem2_envelope(b, e0_norm);

@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "arm/controller/registry.hpp"
+#include "arm/launch/scenario.hpp"
 #include "arm/messages/decode.hpp"
 #include "arm/messages/node_support.hpp"
 #include "arm_msgs/arm_state_t.hpp"
@@ -337,17 +338,16 @@ int cmd_select(Bus& bus, int action, const std::string& law, const std::vector<s
   m.request_id = 1 + static_cast<std::int64_t>(arm::messages::random_session_id() % 1000000000);
   m.action = action;
   m.law_name = law;
+  arm::controller::ParameterValues values;
   for (const auto& g : gains) {
-    const auto eq = g.find('=');
-    char* end = nullptr;
-    const std::string value = eq == std::string::npos ? "" : g.substr(eq + 1);
-    const double v = std::strtod(value.c_str(), &end);
-    if (eq == std::string::npos || eq == 0 || value.empty() || *end != '\0') {
-      throw Failure(kUsage,
-                    fmt::format("--gain '{}' is not name=value (e.g. kp=20, kd[1]=0.5)", g));
+    const std::string bad = arm::launch::parse_gain(g, values);
+    if (!bad.empty()) throw Failure(kUsage, "--" + bad);
+  }
+  for (const auto& [name, vs] : values) {  // a repeated name keeps its values in order
+    for (const double v : vs) {
+      m.param_names.push_back(name);
+      m.param_values.push_back(v);
     }
-    m.param_names.push_back(g.substr(0, eq));
-    m.param_values.push_back(v);
   }
   m.num_params = static_cast<std::int32_t>(m.param_names.size());
   m.apply_at_utime = 0;
