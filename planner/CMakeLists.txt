@@ -1,0 +1,8 @@
+# The planner: objective functions (task encoding, seed section 4), OMPL motion planning, the
+# bus conversions and the arm-planner node. Libraries are pure (no LCM) except wire and node.
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/objectives/CMakeLists.txt)
+  add_subdirectory(objectives)
+endif()
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/motion/CMakeLists.txt)
+  add_subdirectory(motion)
+endif()
