@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Builds the benchmarks in Release (in build/ at the repository root, or in the directory named
 # by ARM_BENCH_BUILD_DIR) and runs them one after the other: the model library against KDL
-# (model_bench), the plant against MuJoCo with the energy drift of both (plant_bench), then the
+# (model_bench), the plant against MuJoCo with the energy drift of both (plant_bench), the motion
+# planner against OMPL's plain SimpleSetup (planner_bench: 100 seeded Panda queries), then the
 # bus benchmarks (bench/bus_bench.sh: the LCM round trip against raw UDP and the lockstep
 # closed loop across two processes against memq://, in a network namespace, as root). Each
 # prints its side-by-side table last.
@@ -12,6 +13,7 @@
 #   bench/run.sh --only bus                        only the bus benchmarks
 #   bench/run.sh --only bus --repetitions 5        (other arguments go to bus_bench.sh, see its --help)
 #   bench/run.sh --only model,plant
+#   bench/run.sh --only planner                    only planner_bench
 # Arguments starting with --benchmark_ go to model_bench and plant_bench (Google Benchmark
 # flags); every other argument goes to bus_bench.sh.
 set -euo pipefail
@@ -19,26 +21,27 @@ cd "$(dirname "$0")/.."
 only="" gbench=() bus=()
 while [ $# -gt 0 ]; do
   case "$1" in
-    --only) only="${2:-}"; shift 2 || { echo "run.sh: error: --only needs model, plant, bus or a comma list" >&2; exit 2; } ;;
+    --only) only="${2:-}"; shift 2 || { echo "run.sh: error: --only needs model, plant, planner, bus or a comma list" >&2; exit 2; } ;;
     --only=*) only="${1#*=}"; shift ;;
     --benchmark_*) gbench+=("$1"); shift ;;
     *) bus+=("$1"); shift ;;
   esac
 done
-want_model=1 want_plant=1 want_bus=1 explicit_bus=0
+want_model=1 want_plant=1 want_planner=1 want_bus=1 explicit_bus=0
 if [ -n "$only" ]; then
-  want_model=0 want_plant=0 want_bus=0
+  want_model=0 want_plant=0 want_planner=0 want_bus=0
   IFS=',' read -ra parts <<<"$only"
   for p in "${parts[@]}"; do
     case "$p" in
       model) want_model=1 ;;
       plant) want_plant=1 ;;
+      planner) want_planner=1 ;;
       bus) want_bus=1 explicit_bus=1 ;;
-      *) echo "run.sh: error: --only takes model, plant, bus or a comma list of them, got '$p'" >&2; exit 2 ;;
+      *) echo "run.sh: error: --only takes model, plant, planner, bus or a comma list of them, got '$p'" >&2; exit 2 ;;
     esac
   done
 elif [ ${#gbench[@]} -gt 0 ]; then
-  want_bus=0  # a Google Benchmark filter selects model_bench and plant_bench names, as before
+  want_bus=0 want_planner=0  # a Google Benchmark filter selects model_bench and plant_bench names
 fi
 if [ $want_bus -eq 1 ] && [ "$(id -u)" -ne 0 ]; then
   if [ $explicit_bus -eq 1 ]; then
@@ -54,9 +57,11 @@ build="${ARM_BENCH_BUILD_DIR:-build}"
 targets=()
 [ $want_model -eq 0 ] || targets+=(model_bench)
 [ $want_plant -eq 0 ] || targets+=(plant_bench)
+[ $want_planner -eq 0 ] || targets+=(planner_bench)
 [ $want_bus -eq 0 ] || targets+=(bus_roundtrip bus_lockstep_memq arm-plant arm-controller)
 cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release >/dev/null
 cmake --build "$build" --target "${targets[@]}" -j2
 [ $want_model -eq 0 ] || "$build"/bench/model_bench "${gbench[@]}"
 [ $want_plant -eq 0 ] || "$build"/bench/plant_bench "${gbench[@]}"
+[ $want_planner -eq 0 ] || "$build"/bench/planner_bench
 [ $want_bus -eq 0 ] || bench/bus_bench.sh --build "$build" "${bus[@]}"

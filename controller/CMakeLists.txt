@@ -1,5 +1,5 @@
 # The control-law library: one interface, the seed's laws one file each, a registry by name.
-# Eigen and the model library in its interface; no bus, no plant.
+# Eigen, the model library and the objective library in its interface; no bus, no plant.
 add_library(arm_controller
   src/control_law.cpp
   src/registry.cpp
@@ -17,8 +17,10 @@ add_library(arm_controller
   src/lyapunov_monitor.cpp
   src/inertia_square_root.cpp
   src/resolved_acceleration.cpp
+  src/gradient_law.cpp
+  src/stall_detector.cpp
 )
 target_include_directories(arm_controller PUBLIC include PRIVATE src)
-target_link_libraries(arm_controller PUBLIC arm_model PRIVATE fmt::fmt)
+target_link_libraries(arm_controller PUBLIC arm_model arm_objectives PRIVATE fmt::fmt)
 set_target_properties(arm_controller PROPERTIES POSITION_INDEPENDENT_CODE ON)
 add_subdirectory(node)

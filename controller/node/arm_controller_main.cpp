@@ -80,6 +80,32 @@ static int run_controller(int argc, char** argv) {
                  "[rad] reference while no ARM_REFERENCE was received (default: the first "
                  "state's q)")
       ->delimiter(',');
+  auto* stall = app.add_option_group("stall detection (sec. 4.2.2, task-encoding laws)");
+  stall
+      ->add_option("--stall-velocity", opt.stall.velocity_threshold,
+                   "[rad/s] |q'| below this counts as at rest")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  stall
+      ->add_option("--stall-gradient", opt.stall.gradient_threshold,
+                   "[N m] |D_q eps~| below this is a critical point of the objective")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  stall
+      ->add_option("--stall-sigma", opt.stall.sigma_threshold,
+                   "[m/rad] sigma_min(Dg) below this is a kinematic singularity")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  stall
+      ->add_option("--stall-goal-tolerance", opt.stall.goal_tolerance,
+                   "[m or rad] goal error below this is at the goal (no stall)")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  stall
+      ->add_option("--stall-dwell", opt.stall.dwell_time,
+                   "[s] how long the conditions must hold before a stall event")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   app.add_option("--sender-id", opt.sender_id, "session id (> 0); default random")
       ->check(CLI::PositiveNumber);
   app.add_flag("--list-laws", list, "print the registered laws and exit");
@@ -130,6 +156,10 @@ static int run_controller(int argc, char** argv) {
           from_file.clock == arm::controller::ControllerClock::kLockstep ? "lockstep" : "realtime";
     }
     opt.schedule = from_file.schedule;
+    const bool stall_given = given("--stall-velocity") || given("--stall-gradient") ||
+                             given("--stall-sigma") || given("--stall-goal-tolerance") ||
+                             given("--stall-dwell");
+    if (!stall_given && loaded->controller.stall) opt.stall = from_file.stall;
   }
   for (const auto& g : gains) {
     if (const std::string bad = parse_gain(g, opt.parameters); !bad.empty()) {

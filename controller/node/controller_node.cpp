@@ -14,6 +14,7 @@
 #include "arm/controller/registry.hpp"
 #include "arm/messages/decode.hpp"
 #include "arm/messages/node_support.hpp"
+#include "arm/messages/refusal_fill.hpp"
 #include "arm_msgs/arm_command_t.hpp"
 #include "arm_msgs/arm_state_t.hpp"
 #include "arm_msgs/controller_select_t.hpp"
@@ -21,7 +22,9 @@
 #include "arm_msgs/lyapunov_report_t.hpp"
 #include "arm_msgs/reference_trajectory_t.hpp"
 #include "arm_msgs/refusal_t.hpp"
+#include "arm_msgs/stall_event_t.hpp"
 #include "controller_wire.hpp"
+#include "objective_input.hpp"
 
 namespace arm::controller {
 
@@ -53,6 +56,7 @@ struct ControllerNode::Wire {
   controller_status_t status;
   lyapunov_report_t lyapunov;
   refusal_t refusal;
+  arm_msgs::stall_event_t stall;
   std::vector<std::uint8_t> command_bytes;  // the newest command as published (lockstep cache)
   std::vector<std::uint8_t> scratch;
   // the trajectory followed
@@ -67,7 +71,12 @@ struct ControllerNode::Wire {
 
 ControllerNode::ControllerNode(lcm::LCM& lcm, const model::RobotDescription& robot,
                                const ControllerNodeOptions& options)
-    : lcm_(lcm), options_(options), robot_(robot), wire_(std::make_unique<Wire>()) {
+    : lcm_(lcm),
+      options_(options),
+      robot_(robot),
+      wire_(std::make_unique<Wire>()),
+      objectives_(std::make_unique<ObjectiveInput>(robot_.model)),
+      stall_(options.stall) {
   const int n = robot_.model.dof();
   if (!lcm_.good()) throw std::invalid_argument("the LCM instance is not usable");
   if (!(options_.state_timeout > 0.0) || !std::isfinite(options_.state_timeout)) {
@@ -94,6 +103,7 @@ ControllerNode::ControllerNode(lcm::LCM& lcm, const model::RobotDescription& rob
     throw std::invalid_argument(
         fmt::format("--max-torque-jump must be > 0 N m, got {}", options_.max_torque_jump));
   }
+  if (auto bad = stall_options_problem(options_.stall)) throw std::invalid_argument(*bad);
   if (options_.prefix.empty()) options_.prefix = robot_.model.name;
   if (!messages::valid_channel_prefix(options_.prefix)) {
     throw std::invalid_argument(fmt::format(
@@ -162,6 +172,14 @@ ControllerNode::ControllerNode(lcm::LCM& lcm, const model::RobotDescription& rob
       if (!t.q.allFinite()) {
         throw std::invalid_argument(fmt::format("{}: set point has a non-finite entry", where));
       }
+    } else if (e.kind == ScheduledEvent::Kind::kObjective) {
+      if (!e.objective) throw std::invalid_argument(fmt::format("{}: no objective", where));
+      try {
+        planner::validate(*e.objective, robot_.model);
+      } catch (const planner::ObjectiveError& err) {
+        throw std::invalid_argument(fmt::format("{}: objective: {}", where, err.what()));
+      }
+      t.objective = e.objective;
     } else {
       if (!default_registry().contains(e.law)) {
         throw std::invalid_argument(fmt::format("{}: unknown law '{}'", where, e.law));
@@ -190,9 +208,12 @@ ControllerNode::ControllerNode(lcm::LCM& lcm, const model::RobotDescription& rob
   ch_status_ = options_.prefix + "/CONTROLLER_STATUS";
   ch_lyapunov_ = options_.prefix + "/LYAPUNOV";
   ch_refusal_ = options_.prefix + "/REFUSAL";
+  ch_objective_ = options_.prefix + "/ARM_OBJECTIVE";
+  ch_stall_ = options_.prefix + "/ARM_STALL";
   subscriptions_.push_back(lcm_.subscribe(ch_state_, &ControllerNode::on_state, this));
   subscriptions_.push_back(lcm_.subscribe(ch_select_, &ControllerNode::on_select, this));
   subscriptions_.push_back(lcm_.subscribe(ch_reference_, &ControllerNode::on_reference, this));
+  subscriptions_.push_back(lcm_.subscribe(ch_objective_, &ControllerNode::on_objective, this));
 }
 
 ControllerNode::~ControllerNode() {
@@ -212,13 +233,13 @@ std::int64_t ControllerNode::stamp() const {
 
 std::string ControllerNode::banner() const {
   return fmt::format(
-      "{}: robot {} ({} joints), {} clock, session {}, law {}; listens on {}, {}, {}; publishes "
-      "{}, {}, {}, {}; torque-jump bound {} N m, state timeout {} s",
+      "{}: robot {} ({} joints), {} clock, session {}, law {}; listens on {}, {}, {}, {}; "
+      "publishes {}, {}, {}, {}, {}; torque-jump bound {} N m, state timeout {} s",
       options_.node_name, robot_.model.name, robot_.model.dof(),
       options_.clock == ControllerClock::kLockstep ? "lockstep" : "realtime", session_,
       options_.law.empty() ? "none" : options_.law, ch_state_, ch_select_, ch_reference_,
-      ch_command_, ch_status_, ch_lyapunov_, ch_refusal_, options_.max_torque_jump,
-      options_.state_timeout);
+      ch_objective_, ch_command_, ch_status_, ch_lyapunov_, ch_stall_, ch_refusal_,
+      options_.max_torque_jump, options_.state_timeout);
 }
 
 std::string ControllerNode::summary_line() const {
@@ -226,34 +247,22 @@ std::string ControllerNode::summary_line() const {
   return fmt::format(
       "{}: {} cycles, commands sent {} ({} re-sent), states missed {}, inputs refused {}, "
       "selections answered {} (swaps {}, refused {}), state timeouts {}, law faults {}, "
-      "certificate violations {}",
+      "certificate violations {}, objectives {}, stalls {}",
       options_.node_name, c.cycles, c.commands_sent, c.command_resends, c.states_missed,
       c.inputs_refused, c.selects_answered, switch_->num_swaps(), switch_->num_refusals(),
-      c.state_timeouts, c.law_faults, c.lyapunov_violations);
+      c.state_timeouts, c.law_faults, c.lyapunov_violations, c.objectives_accepted,
+      c.stalls_reported);
 }
 
 void ControllerNode::refuse(const std::string& channel, const char* type, std::int64_t sender,
                             std::int64_t seq, int reason, const std::string& field,
                             const std::string& text) {
   ++counters_.inputs_refused;
-  refusal_t& r = wire_->refusal;
-  r.utime = stamp();
-  r.sender_id = session_;
-  r.seq = ++refusal_seq_;
-  r.node_name = options_.node_name;
-  r.channel = channel;
-  r.type_name = type;
-  r.offending_sender_id = sender;
-  r.offending_seq = seq;
-  r.field = field;
-  r.reason_code = reason;
-  r.reason = text;
-  r.num_refused = counters_.inputs_refused;
-  lcm_.publish(ch_refusal_, &r);
-  if (options_.log && counters_.inputs_refused <= kRefusalsLogged) {
-    fmt::print(stderr, "{}: refused {} on {} (sender {}, seq {}): {}{}\n", options_.node_name, type,
-               channel, sender, seq, field.empty() ? "" : field + ": ", text);
-  }
+  messages::fill_refusal(wire_->refusal, stamp(), session_, ++refusal_seq_, options_.node_name,
+                         counters_.inputs_refused,
+                         {channel, type, sender, seq, reason, field, text},
+                         options_.log ? kRefusalsLogged : 0);
+  lcm_.publish(ch_refusal_, &wire_->refusal);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -267,11 +276,65 @@ Reference ControllerNode::reference_at(std::int64_t utime) {
     ref.q = set_point_;
     ref.qd = Eigen::VectorXd::Zero(n);
     ref.qdd = Eigen::VectorXd::Zero(n);
-    return ref;
+  } else {
+    if (w.traj_start_utime == 0) w.traj_start_utime = utime;  // "start now"
+    const double t = static_cast<double>(utime - w.traj_start_utime) * 1e-6;
+    ref = sample_trajectory(w.knots, w.interpolation, t);
   }
-  if (w.traj_start_utime == 0) w.traj_start_utime = utime;  // "start now"
-  const double t = static_cast<double>(utime - w.traj_start_utime) * 1e-6;
-  return sample_trajectory(w.knots, w.interpolation, t);
+  ref.objective = objectives_->current();
+  return ref;
+}
+
+void ControllerNode::on_objective(const lcm::ReceiveBuffer* rbuf, const std::string& channel) {
+  const ObjectiveInput::Outcome r =
+      objectives_->receive(rbuf->data, static_cast<int>(rbuf->data_size));
+  if (r.kind == ObjectiveInput::Outcome::Kind::kRefused) {
+    refuse(channel, "task_objective_t", r.sender, r.seq, r.reason_code, r.field, r.text);
+    return;
+  }
+  if (r.kind == ObjectiveInput::Outcome::Kind::kResend) return;
+  ++counters_.objectives_accepted;
+  objective_changed_ = true;
+  stall_.reset();
+  if (options_.log)
+    fmt::print(stderr, "{}: objective {} v{} from sender {} ({} terms, {} obstacles)\n",
+               options_.node_name, objectives_->id(), objectives_->version(), r.sender,
+               objectives_->current()->terms.size(), objectives_->current()->obstacles.size());
+  publish_status();
+}
+
+void ControllerNode::check_stall() {
+  const ControlLaw* law = switch_->active();
+  const planner::ObjectiveData* e = law != nullptr ? law->objective_evaluation() : nullptr;
+  if (e == nullptr) return;
+  const auto event = stall_.update(state_.time, state_.qd, *e);
+  if (!event) return;
+  auto& m = wire_->stall;
+  const int n = robot_.model.dof();
+  m.utime = state_utime_;
+  m.sender_id = session_;
+  m.seq = ++stall_seq_;
+  m.reason_code = static_cast<std::int32_t>(event->reason);
+  m.reason = event->text;
+  m.law_name = law->name();
+  m.objective_id = objectives_->id();
+  m.objective_version = objectives_->version();
+  m.state_seq = state_seq_;
+  m.num_joints = n;
+  m.q.assign(state_.q.data(), state_.q.data() + n);
+  m.qd.assign(state_.qd.data(), state_.qd.data() + n);
+  m.objective_value = event->objective_value;
+  m.gradient_norm = event->gradient_norm;
+  m.task_gradient_norm = event->task_gradient_norm;
+  m.velocity_norm = event->velocity_norm;
+  m.jacobian_sigma_min = event->sigma_min;
+  m.goal_error = event->goal_error;
+  m.dwell_time = event->dwell;
+  lcm_.publish(ch_stall_, &m);
+  ++counters_.stalls_reported;
+  if (options_.log)
+    fmt::print(stderr, "{}: stall at t = {:.3f} s: {}\n", options_.node_name, state_.time,
+               event->text);
 }
 
 void ControllerNode::on_reference(const lcm::ReceiveBuffer* rbuf, const std::string& channel) {
@@ -473,6 +536,17 @@ void ControllerNode::apply_due(std::int64_t utime) {
                    static_cast<double>(utime) * 1e-6);
       continue;
     }
+    if (t.objective) {
+      objectives_->set(t.objective, session_);
+      ++counters_.objectives_accepted;
+      objective_changed_ = true;
+      stall_.reset();
+      if (options_.log)
+        fmt::print(stderr, "{}: {}: objective {} at t = {} s\n", options_.node_name, t.origin,
+                   t.objective->id, static_cast<double>(utime) * 1e-6);
+      publish_status();
+      continue;
+    }
     handle_select(t.sender, t.request_id, t.action, t.law, t.values);
   }
 }
@@ -626,14 +700,18 @@ void ControllerNode::on_state(const lcm::ReceiveBuffer* rbuf, const std::string&
   }
   publish_command(armed, tau);
   const bool swapped = switch_->swapped_last_cycle();
+  if (swapped || new_plant || resumed) stall_.reset();
+  if (armed) check_stall();
   // LYAPUNOV on every `lyapunov_every`-th cycle (V' is then differenced over that many cycles);
   // a swap, a new plant or resumed states between two reports still break the difference.
-  lyapunov_break_ = lyapunov_break_ || swapped || new_plant || resumed || !armed;
+  lyapunov_break_ = lyapunov_break_ || swapped || new_plant || resumed || !armed ||
+                    objective_changed_ || wire_->traj_changed;
   if (armed && (counters_.cycles - 1) % options_.lyapunov_every == 0) {
     publish_lyapunov(ref, lyapunov_break_);
     lyapunov_break_ = false;
   }
   wire_->traj_changed = false;
+  objective_changed_ = false;
 
   const double dtc = wall() - t0;
   cycle_time_sum_ += dtc;
@@ -684,14 +762,15 @@ void ControllerNode::publish_lyapunov(const Reference& reference, bool discontin
   m.law_name = law->name();
   m.seed_reference = v.equation;
   m.state_seq = state_seq_;
-  m.objective_id = 0;
+  m.objective_id = objectives_->id();
   m.trajectory_id = wire_->traj_id;
   m.v_unit = v.unit;
   m.v = std::isfinite(v.value) ? v.value : kNaN;
   // V' along the measured motion and the certificate test (LyapunovMonitor: measured slope against
   // the trapezoid mean of the predicted V', with its tolerance and persistence). Not differenced
   // across a swap, a reset, a new plant session or a change of reference.
-  if (discontinuous || wire_->traj_changed || (state_flags_ & arm_state_t::ARM_FLAG_RESET) != 0) {
+  if (discontinuous || wire_->traj_changed || objective_changed_ ||
+      (state_flags_ & arm_state_t::ARM_FLAG_RESET) != 0) {
     monitor_.reset();
     envelope_due_ = true;
   }
@@ -828,8 +907,8 @@ void ControllerNode::publish_status() {
   st.num_scheduled = static_cast<std::int32_t>(timed_.size());
   st.active_trajectory_id = wire_->traj_id;
   st.active_trajectory_version = wire_->traj_id != 0 ? wire_->traj_version : -1;
-  st.active_objective_id = 0;
-  st.active_objective_version = -1;
+  st.active_objective_id = objectives_->id();
+  st.active_objective_version = objectives_->version();
   st.num_cycles = counters_.cycles;
   st.num_commands_sent = counters_.commands_sent;
   st.num_states_missed = counters_.states_missed;

@@ -17,7 +17,9 @@
 #include "arm/controller/control_law.hpp"
 #include "arm/controller/law_switch.hpp"
 #include "arm/controller/lyapunov_monitor.hpp"
+#include "arm/controller/stall_detector.hpp"
 #include "arm/model/loaders.hpp"
+#include "arm/planner/objective.hpp"
 
 namespace lcm {
 class LCM;
@@ -29,19 +31,23 @@ namespace arm::controller {
 
 enum class ControllerClock { kLockstep, kRealtime };
 
+class ObjectiveInput;
+
 /// A timed event of a scenario for the controller, applied at the first state whose time is at
 /// or after `at` (state time: sim time in lockstep, so the effect is on a defined cycle and the
 /// run repeats bit for bit). kSelect swaps to `law` with `parameters` under the usual swap rules
 /// (a refusal is reported in the status like any other); kSetPoint replaces the reference by a
-/// fixed joint set point `set_point` (this drops any received trajectory).
+/// fixed joint set point `set_point` (this drops any received trajectory); kObjective replaces the
+/// task objective the task-encoding laws follow (as one received on ARM_OBJECTIVE would).
 struct ScheduledEvent {
-  enum class Kind { kSelect, kSetPoint };
+  enum class Kind { kSelect, kSetPoint, kObjective };
   Kind kind = Kind::kSelect;
   double at = 0.0;  ///< [s] state time
   std::string law;
   ParameterValues parameters;
-  std::vector<double> set_point;  ///< [rad], one per joint
-  std::string origin;             ///< where it came from, for messages ("scenario.yaml: events[2]")
+  std::vector<double> set_point;                        ///< [rad], one per joint
+  std::shared_ptr<const planner::Objective> objective;  ///< kObjective (validated by the node)
+  std::string origin;  ///< where it came from, for messages ("scenario.yaml: events[2]")
 };
 
 struct ControllerNodeOptions {
@@ -58,8 +64,9 @@ struct ControllerNodeOptions {
   double dt = 1e-3;                ///< [s] the control period laws are told
   std::vector<double> set_point;   ///< [rad] reference when none was received; empty = first q
   std::vector<ScheduledEvent> schedule;  ///< timed events (any order; applied in time order)
-  std::int64_t sender_id = 0;            ///< session id; 0 = random (62 bits)
-  bool log = true;                       ///< print refusals and state-timeout lines on stderr
+  StallOptions stall;          ///< when a task-encoding law's rest is a stall (sec. 4.2.2)
+  std::int64_t sender_id = 0;  ///< session id; 0 = random (62 bits)
+  bool log = true;             ///< print refusals and state-timeout lines on stderr
   std::string node_name = "arm-controller";
 };
 
@@ -75,6 +82,8 @@ struct ControllerNodeCounters {
   std::int64_t state_timeouts = 0;       ///< times states stopped for --state-timeout
   std::int64_t law_faults = 0;           ///< the law threw or commanded a non-finite torque
   std::int64_t lyapunov_violations = 0;  ///< LYAPUNOV reports with CERT_VIOLATED
+  std::int64_t objectives_accepted = 0;  ///< task objectives taken (bus and scenario)
+  std::int64_t stalls_reported = 0;      ///< stall_event_t published
 };
 
 class ControllerNode {
@@ -108,6 +117,8 @@ class ControllerNode {
   void on_state(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
   void on_select(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
   void on_reference(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
+  void on_objective(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
+  void check_stall();
 
   void handle_select(std::int64_t sender, std::int64_t request_id, int action,
                      const std::string& law, const ParameterValues& values);
@@ -127,7 +138,7 @@ class ControllerNode {
   std::unique_ptr<Wire> wire_;
   std::vector<lcm::Subscription*> subscriptions_;
   std::string ch_state_, ch_command_, ch_select_, ch_reference_, ch_status_, ch_lyapunov_,
-      ch_refusal_;
+      ch_refusal_, ch_objective_, ch_stall_;
   ControllerNodeCounters counters_;
   JointState state_;           // newest state processed
   Eigen::VectorXd set_point_;  // reference when there is no trajectory
@@ -136,9 +147,10 @@ class ControllerNode {
   // answered at the first state), a controller_select_t with apply_at_utime in the future, or a
   // scenario event. Kept in (apply_utime, arrival) order.
   struct Timed {
-    std::int64_t apply_utime = 0;  // [us] state time
-    bool from_bus = false;         // counts against kMaxScheduled
-    bool set_point = false;        // a set-point event (else a selection)
+    std::int64_t apply_utime = 0;                         // [us] state time
+    bool from_bus = false;                                // counts against kMaxScheduled
+    bool set_point = false;                               // a set-point event (else a selection)
+    std::shared_ptr<const planner::Objective> objective;  // an objective event
     std::int64_t sender = 0, request_id = 0;
     int action = 0;
     std::string law;
@@ -155,7 +167,8 @@ class ControllerNode {
   std::int64_t plant_session_ = 0;  // sender of the newest state
   std::int64_t state_seq_ = -1;     // newest state processed
   std::int64_t state_utime_ = 0;
-  std::int64_t command_seq_ = -1, status_seq_ = -1, lyapunov_seq_ = -1, refusal_seq_ = -1;
+  std::int64_t command_seq_ = -1, status_seq_ = -1, lyapunov_seq_ = -1, refusal_seq_ = -1,
+               stall_seq_ = -1;
   std::int64_t last_status_utime_ = 0;
   std::int64_t last_request_id_ = 0, last_request_sender_ = 0;
   double start_wall_ = 0.0;
@@ -175,6 +188,9 @@ class ControllerNode {
   std::optional<CertificateEnvelope> envelope_;  // of the current segment
   std::int64_t envelope_start_utime_ = 0;
   bool envelope_due_ = true;  // V' must not be differenced across the next report
+  std::unique_ptr<ObjectiveInput> objectives_;
+  bool objective_changed_ = false;  // V is not differenced across a change of objective
+  StallDetector stall_;
 };
 
 }  // namespace arm::controller

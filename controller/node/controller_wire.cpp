@@ -2,66 +2,16 @@
 
 #include <fmt/format.h>
 
-#include <cstring>
+#include "arm/messages/wire_reader.hpp"
 
 namespace arm::controller::wire {
 namespace {
 
+using messages::wire::fingerprint;
+using messages::wire::fits;
+using messages::wire::Reader;
+
 constexpr std::int64_t kKnotBytesPerJoint = 24;  // q, qd, qdd: 3 doubles
-
-// A cursor over an LCM-encoded buffer (big-endian; strings are int32 length incl. NUL + bytes).
-struct Reader {
-  const unsigned char* b;
-  int size;
-  int pos = 0;
-
-  [[nodiscard]] int left() const { return size - pos; }
-  bool i32(std::int32_t& out) {
-    if (left() < 4) return false;
-    const unsigned char* p = b + pos;
-    const std::uint32_t u = (std::uint32_t{p[0]} << 24) | (std::uint32_t{p[1]} << 16) |
-                            (std::uint32_t{p[2]} << 8) | std::uint32_t{p[3]};
-    std::memcpy(&out, &u, sizeof out);
-    pos += 4;
-    return true;
-  }
-  bool skip(int n) {
-    if (n < 0 || left() < n) return false;
-    pos += n;
-    return true;
-  }
-  bool string() {
-    std::int32_t len = 0;
-    if (!i32(len)) return false;
-    return len >= 1 && skip(len);
-  }
-};
-
-std::optional<std::string> fingerprint(Reader& r, std::int64_t expected) {
-  if (r.size < 8)
-    return fmt::format("{} bytes is shorter than the 8-byte type fingerprint", r.size);
-  std::int32_t hi = 0, lo = 0;
-  r.i32(hi);
-  r.i32(lo);
-  const std::uint64_t got =
-      (std::uint64_t{static_cast<std::uint32_t>(hi)} << 32) | static_cast<std::uint32_t>(lo);
-  if (got != static_cast<std::uint64_t>(expected)) {
-    return fmt::format("type fingerprint {:#018x} is not the expected {:#018x}", got,
-                       static_cast<std::uint64_t>(expected));
-  }
-  return std::nullopt;
-}
-
-// `count` elements of at least `min_bytes` each must fit in what is left.
-std::optional<std::string> fits(const char* field, std::int32_t count, std::int64_t min_bytes,
-                                const Reader& r) {
-  if (count < 0) return fmt::format("{} is {} (negative)", field, count);
-  if (std::int64_t{count} * min_bytes > r.left()) {
-    return fmt::format("{} is {}, which needs at least {} bytes, but only {} follow", field, count,
-                       std::int64_t{count} * min_bytes, r.left());
-  }
-  return std::nullopt;
-}
 
 }  // namespace
 
@@ -102,7 +52,7 @@ std::optional<std::string> reference_counts_problem(const void* data, int size, 
   for (std::int32_t k = 0; k < knots; ++k) {
     std::int32_t nj = 0;
     if (!r.skip(8) || !r.i32(nj)) return std::nullopt;
-    if (auto bad = fits(fmt::format("knots[{}].num_joints", k).c_str(), nj, kKnotBytesPerJoint, r))
+    if (auto bad = fits(fmt::format("knots[{}].num_joints", k), nj, kKnotBytesPerJoint, r))
       return bad;
     if (!r.skip(nj * static_cast<int>(kKnotBytesPerJoint))) return std::nullopt;
   }

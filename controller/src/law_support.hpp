@@ -47,5 +47,6 @@ std::unique_ptr<ControlLaw> make_inverse_dynamics_pd();
 std::unique_ptr<ControlLaw> make_pd_tracking();
 std::unique_ptr<ControlLaw> make_inertia_square_root();
 std::unique_ptr<ControlLaw> make_resolved_acceleration();
+std::unique_ptr<ControlLaw> make_gradient();
 
 }  // namespace arm::controller::detail

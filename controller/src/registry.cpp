@@ -43,6 +43,7 @@ const Registry& default_registry() {
     r.add("pd_tracking", detail::make_pd_tracking);
     r.add("inertia_square_root", detail::make_inertia_square_root);
     r.add("resolved_acceleration", detail::make_resolved_acceleration);
+    r.add("gradient", detail::make_gradient);
     return r;
   }();
   return registry;

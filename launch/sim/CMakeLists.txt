@@ -6,7 +6,7 @@
 add_library(arm_scenario_nodes scenario_nodes.cpp)
 target_include_directories(arm_scenario_nodes PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(arm_scenario_nodes PUBLIC arm_scenario arm_controller_node arm_plant_node
-                      PRIVATE fmt::fmt)
+                      arm_planner_node PRIVATE fmt::fmt)
 
 add_library(arm_run_report run_report.cpp)
 target_include_directories(arm_run_report PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

@@ -128,16 +128,22 @@ static int run_sim(int argc, char** argv) {
   popt.progress_interval = progress;
   popt.resend_interval = 1.0;  // memq loses nothing
   popt = arm::launch::plant_node_options(s, popt);
+  arm::planner::PlannerNodeOptions nopt;
+  nopt.sender_id = controller_id > 0 ? controller_id + 1 : 0;
+  nopt.log = !quiet;
+  nopt = arm::launch::planner_options(s, nopt);
   std::unique_ptr<arm::controller::ControllerNode> controller;
+  std::unique_ptr<arm::planner::PlannerNode> planner;
   std::unique_ptr<arm::plant::PlantNode> plant;
   try {
     controller = std::make_unique<arm::controller::ControllerNode>(lcm, s.robot_description, copt);
+    planner = std::make_unique<arm::planner::PlannerNode>(lcm, s.robot_description, nopt);
     plant = std::make_unique<arm::plant::PlantNode>(lcm, s.robot_description, s.plant, popt);
   } catch (const std::exception& e) {
     fmt::print(stderr, "arm-sim: error: {}\n", e.what());
     return 2;
   }
-  fmt::print(stderr, "{}\n{}\n", controller->banner(), plant->banner());
+  fmt::print(stderr, "{}\n{}\n{}\n", controller->banner(), planner->banner(), plant->banner());
   arm::messages::install_stop_handler(
       [](void* p) { static_cast<arm::plant::PlantNode*>(p)->request_stop(); }, plant.get());
   const int rc = plant->run();
@@ -147,8 +153,8 @@ static int run_sim(int argc, char** argv) {
   for (int k = 0; k < 1000 && lcm.handleTimeout(0) > 0; ++k) {
   }
   const char* signalled = arm::messages::stop_signalled() ? " (stopped by signal)" : "";
-  fmt::print(stderr, "{}{}\n{}{}\n", plant->summary_line(), signalled, controller->summary_line(),
-             signalled);
+  fmt::print(stderr, "{}{}\n{}{}\n{}{}\n", plant->summary_line(), signalled,
+             controller->summary_line(), signalled, planner->summary_line(), signalled);
   if (log) {
     fmt::print(stderr, "arm-sim: wrote {} events to {}{}\n", log->events(), log_path,
                log->failures() > 0 ? fmt::format(" ({} writes failed)", log->failures()) : "");

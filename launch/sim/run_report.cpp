@@ -9,11 +9,13 @@
 #include <set>
 
 #include "arm/messages/decode.hpp"
+#include "arm/planner/objective.hpp"
 #include "arm_msgs/arm_command_t.hpp"
 #include "arm_msgs/arm_state_t.hpp"
 #include "arm_msgs/controller_status_t.hpp"
 #include "arm_msgs/lyapunov_report_t.hpp"
 #include "arm_msgs/refusal_t.hpp"
+#include "arm_msgs/stall_event_t.hpp"
 
 namespace arm::launch {
 
@@ -62,6 +64,19 @@ bool in_window(const Window& w, double t) {
 
 }  // namespace
 
+std::string stall_reason_name(int code) {
+  switch (code) {
+    case arm_msgs::stall_event_t::STALL_LOCAL_MINIMUM:
+      return "local_minimum";
+    case arm_msgs::stall_event_t::STALL_SINGULARITY:
+      return "singularity";
+    case arm_msgs::stall_event_t::STALL_NO_PROGRESS:
+      return "no_progress";
+    default:
+      return "other";
+  }
+}
+
 RunReport read_run(const Scenario& s, const std::string& log) {
   RunReport r;
   r.log = log;
@@ -71,7 +86,7 @@ RunReport read_run(const Scenario& s, const std::string& log) {
   const std::string p = s.channel_prefix() + "/";
   const std::string ch_state = p + "ARM_STATE", ch_command = p + "ARM_COMMAND",
                     ch_status = p + "CONTROLLER_STATUS", ch_lyapunov = p + "LYAPUNOV",
-                    ch_refusal = p + "REFUSAL";
+                    ch_refusal = p + "REFUSAL", ch_stall = p + "ARM_STALL";
   std::map<std::string, std::map<std::int64_t, std::set<std::int64_t>>> seen;
   // sim time of each state, by (plant session, seq), to place commands and reports in sim time
   std::map<std::pair<std::int64_t, std::int64_t>, double> state_time;
@@ -191,6 +206,13 @@ RunReport read_run(const Scenario& s, const std::string& log) {
       l.law = m->law_name;
       l.reason = m->reason;
       r.lyapunov.push_back(std::move(l));
+    } else if (ev->channel == ch_stall) {
+      const auto m = decode<arm_msgs::stall_event_t>(*ev);
+      if (!m) {
+        ++r.undecodable;
+        continue;
+      }
+      r.stalls.push_back({time_of(plant_session, m->state_seq), m->reason_code, m->reason});
     } else if (ev->channel == ch_refusal) {
       const auto m = decode<arm_msgs::refusal_t>(*ev);
       if (!m) {
@@ -350,6 +372,37 @@ std::vector<CheckResult> check_expectations(const Scenario& s, const RunReport& 
                             n, v0, worst, worst_t, allowed);
     out.push_back(c);
   }
+  if (e.final_goal_error_below) {
+    CheckResult c;
+    const auto objective = s.final_objective();
+    c.name = fmt::format("final_goal_error_below {}", *e.final_goal_error_below);
+    if (r.final_q.size() != static_cast<std::size_t>(s.dof())) {
+      c.detail = "no final state";
+    } else {
+      planner::ObjectiveData data(s.robot_description.model, *objective);
+      planner::evaluate(s.robot_description.model, *objective, data,
+                        Eigen::Map<const Eigen::VectorXd>(r.final_q.data(), s.dof()));
+      c.pass = data.goal_error < *e.final_goal_error_below;
+      c.detail = fmt::format("goal error {:.4g} at t = {:.3f} s (objective {})", data.goal_error,
+                             r.final_state_t, objective->id);
+    }
+    out.push_back(c);
+  }
+  if (e.stalls) {
+    CheckResult c;
+    std::string want, got;
+    for (const auto& w : *e.stalls) want += (want.empty() ? "" : ", ") + w;
+    for (const auto& st : r.stalls)
+      got += fmt::format("{}{} at {:.3f} s", got.empty() ? "" : ", ",
+                         stall_reason_name(st.reason_code), st.t);
+    c.name = fmt::format("stalls [{}]", want);
+    c.pass = r.stalls.size() == e.stalls->size();
+    for (std::size_t i = 0; c.pass && i < r.stalls.size(); ++i)
+      c.pass = stall_reason_name(r.stalls[i].reason_code) == (*e.stalls)[i];
+    c.detail = got.empty() ? "no stall events" : got;
+    if (!r.stalls.empty()) c.detail += "; first: " + r.stalls.front().reason;
+    out.push_back(c);
+  }
   if (e.certified) {
     const Window& w = *e.certified;
     CheckResult c;
@@ -383,7 +436,15 @@ std::string format_summary(const Scenario& s, const RunReport& r) {
     out += fmt::format("  states: {} logged from t = {:.3f} s to {:.3f} s\n", r.states, r.first_t,
                        r.final_state_t);
     const auto target = s.final_set_point();
-    if (!target.empty()) {
+    if (const auto objective = s.final_objective();
+        objective && objective->goal_kind != planner::GoalKind::kNone &&
+        r.final_q.size() == static_cast<std::size_t>(s.dof())) {
+      planner::ObjectiveData data(s.robot_description.model, *objective);
+      planner::evaluate(s.robot_description.model, *objective, data,
+                        Eigen::Map<const Eigen::VectorXd>(r.final_q.data(), s.dof()));
+      out += fmt::format("  final goal error {:.3g} (objective {}), |qd| = {:.3g} rad/s\n",
+                         data.goal_error, objective->id, norm(r.final_qd));
+    } else if (!target.empty()) {
       out += fmt::format("  final error |q - q_set| = {:.3g} rad (q_set {}), |qd| = {:.3g} rad/s\n",
                          distance(r.final_q, target), vec(target), norm(r.final_qd));
     } else {
@@ -399,6 +460,8 @@ std::string format_summary(const Scenario& s, const RunReport& r) {
   for (const auto& [node, n] : r.refusals_by_node) out += fmt::format(", {} from {}", n, node);
   out += fmt::format("; selections refused {}\n", r.selections_refused);
   if (!r.first_refusal.empty()) out += fmt::format("  first refusal: {}\n", r.first_refusal);
+  for (const auto& st : r.stalls)
+    out += fmt::format("  stall at t = {:.3f} s: {}\n", st.t, st.reason);
   if (r.selections_refused > 0 && !r.last_selection_refusal.empty()) {
     out += fmt::format("  last refused selection: {}\n", r.last_selection_refusal);
   }

@@ -37,6 +37,15 @@ struct LyapunovSample {
   std::string law, reason;
 };
 
+struct StallSeen {
+  double t = 0.0;       ///< [s] sim time of the state the stall was declared at
+  int reason_code = 0;  ///< stall_event_t.STALL_*
+  std::string reason;
+};
+
+/// "local_minimum", "singularity", "no_progress", "other" for a stall_event_t reason code.
+std::string stall_reason_name(int code);
+
 struct RunReport {
   std::string log;
   std::int64_t events = 0;
@@ -59,6 +68,7 @@ struct RunReport {
   std::string last_selection_refusal;
   std::int64_t controller_swaps = -1;  ///< the controller's last status' num_swaps; -1: no status
   std::vector<LyapunovSample> lyapunov;
+  std::vector<StallSeen> stalls;
   double dt = 1e-3;  ///< [s] the plant's step (from the scenario)
 };
 

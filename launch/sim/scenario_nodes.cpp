@@ -19,11 +19,22 @@ controller::ControllerNodeOptions controller_options(const Scenario& s,
   if (s.controller.max_torque_jump) opt.max_torque_jump = *s.controller.max_torque_jump;
   if (s.controller.status_period) opt.status_period = *s.controller.status_period;
   opt.set_point = s.controller.set_point;
+  if (s.controller.stall) opt.stall = *s.controller.stall;
   opt.schedule.clear();
   for (const auto& e : s.events) {
     controller::ScheduledEvent ev;
-    ev.kind = e.kind == ScenarioEvent::Kind::kSetPoint ? controller::ScheduledEvent::Kind::kSetPoint
-                                                       : controller::ScheduledEvent::Kind::kSelect;
+    switch (e.kind) {
+      case ScenarioEvent::Kind::kSetPoint:
+        ev.kind = controller::ScheduledEvent::Kind::kSetPoint;
+        break;
+      case ScenarioEvent::Kind::kObjective:
+        ev.kind = controller::ScheduledEvent::Kind::kObjective;
+        break;
+      case ScenarioEvent::Kind::kSelect:
+        ev.kind = controller::ScheduledEvent::Kind::kSelect;
+        break;
+    }
+    ev.objective = e.objective;
     ev.at = e.at;
     ev.law = e.law;
     ev.parameters = e.gains;
@@ -31,6 +42,18 @@ controller::ControllerNodeOptions controller_options(const Scenario& s,
     ev.origin = fmt::format("{}: {}", s.file, e.key);
     opt.schedule.push_back(std::move(ev));
   }
+  return opt;
+}
+
+planner::PlannerNodeOptions planner_options(const Scenario& s, planner::PlannerNodeOptions base) {
+  planner::PlannerNodeOptions opt = std::move(base);
+  opt.prefix = s.prefix;
+  opt.gradient_law = s.planner.law;
+  opt.gradient_gains = s.planner.gains;
+  opt.tracking_law = s.planner.tracking_law;
+  opt.tracking_gains = s.planner.tracking_gains;
+  if (s.planner.acceleration_limit) opt.acceleration_limit = *s.planner.acceleration_limit;
+  if (s.planner.resend_period) opt.resend_period = *s.planner.resend_period;
   return opt;
 }
 

@@ -4,6 +4,7 @@
 
 #include "arm/launch/scenario.hpp"
 #include "controller_node.hpp"
+#include "planner_node.hpp"
 #include "plant_node.hpp"
 
 namespace arm::launch {
@@ -12,6 +13,9 @@ namespace arm::launch {
 /// bound, status period, set point and the timed events (origin "file: events[i]").
 controller::ControllerNodeOptions controller_options(const Scenario& s,
                                                      controller::ControllerNodeOptions base = {});
+/// prefix, the planner section's law, gains and re-send period.
+planner::PlannerNodeOptions planner_options(const Scenario& s,
+                                            planner::PlannerNodeOptions base = {});
 /// prefix, clock, duration, initial_q (the rest of `base` is kept).
 plant::PlantNodeOptions plant_node_options(const Scenario& s, plant::PlantNodeOptions base = {});
 

@@ -1,6 +1,7 @@
 #include "arm/model/kinematics.hpp"
 
 #include <Eigen/Geometry>
+#include <string>
 
 #include "arm/model/dynamics.hpp"
 #include "spatial.hpp"
@@ -103,6 +104,30 @@ const Eigen::MatrixXd& end_effector_jacobian(const Model& model, Data& data,
     }
   }
   return data.jacobian;
+}
+
+void point_jacobian(const Model& model, const Data& data, int body,
+                    const Eigen::Vector3d& offset_in_body, Eigen::Ref<Eigen::MatrixXd> out) {
+  if (out.rows() != 3 || out.cols() != model.dof()) {
+    throw ModelError("point_jacobian: out must be 3 x " + std::to_string(model.dof()) + ", got " +
+                     std::to_string(out.rows()) + " x " + std::to_string(out.cols()));
+  }
+  if (body < -1 || body >= model.dof()) {
+    throw ModelError("point_jacobian: body " + std::to_string(body) + " is not in [-1, " +
+                     std::to_string(model.dof()) + ")");
+  }
+  out.setZero();
+  if (body < 0) return;
+  const Eigen::Vector3d point = data.world_T_body[body] * offset_in_body;
+  for (int j = body; j >= 0; j = model.bodies[j].parent) {
+    const Eigen::Isometry3d& t = data.world_T_body[j];
+    const Eigen::Vector3d z = t.linear() * model.bodies[j].joint.axis;
+    if (model.bodies[j].joint.type == JointType::kRevolute) {
+      out.col(j) = z.cross(point - t.translation());
+    } else {
+      out.col(j) = z;
+    }
+  }
 }
 
 Vector6d jacobian_dot_times_velocity(const Model& model, Data& data, const Eigen::VectorXd& q,

@@ -6,6 +6,10 @@ add_library(armlog_log_maker STATIC ${_al}/log_maker.cpp)
 target_link_libraries(armlog_log_maker PUBLIC arm_plant_node arm_controller_node arm_model arm_messages)
 target_compile_definitions(armlog_log_maker PRIVATE ARM_SHARE_DIR="${ARM_SHARE_DIR}")
 target_include_directories(armlog_log_maker PUBLIC ${_al})
+# GCC 12 at -O3 reports -Warray-bounds inside lcm_coretypes.h when it inlines a small message's
+# encode() into these helpers (a false positive: the buffer is getEncodedSize() bytes and encode
+# checks it); the file publishes only well-formed messages.
+target_compile_options(armlog_log_maker PRIVATE -Wno-array-bounds)
 
 arm_add_test(armlog_test SOURCES ${_al}/armlog_test.cpp
              LIBS armlog_lib armlog_log_maker nlohmann_json::nlohmann_json)

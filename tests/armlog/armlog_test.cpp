@@ -1,6 +1,7 @@
 // armlog on logs recorded in-process (tests/armlog/log_maker.cpp): the plant and controller nodes
 // in lockstep over memq://, every message written with lcm::LogFile from a ".*" subscriber.
 // The subcommands run in-process (tools/armlog/commands.hpp); armlog_cli_test.sh runs the binary.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -10,6 +11,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <lcm/lcm-cpp.hpp>
 #include <nlohmann/json.hpp>
 #include <random>
@@ -52,7 +54,7 @@ const Fixture& fixture() {
 }
 
 std::string write_file(const std::string& name, const std::vector<std::uint8_t>& b) {
-  const std::string path = fixture().dir + "/" + name;
+  std::string path = fixture().dir + "/" + name;
   std::ofstream out(path, std::ios::binary | std::ios::trunc);
   out.write(reinterpret_cast<const char*>(b.data()), static_cast<std::streamsize>(b.size()));
   return path;
@@ -618,7 +620,112 @@ TEST(ArmlogPlot, WritesNonEmptyPngs) {
   const std::string gp((std::istreambuf_iterator<char>(script)), std::istreambuf_iterator<char>());
   EXPECT_NE(gp.find("-> pd_gravity"), std::string::npos);
   EXPECT_NE(gp.find("-> computed_torque"), std::string::npos);
+  // The text output counts the CERT_VIOLATED reports, here as many as the controller sent.
+  EXPECT_NE(out.str().find(fmt::format("arm1: {} of {} LYAPUNOV reports CERT_VIOLATED",
+                                       fixture().run.controller.lyapunov_violations,
+                                       fixture().run.controller.lyapunov_sent)),
+            std::string::npos)
+      << out.str();
 }
+
+// Rows of a whitespace-separated data file written by plot, comments skipped.
+std::vector<std::vector<std::string>> read_columns(const fs::path& file) {
+  std::ifstream in(file);
+  std::vector<std::vector<std::string>> rows;
+  for (std::string line; std::getline(in, line);) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream fields(line);
+    rows.emplace_back(std::istream_iterator<std::string>(fields),
+                      std::istream_iterator<std::string>());
+  }
+  return rows;
+}
+
+// Runs whose monitor fires (tests/armlog/log_maker.hpp): computed torque with a robot file at
+// half the plant's inertia (the V' test fires) and pd_tracking with a reference speed bound 30
+// times too small (the envelope test fires). Every CERT_VIOLATED report is in the flag column of
+// lyapunov.dat (column 7, the status) and in violations.dat with the test that fired (1 V',
+// 2 envelope); the figures mark them on the error and V' panels with a legend entry naming the
+// test and the count, and a line at the first one; the text output counts them. Exact: the
+// controller's own count (no decimation: fewer reports than max_points).
+struct ViolationCase {
+  test::Violating what;
+  double duration;     // [s]
+  const char* kind;    // violations.dat's test column
+  const char* name;    // in the legend and the text output
+  const char* reason;  // in the first report's reason
+  const char* absent;  // the other test's legend entry
+};
+
+void PrintTo(const ViolationCase& c, std::ostream* os) { *os << c.name; }
+
+class ArmlogPlotViolations : public ::testing::TestWithParam<ViolationCase> {};
+
+TEST_P(ArmlogPlotViolations, MarksTheReportsWhereTheMonitorFired) {
+  const ViolationCase& c = GetParam();
+  const std::string tag = c.what == test::Violating::kWrongModel ? "wrong_model" : "speed";
+  const test::ViolationRun run =
+      test::record_violation_run(fixture().dir + "/" + tag, c.what, c.duration);
+  ASSERT_GT(run.violations, 0) << "the monitor did not fire: nothing to mark";
+  PlotOptions o;
+  o.log = run.log;
+  o.out_dir = fixture().dir + "/" + tag + "_plots";
+  std::ostringstream out, err;
+  ASSERT_EQ(run_plot(o, out, err), kExitOk) << err.str();
+  const std::string summary = fmt::format(
+      "arm1: {} of {} LYAPUNOV reports CERT_VIOLATED ({} {}), first at t = ", run.violations,
+      run.reports, c.name, run.violations);
+  EXPECT_NE(out.str().find(summary), std::string::npos) << out.str();
+  EXPECT_NE(out.str().find(c.reason), std::string::npos) << out.str();
+  std::cout << out.str().substr(0, out.str().find('\n')) << "\n";
+
+  const fs::path data = fs::path(o.out_dir) / "armlog_plot_data";
+  const auto lyap = read_columns(data / "lyapunov.dat");
+  ASSERT_EQ(static_cast<std::int64_t>(lyap.size()), run.reports);
+  std::int64_t flagged = 0;
+  for (const auto& row : lyap) {
+    ASSERT_EQ(row.size(), 7u);
+    if (row[6] == "3") ++flagged;  // lyapunov_report_t::CERT_VIOLATED
+  }
+  EXPECT_EQ(flagged, run.violations);
+  const auto marks = read_columns(data / "violations.dat");
+  ASSERT_EQ(static_cast<std::int64_t>(marks.size()), run.violations);
+  double previous = -1.0;
+  for (const auto& row : marks) {
+    ASSERT_EQ(row.size(), 5u);
+    EXPECT_EQ(row[4], c.kind);
+    const double t = std::stod(row[0]);
+    EXPECT_GE(t, previous);
+    previous = t;
+  }
+
+  std::ifstream script(data / "plot.gp");
+  const std::string gp((std::istreambuf_iterator<char>(script)), std::istreambuf_iterator<char>());
+  const std::string legend = fmt::format("CERT_VIOLATED, {} ({})", c.name, run.violations);
+  std::size_t uses = 0;
+  for (std::size_t at = gp.find(legend); at != std::string::npos; at = gp.find(legend, at + 1))
+    ++uses;
+  EXPECT_EQ(uses, 2u) << "marked on the error panel and on the V' panel";
+  EXPECT_NE(gp.find(fmt::format("set arrow from first {}, graph 0", marks.front()[0])),
+            std::string::npos)
+      << "a line at the first violation";
+  EXPECT_NE(gp.find("first CERT_VIOLATED"), std::string::npos);
+  EXPECT_EQ(gp.find(c.absent), std::string::npos) << "the other test did not fire here";
+  for (const char* name : {"joint_error.png", "lyapunov.png"}) {
+    EXPECT_GT(fs::file_size(fs::path(o.out_dir) / name), 10000u) << name;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    BothTests, ArmlogPlotViolations,
+    ::testing::Values(ViolationCase{test::Violating::kWrongModel, 1.5, "1", "V' test",
+                                    "V' measured", "envelope test ("},
+                      ViolationCase{test::Violating::kUnderstatedSpeed, 10.0, "2", "envelope test",
+                                    "outside the envelope", "V' test ("}),
+    [](const ::testing::TestParamInfo<ViolationCase>& p) {
+      return std::string(p.param.what == test::Violating::kWrongModel ? "VdotTest"
+                                                                      : "EnvelopeTest");
+    });
 
 // ---- play ----------------------------------------------------------------------------------
 

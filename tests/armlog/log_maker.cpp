@@ -7,7 +7,9 @@
 #include <stdexcept>
 
 #include "arm/messages/decode.hpp"
+#include "arm/model/dynamics.hpp"
 #include "arm/model/loaders.hpp"
+#include "arm/model/parameters.hpp"
 #include "arm/plant/plant_options.hpp"
 #include "arm_msgs/arm_command_t.hpp"
 #include "arm_msgs/arm_state_t.hpp"
@@ -222,6 +224,111 @@ RecordedRun record_run(const std::string& dir, double duration) {
   run.plant = plant.summary();
   run.controller = controller.counters();
   run.swaps = controller.law_switch().num_swaps();
+  return run;
+}
+
+ViolationRun record_violation_run(const std::string& dir, Violating what, double duration) {
+  std::filesystem::create_directories(dir);
+  const bool wrong_model = what == Violating::kWrongModel;
+  ViolationRun run;
+  run.log = dir + (wrong_model ? "/wrong_model.lcm" : "/understated_speed.lcm");
+  lcm::LCM lcm("memq://");
+  const auto robot = model::load_robot(wrong_model ? "planar_2link" : "pendulum_1dof",
+                                       {std::filesystem::path(ARM_SHARE_DIR) / "robots"});
+  model::RobotDescription controller_robot = robot;
+  if (wrong_model) {
+    controller_robot.model =
+        model::with_parameters(robot.model, 0.5 * model::parameters(robot.model));
+  }
+
+  plant::PlantOptions po;
+  po.motors = false;
+  po.friction = false;
+  po.saturation = false;
+  po.joint_limits = false;
+  po.fallback.kp = 30.0;
+  po.fallback.kd = 3.0;
+  plant::PlantNodeOptions pno;
+  pno.prefix = kPrefix;
+  pno.clock = plant::ClockMode::kLockstep;
+  pno.duration = duration;
+  pno.sender_id = kPlantSession;
+  pno.resend_interval = 5.0;
+  pno.log_refusals = false;
+  plant::PlantNode plant(lcm, robot, po, pno);
+
+  controller::ControllerNodeOptions co;
+  co.prefix = kPrefix;
+  co.clock = controller::ControllerClock::kLockstep;
+  co.sender_id = kControllerSession;
+  co.log = false;
+  if (wrong_model) {
+    co.law = "computed_torque";
+    co.parameters = computed_torque_gains();
+  } else {
+    // kp = M (natural frequency 1 rad/s), zeta = 0.7 sqrt(M), as the controller-node test.
+    model::Data d(robot.model);
+    const double m = model::mass_matrix(robot.model, d, Eigen::VectorXd::Zero(1))(0, 0);
+    co.law = "pd_tracking";
+    co.parameters = {{"kp", {m}}, {"kd", {1.4 * m}}};
+    co.envelope_domain = 50.0;
+  }
+  controller::ControllerNode controller(lcm, controller_robot, co);
+
+  struct OneLog {
+    lcm::LogFile file;
+    explicit OneLog(const std::string& path) : file(path, "w") {
+      if (!file.good()) throw std::runtime_error("cannot write " + path);
+    }
+    void on_message(const lcm::ReceiveBuffer* rbuf, const std::string& channel) {
+      lcm::LogEvent e{};
+      e.timestamp = rbuf->recv_utime;
+      e.channel = channel;
+      e.datalen = static_cast<std::int32_t>(rbuf->data_size);
+      e.data = rbuf->data;
+      file.writeEvent(&e);
+    }
+  } recorder(run.log);
+  lcm.subscribe(".*", &OneLog::on_message, &recorder);
+
+  arm_msgs::reference_trajectory_t m{};
+  m.sender_id = kTool;
+  m.seq = 0;
+  m.trajectory_id = 1;
+  const int n = robot.model.dof();
+  m.num_joints = n;
+  for (int i = 0; i < n; ++i) m.joint_names.push_back(robot.model.bodies[i].joint.name);
+  auto knot = [n](double t, std::vector<double> q, std::vector<double> qd,
+                  std::vector<double> qdd) {
+    arm_msgs::reference_knot_t k{};
+    k.t = t;
+    k.num_joints = n;
+    k.q = std::move(q);
+    k.qd = std::move(qd);
+    k.qdd = std::move(qdd);
+    return k;
+  };
+  if (wrong_model) {
+    m.interpolation = arm_msgs::reference_trajectory_t::INTERP_HOLD;
+    m.qd_norm_bound = 0.0;
+    m.knots.push_back(knot(0.0, {1.0, -0.5}, {0.0, 0.0}, {0.0, 0.0}));
+  } else {
+    m.interpolation = arm_msgs::reference_trajectory_t::INTERP_CUBIC;
+    m.qd_norm_bound = 0.1 / 30.0;  // the true bound is 0.5 x 0.2 = 0.1 rad/s
+    for (int k = 0; k * 0.1 <= duration + 0.05; ++k) {
+      const double t = 0.1 * k;
+      m.knots.push_back(knot(t, {0.5 * std::sin(0.2 * t)}, {0.1 * std::cos(0.2 * t)},
+                             {-0.02 * std::sin(0.2 * t)}));
+    }
+  }
+  m.num_knots = static_cast<std::int32_t>(m.knots.size());
+  publish(lcm, std::string(kPrefix) + "/ARM_REFERENCE", m);
+
+  if (plant.run() != 0) throw std::runtime_error("the plant node failed");
+  while (lcm.handleTimeout(0) > 0) {
+  }
+  run.violations = controller.counters().lyapunov_violations;
+  run.reports = controller.counters().lyapunov_sent;
   return run;
 }
 

@@ -43,6 +43,22 @@ struct RecordedRun {
 /// swap to computed_torque at kSwapAt. Files go to `dir`.
 RecordedRun record_run(const std::string& dir, double duration);
 
+/// Runs whose Lyapunov monitor fires, after tests/controller_node/controller_node_memq_test.cpp,
+/// on the rigid plant (motors, friction, saturation and stops off):
+///  - kWrongModel: planar_2link under computed_torque toward a set point with the controller's
+///    robot file at half the plant's inertial parameters; the law believes its model and claims
+///    V' = -e'^T Kd e', and LYAPUNOV reports CERT_VIOLATED by the V' test within the first second;
+///  - kUnderstatedSpeed: pendulum_1dof under pd_tracking following a 0.5 rad, 0.2 rad/s sine
+///    whose ARM_REFERENCE declares a speed bound 30 times too small; the error leaves the Theorem
+///    4 envelope and LYAPUNOV reports CERT_VIOLATED by the envelope test.
+enum class Violating { kWrongModel, kUnderstatedSpeed };
+struct ViolationRun {
+  std::string log;
+  std::int64_t violations = 0;  ///< the controller's own count of CERT_VIOLATED reports
+  std::int64_t reports = 0;     ///< LYAPUNOV reports it sent
+};
+ViolationRun record_violation_run(const std::string& dir, Violating what, double duration);
+
 /// The gains of the run's pd_gravity and of its computed_torque.
 controller::ParameterValues pd_gravity_gains();
 controller::ParameterValues computed_torque_gains();

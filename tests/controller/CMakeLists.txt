@@ -31,3 +31,17 @@ arm_add_test(controller_pendulum_pd_bound_test
              LIBS arm_controller arm_plant)
 arm_add_test(controller_reference_trajectory_test
              SOURCES ${CMAKE_CURRENT_LIST_DIR}/reference_trajectory_test.cpp LIBS arm_controller)
+arm_add_test(controller_gradient_law_test
+             SOURCES ${CMAKE_CURRENT_LIST_DIR}/gradient_law_test.cpp
+                     ${CMAKE_CURRENT_LIST_DIR}/closed_loop.cpp
+                     ${CMAKE_CURRENT_LIST_DIR}/../model/test_support.cpp
+             LIBS arm_controller arm_plant)
+arm_add_test(controller_stall_test
+             SOURCES ${CMAKE_CURRENT_LIST_DIR}/stall_test.cpp
+                     ${CMAKE_CURRENT_LIST_DIR}/closed_loop.cpp
+                     ${CMAKE_CURRENT_LIST_DIR}/../model/test_support.cpp
+             LIBS arm_controller arm_plant)
+arm_add_test(controller_theorem4_puma_test
+             SOURCES ${CMAKE_CURRENT_LIST_DIR}/theorem4_puma_test.cpp
+                     ${CMAKE_CURRENT_LIST_DIR}/../model/test_support.cpp
+             LIBS arm_controller arm_plant)

@@ -74,7 +74,7 @@ Trace run_closed_loop(plant::Plant& plant, ControlLaw& law, const ReferenceAt& r
 
 ReferenceAt set_point(const Eigen::VectorXd& q) {
   return [q](double) {
-    return Reference{q, Eigen::VectorXd::Zero(q.size()), Eigen::VectorXd::Zero(q.size()), {}};
+    return Reference{q, Eigen::VectorXd::Zero(q.size()), Eigen::VectorXd::Zero(q.size()), {}, {}};
   };
 }
 

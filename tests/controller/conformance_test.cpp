@@ -12,6 +12,7 @@
 #include "arm/controller/registry.hpp"
 #include "arm/model/dynamics.hpp"
 #include "closed_loop.hpp"
+#include "objective_fixtures.hpp"
 
 namespace arm::controller {
 namespace {
@@ -70,7 +71,7 @@ TEST_P(EveryLaw, ConstructsAndDescribesItself) {
   }
   // Lifecycle order is enforced.
   const JointState x{0.0, Eigen::VectorXd::Zero(1), Eigen::VectorXd::Zero(1)};
-  EXPECT_THROW(law->compute(x, {Eigen::VectorXd::Zero(1), {}, {}, {}}), ControlError);
+  EXPECT_THROW(law->compute(x, {Eigen::VectorXd::Zero(1), {}, {}, {}, {}}), ControlError);
 }
 
 TEST_P(EveryLaw, DefaultsAreValidAndARefusedRobotIsNamed) {
@@ -144,10 +145,10 @@ TEST_P(EveryLaw, RefusesBadParametersNamingThem) {
   }
   // Wrong-sized states are refused by compute, naming the field.
   law->activate({0.0, Eigen::VectorXd::Zero(n), Eigen::VectorXd::Zero(n)},
-                {Eigen::VectorXd::Zero(n), {}, {}, {}});
+                {Eigen::VectorXd::Zero(n), {}, {}, {}, {}});
   try {
     (void)law->compute({0.0, Eigen::VectorXd::Zero(n + 1), Eigen::VectorXd::Zero(n)},
-                       {Eigen::VectorXd::Zero(n), {}, {}, {}});
+                       {Eigen::VectorXd::Zero(n), {}, {}, {}, {}});
     ADD_FAILURE() << "wrong-sized q accepted";
   } catch (const ControlError& e) {
     EXPECT_NE(std::string(e.what()).find("state.q"), std::string::npos) << e.what();
@@ -209,7 +210,18 @@ TEST_P(EveryLaw, ClosedLoopSettlesAndCertifiedVNeverIncreases) {
   Eigen::VectorXd q0 = Eigen::VectorXd::LinSpaced(n, 0.3, -0.4);
   plant.set_state(q0, Eigen::VectorXd::Constant(n, 0.5));
   const Eigen::VectorXd target = Eigen::VectorXd::LinSpaced(n, 0.8, 0.2);
-  const testing::Trace trace = run_closed_loop(plant, *law, set_point(target), 6.0);
+  // The task-encoding laws follow an objective: eq. 19 in joint space towards the same target,
+  // eps = 5 |q - target|^2 (a joint stiffness of 10 N m/rad); the other laws ignore it.
+  planner::Objective joint_goal;
+  joint_goal.id = 1;
+  joint_goal.goal_kind = planner::GoalKind::kJoint;
+  joint_goal.q_goal = target;
+  joint_goal.tool = planner::tool_point(a.robot.model, "", Eigen::Vector3d::Zero());
+  joint_goal.terms.push_back(
+      {planner::TermKind::kEndpointQuadratic, planner::Space::kJoint, "goal", 5.0, {}});
+  const testing::Trace trace = run_closed_loop(
+      plant, *law,
+      testing::with_objective(target, std::make_shared<const planner::Objective>(joint_goal)), 6.0);
   for (const auto& r : trace.lyapunov) {
     ASSERT_TRUE(std::isfinite(r.value)) << r.equation;
     ASSERT_FALSE(r.equation.empty());

@@ -81,7 +81,7 @@ TEST(PendulumPdBound, Theorem2EnvelopeHoldsFrom100RandomStartsWithBoundedDisturb
     plant::Plant plant(robot, testing::rigid_plant_options());
     plant.set_state(Eigen::VectorXd::Constant(1, e0[0]), Eigen::VectorXd::Constant(1, e0[1]));
     const Reference ref{
-        Eigen::VectorXd::Zero(1), Eigen::VectorXd::Zero(1), Eigen::VectorXd::Zero(1), {}};
+        Eigen::VectorXd::Zero(1), Eigen::VectorXd::Zero(1), Eigen::VectorXd::Zero(1), {}, {}};
     double tau_d = 0.0;
     for (int k = 0; k <= 6000; ++k) {
       const plant::Measurement& y = plant.measurement();

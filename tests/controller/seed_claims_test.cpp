@@ -238,7 +238,7 @@ model::Model with_payload(const model::Model& m, double mass) {
 testing::ReferenceAt smooth_reference(const Eigen::VectorXd& centre) {
   return [centre](double t) {
     const auto n = centre.size();
-    Reference r{centre, Eigen::VectorXd(n), Eigen::VectorXd(n), {}};
+    Reference r{centre, Eigen::VectorXd(n), Eigen::VectorXd(n), {}, {}};
     for (Eigen::Index i = 0; i < n; ++i) {
       const double a = 0.3, w = 1.5, phase = static_cast<double>(i);
       r.q[i] += a * std::sin(w * t + phase);

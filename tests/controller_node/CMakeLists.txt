@@ -4,7 +4,7 @@ set(_cn ${CMAKE_CURRENT_LIST_DIR})
 arm_add_test(controller_law_switch_test SOURCES ${_cn}/law_switch_test.cpp
              LIBS arm_controller_switch arm_plant arm_model)
 arm_add_test(controller_node_memq_test SOURCES ${_cn}/controller_node_memq_test.cpp
-             LIBS arm_controller_node arm_plant_node arm_model)
+             LIBS arm_controller_node arm_plant_node arm_planner_io arm_model)
 add_test(NAME arm_controller_cli COMMAND ${_cn}/arm_controller_cli_test.sh $<TARGET_FILE:arm-controller>)
 
 # Two processes on a real bus: arm-plant and arm-controller in lockstep over udpm:// in a network
@@ -14,3 +14,5 @@ add_test(NAME lockstep_two_process_netns_test
          COMMAND ${_cn}/lockstep_two_process_netns_test.sh $<TARGET_FILE:arm-plant> $<TARGET_FILE:arm-controller>
                  $<TARGET_FILE:armctl> $<TARGET_FILE:arm-sim>)
 set_tests_properties(lockstep_two_process_netns_test PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120)
+arm_add_test(controller_objective_memq_test SOURCES ${_cn}/objective_memq_test.cpp
+             LIBS arm_controller_node arm_plant_node arm_planner_io arm_model)

@@ -3,7 +3,8 @@
 # 4 s) in a network namespace; armctl, inside that namespace, reads the status, asks for a swap
 # to computed_torque at t = 2.0 s (select --at), and the log shows the swap at that time (the
 # scenario's expect: swaps, checked by this test with arm-scenario report). Also: laws, a refused
-# selection (reason printed, exit 1), obstacle (no planner yet, exit 2), pause / step / resume,
+# selection (reason printed, exit 1), a planning request to arm-planner (goal --plan-only, a bad
+# method, a malformed goal), pause / step / resume,
 # set-point, and the timeout error naming the channel when nothing answers (exit 3).
 # Exit 77 (skip) without network namespaces or lcm-logger. The namespace is always deleted.
 #   usage: armctl_swap_netns_test.sh <source dir> <build dir>
@@ -75,8 +76,14 @@ grep -q "request .* accepted" <<<"$out" && ok "then ACCEPTED" || bad "no ACCEPTE
 out=$(armctl select pd_gravity --gain kq=3 2>&1); rc=$?
 [ $rc -eq 1 ] && grep -q "refused: .*kq" <<<"$out" && ok "a bad selection is refused with its reason: $out" ||
   bad "bad selection: rc $rc: $out"
-out=$(armctl obstacle add 1 2>&1); rc=$?
-[ $rc -eq 2 ] && grep -q "no planner yet" <<<"$out" && ok "obstacle: no planner yet" || bad "obstacle: rc $rc: $out"
+out=$(armctl goal 0,0.3,0.4 --obstacle sphere:0,0.25,0.5,0.05 --plan-only 2>&1); rc=$?
+[ $rc -eq 0 ] && grep -q "not executed" <<<"$out" && ok "goal --plan-only: arm-planner answered: $out" ||
+  bad "goal --plan-only: rc $rc: $out"
+out=$(armctl goal 0,0.3,0.4 --method no_such_method 2>&1); rc=$?
+[ $rc -eq 1 ] && grep -q "unknown method" <<<"$out" && ok "a bad planning request fails with its reason" ||
+  bad "goal with a bad method: rc $rc: $out"
+out=$(armctl goal 0,0.3 2>&1); rc=$?
+[ $rc -eq 2 ] && ok "goal with two coordinates is a usage error" || bad "goal 0,0.3: rc $rc: $out"
 out=$(armctl laws pd_gravity 2>&1)
 grep -q "kp .*matrix" <<<"$out" && ok "laws lists parameters" || bad "laws: $out"
 

@@ -73,6 +73,43 @@ TEST_P(EveryRobot, EveryFrameComposesFromItsBodyFrame) {
   }
 }
 
+TEST_P(EveryRobot, PointJacobianMatchesEndEffectorJacobianAndFiniteDifferences) {
+  Data data(model_);
+  const double h = 1e-6;
+  Eigen::MatrixXd jp(3, model_.dof());
+  for (int s = 0; s < 20; ++s) {
+    const Eigen::VectorXd q = random_configuration(model_, rng_);
+    // At the end effector's own point it is the linear block of the end-effector Jacobian
+    // (same formula, so agreement to round-off, 1e-14 of the reach).
+    const Eigen::MatrixXd j = end_effector_jacobian(model_, data, q);
+    const Frame& ee = model_.end_effector_frame();
+    point_jacobian(model_, data, ee.body, ee.offset.translation(), jp);
+    EXPECT_LT((jp - j.topRows<3>()).norm(), 1e-14) << "q = " << q.transpose();
+    // At an arbitrary point on every body, against central differences of the point's position:
+    // truncation O(h^2) ~ 1e-12 and round-off O(eps / h) ~ 1e-10 (reach ~ 1 m), so 1e-7
+    // relative catches any wrong column.
+    const Eigen::Vector3d offset = random_vector(3, 0.3, rng_);
+    for (int b = -1; b < model_.dof(); ++b) {
+      forward_kinematics(model_, data, q);
+      point_jacobian(model_, data, b, offset, jp);
+      Eigen::MatrixXd fd = Eigen::MatrixXd::Zero(3, model_.dof());
+      for (int k = 0; k < model_.dof(); ++k) {
+        Eigen::VectorXd dq = Eigen::VectorXd::Zero(model_.dof());
+        dq[k] = h;
+        if (b < 0) continue;
+        const Eigen::Vector3d plus = forward_kinematics(model_, data, q + dq)[b] * offset;
+        const Eigen::Vector3d minus = forward_kinematics(model_, data, q - dq)[b] * offset;
+        fd.col(k) = (plus - minus) / (2.0 * h);
+      }
+      if (b < 0) {
+        EXPECT_EQ(jp.norm(), 0.0);
+      } else {
+        EXPECT_LT(relative_error(jp, fd, 1e-3), 1e-7) << "body " << b << " q = " << q.transpose();
+      }
+    }
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(ShippedRobots, EveryRobot, ::testing::ValuesIn(testing::shipped_robots()),
                          testing::RobotName());
 

@@ -4,3 +4,6 @@ foreach(part objectives motion)
     include(${CMAKE_CURRENT_LIST_DIR}/${part}/CMakeLists.txt)
   endif()
 endforeach()
+arm_add_test(planner_node_memq_test SOURCES ${CMAKE_CURRENT_LIST_DIR}/planner_node_memq_test.cpp
+             LIBS arm_planner_node arm_controller_node arm_plant_node arm_model)
+target_include_directories(planner_node_memq_test PRIVATE ${CMAKE_CURRENT_LIST_DIR}/../controller_node)

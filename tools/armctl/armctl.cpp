@@ -5,6 +5,9 @@
 //   armctl deactivate
 //   armctl set-point 0.1,-0.5,0,-2,0,1.6,0.8       a fixed joint reference (ARM_REFERENCE)
 //   armctl pause | resume | step 10 | reset        sim control of the plant
+//   armctl goal 0.5,0.2,0.4 --obstacle sphere:0.45,0,0.45,0.1 [--method navigation]
+//                                                  a planning request to arm-planner
+//   armctl objective task.yaml                     a task objective straight to the controller
 // Every request waits for its answer (the controller's status, the plant's next states, or a
 // refusal) and says, naming the channel, when nothing answers within --timeout. Exit codes: 0
 // done, 1 refused, 2 bad usage, 3 nothing answered (or the bus failed).
@@ -26,13 +29,19 @@
 #include "arm/launch/scenario.hpp"
 #include "arm/messages/decode.hpp"
 #include "arm/messages/node_support.hpp"
+#include "arm/model/loaders.hpp"
+#include "arm/planner/objective_file.hpp"
+#include "arm/planner/objective_wire.hpp"
 #include "arm_msgs/arm_state_t.hpp"
 #include "arm_msgs/controller_select_t.hpp"
 #include "arm_msgs/controller_status_t.hpp"
 #include "arm_msgs/lyapunov_report_t.hpp"
+#include "arm_msgs/plan_status_t.hpp"
+#include "arm_msgs/planner_request_t.hpp"
 #include "arm_msgs/reference_trajectory_t.hpp"
 #include "arm_msgs/refusal_t.hpp"
 #include "arm_msgs/sim_control_t.hpp"
+#include "arm_msgs/task_objective_t.hpp"
 
 namespace {
 
@@ -134,6 +143,7 @@ class Bus {
   std::optional<controller_status_t> status;
   std::optional<lyapunov_report_t> lyapunov;
   std::vector<refusal_t> refusals;  ///< since the start of armctl
+  std::vector<arm_msgs::plan_status_t> plan_statuses;
   std::int64_t states_seen = 0, statuses_seen = 0;
   std::function<void(const controller_status_t&)> on_status;
 
@@ -185,7 +195,7 @@ class Bus {
     if (slash == std::string::npos || slash == 0) return;
     const std::string p = ch.substr(0, slash), name = ch.substr(slash + 1);
     const bool ours = name == "ARM_STATE" || name == "CONTROLLER_STATUS" || name == "LYAPUNOV" ||
-                      name == "REFUSAL";
+                      name == "REFUSAL" || name == "PLAN_STATUS";
     if (!ours) return;
     if (prefix_.empty()) {
       if (name != "ARM_STATE" && name != "CONTROLLER_STATUS") return;
@@ -207,6 +217,10 @@ class Bus {
     } else if (name == "LYAPUNOV") {
       if (auto m = arm::messages::decode<lyapunov_report_t>(rbuf->data, size)) {
         lyapunov = std::move(m);
+      }
+    } else if (name == "PLAN_STATUS") {
+      if (auto m = arm::messages::decode<arm_msgs::plan_status_t>(rbuf->data, size)) {
+        plan_statuses.push_back(std::move(*m));
       }
     } else if (auto m = arm::messages::decode<refusal_t>(rbuf->data, size)) {
       refusals.push_back(std::move(*m));
@@ -438,6 +452,29 @@ int cmd_select(Bus& bus, int action, const std::string& law, const std::vector<s
   return kDone;
 }
 
+// Waits until the controller's status shows what armctl sent (`taken`) or a node refuses a
+// message of armctl's session (printed; returns false); throws if neither comes in --timeout.
+bool await_taken(Bus& bus, const std::function<bool()>& taken, const std::string& what) {
+  auto refusal = [&]() -> const refusal_t* {
+    for (const auto& r : bus.refusals) {
+      if (r.offending_sender_id == bus.session()) return &r;
+    }
+    return nullptr;
+  };
+  const bool answered = bus.wait([&] { return taken() || refusal() != nullptr; }, bus.timeout());
+  if (const refusal_t* r = refusal()) {
+    fmt::print("{}: refused by {}: {}{}\n", bus.channel("REFUSAL"), r->node_name,
+               r->field.empty() ? "" : r->field + ": ", r->reason);
+    return false;
+  }
+  if (!answered) {
+    throw Failure(kSilent, fmt::format("the controller did not report {} in {} within {} s "
+                                       "(--timeout)",
+                                       what, bus.channel("CONTROLLER_STATUS"), bus.timeout()));
+  }
+  return true;
+}
+
 int cmd_set_point(Bus& bus, const std::vector<double>& q) {
   bus.need_state();
   const arm_state_t& st = *bus.state;
@@ -467,29 +504,171 @@ int cmd_set_point(Bus& bus, const std::vector<double>& q) {
   m.num_knots = 1;
   bus.publish("ARM_REFERENCE", m);
   // Taken when the controller's status names it as the trajectory in use.
-  const bool taken = bus.wait(
-      [&] {
-        if (bus.status && bus.status->active_trajectory_id == m.trajectory_id) return true;
-        for (const auto& r : bus.refusals) {
-          if (r.offending_sender_id == bus.session()) return true;
-        }
-        return false;
-      },
-      bus.timeout());
-  for (const auto& r : bus.refusals) {
-    if (r.offending_sender_id == bus.session()) {
-      fmt::print("{}: refused by {}: {}{}\n", bus.channel("REFUSAL"), r.node_name,
-                 r.field.empty() ? "" : r.field + ": ", r.reason);
-      return kRefused;
-    }
-  }
-  if (!taken) {
-    throw Failure(kSilent, fmt::format("the controller did not report the new reference in {} "
-                                       "within {} s (--timeout)",
-                                       bus.channel("CONTROLLER_STATUS"), bus.timeout()));
+  if (!await_taken(
+          bus, [&] { return bus.status && bus.status->active_trajectory_id == m.trajectory_id; },
+          "the new reference")) {
+    return kRefused;
   }
   fmt::print("{}: set point {} in use (trajectory {})\n", bus.channel("CONTROLLER_STATUS"),
              numbers(q), m.trajectory_id);
+  return kDone;
+}
+
+// "sphere:x,y,z,r", "box:x,y,z,sx,sy,sz", "cylinder:x,y,z,r,length" [m], base frame, axes of the
+// base (boxes and cylinders unrotated).
+arm_msgs::obstacle_t parse_obstacle(const std::string& text, int id) {
+  const auto colon = text.find(':');
+  const std::string shape = text.substr(0, colon);
+  std::vector<double> v;
+  if (colon != std::string::npos) {
+    std::string rest = text.substr(colon + 1);
+    std::size_t at = 0;
+    while (at <= rest.size()) {
+      const std::size_t comma = rest.find(',', at);
+      const std::string item =
+          rest.substr(at, comma == std::string::npos ? std::string::npos : comma - at);
+      try {
+        std::size_t used = 0;
+        v.push_back(std::stod(item, &used));
+        if (used != item.size()) throw std::invalid_argument(item);
+      } catch (const std::exception&) {
+        throw Failure(kUsage, fmt::format("--obstacle '{}': '{}' is not a number", text, item));
+      }
+      if (comma == std::string::npos) break;
+      at = comma + 1;
+    }
+  }
+  arm_msgs::obstacle_t o;
+  o.id = id;
+  o.name = text;
+  o.quaternion[0] = 1.0;
+  o.quaternion[1] = o.quaternion[2] = o.quaternion[3] = 0.0;
+  o.dims[0] = o.dims[1] = o.dims[2] = 0.0;
+  const std::size_t want = shape == "sphere" ? 4 : shape == "box" ? 6 : shape == "cylinder" ? 5 : 0;
+  if (want == 0 || v.size() != want) {
+    throw Failure(kUsage, fmt::format("--obstacle '{}': use sphere:x,y,z,r | box:x,y,z,sx,sy,sz | "
+                                      "cylinder:x,y,z,r,length [m, base frame]",
+                                      text));
+  }
+  for (int i = 0; i < 3; ++i) o.position[i] = v[static_cast<std::size_t>(i)];
+  o.shape = shape == "sphere" ? int{arm_msgs::obstacle_t::SHAPE_SPHERE}
+            : shape == "box"  ? int{arm_msgs::obstacle_t::SHAPE_BOX}
+                              : int{arm_msgs::obstacle_t::SHAPE_CYLINDER};
+  for (std::size_t i = 3; i < v.size(); ++i) o.dims[i - 3] = v[i];
+  return o;
+}
+
+struct GoalRequest {
+  std::vector<double> position, q;
+  std::vector<std::string> obstacles, params;
+  std::string method = "objective", tool_link;
+  double time_limit = 1.0;
+  bool plan_only = false;
+};
+
+int cmd_goal(Bus& bus, const GoalRequest& g) {
+  arm_msgs::planner_request_t m;
+  m.request_id = 1 + static_cast<std::int64_t>(arm::messages::random_session_id() % 1000000000);
+  m.method = g.method;
+  m.execute = !g.plan_only;
+  m.num_start_joints = 0;
+  if (!g.position.empty() && g.position.size() != 3)
+    throw Failure(
+        kUsage, fmt::format("goal: the position has {} values; give x,y,z [m]", g.position.size()));
+  if (g.position.empty() && g.q.empty())
+    throw Failure(kUsage, "goal: give x,y,z or --joint q1,...");
+  using R = arm_msgs::planner_request_t;
+  m.goal_kind = !g.position.empty() && !g.q.empty() ? int{R::GOAL_JOINT_AND_TASK_POSITION}
+                : !g.position.empty()               ? int{R::GOAL_TASK_POSITION}
+                                                    : int{R::GOAL_JOINT};
+  m.num_joints = static_cast<std::int32_t>(g.q.size());
+  m.q_goal = g.q;
+  for (int i = 0; i < 3; ++i) {
+    m.goal_position[i] = g.position.empty() ? 0.0 : g.position[static_cast<std::size_t>(i)];
+    m.tool_point[i] = 0.0;
+  }
+  m.goal_quaternion[0] = 1.0;
+  m.goal_quaternion[1] = m.goal_quaternion[2] = m.goal_quaternion[3] = 0.0;
+  m.tool_link = g.tool_link;
+  for (std::size_t i = 0; i < g.obstacles.size(); ++i)
+    m.obstacles.push_back(parse_obstacle(g.obstacles[i], static_cast<int>(i) + 1));
+  m.num_obstacles = static_cast<std::int32_t>(m.obstacles.size());
+  for (const auto& p : g.params) {
+    const auto eq = p.find('=');
+    if (eq == std::string::npos)
+      throw Failure(kUsage, fmt::format("--param '{}': use name=value", p));
+    m.param_names.push_back(p.substr(0, eq));
+    try {
+      m.param_values.push_back(std::stod(p.substr(eq + 1)));
+    } catch (const std::exception&) {
+      throw Failure(kUsage, fmt::format("--param '{}': the value is not a number", p));
+    }
+  }
+  m.num_params = static_cast<std::int32_t>(m.param_names.size());
+  m.time_limit = g.time_limit;
+  if (bus.prefix().empty()) bus.need_state();
+  bus.publish("PLANNER_REQUEST", m);
+  const arm_msgs::plan_status_t* answer = nullptr;
+  auto find = [&] {
+    for (const auto& s : bus.plan_statuses) {
+      if (s.request_id == m.request_id && s.request_sender_id == bus.session() &&
+          s.result != arm_msgs::plan_status_t::RESULT_IN_PROGRESS)
+        answer = &s;
+    }
+    return answer != nullptr;
+  };
+  if (!bus.wait(find, bus.timeout() + g.time_limit)) {
+    throw Failure(kSilent, fmt::format("no answer on {} within {} s: is arm-planner running on "
+                                       "this --lcm-url and --prefix?",
+                                       bus.channel("PLAN_STATUS"), bus.timeout() + g.time_limit));
+  }
+  const auto& s = *answer;
+  if (s.result != arm_msgs::plan_status_t::RESULT_SUCCESS) {
+    fmt::print("{}: request {} ({}) failed (result {}): {}\n", bus.channel("PLAN_STATUS"),
+               m.request_id, s.method, s.result, s.reason);
+    return kRefused;
+  }
+  fmt::print("{}: request {} ({}) done in {:.3g} s{}{}\n", bus.channel("PLAN_STATUS"), m.request_id,
+             s.method, s.time_spent,
+             s.executed
+                 ? fmt::format("; objective {} v{} published", s.objective_id, s.objective_version)
+                 : "; not executed (--plan-only)",
+             s.reason.empty() ? "" : "; " + s.reason);
+  return kDone;
+}
+
+int cmd_objective(Bus& bus, const std::string& file, const std::string& robot) {
+  bus.need_state();
+  const std::string name = robot.empty() ? bus.prefix() : robot;
+  arm::model::RobotDescription description;
+  try {
+    description = arm::model::load_robot(name, arm::model::robot_search_path(""));
+  } catch (const std::exception& e) {
+    throw Failure(kUsage, fmt::format("objective: {} (pass --robot when the prefix is not a "
+                                      "shipped robot's name)",
+                                      e.what()));
+  }
+  arm::planner::Objective o;
+  arm::planner::ToolSpec tool;
+  try {
+    const auto doc = arm::model::detail::load_yaml_file(file);
+    o = arm::planner::read_objective(doc, description.model,
+                                     1 + arm::messages::random_session_id() % 1000000000);
+    tool = arm::planner::read_tool(doc);
+  } catch (const std::exception& e) {
+    throw Failure(kUsage, e.what());
+  }
+  arm_msgs::task_objective_t m;
+  arm::planner::wire::objective_to_message(o, tool.link, tool.point, m);
+  bus.publish("ARM_OBJECTIVE", m);
+  if (!await_taken(
+          bus, [&] { return bus.status && bus.status->active_objective_id == o.id; },
+          fmt::format("objective {}", o.id))) {
+    return kRefused;
+  }
+  fmt::print("{}: objective {} from {} in use ({} terms, {} obstacles; active law {})\n",
+             bus.channel("CONTROLLER_STATUS"), o.id, file, o.terms.size(), o.obstacles.size(),
+             bus.status->active_law.empty() ? "none" : bus.status->active_law);
   return kDone;
 }
 
@@ -600,11 +779,35 @@ static int run_armctl(int argc, char** argv) {
   int steps = 1;
   step->add_option("n", steps, "steps (>= 1)")->check(CLI::PositiveNumber);
   auto* reset = app.add_subcommand("reset", "the plant back to its initial state");
-  std::vector<std::string> ignored;
-  auto* obstacle = app.add_subcommand("obstacle", "add or remove an obstacle (needs the planner)");
-  obstacle->add_option("args", ignored);
-  auto* goal = app.add_subcommand("goal", "send a task goal (needs the planner)");
-  goal->add_option("args", ignored);
+  GoalRequest goal_request;
+  auto* goal = app.add_subcommand(
+      "goal",
+      "a planning request to arm-planner: goal, obstacles, method (the obstacles replace "
+      "the planner's; to move the goal or add an obstacle, send the whole request again)");
+  goal->add_option("position", goal_request.position, "[m] goal x,y,z of the tool, base frame")
+      ->delimiter(',');
+  goal->add_option("--joint", goal_request.q, "[rad] a joint goal (with a position: a posture)")
+      ->delimiter(',');
+  goal->add_option("--obstacle", goal_request.obstacles,
+                   "sphere:x,y,z,r | box:x,y,z,sx,sy,sz | cylinder:x,y,z,r,length [m], repeatable");
+  goal->add_option("--method", goal_request.method, "objective | navigation")
+      ->capture_default_str();
+  goal->add_option("--param", goal_request.params, "name=value of the method, repeatable");
+  goal->add_option("--tool-link", goal_request.tool_link,
+                   "link of the tool point (default: the end effector)");
+  goal->add_option("--time-limit", goal_request.time_limit, "[s] planning budget")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  goal->add_flag("--plan-only", goal_request.plan_only, "plan and report; publish nothing");
+  auto* objective = app.add_subcommand(
+      "objective", "a task objective file (YAML) straight to the controller's ARM_OBJECTIVE");
+  std::string objective_file, objective_robot;
+  objective->add_option("file", objective_file, "objective YAML (see docs in the README)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  objective->add_option(
+      "--robot", objective_robot,
+      "robot the objective is for (default: the shipped robot named like the prefix)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -613,10 +816,6 @@ static int run_armctl(int argc, char** argv) {
     return kUsage;
   }
   if (laws->parsed()) return cmd_laws(law_filter);
-  if (obstacle->parsed() || goal->parsed()) {
-    throw Failure(kUsage, fmt::format("{}: no planner yet (issues 7 and 8); nothing was sent",
-                                      obstacle->parsed() ? "obstacle" : "goal"));
-  }
   if (validate && update)
     throw Failure(kUsage, "select: --validate and --update exclude each other");
   Bus bus(url, prefix, timeout);
@@ -635,6 +834,8 @@ static int run_armctl(int argc, char** argv) {
   if (resume->parsed()) return cmd_sim(bus, sim_control_t::ACTION_RESUME, 0);
   if (step->parsed()) return cmd_sim(bus, sim_control_t::ACTION_STEP, steps);
   if (reset->parsed()) return cmd_sim(bus, sim_control_t::ACTION_RESET, 0);
+  if (goal->parsed()) return cmd_goal(bus, goal_request);
+  if (objective->parsed()) return cmd_objective(bus, objective_file, objective_robot);
   return kUsage;
 }
 

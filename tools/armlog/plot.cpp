@@ -5,6 +5,7 @@
 #include <spawn.h>
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstring>
@@ -41,11 +42,30 @@ struct Swap {
   std::string law;
 };
 
+// Which test of the controller node made a LYAPUNOV report CERT_VIOLATED. The node runs the V'
+// test (LyapunovMonitor, whose reason starts "V' measured") before the envelope test (|e| above
+// error_bound), and names the one that fired in `reason`.
+enum class ViolationKind { kVdot = 1, kEnvelope = 2, kOther = 3 };
+
+struct Violation {
+  double t = 0.0;
+  double vdot_measured = kNaN, error_norm = kNaN, v = kNaN;
+  ViolationKind kind = ViolationKind::kOther;
+  std::string reason;
+};
+
+ViolationKind violation_kind(const arm_msgs::lyapunov_report_t& m) {
+  if (m.reason.rfind("V' ", 0) == 0) return ViolationKind::kVdot;
+  if (std::isfinite(m.error_bound) && m.error_norm > m.error_bound) return ViolationKind::kEnvelope;
+  return ViolationKind::kOther;
+}
+
 struct PrefixData {
   std::optional<std::int64_t> t0;  // [us] first state's utime
   int n = 0;
   std::vector<Row> q, tau_applied, commands, lyapunov, reference;
   std::vector<Swap> swaps;
+  std::vector<Violation> violations;  // every CERT_VIOLATED report, never decimated
   std::map<std::int64_t, std::pair<std::int64_t, std::string>> status_by_sender;  // swaps, law
   std::optional<std::vector<Row>> pending_reference;  // knots waiting for their start time
   std::int64_t last_state_seq = -1, last_state_sender = 0;
@@ -86,6 +106,46 @@ std::string gp_string(const std::string& s) {
     q += c;
   }
   return q + "\"";
+}
+
+void write_violations(const std::filesystem::path& file, const std::vector<Violation>& rows) {
+  std::ofstream f(file);
+  if (!f) throw InputError(fmt::format("cannot write '{}'", file.string()));
+  f << "# t [s], vdot_measured, error_norm, v, test (1 V', 2 envelope, 3 other)\n";
+  for (const Violation& r : rows) {
+    f << num(r.t) << ' ' << num(r.vdot_measured) << ' ' << num(r.error_norm) << ' ' << num(r.v)
+      << ' ' << static_cast<int>(r.kind) << '\n';
+  }
+}
+
+struct KindStyle {
+  ViolationKind kind;
+  const char* name;
+  const char* style;
+};
+constexpr KindStyle kKindStyles[] = {
+    {ViolationKind::kVdot, "V' test", "pt 2 ps 1.2 lc rgb \"#d62728\""},
+    {ViolationKind::kEnvelope, "envelope test", "pt 8 ps 1.2 lc rgb \"#ff00ff\""},
+    {ViolationKind::kOther, "other", "pt 6 ps 1.2 lc rgb \"#ff7f0e\""},
+};
+
+std::size_t count_kind(const std::vector<Violation>& v, ViolationKind k) {
+  return static_cast<std::size_t>(
+      std::count_if(v.begin(), v.end(), [k](const Violation& x) { return x.kind == k; }));
+}
+
+// ", <file> using 1:(<test> ? column(<col>) : 1/0) with points ... title ..." for each kind of
+// violation present: the CERT_VIOLATED reports marked at their value of the panel's quantity.
+std::string violation_series(const std::vector<Violation>& v, const std::string& file, int col) {
+  std::string out;
+  for (const KindStyle& k : kKindStyles) {
+    const std::size_t count = count_kind(v, k.kind);
+    if (count == 0) continue;
+    out += fmt::format(", {} using 1:(column(5) == {} ? column({}) : 1/0) with points {} title {}",
+                       file, static_cast<int>(k.kind), col, k.style,
+                       gp_string(fmt::format("CERT_VIOLATED, {} ({})", k.name, count)));
+  }
+  return out;
 }
 
 bool all_positive(const std::vector<Row>& rows, std::size_t col) {
@@ -169,9 +229,14 @@ int run_plot(const PlotOptions& o, std::ostream& out, std::ostream& err) {
           const auto m = messages::decode<arm_msgs::lyapunov_report_t>(e.data.data(), size);
           if (!m) return true;
           PrefixData& d = data[prefix];
-          d.lyapunov.push_back(
-              {seconds(d, m->utime),
-               {m->v, m->vdot_measured, m->vdot_predicted, m->error_norm, m->error_bound}});
+          const double t = seconds(d, m->utime);
+          d.lyapunov.push_back({t,
+                                {m->v, m->vdot_measured, m->vdot_predicted, m->error_norm,
+                                 m->error_bound, static_cast<double>(m->status)}});
+          if (m->status == arm_msgs::lyapunov_report_t::CERT_VIOLATED) {
+            d.violations.push_back(
+                {t, m->vdot_measured, m->error_norm, m->v, violation_kind(*m), m->reason});
+          }
         } else if (type == "controller_status_t") {
           const auto m = messages::decode<arm_msgs::controller_status_t>(e.data.data(), size);
           if (!m) return true;
@@ -219,7 +284,7 @@ int run_plot(const PlotOptions& o, std::ostream& out, std::ostream& err) {
   std::filesystem::create_directories(work, ec);
   if (ec) throw InputError(fmt::format("cannot create '{}': {}", work.string(), ec.message()));
 
-  std::vector<std::string> written;
+  std::vector<std::string> written, summaries;
   for (const std::string& p : prefixes) {
     PrefixData& d = data[p];
     const std::string name = prefixes.size() > 1 ? safe_name(p) + "_" : "";
@@ -233,6 +298,7 @@ int run_plot(const PlotOptions& o, std::ostream& out, std::ostream& err) {
     write_rows(file("command.dat"), d.commands, o.max_points);
     write_rows(file("lyapunov.dat"), d.lyapunov, o.max_points);
     write_rows(file("reference.dat"), d.reference, o.max_points);
+    write_violations(file("violations.dat"), d.violations);
 
     std::string gp;
     gp += "set terminal pngcairo size 1200,900 noenhanced font \"sans,10\"\n";
@@ -248,6 +314,19 @@ int run_plot(const PlotOptions& o, std::ostream& out, std::ostream& err) {
           "\"sans,9\"\n",
           gp_string("-> " + s.law), num(s.t));
     }
+    if (!d.violations.empty()) {
+      // The first CERT_VIOLATED report: a dotted black line on every figure; the reports
+      // themselves are points on the error and V' panels.
+      gp += fmt::format(
+          "set arrow from first {0}, graph 0 to first {0}, graph 1 nohead lc rgb \"#000000\" dt 3 "
+          "lw 1.5\n",
+          num(d.violations.front().t));
+      gp += fmt::format(
+          "set label {} at first {}, graph 0.90 left offset 0.4,0 tc rgb \"#000000\" font "
+          "\"sans,9\"\n",
+          gp_string("first CERT_VIOLATED"), num(d.violations.front().t));
+    }
+    const std::string violations_file = gp_string(file("violations.dat"));
     const int n = d.n;
     const std::string title = p.empty() ? "" : p + ": ";
     // joint error: |e| from LYAPUNOV, then q(t) (and the reference) per joint
@@ -262,8 +341,8 @@ int run_plot(const PlotOptions& o, std::ostream& out, std::ostream& err) {
       // leaves NaN rows out.
       gp += fmt::format(
           "plot {0} using 1:5 with lines lw 1.5 title \"error_norm\", {0} using 1:6 with lines "
-          "dt 2 lw 1.5 lc rgb \"#444444\" title \"envelope (error_bound)\"\n",
-          gp_string(file("lyapunov.dat")));
+          "dt 2 lw 1.5 lc rgb \"#444444\" title \"envelope (error_bound)\"{1}\n",
+          gp_string(file("lyapunov.dat")), violation_series(d.violations, violations_file, 3));
       gp += "unset logscale y\n";
     }
     gp += "set ylabel \"q [rad]\"\nset offsets 0, 0, graph 0.05, graph 0.05\n";
@@ -311,14 +390,30 @@ int run_plot(const PlotOptions& o, std::ostream& out, std::ostream& err) {
       gp += "unset logscale y\nset ylabel \"dV/dt [V/s]\"\n";
       gp += fmt::format(
           "plot {0} using 1:3 with lines lw 1.5 title \"V' measured\", {0} using 1:4 with lines "
-          "dt 2 lw 1.5 title \"V' predicted\"\n",
-          gp_string(file("lyapunov.dat")));
+          "dt 2 lw 1.5 title \"V' predicted\"{1}\n",
+          gp_string(file("lyapunov.dat")), violation_series(d.violations, violations_file, 2));
       gp += "unset multiplot\n";
       written.push_back(png("lyapunov"));
     } else {
       fmt::print(err, "armlog plot: no {}/LYAPUNOV in the log: no lyapunov figure\n", p);
     }
     gp += "unset arrow\nunset label\n";
+    if (have_lyap) {
+      std::string line =
+          fmt::format("{}: {} of {} LYAPUNOV reports CERT_VIOLATED", p.empty() ? "(no prefix)" : p,
+                      d.violations.size(), d.lyapunov.size());
+      if (!d.violations.empty()) {
+        std::string kinds;
+        for (const KindStyle& k : kKindStyles) {
+          const std::size_t count = count_kind(d.violations, k.kind);
+          if (count == 0) continue;
+          kinds += fmt::format("{}{} {}", kinds.empty() ? "" : ", ", k.name, count);
+        }
+        line += fmt::format(" ({}), first at t = {:.6g} s: {}", kinds, d.violations.front().t,
+                            d.violations.front().reason);
+      }
+      summaries.push_back(line);
+    }
     const std::string script = file("plot.gp");
     std::ofstream f(script);
     f << gp;
@@ -330,6 +425,7 @@ int run_plot(const PlotOptions& o, std::ostream& out, std::ostream& err) {
       return kExitInput;
     }
   }
+  for (const std::string& s : summaries) fmt::print(out, "{}\n", s);
   for (const std::string& w : written) fmt::print(out, "{}\n", w);
   return report_damage(r, o.skip_damaged, err);
 }

@@ -8,6 +8,7 @@
 
 #include "arm/controller/registry.hpp"
 #include "arm/model/yaml_reading.hpp"
+#include "arm/planner/objective_file.hpp"
 
 namespace arm::launch {
 
@@ -156,11 +157,19 @@ void check_time(const YamlAt& at, double t, double duration) {
 int Expectations::count() const {
   return (final_error_below ? 1 : 0) + (final_speed_below ? 1 : 0) + (peak_torque_below ? 1 : 0) +
          (peak_torque_above ? 1 : 0) + (final_error_above ? 1 : 0) + (max_refusals ? 1 : 0) +
-         (swaps ? 1 : 0) + (lyapunov_non_increasing ? 1 : 0) + (certified ? 1 : 0) + 1;
+         (swaps ? 1 : 0) + (lyapunov_non_increasing ? 1 : 0) + (certified ? 1 : 0) +
+         (final_goal_error_below ? 1 : 0) + (stalls ? 1 : 0) + 1;
 }
 
 const std::string& Scenario::channel_prefix() const {
   return prefix.empty() ? robot_description.model.name : prefix;
+}
+
+std::shared_ptr<const planner::Objective> Scenario::final_objective() const {
+  for (std::size_t i = events.size(); i-- > 0;) {
+    if (events[i].kind == ScenarioEvent::Kind::kObjective) return events[i].objective;
+  }
+  return nullptr;
 }
 
 std::vector<double> Scenario::final_set_point() const {
@@ -201,7 +210,7 @@ Scenario load_scenario(const std::string& file, const std::string& robots_dir,
       }
     }
     doc.only_keys({"name", "description", "seed", "robot", "prefix", "clock", "duration",
-                   "initial_q", "plant", "controller", "events", "expect"});
+                   "initial_q", "plant", "controller", "planner", "events", "expect"});
     Scenario s;
     s.file = file;
     s.name =
@@ -266,8 +275,8 @@ Scenario load_scenario(const std::string& file, const std::string& robots_dir,
 
     if (doc.has("controller")) {
       const YamlAt c = doc.child("controller");
-      c.only_keys(
-          {"law", "gains", "state_timeout", "max_torque_jump", "status_period", "set_point"});
+      c.only_keys({"law", "gains", "state_timeout", "max_torque_jump", "status_period", "set_point",
+                   "stall"});
       if (c.has("law")) s.controller.law = c.child("law").text();
       if (c.has("gains") && s.controller.law.empty()) {
         fail(c.child("gains"), "gains need a law (controller.law)");
@@ -289,6 +298,44 @@ Scenario load_scenario(const std::string& file, const std::string& robots_dir,
       if (c.has("status_period")) s.controller.status_period = positive(c.child("status_period"));
       if (c.has("set_point"))
         s.controller.set_point = joint_vector(c.child("set_point"), dof, robot_name);
+      if (c.has("stall")) {
+        const YamlAt st = c.child("stall");
+        st.only_keys({"velocity", "gradient", "task_gradient", "sigma", "goal_tolerance", "dwell"});
+        controller::StallOptions o;
+        o.velocity_threshold =
+            st.has("velocity") ? positive(st.child("velocity")) : o.velocity_threshold;
+        o.gradient_threshold =
+            st.has("gradient") ? positive(st.child("gradient")) : o.gradient_threshold;
+        o.task_gradient_threshold = st.has("task_gradient") ? positive(st.child("task_gradient"))
+                                                            : o.task_gradient_threshold;
+        o.sigma_threshold = st.has("sigma") ? positive(st.child("sigma")) : o.sigma_threshold;
+        o.goal_tolerance =
+            st.has("goal_tolerance") ? positive(st.child("goal_tolerance")) : o.goal_tolerance;
+        o.dwell_time = st.has("dwell") ? positive(st.child("dwell")) : o.dwell_time;
+        s.controller.stall = o;
+      }
+    }
+
+    if (doc.has("planner")) {
+      const YamlAt pl = doc.child("planner");
+      pl.only_keys({"law", "gains", "tracking_law", "tracking_gains", "acceleration_limit",
+                    "resend_period"});
+      if (pl.has("law")) s.planner.law = pl.child("law").text();
+      const YamlAt law = pl.has("law") ? pl.child("law") : pl;
+      if (pl.has("gains")) s.planner.gains = read_gains(pl.child("gains"), s.planner.law, dof);
+      check_law(law, pl.has("gains") ? pl.child("gains") : law, s.planner.law, s.planner.gains,
+                s.robot_description, s.plant.dt);
+      if (pl.has("tracking_law")) s.planner.tracking_law = pl.child("tracking_law").text();
+      const YamlAt tlaw = pl.has("tracking_law") ? pl.child("tracking_law") : pl;
+      if (pl.has("tracking_gains"))
+        s.planner.tracking_gains =
+            read_gains(pl.child("tracking_gains"), s.planner.tracking_law, dof);
+      check_law(tlaw, pl.has("tracking_gains") ? pl.child("tracking_gains") : tlaw,
+                s.planner.tracking_law, s.planner.tracking_gains, s.robot_description, s.plant.dt);
+      if (pl.has("acceleration_limit"))
+        s.planner.acceleration_limit = positive(pl.child("acceleration_limit"));
+      if (pl.has("resend_period"))
+        s.planner.resend_period = non_negative(pl.child("resend_period"));
     }
 
     if (doc.has("events")) {
@@ -296,14 +343,14 @@ Scenario load_scenario(const std::string& file, const std::string& robots_dir,
       const std::size_t n = events.sequence_size();
       for (std::size_t i = 0; i < n; ++i) {
         const YamlAt e = events.at(i);
-        e.only_keys({"at", "select", "set_point"});
+        e.only_keys({"at", "select", "set_point", "objective"});
         ScenarioEvent ev;
         ev.key = e.key;
         const YamlAt at = e.child("at");
         ev.at = non_negative(at);
         check_time(at, ev.at, s.duration);
-        if (e.has("select") == e.has("set_point")) {
-          fail(e, "an event has exactly one of 'select' and 'set_point'");
+        if (int{e.has("select")} + int{e.has("set_point")} + int{e.has("objective")} != 1) {
+          fail(e, "an event has exactly one of 'select', 'set_point' and 'objective'");
         }
         if (e.has("select")) {
           const YamlAt sel = e.child("select");
@@ -318,6 +365,11 @@ Scenario load_scenario(const std::string& file, const std::string& robots_dir,
           const YamlAt gains = sel.has("gains") ? sel.child("gains") : law;
           if (sel.has("gains")) ev.gains = read_gains(gains, ev.law, dof);
           check_law(law, gains, ev.law, ev.gains, s.robot_description, s.plant.dt);
+        } else if (e.has("objective")) {
+          ev.kind = ScenarioEvent::Kind::kObjective;
+          // ids 1, 2, ... by position in the file: unique within the controller's session
+          ev.objective = std::make_shared<const planner::Objective>(planner::read_objective(
+              e.child("objective"), s.robot_description.model, static_cast<std::int64_t>(i) + 1));
         } else {
           ev.kind = ScenarioEvent::Kind::kSetPoint;
           ev.set_point = joint_vector(e.child("set_point"), dof, robot_name);
@@ -332,7 +384,7 @@ Scenario load_scenario(const std::string& file, const std::string& robots_dir,
       const YamlAt x = doc.child("expect");
       x.only_keys({"final_error_below", "final_error_above", "final_speed_below",
                    "peak_torque_below", "peak_torque_above", "max_refusals", "swaps", "swap_window",
-                   "lyapunov_non_increasing", "certified"});
+                   "lyapunov_non_increasing", "certified", "final_goal_error_below", "stalls"});
       Expectations& e = s.expect;
       const bool need_set_point = x.has("final_error_below") || x.has("final_error_above");
       if (x.has("final_error_below")) e.final_error_below = positive(x.child("final_error_below"));
@@ -379,6 +431,23 @@ Scenario load_scenario(const std::string& file, const std::string& robots_dir,
             read_window(x.child("lyapunov_non_increasing"), s.duration, true);
       }
       if (x.has("certified")) e.certified = read_window(x.child("certified"), s.duration, false);
+      if (x.has("final_goal_error_below")) {
+        const YamlAt g = x.child("final_goal_error_below");
+        e.final_goal_error_below = positive(g);
+        if (!s.final_objective() || s.final_objective()->goal_kind == planner::GoalKind::kNone)
+          fail(g, "needs an objective event with a goal to measure the error against");
+      }
+      if (x.has("stalls")) {
+        const YamlAt st = x.child("stalls");
+        std::vector<std::string> reasons;
+        for (std::size_t i = 0; i < st.sequence_size(); ++i) {
+          const std::string r = st.at(i).text();
+          if (r != "local_minimum" && r != "singularity" && r != "no_progress")
+            fail(st.at(i), fmt::format("'{}' is not local_minimum, singularity or no_progress", r));
+          reasons.push_back(r);
+        }
+        e.stalls = reasons;
+      }
     }
     return s;
   } catch (const model::ModelError& e) {

@@ -19,6 +19,7 @@
 #include <Eigen/Geometry>
 #include <limits>
 #include <map>
+#include <memory>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -26,6 +27,7 @@
 
 #include "arm/model/data.hpp"
 #include "arm/model/model.hpp"
+#include "arm/planner/objective.hpp"
 
 namespace arm::controller {
 
@@ -104,12 +106,16 @@ struct TaskReference {
 };
 
 /// The reference: a set point (qd, qdd empty or zero) or a point of a joint-space trajectory;
-/// task-space laws use `task` when given, else map the joint reference through g(q).
+/// task-space laws use `task` when given, else map the joint reference through g(q). The
+/// task-encoding laws (sec. 4) follow `objective` instead and ignore q, qd, qdd.
 struct Reference {
   Eigen::VectorXd q;    ///< [rad]
   Eigen::VectorXd qd;   ///< [rad/s]; empty means zero
   Eigen::VectorXd qdd;  ///< [rad/s^2]; empty means zero
   std::optional<TaskReference> task;
+  /// The task objective eps~(q) (validated for this robot); null: none received. Shared, so a
+  /// law can tell a new objective from the one it holds by the pointer.
+  std::shared_ptr<const planner::Objective> objective;
 };
 
 /// The law's Lyapunov function at a state, as the law's own model evaluates it.
@@ -170,6 +176,12 @@ class ControlLaw {
   /// True if compute() depends on more than (state, reference, parameters): then activate()
   /// sets that memory from the state, and re-activating restarts the law.
   [[nodiscard]] virtual bool has_memory() const { return false; }
+  /// Task-encoding laws: the objective evaluated at the state of the last compute() (value,
+  /// gradients, Dg, goal error), for the node's stall detection; nullptr for every other law or
+  /// before the first compute() with an objective.
+  [[nodiscard]] virtual const planner::ObjectiveData* objective_evaluation() const {
+    return nullptr;
+  }
 
   ConfigureResult configure(const ControlContext& context, const ParameterValues& values);
   void activate(const JointState& state, const Reference& reference);

@@ -24,6 +24,14 @@ Eigen::Isometry3d end_effector_pose(const Model& model, Data& data, const Eigen:
 const Eigen::MatrixXd& end_effector_jacobian(const Model& model, Data& data,
                                              const Eigen::VectorXd& q);
 
+/// Position Jacobian of a point fixed to a body: the 3 x dof matrix that maps q' to the
+/// velocity [m/s] (base-frame axes) of the point `offset_in_body` [m] (body frame) on body
+/// `body` (-1 = the fixed base: all zeros). Reads data.world_T_body, so call
+/// forward_kinematics first; allocates nothing. Throws ModelError if `out` is not 3 x dof or
+/// `body` is out of range.
+void point_jacobian(const Model& model, const Data& data, int body,
+                    const Eigen::Vector3d& offset_in_body, Eigen::Ref<Eigen::MatrixXd> out);
+
 /// J'(q, q') q': the end-effector acceleration at q'' = 0 (linear [m/s^2], angular
 /// [rad/s^2], base-frame axes), so that a_ee = J q'' + J' q'.
 Vector6d jacobian_dot_times_velocity(const Model& model, Data& data, const Eigen::VectorXd& q,

@@ -11,13 +11,16 @@
 #pragma once
 
 #include <filesystem>
+#include <memory>
 #include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "arm/controller/control_law.hpp"
+#include "arm/controller/stall_detector.hpp"
 #include "arm/model/loaders.hpp"
+#include "arm/planner/objective.hpp"
 #include "arm/plant/plant_options.hpp"
 
 namespace arm::launch {
@@ -29,26 +32,41 @@ class ScenarioError : public std::runtime_error {
 
 enum class Clock { kLockstep, kRealtime };
 
-/// A timed event of the script: at `at` seconds of state time, select a law, or change the set
-/// point. The controller applies them itself (so lockstep runs repeat bit for bit).
+/// A timed event of the script: at `at` seconds of state time, select a law, change the set
+/// point, or give the task-encoding laws a new objective (planner/io/objective_file.hpp has the
+/// format). The controller applies them itself (so lockstep runs repeat bit for bit).
 struct ScenarioEvent {
-  enum class Kind { kSelect, kSetPoint };
+  enum class Kind { kSelect, kSetPoint, kObjective };
   Kind kind = Kind::kSelect;
   double at = 0.0;  ///< [s] state time (sim time)
   std::string law;  ///< kSelect: registry name
   controller::ParameterValues gains;
-  std::vector<double> set_point;  ///< kSetPoint: [rad], one per joint
-  std::string key;                ///< "events[2]", for messages
+  std::vector<double> set_point;                        ///< kSetPoint: [rad], one per joint
+  std::shared_ptr<const planner::Objective> objective;  ///< kObjective, validated on the robot
+  std::string key;                                      ///< "events[2]", for messages
 };
 
 /// The `controller:` section. Absent values keep the controller's defaults.
 struct ControllerSection {
   std::string law;  ///< "" = none (answer unarmed)
   controller::ParameterValues gains;
-  std::optional<double> state_timeout;    ///< [s]
-  std::optional<double> max_torque_jump;  ///< [N m]
-  std::optional<double> status_period;    ///< [s]
-  std::vector<double> set_point;          ///< [rad]; empty = the first state's q
+  std::optional<double> state_timeout;            ///< [s]
+  std::optional<double> max_torque_jump;          ///< [N m]
+  std::optional<double> status_period;            ///< [s]
+  std::vector<double> set_point;                  ///< [rad]; empty = the first state's q
+  std::optional<controller::StallOptions> stall;  ///< `stall:` thresholds (sec. 4.2.2)
+};
+
+/// The `planner:` section (arm-planner): the law an executed objective request selects and its
+/// gains, the law and gains for an executed OMPL plan, its trajectories' acceleration limit, the
+/// objective's re-send period. Absent values keep the planner's defaults.
+struct PlannerSection {
+  std::string law = "gradient";
+  controller::ParameterValues gains;
+  std::string tracking_law = "computed_torque";  ///< selected for an executed OMPL plan
+  controller::ParameterValues tracking_gains;
+  std::optional<double> acceleration_limit;  ///< [rad/s^2] of OMPL trajectories
+  std::optional<double> resend_period;       ///< [s]
 };
 
 /// One expected law change, seen in the commands: the first command of `law` answers a state
@@ -80,6 +98,11 @@ struct Expectations {
   double swap_window = 0.0;
   std::optional<Window> lyapunov_non_increasing;
   std::optional<Window> certified;  ///< every LYAPUNOV report in the window is CERT_CERTIFIED
+  /// [m | rad] the last objective's goal error at the last state (task goals: |y - y_d|)
+  std::optional<double> final_goal_error_below;
+  /// exactly these stall events, in order, by reason ("local_minimum", "singularity",
+  /// "no_progress")
+  std::optional<std::vector<std::string>> stalls;
   [[nodiscard]] int count() const;
 };
 
@@ -97,6 +120,7 @@ struct Scenario {
   bool has_plant_section = false;
   plant::PlantOptions plant;
   ControllerSection controller;
+  PlannerSection planner;
   std::vector<ScenarioEvent> events;  ///< in time order (stable)
   Expectations expect;
 
@@ -105,6 +129,8 @@ struct Scenario {
   /// The set point in force at the end: the last set_point event, else controller.set_point,
   /// else initial_q (empty if none of them is given).
   [[nodiscard]] std::vector<double> final_set_point() const;
+  /// The objective in force at the end (the last objective event), or null.
+  [[nodiscard]] std::shared_ptr<const planner::Objective> final_objective() const;
 };
 
 /// Loads and validates a scenario. `robots_dir` is searched first for a shipped robot name (see

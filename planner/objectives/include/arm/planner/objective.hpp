@@ -46,10 +46,17 @@ struct ArmPoint {
 /// Spheres that cover every body's collision shapes (spheres: one; cylinders and boxes: spheres
 /// spaced at most `spacing` apart along the longest axis, radius covering the cross-section),
 /// so that a clearance from these spheres is a clearance from the link shapes. Bodies without
-/// shapes get one point of radius 0 at their origin.
+/// shapes get one point of radius 0 at their origin. The base's shapes are not covered (they do
+/// not move, so no potential on them changes with q). Throws ObjectiveError unless spacing > 0.
 std::vector<ArmPoint> control_points(const model::Model& model, double spacing = 0.05);
 
-enum class GoalKind { kNone = 0, kJoint = 1, kTaskPosition = 2, kTaskPose = 3, kJointAndTaskPosition = 4 };
+enum class GoalKind {
+  kNone = 0,
+  kJoint = 1,
+  kTaskPosition = 2,
+  kTaskPose = 3,
+  kJointAndTaskPosition = 4
+};
 enum class Space { kTask = 1, kJoint = 2 };
 
 /// Term kinds: the codes of objective_term_t.TERM_*, with the same formulas and params layout
@@ -66,6 +73,10 @@ enum class TermKind {
   kJointLimit = 7,         ///< barrier on the joint range
 };
 
+/// The kind's name as in messages ("endpoint_quadratic", "obstacle_firas", ...); "unknown"
+/// for a value outside the enum.
+const char* term_kind_name(TermKind kind);
+
 struct Term {
   TermKind kind = TermKind::kEndpointQuadratic;
   Space space = Space::kTask;
@@ -79,8 +90,8 @@ struct Objective {
   std::int64_t id = 0;
   int version = 0;
   GoalKind goal_kind = GoalKind::kNone;
-  Eigen::VectorXd q_goal;                                     ///< [rad], dof entries for joint goals
-  Eigen::Vector3d goal_position = Eigen::Vector3d::Zero();    ///< [m] y_d, base frame
+  Eigen::VectorXd q_goal;                                   ///< [rad], dof entries for joint goals
+  Eigen::Vector3d goal_position = Eigen::Vector3d::Zero();  ///< [m] y_d, base frame
   Eigen::Quaterniond goal_orientation = Eigen::Quaterniond::Identity();
   ArmPoint tool;  ///< the tool point y = g(q); build with tool_point()
   std::vector<Obstacle> obstacles;
@@ -99,12 +110,13 @@ ArmPoint tool_point(const model::Model& model, const std::string& frame,
 void validate(const Objective& objective, const model::Model& model);
 
 /// The workspace of evaluate(). Construct once per (model, objective); evaluate allocates
-/// nothing after that.
+/// nothing after that. The constructor calls validate() (so it throws ObjectiveError for an
+/// objective that cannot be evaluated) and resolves obstacle ids once.
 struct ObjectiveData {
   ObjectiveData(const model::Model& model, const Objective& objective);
 
-  double value = 0.0;         ///< eps~(q) [J]
-  Eigen::VectorXd gradient;   ///< D_q eps~(q)^T [J/rad], dof entries
+  double value = 0.0;        ///< eps~(q) [J]
+  Eigen::VectorXd gradient;  ///< D_q eps~(q)^T [J/rad], dof entries
   /// D_y eps at the tool point from the terms that act on it [J/m]; NaN when no term does.
   Eigen::Vector3d task_gradient;
   Eigen::Vector3d tool_position;  ///< y = g(q) [m], base frame
@@ -117,8 +129,19 @@ struct ObjectiveData {
 
   // Scratch (implementation detail).
   model::Data model_data;
-  std::vector<ArmPoint> points;  ///< tool point first, then control_points(model)
-  Eigen::MatrixXd point_jacobian;
+  /// The tool point first, then control_points(model) if the objective has obstacles.
+  std::vector<ArmPoint> points;
+  Eigen::MatrixXd point_jacobian;  ///< 3 x dof scratch (the tool point's, before the copy)
+  std::vector<Eigen::Vector3d> point_position;  ///< [m] base frame, per point
+  /// surface_distance of point p to obstacle o at index p * obstacles + o (centre distances,
+  /// not yet minus the point's radius).
+  std::vector<SurfaceDistance> distance;
+  /// Per term: the obstacle index its id selects, -1 = all (obstacle terms only).
+  std::vector<int> term_obstacle;
+  /// Per body: summed force [N] of the point terms on its points and their moment about the
+  /// base origin [N m], base frame; then (after the backward pass) summed over the subtree.
+  std::vector<Eigen::Vector3d> body_force;
+  std::vector<Eigen::Vector3d> body_moment;
 };
 
 /// Evaluates eps~(q) and its gradient; fills and returns `data.value`. q must have dof finite
@@ -126,18 +149,31 @@ struct ObjectiveData {
 double evaluate(const model::Model& model, const Objective& objective, ObjectiveData& data,
                 const Eigen::VectorXd& q);
 
+/// The terms that act on the tool point (every kind but joint-space quadratic and joint-limit
+/// terms; obstacle terms on the tool point only) evaluated with the tool point at y, without an
+/// arm: returns their summed value [J] and sets `gradient` to D_y [J/m]. For planners and
+/// tests (a point in a sphere world). Allocates nothing; the objective must have passed
+/// validate() (obstacle ids are looked up by a linear scan).
+double evaluate_point(const Objective& objective, const Eigen::Vector3d& y,
+                      Eigen::Vector3d& gradient);
+
 /// Rimon-Koditschek navigation function guarantee: true if the objective's obstacles, as
-/// spheres of bounding_radius(), form a valid sphere world for the TERM_NAVIGATION term (every
-/// obstacle inside the workspace sphere, obstacles pairwise disjoint, the goal in the free
-/// space) and kappa is at least the sufficient bound the implementation computes; otherwise false
-/// with the reason. The guarantee is for the tool point as a point in task space; composed with
-/// the arm's kinematics it also needs Dg(q) of full rank along the way, which no sphere-world
-/// check can promise.
+/// spheres of bounding_radius(), form a valid sphere world for the (first) TERM_NAVIGATION term
+/// (every obstacle inside the workspace sphere, obstacles pairwise disjoint, the goal in the
+/// free space), kappa is at least the sufficient value computed here, and no other term with a
+/// weight > 0 is summed with it; otherwise false with the reason. kappa_sufficient is
+/// NUMERICAL (Rimon and Koditschek prove one exists but give no closed form to check): the
+/// smallest kappa in 1, 2, 4, ..., 1024 for which descent from a dense set of free starts finds
+/// no local minimum other than the goal (navigation.cpp); a search, not a proof. Takes ~20 ms.
+/// The guarantee is for the tool point as a point in task space; composed with the arm's
+/// kinematics it also needs Dg(q) of full rank along the way, which no sphere-world check can
+/// promise.
 struct NavigationCheck {
   bool guaranteed = false;
   std::string reason;
-  double kappa = 0.0;            ///< the term's kappa
-  double kappa_sufficient = 0.0; ///< a kappa above which the guarantee holds (NaN if none)
+  double kappa = 0.0;  ///< the term's kappa
+  /// The numerical sufficient kappa; NaN if none was found or the world is not a sphere world.
+  double kappa_sufficient = 0.0;
 };
 NavigationCheck check_navigation(const Objective& objective, const model::Model& model);
 

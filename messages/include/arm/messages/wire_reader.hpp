@@ -1,0 +1,71 @@
+// A bounds-checked cursor over an LCM-encoded buffer, for checking a received message's array
+// counts against its size before lcm-gen's decode() runs (decode resizes vectors to the received
+// count before it finds the buffer short, so a short message claiming 10^8 elements would
+// allocate gigabytes). LCM encodes big-endian; a string is an int32 length (including the NUL)
+// followed by that many bytes. Header-only, no LCM.
+#pragma once
+
+#include <fmt/format.h>
+
+#include <cstdint>
+#include <cstring>
+#include <optional>
+#include <string>
+
+namespace arm::messages::wire {
+
+struct Reader {
+  const unsigned char* b;
+  int size;
+  int pos = 0;
+
+  [[nodiscard]] int left() const { return size - pos; }
+  bool i32(std::int32_t& out) {
+    if (left() < 4) return false;
+    const unsigned char* p = b + pos;
+    const std::uint32_t u = (std::uint32_t{p[0]} << 24) | (std::uint32_t{p[1]} << 16) |
+                            (std::uint32_t{p[2]} << 8) | std::uint32_t{p[3]};
+    std::memcpy(&out, &u, sizeof out);
+    pos += 4;
+    return true;
+  }
+  bool skip(int n) {
+    if (n < 0 || left() < n) return false;
+    pos += n;
+    return true;
+  }
+  bool string() {
+    std::int32_t len = 0;
+    if (!i32(len)) return false;
+    return len >= 1 && skip(len);
+  }
+};
+
+/// Reads the 8-byte type fingerprint; why it is not `expected`, or nullopt.
+inline std::optional<std::string> fingerprint(Reader& r, std::int64_t expected) {
+  if (r.size < 8)
+    return fmt::format("{} bytes is shorter than the 8-byte type fingerprint", r.size);
+  std::int32_t hi = 0, lo = 0;
+  r.i32(hi);
+  r.i32(lo);
+  const std::uint64_t got =
+      (std::uint64_t{static_cast<std::uint32_t>(hi)} << 32) | static_cast<std::uint32_t>(lo);
+  if (got != static_cast<std::uint64_t>(expected)) {
+    return fmt::format("type fingerprint {:#018x} is not the expected {:#018x}", got,
+                       static_cast<std::uint64_t>(expected));
+  }
+  return std::nullopt;
+}
+
+/// `count` elements of at least `min_bytes` each must fit in what is left.
+inline std::optional<std::string> fits(const std::string& field, std::int32_t count,
+                                       std::int64_t min_bytes, const Reader& r) {
+  if (count < 0) return fmt::format("{} is {} (negative)", field, count);
+  if (std::int64_t{count} * min_bytes > r.left()) {
+    return fmt::format("{} is {}, which needs at least {} bytes, but only {} follow", field, count,
+                       std::int64_t{count} * min_bytes, r.left());
+  }
+  return std::nullopt;
+}
+
+}  // namespace arm::messages::wire

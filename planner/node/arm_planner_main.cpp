@@ -1,0 +1,130 @@
+// arm-planner: answers planning requests on the LCM bus. Parses the command line, loads the
+// robot, opens LCM and runs PlannerNode until SIGINT/SIGTERM.
+//   arm-planner --robot panda --gain kd=5
+#include <fmt/format.h>
+
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <lcm/lcm-cpp.hpp>
+#include <memory>
+#include <optional>
+
+#include "arm/launch/scenario.hpp"
+#include "arm/messages/node_support.hpp"
+#include "arm/model/loaders.hpp"
+#include "planner_node.hpp"
+#include "scenario_nodes.hpp"
+
+static int run_planner(int argc, char** argv) {
+  CLI::App app{
+      "The planner: answers <prefix>/PLANNER_REQUEST with <prefix>/PLAN_STATUS; an executed "
+      "request publishes its task objective on <prefix>/ARM_OBJECTIVE and selects the gradient "
+      "law on <prefix>/CONTROLLER_SELECT."};
+  std::string robot, robots_dir, lcm_url, scenario;
+  std::vector<std::string> gains, tracking_gains;
+  arm::planner::PlannerNodeOptions opt;
+  bool quiet = false;
+  app.add_option("--robot", robot, "shipped robot name (launch/robots) or a robot .yaml file");
+  app.add_option("--scenario", scenario,
+                 "scenario file: robot, prefix and the planner: section (law, gains, re-send "
+                 "period); options given here win");
+  app.add_option("--robots-dir", robots_dir, "extra directory to search for robot files");
+  app.add_option("--lcm-url", lcm_url, "LCM URL (default: LCM_DEFAULT_URL or LCM's default)");
+  app.add_option("--prefix", opt.prefix, "channel prefix (default: the robot's name)");
+  app.add_option("--gradient-law", opt.gradient_law, "law selected for an executed objective")
+      ->capture_default_str();
+  app.add_option("--gain", gains, "its gains, name=value, repeatable (kd=5, kd[6]=1)");
+  app.add_option("--tracking-law", opt.tracking_law, "law selected for an executed OMPL plan")
+      ->capture_default_str();
+  app.add_option("--tracking-gain", tracking_gains, "its gains, name=value, repeatable");
+  app.add_option("--acceleration-limit", opt.acceleration_limit,
+                 "[rad/s^2] joint acceleration limit of OMPL trajectories (0 = 5, assumed)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--resend-period", opt.resend_period,
+                 "[s] state time between re-sends of the objective in force (0 = never)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--sender-id", opt.sender_id, "session id (> 0); default random")
+      ->check(CLI::PositiveNumber);
+  app.add_flag("--quiet", quiet, "no request and refusal lines on stderr");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() == 0) return app.exit(e);
+    fmt::print(stderr, "arm-planner: error: {} (arm-planner --help shows the options)\n", e.what());
+    return 2;
+  }
+  if (robot.empty() && scenario.empty()) {
+    fmt::print(stderr,
+               "arm-planner: error: --robot is required (or a --scenario with a robot: key)\n");
+    return 2;
+  }
+  std::optional<arm::launch::Scenario> loaded;
+  if (!scenario.empty()) {
+    try {
+      loaded = arm::launch::load_scenario(scenario, robots_dir, robot);
+    } catch (const std::exception& e) {
+      fmt::print(stderr, "arm-planner: error: {}\n", e.what());
+      return 2;
+    }
+    const auto given = [&](const char* name) { return app.count(name) > 0; };
+    const arm::planner::PlannerNodeOptions from_file = arm::launch::planner_options(*loaded);
+    if (!given("--prefix")) opt.prefix = from_file.prefix;
+    if (!given("--gradient-law")) opt.gradient_law = from_file.gradient_law;
+    if (!given("--gain")) opt.gradient_gains = from_file.gradient_gains;
+    if (!given("--resend-period")) opt.resend_period = from_file.resend_period;
+    if (!given("--tracking-law")) opt.tracking_law = from_file.tracking_law;
+    if (!given("--tracking-gain")) opt.tracking_gains = from_file.tracking_gains;
+    if (!given("--acceleration-limit")) opt.acceleration_limit = from_file.acceleration_limit;
+  }
+  for (const auto& g : gains) {
+    if (const std::string bad = arm::launch::parse_gain(g, opt.gradient_gains); !bad.empty()) {
+      fmt::print(stderr, "arm-planner: error: --{}\n", bad);
+      return 2;
+    }
+  }
+  for (const auto& g : tracking_gains) {
+    if (const std::string bad = arm::launch::parse_gain(g, opt.tracking_gains); !bad.empty()) {
+      fmt::print(stderr, "arm-planner: error: --tracking-{}\n", bad);
+      return 2;
+    }
+  }
+  opt.log = !quiet;
+  arm::messages::install_stop_handler(nullptr, nullptr);
+  arm::model::RobotDescription description;
+  try {
+    description = loaded && robot.empty()
+                      ? loaded->robot_description
+                      : arm::model::load_robot(robot, arm::model::robot_search_path(robots_dir));
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "arm-planner: error: {}\n", e.what());
+    return 2;
+  }
+  lcm::LCM lcm(lcm_url);
+  if (!lcm.good()) {
+    fmt::print(stderr, "arm-planner: error: cannot open LCM at '{}'; check --lcm-url\n",
+               lcm_url.empty() ? "the default URL" : lcm_url);
+    return 2;
+  }
+  std::unique_ptr<arm::planner::PlannerNode> node;
+  try {
+    node = std::make_unique<arm::planner::PlannerNode>(lcm, description, opt);
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "arm-planner: error: {}\n", e.what());
+    return 2;
+  }
+  return arm::messages::run_until_signalled(*node);
+}
+
+int main(int argc, char** argv) {
+  try {
+    return run_planner(argc, argv);
+  } catch (const std::exception& e) {
+    std::fputs("arm-planner: error: ", stderr);
+    std::fputs(e.what(), stderr);
+    std::fputs("\n", stderr);
+  } catch (...) {
+    std::fputs("arm-planner: error: unknown exception\n", stderr);
+  }
+  return 3;
+}

@@ -1,0 +1,385 @@
+#include "planner_node.hpp"
+
+#include <fmt/format.h>
+
+#include <chrono>
+#include <cmath>
+#include <lcm/lcm-cpp.hpp>
+#include <limits>
+#include <stdexcept>
+
+#include "arm/messages/decode.hpp"
+#include "arm/messages/node_support.hpp"
+#include "arm/messages/refusal_fill.hpp"
+#include "arm/planner/motion_planner.hpp"
+#include "arm/planner/objective_wire.hpp"
+#include "arm/planner/planner_registry.hpp"
+#include "arm/planner/request_objective.hpp"
+#include "arm_msgs/arm_state_t.hpp"
+#include "arm_msgs/controller_select_t.hpp"
+#include "arm_msgs/controller_status_t.hpp"
+#include "arm_msgs/plan_status_t.hpp"
+#include "arm_msgs/planner_request_t.hpp"
+#include "arm_msgs/reference_knot_t.hpp"
+#include "arm_msgs/reference_trajectory_t.hpp"
+#include "arm_msgs/refusal_t.hpp"
+#include "arm_msgs/task_objective_t.hpp"
+
+namespace arm::planner {
+
+namespace {
+
+using arm_msgs::plan_status_t;
+using arm_msgs::planner_request_t;
+using arm_msgs::refusal_t;
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr int kRefusalsLogged = 5;
+constexpr double kMaxWaitSlice = 0.02;  // [s]
+
+}  // namespace
+
+struct PlannerNode::Wire {
+  plan_status_t status;
+  arm_msgs::task_objective_t objective;
+  arm_msgs::controller_select_t select;
+  arm_msgs::reference_trajectory_t trajectory;
+  refusal_t refusal;
+};
+
+PlannerNode::PlannerNode(lcm::LCM& lcm, const model::RobotDescription& robot,
+                         const PlannerNodeOptions& options)
+    : lcm_(lcm), options_(options), robot_(robot), wire_(std::make_unique<Wire>()) {
+  if (!lcm_.good()) throw std::invalid_argument("the LCM instance is not usable");
+  if (!(options_.resend_period >= 0.0) || !std::isfinite(options_.resend_period)) {
+    throw std::invalid_argument(fmt::format(
+        "--resend-period must be a number of seconds >= 0, got {}", options_.resend_period));
+  }
+  if (options_.prefix.empty()) options_.prefix = robot_.model.name;
+  if (!messages::valid_channel_prefix(options_.prefix)) {
+    throw std::invalid_argument(fmt::format(
+        "channel prefix '{}' may hold only letters, digits, '_', '-' and inner '/'; pass --prefix",
+        options_.prefix));
+  }
+  if (!(options_.acceleration_limit >= 0.0) || !std::isfinite(options_.acceleration_limit)) {
+    throw std::invalid_argument(
+        fmt::format("--acceleration-limit must be >= 0 rad/s^2 (0 = default), got {}",
+                    options_.acceleration_limit));
+  }
+  MotionPlannerOptions motion;
+  if (options_.acceleration_limit > 0.0) {
+    motion.acceleration_limits =
+        Eigen::VectorXd::Constant(robot_.model.dof(), options_.acceleration_limit);
+  }
+  motion_ = std::make_unique<MotionPlanner>(robot_.model, motion);
+  session_ = options_.sender_id > 0 ? options_.sender_id : messages::random_session_id();
+  objective_id_ = 1;
+  const std::string& p = options_.prefix;
+  ch_request_ = p + "/PLANNER_REQUEST";
+  ch_status_in_ = p + "/CONTROLLER_STATUS";
+  ch_state_ = p + "/ARM_STATE";
+  ch_plan_status_ = p + "/PLAN_STATUS";
+  ch_objective_ = p + "/ARM_OBJECTIVE";
+  ch_select_ = p + "/CONTROLLER_SELECT";
+  ch_refusal_ = p + "/REFUSAL";
+  subscriptions_.push_back(lcm_.subscribe(ch_request_, &PlannerNode::on_request, this));
+  subscriptions_.push_back(lcm_.subscribe(ch_state_, &PlannerNode::on_state, this));
+  subscriptions_.push_back(lcm_.subscribe(ch_status_in_, &PlannerNode::on_status, this));
+}
+
+PlannerNode::~PlannerNode() {
+  for (lcm::Subscription* s : subscriptions_) {
+    if (s != nullptr) lcm_.unsubscribe(s);
+  }
+}
+
+std::string PlannerNode::banner() const {
+  return fmt::format(
+      "{}: robot {} ({} joints), session {}; listens on {}, {}, {}; publishes {}, {}, {}/"
+      "ARM_REFERENCE, {}, {}; methods: objective, navigation, {}",
+      options_.node_name, robot_.model.name, robot_.model.dof(), session_, ch_request_, ch_state_,
+      ch_status_in_, ch_plan_status_, ch_objective_, options_.prefix, ch_select_, ch_refusal_,
+      known_planner_list());
+}
+
+std::string PlannerNode::summary_line() const {
+  const auto& c = counters_;
+  return fmt::format(
+      "{}: requests {} ({} failed), objectives published {} (re-sent {}), trajectories "
+      "published {}, selections sent {}, inputs refused {}",
+      options_.node_name, c.requests, c.requests_refused, c.objectives_published,
+      c.objective_resends, c.trajectories_published, c.selects_sent, c.inputs_refused);
+}
+
+std::int64_t PlannerNode::stamp() const {
+  if (lockstep_) return state_utime_;
+  return std::chrono::duration_cast<std::chrono::microseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+void PlannerNode::refuse(const std::string& channel, const char* type, std::int64_t sender,
+                         std::int64_t seq, int reason, const std::string& field,
+                         const std::string& text) {
+  ++counters_.inputs_refused;
+  messages::fill_refusal(wire_->refusal, stamp(), session_, ++refusal_seq_, options_.node_name,
+                         counters_.inputs_refused,
+                         {channel, type, sender, seq, reason, field, text},
+                         options_.log ? kRefusalsLogged : 0);
+  lcm_.publish(ch_refusal_, &wire_->refusal);
+}
+
+void PlannerNode::on_state(const lcm::ReceiveBuffer* rbuf, const std::string& /*channel*/) {
+  // Only the start configuration and the clock are needed; a malformed state is the
+  // controller's to refuse (it is subscribed too), so it is skipped here without a refusal.
+  const auto s =
+      messages::decode<arm_msgs::arm_state_t>(rbuf->data, static_cast<int>(rbuf->data_size));
+  if (!s || s->num_joints != robot_.model.dof()) return;
+  Eigen::VectorXd q = Eigen::Map<const Eigen::VectorXd>(s->q.data(), s->num_joints);
+  if (!q.allFinite()) return;
+  q_now_ = std::move(q);
+  state_utime_ = s->utime;
+  lockstep_ = (s->arm_flags & arm_msgs::arm_state_t::ARM_FLAG_LOCKSTEP) != 0;
+  if (objective_ && options_.resend_period > 0.0 &&
+      static_cast<double>(state_utime_ - last_resend_utime_) * 1e-6 >= options_.resend_period) {
+    publish_objective(true);
+  }
+}
+
+void PlannerNode::on_status(const lcm::ReceiveBuffer* rbuf, const std::string& /*channel*/) {
+  const auto s = messages::decode<arm_msgs::controller_status_t>(rbuf->data,
+                                                                 static_cast<int>(rbuf->data_size));
+  if (s) active_law_ = s->active_law;
+}
+
+void PlannerNode::publish_objective(bool resend) {
+  auto& m = wire_->objective;
+  m.utime = stamp();
+  m.sender_id = session_;
+  m.seq = ++objective_seq_;
+  objective_->id = objective_id_;
+  objective_->version = objective_version_;
+  // The tool point as the request named it is kept in the objective (body + offset); the
+  // message carries it in the body's frame, which tool_point() maps back exactly.
+  const model::Body* body =
+      objective_->tool.body >= 0
+          ? &robot_.model.bodies[static_cast<std::size_t>(objective_->tool.body)]
+          : nullptr;
+  std::string link;
+  Eigen::Vector3d offset = objective_->tool.offset;
+  for (const auto& f : robot_.model.frames) {
+    if (f.body == objective_->tool.body && f.offset.isApprox(Eigen::Isometry3d::Identity())) {
+      link = f.name;
+      break;
+    }
+  }
+  if (link.empty() && body != nullptr) link = body->name;
+  wire::objective_to_message(*objective_, link, offset, m);
+  lcm_.publish(ch_objective_, &m);
+  last_resend_utime_ = state_utime_;
+  if (resend) {
+    ++counters_.objective_resends;
+  } else {
+    ++counters_.objectives_published;
+  }
+}
+
+void PlannerNode::on_request(const lcm::ReceiveBuffer* rbuf, const std::string& channel) {
+  const char* type = "planner_request_t";
+  const int size = static_cast<int>(rbuf->data_size);
+  if (auto bad = wire::request_counts_problem(rbuf->data, size)) {
+    refuse(channel, type, 0, -1, refusal_t::REASON_DECODE_FAILED, "", *bad);
+    return;
+  }
+  std::string why;
+  const auto m = messages::decode<planner_request_t>(rbuf->data, size, &why);
+  if (!m) {
+    refuse(channel, type, 0, -1, refusal_t::REASON_DECODE_FAILED, "", why);
+    return;
+  }
+  const double t0 = messages::steady_seconds();
+  plan_status_t& st = wire_->status;
+  st.request_id = m->request_id;
+  st.request_sender_id = m->sender_id;
+  st.method = m->method;
+  st.reason.clear();
+  st.time_spent = 0.0;
+  st.path_length = kNaN;
+  st.trajectory_duration = kNaN;
+  st.num_waypoints = 0;
+  st.executed = false;
+  st.trajectory_id = 0;
+  st.trajectory_version = -1;
+  st.objective_id = 0;
+  st.objective_version = -1;
+  st.result = plan_status_t::RESULT_INVALID_REQUEST;
+  auto answer = [&] {
+    st.utime = stamp();
+    st.sender_id = session_;
+    st.seq = ++plan_status_seq_;
+    st.time_spent = messages::steady_seconds() - t0;
+    lcm_.publish(ch_plan_status_, &st);
+    ++counters_.requests;
+    if (st.result != plan_status_t::RESULT_SUCCESS) ++counters_.requests_refused;
+    if (options_.log) {
+      fmt::print(stderr, "{}: request {} ({}): {}{}\n", options_.node_name, m->request_id,
+                 m->method, st.result == plan_status_t::RESULT_SUCCESS ? "success" : "failed",
+                 st.reason.empty() ? "" : ": " + st.reason);
+    }
+  };
+  if (m->sender_id <= 0 || m->request_id <= 0) {
+    st.reason = "sender_id and request_id must be > 0";
+    answer();
+    return;
+  }
+  if (!is_objective_method(m->method) && find_planner(m->method) == nullptr) {
+    st.reason = fmt::format("unknown method '{}'; methods: objective, navigation, {}", m->method,
+                            known_planner_list());
+    answer();
+    return;
+  }
+  if (m->num_start_joints != 0 && m->num_start_joints != robot_.model.dof()) {
+    st.reason = fmt::format("num_start_joints is {}: 0 (start from the newest state) or {}",
+                            m->num_start_joints, robot_.model.dof());
+    answer();
+    return;
+  }
+  Eigen::VectorXd start = q_now_;
+  if (m->num_start_joints > 0)
+    start = Eigen::Map<const Eigen::VectorXd>(m->q_start.data(), m->num_start_joints);
+  if (!is_objective_method(m->method)) {
+    plan_motion(*m, start, st);
+    answer();
+    return;
+  }
+  RequestObjective built = objective_for_request(*m, robot_.model, start);
+  if (!built.objective) {
+    st.reason = fmt::format("{}: {}", built.error.field, built.error.text);
+    if (built.error.field == "obstacles" &&
+        built.error.reason_code == refusal_t::REASON_INCONSISTENT) {
+      st.result = plan_status_t::RESULT_START_IN_COLLISION;
+    }
+    answer();
+    return;
+  }
+  st.result = plan_status_t::RESULT_SUCCESS;
+  st.reason = built.note;
+  if (m->execute) {
+    objective_ = std::move(built.objective);
+    ++objective_version_;
+    publish_objective(false);
+    st.executed = true;
+    st.objective_id = objective_id_;
+    st.objective_version = objective_version_;
+    if (active_law_ != options_.gradient_law)
+      select(options_.gradient_law, options_.gradient_gains);
+  }
+  answer();
+}
+
+void PlannerNode::select(const std::string& law, const controller::ParameterValues& gains) {
+  auto& sel = wire_->select;
+  sel.utime = stamp();
+  sel.sender_id = session_;
+  sel.seq = ++select_seq_;
+  sel.request_id = ++select_request_id_;
+  sel.action = arm_msgs::controller_select_t::ACTION_SELECT;
+  sel.law_name = law;
+  sel.param_names.clear();
+  sel.param_values.clear();
+  for (const auto& [name, values] : gains) {
+    for (double v : values) {
+      sel.param_names.push_back(name);
+      sel.param_values.push_back(v);
+    }
+  }
+  sel.num_params = static_cast<std::int32_t>(sel.param_names.size());
+  sel.extra_config = "";
+  sel.apply_at_utime = 0;
+  lcm_.publish(ch_select_, &sel);
+  ++counters_.selects_sent;
+}
+
+void PlannerNode::plan_motion(const planner_request_t& m, const Eigen::VectorXd& start,
+                              plan_status_t& st) {
+  const int n = robot_.model.dof();
+  if (start.size() != n) {
+    st.result = plan_status_t::RESULT_INVALID_REQUEST;
+    st.reason = "no state to start from yet (give q_start, or wait for ARM_STATE)";
+    return;
+  }
+  PlanRequest r;
+  r.planner = m.method;
+  r.q_start = start;
+  r.goal_kind = static_cast<GoalKind>(m.goal_kind);
+  r.q_goal = Eigen::Map<const Eigen::VectorXd>(m.q_goal.data(), m.num_joints);
+  r.goal_position = Eigen::Vector3d(m.goal_position[0], m.goal_position[1], m.goal_position[2]);
+  r.goal_orientation = Eigen::Quaterniond(m.goal_quaternion[0], m.goal_quaternion[1],
+                                          m.goal_quaternion[2], m.goal_quaternion[3]);
+  r.tool_link = m.tool_link;
+  r.tool_point = Eigen::Vector3d(m.tool_point[0], m.tool_point[1], m.tool_point[2]);
+  if (auto bad = wire::obstacles_from_messages(m.obstacles, m.num_obstacles, r.obstacles)) {
+    st.result = plan_status_t::RESULT_INVALID_REQUEST;
+    st.reason = fmt::format("{}: {}", bad->field, bad->text);
+    return;
+  }
+  for (int i = 0; i < m.num_params; ++i) {
+    r.params.emplace_back(m.param_names[static_cast<std::size_t>(i)],
+                          m.param_values[static_cast<std::size_t>(i)]);
+  }
+  r.time_limit = m.time_limit;
+  // A seed from the request, so that the same request plans the same path (OMPL's generator
+  // is process-wide; this node plans one request at a time).
+  r.seed = static_cast<std::uint32_t>(m.request_id % 4294967291LL) + 1U;
+  const PlanOutcome out = motion_->plan(r);
+  st.result = static_cast<std::int32_t>(out.result);
+  st.reason = out.reason;
+  st.path_length = out.path_length;
+  st.trajectory_duration = out.trajectory_duration;
+  st.num_waypoints = out.raw_waypoints;
+  if (out.result != PlanResult::kSuccess || !m.execute) return;
+  auto& t = wire_->trajectory;
+  t.utime = stamp();
+  t.sender_id = session_;
+  t.seq = counters_.trajectories_published++;
+  t.trajectory_id = 1;
+  t.version = ++trajectory_version_;
+  t.plan_request_id = m.request_id;
+  t.start_utime = 0;  // on receipt
+  t.interpolation = arm_msgs::reference_trajectory_t::INTERP_CUBIC;
+  t.qd_norm_bound = kNaN;  // the controller derives it from the knots
+  t.num_joints = n;
+  t.joint_names.clear();
+  for (const auto& b : robot_.model.bodies) t.joint_names.push_back(b.joint.name);
+  t.knots.clear();
+  for (const auto& k : out.trajectory) {
+    arm_msgs::reference_knot_t knot;
+    knot.t = k.t;
+    knot.num_joints = n;
+    knot.q.assign(k.q.data(), k.q.data() + n);
+    knot.qd.assign(k.qd.data(), k.qd.data() + n);
+    knot.qdd.assign(k.qdd.data(), k.qdd.data() + n);
+    t.knots.push_back(std::move(knot));
+  }
+  t.num_knots = static_cast<std::int32_t>(t.knots.size());
+  lcm_.publish(options_.prefix + "/ARM_REFERENCE", &t);
+  st.executed = true;
+  st.trajectory_id = t.trajectory_id;
+  st.trajectory_version = t.version;
+  objective_.reset();  // the servo path now: no objective re-sends
+  if (active_law_ != options_.tracking_law) select(options_.tracking_law, options_.tracking_gains);
+}
+
+int PlannerNode::run() {
+  while (!stop_.load(std::memory_order_relaxed)) {
+    const int r = lcm_.handleTimeout(static_cast<int>(kMaxWaitSlice * 1000));
+    if (r < 0) {
+      if (stop_.load()) break;
+      fmt::print(stderr, "{}: error: LCM handle failed; check --lcm-url\n", options_.node_name);
+      return 3;
+    }
+  }
+  return 0;
+}
+
+}  // namespace arm::planner

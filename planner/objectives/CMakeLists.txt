@@ -1,0 +1,14 @@
+# The objective-function library (task encoding, seed section 4.1): pure, no bus.
+add_library(arm_objectives
+  src/obstacle.cpp
+  src/control_points.cpp
+  src/objective.cpp
+  src/terms_task.cpp
+  src/terms_obstacle.cpp
+  src/terms_joint.cpp
+  src/evaluate.cpp
+  src/navigation.cpp
+)
+target_include_directories(arm_objectives PUBLIC include PRIVATE src)
+target_link_libraries(arm_objectives PUBLIC arm_model PRIVATE fmt::fmt)
+set_target_properties(arm_objectives PROPERTIES POSITION_INDEPENDENT_CODE ON)
