@@ -40,6 +40,11 @@ static int run_planner(int argc, char** argv) {
   app.add_option("--acceleration-limit", opt.acceleration_limit,
                  "[rad/s^2] joint acceleration limit of OMPL trajectories (0 = 5, assumed)")
       ->check(CLI::NonNegativeNumber);
+  app.add_option("--trajectory-lead", opt.trajectory_lead,
+                 "[s] a trajectory starts this long after its request; a new plan is spliced into "
+                 "a running one at its first rest knot this far ahead")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   app.add_option("--resend-period", opt.resend_period,
                  "[s] state time between re-sends of the objective in force (0 = never)")
       ->capture_default_str()

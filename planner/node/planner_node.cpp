@@ -61,6 +61,10 @@ PlannerNode::PlannerNode(lcm::LCM& lcm, const model::RobotDescription& robot,
         "channel prefix '{}' may hold only letters, digits, '_', '-' and inner '/'; pass --prefix",
         options_.prefix));
   }
+  if (!(options_.trajectory_lead >= 0.0) || !std::isfinite(options_.trajectory_lead)) {
+    throw std::invalid_argument(
+        fmt::format("--trajectory-lead must be >= 0 s, got {}", options_.trajectory_lead));
+  }
   if (!(options_.acceleration_limit >= 0.0) || !std::isfinite(options_.acceleration_limit)) {
     throw std::invalid_argument(
         fmt::format("--acceleration-limit must be >= 0 rad/s^2 (0 = default), got {}",
@@ -149,7 +153,10 @@ void PlannerNode::on_state(const lcm::ReceiveBuffer* rbuf, const std::string& /*
 void PlannerNode::on_status(const lcm::ReceiveBuffer* rbuf, const std::string& /*channel*/) {
   const auto s = messages::decode<arm_msgs::controller_status_t>(rbuf->data,
                                                                  static_cast<int>(rbuf->data_size));
-  if (s) active_law_ = s->active_law;
+  if (!s) return;
+  active_law_ = s->active_law;
+  active_trajectory_id_ = s->active_trajectory_id;
+  active_trajectory_sender_ = s->sender_id;
 }
 
 void PlannerNode::publish_objective(bool resend) {
@@ -266,6 +273,7 @@ void PlannerNode::on_request(const lcm::ReceiveBuffer* rbuf, const std::string& 
   st.reason = built.note;
   if (m->execute) {
     objective_ = std::move(built.objective);
+    knots_.clear();  // the task-encoding path now: no trajectory to splice into
     ++objective_version_;
     publish_objective(false);
     st.executed = true;
@@ -308,9 +316,25 @@ void PlannerNode::plan_motion(const planner_request_t& m, const Eigen::VectorXd&
     st.reason = "no state to start from yet (give q_start, or wait for ARM_STATE)";
     return;
   }
+  // A trajectory of ours is in force and moving: splice the new plan in at the first knot at
+  // rest (every waypoint is one) at least trajectory_lead ahead of the present, so the reference
+  // stays continuous in q and q' (issue 8, item 4). Without one, plan from `start`.
+  const double now = static_cast<double>(state_utime_ - trajectory_start_utime_) * 1e-6;
+  std::size_t splice = knots_.size();  // knots_.size(): no splice
+  if (m.num_start_joints == 0 && !knots_.empty() && active_trajectory_id_ == 1 &&
+      now < knots_.back().t) {
+    for (std::size_t k = 0; k < knots_.size(); ++k) {
+      if (knots_[k].t >= now + options_.trajectory_lead && knots_[k].qd.isZero(1e-12)) {
+        splice = k;
+        break;
+      }
+    }
+    if (splice == knots_.size()) splice = knots_.size() - 1;  // the end, at rest
+  }
+  const bool spliced = splice < knots_.size();
   PlanRequest r;
   r.planner = m.method;
-  r.q_start = start;
+  r.q_start = spliced ? knots_[splice].q : start;
   r.goal_kind = static_cast<GoalKind>(m.goal_kind);
   r.q_goal = Eigen::Map<const Eigen::VectorXd>(m.q_goal.data(), m.num_joints);
   r.goal_position = Eigen::Vector3d(m.goal_position[0], m.goal_position[1], m.goal_position[2]);
@@ -338,6 +362,23 @@ void PlannerNode::plan_motion(const planner_request_t& m, const Eigen::VectorXd&
   st.trajectory_duration = out.trajectory_duration;
   st.num_waypoints = out.raw_waypoints;
   if (out.result != PlanResult::kSuccess || !m.execute) return;
+  std::vector<TrajectoryKnot> knots;
+  double offset = 0.0;
+  if (spliced) {
+    knots.assign(knots_.begin(), knots_.begin() + static_cast<long>(splice) + 1);
+    offset = knots_[splice].t;
+    st.reason = fmt::format("spliced into trajectory 1 v{} at t = {:.3f} s (a knot at rest)",
+                            trajectory_version_, offset);
+  } else {
+    trajectory_start_utime_ = state_utime_ + std::llround(options_.trajectory_lead * 1e6);
+  }
+  if (spliced && !out.trajectory.empty()) knots.back().qdd = out.trajectory.front().qdd;
+  for (std::size_t k = spliced ? 1 : 0; k < out.trajectory.size(); ++k) {
+    TrajectoryKnot knot = out.trajectory[k];
+    knot.t += offset;
+    knots.push_back(std::move(knot));
+  }
+  knots_ = knots;
   auto& t = wire_->trajectory;
   t.utime = stamp();
   t.sender_id = session_;
@@ -345,14 +386,14 @@ void PlannerNode::plan_motion(const planner_request_t& m, const Eigen::VectorXd&
   t.trajectory_id = 1;
   t.version = ++trajectory_version_;
   t.plan_request_id = m.request_id;
-  t.start_utime = 0;  // on receipt
+  t.start_utime = trajectory_start_utime_;  // explicit: the version revises, timing continues
   t.interpolation = arm_msgs::reference_trajectory_t::INTERP_CUBIC;
   t.qd_norm_bound = kNaN;  // the controller derives it from the knots
   t.num_joints = n;
   t.joint_names.clear();
   for (const auto& b : robot_.model.bodies) t.joint_names.push_back(b.joint.name);
   t.knots.clear();
-  for (const auto& k : out.trajectory) {
+  for (const auto& k : knots) {
     arm_msgs::reference_knot_t knot;
     knot.t = k.t;
     knot.num_joints = n;

@@ -20,6 +20,7 @@
 #include "arm/controller/control_law.hpp"
 #include "arm/model/loaders.hpp"
 #include "arm/planner/objective.hpp"
+#include "arm/planner/time_parameterization.hpp"
 
 namespace arm_msgs {
 class planner_request_t;
@@ -49,6 +50,10 @@ struct PlannerNodeOptions {
   /// motion library's default (5 rad/s^2, assumed)
   double acceleration_limit = 0.0;
   double resend_period = 1.0;  ///< [s] state time between re-sends of the objective; 0 = never
+  /// [s] state time between a plan's request and the start of its trajectory (the trajectory
+  /// holds its first knot until then, so that it starts at rest wherever the controller is);
+  /// also how far ahead of the present a new plan is spliced into a running one.
+  double trajectory_lead = 0.1;
   std::int64_t sender_id = 0;  ///< session id; 0 = random
   bool log = true;
   std::string node_name = "arm-planner";
@@ -106,9 +111,13 @@ class PlannerNode {
   bool lockstep_ = false;
   Eigen::VectorXd q_now_;
   std::string active_law_;
-  std::optional<Objective> objective_;  // in force (what ARM_OBJECTIVE carries)
-  std::int64_t objective_id_ = 0;       // the planner's one objective id (versions count up)
-  int trajectory_version_ = -1;         // of its one trajectory id (1)
+  std::optional<Objective> objective_;       // in force (what ARM_OBJECTIVE carries)
+  std::int64_t objective_id_ = 0;            // the planner's one objective id (versions count up)
+  int trajectory_version_ = -1;              // of its one trajectory id (1)
+  std::vector<TrajectoryKnot> knots_;        // the trajectory in force (as published)
+  std::int64_t trajectory_start_utime_ = 0;  // its start_utime (state clock)
+  std::int64_t active_trajectory_id_ = 0;    // the controller's, from its status
+  std::int64_t active_trajectory_sender_ = 0;
   int objective_version_ = -1;
   std::int64_t last_resend_utime_ = 0;
   std::int64_t plan_status_seq_ = -1, objective_seq_ = -1, select_seq_ = -1, refusal_seq_ = -1;

@@ -6,9 +6,11 @@
 
 #include <cmath>
 
+#include "arm/controller/reference_trajectory.hpp"
 #include "arm/model/kinematics.hpp"
 #include "arm_msgs/plan_status_t.hpp"
 #include "arm_msgs/planner_request_t.hpp"
+#include "arm_msgs/reference_trajectory_t.hpp"
 #include "memq_fixture.hpp"
 #include "planner_node.hpp"
 
@@ -146,6 +148,88 @@ TEST(PlannerNodeMemq, AnOmplRequestPublishesATrajectoryTheTrackingLawFollows) {
   EXPECT_EQ(obs.statuses.back().active_trajectory_id, 1);
   const auto& last = obs.states.back();
   EXPECT_LT(std::hypot(last.q[0] - q_goal[0], last.q[1] - q_goal[1]), 1e-3);
+}
+
+struct Trajectories {
+  std::vector<arm_msgs::reference_trajectory_t> all;
+  void on(const lcm::ReceiveBuffer* rbuf, const std::string& /*channel*/) {
+    if (auto t = decode<arm_msgs::reference_trajectory_t>(rbuf)) all.push_back(*t);
+  }
+};
+
+std::vector<controller::TrajectoryKnot> knots_of(const arm_msgs::reference_trajectory_t& t) {
+  std::vector<controller::TrajectoryKnot> out;
+  for (const auto& k : t.knots) {
+    out.push_back({k.t, Eigen::Map<const Eigen::VectorXd>(k.q.data(), k.num_joints),
+                   Eigen::Map<const Eigen::VectorXd>(k.qd.data(), k.num_joints),
+                   Eigen::Map<const Eigen::VectorXd>(k.qdd.data(), k.num_joints)});
+  }
+  return out;
+}
+
+// Issue 8, item 4: a new request while a trajectory runs replaces it without a jump. The planner
+// splices the new plan in at the first knot at rest at least trajectory_lead (0.1 s) ahead and
+// publishes version 1 with the same start time: sampled every 1 ms (the controller's sampler),
+// version 1 equals version 0 up to the splice and its q and q' are continuous across it (a cubic
+// Hermite between knots, so continuity holds to rounding: 1e-12); the arm ends on the second goal.
+TEST(PlannerNodeMemq, ANewPlanWhileATrajectoryRunsIsSplicedInWithoutAJump) {
+  lcm::LCM lcm("memq://");
+  const auto robot = two_link();
+  plant::PlantNode plant(lcm, robot, rigid(), plant_opts(10.0));
+  controller::ControllerNode ctrl(lcm, robot, controller_opts());
+  PlannerNode planner(lcm, robot, planner_opts());
+  Observer obs(lcm);
+  Statuses plans;
+  Trajectories trajectories;
+  lcm.subscribe(std::string(kPrefix) + "/PLAN_STATUS", &Statuses::on, &plans);
+  lcm.subscribe(std::string(kPrefix) + "/ARM_REFERENCE", &Trajectories::on, &trajectories);
+  const Eigen::Vector2d first(1.2, -0.8), second(-0.6, 0.9);
+  auto joint_request = [&](std::int64_t id, const Eigen::Vector2d& q) {
+    planner_request_t m = request(id, "RRTConnect");
+    m.goal_kind = planner_request_t::GOAL_JOINT;
+    m.num_joints = 2;
+    m.q_goal = {q[0], q[1]};
+    lcm.publish(std::string(kPrefix) + "/PLANNER_REQUEST", &m);
+  };
+  obs.script = [&](const arm_state_t& s) {
+    if (s.seq == 100) joint_request(1, first);
+    if (s.seq == 900) joint_request(2, second);  // the first trajectory is still moving
+  };
+  ASSERT_EQ(plant.run(), 0);
+  while (lcm.handleTimeout(0) > 0) {
+  }
+  ASSERT_EQ(plans.all.size(), 2U);
+  ASSERT_EQ(plans.all[1].result, plan_status_t::RESULT_SUCCESS) << plans.all[1].reason;
+  EXPECT_NE(plans.all[1].reason.find("spliced"), std::string::npos) << plans.all[1].reason;
+  ASSERT_EQ(trajectories.all.size(), 2U);
+  const auto& a = trajectories.all[0];
+  const auto& b = trajectories.all[1];
+  EXPECT_EQ(b.version, 1);
+  EXPECT_EQ(b.start_utime, a.start_utime) << "the revision keeps the timing";
+  const auto ka = knots_of(a), kb = knots_of(b);
+  const double now = (0.9 - static_cast<double>(a.start_utime) * 1e-6);  // state 900 at 0.9 s
+  ASSERT_GT(ka.back().t, now) << "the first trajectory must still be running at the request";
+  double splice = -1.0;
+  for (std::size_t k = 0; k < kb.size(); ++k) {
+    if (k >= ka.size() || kb[k].t != ka[k].t || kb[k].q != ka[k].q) break;
+    splice = kb[k].t;
+  }
+  ASSERT_GE(splice, now + 0.1 - 1e-9) << "spliced at least trajectory_lead ahead";
+  for (double t = 0.0; t <= splice; t += 1e-3) {
+    const auto ra = controller::sample_trajectory(ka, controller::Interpolation::kCubic, t);
+    const auto rb = controller::sample_trajectory(kb, controller::Interpolation::kCubic, t);
+    ASSERT_LT((ra.q - rb.q).norm(), 1e-12) << "t = " << t;
+  }
+  const auto before =
+      controller::sample_trajectory(kb, controller::Interpolation::kCubic, splice - 1e-9);
+  const auto after =
+      controller::sample_trajectory(kb, controller::Interpolation::kCubic, splice + 1e-9);
+  EXPECT_LT((before.q - after.q).norm(), 1e-6);
+  EXPECT_LT((before.qd - after.qd).norm(), 1e-6);
+  EXPECT_LT(after.qd.norm(), 1e-6) << "at rest at the splice";
+  const auto& last = obs.states.back();
+  EXPECT_LT(std::hypot(last.q[0] - second[0], last.q[1] - second[1]), 1e-3);
+  EXPECT_EQ(obs.statuses.back().active_trajectory_version, 1);
 }
 
 // Failures carry their reason in PLAN_STATUS; bytes that are no request are a refusal.
