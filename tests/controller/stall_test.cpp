@@ -195,9 +195,6 @@ GradientRun run_gradient(const model::RobotDescription& robot, const Eigen::Vect
     if (k == 0) out.v0 = v;
     lowest = std::min(lowest, v);
     out.max_rise = std::max(out.max_rise, v - lowest);
-    if (k % 1000 == 0 && std::getenv("STALL_TRACE") != nullptr)
-      std::cout << s.time << " tool " << law->objective_evaluation()->tool_position.transpose()
-                << " V " << v << "\n";
     if (k < steps) plant.step({plant::InputMode::kTorque, tau});
   }
   out.q_final = plant.measurement().q;

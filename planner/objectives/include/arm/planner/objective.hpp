@@ -4,7 +4,7 @@
 // Style after Pinocchio and MuJoCo: `Objective` is a const description (what a
 // task_objective_t carries, validated), `ObjectiveData` is the workspace (allocated once per
 // objective and thread), and `evaluate` is a free function that fills it. No bus types here:
-// planner/wire converts task_objective_t to and from `Objective`.
+// planner/io converts task_objective_t and YAML to and from `Objective`.
 //
 // Units: every term's value is an energy [J] (it is the potential in the gradient law's
 // Lyapunov function v = eps~ + 1/2 q'^T M q'), so the gradient with respect to q is in [J/rad]
