@@ -106,6 +106,12 @@ static int run_controller(int argc, char** argv) {
                    "[s] how long the conditions must hold before a stall event")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
+  stall
+      ->add_option("--stall-resend-period", opt.stall_resend_period,
+                   "[s] re-send the stall event (same seq) this often while the arm stays at "
+                   "the stall (0 = once)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   app.add_option("--sender-id", opt.sender_id, "session id (> 0); default random")
       ->check(CLI::PositiveNumber);
   app.add_flag("--list-laws", list, "print the registered laws and exit");

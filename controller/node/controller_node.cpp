@@ -104,6 +104,10 @@ ControllerNode::ControllerNode(lcm::LCM& lcm, const model::RobotDescription& rob
         fmt::format("--max-torque-jump must be > 0 N m, got {}", options_.max_torque_jump));
   }
   if (auto bad = stall_options_problem(options_.stall)) throw std::invalid_argument(*bad);
+  if (!(options_.stall_resend_period >= 0.0) || !std::isfinite(options_.stall_resend_period)) {
+    throw std::invalid_argument(
+        fmt::format("--stall-resend-period must be >= 0 s, got {}", options_.stall_resend_period));
+  }
   if (options_.prefix.empty()) options_.prefix = robot_.model.name;
   if (!messages::valid_channel_prefix(options_.prefix)) {
     throw std::invalid_argument(fmt::format(
@@ -247,11 +251,11 @@ std::string ControllerNode::summary_line() const {
   return fmt::format(
       "{}: {} cycles, commands sent {} ({} re-sent), states missed {}, inputs refused {}, "
       "selections answered {} (swaps {}, refused {}), state timeouts {}, law faults {}, "
-      "certificate violations {}, objectives {}, stalls {}",
+      "certificate violations {}, objectives {}, stalls {} (re-sent {})",
       options_.node_name, c.cycles, c.commands_sent, c.command_resends, c.states_missed,
       c.inputs_refused, c.selects_answered, switch_->num_swaps(), switch_->num_refusals(),
       c.state_timeouts, c.law_faults, c.lyapunov_violations, c.objectives_accepted,
-      c.stalls_reported);
+      c.stalls_reported, c.stall_resends);
 }
 
 void ControllerNode::refuse(const std::string& channel, const char* type, std::int64_t sender,
@@ -308,7 +312,15 @@ void ControllerNode::check_stall() {
   const planner::ObjectiveData* e = law != nullptr ? law->objective_evaluation() : nullptr;
   if (e == nullptr) return;
   const auto event = stall_.update(state_.time, state_.qd, *e);
-  if (!event) return;
+  if (!event) {
+    if (stall_.reported() && options_.stall_resend_period > 0.0 &&
+        state_.time - last_stall_send_time_ >= options_.stall_resend_period - 1e-9) {
+      lcm_.publish(ch_stall_, &wire_->stall);  // same bytes, same seq: receivers dedupe
+      last_stall_send_time_ = state_.time;
+      ++counters_.stall_resends;
+    }
+    return;
+  }
   auto& m = wire_->stall;
   const int n = robot_.model.dof();
   m.utime = state_utime_;
@@ -331,6 +343,7 @@ void ControllerNode::check_stall() {
   m.goal_error = event->goal_error;
   m.dwell_time = event->dwell;
   lcm_.publish(ch_stall_, &m);
+  last_stall_send_time_ = state_.time;
   ++counters_.stalls_reported;
   if (options_.log)
     fmt::print(stderr, "{}: stall at t = {:.3f} s: {}\n", options_.node_name, state_.time,
@@ -907,6 +920,7 @@ void ControllerNode::publish_status() {
   st.num_scheduled = static_cast<std::int32_t>(timed_.size());
   st.active_trajectory_id = wire_->traj_id;
   st.active_trajectory_version = wire_->traj_id != 0 ? wire_->traj_version : -1;
+  st.active_trajectory_start_utime = wire_->traj_id != 0 ? wire_->traj_start_utime : 0;
   st.active_objective_id = objectives_->id();
   st.active_objective_version = objectives_->version();
   st.num_cycles = counters_.cycles;

@@ -64,7 +64,10 @@ struct ControllerNodeOptions {
   double dt = 1e-3;                ///< [s] the control period laws are told
   std::vector<double> set_point;   ///< [rad] reference when none was received; empty = first q
   std::vector<ScheduledEvent> schedule;  ///< timed events (any order; applied in time order)
-  StallOptions stall;          ///< when a task-encoding law's rest is a stall (sec. 4.2.2)
+  StallOptions stall;  ///< when a task-encoding law's rest is a stall (sec. 4.2.2)
+  /// [s] state time between re-sends of a stall event (same seq) while the arm stays at the
+  /// stall, so that a receiver that lost the datagram still gets it; 0 = send once
+  double stall_resend_period = 1.0;
   std::int64_t sender_id = 0;  ///< session id; 0 = random (62 bits)
   bool log = true;             ///< print refusals and state-timeout lines on stderr
   std::string node_name = "arm-controller";
@@ -83,7 +86,8 @@ struct ControllerNodeCounters {
   std::int64_t law_faults = 0;           ///< the law threw or commanded a non-finite torque
   std::int64_t lyapunov_violations = 0;  ///< LYAPUNOV reports with CERT_VIOLATED
   std::int64_t objectives_accepted = 0;  ///< task objectives taken (bus and scenario)
-  std::int64_t stalls_reported = 0;      ///< stall_event_t published
+  std::int64_t stalls_reported = 0;      ///< stall_event_t published (new stalls)
+  std::int64_t stall_resends = 0;        ///< the same stall_event_t re-sent
 };
 
 class ControllerNode {
@@ -170,6 +174,7 @@ class ControllerNode {
   std::int64_t command_seq_ = -1, status_seq_ = -1, lyapunov_seq_ = -1, refusal_seq_ = -1,
                stall_seq_ = -1;
   std::int64_t last_status_utime_ = 0;
+  double last_stall_send_time_ = 0.0;  // [s] state time the stall event last went out
   std::int64_t last_request_id_ = 0, last_request_sender_ = 0;
   double start_wall_ = 0.0;
   double last_state_wall_ = 0.0;

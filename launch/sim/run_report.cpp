@@ -16,6 +16,7 @@
 #include "arm_msgs/lyapunov_report_t.hpp"
 #include "arm_msgs/refusal_t.hpp"
 #include "arm_msgs/stall_event_t.hpp"
+#include "arm_msgs/supervisor_event_t.hpp"
 
 namespace arm::launch {
 
@@ -64,6 +65,24 @@ bool in_window(const Window& w, double t) {
 
 }  // namespace
 
+std::string supervisor_event_name(int code) {
+  using arm_msgs::supervisor_event_t;
+  switch (code) {
+    case supervisor_event_t::EVENT_TASK:
+      return "task";
+    case supervisor_event_t::EVENT_STALL_PLANNED:
+      return "stall_planned";
+    case supervisor_event_t::EVENT_PLAN_FAILED:
+      return "plan_failed";
+    case supervisor_event_t::EVENT_NEAR_GOAL:
+      return "near_goal";
+    case supervisor_event_t::EVENT_STALL_IGNORED:
+      return "stall_ignored";
+    default:
+      return "unknown";
+  }
+}
+
 std::string stall_reason_name(int code) {
   switch (code) {
     case arm_msgs::stall_event_t::STALL_LOCAL_MINIMUM:
@@ -86,7 +105,8 @@ RunReport read_run(const Scenario& s, const std::string& log) {
   const std::string p = s.channel_prefix() + "/";
   const std::string ch_state = p + "ARM_STATE", ch_command = p + "ARM_COMMAND",
                     ch_status = p + "CONTROLLER_STATUS", ch_lyapunov = p + "LYAPUNOV",
-                    ch_refusal = p + "REFUSAL", ch_stall = p + "ARM_STALL";
+                    ch_refusal = p + "REFUSAL", ch_stall = p + "ARM_STALL",
+                    ch_supervisor = p + "SUPERVISOR";
   std::map<std::string, std::map<std::int64_t, std::set<std::int64_t>>> seen;
   // sim time of each state, by (plant session, seq), to place commands and reports in sim time
   std::map<std::pair<std::int64_t, std::int64_t>, double> state_time;
@@ -105,22 +125,12 @@ RunReport read_run(const Scenario& s, const std::string& log) {
     if (known_seq < 0) return 0.0;
     return known_t + static_cast<double>(seq - known_seq) * r.dt;
   };
-  // Evidence of the end and of each swap comes from three channels (states, commands, Lyapunov
-  // reports), so one datagram the logger dropped does not hide it.
-  std::map<std::string, double> law_first_seen;  // law -> earliest sim time on any channel
-  std::map<std::string, double> law_last_seen;   // law -> latest
-  std::vector<std::string> law_order;
+  // Evidence of each swap comes from two channels (commands and Lyapunov reports, both placed
+  // at the sim time of the state they answer), so one datagram the logger dropped does not hide
+  // it. After the log is read they are put in time order and split into runs of one law.
+  std::vector<std::pair<double, std::string>> law_seen;  // (sim time, law)
   auto saw_law = [&](const std::string& name, double t) {
-    if (name.empty()) return;
-    auto it = law_first_seen.find(name);
-    if (it == law_first_seen.end()) {
-      law_first_seen[name] = t;
-      law_last_seen[name] = t;
-      law_order.push_back(name);
-    } else {
-      it->second = std::min(it->second, t);
-      law_last_seen[name] = std::max(law_last_seen[name], t);
-    }
+    if (!name.empty()) law_seen.emplace_back(t, name);
   };
   while (const lcm::LogEvent* ev = file.readNextEvent()) {
     ++r.events;
@@ -133,8 +143,9 @@ RunReport read_run(const Scenario& s, const std::string& log) {
       ++stats.unique;
       stats.first_seq = stats.first_seq < 0 ? seq : std::min(stats.first_seq, seq);
       stats.last_seq = std::max(stats.last_seq, seq);
-    } else if (ev->channel == ch_state || ev->channel == ch_command) {
-      continue;  // a lockstep re-send: same content
+    } else if (ev->channel == ch_state || ev->channel == ch_command || ev->channel == ch_stall ||
+               ev->channel == ch_supervisor) {
+      continue;  // a re-send (lockstep states and commands, stall events, decisions): same content
     }
     if (ev->channel == ch_state) {
       const auto m = decode<arm_msgs::arm_state_t>(*ev);
@@ -213,6 +224,14 @@ RunReport read_run(const Scenario& s, const std::string& log) {
         continue;
       }
       r.stalls.push_back({time_of(plant_session, m->state_seq), m->reason_code, m->reason});
+    } else if (ev->channel == ch_supervisor) {
+      const auto m = decode<arm_msgs::supervisor_event_t>(*ev);
+      if (!m) {
+        ++r.undecodable;
+        continue;
+      }
+      r.supervisor.push_back({time_of(plant_session, m->state_seq), supervisor_event_name(m->event),
+                              m->law_name, m->reason});
     } else if (ev->channel == ch_refusal) {
       const auto m = decode<arm_msgs::refusal_t>(*ev);
       if (!m) {
@@ -229,13 +248,18 @@ RunReport read_run(const Scenario& s, const std::string& log) {
     }
   }
   // (lcm::LogFile stops at the end or at the first incomplete event: a cut log reads up to it.)
-  // Swaps: each law after the first, at the earliest time any channel showed it. (A law selected
-  // twice shows once; the scenarios' swap lists name distinct laws.)
-  for (std::size_t i = 1; i < law_order.size(); ++i) {
-    r.swaps.push_back({law_first_seen[law_order[i]], law_order[i - 1], law_order[i],
-                       law_last_seen[law_order[i - 1]]});
+  // Swaps: where the law changes along the sim time axis (a law selected again after another
+  // is a swap again: a supervisor's hand-back).
+  std::stable_sort(law_seen.begin(), law_seen.end(),
+                   [](const auto& a, const auto& b) { return a.first < b.first; });
+  double last_t = 0.0;
+  for (std::size_t i = 0; i < law_seen.size(); ++i) {
+    if (i > 0 && law_seen[i].second != law_seen[i - 1].second) {
+      r.swaps.push_back({law_seen[i].first, law_seen[i - 1].second, law_seen[i].second, last_t});
+    }
+    last_t = law_seen[i].first;
   }
-  if (r.initial_law.empty() && !law_order.empty()) r.initial_law = law_order.front();
+  if (r.initial_law.empty() && !law_seen.empty()) r.initial_law = law_seen.front().second;
   return r;
 }
 
@@ -308,7 +332,8 @@ std::vector<CheckResult> check_expectations(const Scenario& s, const RunReport& 
     const double window = e.swap_window > 0.0 ? e.swap_window : r.dt;
     std::string want, got;
     for (const auto& w : *e.swaps)
-      want += fmt::format("{}{} at {} s", want.empty() ? "" : ", ", w.law, w.at);
+      want += fmt::format("{}{}{}", want.empty() ? "" : ", ", w.law,
+                          std::isfinite(w.at) ? fmt::format(" at {} s", w.at) : "");
     for (const auto& g : r.swaps)
       got += fmt::format("{}{} at {:.4f} s", got.empty() ? "" : ", ", g.to, g.t);
     c.name = fmt::format("swaps [{}] (each within {} s)", want.empty() ? "none" : want, window);
@@ -320,7 +345,9 @@ std::vector<CheckResult> check_expectations(const Scenario& s, const RunReport& 
       // (swap_window given): within the window on either side, since the request's wall time
       // was converted from sim time while the realtime loop's lag drifts by a step or so.
       const double early = e.swap_window > 0.0 ? e.swap_window : 1e-9;
-      if (e.swap_window > 0.0) {
+      if (!std::isfinite(w.at)) {
+        c.pass = g.to == w.law;  // no time given: the order alone
+      } else if (e.swap_window > 0.0) {
         c.pass = g.to == w.law && g.t >= w.at - early && g.t <= w.at + window + 1e-9;
       } else {
         // Lockstep: the evidence must bracket the requested time (the old law last seen before
@@ -403,6 +430,19 @@ std::vector<CheckResult> check_expectations(const Scenario& s, const RunReport& 
     if (!r.stalls.empty()) c.detail += "; first: " + r.stalls.front().reason;
     out.push_back(c);
   }
+  if (e.supervisor) {
+    CheckResult c;
+    std::string want, got;
+    for (const auto& w : *e.supervisor) want += (want.empty() ? "" : ", ") + w;
+    for (const auto& d : r.supervisor)
+      got += fmt::format("{}{} at {:.3f} s", got.empty() ? "" : ", ", d.name, d.t);
+    c.name = fmt::format("supervisor [{}]", want);
+    c.pass = r.supervisor.size() == e.supervisor->size();
+    for (std::size_t i = 0; c.pass && i < r.supervisor.size(); ++i)
+      c.pass = r.supervisor[i].name == (*e.supervisor)[i];
+    c.detail = got.empty() ? "no supervisor events" : got;
+    out.push_back(c);
+  }
   if (e.certified) {
     const Window& w = *e.certified;
     CheckResult c;
@@ -462,6 +502,10 @@ std::string format_summary(const Scenario& s, const RunReport& r) {
   if (!r.first_refusal.empty()) out += fmt::format("  first refusal: {}\n", r.first_refusal);
   for (const auto& st : r.stalls)
     out += fmt::format("  stall at t = {:.3f} s: {}\n", st.t, st.reason);
+  for (const auto& d : r.supervisor) {
+    out += fmt::format("  supervisor at t = {:.3f} s: {}{}: {}\n", d.t, d.name,
+                       d.law.empty() ? "" : " -> " + d.law, d.reason);
+  }
   if (r.selections_refused > 0 && !r.last_selection_refusal.empty()) {
     out += fmt::format("  last refused selection: {}\n", r.last_selection_refusal);
   }

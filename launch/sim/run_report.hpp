@@ -43,6 +43,17 @@ struct StallSeen {
   std::string reason;
 };
 
+/// A decision of the planner's supervisor (supervisor_event_t).
+struct SupervisorSeen {
+  double t = 0.0;    ///< [s] sim time of the newest state the supervisor had seen
+  std::string name;  ///< "task", "stall_planned", "plan_failed", "near_goal", "stall_ignored"
+  std::string law;   ///< selected ("" = none)
+  std::string reason;
+};
+
+/// "task", "stall_planned", ... for a supervisor_event_t event code ("unknown" otherwise).
+std::string supervisor_event_name(int code);
+
 /// "local_minimum", "singularity", "no_progress", "other" for a stall_event_t reason code.
 std::string stall_reason_name(int code);
 
@@ -69,6 +80,7 @@ struct RunReport {
   std::int64_t controller_swaps = -1;  ///< the controller's last status' num_swaps; -1: no status
   std::vector<LyapunovSample> lyapunov;
   std::vector<StallSeen> stalls;
+  std::vector<SupervisorSeen> supervisor;
   double dt = 1e-3;  ///< [s] the plant's step (from the scenario)
 };
 

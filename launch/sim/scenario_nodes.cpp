@@ -22,6 +22,7 @@ controller::ControllerNodeOptions controller_options(const Scenario& s,
   if (s.controller.stall) opt.stall = *s.controller.stall;
   opt.schedule.clear();
   for (const auto& e : s.events) {
+    if (e.kind == ScenarioEvent::Kind::kTask) continue;  // the planner's
     controller::ScheduledEvent ev;
     switch (e.kind) {
       case ScenarioEvent::Kind::kSetPoint:
@@ -31,6 +32,7 @@ controller::ControllerNodeOptions controller_options(const Scenario& s,
         ev.kind = controller::ScheduledEvent::Kind::kObjective;
         break;
       case ScenarioEvent::Kind::kSelect:
+      case ScenarioEvent::Kind::kTask:
         ev.kind = controller::ScheduledEvent::Kind::kSelect;
         break;
     }
@@ -54,6 +56,21 @@ planner::PlannerNodeOptions planner_options(const Scenario& s, planner::PlannerN
   opt.tracking_gains = s.planner.tracking_gains;
   if (s.planner.acceleration_limit) opt.acceleration_limit = *s.planner.acceleration_limit;
   if (s.planner.resend_period) opt.resend_period = *s.planner.resend_period;
+  if (s.planner.supervisor) {
+    const SupervisorSection& sv = *s.planner.supervisor;
+    opt.supervisor.enabled = true;
+    opt.supervisor.planner = sv.planner;
+    opt.supervisor.params = sv.params;
+    opt.supervisor.time_limit = sv.time_limit;
+    opt.supervisor.handback_distance = sv.handback_distance;
+    opt.supervisor.settle_time = sv.settle_time;
+    opt.supervisor.max_attempts = sv.max_attempts;
+  }
+  opt.tasks.clear();
+  for (const auto& e : s.events) {
+    if (e.kind != ScenarioEvent::Kind::kTask) continue;
+    opt.tasks.push_back({e.at, *e.objective, fmt::format("{}: {}", s.file, e.key)});
+  }
   return opt;
 }
 

@@ -3,7 +3,7 @@
 #   arm_planner_node  PlannerNode over an lcm::LCM it is given
 #   arm-planner       the command line
 set(_pnode ${CMAKE_CURRENT_LIST_DIR})
-add_library(arm_planner_node ${_pnode}/planner_node.cpp)
+add_library(arm_planner_node ${_pnode}/planner_node.cpp ${_pnode}/supervisor.cpp)
 target_include_directories(arm_planner_node PUBLIC ${_pnode})
 target_link_libraries(arm_planner_node PUBLIC arm_planner_io arm_motion arm_controller arm_model arm_messages
                       arm_node_support PRIVATE fmt::fmt)

@@ -21,7 +21,7 @@ static int run_planner(int argc, char** argv) {
       "request publishes its task objective on <prefix>/ARM_OBJECTIVE and selects the gradient "
       "law on <prefix>/CONTROLLER_SELECT."};
   std::string robot, robots_dir, lcm_url, scenario;
-  std::vector<std::string> gains, tracking_gains;
+  std::vector<std::string> gains, tracking_gains, supervisor_params;
   arm::planner::PlannerNodeOptions opt;
   bool quiet = false;
   app.add_option("--robot", robot, "shipped robot name (launch/robots) or a robot .yaml file");
@@ -49,6 +49,28 @@ static int run_planner(int argc, char** argv) {
                  "[s] state time between re-sends of the objective in force (0 = never)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
+  auto& sv = opt.supervisor;
+  app.add_flag("--supervise", sv.enabled,
+               "supervise the objective in force: plan around its stalls (ARM_STALL) with OMPL, "
+               "track the plan, hand back to the gradient law near the goal (SUPERVISOR)");
+  app.add_option("--supervisor-planner", sv.planner, "OMPL planner for stalls")
+      ->capture_default_str();
+  app.add_option("--supervisor-param", supervisor_params,
+                 "its parameters, name=value, repeatable (range=0.5)");
+  app.add_option("--supervisor-time-limit", sv.time_limit, "[s] wall-time budget of each plan")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  app.add_option("--handback-distance", sv.handback_distance,
+                 "[m | rad] goal error below which tracking hands back to the gradient law")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  app.add_option("--settle-time", sv.settle_time,
+                 "[s] after the trajectory's end, hand back whatever the goal error")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--max-attempts", sv.max_attempts, "plans per objective version")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000));
   app.add_option("--sender-id", opt.sender_id, "session id (> 0); default random")
       ->check(CLI::PositiveNumber);
   app.add_flag("--quiet", quiet, "no request and refusal lines on stderr");
@@ -81,6 +103,26 @@ static int run_planner(int argc, char** argv) {
     if (!given("--tracking-law")) opt.tracking_law = from_file.tracking_law;
     if (!given("--tracking-gain")) opt.tracking_gains = from_file.tracking_gains;
     if (!given("--acceleration-limit")) opt.acceleration_limit = from_file.acceleration_limit;
+    opt.tasks = from_file.tasks;
+    if (from_file.supervisor.enabled) {
+      // The file's supervisor section, with the options given here on top.
+      const arm::planner::SupervisorOptions f = from_file.supervisor;
+      sv.enabled = true;
+      if (!given("--supervisor-planner")) sv.planner = f.planner;
+      if (!given("--supervisor-param")) sv.params = f.params;
+      if (!given("--supervisor-time-limit")) sv.time_limit = f.time_limit;
+      if (!given("--handback-distance")) sv.handback_distance = f.handback_distance;
+      if (!given("--settle-time")) sv.settle_time = f.settle_time;
+      if (!given("--max-attempts")) sv.max_attempts = f.max_attempts;
+    }
+  }
+  for (const auto& p : supervisor_params) {
+    arm::controller::ParameterValues parsed;
+    if (const std::string bad = arm::launch::parse_gain(p, parsed); !bad.empty()) {
+      fmt::print(stderr, "arm-planner: error: --supervisor-param: {}\n", bad);
+      return 2;
+    }
+    for (const auto& [name, values] : parsed) sv.params.emplace_back(name, values.front());
   }
   for (const auto& g : gains) {
     if (const std::string bad = arm::launch::parse_gain(g, opt.gradient_gains); !bad.empty()) {

@@ -7,10 +7,13 @@
 #include <lcm/lcm-cpp.hpp>
 #include <limits>
 #include <stdexcept>
+#include <utility>
+#include <variant>
 
 #include "arm/messages/decode.hpp"
 #include "arm/messages/node_support.hpp"
 #include "arm/messages/refusal_fill.hpp"
+#include "arm/messages/wire_reader.hpp"
 #include "arm/planner/motion_planner.hpp"
 #include "arm/planner/objective_wire.hpp"
 #include "arm/planner/planner_registry.hpp"
@@ -23,6 +26,8 @@
 #include "arm_msgs/reference_knot_t.hpp"
 #include "arm_msgs/reference_trajectory_t.hpp"
 #include "arm_msgs/refusal_t.hpp"
+#include "arm_msgs/stall_event_t.hpp"
+#include "arm_msgs/supervisor_event_t.hpp"
 #include "arm_msgs/task_objective_t.hpp"
 
 namespace arm::planner {
@@ -45,6 +50,7 @@ struct PlannerNode::Wire {
   arm_msgs::controller_select_t select;
   arm_msgs::reference_trajectory_t trajectory;
   refusal_t refusal;
+  arm_msgs::supervisor_event_t supervisor;
 };
 
 PlannerNode::PlannerNode(lcm::LCM& lcm, const model::RobotDescription& robot,
@@ -86,6 +92,13 @@ PlannerNode::PlannerNode(lcm::LCM& lcm, const model::RobotDescription& robot,
   ch_objective_ = p + "/ARM_OBJECTIVE";
   ch_select_ = p + "/CONTROLLER_SELECT";
   ch_refusal_ = p + "/REFUSAL";
+  ch_stall_ = p + "/ARM_STALL";
+  ch_supervisor_ = p + "/SUPERVISOR";
+  ch_reference_ = p + "/ARM_REFERENCE";
+  if (options_.supervisor.enabled) {
+    supervisor_ = std::make_unique<Supervisor>(robot_.model, options_.supervisor);
+    subscriptions_.push_back(lcm_.subscribe(ch_stall_, &PlannerNode::on_stall, this));
+  }
   subscriptions_.push_back(lcm_.subscribe(ch_request_, &PlannerNode::on_request, this));
   subscriptions_.push_back(lcm_.subscribe(ch_state_, &PlannerNode::on_state, this));
   subscriptions_.push_back(lcm_.subscribe(ch_status_in_, &PlannerNode::on_status, this));
@@ -99,20 +112,30 @@ PlannerNode::~PlannerNode() {
 
 std::string PlannerNode::banner() const {
   return fmt::format(
-      "{}: robot {} ({} joints), session {}; listens on {}, {}, {}; publishes {}, {}, {}/"
-      "ARM_REFERENCE, {}, {}; methods: objective, navigation, {}",
+      "{}: robot {} ({} joints), session {}; listens on {}, {}, {}; publishes {}, {}, {}, "
+      "{}, {}; methods: objective, navigation, {}{}",
       options_.node_name, robot_.model.name, robot_.model.dof(), session_, ch_request_, ch_state_,
-      ch_status_in_, ch_plan_status_, ch_objective_, options_.prefix, ch_select_, ch_refusal_,
-      known_planner_list());
+      ch_status_in_, ch_plan_status_, ch_objective_, ch_reference_, ch_select_, ch_refusal_,
+      known_planner_list(),
+      supervisor_
+          ? fmt::format("; supervisor on ({} on {}, {} within {} s, hand back within {})",
+                        ch_supervisor_, ch_stall_, options_.supervisor.planner,
+                        options_.supervisor.time_limit, options_.supervisor.handback_distance)
+          : "");
 }
 
 std::string PlannerNode::summary_line() const {
   const auto& c = counters_;
   return fmt::format(
       "{}: requests {} ({} failed), objectives published {} (re-sent {}), trajectories "
-      "published {}, selections sent {}, inputs refused {}",
+      "published {}, selections sent {}, inputs refused {}{}",
       options_.node_name, c.requests, c.requests_refused, c.objectives_published,
-      c.objective_resends, c.trajectories_published, c.selects_sent, c.inputs_refused);
+      c.objective_resends, c.trajectories_published, c.selects_sent, c.inputs_refused,
+      supervisor_ ? fmt::format(", stalls received {} (re-sends ignored {}), supervisor plans {}, "
+                                "supervisor events {} (re-sent {})",
+                                c.stalls_received, c.stall_resends, c.supervisor_plans,
+                                c.supervisor_events, c.supervisor_resends)
+                  : "");
 }
 
 std::int64_t PlannerNode::stamp() const {
@@ -143,10 +166,35 @@ void PlannerNode::on_state(const lcm::ReceiveBuffer* rbuf, const std::string& /*
   if (!q.allFinite()) return;
   q_now_ = std::move(q);
   state_utime_ = s->utime;
+  state_seq_ = s->seq;
+  const double sim_t = static_cast<double>(s->sim_utime) * 1e-6;
+  while (next_task_ < options_.tasks.size() && options_.tasks[next_task_].at <= sim_t + 1e-9) {
+    const ScheduledTask& task = options_.tasks[next_task_++];
+    if (options_.log) {
+      fmt::print(stderr, "{}: t = {:.3f} s: task of {}\n", options_.node_name, sim_t, task.origin);
+    }
+    execute_objective(task.objective);
+  }
   lockstep_ = (s->arm_flags & arm_msgs::arm_state_t::ARM_FLAG_LOCKSTEP) != 0;
   if (objective_ && options_.resend_period > 0.0 &&
       static_cast<double>(state_utime_ - last_resend_utime_) * 1e-6 >= options_.resend_period) {
     publish_objective(true);
+  }
+  // The last decision again (same seq), like the objective: a logger or viewer that lost the
+  // datagram still gets it.
+  if (supervisor_ && supervisor_seq_ >= 0 && options_.resend_period > 0.0 &&
+      static_cast<double>(state_utime_ - last_supervisor_utime_) * 1e-6 >= options_.resend_period) {
+    lcm_.publish(ch_supervisor_, &wire_->supervisor);
+    last_supervisor_utime_ = state_utime_;
+    ++counters_.supervisor_resends;
+  }
+  if (supervisor_ && supervisor_->mode() == SupervisorMode::kTracking && !knots_.empty()) {
+    const double time_left =
+        knots_.back().t - static_cast<double>(state_utime_ - trajectory_start_utime_) * 1e-6;
+    if (auto d = supervisor_->on_state(q_now_, time_left)) {
+      knots_.clear();  // the task-encoding path again: nothing to splice into
+      supervise(*d, 0, -1, kNaN);
+    }
   }
 }
 
@@ -155,8 +203,15 @@ void PlannerNode::on_status(const lcm::ReceiveBuffer* rbuf, const std::string& /
                                                                  static_cast<int>(rbuf->data_size));
   if (!s) return;
   active_law_ = s->active_law;
+  if (!pending_law_.empty()) ensure_law(std::string(pending_law_), pending_gains_);
   active_trajectory_id_ = s->active_trajectory_id;
   active_trajectory_sender_ = s->sender_id;
+  // The controller resolves a start_utime of 0 at the first state after receipt; its status
+  // says when, which is what splicing and the supervisor's end-of-trajectory test measure from.
+  if (s->active_trajectory_id == 1 && s->active_trajectory_version == trajectory_version_ &&
+      s->active_trajectory_start_utime != 0 && !knots_.empty()) {
+    trajectory_start_utime_ = s->active_trajectory_start_utime;
+  }
 }
 
 void PlannerNode::publish_objective(bool resend) {
@@ -166,22 +221,10 @@ void PlannerNode::publish_objective(bool resend) {
   m.seq = ++objective_seq_;
   objective_->id = objective_id_;
   objective_->version = objective_version_;
-  // The tool point as the request named it is kept in the objective (body + offset); the
-  // message carries it in the body's frame, which tool_point() maps back exactly.
-  const model::Body* body =
-      objective_->tool.body >= 0
-          ? &robot_.model.bodies[static_cast<std::size_t>(objective_->tool.body)]
-          : nullptr;
-  std::string link;
-  Eigen::Vector3d offset = objective_->tool.offset;
-  for (const auto& f : robot_.model.frames) {
-    if (f.body == objective_->tool.body && f.offset.isApprox(Eigen::Isometry3d::Identity())) {
-      link = f.name;
-      break;
-    }
-  }
-  if (link.empty() && body != nullptr) link = body->name;
-  wire::objective_to_message(*objective_, link, offset, m);
+  // The message names the tool point by a frame and an offset in it (frame_point inverts
+  // tool_point exactly).
+  const FramePoint tool = frame_point(robot_.model, objective_->tool);
+  wire::objective_to_message(*objective_, tool.frame, tool.offset, m);
   lcm_.publish(ch_objective_, &m);
   last_resend_utime_ = state_utime_;
   if (resend) {
@@ -272,20 +315,38 @@ void PlannerNode::on_request(const lcm::ReceiveBuffer* rbuf, const std::string& 
   st.result = plan_status_t::RESULT_SUCCESS;
   st.reason = built.note;
   if (m->execute) {
-    objective_ = std::move(built.objective);
-    knots_.clear();  // the task-encoding path now: no trajectory to splice into
-    ++objective_version_;
-    publish_objective(false);
+    execute_objective(std::move(*built.objective));
     st.executed = true;
     st.objective_id = objective_id_;
     st.objective_version = objective_version_;
-    if (active_law_ != options_.gradient_law)
-      select(options_.gradient_law, options_.gradient_gains);
   }
   answer();
 }
 
-void PlannerNode::select(const std::string& law, const controller::ParameterValues& gains) {
+void PlannerNode::execute_objective(Objective objective) {
+  objective_ = std::move(objective);
+  knots_.clear();  // the task-encoding path now: no trajectory to splice into
+  ++objective_version_;
+  publish_objective(false);  // sets the id and version in objective_
+  if (supervisor_) {
+    supervise(supervisor_->on_task(*objective_, q_now_), 0, -1, kNaN);
+  } else {
+    ensure_law(options_.gradient_law, options_.gradient_gains);
+  }
+}
+
+std::int64_t PlannerNode::ensure_law(const std::string& law,
+                                     const controller::ParameterValues& gains) {
+  if (active_law_.empty()) {  // no status yet: select once one says which law runs
+    pending_law_ = law;
+    pending_gains_ = gains;
+    return 0;
+  }
+  pending_law_.clear();
+  return active_law_ != law ? select(law, gains) : 0;
+}
+
+std::int64_t PlannerNode::select(const std::string& law, const controller::ParameterValues& gains) {
   auto& sel = wire_->select;
   sel.utime = stamp();
   sel.sender_id = session_;
@@ -306,6 +367,7 @@ void PlannerNode::select(const std::string& law, const controller::ParameterValu
   sel.apply_at_utime = 0;
   lcm_.publish(ch_select_, &sel);
   ++counters_.selects_sent;
+  return sel.request_id;
 }
 
 void PlannerNode::plan_motion(const planner_request_t& m, const Eigen::VectorXd& start,
@@ -364,13 +426,13 @@ void PlannerNode::plan_motion(const planner_request_t& m, const Eigen::VectorXd&
   if (out.result != PlanResult::kSuccess || !m.execute) return;
   std::vector<TrajectoryKnot> knots;
   double offset = 0.0;
+  std::int64_t start_utime = 0;  // a fresh trajectory: "on receipt"
   if (spliced) {
     knots.assign(knots_.begin(), knots_.begin() + static_cast<long>(splice) + 1);
     offset = knots_[splice].t;
+    start_utime = trajectory_start_utime_;  // explicit: the version revises, timing continues
     st.reason = fmt::format("spliced into trajectory 1 v{} at t = {:.3f} s (a knot at rest)",
                             trajectory_version_, offset);
-  } else {
-    trajectory_start_utime_ = state_utime_ + std::llround(options_.trajectory_lead * 1e6);
   }
   if (spliced && !out.trajectory.empty()) knots.back().qdd = out.trajectory.front().qdd;
   for (std::size_t k = spliced ? 1 : 0; k < out.trajectory.size(); ++k) {
@@ -378,22 +440,40 @@ void PlannerNode::plan_motion(const planner_request_t& m, const Eigen::VectorXd&
     knot.t += offset;
     knots.push_back(std::move(knot));
   }
-  knots_ = knots;
+  st.executed = true;
+  st.trajectory_id = 1;
+  st.trajectory_version = publish_trajectory(std::move(knots), m.request_id, start_utime);
+  objective_.reset();  // the servo path now: no objective re-sends
+  if (supervisor_ && supervisor_->mode() != SupervisorMode::kIdle) {
+    supervisor_->on_manual_override();
+    if (options_.log) {
+      fmt::print(stderr, "{}: supervisor: request {} ({}) takes over; supervisor idle\n",
+                 options_.node_name, m.request_id, m.method);
+    }
+  }
+  ensure_law(options_.tracking_law, options_.tracking_gains);
+}
+
+int PlannerNode::publish_trajectory(std::vector<TrajectoryKnot> knots, std::int64_t plan_request_id,
+                                    std::int64_t start_utime) {
+  const int n = robot_.model.dof();
+  if (start_utime == 0) trajectory_start_utime_ = state_utime_;  // until a status says
+  knots_ = std::move(knots);
   auto& t = wire_->trajectory;
   t.utime = stamp();
   t.sender_id = session_;
   t.seq = counters_.trajectories_published++;
   t.trajectory_id = 1;
   t.version = ++trajectory_version_;
-  t.plan_request_id = m.request_id;
-  t.start_utime = trajectory_start_utime_;  // explicit: the version revises, timing continues
+  t.plan_request_id = plan_request_id;
+  t.start_utime = start_utime;
   t.interpolation = arm_msgs::reference_trajectory_t::INTERP_CUBIC;
   t.qd_norm_bound = kNaN;  // the controller derives it from the knots
   t.num_joints = n;
   t.joint_names.clear();
   for (const auto& b : robot_.model.bodies) t.joint_names.push_back(b.joint.name);
   t.knots.clear();
-  for (const auto& k : knots) {
+  for (const auto& k : knots_) {
     arm_msgs::reference_knot_t knot;
     knot.t = k.t;
     knot.num_joints = n;
@@ -403,12 +483,113 @@ void PlannerNode::plan_motion(const planner_request_t& m, const Eigen::VectorXd&
     t.knots.push_back(std::move(knot));
   }
   t.num_knots = static_cast<std::int32_t>(t.knots.size());
-  lcm_.publish(options_.prefix + "/ARM_REFERENCE", &t);
-  st.executed = true;
-  st.trajectory_id = t.trajectory_id;
-  st.trajectory_version = t.version;
-  objective_.reset();  // the servo path now: no objective re-sends
-  if (active_law_ != options_.tracking_law) select(options_.tracking_law, options_.tracking_gains);
+  lcm_.publish(ch_reference_, &t);
+  return t.version;
+}
+
+namespace {
+// The stall's joint count against the packet, before decode() allocates for it (wire_reader.hpp).
+std::optional<std::string> stall_counts_problem(const void* data, int size) {
+  messages::wire::Reader r{static_cast<const unsigned char*>(data), size};
+  if (auto bad = messages::wire::fingerprint(r, arm_msgs::stall_event_t::getHash())) return bad;
+  // header (3 int64), reason_code, reason, law_name, objective_id, objective_version, state_seq
+  std::int32_t n = 0;
+  if (!r.skip(3 * 8 + 4) || !r.string() || !r.string() || !r.skip(8 + 4 + 8) || !r.i32(n))
+    return std::nullopt;  // short: decode() says so
+  return messages::wire::fits("num_joints", n, 2 * 8, r);
+}
+}  // namespace
+
+void PlannerNode::on_stall(const lcm::ReceiveBuffer* rbuf, const std::string& channel) {
+  if (auto bad = stall_counts_problem(rbuf->data, static_cast<int>(rbuf->data_size))) {
+    refuse(channel, "stall_event_t", 0, -1, refusal_t::REASON_DECODE_FAILED, "", *bad);
+    return;
+  }
+  std::string why;
+  const auto m = messages::decode<arm_msgs::stall_event_t>(rbuf->data,
+                                                           static_cast<int>(rbuf->data_size), &why);
+  if (!m) {
+    refuse(channel, "stall_event_t", 0, -1, refusal_t::REASON_DECODE_FAILED, "", why);
+    return;
+  }
+  if (m->num_joints != robot_.model.dof()) {
+    refuse(channel, "stall_event_t", m->sender_id, m->seq, refusal_t::REASON_SIZE_MISMATCH,
+           "num_joints",
+           fmt::format("{} joints; robot {} has {}", m->num_joints, robot_.model.name,
+                       robot_.model.dof()));
+    return;
+  }
+  if (m->sender_id == last_stall_sender_ && m->seq == last_stall_seq_) {
+    ++counters_.stall_resends;  // the controller re-sends a stall while it lasts
+    return;
+  }
+  last_stall_sender_ = m->sender_id;
+  last_stall_seq_ = m->seq;
+  ++counters_.stalls_received;
+  StallReport report;
+  report.objective_id = m->objective_id;
+  report.objective_version = m->objective_version;
+  report.q = Eigen::Map<const Eigen::VectorXd>(m->q.data(), m->num_joints);
+  report.reason = m->reason;
+  auto asked = supervisor_->on_stall(report);
+  if (auto* d = std::get_if<SupervisorDecision>(&asked)) {
+    supervise(*d, m->sender_id, m->seq, kNaN);
+    return;
+  }
+  const PlanRequest& r = std::get<PlanRequest>(asked);
+  ++counters_.supervisor_plans;
+  const double t0 = messages::steady_seconds();
+  const PlanOutcome out = motion_->plan(r);
+  const double planning_time = messages::steady_seconds() - t0;
+  const SupervisorDecision d = supervisor_->on_plan(out, report.q);
+  if (d.event == SupervisorEvent::kStallPlanned) {
+    publish_trajectory(out.trajectory, 0, 0);
+  }
+  supervise(d, m->sender_id, m->seq, planning_time);
+}
+
+void PlannerNode::supervise(const SupervisorDecision& d, std::int64_t stall_sender,
+                            std::int64_t stall_seq, double planning_time) {
+  std::int64_t select_id = 0;
+  std::string law;
+  if (d.hands_over()) {
+    const bool tracking = d.to == SupervisorMode::kTracking;
+    law = tracking ? options_.tracking_law : options_.gradient_law;
+    // A hand-over is a hot-swap with the configuration's gains (none if the law is active).
+    select_id = ensure_law(law, tracking ? options_.tracking_gains : options_.gradient_gains);
+  }
+  auto& e = wire_->supervisor;
+  e.utime = stamp();
+  e.sender_id = session_;
+  e.seq = ++supervisor_seq_;
+  e.event = static_cast<std::int32_t>(d.event);
+  e.from_mode = static_cast<std::int32_t>(d.from);
+  e.to_mode = static_cast<std::int32_t>(d.to);
+  e.reason = d.reason;
+  e.law_name = law;
+  e.select_request_id = select_id;
+  const auto& objective = supervisor_->objective();
+  e.objective_id = objective ? objective->id : 0;
+  e.objective_version = objective ? objective->version : -1;
+  const bool tracking = d.to == SupervisorMode::kTracking;
+  e.trajectory_id = tracking ? 1 : 0;
+  e.trajectory_version = tracking ? trajectory_version_ : -1;
+  e.stall_sender_id = stall_sender;
+  e.stall_seq = stall_seq;
+  e.state_seq = state_seq_;
+  e.goal_error = d.goal_error;
+  e.planning_time = planning_time;
+  lcm_.publish(ch_supervisor_, &e);
+  last_supervisor_utime_ = state_utime_;
+  ++counters_.supervisor_events;
+  if (options_.log) {
+    const std::string what =
+        law.empty()      ? std::string()
+        : select_id != 0 ? fmt::format(", selects {} (request {})", law, select_id)
+                         : fmt::format(", {} (active, or selected at the first status)", law);
+    fmt::print(stderr, "{}: supervisor: {} ({} -> {}){}: {}\n", options_.node_name,
+               to_string(d.event), to_string(d.from), to_string(d.to), what, d.reason);
+  }
 }
 
 int PlannerNode::run() {

@@ -105,7 +105,8 @@ struct Observer {
   std::vector<controller_status_t> statuses;
   std::vector<lyapunov_report_t> reports;
   std::vector<refusal_t> refusals;
-  std::vector<arm_msgs::stall_event_t> stalls;
+  std::vector<arm_msgs::stall_event_t> stalls;         // one per (sender, seq)
+  std::vector<arm_msgs::stall_event_t> stall_resends;  // the same event again
   std::function<void(const arm_state_t&)> script;
 
   explicit Observer(lcm::LCM& l) : lcm(l) {
@@ -120,7 +121,10 @@ struct Observer {
   void on_stall(const lcm::ReceiveBuffer* rbuf, const std::string&) {
     const auto r = decode<arm_msgs::stall_event_t>(rbuf);
     ASSERT_TRUE(r);
-    stalls.push_back(*r);
+    const bool again = std::any_of(stalls.begin(), stalls.end(), [&](const auto& s) {
+      return s.sender_id == r->sender_id && s.seq == r->seq;
+    });
+    (again ? stall_resends : stalls).push_back(*r);
   }
   void objective(const planner::Objective& o, std::int64_t seq = 0) {
     arm_msgs::task_objective_t m;

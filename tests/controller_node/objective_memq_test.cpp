@@ -127,8 +127,9 @@ TEST(ObjectiveMemq, BadObjectivesAreRefusedNamingTheField) {
 }
 
 // A goal beyond reach: the arm stretches towards it and the node publishes one stall event,
-// classified as a singularity, with the objective it followed.
-TEST(ObjectiveMemq, AStallIsPublishedOnceWithItsClassification) {
+// classified as a singularity, with the objective it followed; while the arm stays there it
+// re-sends the same event (same seq, same content) every second of state time.
+TEST(ObjectiveMemq, AStallIsPublishedOnceWithItsClassificationAndReSentUnchanged) {
   lcm::LCM lcm("memq://");
   const auto robot = two_link();
   plant::PlantNode plant(lcm, robot, rigid(), plant_opts(6.0));
@@ -147,6 +148,14 @@ TEST(ObjectiveMemq, AStallIsPublishedOnceWithItsClassification) {
   EXPECT_GT(e.goal_error, 0.2);
   EXPECT_GE(e.dwell_time, 0.2 - 1e-9);
   EXPECT_EQ(controller.counters().stalls_reported, 1);
+  // The stall is declared within 6 s; re-sent at 1 s intervals until the run ends.
+  ASSERT_GE(obs.stall_resends.size(), 1U);
+  EXPECT_EQ(static_cast<std::int64_t>(obs.stall_resends.size()),
+            controller.counters().stall_resends);
+  for (const auto& again : obs.stall_resends) {
+    EXPECT_EQ(again.state_seq, e.state_seq) << "the same event, not a new one";
+    EXPECT_EQ(again.reason, e.reason);
+  }
 }
 
 }  // namespace

@@ -13,3 +13,7 @@ set_tests_properties(launch_scenarios_netns_test PROPERTIES SKIP_RETURN_CODE 77 
 add_test(NAME armctl_swap_netns_test
          COMMAND ${_ln}/armctl_swap_netns_test.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
 set_tests_properties(armctl_swap_netns_test PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120)
+
+# The supervisor scenario in one process (memq://): hand-overs in order, goal reached.
+arm_add_test(supervisor_scenario_memq_test SOURCES ${_ln}/supervisor_scenario_memq_test.cpp
+             LIBS arm_scenario_nodes arm_motion)

@@ -2,6 +2,7 @@
 // that names the file, the key and the reason.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -155,14 +156,53 @@ INSTANTIATE_TEST_SUITE_P(
         Bad{"expect_refusals",
             kHead + "expect: {max_refusals: 1.5}\n",
             {"'expect.max_refusals'", "whole number"}},
-        Bad{"planner",
-            kHead + "planner: {method: rrt}\n",
-            {"'planner'", "not supported yet (planner: issue 7/8)"}},
-        Bad{"obstacles",
-            kHead + "obstacles: []\n",
-            {"'obstacles'", "not supported yet (planner: issue 7/8)"}},
+        Bad{"planner_key", kHead + "planner: {method: rrt}\n", {"'planner.method'", "unknown key"}},
+        Bad{"supervisor_planner",
+            kHead + "planner: {supervisor: {planner: Dijkstra}}\n",
+            {"'planner.supervisor.planner'", "unknown planner 'Dijkstra'", "RRTConnect"}},
+        Bad{"supervisor_time_limit",
+            kHead + "planner: {supervisor: {time_limit: 0}}\n",
+            {"'planner.supervisor.time_limit'", "must be > 0"}},
+        Bad{"supervisor_attempts",
+            kHead + "planner: {supervisor: {max_attempts: 2.5}}\n",
+            {"'planner.supervisor.max_attempts'", "whole number"}},
+        Bad{"supervisor_key",
+            kHead + "planner: {supervisor: {handback: 1}}\n",
+            {"'planner.supervisor.handback'", "unknown key"}},
+        Bad{"expect_supervisor_off",
+            kHead + "expect: {supervisor: [task]}\n",
+            {"'expect.supervisor'", "needs a planner.supervisor section"}},
+        Bad{"expect_supervisor_name",
+            kHead + "planner: {supervisor: {}}\nexpect: {supervisor: [handover]}\n",
+            {"'expect.supervisor[0]'", "'handover' is not task"}},
+        Bad{"task_and_select",
+            kHead + "events:\n  - {at: 0, task: {goal: {position: [0, 0.3, 0.6]}, terms: "
+                    "[{kind: endpoint}]}, select: {law: pd_gravity}}\n",
+            {"'events[0]'", "exactly one of"}},
+        Bad{"task_bad_term",
+            kHead + "events:\n  - {at: 0, task: {goal: {position: [0, 0.3, 0.6]}, terms: "
+                    "[{kind: spring}]}}\n",
+            {"'events[0].task.terms[0].kind'", "unknown term kind 'spring'"}},
+        Bad{"obstacles", kHead + "obstacles: []\n", {"'obstacles'", "belong to an objective"}},
         Bad{"yaml_syntax", "robot: [planar_2link\n", {"line"}}),
     [](const ::testing::TestParamInfo<Bad>& p) { return std::string(p.param.what); });
+
+TEST(ScenarioLoader, TheSupervisorScenarioGivesThePlannerItsTaskAndSupervisor) {
+  const Scenario s = load_scenario((kScenarios / "supervisor_wall_panda.yaml").string());
+  ASSERT_TRUE(s.planner.supervisor.has_value());
+  EXPECT_EQ(s.planner.supervisor->planner, "RRTConnect");
+  EXPECT_DOUBLE_EQ(s.planner.supervisor->handback_distance, 0.02);
+  EXPECT_EQ(s.planner.supervisor->max_attempts, 3) << "the default";
+  ASSERT_EQ(s.events.size(), 1U);
+  EXPECT_EQ(s.events[0].kind, ScenarioEvent::Kind::kTask);
+  ASSERT_NE(s.final_objective(), nullptr) << "a task's objective is the one the goal error uses";
+  EXPECT_EQ(s.final_objective()->obstacles.size(), 1U);
+  ASSERT_TRUE(s.expect.supervisor.has_value());
+  EXPECT_EQ(*s.expect.supervisor, (std::vector<std::string>{"task", "stall_planned", "near_goal"}));
+  ASSERT_TRUE(s.expect.swaps.has_value());
+  ASSERT_EQ(s.expect.swaps->size(), 2U);
+  EXPECT_TRUE(std::isnan(s.expect.swaps->front().at)) << "a swap without a time";
+}
 
 TEST(ScenarioLoader, RobotOverrideReplacesTheFilesRobot) {
   const fs::path file = fs::temp_directory_path() / "arm_scenario_override.yaml";

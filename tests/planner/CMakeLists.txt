@@ -7,3 +7,5 @@ endforeach()
 arm_add_test(planner_node_memq_test SOURCES ${CMAKE_CURRENT_LIST_DIR}/planner_node_memq_test.cpp
              LIBS arm_planner_node arm_controller_node arm_plant_node arm_model)
 target_include_directories(planner_node_memq_test PRIVATE ${CMAKE_CURRENT_LIST_DIR}/../controller_node)
+arm_add_test(planner_supervisor_test SOURCES ${CMAKE_CURRENT_LIST_DIR}/supervisor_test.cpp
+             LIBS arm_planner_node arm_model)

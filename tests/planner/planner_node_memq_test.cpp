@@ -169,9 +169,10 @@ std::vector<controller::TrajectoryKnot> knots_of(const arm_msgs::reference_traje
 
 // Issue 8, item 4: a new request while a trajectory runs replaces it without a jump. The planner
 // splices the new plan in at the first knot at rest at least trajectory_lead (0.1 s) ahead and
-// publishes version 1 with the same start time: sampled every 1 ms (the controller's sampler),
-// version 1 equals version 0 up to the splice and its q and q' are continuous across it (a cubic
-// Hermite between knots, so continuity holds to rounding: 1e-12); the arm ends on the second goal.
+// publishes version 1 with the start the controller resolved for version 0 (its status says):
+// sampled every 1 ms (the controller's sampler), version 1 equals version 0 up to the splice and
+// its q and q' are continuous across it (a cubic Hermite between knots, so continuity holds to
+// rounding: 1e-12); the arm ends on the second goal.
 TEST(PlannerNodeMemq, ANewPlanWhileATrajectoryRunsIsSplicedInWithoutAJump) {
   lcm::LCM lcm("memq://");
   const auto robot = two_link();
@@ -205,9 +206,15 @@ TEST(PlannerNodeMemq, ANewPlanWhileATrajectoryRunsIsSplicedInWithoutAJump) {
   const auto& a = trajectories.all[0];
   const auto& b = trajectories.all[1];
   EXPECT_EQ(b.version, 1);
-  EXPECT_EQ(b.start_utime, a.start_utime) << "the revision keeps the timing";
+  EXPECT_EQ(a.start_utime, 0) << "a fresh plan starts when the controller receives it";
+  std::int64_t resolved = 0;  // where the controller started version 0, from its status
+  for (const auto& st : obs.statuses) {
+    if (st.active_trajectory_version == 0) resolved = st.active_trajectory_start_utime;
+  }
+  ASSERT_GT(resolved, 0);
+  EXPECT_EQ(b.start_utime, resolved) << "the revision keeps the timing the controller resolved";
   const auto ka = knots_of(a), kb = knots_of(b);
-  const double now = (0.9 - static_cast<double>(a.start_utime) * 1e-6);  // state 900 at 0.9 s
+  const double now = (0.9 - static_cast<double>(resolved) * 1e-6);  // state 900 at 0.9 s
   ASSERT_GT(ka.back().t, now) << "the first trajectory must still be running at the request";
   double splice = -1.0;
   for (std::size_t k = 0; k < kb.size(); ++k) {

@@ -21,6 +21,7 @@
 #include "arm_msgs/refusal_t.hpp"
 #include "arm_msgs/sim_control_t.hpp"
 #include "arm_msgs/stall_event_t.hpp"
+#include "arm_msgs/supervisor_event_t.hpp"
 #include "arm_msgs/task_objective_t.hpp"
 #include "controller_wire.hpp"
 #include "wire_check.hpp"
@@ -150,6 +151,7 @@ const std::vector<TypeInfo>& known_types() {
       info<arm_msgs::plan_status_t>("PLAN_STATUS", decodes<arm_msgs::plan_status_t>, true),
       info<arm_msgs::sim_control_t>("SIM_CONTROL", check_sim, true),
       info<arm_msgs::refusal_t>("REFUSAL", decodes<arm_msgs::refusal_t>, true),
+      info<arm_msgs::supervisor_event_t>("SUPERVISOR", decodes<arm_msgs::supervisor_event_t>, true),
   };
   return types;
 }
@@ -327,6 +329,7 @@ const Table<controller_status_t>& status_table() {
       ARMLOG_FIELD(controller_status_t, num_scheduled),
       ARMLOG_FIELD(controller_status_t, active_trajectory_id),
       ARMLOG_FIELD(controller_status_t, active_trajectory_version),
+      ARMLOG_FIELD(controller_status_t, active_trajectory_start_utime),
       ARMLOG_FIELD(controller_status_t, active_objective_id),
       ARMLOG_FIELD(controller_status_t, active_objective_version),
       ARMLOG_FIELD(controller_status_t, num_cycles),

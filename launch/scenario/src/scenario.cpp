@@ -9,6 +9,7 @@
 #include "arm/controller/registry.hpp"
 #include "arm/model/yaml_reading.hpp"
 #include "arm/planner/objective_file.hpp"
+#include "arm/planner/planner_registry.hpp"
 
 namespace arm::launch {
 
@@ -146,6 +147,41 @@ std::optional<Window> read_window(const YamlAt& at, double duration, bool with_t
   return w;
 }
 
+SupervisorSection read_supervisor(const YamlAt& at) {
+  at.only_keys(
+      {"planner", "params", "time_limit", "handback_distance", "settle_time", "max_attempts"});
+  SupervisorSection sv;
+  if (at.has("planner")) {
+    const YamlAt p = at.child("planner");
+    sv.planner = p.text();
+    if (planner::find_planner(sv.planner) == nullptr) {
+      fail(p, fmt::format("unknown planner '{}'; planners: {}", sv.planner,
+                          planner::known_planner_list()));
+    }
+  }
+  if (at.has("params")) {
+    const YamlAt ps = at.child("params");
+    if (!ps.node.IsMap()) fail(ps, "must be a mapping of parameter names to numbers");
+    for (const auto& kv : ps.node) {
+      const std::string name = kv.first.as<std::string>();
+      const double v = ps.child(name).number();
+      if (!std::isfinite(v)) fail(ps.child(name), "must be a finite number");
+      sv.params.emplace_back(name, v);
+    }
+  }
+  if (at.has("time_limit")) sv.time_limit = positive(at.child("time_limit"));
+  if (at.has("handback_distance")) sv.handback_distance = positive(at.child("handback_distance"));
+  if (at.has("settle_time")) sv.settle_time = non_negative(at.child("settle_time"));
+  if (at.has("max_attempts")) {
+    const YamlAt m = at.child("max_attempts");
+    const double v = positive(m);
+    if (v != std::floor(v) || v > 1000)
+      fail(m, fmt::format("must be a whole number 1..1000, got {}", v));
+    sv.max_attempts = static_cast<int>(v);
+  }
+  return sv;
+}
+
 void check_time(const YamlAt& at, double t, double duration) {
   if (duration > 0.0 && t > duration) {
     fail(at, fmt::format("{} s is after the scenario's duration ({} s)", t, duration));
@@ -158,7 +194,7 @@ int Expectations::count() const {
   return (final_error_below ? 1 : 0) + (final_speed_below ? 1 : 0) + (peak_torque_below ? 1 : 0) +
          (peak_torque_above ? 1 : 0) + (final_error_above ? 1 : 0) + (max_refusals ? 1 : 0) +
          (swaps ? 1 : 0) + (lyapunov_non_increasing ? 1 : 0) + (certified ? 1 : 0) +
-         (final_goal_error_below ? 1 : 0) + (stalls ? 1 : 0) + 1;
+         (final_goal_error_below ? 1 : 0) + (stalls ? 1 : 0) + (supervisor ? 1 : 0) + 1;
 }
 
 const std::string& Scenario::channel_prefix() const {
@@ -167,7 +203,9 @@ const std::string& Scenario::channel_prefix() const {
 
 std::shared_ptr<const planner::Objective> Scenario::final_objective() const {
   for (std::size_t i = events.size(); i-- > 0;) {
-    if (events[i].kind == ScenarioEvent::Kind::kObjective) return events[i].objective;
+    if (events[i].kind == ScenarioEvent::Kind::kObjective ||
+        events[i].kind == ScenarioEvent::Kind::kTask)
+      return events[i].objective;
   }
   return nullptr;
 }
@@ -204,9 +242,11 @@ Scenario load_scenario(const std::string& file, const std::string& robots_dir,
       throw ScenarioError(
           fmt::format("{}: the file must be a YAML mapping (robot:, clock:, ...)", file));
     }
-    for (const char* k : {"planner", "obstacles", "goal"}) {
+    for (const char* k : {"obstacles", "goal"}) {
       if (doc.has(k)) {
-        fail(doc.child(k), "not supported yet (planner: issue 7/8); remove it");
+        fail(doc.child(k),
+             "goals and obstacles belong to an objective: put them in an event's 'objective:' "
+             "(the controller's) or 'task:' (the planner's)");
       }
     }
     doc.only_keys({"name", "description", "seed", "robot", "prefix", "clock", "duration",
@@ -319,7 +359,7 @@ Scenario load_scenario(const std::string& file, const std::string& robots_dir,
     if (doc.has("planner")) {
       const YamlAt pl = doc.child("planner");
       pl.only_keys({"law", "gains", "tracking_law", "tracking_gains", "acceleration_limit",
-                    "resend_period"});
+                    "resend_period", "supervisor"});
       if (pl.has("law")) s.planner.law = pl.child("law").text();
       const YamlAt law = pl.has("law") ? pl.child("law") : pl;
       if (pl.has("gains")) s.planner.gains = read_gains(pl.child("gains"), s.planner.law, dof);
@@ -336,6 +376,7 @@ Scenario load_scenario(const std::string& file, const std::string& robots_dir,
         s.planner.acceleration_limit = positive(pl.child("acceleration_limit"));
       if (pl.has("resend_period"))
         s.planner.resend_period = non_negative(pl.child("resend_period"));
+      if (pl.has("supervisor")) s.planner.supervisor = read_supervisor(pl.child("supervisor"));
     }
 
     if (doc.has("events")) {
@@ -343,14 +384,16 @@ Scenario load_scenario(const std::string& file, const std::string& robots_dir,
       const std::size_t n = events.sequence_size();
       for (std::size_t i = 0; i < n; ++i) {
         const YamlAt e = events.at(i);
-        e.only_keys({"at", "select", "set_point", "objective"});
+        e.only_keys({"at", "select", "set_point", "objective", "task"});
         ScenarioEvent ev;
         ev.key = e.key;
         const YamlAt at = e.child("at");
         ev.at = non_negative(at);
         check_time(at, ev.at, s.duration);
-        if (int{e.has("select")} + int{e.has("set_point")} + int{e.has("objective")} != 1) {
-          fail(e, "an event has exactly one of 'select', 'set_point' and 'objective'");
+        if (int{e.has("select")} + int{e.has("set_point")} + int{e.has("objective")} +
+                int{e.has("task")} !=
+            1) {
+          fail(e, "an event has exactly one of 'select', 'set_point', 'objective' and 'task'");
         }
         if (e.has("select")) {
           const YamlAt sel = e.child("select");
@@ -365,11 +408,14 @@ Scenario load_scenario(const std::string& file, const std::string& robots_dir,
           const YamlAt gains = sel.has("gains") ? sel.child("gains") : law;
           if (sel.has("gains")) ev.gains = read_gains(gains, ev.law, dof);
           check_law(law, gains, ev.law, ev.gains, s.robot_description, s.plant.dt);
-        } else if (e.has("objective")) {
-          ev.kind = ScenarioEvent::Kind::kObjective;
-          // ids 1, 2, ... by position in the file: unique within the controller's session
-          ev.objective = std::make_shared<const planner::Objective>(planner::read_objective(
-              e.child("objective"), s.robot_description.model, static_cast<std::int64_t>(i) + 1));
+        } else if (e.has("objective") || e.has("task")) {
+          const bool task = e.has("task");
+          ev.kind = task ? ScenarioEvent::Kind::kTask : ScenarioEvent::Kind::kObjective;
+          // ids 1, 2, ... by position in the file: unique within the controller's session (a
+          // task's objective goes out under the planner's own id, versions counting up)
+          ev.objective = std::make_shared<const planner::Objective>(
+              planner::read_objective(e.child(task ? "task" : "objective"),
+                                      s.robot_description.model, static_cast<std::int64_t>(i) + 1));
         } else {
           ev.kind = ScenarioEvent::Kind::kSetPoint;
           ev.set_point = joint_vector(e.child("set_point"), dof, robot_name);
@@ -384,7 +430,8 @@ Scenario load_scenario(const std::string& file, const std::string& robots_dir,
       const YamlAt x = doc.child("expect");
       x.only_keys({"final_error_below", "final_error_above", "final_speed_below",
                    "peak_torque_below", "peak_torque_above", "max_refusals", "swaps", "swap_window",
-                   "lyapunov_non_increasing", "certified", "final_goal_error_below", "stalls"});
+                   "lyapunov_non_increasing", "certified", "final_goal_error_below", "stalls",
+                   "supervisor"});
       Expectations& e = s.expect;
       const bool need_set_point = x.has("final_error_below") || x.has("final_error_above");
       if (x.has("final_error_below")) e.final_error_below = positive(x.child("final_error_below"));
@@ -412,16 +459,19 @@ Scenario load_scenario(const std::string& file, const std::string& robots_dir,
           const YamlAt one = sw.at(i);
           one.only_keys({"at", "law"});
           ExpectedSwap es;
-          const YamlAt at = one.child("at");
-          es.at = non_negative(at);
-          check_time(at, es.at, s.duration);
+          if (one.has("at")) {
+            const YamlAt at = one.child("at");
+            es.at = non_negative(at);
+            check_time(at, es.at, s.duration);
+            if (!swaps.empty() && std::isfinite(swaps.back().at) && es.at < swaps.back().at)
+              fail(at, "swaps must be in time order");
+          }
           const YamlAt law = one.child("law");
           es.law = law.text();
           if (!controller::default_registry().contains(es.law)) {
             fail(law, fmt::format("unknown law '{}'; known laws: {}", es.law,
                                   join(controller::default_registry().names())));
           }
-          if (!swaps.empty() && es.at < swaps.back().at) fail(at, "swaps must be in time order");
           swaps.push_back(es);
         }
         e.swaps = swaps;
@@ -447,6 +497,22 @@ Scenario load_scenario(const std::string& file, const std::string& robots_dir,
           reasons.push_back(r);
         }
         e.stalls = reasons;
+      }
+      if (x.has("supervisor")) {
+        const YamlAt sv = x.child("supervisor");
+        std::vector<std::string> names;
+        for (std::size_t i = 0; i < sv.sequence_size(); ++i) {
+          const std::string r = sv.at(i).text();
+          if (r != "task" && r != "stall_planned" && r != "plan_failed" && r != "near_goal" &&
+              r != "stall_ignored")
+            fail(sv.at(i), fmt::format("'{}' is not task, stall_planned, plan_failed, near_goal "
+                                       "or stall_ignored",
+                                       r));
+          names.push_back(r);
+        }
+        if (!s.planner.supervisor)
+          fail(sv, "needs a planner.supervisor section (the supervisor is off without one)");
+        e.supervisor = names;
       }
     }
     return s;

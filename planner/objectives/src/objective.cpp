@@ -56,6 +56,23 @@ ArmPoint tool_point(const model::Model& model, const std::string& frame,
   return p;
 }
 
+FramePoint frame_point(const model::Model& model, const ArmPoint& point) {
+  const model::Frame* chosen = nullptr;
+  for (const auto& f : model.frames) {
+    if (f.body != point.body) continue;
+    if (f.offset.isApprox(Eigen::Isometry3d::Identity())) {
+      chosen = &f;
+      break;
+    }
+    if (chosen == nullptr) chosen = &f;
+  }
+  if (chosen == nullptr) {
+    throw ObjectiveError(fmt::format("robot '{}' has no frame on body {} (the tool point's)",
+                                     model.name, point.body));
+  }
+  return {chosen->name, chosen->offset.inverse() * point.offset};
+}
+
 namespace {
 
 constexpr double kUnitTolerance = 1e-6;  // |norm - 1| for quaternions, |R^T R - I| for poses

@@ -57,6 +57,8 @@ class StallDetector {
   /// Forget the current candidate and arm again (a new objective, a swap, a reset).
   void reset();
   [[nodiscard]] const StallOptions& options() const { return options_; }
+  /// A stall was reported and the arm has not moved away since (re-send it while this holds).
+  [[nodiscard]] bool reported() const { return phase_ == Phase::kReported; }
 
  private:
   enum class Phase { kMoving, kCandidate, kReported };

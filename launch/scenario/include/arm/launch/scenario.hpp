@@ -11,10 +11,12 @@
 #pragma once
 
 #include <filesystem>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "arm/controller/control_law.hpp"
@@ -34,15 +36,17 @@ enum class Clock { kLockstep, kRealtime };
 
 /// A timed event of the script: at `at` seconds of state time, select a law, change the set
 /// point, or give the task-encoding laws a new objective (planner/io/objective_file.hpp has the
-/// format). The controller applies them itself (so lockstep runs repeat bit for bit).
+/// format); the controller applies these itself (so lockstep runs repeat bit for bit). Or give
+/// the planner a task (kTask): an objective it publishes and selects the gradient law for, as
+/// for a PLANNER_REQUEST of method "objective", and which its supervisor (if on) watches.
 struct ScenarioEvent {
-  enum class Kind { kSelect, kSetPoint, kObjective };
+  enum class Kind { kSelect, kSetPoint, kObjective, kTask };
   Kind kind = Kind::kSelect;
   double at = 0.0;  ///< [s] state time (sim time)
   std::string law;  ///< kSelect: registry name
   controller::ParameterValues gains;
   std::vector<double> set_point;                        ///< kSetPoint: [rad], one per joint
-  std::shared_ptr<const planner::Objective> objective;  ///< kObjective, validated on the robot
+  std::shared_ptr<const planner::Objective> objective;  ///< kObjective, kTask: validated
   std::string key;                                      ///< "events[2]", for messages
 };
 
@@ -57,22 +61,34 @@ struct ControllerSection {
   std::optional<controller::StallOptions> stall;  ///< `stall:` thresholds (sec. 4.2.2)
 };
 
+/// The `planner.supervisor:` section (planner/node/supervisor.hpp has the meaning of each).
+struct SupervisorSection {
+  std::string planner = "RRTConnect";                  ///< OMPL planner for stalls
+  std::vector<std::pair<std::string, double>> params;  ///< its named parameters
+  double time_limit = 1.0;                             ///< [s] per plan
+  double handback_distance = 0.02;                     ///< [m | rad] goal error to hand back at
+  double settle_time = 0.5;                            ///< [s] after the trajectory's end
+  int max_attempts = 3;                                ///< plans per objective version
+};
+
 /// The `planner:` section (arm-planner): the law an executed objective request selects and its
 /// gains, the law and gains for an executed OMPL plan, its trajectories' acceleration limit, the
-/// objective's re-send period. Absent values keep the planner's defaults.
+/// objective's re-send period, the supervisor. Absent values keep the planner's defaults.
 struct PlannerSection {
   std::string law = "gradient";
   controller::ParameterValues gains;
   std::string tracking_law = "computed_torque";  ///< selected for an executed OMPL plan
   controller::ParameterValues tracking_gains;
-  std::optional<double> acceleration_limit;  ///< [rad/s^2] of OMPL trajectories
-  std::optional<double> resend_period;       ///< [s]
+  std::optional<double> acceleration_limit;     ///< [rad/s^2] of OMPL trajectories
+  std::optional<double> resend_period;          ///< [s]
+  std::optional<SupervisorSection> supervisor;  ///< present: the supervisor is on
 };
 
 /// One expected law change, seen in the commands: the first command of `law` answers a state
-/// whose sim time is in [at, at + window].
+/// whose sim time is in [at, at + window]; without `at` (NaN), at any time (a supervisor's
+/// hand-overs, whose times the run decides).
 struct ExpectedSwap {
-  double at = 0.0;  ///< [s]
+  double at = std::numeric_limits<double>::quiet_NaN();  ///< [s]
   std::string law;
 };
 
@@ -103,6 +119,9 @@ struct Expectations {
   /// exactly these stall events, in order, by reason ("local_minimum", "singularity",
   /// "no_progress")
   std::optional<std::vector<std::string>> stalls;
+  /// exactly these supervisor decisions (supervisor_event_t on <prefix>/SUPERVISOR), in order,
+  /// by name ("task", "stall_planned", "plan_failed", "near_goal", "stall_ignored")
+  std::optional<std::vector<std::string>> supervisor;
   [[nodiscard]] int count() const;
 };
 

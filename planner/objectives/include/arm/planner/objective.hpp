@@ -103,6 +103,17 @@ struct Objective {
 ArmPoint tool_point(const model::Model& model, const std::string& frame,
                     const Eigen::Vector3d& offset);
 
+/// A point named by a frame of the model and an offset in that frame [m].
+struct FramePoint {
+  std::string frame;
+  Eigen::Vector3d offset = Eigen::Vector3d::Zero();
+};
+
+/// The inverse of tool_point(): a frame on the point's body (the first with an identity offset,
+/// else the first) and the point's offset in it, so that tool_point(model, f.frame, f.offset)
+/// gives the point back. Throws ObjectiveError if no frame of the model is on that body.
+FramePoint frame_point(const model::Model& model, const ArmPoint& point);
+
 /// Throws ObjectiveError unless the objective can be evaluated on this model: goal fields
 /// sized and finite for its kind, at least one term, every weight finite and >= 0, every
 /// term's params sized, finite and in range for its kind, obstacle ids that exist, dims > 0,

@@ -1,0 +1,144 @@
+// The supervisor scenario (launch/scenarios/supervisor_wall_panda.yaml) in one process: plant,
+// controller and planner nodes on memq://, built from the scenario exactly as arm-sim builds
+// them. Issue 8's test: the run reaches the goal, and the supervisor's decisions and the
+// controller's hot-swaps come in the right order (gradient law -> stall at a local minimum ->
+// OMPL plan -> computed-torque tracking -> gradient law at the goal). The launcher's end-to-end
+// test runs the same file as separate processes and checks its expect: section from the log.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <lcm/lcm-cpp.hpp>
+#include <string>
+#include <vector>
+
+#include "arm/launch/scenario.hpp"
+#include "arm/messages/decode.hpp"
+#include "arm/planner/collision_checker.hpp"
+#include "arm/planner/objective.hpp"
+#include "arm_msgs/arm_state_t.hpp"
+#include "arm_msgs/controller_status_t.hpp"
+#include "arm_msgs/stall_event_t.hpp"
+#include "arm_msgs/supervisor_event_t.hpp"
+#include "scenario_nodes.hpp"
+
+namespace arm::launch {
+namespace {
+
+namespace fs = std::filesystem;
+using arm_msgs::supervisor_event_t;
+
+// One message per (sender_id, seq): stall events and supervisor decisions are re-sent
+// unchanged while they stand (counted in `resends`).
+template <typename T>
+struct Recorder {
+  std::vector<T> all;
+  int resends = 0;
+  void on(const lcm::ReceiveBuffer* rbuf, const std::string& /*channel*/) {
+    auto m = messages::decode<T>(rbuf->data, static_cast<int>(rbuf->data_size));
+    if (!m) return;
+    for (const T& seen : all) {
+      if (seen.sender_id == m->sender_id && seen.seq == m->seq) {
+        ++resends;
+        return;
+      }
+    }
+    all.push_back(*m);
+  }
+};
+
+TEST(SupervisorScenario, ThePandaIsPlannedAroundItsStallAndReachesTheGoalWithHandOversInOrder) {
+  const Scenario s =
+      load_scenario((fs::path(ARM_SHARE_DIR) / "scenarios" / "supervisor_wall_panda.yaml").string(),
+                    (fs::path(ARM_SHARE_DIR) / "robots").string());
+  lcm::LCM lcm("memq://");
+  ASSERT_TRUE(lcm.good());
+  controller::ControllerNodeOptions copt;
+  copt.sender_id = 5151;
+  copt.log = false;
+  copt = controller_options(s, copt);
+  plant::PlantNodeOptions popt;
+  popt.sender_id = 4242;
+  popt.log_refusals = false;
+  popt.progress_interval = 0.0;
+  popt.resend_interval = 1.0;
+  popt = plant_node_options(s, popt);
+  planner::PlannerNodeOptions nopt;
+  nopt.sender_id = 5152;
+  nopt.log = false;
+  nopt = planner_options(s, nopt);
+  ASSERT_TRUE(nopt.supervisor.enabled);
+  controller::ControllerNode ctrl(lcm, s.robot_description, copt);
+  planner::PlannerNode planner(lcm, s.robot_description, nopt);
+  plant::PlantNode plant(lcm, s.robot_description, s.plant, popt);
+  const std::string p = s.channel_prefix() + "/";
+  Recorder<supervisor_event_t> decisions;
+  Recorder<arm_msgs::controller_status_t> statuses;
+  Recorder<arm_msgs::arm_state_t> states;
+  Recorder<arm_msgs::stall_event_t> stalls;
+  lcm.subscribe(p + "SUPERVISOR", &Recorder<supervisor_event_t>::on, &decisions);
+  lcm.subscribe(p + "CONTROLLER_STATUS", &Recorder<arm_msgs::controller_status_t>::on, &statuses);
+  lcm.subscribe(p + "ARM_STATE", &Recorder<arm_msgs::arm_state_t>::on, &states);
+  lcm.subscribe(p + "ARM_STALL", &Recorder<arm_msgs::stall_event_t>::on, &stalls);
+  ASSERT_EQ(plant.run(), 0);
+  for (int k = 0; k < 1000 && lcm.handleTimeout(0) > 0; ++k) {
+  }
+
+  // The decisions, in order, each with the law it selected.
+  std::string got;
+  for (const auto& d : decisions.all) got += std::to_string(d.event) + ":" + d.law_name + " ";
+  ASSERT_EQ(decisions.all.size(), 3U) << got;
+  EXPECT_GE(decisions.resends, 5) << "the newest decision is re-sent every second";
+  EXPECT_EQ(decisions.all[0].event, supervisor_event_t::EVENT_TASK);
+  EXPECT_EQ(decisions.all[1].event, supervisor_event_t::EVENT_STALL_PLANNED)
+      << decisions.all[1].reason;
+  EXPECT_EQ(decisions.all[1].law_name, "computed_torque");
+  EXPECT_EQ(decisions.all[1].to_mode, supervisor_event_t::MODE_TRACKING);
+  EXPECT_EQ(decisions.all[2].event, supervisor_event_t::EVENT_NEAR_GOAL) << decisions.all[2].reason;
+  EXPECT_EQ(decisions.all[2].law_name, "gradient");
+  EXPECT_LT(decisions.all[2].goal_error, 0.02) << "handed back within handback_distance";
+  // The stall that triggered the plan is the controller's one stall: a local minimum.
+  ASSERT_EQ(stalls.all.size(), 1U);
+  EXPECT_EQ(stalls.all[0].reason_code, arm_msgs::stall_event_t::STALL_LOCAL_MINIMUM)
+      << stalls.all[0].reason;
+  EXPECT_EQ(decisions.all[1].stall_seq, stalls.all[0].seq);
+  EXPECT_GT(stalls.all[0].goal_error, 0.3) << "stalled in front of the wall, far from the goal";
+
+  // The controller's active law along the run: gradient, computed_torque, gradient.
+  std::vector<std::string> laws;
+  for (const auto& st : statuses.all) {
+    if (st.active_law.empty()) continue;  // a status before the first state activated a law
+    if (laws.empty() || laws.back() != st.active_law) laws.push_back(st.active_law);
+  }
+  EXPECT_EQ(laws, (std::vector<std::string>{"gradient", "computed_torque", "gradient"}));
+  ASSERT_FALSE(statuses.all.empty());
+  EXPECT_EQ(statuses.all.back().num_refused, 0) << statuses.all.back().last_refusal_reason;
+
+  // The goal is reached: the objective's goal error at the last state below 5 mm (the gradient
+  // law converges on it; 5 mm is the scenario's expectation, well above its final error).
+  ASSERT_FALSE(states.all.empty());
+  const auto& last = states.all.back();
+  const model::Model& m = s.robot_description.model;
+  const Eigen::VectorXd q_end = Eigen::Map<const Eigen::VectorXd>(last.q.data(), m.dof());
+  const auto objective = s.final_objective();
+  planner::ObjectiveData data(m, *objective);
+  planner::evaluate(m, *objective, data, q_end);
+  EXPECT_LT(data.goal_error, 5e-3);
+
+  // While tracking, every state the plant reached is clear of the wall and of itself (the plan
+  // kept a 1 cm margin; computed torque with the exact model tracks it to well under that).
+  planner::CollisionChecker checker(m, {.margin = 0.0, .acm_margin = 0.01});
+  checker.set_obstacles(objective->obstacles);
+  const std::int64_t from = decisions.all[1].state_seq, to = decisions.all[2].state_seq;
+  int checked = 0;
+  for (const auto& st : states.all) {
+    if (st.seq < from || st.seq > to) continue;
+    const Eigen::VectorXd q = Eigen::Map<const Eigen::VectorXd>(st.q.data(), m.dof());
+    ASSERT_TRUE(checker.is_valid(q)) << "state " << st.seq << " collides";
+    ++checked;
+  }
+  EXPECT_GT(checked, 100);
+}
+
+}  // namespace
+}  // namespace arm::launch
