@@ -19,6 +19,13 @@ add_library(arm_controller
   src/resolved_acceleration.cpp
   src/gradient_law.cpp
   src/stall_detector.cpp
+  src/adaptive_support.cpp
+  src/mrac_1dof.cpp
+  src/adaptive_gravity_pd.cpp
+  src/adaptive_computed_torque.cpp
+  src/craig_hsu_sastry.cpp
+  src/slotine_li.cpp
+  src/tomei_adaptive_pd.cpp
 )
 target_include_directories(arm_controller PUBLIC include PRIVATE src)
 target_link_libraries(arm_controller PUBLIC arm_model arm_objectives PRIVATE fmt::fmt)

@@ -6,6 +6,16 @@
 
 namespace arm::controller {
 
+namespace detail {
+// The adaptive laws (issue 9), one file each.
+std::unique_ptr<ControlLaw> make_mrac_1dof();
+std::unique_ptr<ControlLaw> make_adaptive_gravity_pd();
+std::unique_ptr<ControlLaw> make_adaptive_computed_torque();
+std::unique_ptr<ControlLaw> make_craig_hsu_sastry();
+std::unique_ptr<ControlLaw> make_slotine_li();
+std::unique_ptr<ControlLaw> make_tomei_adaptive_pd();
+}  // namespace detail
+
 void Registry::add(const std::string& name, LawFactory factory) {
   if (name.empty()) throw ControlError("a law needs a name");
   if (factories_.count(name) != 0) throw ControlError(fmt::format("law '{}' exists", name));
@@ -44,6 +54,12 @@ const Registry& default_registry() {
     r.add("inertia_square_root", detail::make_inertia_square_root);
     r.add("resolved_acceleration", detail::make_resolved_acceleration);
     r.add("gradient", detail::make_gradient);
+    r.add("mrac_1dof", detail::make_mrac_1dof);
+    r.add("adaptive_gravity_pd", detail::make_adaptive_gravity_pd);
+    r.add("adaptive_computed_torque", detail::make_adaptive_computed_torque);
+    r.add("craig_hsu_sastry", detail::make_craig_hsu_sastry);
+    r.add("slotine_li", detail::make_slotine_li);
+    r.add("tomei_adaptive_pd", detail::make_tomei_adaptive_pd);
     return r;
   }();
   return registry;

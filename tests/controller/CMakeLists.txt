@@ -45,3 +45,13 @@ arm_add_test(controller_theorem4_puma_test
              SOURCES ${CMAKE_CURRENT_LIST_DIR}/theorem4_puma_test.cpp
                      ${CMAKE_CURRENT_LIST_DIR}/../model/test_support.cpp
              LIBS arm_controller arm_plant)
+arm_add_test(controller_adaptive_laws_test
+             SOURCES ${CMAKE_CURRENT_LIST_DIR}/adaptive_laws_test.cpp
+                     ${CMAKE_CURRENT_LIST_DIR}/closed_loop.cpp
+                     ${CMAKE_CURRENT_LIST_DIR}/../model/test_support.cpp
+             LIBS arm_controller arm_controller_switch arm_plant)
+arm_add_test(controller_adaptive_gravity_manifold_test
+             SOURCES ${CMAKE_CURRENT_LIST_DIR}/adaptive_gravity_manifold_test.cpp
+                     ${CMAKE_CURRENT_LIST_DIR}/closed_loop.cpp
+                     ${CMAKE_CURRENT_LIST_DIR}/../model/test_support.cpp
+             LIBS arm_controller arm_plant)

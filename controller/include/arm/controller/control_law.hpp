@@ -148,6 +148,23 @@ struct CertificateEnvelope {
   [[nodiscard]] double at(double t) const;
 };
 
+/// An adaptive law's parameter estimate (issue 9): what it has learnt so far and, when the
+/// truth is known, how far that is from it. The coordinates are the law's own: the inertial
+/// parameters p of model/parameters.hpp (10 per body) for the regressor laws, the gains
+/// [alpha, beta, gamma] for the 1-DOF MRAC. Non-adaptive laws have none.
+struct ParameterEstimate {
+  std::vector<std::string> names;  ///< one per entry, e.g. "link2.m", "link2.m_cx", "alpha"
+  std::vector<std::string> units;  ///< one per entry, e.g. "kg", "kg m", "kg m^2", "N m/rad"
+  Eigen::VectorXd estimate;        ///< p-hat after the last compute() (after activate(): p-hat(0))
+  /// The true parameters in the same coordinates: parameter_truth(*context().robot_model) when
+  /// the context has a robot model; nullopt otherwise.
+  std::optional<Eigen::VectorXd> truth;
+  std::optional<double> error_norm;  ///< |p-hat - p| (Euclidean, over `adapted` entries) with truth
+  std::vector<bool> adapted;  ///< entries the adaptive law moves (others stay at their start)
+  /// Times since activate() that a guard or projection changed M-hat or p-hat (see the law).
+  long interventions = 0;
+};
+
 struct ConfigureResult {
   bool ok = true;
   std::string reason;  ///< names the parameter (or the robot property) that was refused
@@ -181,6 +198,19 @@ class ControlLaw {
   /// before the first compute() with an objective.
   [[nodiscard]] virtual const planner::ObjectiveData* objective_evaluation() const {
     return nullptr;
+  }
+
+  /// Adaptive laws: the current estimate (set by activate(), moved by compute()); nullopt for
+  /// the other laws and before activate().
+  [[nodiscard]] virtual std::optional<ParameterEstimate> parameter_estimate() const {
+    return std::nullopt;
+  }
+  /// Adaptive laws: the true parameters of `robot` (same joints) in the estimate's coordinates,
+  /// e.g. for a plant whose payload changed at runtime; nullopt for the other laws or a robot
+  /// of another structure. Compare with parameter_estimate()->estimate.
+  [[nodiscard]] virtual std::optional<Eigen::VectorXd> parameter_truth(
+      const model::Model& /*robot*/) const {
+    return std::nullopt;
   }
 
   ConfigureResult configure(const ControlContext& context, const ParameterValues& values);
