@@ -6,3 +6,4 @@ add_executable(arm-lyapunov arm_lyapunov/main.cpp)
 target_link_libraries(arm-lyapunov PRIVATE arm_controller arm_plant arm_scenario arm_model CLI11::CLI11
                       fmt::fmt nlohmann_json::nlohmann_json)
 target_compile_definitions(arm-lyapunov PRIVATE ARM_SHARE_DIR="${ARM_SHARE_DIR}")
+add_subdirectory(arm_relay)

@@ -1,0 +1,12 @@
+# Tests of arm-relay (tools/arm_relay). Included from tests/CMakeLists.txt
+# (include(tools/CMakeLists.txt)); paths are given from this file's directory.
+set(_tt ${CMAKE_CURRENT_LIST_DIR})
+arm_add_test(relay_fault_model_test SOURCES ${_tt}/relay_fault_model_test.cpp LIBS arm_relay_fault_model)
+add_executable(relay_probe ${_tt}/relay_probe.cpp)
+target_link_libraries(relay_probe PRIVATE arm_messages arm_node_support CLI11::CLI11)
+# arm-relay between two udpm:// ports in a network namespace the test creates and always removes.
+add_test(NAME arm_relay_netns_test
+         COMMAND ${_tt}/arm_relay_netns_test.sh $<TARGET_FILE:arm-relay> $<TARGET_FILE:relay_probe>)
+set_tests_properties(arm_relay_netns_test PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120)
+# arm-relay's command line: one-line errors naming the option, rule or field; exit 2 / 3 (no bus).
+add_test(NAME arm_relay_cli COMMAND ${_tt}/arm_relay_cli_test.sh $<TARGET_FILE:arm-relay>)

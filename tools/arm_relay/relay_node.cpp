@@ -1,0 +1,297 @@
+#include "relay_node.hpp"
+
+#include <fcntl.h>
+#include <fmt/format.h>
+#include <poll.h>
+#include <sched.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <ctime>
+#include <lcm/lcm-cpp.hpp>
+
+#include "arm/messages/node_support.hpp"
+
+namespace arm::relay {
+namespace {
+
+constexpr const char* kDirection[2] = {"A->B", "B->A"};
+constexpr const char* kLcmSelfTest = "LCM_SELF_TEST";
+
+std::string counters_text(const Counters& c) {
+  return fmt::format(
+      "received {}, forwarded {}, dropped {}, duplicated {}, reordered {}, echoes suppressed {}, "
+      "publish errors {}",
+      c.received, c.forwarded, c.dropped, c.duplicated, c.reordered, c.echoes, c.publish_errors);
+}
+
+}  // namespace
+
+Counters& Counters::operator+=(const Counters& o) {
+  received += o.received;
+  forwarded += o.forwarded;
+  dropped += o.dropped;
+  duplicated += o.duplicated;
+  reordered += o.reordered;
+  echoes += o.echoes;
+  publish_errors += o.publish_errors;
+  return *this;
+}
+
+namespace {
+
+/// Runs f inside network namespace `name` (a name under /var/run/netns, as `ip netns` makes,
+/// or a path); empty = the current one. Sockets keep the namespace they were created in, so the
+/// LCM instance opened and subscribed in f talks on that namespace's bus afterwards.
+template <typename F>
+void in_netns(const std::string& name, const F& f) {
+  if (name.empty()) {
+    f();
+    return;
+  }
+  const std::string path = netns_path(name);
+  const int target = open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (target < 0) {
+    throw BusError(fmt::format("network namespace '{}': cannot open {}: {}", name, path,
+                               std::strerror(errno)));
+  }
+  const int home = open("/proc/thread-self/ns/net", O_RDONLY | O_CLOEXEC);
+  if (home < 0 || setns(target, CLONE_NEWNET) != 0) {
+    const std::string why = std::strerror(errno);
+    close(target);
+    if (home >= 0) close(home);
+    throw BusError(fmt::format("network namespace '{}': cannot enter it: {}", name, why));
+  }
+  close(target);
+  try {
+    f();
+  } catch (...) {
+    (void)setns(home, CLONE_NEWNET);
+    close(home);
+    throw;
+  }
+  const int rc = setns(home, CLONE_NEWNET);
+  close(home);
+  if (rc != 0) throw BusError("cannot return to the relay's own network namespace");
+}
+
+}  // namespace
+
+std::string netns_path(const std::string& name) {
+  return name.find('/') == std::string::npos ? "/var/run/netns/" + name : name;
+}
+
+RelayNode::RelayNode(RelayOptions options)
+    : options_(std::move(options)), model_(options_.rules, options_.seed) {
+  const std::string* urls[2] = {&options_.url_a, &options_.url_b};
+  const std::string* netns[2] = {&options_.netns_a, &options_.netns_b};
+  void (RelayNode::*handlers[2])(const lcm::ReceiveBuffer*, const std::string&) = {
+      &RelayNode::on_a, &RelayNode::on_b};
+  for (int s = 0; s < 2; ++s) {
+    const char name = s == 0 ? 'A' : 'B';
+    in_netns(*netns[s], [&] {
+      bus_[s] = std::make_unique<lcm::LCM>(*urls[s]);
+      if (!bus_[s]->good()) {
+        throw BusError(fmt::format("cannot open LCM URL '{}' (bus {})", *urls[s], name));
+      }
+      if (s == 0 || options_.both_ways) {
+        lcm::Subscription* sub = bus_[s]->subscribe(options_.channel, handlers[s], this);
+        if (sub == nullptr) {
+          throw BusError(fmt::format("cannot subscribe on bus {} to '{}'", name, options_.channel));
+        }
+        sub->setQueueCapacity(options_.queue_capacity);
+        (void)bus_[s]->getFileno();  // the receive socket is made now, in this namespace
+      }
+    });
+  }
+}
+
+RelayNode::~RelayNode() = default;
+
+std::uint64_t RelayNode::echo_key(const std::string& channel, const void* data, std::size_t size) {
+  std::uint64_t h = fnv1a64(channel.data(), channel.size());
+  const char sep = '\0';
+  h = fnv1a64(&sep, 1, h);
+  return fnv1a64(data, size, h);
+}
+
+void RelayNode::on_a(const lcm::ReceiveBuffer* rbuf, const std::string& channel) {
+  on_message(0, rbuf, channel);
+}
+void RelayNode::on_b(const lcm::ReceiveBuffer* rbuf, const std::string& channel) {
+  on_message(1, rbuf, channel);
+}
+
+void RelayNode::on_message(int side, const lcm::ReceiveBuffer* rbuf, const std::string& channel) {
+  // LCM's own: udpm publishes it when an instance starts receiving, to test multicast loopback.
+  if (channel == kLcmSelfTest) return;
+  const double now = messages::steady_seconds();
+  // An echo: udpm delivers the relay's own publications on `side` to its subscription there.
+  // It was forwarded in the direction that ends on `side`.
+  auto& table = echoes_[side];
+  const std::uint64_t key = echo_key(channel, rbuf->data, rbuf->data_size);
+  if (auto it = table.find(key); it != table.end()) {
+    auto& expiries = it->second;
+    while (!expiries.empty() && expiries.front() < now) expiries.pop_front();
+    if (!expiries.empty()) {
+      expiries.pop_front();
+      if (expiries.empty()) table.erase(it);
+      ++counters_[{1 - side, channel}].echoes;
+      return;
+    }
+    table.erase(it);
+  }
+  const int direction = side;  // received on A: A->B
+  Counters& c = counters_[{direction, channel}];
+  ChannelTrack& track = tracks_[{direction, channel}];
+  if (!track.name) track.name = std::make_shared<const std::string>(channel);
+  ++c.received;
+  const std::uint64_t index = track.arrivals++;
+  const Decision d = model_.decide(channel, now, direction);
+  if (d.releases.empty()) {
+    ++c.dropped;
+    return;
+  }
+  if (d.releases.size() > 1) ++c.duplicated;
+  const auto* bytes = static_cast<const std::uint8_t*>(rbuf->data);
+  auto payload = std::make_shared<const std::vector<std::uint8_t>>(bytes, bytes + rbuf->data_size);
+  for (const Release& r : d.releases) {
+    queue_.push(Pending{r.time, order_++, direction, index, track.name, payload});
+  }
+}
+
+void RelayNode::release_due(double now) {
+  while (!queue_.empty() && queue_.top().time <= now) {
+    const Pending p = queue_.top();
+    queue_.pop();
+    const int target = 1 - p.direction;  // A->B publishes on B
+    Counters& c = counters_[{p.direction, *p.channel}];
+    ChannelTrack& track = tracks_[{p.direction, *p.channel}];
+    if (p.index + 1 < track.max_released) {
+      ++c.reordered;
+    } else {
+      track.max_released = p.index + 1;
+    }
+    if (options_.both_ways) {  // only then does the relay read `target`, and see the echo
+      echoes_[target][echo_key(*p.channel, p.payload->data(), p.payload->size())].push_back(
+          now + options_.echo_window);
+    }
+    if (bus_[target]->publish(*p.channel, p.payload->data(),
+                              static_cast<unsigned int>(p.payload->size())) == 0) {
+      ++c.forwarded;
+    } else {
+      ++c.publish_errors;
+    }
+  }
+}
+
+void RelayNode::expire_echoes(double now) {
+  for (auto& table : echoes_) {
+    for (auto it = table.begin(); it != table.end();) {
+      auto& expiries = it->second;
+      while (!expiries.empty() && expiries.front() < now) expiries.pop_front();
+      it = expiries.empty() ? table.erase(it) : std::next(it);
+    }
+  }
+}
+
+int RelayNode::run() {
+  start_ = messages::steady_seconds();
+  double next_progress = options_.progress > 0.0 ? start_ + options_.progress : HUGE_VAL;
+  double next_sweep = start_ + 0.25;
+  const int sides = options_.both_ways ? 2 : 1;
+  pollfd fds[2] = {};
+  for (int s = 0; s < sides; ++s) fds[s] = {bus_[s]->getFileno(), POLLIN, 0};
+  int rc = 0;
+  while (!stop_.load() && !messages::stop_signalled()) {
+    double now = messages::steady_seconds();
+    release_due(now);
+    if (options_.duration > 0.0 && now - start_ >= options_.duration) break;
+    if (now >= next_progress) {
+      std::fprintf(stderr, "%s\n", progress_line(now).c_str());
+      next_progress += options_.progress;
+    }
+    if (now >= next_sweep) {
+      expire_echoes(now);
+      next_sweep = now + 0.25;
+    }
+    double wake = std::min({next_progress, next_sweep, now + 0.1});
+    if (!queue_.empty()) wake = std::min(wake, queue_.top().time);
+    if (options_.duration > 0.0) wake = std::min(wake, start_ + options_.duration);
+    const double wait = std::max(0.0, wake - now);
+    timespec ts{};
+    ts.tv_sec = static_cast<time_t>(wait);
+    ts.tv_nsec = static_cast<long>((wait - static_cast<double>(ts.tv_sec)) * 1e9);
+    for (auto& f : fds) f.revents = 0;
+    const int n = ppoll(fds, static_cast<nfds_t>(sides), &ts, nullptr);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      std::fprintf(stderr, "arm-relay: poll failed: %s\n", std::strerror(errno));
+      rc = 3;
+      break;
+    }
+    for (int s = 0; s < sides; ++s) {
+      if ((fds[s].revents & POLLIN) == 0) continue;
+      // Take what is queued now (bounded, so releases stay on time under a flood).
+      for (int k = 0; k < 64; ++k) {
+        const int h = bus_[s]->handleTimeout(0);
+        if (h < 0) {
+          std::fprintf(stderr, "arm-relay: LCM receive failed on bus %c\n", s == 0 ? 'A' : 'B');
+          rc = 3;
+          break;
+        }
+        if (h == 0) break;
+      }
+    }
+    if (rc != 0) break;
+  }
+  pending_at_exit_ = queue_.size();
+  return rc;
+}
+
+std::string RelayNode::banner() const {
+  std::string rules;
+  for (const FaultRule& r : model_.rules()) rules += " [" + r.text + "]";
+  auto side = [](const std::string& url, const std::string& ns) {
+    return ns.empty() ? url : url + " (netns " + ns + ")";
+  };
+  return fmt::format("arm-relay: {} {} {} channels '{}', seed {}, rules:{}",
+                     side(options_.url_a, options_.netns_a), options_.both_ways ? "<->" : "->",
+                     side(options_.url_b, options_.netns_b), options_.channel, options_.seed,
+                     rules.empty() ? " none" : rules);
+}
+
+Counters RelayNode::totals(int direction) const {
+  Counters t;
+  for (const auto& [key, c] : counters_) {
+    if (key.first == direction) t += c;
+  }
+  return t;
+}
+
+std::string RelayNode::progress_line(double now) const {
+  Counters t = totals(0);
+  t += totals(1);
+  return fmt::format("arm-relay: {:.1f} s: {}, queued {}", now - start_, counters_text(t),
+                     queue_.size());
+}
+
+std::string RelayNode::summary_line() const {
+  std::string out;
+  for (int d = 0; d < (options_.both_ways ? 2 : 1); ++d) {
+    out += fmt::format("arm-relay {} total: {}\n", kDirection[d], counters_text(totals(d)));
+    for (const auto& [key, c] : counters_) {
+      if (key.first == d) {
+        out += fmt::format("arm-relay {} {}: {}\n", kDirection[d], key.second, counters_text(c));
+      }
+    }
+  }
+  out += fmt::format("arm-relay: pending at exit {} (not released)", pending_at_exit_);
+  return out;
+}
+
+}  // namespace arm::relay
