@@ -181,21 +181,21 @@ class ControllerNode {
   double last_status_wall_ = 0.0;
   double cycle_time_sum_ = 0.0, cycle_time_max_ = 0.0;
   std::int64_t cycle_time_count_ = 0;
+  std::vector<std::int32_t> joint_flags_;
+  LyapunovMonitor monitor_;
+  std::optional<CertificateEnvelope> envelope_;  // of the current segment
+  std::int64_t envelope_start_utime_ = 0;
+  std::unique_ptr<ObjectiveInput> objectives_;
+  StallDetector stall_;
   int last_request_result_ = 0;
   int state_flags_ = 0;
-  std::vector<std::int32_t> joint_flags_;
   std::atomic<bool> stop_{false};
   bool have_state_ = false;
   bool stale_ = false;
   bool faulted_ = false;
   bool lyapunov_break_ = false;
-  LyapunovMonitor monitor_;
-  std::optional<CertificateEnvelope> envelope_;  // of the current segment
-  std::int64_t envelope_start_utime_ = 0;
-  bool envelope_due_ = true;  // V' must not be differenced across the next report
-  std::unique_ptr<ObjectiveInput> objectives_;
+  bool envelope_due_ = true;        // V' must not be differenced across the next report
   bool objective_changed_ = false;  // V is not differenced across a change of objective
-  StallDetector stall_;
 };
 
 }  // namespace arm::controller

@@ -32,7 +32,7 @@
 namespace arm::controller::detail {
 namespace {
 
-class AdaptiveComputedTorque final : public InertialAdaptiveLaw {
+class AdaptiveComputedTorque final : public ComputedTorqueAdaptiveLaw {
  public:
   std::string name() const override { return "adaptive_computed_torque"; }
   std::string description() const override {
@@ -40,29 +40,11 @@ class AdaptiveComputedTorque final : public InertialAdaptiveLaw {
   }
   std::string equation() const override { return "sec. 5.3.1 (adaptive computed torque)"; }
   std::vector<ParameterSpec> parameter_specs() const override {
-    return {{"k1", "1/s^2", ParameterShape::kPerJoint, 0.0, 1e8, true, 100.0,
-             "K1 of the reference model (w_n^2); needs 4 K1 > K2^2"},
-            {"k2", "1/s", ParameterShape::kPerJoint, 0.0, 1e4, true, 12.0,
-             "K2 of the reference model (2 zeta w_n)"},
-            {"gamma", "s^2", ParameterShape::kScalar, 0.0, 1e6, false, 0.01,
-             "relative adaptation rate: Gamma = gamma diag(scale^2), scale_i = |p0_i| + mean |p0| "
-             "of its kind (0: none)"},
-            {"inertia_floor", "kg m^2", ParameterShape::kScalar, 0.0, 1e3, true, 1e-4,
-             "the guard: smallest eigenvalue allowed in M-hat"}};
+    return gain_specs("reference model");
   }
 
  protected:
-  ConfigureResult on_configure() override {
-    // Refuse before changing any member: a refusal leaves the law as it was.
-    const Eigen::VectorXd k1 = parameters().vector("k1");
-    const Eigen::VectorXd k2 = parameters().vector("k2");
-    if (auto why = reference_model_refusal(name(), k1, k2)) return {false, *why};
-    k1_ = k1;
-    k2_ = k2;
-    set_adaptation_rate(parameters().scalar("gamma"));
-    floor_ = parameters().scalar("inertia_floor");
-    return {};
-  }
+  ConfigureResult on_configure() override { return configure_gains(); }
   void on_activate(const JointState& /*s*/, const Reference& r) override {
     reset_estimate();
     const int n = context().model.dof();
@@ -110,8 +92,7 @@ class AdaptiveComputedTorque final : public InertialAdaptiveLaw {
   }
 
  private:
-  Eigen::VectorXd k1_, k2_, qm_, vm_, qm_used_, vm_used_;
-  double floor_ = 1e-4;
+  Eigen::VectorXd qm_, vm_, qm_used_, vm_used_;
 };
 
 }  // namespace

@@ -217,4 +217,27 @@ std::optional<Eigen::VectorXd> InertialAdaptiveLaw::estimate_error(
   return d;
 }
 
+std::vector<ParameterSpec> ComputedTorqueAdaptiveLaw::gain_specs(const std::string& system) {
+  return {{"k1", "1/s^2", ParameterShape::kPerJoint, 0.0, 1e8, true, 100.0,
+           "K1 of the " + system + " (w_n^2); needs 4 K1 > K2^2"},
+          {"k2", "1/s", ParameterShape::kPerJoint, 0.0, 1e4, true, 12.0,
+           "K2 of the " + system + " (2 zeta w_n)"},
+          {"gamma", "s^2", ParameterShape::kScalar, 0.0, 1e6, false, 0.01,
+           "relative adaptation rate: Gamma = gamma diag(scale^2), scale_i = |p0_i| + mean |p0| "
+           "of its kind (0: none)"},
+          {"inertia_floor", "kg m^2", ParameterShape::kScalar, 0.0, 1e3, true, 1e-4,
+           "the guard: smallest eigenvalue allowed in M-hat"}};
+}
+
+ConfigureResult ComputedTorqueAdaptiveLaw::configure_gains() {
+  const Eigen::VectorXd k1 = parameters().vector("k1");
+  const Eigen::VectorXd k2 = parameters().vector("k2");
+  if (auto why = reference_model_refusal(name(), k1, k2)) return {false, *why};
+  k1_ = k1;
+  k2_ = k2;
+  set_adaptation_rate(parameters().scalar("gamma"));
+  floor_ = parameters().scalar("inertia_floor");
+  return {};
+}
+
 }  // namespace arm::controller::detail

@@ -102,4 +102,18 @@ class InertialAdaptiveLaw : public ControlLaw {
   bool estimating_ = false;
 };
 
+/// What the two adaptive computed-torque laws of 5.3.1 share: the gains K1, K2 of their error
+/// (reference-model) system, the rate gamma and the guard's inertia floor, with their specs.
+class ComputedTorqueAdaptiveLaw : public InertialAdaptiveLaw {
+ protected:
+  /// k1, k2 (described as gains of `system`), gamma, inertia_floor.
+  static std::vector<ParameterSpec> gain_specs(const std::string& system);
+  /// Reads and checks them (4 K1 > K2^2) before changing any member: a refusal leaves the law
+  /// as it was.
+  ConfigureResult configure_gains();
+
+  Eigen::VectorXd k1_, k2_;
+  double floor_ = 1e-4;  ///< [kg m^2] smallest eigenvalue allowed in M-hat
+};
+
 }  // namespace arm::controller::detail

@@ -37,7 +37,7 @@
 namespace arm::controller::detail {
 namespace {
 
-class CraigHsuSastry final : public InertialAdaptiveLaw {
+class CraigHsuSastry final : public ComputedTorqueAdaptiveLaw {
  public:
   std::string name() const override { return "craig_hsu_sastry"; }
   std::string description() const override {
@@ -47,31 +47,18 @@ class CraigHsuSastry final : public InertialAdaptiveLaw {
     return "sec. 5.3.1, Craig-Hsu-Sastry: p-hat' = Gamma Y*^T M-hat^-1 (K2/2 e + e'), projected";
   }
   std::vector<ParameterSpec> parameter_specs() const override {
-    return {{"k1", "1/s^2", ParameterShape::kPerJoint, 0.0, 1e8, true, 100.0,
-             "K1 of the error system (w_n^2); needs 4 K1 > K2^2"},
-            {"k2", "1/s", ParameterShape::kPerJoint, 0.0, 1e4, true, 12.0,
-             "K2 of the error system (2 zeta w_n)"},
-            {"gamma", "s^2", ParameterShape::kScalar, 0.0, 1e6, false, 0.01,
-             "relative adaptation rate: Gamma = gamma diag(scale^2), scale_i = |p0_i| + mean |p0| "
-             "of its kind (0: none)"},
-            {"inertia_floor", "kg m^2", ParameterShape::kScalar, 0.0, 1e3, true, 1e-4,
-             "the guard: smallest eigenvalue allowed in M-hat"},
-            {"region_radius", "-", ParameterShape::kScalar, 0.0, 1e3, true, 1.0,
-             "half-width of the projection box, relative: p0 +- r scale"},
-            {"accel_cutoff", "Hz", ParameterShape::kScalar, 0.0, 1e5, true, 100.0,
-             "cutoff of the first-order filter on the differenced q' (the q'' estimate)"}};
+    std::vector<ParameterSpec> specs = gain_specs("error system");
+    specs.insert(specs.end(),
+                 {{"region_radius", "-", ParameterShape::kScalar, 0.0, 1e3, true, 1.0,
+                   "half-width of the projection box, relative: p0 +- r scale"},
+                  {"accel_cutoff", "Hz", ParameterShape::kScalar, 0.0, 1e5, true, 100.0,
+                   "cutoff of the first-order filter on the differenced q' (the q'' estimate)"}});
+    return specs;
   }
 
  protected:
   ConfigureResult on_configure() override {
-    // Refuse before changing any member: a refusal leaves the law as it was.
-    const Eigen::VectorXd k1 = parameters().vector("k1");
-    const Eigen::VectorXd k2 = parameters().vector("k2");
-    if (auto why = reference_model_refusal(name(), k1, k2)) return {false, *why};
-    k1_ = k1;
-    k2_ = k2;
-    set_adaptation_rate(parameters().scalar("gamma"));
-    floor_ = parameters().scalar("inertia_floor");
+    if (ConfigureResult r = configure_gains(); !r.ok) return r;  // nothing else can fail
     const double radius = parameters().scalar("region_radius");
     const double tau_f = 1.0 / (2.0 * M_PI * parameters().scalar("accel_cutoff"));
     alpha_ = context().dt / (tau_f + context().dt);
@@ -144,8 +131,8 @@ class CraigHsuSastry final : public InertialAdaptiveLaw {
   }
 
  private:
-  Eigen::VectorXd k1_, k2_, lower_, upper_, qdd_f_, qd_prev_;
-  double floor_ = 1e-4, alpha_ = 1.0;
+  Eigen::VectorXd lower_, upper_, qdd_f_, qd_prev_;
+  double alpha_ = 1.0;
   bool guard_acted_ = false;
 };
 

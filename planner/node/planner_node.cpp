@@ -40,7 +40,10 @@ using arm_msgs::refusal_t;
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr int kRefusalsLogged = 5;
-constexpr double kMaxWaitSlice = 0.02;  // [s]
+constexpr double kMaxWaitSlice = 0.02;   // [s]
+constexpr double kReselectPeriod = 0.5;  // [s] of state time between re-selections
+constexpr int kReselects = 5;            // repetitions per hand-over
+constexpr double kTrackingHold = 0.3;    // [s] a supervisor trajectory rests at its start
 
 }  // namespace
 
@@ -128,13 +131,14 @@ std::string PlannerNode::summary_line() const {
   const auto& c = counters_;
   return fmt::format(
       "{}: requests {} ({} failed), objectives published {} (re-sent {}), trajectories "
-      "published {}, selections sent {}, inputs refused {}{}",
+      "published {} (re-sent {}), selections sent {}, inputs refused {}{}",
       options_.node_name, c.requests, c.requests_refused, c.objectives_published,
-      c.objective_resends, c.trajectories_published, c.selects_sent, c.inputs_refused,
+      c.objective_resends, c.trajectories_published, c.trajectory_resends, c.selects_sent,
+      c.inputs_refused,
       supervisor_ ? fmt::format(", stalls received {} (re-sends ignored {}), supervisor plans {}, "
-                                "supervisor events {} (re-sent {})",
+                                "supervisor events {} (re-sent {}), re-selections {}",
                                 c.stalls_received, c.stall_resends, c.supervisor_plans,
-                                c.supervisor_events, c.supervisor_resends)
+                                c.supervisor_events, c.supervisor_resends, c.supervisor_reselects)
                   : "");
 }
 
@@ -188,9 +192,20 @@ void PlannerNode::on_state(const lcm::ReceiveBuffer* rbuf, const std::string& /*
     last_supervisor_utime_ = state_utime_;
     ++counters_.supervisor_resends;
   }
+  // The trajectory in force again (same version: a controller that holds it ignores it).
+  if (!knots_.empty() && options_.resend_period > 0.0 &&
+      static_cast<double>(state_utime_ - last_trajectory_utime_) * 1e-6 >= options_.resend_period) {
+    lcm_.publish(ch_reference_, &wire_->trajectory);
+    last_trajectory_utime_ = state_utime_;
+    ++counters_.trajectory_resends;
+  }
   if (supervisor_ && supervisor_->mode() == SupervisorMode::kTracking && !knots_.empty()) {
+    // Time along the trajectory counts only once the controller's status shows it follows it
+    // (a lost datagram or a refused selection must not end the tracking phase by the clock).
     const double time_left =
-        knots_.back().t - static_cast<double>(state_utime_ - trajectory_start_utime_) * 1e-6;
+        trajectory_confirmed_
+            ? knots_.back().t - static_cast<double>(state_utime_ - trajectory_start_utime_) * 1e-6
+            : std::numeric_limits<double>::infinity();
     if (auto d = supervisor_->on_state(q_now_, time_left)) {
       knots_.clear();  // the task-encoding path again: nothing to splice into
       supervise(*d, 0, -1, kNaN);
@@ -211,6 +226,63 @@ void PlannerNode::on_status(const lcm::ReceiveBuffer* rbuf, const std::string& /
   if (s->active_trajectory_id == 1 && s->active_trajectory_version == trajectory_version_ &&
       s->active_trajectory_start_utime != 0 && !knots_.empty()) {
     trajectory_start_utime_ = s->active_trajectory_start_utime;
+    trajectory_confirmed_ = true;
+  }
+  reassert_supervisor_law();
+}
+
+void PlannerNode::reassert_supervisor_law() {
+  // Called on each controller status. To tracking: the law is selected only once the status
+  // shows the controller holds the supervisor's trajectory (which rests at its start for
+  // kTrackingHold after receipt, so computed torque's first torque holds the arm where it is:
+  // selected without the trajectory, it would pull towards the old set point and the
+  // LawSwitch would refuse the jump). A trajectory or a selection that does not show in the
+  // status within kReselectPeriod of state time is sent again (the trajectory as its next
+  // version, resting anew), at most kReselects times per hand-over.
+  if (!supervisor_ || supervisor_->mode() == SupervisorMode::kIdle || active_law_.empty()) return;
+  const bool tracking = supervisor_->mode() == SupervisorMode::kTracking;
+  const std::string& want = tracking ? options_.tracking_law : options_.gradient_law;
+  const auto& gains = tracking ? options_.tracking_gains : options_.gradient_gains;
+  const auto since = [&](std::int64_t utime) {
+    return static_cast<double>(state_utime_ - utime) * 1e-6;
+  };
+  if (tracking && !trajectory_confirmed_) {
+    if (!knots_.empty() && reselects_left_ > 0 &&
+        since(last_trajectory_utime_) >= kReselectPeriod) {
+      publish_trajectory(knots_, 0, 0);
+      --reselects_left_;
+      ++counters_.supervisor_reselects;
+      tracking_select_pending_ = true;
+    }
+    return;
+  }
+  if (active_law_ == want) {
+    tracking_select_pending_ = false;
+    return;
+  }
+  if (tracking && tracking_select_pending_) {
+    tracking_select_pending_ = false;
+    const std::int64_t id = select(want, gains);
+    if (options_.log) {
+      fmt::print(stderr,
+                 "{}: supervisor: the controller holds trajectory 1 v{}: selects {} "
+                 "(request {})\n",
+                 options_.node_name, trajectory_version_, want, id);
+    }
+    return;
+  }
+  if (reselects_left_ <= 0 || since(last_select_utime_) < kReselectPeriod) return;
+  --reselects_left_;
+  ++counters_.supervisor_reselects;
+  if (tracking && !knots_.empty()) {  // again from rest, then the law once it shows
+    publish_trajectory(knots_, 0, 0);
+    tracking_select_pending_ = true;
+  } else {
+    select(want, gains);
+  }
+  if (options_.log) {
+    fmt::print(stderr, "{}: supervisor: the controller runs {}, not {}: the hand-over again\n",
+               options_.node_name, active_law_, want);
   }
 }
 
@@ -366,6 +438,7 @@ std::int64_t PlannerNode::select(const std::string& law, const controller::Param
   sel.extra_config = "";
   sel.apply_at_utime = 0;
   lcm_.publish(ch_select_, &sel);
+  last_select_utime_ = state_utime_;
   ++counters_.selects_sent;
   return sel.request_id;
 }
@@ -457,7 +530,10 @@ void PlannerNode::plan_motion(const planner_request_t& m, const Eigen::VectorXd&
 int PlannerNode::publish_trajectory(std::vector<TrajectoryKnot> knots, std::int64_t plan_request_id,
                                     std::int64_t start_utime) {
   const int n = robot_.model.dof();
-  if (start_utime == 0) trajectory_start_utime_ = state_utime_;  // until a status says
+  if (start_utime == 0) {
+    trajectory_start_utime_ = state_utime_;  // until a status says
+    trajectory_confirmed_ = false;
+  }
   knots_ = std::move(knots);
   auto& t = wire_->trajectory;
   t.utime = stamp();
@@ -484,6 +560,7 @@ int PlannerNode::publish_trajectory(std::vector<TrajectoryKnot> knots, std::int6
   }
   t.num_knots = static_cast<std::int32_t>(t.knots.size());
   lcm_.publish(ch_reference_, &t);
+  last_trajectory_utime_ = state_utime_;
   return t.version;
 }
 
@@ -495,8 +572,8 @@ std::optional<std::string> stall_counts_problem(const void* data, int size) {
   // header (3 int64), reason_code, reason, law_name, objective_id, objective_version, state_seq
   std::int32_t n = 0;
   if (!r.skip(3 * 8 + 4) || !r.string() || !r.string() || !r.skip(8 + 4 + 8) || !r.i32(n))
-    return std::nullopt;  // short: decode() says so
-  return messages::wire::fits("num_joints", n, 2 * 8, r);
+    return std::nullopt;                                              // short: decode() says so
+  return messages::wire::fits("num_joints", n, std::int64_t{16}, r);  // q, qd
 }
 }  // namespace
 
@@ -543,7 +620,23 @@ void PlannerNode::on_stall(const lcm::ReceiveBuffer* rbuf, const std::string& ch
   const double planning_time = messages::steady_seconds() - t0;
   const SupervisorDecision d = supervisor_->on_plan(out, report.q);
   if (d.event == SupervisorEvent::kStallPlanned) {
-    publish_trajectory(out.trajectory, 0, 0);
+    // The trajectory rests at its start for kTrackingHold after receipt: the tracking law is
+    // selected once a status shows the controller holds it, while the reference still rests
+    // where the arm does (reassert_supervisor_law).
+    std::vector<TrajectoryKnot> held;
+    held.reserve(out.trajectory.size() + 1);
+    if (!out.trajectory.empty()) {
+      TrajectoryKnot rest = out.trajectory.front();
+      rest.t = 0.0;
+      rest.qd.setZero();
+      rest.qdd.setZero();
+      held.push_back(std::move(rest));
+    }
+    for (TrajectoryKnot k : out.trajectory) {
+      k.t += kTrackingHold;
+      held.push_back(std::move(k));
+    }
+    publish_trajectory(std::move(held), 0, 0);
   }
   supervise(d, m->sender_id, m->seq, planning_time);
 }
@@ -553,10 +646,13 @@ void PlannerNode::supervise(const SupervisorDecision& d, std::int64_t stall_send
   std::int64_t select_id = 0;
   std::string law;
   if (d.hands_over()) {
+    reselects_left_ = kReselects;
     const bool tracking = d.to == SupervisorMode::kTracking;
     law = tracking ? options_.tracking_law : options_.gradient_law;
     // A hand-over is a hot-swap with the configuration's gains (none if the law is active).
-    select_id = ensure_law(law, tracking ? options_.tracking_gains : options_.gradient_gains);
+    // To tracking: at the status that shows the trajectory held (reassert_supervisor_law).
+    tracking_select_pending_ = tracking;
+    if (!tracking) select_id = ensure_law(law, options_.gradient_gains);
   }
   auto& e = wire_->supervisor;
   e.utime = stamp();

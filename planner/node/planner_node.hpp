@@ -82,12 +82,14 @@ struct PlannerNodeCounters {
   std::int64_t trajectories_published = 0;
   std::int64_t objective_resends = 0;
   std::int64_t selects_sent = 0;
-  std::int64_t inputs_refused = 0;      ///< undecodable or malformed messages
-  std::int64_t stalls_received = 0;     ///< stall_event_t decoded (supervisor on)
-  std::int64_t supervisor_events = 0;   ///< supervisor_event_t published
-  std::int64_t supervisor_plans = 0;    ///< plans the supervisor ran
-  std::int64_t stall_resends = 0;       ///< a stall_event_t seen before (same sender, seq)
-  std::int64_t supervisor_resends = 0;  ///< the last supervisor_event_t re-sent
+  std::int64_t inputs_refused = 0;        ///< undecodable or malformed messages
+  std::int64_t stalls_received = 0;       ///< stall_event_t decoded (supervisor on)
+  std::int64_t supervisor_events = 0;     ///< supervisor_event_t published
+  std::int64_t supervisor_plans = 0;      ///< plans the supervisor ran
+  std::int64_t stall_resends = 0;         ///< a stall_event_t seen before (same sender, seq)
+  std::int64_t supervisor_resends = 0;    ///< the last supervisor_event_t re-sent
+  std::int64_t trajectory_resends = 0;    ///< the trajectory in force re-sent (same version)
+  std::int64_t supervisor_reselects = 0;  ///< a hand-over's selection sent again
 };
 
 class PlannerNode {
@@ -111,6 +113,7 @@ class PlannerNode {
   void on_state(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
   void on_status(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
   void on_stall(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
+  void reassert_supervisor_law();
   void publish_objective(bool resend);
   /// Makes `objective` the one in force (a new version), publishes it, selects the gradient law
   /// (through the supervisor if on).
@@ -148,25 +151,30 @@ class PlannerNode {
   std::size_t next_task_ = 0;  // options_.tasks[next_task_] is the next to run
   std::int64_t last_stall_sender_ = 0, last_stall_seq_ = -1;  // the newest stall handled
   std::int64_t last_supervisor_utime_ = 0;  // state time the last decision went out
-  bool lockstep_ = false;
+  std::int64_t last_trajectory_utime_ = 0;  // state time the trajectory last went out
+  std::int64_t last_select_utime_ = 0;      // state time of the last selection sent
   Eigen::VectorXd q_now_;
   std::string active_law_;   // from the controller's newest status; "" before the first
   std::string pending_law_;  // to select once a status arrives ("" = none)
   controller::ParameterValues pending_gains_;
   std::optional<Objective> objective_;  // in force (what ARM_OBJECTIVE carries)
   std::int64_t objective_id_ = 0;       // the planner's one objective id (versions count up)
-  int trajectory_version_ = -1;         // of its one trajectory id (1)
   std::vector<TrajectoryKnot> knots_;   // the trajectory in force (as published)
   // Its start (state clock): the controller's resolved start from its status, else (until a
   // status shows it) the state time at publication.
   std::int64_t trajectory_start_utime_ = 0;
   std::int64_t active_trajectory_id_ = 0;  // the controller's, from its status
   std::int64_t active_trajectory_sender_ = 0;
-  int objective_version_ = -1;
   std::int64_t last_resend_utime_ = 0;
   std::int64_t plan_status_seq_ = -1, objective_seq_ = -1, select_seq_ = -1, refusal_seq_ = -1,
                supervisor_seq_ = -1;
   std::int64_t select_request_id_ = 0;
+  bool trajectory_confirmed_ = false;     // a status showed the controller on trajectory_version_
+  int reselects_left_ = 0;                // repetitions the current hand-over may still make
+  bool tracking_select_pending_ = false;  // select the tracking law once the trajectory shows
+  bool lockstep_ = false;
+  int trajectory_version_ = -1;  // of its one trajectory id (1)
+  int objective_version_ = -1;
   std::atomic<bool> stop_{false};
 };
 

@@ -150,10 +150,18 @@ TEST(PlannerNodeMemq, AnOmplRequestPublishesATrajectoryTheTrackingLawFollows) {
   EXPECT_LT(std::hypot(last.q[0] - q_goal[0], last.q[1] - q_goal[1]), 1e-3);
 }
 
+// One per (sender, seq): the planner re-sends the trajectory in force unchanged every second.
 struct Trajectories {
   std::vector<arm_msgs::reference_trajectory_t> all;
+  int resends = 0;
   void on(const lcm::ReceiveBuffer* rbuf, const std::string& /*channel*/) {
-    if (auto t = decode<arm_msgs::reference_trajectory_t>(rbuf)) all.push_back(*t);
+    auto t = decode<arm_msgs::reference_trajectory_t>(rbuf);
+    if (!t) return;
+    if (!all.empty() && all.back().sender_id == t->sender_id && all.back().seq == t->seq) {
+      ++resends;
+      return;
+    }
+    all.push_back(*t);
   }
 };
 
