@@ -22,7 +22,6 @@ controller::ControllerNodeOptions controller_options(const Scenario& s,
   if (s.controller.stall) opt.stall = *s.controller.stall;
   opt.schedule.clear();
   for (const auto& e : s.events) {
-    if (e.kind == ScenarioEvent::Kind::kTask) continue;  // the planner's
     controller::ScheduledEvent ev;
     switch (e.kind) {
       case ScenarioEvent::Kind::kSetPoint:
@@ -32,9 +31,10 @@ controller::ControllerNodeOptions controller_options(const Scenario& s,
         ev.kind = controller::ScheduledEvent::Kind::kObjective;
         break;
       case ScenarioEvent::Kind::kSelect:
-      case ScenarioEvent::Kind::kTask:
         ev.kind = controller::ScheduledEvent::Kind::kSelect;
         break;
+      case ScenarioEvent::Kind::kTask:
+        continue;  // the planner's (planner_options)
     }
     ev.objective = e.objective;
     ev.at = e.at;

@@ -18,8 +18,10 @@
 static int run_planner(int argc, char** argv) {
   CLI::App app{
       "The planner: answers <prefix>/PLANNER_REQUEST with <prefix>/PLAN_STATUS; an executed "
-      "request publishes its task objective on <prefix>/ARM_OBJECTIVE and selects the gradient "
-      "law on <prefix>/CONTROLLER_SELECT."};
+      "request publishes its task objective on <prefix>/ARM_OBJECTIVE (or an OMPL plan on "
+      "<prefix>/ARM_REFERENCE) and selects the law that follows it on <prefix>/CONTROLLER_SELECT; "
+      "with --supervise it plans around stalls (<prefix>/ARM_STALL) and reports each decision on "
+      "<prefix>/SUPERVISOR."};
   std::string robot, robots_dir, lcm_url, scenario;
   std::vector<std::string> gains, tracking_gains, supervisor_params;
   arm::planner::PlannerNodeOptions opt;
@@ -41,8 +43,8 @@ static int run_planner(int argc, char** argv) {
                  "[rad/s^2] joint acceleration limit of OMPL trajectories (0 = 5, assumed)")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--trajectory-lead", opt.trajectory_lead,
-                 "[s] a trajectory starts this long after its request; a new plan is spliced into "
-                 "a running one at its first rest knot this far ahead")
+                 "[s] a new plan is spliced into a running trajectory at its first rest knot at "
+                 "least this far ahead (a fresh trajectory starts when the controller receives it)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
   app.add_option("--resend-period", opt.resend_period,
