@@ -98,7 +98,7 @@ void require_loopback_only(const std::string& what) {
 // ones.
 struct Payloads {
   arm_state_t state;
-  arm_command_t command;
+  arm_command_t command{};
   std::string state_channel, command_channel;
   int state_datagram = 0, command_datagram = 0;  // [B] one LCM datagram each
 };

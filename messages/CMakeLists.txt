@@ -11,7 +11,10 @@ add_custom_command(
   OUTPUT ${ARM_LCM_HEADERS}
   COMMAND ${CMAKE_COMMAND} -E make_directory ${ARM_LCM_OUT}
   COMMAND ${LCM_GEN} --cpp --cpp-std c++11 --cpp-hpath ${ARM_LCM_OUT} ${ARM_LCM_FILES}
-  DEPENDS ${ARM_LCM_FILES}
+  # lcm-gen's string decode overflows on a length of INT32_MIN and reads past the packet (one
+  # packet crashed a node; found by tests/fuzz): refuse string lengths < 1.
+  COMMAND ${CMAKE_COMMAND} -DDIR=${ARM_LCM_OUT}/arm_msgs -P ${CMAKE_CURRENT_SOURCE_DIR}/harden_generated.cmake
+  DEPENDS ${ARM_LCM_FILES} ${CMAKE_CURRENT_SOURCE_DIR}/harden_generated.cmake
   COMMENT "lcm-gen: generating C++ for ${CMAKE_CURRENT_SOURCE_DIR}/*.lcm"
   VERBATIM)
 add_custom_target(arm_messages_gen DEPENDS ${ARM_LCM_HEADERS})
@@ -25,3 +28,9 @@ target_include_directories(arm_messages INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/in
 # Plumbing every node shares (session ids, clock, signals); no LCM inside.
 add_library(arm_node_support src/node_support.cpp)
 target_include_directories(arm_node_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+
+# Message authentication (HMAC-SHA256 with a shared key, OpenSSL's libcrypto); no LCM inside.
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)
+add_library(arm_message_auth src/message_auth.cpp)
+target_include_directories(arm_message_auth PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(arm_message_auth PUBLIC OpenSSL::Crypto)

@@ -26,6 +26,7 @@ add_test(NAME arm_model_tool_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tools/arm_m
 add_test(NAME arm_lyapunov_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tools/arm_lyapunov_cli_test.sh
                                        $<TARGET_FILE:arm-lyapunov>)
 arm_add_test(messages_decode_test SOURCES messages/decode_test.cpp LIBS arm_messages)
+arm_add_test(messages_auth_test SOURCES messages/message_auth_test.cpp LIBS arm_messages arm_message_auth)
 add_test(NAME robot_files_are_sourced_and_consistent
          COMMAND Python3::Interpreter ${CMAKE_SOURCE_DIR}/launch/robots/check_robots.py)
 add_test(NAME puma560_urdf_is_generated_from_its_dh_table
@@ -54,3 +55,5 @@ include(bench_support/CMakeLists.txt)
 include(launch/CMakeLists.txt)
 include(armlog/CMakeLists.txt)
 include(tools/CMakeLists.txt)
+add_subdirectory(safety)
+add_subdirectory(fuzz)

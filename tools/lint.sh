@@ -3,6 +3,10 @@
 #   tools/lint.sh format <source dir>              clang-format --dry-run --Werror on our C++
 #   tools/lint.sh tidy <source dir> <build dir>    clang-tidy (.clang-tidy at the root) on the
 #                                                  libraries', nodes' and tools' sources
+# The static analyzer (clang-analyzer-*) runs in its shallow mode by default: it inlines fewer
+# callees, which makes the node files (long message handlers) three times cheaper to check and
+# keeps CI within its time on two cores. ARM_TIDY_DEEP=1 runs the analyzer's default deep mode
+# (about 15 minutes more on two cores); run it before a release.
 set -euo pipefail
 mode="$1"; root="$2"
 cd "$root"
@@ -31,20 +35,23 @@ case "$mode" in
     # clang-tidy is slow on Eigen-heavy files; skip files whose text and flags are unchanged since
     # they last passed (a cache in the build directory), so only a fresh build checks them all.
     cache="$build/clang-tidy-passed"; mkdir -p "$cache"
+    mode_args=(-extra-arg=-Xclang -extra-arg=-analyzer-config -extra-arg=-Xclang -extra-arg=mode=shallow)
+    mode=shallow
+    if [ "${ARM_TIDY_DEEP:-0}" = 1 ]; then mode_args=(); mode=deep; fi
     todo=()
     for f in "${files[@]}"; do
-      key=$(cat "$f" .clang-tidy "$build/compile_commands.json" | sha1sum | cut -c1-40)
+      key=$( (cat "$f" .clang-tidy "$build/compile_commands.json"; echo "$mode") | sha1sum | cut -c1-40)
       [ -f "$cache/$key" ] || todo+=("$f")
     done
     if [ ${#todo[@]} -gt 0 ]; then
-      echo "clang-tidy: checking ${#todo[@]} of ${#files[@]} files"
-      run-clang-tidy -quiet -p "$build" -j "$(nproc)" "${todo[@]}" >"$build/clang-tidy.log" 2>&1 || {
+      echo "clang-tidy: checking ${#todo[@]} of ${#files[@]} files (analyzer: $mode mode)"
+      run-clang-tidy -quiet -p "$build" -j "$(nproc)" "${mode_args[@]}" "${todo[@]}" >"$build/clang-tidy.log" 2>&1 || {
         grep -E "(warning|error):" "$build/clang-tidy.log" | sort -u; exit 1; }
       if grep -qE "(warning|error):" "$build/clang-tidy.log"; then
         grep -E "(warning|error):" "$build/clang-tidy.log" | sort -u; exit 1
       fi
       for f in "${todo[@]}"; do
-        key=$(cat "$f" .clang-tidy "$build/compile_commands.json" | sha1sum | cut -c1-40)
+        key=$( (cat "$f" .clang-tidy "$build/compile_commands.json"; echo "$mode") | sha1sum | cut -c1-40)
         touch "$cache/$key"
       done
     fi

@@ -6,6 +6,8 @@ set -euo pipefail
 packages=(
   # toolchain
   build-essential cmake pkg-config ninja-build clang-format clang-tidy
+  # clang with libFuzzer and the sanitizers, for the fuzz harnesses (tools/fuzz.sh)
+  clang
   # the bus: LCM runtime, headers and lcm-gen; LCM's pkg-config file needs glib's headers
   liblcm-dev liblcm-bin libglib2.0-dev
   # linear algebra
@@ -20,6 +22,8 @@ packages=(
   libyaml-cpp-dev libcli11-dev libfmt-dev nlohmann-json3-dev
   # tests and benchmarks: GoogleTest, Google Benchmark, and KDL as the independent reference
   libgtest-dev libgmock-dev libbenchmark-dev liborocos-kdl-dev libmujoco-dev
+  # message authentication (HMAC-SHA256)
+  libssl-dev
   # network namespaces for bus tests
   iproute2
   # message-file lint and small scripts

@@ -11,9 +11,11 @@
 #include <lcm/lcm-cpp.hpp>
 #include <memory>
 #include <optional>
+#include <variant>
 
 #include "arm/controller/registry.hpp"
 #include "arm/launch/scenario.hpp"
+#include "arm/messages/message_auth.hpp"
 #include "arm/messages/node_support.hpp"
 #include "arm/model/loaders.hpp"
 #include "controller_node.hpp"
@@ -115,6 +117,10 @@ static int run_controller(int argc, char** argv) {
   app.add_option("--sender-id", opt.sender_id, "session id (> 0); default random")
       ->check(CLI::PositiveNumber);
   app.add_flag("--list-laws", list, "print the registered laws and exit");
+  std::string auth_key_file;
+  app.add_option("--auth-key", auth_key_file,
+                 "key file (64 hex digits, mode 600): sign commands with it and accept only "
+                 "selections signed with it (HMAC-SHA256). Default: off");
   app.add_flag("--quiet", quiet, "no refusal lines on stderr (still published and counted)");
   try {
     app.parse(argc, argv);
@@ -176,6 +182,14 @@ static int run_controller(int argc, char** argv) {
   if (!gains.empty() && opt.law.empty()) {
     fmt::print(stderr, "arm-controller: error: --gain needs --law\n");
     return 2;
+  }
+  if (!auth_key_file.empty()) {
+    auto key = arm::messages::load_auth_key(auth_key_file);
+    if (auto* error = std::get_if<std::string>(&key)) {
+      fmt::print(stderr, "arm-controller: error: --auth-key: {}\n", *error);
+      return 2;
+    }
+    opt.auth_key = std::get<arm::messages::AuthKey>(key);
   }
   opt.clock = clock == "lockstep" ? arm::controller::ControllerClock::kLockstep
                                   : arm::controller::ControllerClock::kRealtime;

@@ -20,6 +20,8 @@
 #include "arm_msgs/controller_select_t.hpp"
 #include "arm_msgs/controller_status_t.hpp"
 #include "arm_msgs/lyapunov_report_t.hpp"
+#include "arm_msgs/parameter_estimate_t.hpp"
+#include "arm_msgs/plant_payload_t.hpp"
 #include "arm_msgs/reference_trajectory_t.hpp"
 #include "arm_msgs/refusal_t.hpp"
 #include "arm_msgs/stall_event_t.hpp"
@@ -41,6 +43,7 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr int kRefusalsLogged = 5;
 constexpr int kMaxScheduled = 64;       // scheduled bus requests held at once (a bound on memory)
 constexpr double kMaxWaitSlice = 0.02;  // [s] longest blocking wait in run()
+constexpr std::size_t kMaxSelectSenders = 64;  // selection senders whose newest seq is kept
 constexpr int kSaturationFlags = int{arm_state_t::JOINT_FLAG_VOLTAGE_SATURATED} |
                                  int{arm_state_t::JOINT_FLAG_CURRENT_SATURATED} |
                                  int{arm_state_t::JOINT_FLAG_TORQUE_SATURATED};
@@ -52,11 +55,12 @@ using Knot = TrajectoryKnot;
 }  // namespace
 
 struct ControllerNode::Wire {
-  arm_msgs::arm_command_t command;
+  arm_msgs::arm_command_t command{};
   controller_status_t status;
   lyapunov_report_t lyapunov;
   refusal_t refusal;
   arm_msgs::stall_event_t stall;
+  arm_msgs::parameter_estimate_t estimate;
   std::vector<std::uint8_t> command_bytes;  // the newest command as published (lockstep cache)
   std::vector<std::uint8_t> scratch;
   // the trajectory followed
@@ -125,8 +129,9 @@ ControllerNode::ControllerNode(lcm::LCM& lcm, const model::RobotDescription& rob
   }
 
   ControlContext context;
-  context.model = robot_.model;
+  context.model = controller_belief(robot_.model, options_.model_error);  // throws on bad values
   context.robot_model = robot_.model;
+  truth_ = robot_.model;
   context.dt = options_.dt;
   switch_ = std::make_unique<LawSwitch>(default_registry(), context, options_.max_torque_jump);
 
@@ -214,10 +219,13 @@ ControllerNode::ControllerNode(lcm::LCM& lcm, const model::RobotDescription& rob
   ch_refusal_ = options_.prefix + "/REFUSAL";
   ch_objective_ = options_.prefix + "/ARM_OBJECTIVE";
   ch_stall_ = options_.prefix + "/ARM_STALL";
+  ch_payload_ = options_.prefix + "/PLANT_PAYLOAD";
+  ch_estimate_ = options_.prefix + "/PARAMETER_ESTIMATE";
   subscriptions_.push_back(lcm_.subscribe(ch_state_, &ControllerNode::on_state, this));
   subscriptions_.push_back(lcm_.subscribe(ch_select_, &ControllerNode::on_select, this));
   subscriptions_.push_back(lcm_.subscribe(ch_reference_, &ControllerNode::on_reference, this));
   subscriptions_.push_back(lcm_.subscribe(ch_objective_, &ControllerNode::on_objective, this));
+  subscriptions_.push_back(lcm_.subscribe(ch_payload_, &ControllerNode::on_payload, this));
 }
 
 ControllerNode::~ControllerNode() {
@@ -237,25 +245,32 @@ std::int64_t ControllerNode::stamp() const {
 
 std::string ControllerNode::banner() const {
   return fmt::format(
-      "{}: robot {} ({} joints), {} clock, session {}, law {}; listens on {}, {}, {}, {}; "
-      "publishes {}, {}, {}, {}, {}; torque-jump bound {} N m, state timeout {} s",
-      options_.node_name, robot_.model.name, robot_.model.dof(),
-      options_.clock == ControllerClock::kLockstep ? "lockstep" : "realtime", session_,
-      options_.law.empty() ? "none" : options_.law, ch_state_, ch_select_, ch_reference_,
-      ch_objective_, ch_command_, ch_status_, ch_lyapunov_, ch_stall_, ch_refusal_,
-      options_.max_torque_jump, options_.state_timeout);
+             "{}: robot {} ({} joints), {} clock, session {}, law {}; listens on {}, {}, {}, {}; "
+             "publishes {}, {}, {}, {}, {}; torque-jump bound {} N m, state timeout {} s",
+             options_.node_name, robot_.model.name, robot_.model.dof(),
+             options_.clock == ControllerClock::kLockstep ? "lockstep" : "realtime", session_,
+             options_.law.empty() ? "none" : options_.law, ch_state_, ch_select_, ch_reference_,
+             ch_objective_, ch_command_, ch_status_, ch_lyapunov_, ch_stall_, ch_refusal_,
+             options_.max_torque_jump, options_.state_timeout) +
+         (options_.auth_key ? "; commands signed, selections must be signed (authentication on)"
+                            : "");
 }
 
 std::string ControllerNode::summary_line() const {
   const auto& c = counters_;
   return fmt::format(
-      "{}: {} cycles, commands sent {} ({} re-sent), states missed {}, inputs refused {}, "
-      "selections answered {} (swaps {}, refused {}), state timeouts {}, law faults {}, "
-      "certificate violations {}, objectives {}, stalls {} (re-sent {})",
-      options_.node_name, c.cycles, c.commands_sent, c.command_resends, c.states_missed,
-      c.inputs_refused, c.selects_answered, switch_->num_swaps(), switch_->num_refusals(),
-      c.state_timeouts, c.law_faults, c.lyapunov_violations, c.objectives_accepted,
-      c.stalls_reported, c.stall_resends);
+             "{}: {} cycles, commands sent {} ({} re-sent), states missed {}, inputs refused {}, "
+             "selections answered {} (swaps {}, refused {}), state timeouts {}, law faults {}, "
+             "certificate violations {}, objectives {}, stalls {} (re-sent {})",
+             options_.node_name, c.cycles, c.commands_sent, c.command_resends, c.states_missed,
+             c.inputs_refused, c.selects_answered, switch_->num_swaps(), switch_->num_refusals(),
+             c.state_timeouts, c.law_faults, c.lyapunov_violations, c.objectives_accepted,
+             c.stalls_reported, c.stall_resends) +
+         (c.selects_replayed > 0 ? fmt::format(", replayed selections {}", c.selects_replayed)
+                                 : std::string()) +
+         (options_.auth_key
+              ? fmt::format(", unauthenticated selections {}", c.selects_unauthenticated)
+              : std::string());
 }
 
 void ControllerNode::refuse(const std::string& channel, const char* type, std::int64_t sender,
@@ -305,6 +320,53 @@ void ControllerNode::on_objective(const lcm::ReceiveBuffer* rbuf, const std::str
                options_.node_name, objectives_->id(), objectives_->version(), r.sender,
                objectives_->current()->terms.size(), objectives_->current()->obstacles.size());
   publish_status();
+}
+
+// The plant's payload: the truth on PARAMETER_ESTIMATE is the robot file's model plus it.
+void ControllerNode::on_payload(const lcm::ReceiveBuffer* rbuf, const std::string& channel) {
+  const char* type = "plant_payload_t";
+  std::string why;
+  const auto m = messages::decode<arm_msgs::plant_payload_t>(
+      rbuf->data, static_cast<int>(rbuf->data_size), &why);
+  if (!m) {
+    refuse(channel, type, 0, -1, refusal_t::REASON_DECODE_FAILED, "", why);
+    return;
+  }
+  if (m->sender_id == payload_sender_ && m->seq <= payload_seq_) return;  // older or repeated
+  const Eigen::Vector3d com(m->com[0], m->com[1], m->com[2]);
+  if (!std::isfinite(m->mass) || !com.allFinite()) {
+    refuse(channel, type, m->sender_id, m->seq, refusal_t::REASON_NOT_FINITE, "mass",
+           "payload mass and com must be finite");
+    return;
+  }
+  if (m->mass < 0.0) {
+    refuse(channel, type, m->sender_id, m->seq, refusal_t::REASON_OUT_OF_RANGE, "mass",
+           fmt::format("payload mass {} kg is negative", m->mass));
+    return;
+  }
+  payload_sender_ = m->sender_id;
+  payload_seq_ = m->seq;
+  ++counters_.payloads_received;
+  if (m->mass == payload_mass_ && com == payload_com_) return;  // a re-send
+  truth_ = truth_model(robot_.model, m->mass, com);
+  payload_mass_ = m->mass;
+  payload_com_ = com;
+  if (options_.log) {
+    fmt::print(stderr, "{}: plant payload {} kg at ({}, {}, {}) m on '{}' (truth for {})\n",
+               options_.node_name, m->mass, com.x(), com.y(), com.z(), m->body, ch_estimate_);
+  }
+}
+
+void ControllerNode::publish_estimate() {
+  const ControlLaw* law = switch_->active();
+  if (law == nullptr) return;
+  const std::optional<ParameterEstimate> e = law->parameter_estimate();
+  if (!e) return;
+  const ParameterEstimate against = estimate_against(*e, law->parameter_truth(truth_));
+  fill_parameter_estimate(wire_->estimate, stamp(), session_, ++estimate_seq_, law->name(),
+                          state_seq_, plant_session_, against, payload_mass_);
+  lcm_.publish(ch_estimate_, &wire_->estimate);
+  ++counters_.estimates_sent;
 }
 
 void ControllerNode::check_stall() {
@@ -459,11 +521,37 @@ void ControllerNode::on_select(const lcm::ReceiveBuffer* rbuf, const std::string
     refuse(channel, type, 0, -1, refusal_t::REASON_DECODE_FAILED, "", why);
     return;
   }
+  if (options_.auth_key) {
+    const messages::AuthResult a = messages::verify(*m, *options_.auth_key, channel);
+    if (a != messages::AuthResult::kOk) {
+      ++counters_.selects_unauthenticated;
+      refuse(channel, type, m->sender_id, m->seq, refusal_t::REASON_UNAUTHENTICATED, "mac",
+             messages::describe(a));
+      return;
+    }
+  }
   if (m->sender_id <= 0 || m->request_id <= 0) {
     refuse(channel, type, m->sender_id, m->seq, refusal_t::REASON_OUT_OF_RANGE, "request_id",
            "sender_id and request_id must be > 0");
     return;
   }
+  if (const auto last = select_seq_by_sender_.find(m->sender_id);
+      last != select_seq_by_sender_.end() && m->seq <= last->second) {
+    ++counters_.selects_replayed;
+    refuse(channel, type, m->sender_id, m->seq, refusal_t::REASON_STALE, "seq",
+           fmt::format("seq {} is not above {}, the newest from this sender (a duplicate or a "
+                       "replay; each selection needs a new seq)",
+                       m->seq, last->second));
+    return;
+  }
+  if (select_seq_by_sender_.find(m->sender_id) == select_seq_by_sender_.end()) {
+    if (select_senders_.size() >= kMaxSelectSenders) {
+      select_seq_by_sender_.erase(select_senders_.front());
+      select_senders_.erase(select_senders_.begin());
+    }
+    select_senders_.push_back(m->sender_id);
+  }
+  select_seq_by_sender_[m->sender_id] = m->seq;
   if (m->action < controller_select_t::ACTION_SELECT ||
       m->action > controller_select_t::ACTION_UPDATE_PARAMS) {
     refuse(channel, type, m->sender_id, m->seq, refusal_t::REASON_UNKNOWN_CODE, "action",
@@ -751,6 +839,12 @@ void ControllerNode::publish_command(bool armed, const Eigen::VectorXd& tau) {
   c.law_name = armed ? switch_->active_name() : "";
   c.num_joints = static_cast<std::int32_t>(tau.size());
   c.value.assign(tau.data(), tau.data() + tau.size());
+  if (options_.auth_key) {
+    messages::sign(c, *options_.auth_key, ch_command_);
+  } else {
+    c.mac_length = 0;
+    c.mac.clear();
+  }
   const int size = c.getEncodedSize();
   wire_->command_bytes.resize(static_cast<std::size_t>(size));
   c.encode(wire_->command_bytes.data(), 0, size);
@@ -938,6 +1032,7 @@ void ControllerNode::publish_status() {
   last_status_wall_ = wall();
   lcm_.publish(ch_status_, &st);
   ++counters_.statuses_sent;
+  if (!stale_ && !faulted_) publish_estimate();  // at the status rate, with the status
 }
 
 void ControllerNode::poll() {

@@ -9,6 +9,7 @@
 #include <Eigen/Core>
 #include <atomic>
 #include <cstdint>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -18,8 +19,10 @@
 #include "arm/controller/law_switch.hpp"
 #include "arm/controller/lyapunov_monitor.hpp"
 #include "arm/controller/stall_detector.hpp"
+#include "arm/messages/message_auth.hpp"
 #include "arm/model/loaders.hpp"
 #include "arm/planner/objective.hpp"
+#include "parameter_estimate_wire.hpp"
 
 namespace lcm {
 class LCM;
@@ -68,6 +71,13 @@ struct ControllerNodeOptions {
   /// [s] state time between re-sends of a stall event (same seq) while the arm stays at the
   /// stall, so that a receiver that lost the datagram still gets it; 0 = send once
   double stall_resend_period = 1.0;
+  /// the controller's model is the robot file's with this error (controller_belief); the truth
+  /// on PARAMETER_ESTIMATE stays the robot file's plus the plant's announced payload
+  ModelError model_error;
+  /// Authentication (off when empty): commands are signed with this key, and selections must
+  /// carry its tag (arm/messages/message_auth.hpp); unsigned or forged selections are refused
+  /// with REASON_UNAUTHENTICATED.
+  std::optional<messages::AuthKey> auth_key;
   std::int64_t sender_id = 0;  ///< session id; 0 = random (62 bits)
   bool log = true;             ///< print refusals and state-timeout lines on stderr
   std::string node_name = "arm-controller";
@@ -82,12 +92,16 @@ struct ControllerNodeCounters {
   std::int64_t selects_answered = 0;
   std::int64_t statuses_sent = 0;
   std::int64_t lyapunov_sent = 0;
-  std::int64_t state_timeouts = 0;       ///< times states stopped for --state-timeout
-  std::int64_t law_faults = 0;           ///< the law threw or commanded a non-finite torque
-  std::int64_t lyapunov_violations = 0;  ///< LYAPUNOV reports with CERT_VIOLATED
-  std::int64_t objectives_accepted = 0;  ///< task objectives taken (bus and scenario)
-  std::int64_t stalls_reported = 0;      ///< stall_event_t published (new stalls)
-  std::int64_t stall_resends = 0;        ///< the same stall_event_t re-sent
+  std::int64_t state_timeouts = 0;           ///< times states stopped for --state-timeout
+  std::int64_t law_faults = 0;               ///< the law threw or commanded a non-finite torque
+  std::int64_t lyapunov_violations = 0;      ///< LYAPUNOV reports with CERT_VIOLATED
+  std::int64_t objectives_accepted = 0;      ///< task objectives taken (bus and scenario)
+  std::int64_t stalls_reported = 0;          ///< stall_event_t published (new stalls)
+  std::int64_t stall_resends = 0;            ///< the same stall_event_t re-sent
+  std::int64_t estimates_sent = 0;           ///< parameter_estimate_t published
+  std::int64_t payloads_received = 0;        ///< plant_payload_t accepted (changes and re-sends)
+  std::int64_t selects_unauthenticated = 0;  ///< selections refused for their tag (auth on)
+  std::int64_t selects_replayed = 0;  ///< selections whose seq was not above the sender's last
 };
 
 class ControllerNode {
@@ -122,6 +136,8 @@ class ControllerNode {
   void on_select(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
   void on_reference(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
   void on_objective(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
+  void on_payload(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
+  void publish_estimate();
   void check_stall();
 
   void handle_select(std::int64_t sender, std::int64_t request_id, int action,
@@ -142,7 +158,11 @@ class ControllerNode {
   std::unique_ptr<Wire> wire_;
   std::vector<lcm::Subscription*> subscriptions_;
   std::string ch_state_, ch_command_, ch_select_, ch_reference_, ch_status_, ch_lyapunov_,
-      ch_refusal_, ch_objective_, ch_stall_;
+      ch_refusal_, ch_objective_, ch_stall_, ch_payload_, ch_estimate_;
+  model::Model truth_;  // the robot file's model + the plant's announced payload
+  Eigen::Vector3d payload_com_ = Eigen::Vector3d::Zero();
+  double payload_mass_ = 0.0;
+  std::int64_t payload_sender_ = 0, payload_seq_ = -1;  // newest plant_payload_t taken
   ControllerNodeCounters counters_;
   JointState state_;           // newest state processed
   Eigen::VectorXd set_point_;  // reference when there is no trajectory
@@ -166,13 +186,17 @@ class ControllerNode {
   void apply_due(std::int64_t utime);
   [[nodiscard]] int bus_scheduled() const;
   std::vector<Timed> timed_;
+  /// The newest selection seq accepted from each sender (at most kMaxSelectSenders, the oldest
+  /// forgotten first), so that a duplicated or replayed selection is refused, never re-applied.
+  std::map<std::int64_t, std::int64_t> select_seq_by_sender_;
+  std::vector<std::int64_t> select_senders_;  // in order of first appearance
 
   std::int64_t session_ = 0;
   std::int64_t plant_session_ = 0;  // sender of the newest state
   std::int64_t state_seq_ = -1;     // newest state processed
   std::int64_t state_utime_ = 0;
   std::int64_t command_seq_ = -1, status_seq_ = -1, lyapunov_seq_ = -1, refusal_seq_ = -1,
-               stall_seq_ = -1;
+               stall_seq_ = -1, estimate_seq_ = -1;
   std::int64_t last_status_utime_ = 0;
   double last_stall_send_time_ = 0.0;  // [s] state time the stall event last went out
   std::int64_t last_request_id_ = 0, last_request_sender_ = 0;

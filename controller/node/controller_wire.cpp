@@ -16,14 +16,7 @@ constexpr std::int64_t kKnotBytesPerJoint = 24;  // q, qd, qdd: 3 doubles
 }  // namespace
 
 std::optional<std::string> state_counts_problem(const void* data, int size, std::int64_t hash) {
-  Reader r{static_cast<const unsigned char*>(data), size};
-  if (auto bad = fingerprint(r, hash)) return bad;
-  // 7 int64 (utime .. last_command_sender_id), applied_mode, arm_flags, 3 int64 counters
-  if (!r.skip(7 * 8 + 4 + 4 + 3 * 8)) return std::nullopt;
-  std::int32_t n = 0;
-  if (!r.i32(n)) return std::nullopt;
-  // per joint: a name (>= 5 bytes), 8 doubles, one int32 flag word
-  return fits("num_joints", n, 5 + 8 * 8 + 4, r);
+  return messages::wire::state_counts_problem(data, size, hash);
 }
 
 std::optional<std::string> select_counts_problem(const void* data, int size, std::int64_t hash) {
@@ -32,7 +25,15 @@ std::optional<std::string> select_counts_problem(const void* data, int size, std
   if (!r.skip(4 * 8 + 4) || !r.string()) return std::nullopt;  // header, request_id, action, law
   std::int32_t n = 0;
   if (!r.i32(n)) return std::nullopt;
-  return fits("num_params", n, 5 + 8, r);
+  if (auto bad = fits("num_params", n, 5 + 8, r)) return bad;
+  for (std::int32_t i = 0; i < n; ++i) {
+    if (!r.string()) return std::nullopt;
+  }
+  // the values, apply_at_utime, extra_config, then the authentication tag
+  if (!r.skip(8 * n + 8) || !r.string()) return std::nullopt;
+  std::int32_t mac = 0;
+  if (!r.i32(mac)) return std::nullopt;
+  return fits("mac_length", mac, 1, r);
 }
 
 std::optional<std::string> reference_counts_problem(const void* data, int size, std::int64_t hash) {

@@ -9,11 +9,13 @@
 #include <set>
 
 #include "arm/messages/decode.hpp"
+#include "arm/messages/wire_reader.hpp"
 #include "arm/planner/objective.hpp"
 #include "arm_msgs/arm_command_t.hpp"
 #include "arm_msgs/arm_state_t.hpp"
 #include "arm_msgs/controller_status_t.hpp"
 #include "arm_msgs/lyapunov_report_t.hpp"
+#include "arm_msgs/parameter_estimate_t.hpp"
 #include "arm_msgs/refusal_t.hpp"
 #include "arm_msgs/stall_event_t.hpp"
 #include "arm_msgs/supervisor_event_t.hpp"
@@ -106,7 +108,7 @@ RunReport read_run(const Scenario& s, const std::string& log) {
   const std::string ch_state = p + "ARM_STATE", ch_command = p + "ARM_COMMAND",
                     ch_status = p + "CONTROLLER_STATUS", ch_lyapunov = p + "LYAPUNOV",
                     ch_refusal = p + "REFUSAL", ch_stall = p + "ARM_STALL",
-                    ch_supervisor = p + "SUPERVISOR";
+                    ch_supervisor = p + "SUPERVISOR", ch_estimate = p + "PARAMETER_ESTIMATE";
   std::map<std::string, std::map<std::int64_t, std::set<std::int64_t>>> seen;
   // sim time of each state, by (plant session, seq), to place commands and reports in sim time
   std::map<std::pair<std::int64_t, std::int64_t>, double> state_time;
@@ -232,6 +234,21 @@ RunReport read_run(const Scenario& s, const std::string& log) {
       }
       r.supervisor.push_back({time_of(plant_session, m->state_seq), supervisor_event_name(m->event),
                               m->law_name, m->reason});
+    } else if (ev->channel == ch_estimate) {
+      if (messages::wire::estimate_counts_problem(ev->data, ev->datalen,
+                                                  arm_msgs::parameter_estimate_t::getHash())) {
+        ++r.undecodable;
+        continue;
+      }
+      const auto m = decode<arm_msgs::parameter_estimate_t>(*ev);
+      if (!m) {
+        ++r.undecodable;
+        continue;
+      }
+      r.estimates.push_back(
+          {time_of(m->state_sender_id, m->state_seq),
+           m->has_error_norm != 0 ? m->error_norm : std::numeric_limits<double>::quiet_NaN(),
+           m->payload_mass, m->law_name});
     } else if (ev->channel == ch_refusal) {
       const auto m = decode<arm_msgs::refusal_t>(*ev);
       if (!m) {
@@ -443,6 +460,25 @@ std::vector<CheckResult> check_expectations(const Scenario& s, const RunReport& 
     c.detail = got.empty() ? "no supervisor events" : got;
     out.push_back(c);
   }
+  if (e.parameter_error_falls) {
+    const ParameterErrorFall& f = *e.parameter_error_falls;
+    CheckResult c;
+    c.name = fmt::format("parameter_error_falls after {} s to {} of its peak", f.after, f.factor);
+    double peak = 0.0, peak_t = 0.0, last = std::numeric_limits<double>::quiet_NaN();
+    for (const auto& m : r.estimates) {
+      if (m.t <= f.after || !std::isfinite(m.error_norm)) continue;
+      if (m.error_norm > peak) {
+        peak = m.error_norm;
+        peak_t = m.t;
+      }
+      last = m.error_norm;
+    }
+    c.pass = peak > 0.0 && std::isfinite(last) && last <= f.factor * peak;
+    c.detail = peak > 0.0 ? fmt::format("peak {:.4g} at t = {:.3f} s, last {:.4g} ({:.3f} of it)",
+                                        peak, peak_t, last, last / peak)
+                          : std::string("no PARAMETER_ESTIMATE with a truth after that time");
+    out.push_back(c);
+  }
   if (e.certified) {
     const Window& w = *e.certified;
     CheckResult c;
@@ -505,6 +541,14 @@ std::string format_summary(const Scenario& s, const RunReport& r) {
   for (const auto& d : r.supervisor) {
     out += fmt::format("  supervisor at t = {:.3f} s: {}{}: {}\n", d.t, d.name,
                        d.law.empty() ? "" : " -> " + d.law, d.reason);
+  }
+  if (!r.estimates.empty()) {
+    const EstimateSeen& a = r.estimates.front();
+    const EstimateSeen& b = r.estimates.back();
+    out += fmt::format(
+        "  parameter estimate ({}): {} reports, error norm {:.4g} at t = {:.3f} s, {:.4g} at t = "
+        "{:.3f} s (payload {} kg)\n",
+        b.law, r.estimates.size(), a.error_norm, a.t, b.error_norm, b.t, b.payload_mass);
   }
   if (r.selections_refused > 0 && !r.last_selection_refusal.empty()) {
     out += fmt::format("  last refused selection: {}\n", r.last_selection_refusal);

@@ -51,6 +51,14 @@ struct SupervisorSeen {
   std::string reason;
 };
 
+/// One parameter_estimate_t (PARAMETER_ESTIMATE).
+struct EstimateSeen {
+  double t = 0.0;           ///< [s] sim time of the state it follows
+  double error_norm = 0.0;  ///< NaN without a truth
+  double payload_mass = 0.0;
+  std::string law;
+};
+
 /// "task", "stall_planned", ... for a supervisor_event_t event code ("unknown" otherwise).
 std::string supervisor_event_name(int code);
 
@@ -81,6 +89,7 @@ struct RunReport {
   std::vector<LyapunovSample> lyapunov;
   std::vector<StallSeen> stalls;
   std::vector<SupervisorSeen> supervisor;
+  std::vector<EstimateSeen> estimates;
   double dt = 1e-3;  ///< [s] the plant's step (from the scenario)
 };
 

@@ -20,6 +20,13 @@ controller::ControllerNodeOptions controller_options(const Scenario& s,
   if (s.controller.status_period) opt.status_period = *s.controller.status_period;
   opt.set_point = s.controller.set_point;
   if (s.controller.stall) opt.stall = *s.controller.stall;
+  if (s.controller.model_error) {
+    const ModelErrorSection& e = *s.controller.model_error;
+    opt.model_error.payload_mass = e.payload_mass;
+    opt.model_error.payload_com =
+        Eigen::Vector3d(e.payload_com[0], e.payload_com[1], e.payload_com[2]);
+    opt.model_error.scale = e.scale;
+  }
   opt.schedule.clear();
   for (const auto& e : s.events) {
     controller::ScheduledEvent ev;
@@ -33,8 +40,9 @@ controller::ControllerNodeOptions controller_options(const Scenario& s,
       case ScenarioEvent::Kind::kSelect:
         ev.kind = controller::ScheduledEvent::Kind::kSelect;
         break;
-      case ScenarioEvent::Kind::kTask:
-        continue;  // the planner's (planner_options)
+      case ScenarioEvent::Kind::kTask:     // the planner's (planner_options)
+      case ScenarioEvent::Kind::kPayload:  // the plant's (plant_node_options)
+        continue;
     }
     ev.objective = e.objective;
     ev.at = e.at;
@@ -65,6 +73,9 @@ planner::PlannerNodeOptions planner_options(const Scenario& s, planner::PlannerN
     opt.supervisor.handback_distance = sv.handback_distance;
     opt.supervisor.settle_time = sv.settle_time;
     opt.supervisor.max_attempts = sv.max_attempts;
+    opt.supervisor.tracking_hold = sv.tracking_hold;
+    opt.supervisor.reselect_period = sv.reselect_period;
+    opt.supervisor.reselects = sv.reselects;
   }
   opt.tasks.clear();
   for (const auto& e : s.events) {
@@ -83,6 +94,16 @@ plant::PlantNodeOptions plant_node_options(const Scenario& s, plant::PlantNodeOp
   }
   if (s.duration > 0.0) opt.duration = s.duration;
   opt.initial_q = s.initial_q;
+  opt.payloads.clear();
+  for (const auto& e : s.events) {
+    if (e.kind != ScenarioEvent::Kind::kPayload) continue;
+    plant::PayloadEvent p;
+    p.at = e.at;
+    p.mass = e.payload_mass;
+    p.com = Eigen::Vector3d(e.payload_com[0], e.payload_com[1], e.payload_com[2]);
+    p.origin = fmt::format("{}: {}", s.file, e.key);
+    opt.payloads.push_back(std::move(p));
+  }
   return opt;
 }
 

@@ -44,6 +44,7 @@ Eigen::Isometry3d trans(double x, double z) {
 
 Model load_dh_file(const std::filesystem::path& path) {
   const detail::YamlAt doc = detail::load_yaml_file(path.string());
+  doc.only_keys({"name", "joints"});  // a misspelt optional key is an error, not a default
   const detail::YamlAt joints = doc.child("joints");
   Model model;
   model.name = doc.has("name") ? doc.child("name").text() : path.stem().string();
@@ -52,6 +53,8 @@ Model load_dh_file(const std::filesystem::path& path) {
   const std::size_t n = joints.sequence_size();
   for (std::size_t i = 0; i < n; ++i) {
     const detail::YamlAt row = joints.at(i);
+    row.only_keys({"type", "a", "alpha", "d", "theta", "name", "lower", "upper", "velocity",
+                   "effort", "mass", "com", "inertia"});
     const std::string type = row.child("type").text();
     if (type != "revolute" && type != "prismatic") {
       throw ModelError(fmt::format("{}: key '{}' must be 'revolute' or 'prismatic', not '{}'",

@@ -156,4 +156,23 @@ Model with_parameters(const Model& model, const Eigen::VectorXd& p) {
   return out;
 }
 
+Model with_point_mass(const Model& model, int body, double mass, const Eigen::Vector3d& com) {
+  if (body < 0 || body >= model.dof()) {
+    throw ModelError(fmt::format("point mass on body {}: robot '{}' has bodies 0 to {}", body,
+                                 model.name, model.dof() - 1));
+  }
+  if (!std::isfinite(mass) || mass < 0.0) {
+    throw ModelError(fmt::format("point mass must be a finite number >= 0 kg, got {}", mass));
+  }
+  if (!com.allFinite()) throw ModelError("point mass position (com) has a non-finite entry");
+  Eigen::VectorXd p = parameters(model);
+  const Eigen::Matrix3d i =
+      mass * (com.squaredNorm() * Eigen::Matrix3d::Identity() - com * com.transpose());
+  Eigen::Matrix<double, kParametersPerBody, 1> d;
+  d << mass, mass * com.x(), mass * com.y(), mass * com.z(), i(0, 0), i(0, 1), i(0, 2), i(1, 1),
+      i(1, 2), i(2, 2);
+  p.segment<kParametersPerBody>(Eigen::Index{kParametersPerBody} * body) += d;
+  return with_parameters(model, p);
+}
+
 }  // namespace arm::model

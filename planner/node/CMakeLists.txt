@@ -5,7 +5,7 @@
 set(_pnode ${CMAKE_CURRENT_LIST_DIR})
 add_library(arm_planner_node ${_pnode}/planner_node.cpp ${_pnode}/supervisor.cpp)
 target_include_directories(arm_planner_node PUBLIC ${_pnode})
-target_link_libraries(arm_planner_node PUBLIC arm_planner_io arm_motion arm_controller arm_model arm_messages
+target_link_libraries(arm_planner_node PUBLIC arm_planner_io arm_motion arm_controller arm_model arm_messages arm_message_auth
                       arm_node_support PRIVATE fmt::fmt)
 add_executable(arm-planner ${_pnode}/arm_planner_main.cpp)
 target_link_libraries(arm-planner PRIVATE arm_planner_node arm_scenario_nodes CLI11::CLI11 fmt::fmt)

@@ -8,8 +8,10 @@
 #include <lcm/lcm-cpp.hpp>
 #include <memory>
 #include <optional>
+#include <variant>
 
 #include "arm/launch/scenario.hpp"
+#include "arm/messages/message_auth.hpp"
 #include "arm/messages/node_support.hpp"
 #include "arm/model/loaders.hpp"
 #include "planner_node.hpp"
@@ -73,8 +75,23 @@ static int run_planner(int argc, char** argv) {
   app.add_option("--max-attempts", sv.max_attempts, "plans per objective version")
       ->capture_default_str()
       ->check(CLI::Range(1, 1000));
+  app.add_option("--tracking-hold", sv.tracking_hold,
+                 "[s] a planned trajectory rests at its start this long after receipt")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--reselect-period", sv.reselect_period,
+                 "[s] of state time before a hand-over not shown in the status is sent again")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  app.add_option("--reselects", sv.reselects, "repetitions per hand-over")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 1000));
   app.add_option("--sender-id", opt.sender_id, "session id (> 0); default random")
       ->check(CLI::PositiveNumber);
+  std::string auth_key_file;
+  app.add_option("--auth-key", auth_key_file,
+                 "key file (64 hex digits, mode 600): sign selections with it (HMAC-SHA256), for "
+                 "a controller with authentication on. Default: off");
   app.add_flag("--quiet", quiet, "no request and refusal lines on stderr");
   try {
     app.parse(argc, argv);
@@ -116,7 +133,18 @@ static int run_planner(int argc, char** argv) {
       if (!given("--handback-distance")) sv.handback_distance = f.handback_distance;
       if (!given("--settle-time")) sv.settle_time = f.settle_time;
       if (!given("--max-attempts")) sv.max_attempts = f.max_attempts;
+      if (!given("--tracking-hold")) sv.tracking_hold = f.tracking_hold;
+      if (!given("--reselect-period")) sv.reselect_period = f.reselect_period;
+      if (!given("--reselects")) sv.reselects = f.reselects;
     }
+  }
+  if (!auth_key_file.empty()) {
+    auto key = arm::messages::load_auth_key(auth_key_file);
+    if (auto* error = std::get_if<std::string>(&key)) {
+      fmt::print(stderr, "arm-planner: error: --auth-key: {}\n", *error);
+      return 2;
+    }
+    opt.auth_key = std::get<arm::messages::AuthKey>(key);
   }
   for (const auto& p : supervisor_params) {
     arm::controller::ParameterValues parsed;

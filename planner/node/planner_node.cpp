@@ -40,17 +40,14 @@ using arm_msgs::refusal_t;
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr int kRefusalsLogged = 5;
-constexpr double kMaxWaitSlice = 0.02;   // [s]
-constexpr double kReselectPeriod = 0.5;  // [s] of state time between re-selections
-constexpr int kReselects = 5;            // repetitions per hand-over
-constexpr double kTrackingHold = 0.3;    // [s] a supervisor trajectory rests at its start
+constexpr double kMaxWaitSlice = 0.02;  // [s]
 
 }  // namespace
 
 struct PlannerNode::Wire {
   plan_status_t status;
   arm_msgs::task_objective_t objective;
-  arm_msgs::controller_select_t select;
+  arm_msgs::controller_select_t select{};
   arm_msgs::reference_trajectory_t trajectory;
   refusal_t refusal;
   arm_msgs::supervisor_event_t supervisor;
@@ -162,7 +159,12 @@ void PlannerNode::refuse(const std::string& channel, const char* type, std::int6
 
 void PlannerNode::on_state(const lcm::ReceiveBuffer* rbuf, const std::string& /*channel*/) {
   // Only the start configuration and the clock are needed; a malformed state is the
-  // controller's to refuse (it is subscribed too), so it is skipped here without a refusal.
+  // controller's to refuse (it is subscribed too), so it is skipped here without a refusal. The
+  // count check first: decode() would allocate what a short packet's num_joints claims.
+  if (messages::wire::state_counts_problem(rbuf->data, static_cast<int>(rbuf->data_size),
+                                           arm_msgs::arm_state_t::getHash())) {
+    return;
+  }
   const auto s =
       messages::decode<arm_msgs::arm_state_t>(rbuf->data, static_cast<int>(rbuf->data_size));
   if (!s || s->num_joints != robot_.model.dof()) return;
@@ -234,11 +236,11 @@ void PlannerNode::on_status(const lcm::ReceiveBuffer* rbuf, const std::string& /
 void PlannerNode::reassert_supervisor_law() {
   // Called on each controller status. To tracking: the law is selected only once the status
   // shows the controller holds the supervisor's trajectory (which rests at its start for
-  // kTrackingHold after receipt, so computed torque's first torque holds the arm where it is:
+  // tracking_hold after receipt, so computed torque's first torque holds the arm where it is:
   // selected without the trajectory, it would pull towards the old set point and the
   // LawSwitch would refuse the jump). A trajectory or a selection that does not show in the
-  // status within kReselectPeriod of state time is sent again (the trajectory as its next
-  // version, resting anew), at most kReselects times per hand-over.
+  // status within reselect_period of state time is sent again (the trajectory as its next
+  // version, resting anew), at most `reselects` times per hand-over (SupervisorOptions).
   if (!supervisor_ || supervisor_->mode() == SupervisorMode::kIdle || active_law_.empty()) return;
   const bool tracking = supervisor_->mode() == SupervisorMode::kTracking;
   const std::string& want = tracking ? options_.tracking_law : options_.gradient_law;
@@ -248,7 +250,7 @@ void PlannerNode::reassert_supervisor_law() {
   };
   if (tracking && !trajectory_confirmed_) {
     if (!knots_.empty() && reselects_left_ > 0 &&
-        since(last_trajectory_utime_) >= kReselectPeriod) {
+        since(last_trajectory_utime_) >= options_.supervisor.reselect_period) {
       publish_trajectory(knots_, 0, 0);
       --reselects_left_;
       ++counters_.supervisor_reselects;
@@ -271,7 +273,8 @@ void PlannerNode::reassert_supervisor_law() {
     }
     return;
   }
-  if (reselects_left_ <= 0 || since(last_select_utime_) < kReselectPeriod) return;
+  if (reselects_left_ <= 0 || since(last_select_utime_) < options_.supervisor.reselect_period)
+    return;
   --reselects_left_;
   ++counters_.supervisor_reselects;
   if (tracking && !knots_.empty()) {  // again from rest, then the law once it shows
@@ -437,6 +440,12 @@ std::int64_t PlannerNode::select(const std::string& law, const controller::Param
   sel.num_params = static_cast<std::int32_t>(sel.param_names.size());
   sel.extra_config = "";
   sel.apply_at_utime = 0;
+  if (options_.auth_key) {
+    messages::sign(sel, *options_.auth_key, ch_select_);
+  } else {
+    sel.mac_length = 0;
+    sel.mac.clear();
+  }
   lcm_.publish(ch_select_, &sel);
   last_select_utime_ = state_utime_;
   ++counters_.selects_sent;
@@ -620,7 +629,7 @@ void PlannerNode::on_stall(const lcm::ReceiveBuffer* rbuf, const std::string& ch
   const double planning_time = messages::steady_seconds() - t0;
   const SupervisorDecision d = supervisor_->on_plan(out, report.q);
   if (d.event == SupervisorEvent::kStallPlanned) {
-    // The trajectory rests at its start for kTrackingHold after receipt: the tracking law is
+    // The trajectory rests at its start for tracking_hold after receipt: the tracking law is
     // selected once a status shows the controller holds it, while the reference still rests
     // where the arm does (reassert_supervisor_law).
     std::vector<TrajectoryKnot> held;
@@ -633,7 +642,7 @@ void PlannerNode::on_stall(const lcm::ReceiveBuffer* rbuf, const std::string& ch
       held.push_back(std::move(rest));
     }
     for (TrajectoryKnot k : out.trajectory) {
-      k.t += kTrackingHold;
+      k.t += options_.supervisor.tracking_hold;
       held.push_back(std::move(k));
     }
     publish_trajectory(std::move(held), 0, 0);
@@ -646,7 +655,7 @@ void PlannerNode::supervise(const SupervisorDecision& d, std::int64_t stall_send
   std::int64_t select_id = 0;
   std::string law;
   if (d.hands_over()) {
-    reselects_left_ = kReselects;
+    reselects_left_ = options_.supervisor.reselects;
     const bool tracking = d.to == SupervisorMode::kTracking;
     law = tracking ? options_.tracking_law : options_.gradient_law;
     // A hand-over is a hot-swap with the configuration's gains (none if the law is active).

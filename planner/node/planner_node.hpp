@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "arm/controller/control_law.hpp"
+#include "arm/messages/message_auth.hpp"
 #include "arm/model/loaders.hpp"
 #include "arm/planner/objective.hpp"
 #include "arm/planner/time_parameterization.hpp"
@@ -72,6 +73,9 @@ struct PlannerNodeOptions {
   std::vector<ScheduledTask> tasks;  ///< in time order
   std::int64_t sender_id = 0;        ///< session id; 0 = random
   bool log = true;
+  /// Authentication (off when empty): selections are signed with this key (the controller
+  /// refuses unsigned ones when it has the key; arm/messages/message_auth.hpp).
+  std::optional<messages::AuthKey> auth_key;
   std::string node_name = "arm-planner";
 };
 

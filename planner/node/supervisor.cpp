@@ -61,6 +61,18 @@ Supervisor::Supervisor(const model::Model& model, SupervisorOptions options)
     throw std::invalid_argument(
         fmt::format("supervisor settle_time must be >= 0 s, got {}", options_.settle_time));
   }
+  if (!(options_.tracking_hold >= 0.0) || !std::isfinite(options_.tracking_hold)) {
+    throw std::invalid_argument(
+        fmt::format("supervisor tracking_hold must be >= 0 s, got {}", options_.tracking_hold));
+  }
+  if (!(options_.reselect_period > 0.0) || !std::isfinite(options_.reselect_period)) {
+    throw std::invalid_argument(
+        fmt::format("supervisor reselect_period must be > 0 s, got {}", options_.reselect_period));
+  }
+  if (options_.reselects < 0) {
+    throw std::invalid_argument(
+        fmt::format("supervisor reselects must be >= 0, got {}", options_.reselects));
+  }
   if (options_.max_attempts < 1) {
     throw std::invalid_argument(
         fmt::format("supervisor max_attempts must be >= 1, got {}", options_.max_attempts));

@@ -46,7 +46,15 @@ struct SupervisorOptions {
   /// [s] after the trajectory's end, hand back even if the goal error is still larger (the
   /// tracking law holds the last knot; the gradient law finishes from there) (>= 0)
   double settle_time = 0.5;
+  /// [s] the planned trajectory rests at its start this long after receipt, so that the tracking
+  /// law, selected once the controller's status shows the trajectory held, takes over with the
+  /// reference where the arm is (>= 0)
+  double tracking_hold = 0.3;
+  /// [s] of state time after which a hand-over (trajectory or selection) that does not show in
+  /// the controller's status is sent again (> 0)
+  double reselect_period = 0.5;
   int max_attempts = 3;  ///< plans per objective version; later stalls are ignored (>= 1)
+  int reselects = 5;     ///< repetitions per hand-over over a lossy bus (>= 0)
 };
 
 /// Same values as supervisor_event_t's MODE_*.

@@ -1,7 +1,8 @@
 // arm-plant: the simulated arm on the bus. Parses the command line, loads the robot and the
-// scenario (its robot, plant:, clock, duration, initial_q and prefix; the controller's sections
-// are validated but are not the plant's business), opens LCM and runs PlantNode until --duration
-// or SIGINT/SIGTERM. Options given on the command line override the scenario.
+// scenario (its robot, plant:, clock, duration, initial_q, prefix and payload events; the
+// controller's sections are validated but are not the plant's business), opens LCM and runs
+// PlantNode until --duration or SIGINT/SIGTERM. Options given on the command line override the
+// scenario.
 //   arm-plant --robot planar_2link --clock lockstep --duration 5
 //   arm-plant --robot panda --scenario launch/scenarios/x.yaml --lcm-url
 //   udpm://239.255.76.67:7667?ttl=0
@@ -15,8 +16,10 @@
 #include <lcm/lcm-cpp.hpp>
 #include <map>
 #include <optional>
+#include <variant>
 
 #include "arm/launch/scenario.hpp"
+#include "arm/messages/message_auth.hpp"
 #include "arm/messages/node_support.hpp"
 #include "arm/model/loaders.hpp"
 #include "arm/plant/plant.hpp"
@@ -38,10 +41,12 @@ static int run_plant(int argc, char** argv) {
                  "scenario's)");
   app.add_option("--robots-dir", robots_dir,
                  "extra directory to search for robot files (also ARM_ROBOTS_PATH)");
-  app.add_option("--scenario", scenario,
-                 "scenario YAML file: robot, clock, duration, initial_q, prefix and the plant: "
-                 "section (dt, actuator parts, sensors, fallback gains); options given here "
-                 "override it");
+  app.add_option(
+      "--scenario", scenario,
+      "scenario YAML file: robot, clock, duration, initial_q, prefix and the plant: "
+      "section (dt, actuator parts, sensors, fallback gains) and payload events; options "
+      "given here "
+      "override it");
   app.add_option("--lcm-url", lcm_url,
                  "LCM URL, e.g. udpm://239.255.76.67:7667?ttl=0 or memq:// (default: "
                  "LCM_DEFAULT_URL or LCM's default)");
@@ -81,6 +86,10 @@ static int run_plant(int argc, char** argv) {
                  "this much wall time; 0 = none")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
+  std::string auth_key_file;
+  app.add_option("--auth-key", auth_key_file,
+                 "key file (64 hex digits, mode 600): accept only commands signed with this key "
+                 "(HMAC-SHA256); others are refused as REASON_UNAUTHENTICATED. Default: off");
   app.add_flag("--quiet", quiet,
                "do not print refusals on stderr (they are still published and counted)");
   try {
@@ -111,6 +120,12 @@ static int run_plant(int argc, char** argv) {
       if (!given("--duration") && s->duration > 0.0) opt.duration = s->duration;
       if (!given("--initial-q")) opt.initial_q = s->initial_q;
       if (!given("--prefix")) prefix = s->prefix;
+      for (const auto& e : s->events) {  // the plant's own timed events: payload changes
+        if (e.kind != arm::launch::ScenarioEvent::Kind::kPayload) continue;
+        opt.payloads.push_back(
+            {Eigen::Vector3d(e.payload_com[0], e.payload_com[1], e.payload_com[2]), e.at,
+             e.payload_mass, fmt::format("{}: {}", scenario, e.key)});
+      }
     }
     if (s && robot.empty()) {
       description = s->robot_description;
@@ -120,6 +135,14 @@ static int run_plant(int argc, char** argv) {
   } catch (const std::exception& e) {
     fmt::print(stderr, "arm-plant: error: {}\n", e.what());
     return 2;
+  }
+  if (!auth_key_file.empty()) {
+    auto key = arm::messages::load_auth_key(auth_key_file);
+    if (auto* error = std::get_if<std::string>(&key)) {
+      fmt::print(stderr, "arm-plant: error: --auth-key: {}\n", *error);
+      return 2;
+    }
+    opt.auth_key = std::get<arm::messages::AuthKey>(key);
   }
   opt.clock =
       clock == "lockstep" ? arm::plant::ClockMode::kLockstep : arm::plant::ClockMode::kRealtime;

@@ -32,6 +32,8 @@ const char* reason_name(Reason reason) {
       return "REASON_INCONSISTENT";
     case Reason::kNotAllowed:
       return "REASON_NOT_ALLOWED";
+    case Reason::kUnauthenticated:
+      return "REASON_UNAUTHENTICATED";
   }
   return "REASON_?";
 }
@@ -87,6 +89,10 @@ void CommandGate::remember(const CommandFields& cmd) {
 
 Decision CommandGate::offer(const CommandFields& cmd, const PlantView& view) {
   const bool lockstep = options_.clock == ClockMode::kLockstep;
+  // The watchdog first: a command that arrives in the tick where the silence reaches the
+  // timeout is judged against the fallback it trips (else a new session could take over the
+  // dead one's control in that tick without the fallback and a re-arm).
+  watchdog(view);
   // 1: header
   if (cmd.sender_id <= 0) {
     return refuse(

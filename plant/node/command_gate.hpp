@@ -30,7 +30,9 @@
 // Session hold: the first accepted armed command makes its sender the holder. A command from
 // any other session is refused (9) until the holder has been silent for watchdog_timeout (wall
 // time, both clocks); "silent" means it sent no command that passed checks 1-8. Then an armed
-// command from the new session takes over.
+// command from the new session takes over; in realtime only through the fallback, which the
+// holder's silence has tripped, and a re-arm (11). offer() runs the watchdog before its checks,
+// so this holds also for a command that arrives in the tick the silence reaches the timeout.
 //
 // Fallback: in force at start and after a reset/set-state (no command yet), after an accepted
 // unarmed command (disarm), and in realtime when no command was accepted for watchdog_timeout
@@ -60,6 +62,7 @@ enum class Reason : int {
   kForeignSession = 8,
   kInconsistent = 9,
   kNotAllowed = 10,
+  kUnauthenticated = 11,  ///< checked by the node before the gate (message_auth.hpp)
 };
 
 /// "REASON_STALE" etc., for logs.

@@ -17,6 +17,7 @@
 #include "arm/plant/fallback.hpp"
 #include "arm_msgs/arm_command_t.hpp"
 #include "arm_msgs/arm_state_t.hpp"
+#include "arm_msgs/plant_payload_t.hpp"
 #include "arm_msgs/refusal_t.hpp"
 #include "arm_msgs/sim_control_t.hpp"
 #include "wire_check.hpp"
@@ -35,6 +36,8 @@ static_assert(static_cast<int>(Reason::kForeignSession) ==
               arm_msgs::refusal_t::REASON_FOREIGN_SESSION);
 static_assert(static_cast<int>(Reason::kInconsistent) == arm_msgs::refusal_t::REASON_INCONSISTENT);
 static_assert(static_cast<int>(Reason::kNotAllowed) == arm_msgs::refusal_t::REASON_NOT_ALLOWED);
+static_assert(static_cast<int>(Reason::kUnauthenticated) ==
+              arm_msgs::refusal_t::REASON_UNAUTHENTICATED);
 static_assert(kModeTorque == arm_msgs::arm_command_t::MODE_TORQUE);
 static_assert(kModeVoltage == arm_msgs::arm_command_t::MODE_VOLTAGE);
 static_assert(static_cast<int>(InputMode::kTorque) == arm_msgs::arm_command_t::MODE_TORQUE);
@@ -94,9 +97,23 @@ std::string describe_non_finite(const Measurement& m, bool motors) {
   return "";
 }
 
+std::string payload_problem(const Plant& plant, double mass, const Eigen::Vector3d& com) {
+  if (!std::isfinite(mass) || mass < 0.0 || mass > plant.max_payload_mass()) {
+    return fmt::format("payload_mass {} kg is not in [0, {}] kg (10 times the arm's total mass)",
+                       mass, plant.max_payload_mass());
+  }
+  if (!com.allFinite() || com.norm() > kMaxPayloadOffset) {
+    return fmt::format(
+        "payload_com ({}, {}, {}) m is not finite or farther than {} m from the last body's origin",
+        com.x(), com.y(), com.z(), kMaxPayloadOffset);
+  }
+  return "";
+}
+
 struct PlantNode::Wire {
   arm_msgs::arm_state_t state;
   arm_msgs::refusal_t refusal;
+  arm_msgs::plant_payload_t payload;
   std::vector<std::uint8_t> state_bytes;  // the newest state as published (re-sent unchanged)
   std::vector<std::uint8_t> scratch;
 };
@@ -148,6 +165,22 @@ PlantNode::PlantNode(lcm::LCM& lcm, const model::RobotDescription& robot,
   ch_command_ = options_.prefix + "/ARM_COMMAND";
   ch_sim_ = options_.prefix + "/SIM_CONTROL";
   ch_refusal_ = options_.prefix + "/REFUSAL";
+  ch_payload_ = options_.prefix + "/PLANT_PAYLOAD";
+  if (!(options_.payload_resend_period > 0.0) || !std::isfinite(options_.payload_resend_period)) {
+    throw std::invalid_argument(fmt::format("payload re-send period must be > 0 s, got {}",
+                                            options_.payload_resend_period));
+  }
+  payloads_ = options_.payloads;
+  for (const PayloadEvent& e : payloads_) {
+    const std::string problem = payload_problem(*plant_, e.mass, e.com);
+    if (!std::isfinite(e.at) || e.at < 0.0 || !problem.empty()) {
+      throw std::invalid_argument(fmt::format(
+          "{}: payload event: {}", e.origin,
+          problem.empty() ? fmt::format("time {} s is not a finite number >= 0", e.at) : problem));
+    }
+  }
+  std::stable_sort(payloads_.begin(), payloads_.end(),
+                   [](const PayloadEvent& a, const PayloadEvent& b) { return a.at < b.at; });
 
   // Initial state.
   q_initial_.resize(n);
@@ -225,6 +258,17 @@ PlantView PlantNode::view() const {
 bool PlantNode::can_step() const { return !paused_ || step_budget_ > 0; }
 bool PlantNode::done() const { return max_steps_ > 0 && plant_->step_count() >= max_steps_; }
 
+void PlantNode::note_watchdog_trip() {
+  capture_hold_if_engaged();
+  if (gate_.num_watchdog_trips() <= kTripsLogged) {
+    fmt::print(stderr,
+               "{}: watchdog: no command accepted for {:.3f} s; the fallback holds the arm "
+               "where it is (trip {}); re-arm by answering a state with seq >= {}\n",
+               options_.node_name, options_.watchdog_timeout, gate_.num_watchdog_trips(),
+               gate_.rearm_from_seq());
+  }
+}
+
 void PlantNode::capture_hold_if_engaged() {
   if (gate_.fallback_epoch() != hold_epoch_) {
     hold_epoch_ = gate_.fallback_epoch();
@@ -238,25 +282,28 @@ std::string PlantNode::banner() const {
   std::string joints;
   for (const auto& b : m.bodies) joints += (joints.empty() ? "" : ", ") + b.joint.name;
   return fmt::format(
-      "{}: robot {} ({} joints: {}), {} clock, dt {} s x {} substeps, motors {}, session {}; "
-      "publishes {} and {}, "
-      "listens on {} and {}; watchdog {:.3f} s{}",
-      options_.node_name, m.name, m.dof(), joints,
-      options_.clock == ClockMode::kLockstep ? "lockstep" : "realtime", o.dt, plant_->substeps(),
-      o.motors ? "on" : "off", session_, ch_state_, ch_refusal_, ch_command_, ch_sim_,
-      options_.watchdog_timeout,
-      options_.clock == ClockMode::kRealtime
-          ? fmt::format(", state every {} step(s) ({:.1f} Hz)", decimation_,
-                        1.0 / (decimation_ * o.dt))
-          : fmt::format(", re-send after {:.3f} s", options_.resend_interval));
+             "{}: robot {} ({} joints: {}), {} clock, dt {} s x {} substeps, motors {}, session "
+             "{}; "
+             "publishes {} and {}, "
+             "listens on {} and {}; watchdog {:.3f} s{}",
+             options_.node_name, m.name, m.dof(), joints,
+             options_.clock == ClockMode::kLockstep ? "lockstep" : "realtime", o.dt,
+             plant_->substeps(), o.motors ? "on" : "off", session_, ch_state_, ch_refusal_,
+             ch_command_, ch_sim_, options_.watchdog_timeout,
+             options_.clock == ClockMode::kRealtime
+                 ? fmt::format(", state every {} step(s) ({:.1f} Hz)", decimation_,
+                               1.0 / (decimation_ * o.dt))
+                 : fmt::format(", re-send after {:.3f} s", options_.resend_interval)) +
+         (options_.auth_key ? "; commands must be signed (authentication on)" : "");
 }
 
 PlantNodeSummary PlantNode::summary() const {
   PlantNodeSummary s = summary_;
   s.steps = plant_->step_count();
   s.commands_applied = gate_.num_accepted();
-  s.commands_refused = gate_.num_refused() + decode_refused_;
+  s.commands_refused = gate_.num_refused() + decode_refused_ + unauthenticated_;
   s.commands_ignored = gate_.num_duplicates();
+  s.commands_unauthenticated = unauthenticated_;
   s.watchdog_trips = gate_.num_watchdog_trips();
   return s;
 }
@@ -272,6 +319,8 @@ std::string PlantNode::summary_line() const {
       s.sim_controls_applied, s.sim_controls_refused);
   if (s.realtime_overruns > 0)
     line += fmt::format(", fell behind real time {} times", s.realtime_overruns);
+  if (options_.auth_key)
+    line += fmt::format(", unauthenticated commands {}", s.commands_unauthenticated);
   return line;
 }
 
@@ -289,6 +338,13 @@ bool PlantNode::publish_state() {
                "the robot's actuator data\n",
                options_.node_name, bad, plant_->step_count(), plant_->time());
     return false;
+  }
+
+  const std::int64_t sim_utime =
+      std::llround(static_cast<double>(plant_->step_count()) * plant_->dt() * 1e6);
+  if (payload_due_ || static_cast<double>(sim_utime - payload_sent_utime_) * 1e-6 >=
+                          options_.payload_resend_period - 1e-9) {
+    publish_payload();  // before the state it holds for, so a receiver has it by then
   }
 
   arm_state_t& s = wire_->state;
@@ -311,7 +367,7 @@ bool PlantNode::publish_state() {
     flags |= arm_state_t::ARM_FLAG_DISARMED;
   s.arm_flags = flags;
   s.num_commands_applied = gate_.num_accepted();
-  s.num_commands_refused = gate_.num_refused() + decode_refused_;
+  s.num_commands_refused = gate_.num_refused() + decode_refused_ + unauthenticated_;
   s.num_watchdog_trips = gate_.num_watchdog_trips();
   s.num_joints = plant_->dof();
   fill(s.q, meas.q);
@@ -407,6 +463,15 @@ void PlantNode::on_command(const lcm::ReceiveBuffer* rbuf, const std::string& ch
     refuse(channel, "arm_command_t", 0, -1, Reason::kDecodeFailed, "", why);
     return;
   }
+  if (options_.auth_key) {
+    const messages::AuthResult a = messages::verify(*msg, *options_.auth_key, channel);
+    if (a != messages::AuthResult::kOk) {
+      ++unauthenticated_;
+      refuse(channel, "arm_command_t", msg->sender_id, msg->seq, Reason::kUnauthenticated, "mac",
+             messages::describe(a));
+      return;
+    }
+  }
   CommandFields f;
   f.sender_id = msg->sender_id;
   f.seq = msg->seq;
@@ -415,7 +480,9 @@ void PlantNode::on_command(const lcm::ReceiveBuffer* rbuf, const std::string& ch
   f.armed = msg->armed != 0;
   f.mode = msg->mode;
   f.values = std::span<const double>(msg->value.data(), msg->value.size());
+  const std::int64_t trips = gate_.num_watchdog_trips();
   const Decision d = gate_.offer(f, view());
+  if (gate_.num_watchdog_trips() != trips) note_watchdog_trip();  // tripped by this command
   switch (d.verdict) {
     case Verdict::kAccepted:
       if (f.armed) {
@@ -522,12 +589,28 @@ void PlantNode::on_sim_control(const lcm::ReceiveBuffer* rbuf, const std::string
                   Eigen::Map<const Eigen::VectorXd>(m.qd.data(), n));
       break;
     }
+    case sim_control_t::ACTION_SET_PAYLOAD: {
+      const Eigen::Vector3d com(m.payload_com[0], m.payload_com[1], m.payload_com[2]);
+      const std::string problem = payload_problem(*plant_, m.payload_mass, com);
+      if (!problem.empty()) {
+        const bool mass_bad = problem.rfind("payload_mass", 0) == 0;
+        return no(std::isfinite(mass_bad ? m.payload_mass : com.sum()) ? Reason::kOutOfRange
+                                                                       : Reason::kNotFinite,
+                  mass_bad ? "payload_mass" : "payload_com", problem);
+      }
+      plant_->set_payload(m.payload_mass, com);
+      payload_since_utime_ = std::llround(plant_->time() * 1e6);
+      payload_request_ = m.request_id;
+      payload_request_sender_ = m.sender_id;
+      payload_due_ = true;
+      ++summary_.payload_changes;
+      break;
+    }
     default:
-      return no(
-          Reason::kUnknownCode, "action",
-          fmt::format(
-              "action {} is not ACTION_PAUSE (1), RESUME (2), STEP (3), RESET (4) or SET_STATE (5)",
-              m.action));
+      return no(Reason::kUnknownCode, "action",
+                fmt::format("action {} is not ACTION_PAUSE (1), RESUME (2), STEP (3), RESET (4), "
+                            "SET_STATE (5) or SET_PAYLOAD (6)",
+                            m.action));
   }
   if (known != sim_senders_.end()) {
     known->second = m.seq;
@@ -556,7 +639,41 @@ void PlantNode::apply_reset(const Eigen::VectorXd& q, const Eigen::VectorXd& qd)
 // ---------------------------------------------------------------------------------------------
 // Loop
 
+void PlantNode::publish_payload() {
+  arm_msgs::plant_payload_t& m = wire_->payload;
+  const Payload& p = plant_->payload();
+  m.utime = stamp();
+  m.sender_id = session_;
+  m.seq = ++payload_seq_;
+  m.sim_utime = payload_since_utime_;
+  m.request_id = payload_request_;
+  m.request_sender_id = payload_request_sender_;
+  m.body = plant_->model().bodies.back().name;
+  m.mass = p.mass;
+  for (int k = 0; k < 3; ++k) m.com[k] = p.com[k];
+  lcm_.publish(ch_payload_, &m);
+  payload_sent_utime_ =
+      std::llround(static_cast<double>(plant_->step_count()) * plant_->dt() * 1e6);
+  payload_due_ = false;
+  ++summary_.payload_messages;
+}
+
+void PlantNode::apply_due_payloads() {
+  const double t = plant_->time();
+  while (!payloads_.empty() && payloads_.front().at <= t + 1e-9) {
+    const PayloadEvent& e = payloads_.front();
+    plant_->set_payload(e.mass, e.com);  // checked at construction
+    payload_since_utime_ = std::llround(t * 1e6);
+    payload_request_ = 0;
+    payload_request_sender_ = 0;
+    payload_due_ = true;
+    ++summary_.payload_changes;
+    payloads_.erase(payloads_.begin());
+  }
+}
+
 bool PlantNode::step_once() {
+  apply_due_payloads();
   const bool fallback = gate_.in_fallback();
   const Input* input = &held_input_;
   if (fallback) {
@@ -595,7 +712,7 @@ void PlantNode::report_progress() {
              "{}: progress: t = {:.3f} s sim{}, {:.0f} steps/s, real-time factor {:.2f}, commands "
              "applied {}, refused {}\n",
              options_.node_name, sim, of, rate, rate * plant_->dt(), gate_.num_accepted(),
-             gate_.num_refused() + decode_refused_);
+             gate_.num_refused() + decode_refused_ + unauthenticated_);
   last_progress_wall_ = t;
   last_progress_steps_ = steps;
 }
@@ -684,17 +801,7 @@ int PlantNode::run_realtime() {
     if (t < next_tick) continue;
     drain(64);  // also when behind real time (then wait_and_handle returns at once)
     const PlantView v = view();
-    if (gate_.watchdog(v)) {
-      capture_hold_if_engaged();
-      if (gate_.num_watchdog_trips() <= kTripsLogged) {
-        fmt::print(stderr,
-                   "{}: watchdog: no command accepted for {:.3f} s; the fallback holds the arm "
-                   "where it is (trip "
-                   "{}); re-arm by answering a state with seq >= {}\n",
-                   options_.node_name, options_.watchdog_timeout, gate_.num_watchdog_trips(),
-                   gate_.rearm_from_seq());
-      }
-    }
+    if (gate_.watchdog(v)) note_watchdog_trip();
     if (can_step() && !step_once()) return 3;
     ++tick;
     if (tick % decimation_ == 0 || done()) {

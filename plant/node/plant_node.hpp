@@ -8,9 +8,11 @@
 #include <atomic>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "arm/messages/message_auth.hpp"
 #include "arm/model/data.hpp"
 #include "arm/model/loaders.hpp"
 #include "arm/plant/plant.hpp"
@@ -25,6 +27,15 @@ class Subscription;
 
 namespace arm::plant {
 
+/// A scenario's payload event: at the first step from a state whose sim time is at or after
+/// `at`, the plant's payload becomes `mass` at `com` (Plant::set_payload).
+struct PayloadEvent {
+  Eigen::Vector3d com = Eigen::Vector3d::Zero();  ///< [m] in the last body's frame
+  double at = 0.0;                                ///< [s] sim time
+  double mass = 0.0;                              ///< [kg]
+  std::string origin;  ///< where it came from, for messages ("x.yaml: events[1]")
+};
+
 struct PlantNodeOptions {
   std::string prefix;  ///< channel prefix; "" = the robot's name
   ClockMode clock = ClockMode::kRealtime;
@@ -37,6 +48,14 @@ struct PlantNodeOptions {
   bool log_refusals = true;       ///< print the first refusals per channel on stderr
   /// [s] wall time between progress lines on stderr ("arm-plant: progress: t = ..."); 0 = none
   double progress_interval = 0.0;
+  /// payload events in any order (applied in time order); checked at construction
+  std::vector<PayloadEvent> payloads;
+  /// [s] sim time between re-sends of <prefix>/PLANT_PAYLOAD while it does not change
+  double payload_resend_period = 1.0;
+  /// Authentication (off when empty): commands must carry the HMAC-SHA256 tag of this key
+  /// (arm/messages/message_auth.hpp); unsigned, forged or altered ones are refused with
+  /// REASON_UNAUTHENTICATED and counted, before the command gate sees them.
+  std::optional<messages::AuthKey> auth_key;
   std::string node_name = "arm-plant";
 };
 
@@ -45,17 +64,24 @@ struct PlantNodeSummary {
   std::int64_t states_published = 0;  ///< new states (not counting re-sends)
   std::int64_t state_resends = 0;     ///< lockstep re-sends of an unanswered state
   std::int64_t commands_applied = 0;
-  std::int64_t commands_refused = 0;  ///< including undecodable ones
-  std::int64_t commands_ignored = 0;  ///< lockstep re-sends of an accepted command
+  std::int64_t commands_refused = 0;          ///< including undecodable and unauthenticated ones
+  std::int64_t commands_unauthenticated = 0;  ///< refused for their tag (auth_key set)
+  std::int64_t commands_ignored = 0;          ///< lockstep re-sends of an accepted command
   std::int64_t watchdog_trips = 0;
   std::int64_t sim_controls_applied = 0;
   std::int64_t sim_controls_refused = 0;
+  std::int64_t payload_changes = 0;    ///< payloads set (bus and scenario)
+  std::int64_t payload_messages = 0;   ///< plant_payload_t published (re-sends included)
   std::int64_t realtime_overruns = 0;  ///< times the loop fell > 0.1 s behind and resynchronised
 };
 
 /// "q[1] = nan" for the first non-finite entry of a measurement the node would publish, or "" if
 /// all are finite. Without the motor layer the motor-side entries are NaN by contract and skipped.
 std::string describe_non_finite(const Measurement& m, bool motors);
+
+/// Why `mass` [kg] at `com` [m] cannot be the plant's payload (the text starts with the field's
+/// name, "payload_mass" or "payload_com"), or "" if Plant::set_payload accepts it.
+std::string payload_problem(const Plant& plant, double mass, const Eigen::Vector3d& com);
 
 class PlantNode {
  public:
@@ -85,6 +111,7 @@ class PlantNode {
   [[nodiscard]] const std::string& command_channel() const { return ch_command_; }
   [[nodiscard]] const std::string& sim_control_channel() const { return ch_sim_; }
   [[nodiscard]] const std::string& refusal_channel() const { return ch_refusal_; }
+  [[nodiscard]] const std::string& payload_channel() const { return ch_payload_; }
   /// One line for stderr at start: robot, clock, dt, session, channels, watchdog.
   [[nodiscard]] std::string banner() const;
 
@@ -104,7 +131,10 @@ class PlantNode {
   void refuse(const std::string& channel, const char* type_name, std::int64_t sender,
               std::int64_t seq, Reason reason, const std::string& field, const std::string& text);
   void apply_reset(const Eigen::VectorXd& q, const Eigen::VectorXd& qd);
+  void apply_due_payloads();
+  void publish_payload();
   void capture_hold_if_engaged();
+  void note_watchdog_trip();  // hold where the arm is, log the first trips
   void report_progress();
   [[nodiscard]] bool can_step() const;
   [[nodiscard]] bool done() const;
@@ -120,7 +150,8 @@ class PlantNode {
   CommandGate gate_;
   std::unique_ptr<Wire> wire_;
   std::vector<lcm::Subscription*> subscriptions_;
-  std::string ch_state_, ch_command_, ch_sim_, ch_refusal_;
+  std::string ch_state_, ch_command_, ch_sim_, ch_refusal_, ch_payload_;
+  std::vector<PayloadEvent> payloads_;  // scenario events not yet applied, in time order
   Eigen::VectorXd q_initial_, q_hold_;
   Input held_input_;  // the held armed command's values
   Input step_input_;  // scratch
@@ -139,7 +170,12 @@ class PlantNode {
   std::int64_t applied_seq_ = -1, applied_sender_ = 0;
   std::int64_t state_seq_ = -1;  // seq of the newest state published
   std::int64_t refusal_seq_ = -1;
-  std::int64_t decode_refused_ = 0;  // commands that did not decode (not seen by the gate)
+  std::int64_t payload_seq_ = -1;
+  std::int64_t payload_since_utime_ = 0;  // [us] sim time the payload in force took effect
+  std::int64_t payload_request_ = 0, payload_request_sender_ = 0;
+  std::int64_t payload_sent_utime_ = 0;  // [us] sim time of the last plant_payload_t
+  std::int64_t decode_refused_ = 0;      // commands that did not decode (not seen by the gate)
+  std::int64_t unauthenticated_ = 0;     // commands refused for their tag (not seen by the gate)
   std::int64_t refused_on_command_ = 0, refused_on_sim_ = 0;
   int decimation_ = 1;  // realtime: publish every this many ticks
   int applied_mode_ = 0;
@@ -151,6 +187,7 @@ class PlantNode {
   bool refused_since_publish_ = false;
   bool warned_behind_ = false;
   bool failed_ = false;
+  bool payload_due_ = true;  // publish plant_payload_t with the next state
 };
 
 }  // namespace arm::plant

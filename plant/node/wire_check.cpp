@@ -65,7 +65,15 @@ std::optional<std::string> command_counts_problem(const void* data, int size,
   if (!skip_string(data, size, pos)) return std::nullopt;  // law_name
   std::int32_t n = 0;
   if (!read_i32(data, size, pos, n)) return std::nullopt;
-  return check_count(n, 1, size, pos + 4);
+  if (auto bad = check_count(n, 1, size, pos + 4)) return bad;
+  // then value[n] and the authentication tag's length, mac_length bytes after it
+  pos += 4 + 8 * n;
+  std::int32_t mac = 0;
+  if (!read_i32(data, size, pos, mac)) return std::nullopt;
+  if (mac < 0 || mac > size - pos - 4) {
+    return fmt::format("mac_length is {}, but {} bytes follow", mac, size - pos - 4);
+  }
+  return std::nullopt;
 }
 
 std::optional<std::string> sim_control_counts_problem(const void* data, int size,

@@ -15,7 +15,7 @@
 namespace arm::plant {
 
 /// For an arm_command_t buffer (`fingerprint` = arm_command_t::getHash()): a message if the
-/// fingerprint differs, if num_joints is negative or needs more bytes than
+/// fingerprint differs, if num_joints or mac_length is negative or needs more bytes than
 /// the buffer has after it; nullopt if the counts fit or the buffer is too short to tell (decode
 /// then refuses it itself).
 std::optional<std::string> command_counts_problem(const void* data, int size,

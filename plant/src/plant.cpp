@@ -57,6 +57,7 @@
 #include <numbers>
 #include <random>
 
+#include "arm/model/parameters.hpp"
 #include "bullet_arm.hpp"
 
 namespace arm::plant {
@@ -150,7 +151,10 @@ void cholesky_solve(const Eigen::MatrixXd& l, Eigen::Index n, Eigen::VectorXd& x
 }  // namespace
 
 struct Plant::Impl {
-  model::RobotDescription robot;
+  model::RobotDescription robot;  // robot.model: with the payload in force
+  model::Model base_model;        // the robot file's
+  Eigen::Vector3d gravity = Eigen::Vector3d::Zero();
+  Payload payload;
   PlantOptions options;
   std::vector<Joint> joints;
   std::unique_ptr<detail::BulletArm> arm;
@@ -176,7 +180,7 @@ struct Plant::Impl {
   std::mt19937_64 rng;
 
   Impl(const model::RobotDescription& r, const PlantOptions& o)
-      : robot(r), options(o), rng(o.sensors.seed) {}
+      : robot(r), base_model(r.model), options(o), rng(o.sensors.seed) {}
 
   [[nodiscard]] int n() const { return robot.model.dof(); }
 
@@ -226,7 +230,7 @@ struct Plant::Impl {
         j.upper = mj.upper;
       }
     }
-    const Eigen::Vector3d gravity = options.gravity ? m.gravity : Eigen::Vector3d::Zero();
+    gravity = options.gravity ? m.gravity : Eigen::Vector3d::Zero();
     arm = std::make_unique<detail::BulletArm>(m, gravity);
     // The trapezoidal transmission is A-stable: one physics step per dt unless asked otherwise.
     substeps = options.substeps > 0 ? options.substeps : 1;
@@ -286,6 +290,34 @@ struct Plant::Impl {
     update_truth();
     ring_count = 0;
     sense();
+  }
+
+  [[nodiscard]] double max_payload_mass() const {
+    double total = 0.0;
+    for (const model::Body& b : base_model.bodies) total += b.inertial.mass;
+    return 10.0 * total;
+  }
+
+  void set_payload(double mass, const Eigen::Vector3d& com) {
+    if (!std::isfinite(mass) || mass < 0.0 || mass > max_payload_mass()) {
+      throw PlantError(
+          fmt::format("payload mass {} kg is not in [0, {}] kg (10 times the arm's total mass)",
+                      mass, max_payload_mass()));
+    }
+    if (!com.allFinite() || com.norm() > kMaxPayloadOffset) {
+      throw PlantError(
+          fmt::format("payload com ({}, {}, {}) m is not finite or farther than {} m "
+                      "from the last body's origin",
+                      com.x(), com.y(), com.z(), kMaxPayloadOffset));
+    }
+    model::Model changed = model::with_point_mass(base_model, n() - 1, mass, com);
+    // Bullet fixes each link's COM offset and principal axes at setup: rebuild, keep (q, q').
+    auto rebuilt = std::make_unique<detail::BulletArm>(changed, gravity);
+    for (int i = 0; i < n(); ++i) rebuilt->set_joint(i, arm->q(i), arm->qd(i));
+    arm = std::move(rebuilt);
+    robot.model = std::move(changed);
+    payload.mass = mass;
+    payload.com = com;
   }
 
   double friction_bound(const Joint& j, double v) const {
@@ -701,6 +733,10 @@ int Plant::substeps() const { return impl_->substeps; }
 double Plant::time() const { return static_cast<double>(impl_->steps) * impl_->options.dt; }
 std::int64_t Plant::step_count() const { return impl_->steps; }
 const model::Model& Plant::model() const { return impl_->robot.model; }
+const model::Model& Plant::base_model() const { return impl_->base_model; }
+void Plant::set_payload(double mass, const Eigen::Vector3d& com) { impl_->set_payload(mass, com); }
+const Payload& Plant::payload() const { return impl_->payload; }
+double Plant::max_payload_mass() const { return impl_->max_payload_mass(); }
 const PlantOptions& Plant::options() const { return impl_->options; }
 void Plant::set_state(const Eigen::VectorXd& q, const Eigen::VectorXd& qd) {
   impl_->set_state(q, qd);

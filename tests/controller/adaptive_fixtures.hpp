@@ -69,17 +69,11 @@ inline model::Model with_body_scaled(const model::Model& m, int body, double fac
   return model::with_parameters(m, p);
 }
 
-/// The model with a point mass `mass` [kg] at `com` [m] (body frame) added to body `body`.
+/// The model with a point mass `mass` [kg] at `com` [m] (body frame) added to body `body`
+/// (model::with_point_mass, which the plant's runtime payload uses too).
 inline model::Model with_point_mass(const model::Model& m, int body, double mass,
                                     const Eigen::Vector3d& com) {
-  Eigen::VectorXd p = model::parameters(m);
-  Eigen::Matrix<double, model::kParametersPerBody, 1> d;
-  const Eigen::Matrix3d i = mass * (com.squaredNorm() * Eigen::Matrix3d::Identity() -
-                                    com * com.transpose());  // about the body origin
-  d << mass, mass * com.x(), mass * com.y(), mass * com.z(), i(0, 0), i(0, 1), i(0, 2), i(1, 1),
-      i(1, 2), i(2, 2);
-  p.segment(body * model::kParametersPerBody, model::kParametersPerBody) += d;
-  return model::with_parameters(m, p);
+  return model::with_point_mass(m, body, mass, com);
 }
 
 /// The diagonal of the adaptation rate Gamma of the inertial laws, as documented

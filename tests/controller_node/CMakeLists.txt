@@ -5,6 +5,8 @@ arm_add_test(controller_law_switch_test SOURCES ${_cn}/law_switch_test.cpp
              LIBS arm_controller_switch arm_plant arm_model)
 arm_add_test(controller_node_memq_test SOURCES ${_cn}/controller_node_memq_test.cpp
              LIBS arm_controller_node arm_plant_node arm_planner_io arm_model)
+arm_add_test(controller_authentication_memq_test SOURCES ${_cn}/authentication_memq_test.cpp
+             LIBS arm_controller_node arm_plant_node arm_planner_io arm_model)
 add_test(NAME arm_controller_cli COMMAND ${_cn}/arm_controller_cli_test.sh $<TARGET_FILE:arm-controller>)
 
 # Two processes on a real bus: arm-plant and arm-controller in lockstep over udpm:// in a network
@@ -16,3 +18,5 @@ add_test(NAME lockstep_two_process_netns_test
 set_tests_properties(lockstep_two_process_netns_test PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120)
 arm_add_test(controller_objective_memq_test SOURCES ${_cn}/objective_memq_test.cpp
              LIBS arm_controller_node arm_plant_node arm_planner_io arm_model)
+arm_add_test(controller_parameter_estimate_wire_test SOURCES ${_cn}/parameter_estimate_wire_test.cpp
+             LIBS arm_controller_node arm_model)

@@ -168,7 +168,7 @@ struct Observer {
 
   void select(std::int64_t request, const std::string& law, const ParameterValues& values = {},
               std::int64_t apply_at_utime = 0) {
-    controller_select_t m;
+    controller_select_t m{};
     m.apply_at_utime = apply_at_utime;
     m.utime = 0;
     m.sender_id = kTool;
@@ -210,7 +210,7 @@ struct Observer {
   }
   // A select whose num_params is -1 (lcm-gen's decode would throw) and 7 bytes of garbage.
   void malformed_selects() {
-    controller_select_t m;
+    controller_select_t m{};
     m.apply_at_utime = 0;
     m.utime = 0;
     m.seq = 0;

@@ -17,3 +17,8 @@ set_tests_properties(armctl_swap_netns_test PROPERTIES SKIP_RETURN_CODE 77 TIMEO
 # The supervisor scenario in one process (memq://): hand-overs in order, goal reached.
 arm_add_test(supervisor_scenario_memq_test SOURCES ${_ln}/supervisor_scenario_memq_test.cpp
              LIBS arm_scenario_nodes arm_motion)
+
+# The adaptive payload scenario in one process (memq://): estimates on PARAMETER_ESTIMATE, the
+# payload event, the error norm rising and falling.
+arm_add_test(adaptive_payload_scenario_memq_test SOURCES ${_ln}/adaptive_payload_scenario_memq_test.cpp
+             LIBS arm_scenario_nodes)

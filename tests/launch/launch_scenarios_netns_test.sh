@@ -4,7 +4,9 @@
 # launcher creates; the launcher must exit 0 and remove its namespace, and this test then checks
 # the scenario's expect: section itself from the log (arm-scenario report). Also: the flagship
 # over memq:// (one process), a run stopped by SIGINT (exit 130, namespace and processes gone),
-# and a run whose controller is killed (the launcher names it with its status and exits 3).
+# and a run whose controller is killed (the launcher names it with its status and exits 3); and
+# --relay: the pendulum with its controller behind a lossy arm-relay in a second namespace (exit 0,
+# the relay's counts printed with drops, both namespaces removed, the log is the plant side's).
 # Exit 77 (skip) when network namespaces are unavailable (not root, no ip) or lcm-logger is
 # missing. Every namespace of this test is deleted on exit.
 #   usage: launch_scenarios_netns_test.sh <source dir> <build dir>
@@ -95,6 +97,45 @@ grep -q "arm-controller died (killed by SIGKILL)" "$tmp/die.out" && ok "dead con
 ns_gone "$ns" && ok "dead controller: namespace removed" || bad "dead controller: namespace $ns left behind"
 pgrep -f "$tmp/realtime.yaml" >/dev/null && bad "dead controller: the plant is still running" ||
   ok "dead controller: the rest stopped"
+
+# --relay: controller and planner in a second namespace behind arm-relay with 2 % loss on the
+# states (lockstep: a lost state is re-sent after 50 ms, so 1 s of the pendulum stays cheap).
+ns="${base}_relay"
+pend="$src/launch/scenarios/pd_setpoint_pendulum.yaml"
+"$launcher" --build-dir "$build" --netns-name "$ns" --log "$tmp/relay.lcm" --progress 0 --duration 1 \
+  --ignore-expect --relay 'pendulum_1dof/ARM_STATE:loss=0.02' --relay-seed 3 "$pend" >"$tmp/relay.out" 2>&1
+rc=$?
+[ $rc -eq 0 ] && ok "--relay: launcher exit 0" || { bad "--relay: launcher exit $rc"; cat "$tmp/relay.out"; }
+grep -q "controller and planner in ${ns}-ctl, arm-relay between them" "$tmp/relay.out" &&
+  ok "--relay: controller and planner in ${ns}-ctl" || bad "--relay: no second namespace announced"
+drops=$(sed -n 's/^arm-launch: relay .*A->B pendulum_1dof\/ARM_STATE: .*dropped \([0-9]*\).*/\1/p' "$tmp/relay.out")
+[ "${drops:-0}" -gt 0 ] && grep -q "^arm-launch: relay .*B->A pendulum_1dof/ARM_COMMAND: received" "$tmp/relay.out" &&
+  ok "--relay: the relay's counts are printed ($drops states dropped)" ||
+  { bad "--relay: no relay counts with drops"; cat "$tmp/relay.out"; }
+ns_gone "$ns" && ns_gone "${ns}-ctl" && ok "--relay: both namespaces removed" || bad "--relay: a namespace was left behind"
+grep -q "re-sent" "$tmp/relay.out" && ok "--relay: the plant re-sent the lost states: $(grep -o '[0-9]* states ([0-9]* re-sent)' "$tmp/relay.out")" ||
+  bad "--relay: no re-sends reported"
+
+# --auth-key: plant, controller and planner with one key; the signed loop runs, the plant refuses
+# nothing, and its summary counts 0 unauthenticated commands; a group-readable key is refused.
+key="$tmp/auth.key"
+printf '%064x\n' 12345 >"$key"
+chmod 600 "$key"
+"$launcher" --build-dir "$build" --log "$tmp/auth.lcm" --progress 0 --duration 1 \
+  --ignore-expect --auth-key "$key" "$pend" >"$tmp/auth.out" 2>&1
+rc=$?
+[ $rc -eq 0 ] && ok "--auth-key: launcher exit 0" || { bad "--auth-key: launcher exit $rc"; cat "$tmp/auth.out"; }
+grep -q "commands must be signed" "$tmp/auth.out" && grep -q "unauthenticated commands 0" "$tmp/auth.out" &&
+  grep -q "commands applied [1-9][0-9]* / refused 0" "$tmp/auth.out" &&
+  ok "--auth-key: signed commands applied, none refused" ||
+  { bad "--auth-key: the plant did not run authenticated"; cat "$tmp/auth.out"; }
+chmod 644 "$key"
+"$launcher" --build-dir "$build" --log "$tmp/auth2.lcm" --progress 0 --duration 1 \
+  --ignore-expect --auth-key "$key" "$pend" >"$tmp/auth2.out" 2>&1
+rc=$?
+[ $rc -ne 0 ] && grep -q "readable by group or others" "$tmp/auth2.out" &&
+  ok "--auth-key: a group-readable key is refused (exit $rc)" ||
+  { bad "--auth-key: a group-readable key was accepted (exit $rc)"; cat "$tmp/auth2.out"; }
 
 echo "$passes passed, $failures failed"
 [ $failures -eq 0 ]

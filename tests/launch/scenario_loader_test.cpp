@@ -166,6 +166,12 @@ INSTANTIATE_TEST_SUITE_P(
         Bad{"supervisor_attempts",
             kHead + "planner: {supervisor: {max_attempts: 2.5}}\n",
             {"'planner.supervisor.max_attempts'", "whole number"}},
+        Bad{"supervisor_reselects",
+            kHead + "planner: {supervisor: {reselects: -1}}\n",
+            {"'planner.supervisor.reselects'", ">= 0"}},
+        Bad{"supervisor_reselect_period",
+            kHead + "planner: {supervisor: {reselect_period: 0}}\n",
+            {"'planner.supervisor.reselect_period'", "must be > 0"}},
         Bad{"supervisor_key",
             kHead + "planner: {supervisor: {handback: 1}}\n",
             {"'planner.supervisor.handback'", "unknown key"}},
@@ -184,7 +190,50 @@ INSTANTIATE_TEST_SUITE_P(
                     "[{kind: spring}]}}\n",
             {"'events[0].task.terms[0].kind'", "unknown term kind 'spring'"}},
         Bad{"obstacles", kHead + "obstacles: []\n", {"'obstacles'", "belong to an objective"}},
-        Bad{"yaml_syntax", "robot: [planar_2link\n", {"line"}}),
+        Bad{"payload_heavy",
+            kHead + "events:\n  - {at: 0.5, payload: {mass: 1.0e6}}\n",
+            {"'events[0].payload.mass'", "more than 10 times"}},
+        Bad{"payload_negative",
+            kHead + "events:\n  - {at: 0.5, payload: {mass: -1}}\n",
+            {"'events[0].payload.mass'", ">= 0"}},
+        Bad{"payload_no_mass",
+            kHead + "events:\n  - {at: 0.5, payload: {com: [0, 0, 0.1]}}\n",
+            {"'events[0].payload.mass'", "missing"}},
+        Bad{"payload_com_size",
+            kHead + "events:\n  - {at: 0.5, payload: {mass: 1, com: [0, 0.1]}}\n",
+            {"'events[0].payload.com'", "3 numbers"}},
+        Bad{"payload_com_far",
+            kHead + "events:\n  - {at: 0.5, payload: {mass: 1, com: [0, 0, 3]}}\n",
+            {"'events[0].payload.com'", "at most 2 m"}},
+        Bad{"payload_key",
+            kHead + "events:\n  - {at: 0.5, payload: {mass: 1, where: tool}}\n",
+            {"'events[0].payload.where'", "unknown key"}},
+        Bad{"payload_and_set_point",
+            kHead + "events:\n  - {at: 0.5, payload: {mass: 1}, set_point: [0, 0]}\n",
+            {"'events[0]'", "exactly one of", "'payload'"}},
+        Bad{"model_error_key",
+            kHead + "controller: {model_error: {mass: 1}}\n",
+            {"'controller.model_error.mass'", "unknown key"}},
+        Bad{"model_error_scale",
+            kHead + "controller: {model_error: {scale: 0}}\n",
+            {"'controller.model_error.scale'", "> 0"}},
+        Bad{"model_error_scale_big",
+            kHead + "controller: {model_error: {scale: 1000}}\n",
+            {"'controller.model_error.scale'", "(0, 100]"}},
+        Bad{"model_error_mass",
+            kHead + "controller: {model_error: {payload_mass: -0.5}}\n",
+            {"'controller.model_error.payload_mass'", ">= 0"}},
+        Bad{"expect_parameter_error_factor",
+            kHead + "expect: {parameter_error_falls: {after: 0.5, factor: 1.5}}\n",
+            {"'expect.parameter_error_falls.factor'", "< 1"}},
+        Bad{"expect_parameter_error_after",
+            kHead + "expect: {parameter_error_falls: {factor: 0.5}}\n",
+            {"'expect.parameter_error_falls.after'", "missing"}},
+        Bad{"yaml_syntax", "robot: [planar_2link\n", {"line"}},
+        Bad{"gain_key_not_a_name",
+            kHead + "controller: {law: pd_gravity, gains: {[kp, kd]: 3}}\n",
+            {"'controller.gains'", "not a name", "line 4"}},
+        Bad{"top_key_not_a_name", kHead + "? [robot, clock]\n: 1\n", {"not a name", "line 4"}}),
     [](const ::testing::TestParamInfo<Bad>& p) { return std::string(p.param.what); });
 
 TEST(ScenarioLoader, TheSupervisorScenarioGivesThePlannerItsTaskAndSupervisor) {
@@ -193,6 +242,8 @@ TEST(ScenarioLoader, TheSupervisorScenarioGivesThePlannerItsTaskAndSupervisor) {
   EXPECT_EQ(s.planner.supervisor->planner, "RRTConnect");
   EXPECT_DOUBLE_EQ(s.planner.supervisor->handback_distance, 0.02);
   EXPECT_EQ(s.planner.supervisor->max_attempts, 3) << "the default";
+  EXPECT_DOUBLE_EQ(s.planner.supervisor->tracking_hold, 0.3) << "the default";
+  EXPECT_EQ(s.planner.supervisor->reselects, 5) << "the default";
   ASSERT_EQ(s.events.size(), 1U);
   EXPECT_EQ(s.events[0].kind, ScenarioEvent::Kind::kTask);
   ASSERT_NE(s.final_objective(), nullptr) << "a task's objective is the one the goal error uses";
@@ -202,6 +253,37 @@ TEST(ScenarioLoader, TheSupervisorScenarioGivesThePlannerItsTaskAndSupervisor) {
   ASSERT_TRUE(s.expect.swaps.has_value());
   ASSERT_EQ(s.expect.swaps->size(), 2U);
   EXPECT_TRUE(std::isnan(s.expect.swaps->front().at)) << "a swap without a time";
+}
+
+TEST(ScenarioLoader, TheAdaptivePayloadScenarioGivesThePlantItsPayloadEvent) {
+  const Scenario s = load_scenario((kScenarios / "adaptive_payload_2link.yaml").string());
+  int payloads = 0;
+  for (const auto& e : s.events) {
+    if (e.kind != ScenarioEvent::Kind::kPayload) continue;
+    ++payloads;
+    EXPECT_DOUBLE_EQ(e.at, 2.0);
+    EXPECT_DOUBLE_EQ(e.payload_mass, 1.0);
+    EXPECT_EQ(e.payload_com, (std::vector<double>{0.0, 0.0, -0.26}));
+  }
+  EXPECT_EQ(payloads, 1);
+  EXPECT_EQ(s.controller.law, "slotine_li");
+  ASSERT_TRUE(s.expect.parameter_error_falls.has_value());
+}
+
+TEST(ScenarioLoader, ModelErrorIsRead) {
+  const fs::path file = fs::temp_directory_path() / "arm_model_error_scenario.yaml";
+  {
+    std::ofstream out(file);
+    out << kHead
+        << "controller: {law: slotine_li, model_error: {scale: 1.5, payload_mass: 0.5, "
+           "payload_com: [0, 0, -0.1]}}\n";
+  }
+  const Scenario s = load_scenario(file.string());
+  fs::remove(file);
+  ASSERT_TRUE(s.controller.model_error.has_value());
+  EXPECT_DOUBLE_EQ(s.controller.model_error->scale, 1.5);
+  EXPECT_DOUBLE_EQ(s.controller.model_error->payload_mass, 0.5);
+  EXPECT_EQ(s.controller.model_error->payload_com, (std::vector<double>{0.0, 0.0, -0.1}));
 }
 
 TEST(ScenarioLoader, RobotOverrideReplacesTheFilesRobot) {
@@ -224,6 +306,13 @@ TEST(ScenarioLoader, ParseGain) {
   EXPECT_EQ(v.at("kp"), std::vector<double>{20.0});
   EXPECT_NE(parse_gain("kp", v).find("not name=value"), std::string::npos);
   EXPECT_NE(parse_gain("kp=x", v).find("not a number"), std::string::npos);
+}
+
+TEST(ScenarioLoader, ParseGainRefusesNonFiniteValues) {
+  controller::ParameterValues v;
+  for (const char* text : {"kp=nan", "kp=inf", "kp=-inf", "kp=1e999"})
+    EXPECT_NE(parse_gain(text, v).find("not a finite number"), std::string::npos) << text;
+  EXPECT_TRUE(v.empty());
 }
 
 }  // namespace

@@ -12,7 +12,7 @@
 namespace {
 
 arm_msgs::arm_command_t sample_command() {
-  arm_msgs::arm_command_t c;
+  arm_msgs::arm_command_t c{};
   c.utime = 123456;
   c.sender_id = 42;
   c.seq = 7;

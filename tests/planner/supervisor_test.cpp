@@ -199,6 +199,15 @@ TEST(Supervisor, BadOptionsAreRefusedNamingTheOption) {
   o = on();
   o.max_attempts = 0;
   refused(o, "max_attempts");
+  o = on();
+  o.tracking_hold = -0.1;
+  refused(o, "tracking_hold");
+  o = on();
+  o.reselect_period = 0.0;
+  refused(o, "reselect_period");
+  o = on();
+  o.reselects = -1;
+  refused(o, "reselects");
 }
 
 }  // namespace

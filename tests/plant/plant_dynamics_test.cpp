@@ -6,10 +6,12 @@
 #include <cmath>
 #include <complex>
 #include <cstdio>
+#include <limits>
 #include <numbers>
 
 #include "../model/test_support.hpp"
 #include "arm/model/dynamics.hpp"
+#include "arm/model/parameters.hpp"
 #include "arm/plant/plant.hpp"
 
 namespace arm::plant {
@@ -282,6 +284,72 @@ TEST(HardStop, AJointSetPastItsLimitIsPushedBackToIt) {
     previous = plant.truth().q[3];
   }
   EXPECT_LT(plant.truth().q[3], upper + 1e-6);
+}
+
+// A runtime payload (Plant::set_payload rebuilds the multibody from model::with_point_mass). From
+// rest, Bullet's first velocity half-step is exact: q'(h) = h M(q)^-1 (tau - k(q)) at the start
+// q, so q'(h) / h is the forward dynamics at q and is compared with the model library's for the
+// loaded model. Tolerance 1e-7 relative: Bullet's articulated-body recursion and the model's
+// Cholesky solve agree to round-off (~1e-12); the unloaded model must be off by more than 1 %
+// (so the check tells a payload that was not applied). The COM is off the principal axes of the
+// last body so that the rebuilt link frame is rotated, not only shifted.
+class PayloadVersusModel : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(PayloadVersusModel, FirstStepAccelerationMatchesWithPointMass) {
+  const model::RobotDescription robot = load_shipped(GetParam());
+  Plant plant(robot, rigid_body_only());
+  const int n = plant.dof();
+  const Eigen::VectorXd q = mid_range(robot.model);
+  const Eigen::Vector3d com(0.05, 0.02, 0.1);
+  const double mass = 1.5;
+  plant.set_state(q, Eigen::VectorXd::Zero(n));
+  plant.set_payload(mass, com);
+  EXPECT_EQ(plant.payload().mass, mass);
+  EXPECT_EQ(plant.truth().q, q);  // the state is kept through the rebuild
+  const model::Model loaded = model::with_point_mass(robot.model, n - 1, mass, com);
+  model::Data d(loaded);
+  const Eigen::VectorXd tau = Eigen::VectorXd::Constant(n, 0.3);
+  const Eigen::VectorXd expected =
+      model::forward_dynamics(loaded, d, q, Eigen::VectorXd::Zero(n), tau);
+  const Eigen::VectorXd unloaded =
+      model::forward_dynamics(robot.model, d, q, Eigen::VectorXd::Zero(n), tau);
+  plant.step({InputMode::kTorque, tau});
+  const Eigen::VectorXd measured = plant.truth().qd / plant.dt();
+  EXPECT_LT((measured - expected).norm(), 1e-7 * expected.norm())
+      << "measured " << measured.transpose() << "\nexpected " << expected.transpose();
+  EXPECT_GT((unloaded - expected).norm(), 1e-2 * expected.norm());
+
+  // Gravity: holding k(q) of the loaded model keeps the arm at rest (|q'(h)| is h times the
+  // acceleration error; tolerance 1e-9 rad/s, round-off times h).
+  plant.set_state(q, Eigen::VectorXd::Zero(n));
+  plant.step({InputMode::kTorque, model::gravity(loaded, d, q)});
+  EXPECT_LT(plant.truth().qd.norm(), 1e-9);
+  EXPECT_EQ(plant.model().bodies.back().inertial.mass, loaded.bodies.back().inertial.mass);
+
+  // Mass 0 restores the robot file's arm.
+  plant.set_payload(0.0, Eigen::Vector3d::Zero());
+  plant.set_state(q, Eigen::VectorXd::Zero(n));
+  plant.step({InputMode::kTorque, model::gravity(robot.model, d, q)});
+  EXPECT_LT(plant.truth().qd.norm(), 1e-9);
+}
+
+INSTANTIATE_TEST_SUITE_P(Shipped, PayloadVersusModel,
+                         ::testing::Values("planar_2link", "panda", "puma560"));
+
+// Out-of-range payloads throw and leave the plant as it was.
+TEST(Payload, ABadPayloadIsRefusedAndChangesNothing) {
+  Plant plant(load_shipped("planar_2link"), rigid_body_only());
+  plant.set_payload(0.5, Eigen::Vector3d(0.1, 0.0, 0.0));
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW(plant.set_payload(-0.1, Eigen::Vector3d::Zero()), PlantError);
+  EXPECT_THROW(plant.set_payload(nan, Eigen::Vector3d::Zero()), PlantError);
+  EXPECT_THROW(plant.set_payload(plant.max_payload_mass() * 1.01, Eigen::Vector3d::Zero()),
+               PlantError);
+  EXPECT_THROW(plant.set_payload(1.0, Eigen::Vector3d(0.0, 0.0, kMaxPayloadOffset + 0.01)),
+               PlantError);
+  EXPECT_THROW(plant.set_payload(1.0, Eigen::Vector3d(nan, 0.0, 0.0)), PlantError);
+  EXPECT_EQ(plant.payload().mass, 0.5);
+  EXPECT_EQ(plant.payload().com, Eigen::Vector3d(0.1, 0.0, 0.0));
 }
 
 }  // namespace

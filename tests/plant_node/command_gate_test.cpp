@@ -197,14 +197,24 @@ TEST(CommandGate, OneControllerSessionAtATime) {
   expect_refused(f.offer(f.cmd(kCtrlB, 0, 3)), Reason::kForeignSession, "sender_id");
   expect_refused(f.offer(f.cmd(kCtrlB, 1, 3, /*armed=*/false)), Reason::kForeignSession,
                  "sender_id");
-  // A keeps talking: its silence restarts.
-  f.now += 0.2;
+  // A keeps talking (0.2 s after its first command, within the timeout): its silence restarts.
+  f.now += 0.1;
   ASSERT_TRUE(f.offer(f.cmd(kCtrlA, 1, 3)).accepted());
   f.now += kTimeout - 0.0625;  // 0.1875 s of silence < 0.25 s
   expect_refused(f.offer(f.cmd(kCtrlB, 2, 3)), Reason::kForeignSession, "sender_id");
   f.now += 0.125;  // 0.3125 s of silence >= 0.25 s
-  const Decision d = f.offer(f.cmd(kCtrlB, 3, 3));
+  // The silence has tripped the watchdog (offer() runs it first, even when no tick came in
+  // between), so B takes over only through the fallback and a re-arm: its command answering a
+  // state from before the fallback is refused, ...
+  expect_refused(f.offer(f.cmd(kCtrlB, 3, 3)), Reason::kNotAllowed, "armed");
+  EXPECT_TRUE(f.gate.in_fallback());
+  EXPECT_EQ(f.gate.num_watchdog_trips(), 1);
+  EXPECT_EQ(f.gate.holder(), kCtrlA);
+  // ... and its answer to the first state showing the fallback re-arms and takes over.
+  f.published = 4;
+  const Decision d = f.offer(f.cmd(kCtrlB, 4, 4));
   EXPECT_TRUE(d.accepted()) << d.text;
+  EXPECT_TRUE(d.rearmed);
   EXPECT_EQ(f.gate.holder(), kCtrlB);
   // Now A is the foreign one.
   expect_refused(f.offer(f.cmd(kCtrlA, 2, 3)), Reason::kForeignSession, "sender_id");
@@ -219,8 +229,11 @@ TEST(CommandGate, AHolderSendingOnlyBadCommandsCountsAsSilent) {
     expect_refused(f.offer(f.cmd(kCtrlA, k, 0)), Reason::kNotFinite, "value[1]");
   }
   f.values = {0.0, 0.0, 0.0};
-  // 0.5 s since A's last valid command: B may take over (answering a fallback state, see below).
-  EXPECT_TRUE(f.gate.watchdog(f.view()));
+  // 0.5 s since A's last valid command: its bad commands did not keep the watchdog quiet (it
+  // tripped in offer() once the silence reached the timeout), and B may take over answering a
+  // state that shows the fallback.
+  EXPECT_TRUE(f.gate.in_fallback());
+  EXPECT_EQ(f.gate.num_watchdog_trips(), 1);
   f.published = 1;
   EXPECT_TRUE(f.offer(f.cmd(kCtrlB, 0, 1)).accepted());
   EXPECT_EQ(f.gate.holder(), kCtrlB);

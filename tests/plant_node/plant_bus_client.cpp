@@ -51,7 +51,7 @@ struct Client {
   void fail(std::string s) { failures.push_back(std::move(s)); }
 
   arm_command_t command(const arm_state_t& s, double value) {
-    arm_command_t c;
+    arm_command_t c{};
     c.utime = s.utime;
     c.sender_id = 31337;
     c.seq = ++seq;

@@ -5,6 +5,7 @@
 // friction, saturation).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <functional>
@@ -18,6 +19,7 @@
 #include "arm/model/loaders.hpp"
 #include "arm_msgs/arm_command_t.hpp"
 #include "arm_msgs/arm_state_t.hpp"
+#include "arm_msgs/plant_payload_t.hpp"
 #include "arm_msgs/refusal_t.hpp"
 #include "arm_msgs/sim_control_t.hpp"
 #include "plant_node.hpp"
@@ -108,7 +110,7 @@ struct TestController {
   }
 
   arm_command_t command(const arm_state_t& s, const Eigen::VectorXd& tau, bool armed = true) {
-    arm_command_t c;
+    arm_command_t c{};
     c.utime = s.utime;
     c.sender_id = kController;
     c.seq = ++seq;
@@ -131,8 +133,9 @@ struct TestController {
     lcm.publish(prefix + "/ARM_COMMAND", bytes.data(), static_cast<unsigned int>(bytes.size()));
   }
   void sim(std::int32_t action, std::int64_t request, std::int32_t steps = 0,
-           std::vector<double> q = {}, std::vector<double> qd = {}) {
-    sim_control_t m;
+           std::vector<double> q = {}, std::vector<double> qd = {}, double payload_mass = 0.0,
+           const Eigen::Vector3d& payload_com = Eigen::Vector3d::Zero()) {
+    sim_control_t m{};
     m.utime = 0;
     m.sender_id = 99;
     m.seq = request;
@@ -142,6 +145,8 @@ struct TestController {
     m.num_joints = static_cast<std::int32_t>(q.size());
     m.q = std::move(q);
     m.qd = std::move(qd);
+    m.payload_mass = payload_mass;
+    for (int k = 0; k < 3; ++k) m.payload_com[k] = payload_com[k];
     lcm.publish(prefix + "/SIM_CONTROL", &m);
   }
 };
@@ -301,7 +306,8 @@ TEST(PlantNodeMemq, BadCommandsAreRefusedCountedAnnouncedAndThePlantKeepsSteppin
         arm_command_t c = ctrl.command(s, tau);
         std::vector<std::uint8_t> bytes(static_cast<std::size_t>(c.getEncodedSize()));
         c.encode(bytes.data(), 0, static_cast<int>(bytes.size()));
-        const std::size_t count_at = bytes.size() - 4 - 8 * 2;  // num_joints precedes the 2 values
+        // num_joints precedes the 2 values, which precede mac_length (0, no tag bytes)
+        const std::size_t count_at = bytes.size() - 4 - 8 * 2 - 4;
         const std::uint32_t huge = 100000000;
         for (int k = 0; k < 4; ++k)
           bytes[count_at + static_cast<std::size_t>(k)] =
@@ -448,6 +454,98 @@ TEST(PlantNodeMemq, SimControlPausesStepsResetsAndSetsTheStateAndRefusesBadReque
   EXPECT_EQ(node.summary().sim_controls_refused, 6);
   EXPECT_EQ(node.summary().sim_controls_applied, 5);  // pause, step 3, resume, reset, set state
   EXPECT_EQ(st.back().num_commands_refused, 0);  // sim-control refusals are not command refusals
+}
+
+struct PayloadRecorder {
+  std::vector<arm_msgs::plant_payload_t> all;
+  std::vector<std::int64_t> after_states;  // states the test controller had seen by then
+  const TestController* ctrl = nullptr;
+  void on(const lcm::ReceiveBuffer* rbuf, const std::string&) {
+    const auto m =
+        messages::decode<arm_msgs::plant_payload_t>(rbuf->data, static_cast<int>(rbuf->data_size));
+    ASSERT_TRUE(m.has_value());
+    all.push_back(*m);
+    after_states.push_back(static_cast<std::int64_t>(ctrl->states.size()));
+  }
+};
+
+// A payload from the scenario schedule (at 0.05 s) and one over SIM_CONTROL (at state 100) are
+// applied and announced on PLANT_PAYLOAD before the state they first act on; bad ones are refused
+// naming the field, and change nothing. The physics of the change is plant_dynamics_test's; here
+// the node's part: the plant's model holds the payload in force.
+TEST(PlantNodeMemq, PayloadsAreAppliedAnnouncedAndBadOnesRefused) {
+  lcm::LCM lcm("memq://");
+  const auto robot = two_link();
+  PlantNodeOptions options = lockstep_options(0.35);
+  options.payloads.push_back({Eigen::Vector3d(0.05, 0.0, 0.0), 0.05, 0.3, "test: events[0]"});
+  options.payload_resend_period = 0.1;
+  PlantNode node(lcm, robot, plant_options(), options);
+  TestController ctrl(lcm, "arm1", robot);
+  PayloadRecorder payloads;
+  payloads.ctrl = &ctrl;
+  lcm.subscribe("arm1/PLANT_PAYLOAD", &PayloadRecorder::on, &payloads);
+  const Eigen::Vector2d goal(0.3, 0.2);
+  std::int64_t request = 0;
+  ctrl.script = [&](const arm_state_t& s) {
+    if (s.seq == 100) {
+      ctrl.sim(sim_control_t::ACTION_SET_PAYLOAD, ++request, 0, {}, {}, -0.1);  // negative
+      ctrl.sim(sim_control_t::ACTION_SET_PAYLOAD, ++request, 0, {}, {}, kNaN);  // not finite
+      ctrl.sim(sim_control_t::ACTION_SET_PAYLOAD, ++request, 0, {}, {}, 0.5,
+               Eigen::Vector3d(0.0, 3.0, 0.0));                                // 3 m away
+      ctrl.sim(sim_control_t::ACTION_SET_PAYLOAD, ++request, 0, {}, {}, 1e6);  // too heavy
+      ctrl.sim(sim_control_t::ACTION_SET_PAYLOAD, ++request, 0, {}, {}, 0.7,
+               Eigen::Vector3d(0.1, 0.0, 0.02));  // good
+    }
+    ctrl.send(ctrl.command(s, ctrl.pd(s, goal)));
+  };
+  ASSERT_EQ(node.run(), 0);
+  deliver_rest(lcm, ctrl);
+
+  ASSERT_EQ(ctrl.refusals.size(), 4u);
+  const std::vector<std::string> fields = {"payload_mass", "payload_mass", "payload_com",
+                                           "payload_mass"};
+  const std::vector<int> codes = {refusal_t::REASON_OUT_OF_RANGE, refusal_t::REASON_NOT_FINITE,
+                                  refusal_t::REASON_OUT_OF_RANGE, refusal_t::REASON_OUT_OF_RANGE};
+  for (std::size_t k = 0; k < 4; ++k) {
+    EXPECT_EQ(ctrl.refusals[k].field, fields[k]) << ctrl.refusals[k].reason;
+    EXPECT_EQ(ctrl.refusals[k].reason_code, codes[k]) << ctrl.refusals[k].reason;
+  }
+  EXPECT_EQ(node.plant().payload().mass, 0.7);
+  EXPECT_EQ(node.plant().payload().com, Eigen::Vector3d(0.1, 0.0, 0.02));
+  EXPECT_NEAR(node.plant().model().bodies.back().inertial.mass,
+              robot.model.bodies.back().inertial.mass + 0.7, 1e-12);
+  EXPECT_EQ(node.summary().payload_changes, 2);
+
+  // Announcements: none (0 kg) with state 0, 0.3 kg with the state at 0.051 s (the first step
+  // from t >= 0.05 s), 0.7 kg with state 101, and re-sends every 0.1 s of sim time in between.
+  ASSERT_GE(payloads.all.size(), 4u);
+  EXPECT_EQ(payloads.all[0].mass, 0.0);
+  EXPECT_EQ(payloads.after_states[0], 0);
+  std::vector<double> masses;
+  for (std::size_t k = 0; k < payloads.all.size(); ++k) {
+    const auto& p = payloads.all[k];
+    EXPECT_EQ(p.seq, static_cast<std::int64_t>(k));
+    EXPECT_EQ(p.body, robot.model.bodies.back().name);
+    if (masses.empty() || masses.back() != p.mass) {
+      masses.push_back(p.mass);
+      if (p.mass == 0.3) {
+        EXPECT_EQ(p.sim_utime, 50000);
+        EXPECT_EQ(p.request_id, 0);
+        EXPECT_EQ(payloads.after_states[k], 51);  // announced before state 51 (t = 0.051 s)
+      }
+      if (p.mass == 0.7) {
+        EXPECT_EQ(p.request_id, request);
+        EXPECT_EQ(p.request_sender_id, 99);
+        EXPECT_EQ(p.com[0], 0.1);
+        EXPECT_EQ(payloads.after_states[k], 101);
+      }
+    }
+  }
+  EXPECT_EQ(masses, (std::vector<double>{0.0, 0.3, 0.7}));
+  // unchanged since 0.101 s: re-sent at 0.201 and 0.301 s (every 0.1 s of sim time)
+  EXPECT_EQ(std::count_if(payloads.all.begin(), payloads.all.end(),
+                          [](const auto& m) { return m.mass == 0.7; }),
+            3);
 }
 
 TEST(PlantNodeMemq, RealtimeWatchdogEngagesWithinTheTimeoutHoldsTheArmAndNeedsAReArm) {

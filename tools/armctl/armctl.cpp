@@ -23,11 +23,14 @@
 #include <optional>
 #include <regex>
 #include <string>
+#include <type_traits>
+#include <variant>
 #include <vector>
 
 #include "arm/controller/registry.hpp"
 #include "arm/launch/scenario.hpp"
 #include "arm/messages/decode.hpp"
+#include "arm/messages/message_auth.hpp"
 #include "arm/messages/node_support.hpp"
 #include "arm/model/loaders.hpp"
 #include "arm/planner/objective_file.hpp"
@@ -38,6 +41,7 @@
 #include "arm_msgs/lyapunov_report_t.hpp"
 #include "arm_msgs/plan_status_t.hpp"
 #include "arm_msgs/planner_request_t.hpp"
+#include "arm_msgs/plant_payload_t.hpp"
 #include "arm_msgs/reference_trajectory_t.hpp"
 #include "arm_msgs/refusal_t.hpp"
 #include "arm_msgs/sim_control_t.hpp"
@@ -144,6 +148,7 @@ class Bus {
   std::optional<lyapunov_report_t> lyapunov;
   std::vector<refusal_t> refusals;  ///< since the start of armctl
   std::vector<arm_msgs::plan_status_t> plan_statuses;
+  std::vector<arm_msgs::plant_payload_t> payloads;  // PLANT_PAYLOAD heard
   std::int64_t states_seen = 0, statuses_seen = 0;
   std::function<void(const controller_status_t&)> on_status;
 
@@ -170,6 +175,9 @@ class Bus {
     }
   }
 
+  /// Selections are signed with this key when set (--auth-key).
+  std::optional<arm::messages::AuthKey> auth_key;
+
   /// utime for what armctl sends: the newest state's (lockstep: sim time), else wall time.
   [[nodiscard]] std::int64_t stamp() const {
     if (state && (state->arm_flags & arm_state_t::ARM_FLAG_LOCKSTEP) != 0) return state->utime;
@@ -184,6 +192,14 @@ class Bus {
     msg.utime = stamp();
     msg.sender_id = session_;
     msg.seq = seq_[ch]++;
+    if constexpr (std::is_same_v<T, controller_select_t>) {
+      if (auth_key) {
+        arm::messages::sign(msg, *auth_key, ch);
+      } else {
+        msg.mac_length = 0;
+        msg.mac.clear();
+      }
+    }
     if (lcm_.publish(ch, &msg) != 0) {
       throw Failure(kSilent, fmt::format("publishing on {} failed", ch));
     }
@@ -195,7 +211,7 @@ class Bus {
     if (slash == std::string::npos || slash == 0) return;
     const std::string p = ch.substr(0, slash), name = ch.substr(slash + 1);
     const bool ours = name == "ARM_STATE" || name == "CONTROLLER_STATUS" || name == "LYAPUNOV" ||
-                      name == "REFUSAL" || name == "PLAN_STATUS";
+                      name == "REFUSAL" || name == "PLAN_STATUS" || name == "PLANT_PAYLOAD";
     if (!ours) return;
     if (prefix_.empty()) {
       if (name != "ARM_STATE" && name != "CONTROLLER_STATUS") return;
@@ -221,6 +237,10 @@ class Bus {
     } else if (name == "PLAN_STATUS") {
       if (auto m = arm::messages::decode<arm_msgs::plan_status_t>(rbuf->data, size)) {
         plan_statuses.push_back(std::move(*m));
+      }
+    } else if (name == "PLANT_PAYLOAD") {
+      if (auto m = arm::messages::decode<arm_msgs::plant_payload_t>(rbuf->data, size)) {
+        payloads.push_back(std::move(*m));
       }
     } else if (auto m = arm::messages::decode<refusal_t>(rbuf->data, size)) {
       refusals.push_back(std::move(*m));
@@ -348,7 +368,7 @@ int cmd_status(Bus& bus) {
 // A selection: sent on CONTROLLER_SELECT, answered in CONTROLLER_STATUS (last_request_*).
 int cmd_select(Bus& bus, int action, const std::string& law, const std::vector<std::string>& gains,
                std::optional<double> at, bool sim_clock) {
-  controller_select_t m;
+  controller_select_t m{};
   m.request_id = 1 + static_cast<std::int64_t>(arm::messages::random_session_id() % 1000000000);
   m.action = action;
   m.law_name = law;
@@ -676,11 +696,13 @@ int cmd_sim(Bus& bus, int action, int steps) {
   bus.need_state();
   const std::int64_t start_step = bus.state->step_count;
   const bool lockstep = (bus.state->arm_flags & arm_state_t::ARM_FLAG_LOCKSTEP) != 0;
-  sim_control_t m;
+  sim_control_t m{};
   m.request_id = 1 + static_cast<std::int64_t>(arm::messages::random_session_id() % 1000000000);
   m.action = action;
   m.step_count = action == sim_control_t::ACTION_STEP ? steps : 0;
   m.num_joints = 0;
+  m.payload_mass = 0.0;
+  for (double& c : m.payload_com) c = 0.0;
   const std::size_t refusals_before = bus.refusals.size();
   bus.publish("SIM_CONTROL", m);
   // Seen in the plant's states, or refused on REFUSAL. A lockstep plant that pauses publishes no
@@ -733,6 +755,48 @@ int cmd_sim(Bus& bus, int action, int steps) {
   return kDone;
 }
 
+// ACTION_SET_PAYLOAD; done when the plant announces the payload under this request's id.
+int cmd_payload(Bus& bus, double mass, const std::vector<double>& com) {
+  bus.need_state();
+  sim_control_t m{};
+  m.request_id = 1 + static_cast<std::int64_t>(arm::messages::random_session_id() % 1000000000);
+  m.action = sim_control_t::ACTION_SET_PAYLOAD;
+  m.step_count = 0;
+  m.num_joints = 0;
+  m.payload_mass = mass;
+  for (std::size_t k = 0; k < 3; ++k) m.payload_com[k] = com[k];
+  const std::size_t refusals_before = bus.refusals.size();
+  bus.publish("SIM_CONTROL", m);
+  const arm_msgs::plant_payload_t* answer = nullptr;
+  const refusal_t* refusal = nullptr;
+  bus.wait(
+      [&] {
+        for (std::size_t i = refusals_before; i < bus.refusals.size(); ++i) {
+          if (bus.refusals[i].offending_sender_id == bus.session()) refusal = &bus.refusals[i];
+        }
+        for (const auto& p : bus.payloads) {
+          if (p.request_id == m.request_id && p.request_sender_id == bus.session()) answer = &p;
+        }
+        return refusal != nullptr || answer != nullptr;
+      },
+      bus.timeout());
+  if (refusal != nullptr) {
+    fmt::print("{}: refused by {}: {}{}\n", bus.channel("REFUSAL"), refusal->node_name,
+               refusal->field.empty() ? "" : refusal->field + ": ", refusal->reason);
+    return kRefused;
+  }
+  if (answer == nullptr) {
+    throw Failure(kSilent, fmt::format("the plant did not announce the payload on {} within {} s "
+                                       "(--timeout); the request went out on {}",
+                                       bus.channel("PLANT_PAYLOAD"), bus.timeout(),
+                                       bus.channel("SIM_CONTROL")));
+  }
+  fmt::print("{}: payload {} kg at ({}, {}, {}) m on '{}' since t = {:.3f} s sim\n",
+             bus.channel("PLANT_PAYLOAD"), answer->mass, answer->com[0], answer->com[1],
+             answer->com[2], answer->body, static_cast<double>(answer->sim_utime) * 1e-6);
+  return kDone;
+}
+
 }  // namespace
 
 static int run_armctl(int argc, char** argv) {
@@ -747,6 +811,10 @@ static int run_armctl(int argc, char** argv) {
   app.add_option("--timeout", timeout, "[s] how long to wait for an answer")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
+  std::string auth_key_file;
+  app.add_option("--auth-key", auth_key_file,
+                 "key file (64 hex digits, mode 600): sign selections with it, for a controller "
+                 "with authentication on");
 
   auto* status = app.add_subcommand("status", "the plant's state and the controller's status");
   auto* laws = app.add_subcommand("laws", "list the laws and their parameters");
@@ -779,6 +847,14 @@ static int run_armctl(int argc, char** argv) {
   int steps = 1;
   step->add_option("n", steps, "steps (>= 1)")->check(CLI::PositiveNumber);
   auto* reset = app.add_subcommand("reset", "the plant back to its initial state");
+  auto* payload = app.add_subcommand(
+      "payload", "a point mass on the plant's last body (replaces the previous one; 0 removes it)");
+  double payload_mass = 0.0;
+  std::vector<double> payload_com{0.0, 0.0, 0.0};
+  payload->add_option("mass", payload_mass, "[kg] payload mass (>= 0)")->required();
+  payload->add_option("--com", payload_com, "[m] x,y,z in the last body's frame (default 0,0,0)")
+      ->delimiter(',')
+      ->expected(3);
   GoalRequest goal_request;
   auto* goal = app.add_subcommand(
       "goal",
@@ -819,6 +895,12 @@ static int run_armctl(int argc, char** argv) {
   if (validate && update)
     throw Failure(kUsage, "select: --validate and --update exclude each other");
   Bus bus(url, prefix, timeout);
+  if (!auth_key_file.empty()) {
+    auto key = arm::messages::load_auth_key(auth_key_file);
+    if (auto* error = std::get_if<std::string>(&key))
+      throw Failure(kUsage, "--auth-key: " + *error);
+    bus.auth_key = std::get<arm::messages::AuthKey>(key);
+  }
   if (status->parsed()) return cmd_status(bus);
   if (select->parsed()) {
     int action = controller_select_t::ACTION_SELECT;
@@ -834,6 +916,7 @@ static int run_armctl(int argc, char** argv) {
   if (resume->parsed()) return cmd_sim(bus, sim_control_t::ACTION_RESUME, 0);
   if (step->parsed()) return cmd_sim(bus, sim_control_t::ACTION_STEP, steps);
   if (reset->parsed()) return cmd_sim(bus, sim_control_t::ACTION_RESET, 0);
+  if (payload->parsed()) return cmd_payload(bus, payload_mass, payload_com);
   if (goal->parsed()) return cmd_goal(bus, goal_request);
   if (objective->parsed()) return cmd_objective(bus, objective_file, objective_robot);
   return kUsage;

@@ -29,6 +29,12 @@ std::uint64_t be64(const std::uint8_t* p) {
 
 constexpr std::array<std::uint8_t, 4> kMagicBytes = {0xED, 0xA1, 0xDA, 0x01};
 
+// The number an event after `n` must have. Wraps at INT64_MAX (a number no log reaches; a
+// corrupted one may): then no event can follow, and signed overflow is avoided.
+std::int64_t successor(std::int64_t n) {
+  return static_cast<std::int64_t>(static_cast<std::uint64_t>(n) + 1u);
+}
+
 }  // namespace
 
 LogReader::LogReader(const std::string& path, bool skip_damaged)
@@ -147,16 +153,16 @@ std::string LogReader::check_boundary(std::uint64_t at, const Header& h, std::ui
   if (left < kEventHeaderSize) return magic ? "" : bad_length();
   Header next;
   if (!header_at(end, next)) return bad_length();
-  if (magic && next.number == h.number + 1) return "";
+  if (magic && next.number == successor(h.number)) return "";
   if (magic) {
     // A magic with the wrong number: either this event's length swallowed events (then the
     // real next event starts inside its data), or the next event's number is damaged.
     return embedded_event(at + kEventHeaderSize + static_cast<std::uint64_t>(h.channel_length), end,
-                          h.number + 1)
+                          successor(h.number))
                ? bad_length()
                : "";
   }
-  const bool plausible = next.number == h.number + 1 && next.channel_length > 0 &&
+  const bool plausible = next.number == successor(h.number) && next.channel_length > 0 &&
                          next.channel_length < kMaxChannelLength && next.data_length >= 0;
   return plausible ? "" : bad_length();
 }
@@ -191,7 +197,8 @@ bool LogReader::resync(std::uint64_t from) {
       Header h;
       std::string channel;
       if (!header_at(at, h)) continue;
-      if (!check_event(at, h, true, false, have_number_ ? last_number_ + 1 : 0, &channel).empty())
+      if (!check_event(at, h, true, false, have_number_ ? successor(last_number_) : 0, &channel)
+               .empty())
         continue;
       pos_ = at;
       damage_.back().resume_offset = at;
@@ -216,7 +223,8 @@ bool LogReader::next(Event& event) {
     } else if (!header_at(at, h)) {
       bad = "read error";
     } else {
-      bad = check_event(at, h, true, !resynced_, have_number_ ? last_number_ + 1 : 0, &channel);
+      bad = check_event(at, h, true, !resynced_, have_number_ ? successor(last_number_) : 0,
+                        &channel);
     }
     if (bad.empty()) {
       event.number = h.number;

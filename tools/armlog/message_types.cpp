@@ -15,8 +15,10 @@
 #include "arm_msgs/controller_select_t.hpp"
 #include "arm_msgs/controller_status_t.hpp"
 #include "arm_msgs/lyapunov_report_t.hpp"
+#include "arm_msgs/parameter_estimate_t.hpp"
 #include "arm_msgs/plan_status_t.hpp"
 #include "arm_msgs/planner_request_t.hpp"
+#include "arm_msgs/plant_payload_t.hpp"
 #include "arm_msgs/reference_trajectory_t.hpp"
 #include "arm_msgs/refusal_t.hpp"
 #include "arm_msgs/sim_control_t.hpp"
@@ -152,6 +154,9 @@ const std::vector<TypeInfo>& known_types() {
       info<arm_msgs::sim_control_t>("SIM_CONTROL", check_sim, true),
       info<arm_msgs::refusal_t>("REFUSAL", decodes<arm_msgs::refusal_t>, true),
       info<arm_msgs::supervisor_event_t>("SUPERVISOR", decodes<arm_msgs::supervisor_event_t>, true),
+      // counts not checked before decoding: header only (as for ARM_OBJECTIVE)
+      info<arm_msgs::parameter_estimate_t>("PARAMETER_ESTIMATE", header_only, false),
+      info<arm_msgs::plant_payload_t>("PLANT_PAYLOAD", decodes<arm_msgs::plant_payload_t>, true),
   };
   return types;
 }

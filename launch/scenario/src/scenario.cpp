@@ -10,6 +10,7 @@
 #include "arm/model/yaml_reading.hpp"
 #include "arm/planner/objective_file.hpp"
 #include "arm/planner/planner_registry.hpp"
+#include "arm/plant/plant.hpp"
 
 namespace arm::launch {
 
@@ -46,6 +47,34 @@ std::vector<double> joint_vector(const YamlAt& at, int dof, const std::string& r
   return out;
 }
 
+// A point [m] as [x, y, z], finite, at most kMaxPayloadOffset from the body origin.
+std::vector<double> payload_point(const YamlAt& at) {
+  if (!at.node.IsSequence() || at.node.size() != 3) {
+    fail(at, "must be a list of 3 numbers [m] (x, y, z in the last body's frame)");
+  }
+  std::vector<double> out;
+  for (std::size_t i = 0; i < 3; ++i) out.push_back(at.at(i).number());
+  const double r = std::sqrt(out[0] * out[0] + out[1] * out[1] + out[2] * out[2]);
+  if (!std::isfinite(r) || r > plant::kMaxPayloadOffset) {
+    fail(at, fmt::format("is {} m from the last body's origin; at most {} m", r,
+                         plant::kMaxPayloadOffset));
+  }
+  return out;
+}
+
+// A payload mass [kg]: finite, >= 0, at most 10 times the robot's total link mass (the plant's
+// own bound, Plant::max_payload_mass).
+double payload_mass(const YamlAt& at, const model::Model& m) {
+  const double v = non_negative(at);
+  double total = 0.0;
+  for (const model::Body& b : m.bodies) total += b.inertial.mass;
+  if (!std::isfinite(v) || v > 10.0 * total) {
+    fail(at, fmt::format("{} kg is more than 10 times robot '{}''s total mass ({} kg)", v, m.name,
+                         10.0 * total));
+  }
+  return v;
+}
+
 std::string join(const std::vector<std::string>& names) {
   std::string out;
   for (const auto& n : names) out += (out.empty() ? "" : ", ") + n;
@@ -74,7 +103,7 @@ controller::ParameterValues read_gains(const YamlAt& at, const std::string& law,
   for (const auto& s : specs) known.push_back(s.name);
   controller::ParameterValues out;
   for (const auto& kv : at.node) {
-    const std::string name = kv.first.as<std::string>();
+    const std::string name = at.key_text(kv.first);
     const YamlAt value = at.child(name);
     const auto split = split_name(name);
     if (!split) fail(value, "a parameter name is 'name' or 'name[j]' with a joint index j >= 0");
@@ -148,8 +177,8 @@ std::optional<Window> read_window(const YamlAt& at, double duration, bool with_t
 }
 
 SupervisorSection read_supervisor(const YamlAt& at) {
-  at.only_keys(
-      {"planner", "params", "time_limit", "handback_distance", "settle_time", "max_attempts"});
+  at.only_keys({"planner", "params", "time_limit", "handback_distance", "settle_time",
+                "max_attempts", "tracking_hold", "reselect_period", "reselects"});
   SupervisorSection sv;
   if (at.has("planner")) {
     const YamlAt p = at.child("planner");
@@ -163,7 +192,7 @@ SupervisorSection read_supervisor(const YamlAt& at) {
     const YamlAt ps = at.child("params");
     if (!ps.node.IsMap()) fail(ps, "must be a mapping of parameter names to numbers");
     for (const auto& kv : ps.node) {
-      const std::string name = kv.first.as<std::string>();
+      const std::string name = ps.key_text(kv.first);
       const double v = ps.child(name).number();
       if (!std::isfinite(v)) fail(ps.child(name), "must be a finite number");
       sv.params.emplace_back(name, v);
@@ -178,6 +207,15 @@ SupervisorSection read_supervisor(const YamlAt& at) {
     if (v != std::floor(v) || v > 1000)
       fail(m, fmt::format("must be a whole number 1..1000, got {}", v));
     sv.max_attempts = static_cast<int>(v);
+  }
+  if (at.has("tracking_hold")) sv.tracking_hold = non_negative(at.child("tracking_hold"));
+  if (at.has("reselect_period")) sv.reselect_period = positive(at.child("reselect_period"));
+  if (at.has("reselects")) {
+    const YamlAt m = at.child("reselects");
+    const double v = non_negative(m);
+    if (v != std::floor(v) || v > 1000)
+      fail(m, fmt::format("must be a whole number 0..1000, got {}", v));
+    sv.reselects = static_cast<int>(v);
   }
   return sv;
 }
@@ -194,7 +232,8 @@ int Expectations::count() const {
   return (final_error_below ? 1 : 0) + (final_speed_below ? 1 : 0) + (peak_torque_below ? 1 : 0) +
          (peak_torque_above ? 1 : 0) + (final_error_above ? 1 : 0) + (max_refusals ? 1 : 0) +
          (swaps ? 1 : 0) + (lyapunov_non_increasing ? 1 : 0) + (certified ? 1 : 0) +
-         (final_goal_error_below ? 1 : 0) + (stalls ? 1 : 0) + (supervisor ? 1 : 0) + 1;
+         (final_goal_error_below ? 1 : 0) + (stalls ? 1 : 0) + (supervisor ? 1 : 0) +
+         (parameter_error_falls ? 1 : 0) + 1;
 }
 
 const std::string& Scenario::channel_prefix() const {
@@ -229,6 +268,9 @@ std::string parse_gain(const std::string& text, controller::ParameterValues& val
   const double v = std::strtod(value.c_str(), &end);
   if (end == value.c_str() || *end != '\0') {
     return fmt::format("gain '{}': '{}' is not a number", text, value);
+  }
+  if (!std::isfinite(v)) {  // strtod takes "nan" and "inf", and overflows to inf
+    return fmt::format("gain '{}': '{}' is not a finite number", text, value);
   }
   values[name].push_back(v);
   return "";
@@ -316,7 +358,7 @@ Scenario load_scenario(const std::string& file, const std::string& robots_dir,
     if (doc.has("controller")) {
       const YamlAt c = doc.child("controller");
       c.only_keys({"law", "gains", "state_timeout", "max_torque_jump", "status_period", "set_point",
-                   "stall"});
+                   "stall", "model_error"});
       if (c.has("law")) s.controller.law = c.child("law").text();
       if (c.has("gains") && s.controller.law.empty()) {
         fail(c.child("gains"), "gains need a law (controller.law)");
@@ -354,6 +396,20 @@ Scenario load_scenario(const std::string& file, const std::string& robots_dir,
         o.dwell_time = st.has("dwell") ? positive(st.child("dwell")) : o.dwell_time;
         s.controller.stall = o;
       }
+      if (c.has("model_error")) {
+        const YamlAt me = c.child("model_error");
+        me.only_keys({"payload_mass", "payload_com", "scale"});
+        ModelErrorSection e;
+        if (me.has("payload_mass"))
+          e.payload_mass = payload_mass(me.child("payload_mass"), s.robot_description.model);
+        if (me.has("payload_com")) e.payload_com = payload_point(me.child("payload_com"));
+        if (me.has("scale")) {
+          e.scale = positive(me.child("scale"));
+          if (!std::isfinite(e.scale) || e.scale > 100.0)
+            fail(me.child("scale"), fmt::format("must be in (0, 100], got {}", e.scale));
+        }
+        s.controller.model_error = e;
+      }
     }
 
     if (doc.has("planner")) {
@@ -384,18 +440,27 @@ Scenario load_scenario(const std::string& file, const std::string& robots_dir,
       const std::size_t n = events.sequence_size();
       for (std::size_t i = 0; i < n; ++i) {
         const YamlAt e = events.at(i);
-        e.only_keys({"at", "select", "set_point", "objective", "task"});
+        e.only_keys({"at", "select", "set_point", "objective", "task", "payload"});
         ScenarioEvent ev;
         ev.key = e.key;
         const YamlAt at = e.child("at");
         ev.at = non_negative(at);
         check_time(at, ev.at, s.duration);
         if (int{e.has("select")} + int{e.has("set_point")} + int{e.has("objective")} +
-                int{e.has("task")} !=
+                int{e.has("task")} + int{e.has("payload")} !=
             1) {
-          fail(e, "an event has exactly one of 'select', 'set_point', 'objective' and 'task'");
+          fail(e,
+               "an event has exactly one of 'select', 'set_point', 'objective', 'task' and "
+               "'payload'");
         }
-        if (e.has("select")) {
+        if (e.has("payload")) {
+          const YamlAt pl = e.child("payload");
+          pl.only_keys({"mass", "com"});
+          ev.kind = ScenarioEvent::Kind::kPayload;
+          ev.payload_mass = payload_mass(pl.child("mass"), s.robot_description.model);
+          ev.payload_com =
+              pl.has("com") ? payload_point(pl.child("com")) : std::vector<double>{0.0, 0.0, 0.0};
+        } else if (e.has("select")) {
           const YamlAt sel = e.child("select");
           sel.only_keys({"law", "gains"});
           ev.kind = ScenarioEvent::Kind::kSelect;
@@ -431,7 +496,7 @@ Scenario load_scenario(const std::string& file, const std::string& robots_dir,
       x.only_keys({"final_error_below", "final_error_above", "final_speed_below",
                    "peak_torque_below", "peak_torque_above", "max_refusals", "swaps", "swap_window",
                    "lyapunov_non_increasing", "certified", "final_goal_error_below", "stalls",
-                   "supervisor"});
+                   "supervisor", "parameter_error_falls"});
       Expectations& e = s.expect;
       const bool need_set_point = x.has("final_error_below") || x.has("final_error_above");
       if (x.has("final_error_below")) e.final_error_below = positive(x.child("final_error_below"));
@@ -497,6 +562,20 @@ Scenario load_scenario(const std::string& file, const std::string& robots_dir,
           reasons.push_back(r);
         }
         e.stalls = reasons;
+      }
+      if (x.has("parameter_error_falls")) {
+        const YamlAt pf = x.child("parameter_error_falls");
+        pf.only_keys({"after", "factor"});
+        ParameterErrorFall f;
+        const YamlAt after = pf.child("after");
+        f.after = non_negative(after);
+        check_time(after, f.after, s.duration);
+        if (pf.has("factor")) {
+          f.factor = positive(pf.child("factor"));
+          if (!(f.factor < 1.0))
+            fail(pf.child("factor"), fmt::format("must be < 1, got {}", f.factor));
+        }
+        e.parameter_error_falls = f;
       }
       if (x.has("supervisor")) {
         const YamlAt sv = x.child("supervisor");

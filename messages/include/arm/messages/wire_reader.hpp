@@ -68,4 +68,33 @@ inline std::optional<std::string> fits(const std::string& field, std::int32_t co
   return std::nullopt;
 }
 
+/// For an arm_state_t buffer (`hash` = arm_state_t::getHash()): why its num_joints cannot fit the
+/// buffer (each joint needs a name of >= 5 bytes, 8 doubles and one int32 flag word), or nullopt.
+/// Every receiver of states checks this before decoding (a 100-byte state claiming 10^8 joints
+/// otherwise makes decode() allocate gigabytes).
+inline std::optional<std::string> state_counts_problem(const void* data, int size,
+                                                       std::int64_t hash) {
+  Reader r{static_cast<const unsigned char*>(data), size};
+  if (auto bad = fingerprint(r, hash)) return bad;
+  // 7 int64 (utime .. last_command_sender_id), applied_mode, arm_flags, 3 int64 counters
+  if (!r.skip(7 * 8 + 4 + 4 + 3 * 8)) return std::nullopt;
+  std::int32_t n = 0;
+  if (!r.i32(n)) return std::nullopt;
+  return fits("num_joints", n, 5 + 8 * 8 + 4, r);
+}
+
+/// For a parameter_estimate_t buffer: why its num_entries cannot fit the buffer (each entry
+/// needs two strings of >= 1 byte plus their lengths, estimate and truth doubles and an adapted
+/// byte), or nullopt. Receivers (the run report, armlog) check this before decoding.
+inline std::optional<std::string> estimate_counts_problem(const void* data, int size,
+                                                          std::int64_t hash) {
+  Reader r{static_cast<const unsigned char*>(data), size};
+  if (auto bad = fingerprint(r, hash)) return bad;
+  // header (3 int64), law_name, state_seq, state_sender_id
+  if (!r.skip(3 * 8) || !r.string() || !r.skip(2 * 8)) return std::nullopt;
+  std::int32_t n = 0;
+  if (!r.i32(n)) return std::nullopt;
+  return fits("num_entries", n, 2 * 5 + 8 + 8 + 1, r);
+}
+
 }  // namespace arm::messages::wire

@@ -29,6 +29,13 @@ Eigen::VectorXd parameters(const Model& model);
 /// idealised zero-mass bodies of published tables can be represented.)
 Model with_parameters(const Model& model, const Eigen::VectorXd& p);
 
+/// A copy of the model with a point mass `mass` [kg] at `com` [m] (body `body`'s frame) added to
+/// body `body`: in the ten parameters of that body, m += mass, m c += mass com, and the inertia
+/// about the body origin += mass (|com|^2 1 - com com^T) (the point's own inertia about the
+/// origin). The other bodies are unchanged. Throws ModelError for a body index out of range, a
+/// negative or non-finite mass or a non-finite com (a mass of 0 returns an equal model).
+Model with_point_mass(const Model& model, int body, double mass, const Eigen::Vector3d& com);
+
 /// Ten parameters of one body from its Inertial, and back.
 Eigen::Matrix<double, kParametersPerBody, 1> body_parameters(const Inertial& inertial);
 Inertial body_inertial(const Eigen::Matrix<double, kParametersPerBody, 1>& p);

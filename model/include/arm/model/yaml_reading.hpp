@@ -67,6 +67,17 @@ struct YamlAt {  // NOLINT(bugprone-exception-escape)
     return {at(0).number(), at(1).number(), at(2).number()};
   }
 
+  /// The text of a key of this mapping; a key that is not a scalar (`? [a, b]`, `{x: 1}: 2`)
+  /// is an error naming this mapping and the key's line (yaml-cpp would throw a bare
+  /// conversion error).
+  [[nodiscard]] std::string key_text(const YAML::Node& k) const {
+    if (!k.IsScalar()) {
+      throw ModelError(fmt::format("{}: key '{}' has a key that is not a name (line {})", file,
+                                   key.empty() ? "(top)" : key, k.Mark().line + 1));
+    }
+    return k.as<std::string>();
+  }
+
   /// Throws naming the first key of this mapping that is not in `allowed`.
   void only_keys(std::initializer_list<const char*> allowed) const {
     if (!node.IsMap()) {
@@ -74,7 +85,7 @@ struct YamlAt {  // NOLINT(bugprone-exception-escape)
           fmt::format("{}: key '{}' must be a mapping", file, key.empty() ? "(top)" : key));
     }
     for (const auto& kv : node) {
-      const std::string k = kv.first.as<std::string>();
+      const std::string k = key_text(kv.first);
       bool ok = false;
       for (const char* a : allowed) ok = ok || k == a;
       if (!ok) {

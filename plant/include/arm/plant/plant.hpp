@@ -50,6 +50,15 @@ struct Measurement {
   Eigen::VectorXi joint_flags;      ///< joint_flag bits
 };
 
+/// A point mass on the last body (sim_control_t ACTION_SET_PAYLOAD, a scenario payload event).
+struct Payload {
+  Eigen::Vector3d com = Eigen::Vector3d::Zero();  ///< [m] in the last body's frame
+  double mass = 0.0;                              ///< [kg]; 0: none
+};
+
+/// Largest |com| of a payload [m].
+inline constexpr double kMaxPayloadOffset = 2.0;
+
 class Plant {
  public:
   /// Builds the multibody from the robot's model and the actuator layer from its actuator
@@ -65,12 +74,29 @@ class Plant {
   [[nodiscard]] int substeps() const;  ///< physics sub-steps per dt (1 if 0 in options)
   [[nodiscard]] double time() const;   ///< [s] since construction (reset does not rewind it)
   [[nodiscard]] std::int64_t step_count() const;
+  /// The plant's true model: the robot file's with the payload in force (with_point_mass).
   [[nodiscard]] const model::Model& model() const;
+  /// The robot file's model, without payload.
+  [[nodiscard]] const model::Model& base_model() const;
   [[nodiscard]] const PlantOptions& options() const;
 
   /// Sets the joint state; rotors at zero transmission deflection, currents zero, the
   /// sensor delay line filled with the new state. Throws PlantError on wrong size or NaN.
   void set_state(const Eigen::VectorXd& q, const Eigen::VectorXd& qd);
+
+  /// Puts a point mass `mass` [kg] at `com` [m] (the last body's frame) on the last body,
+  /// replacing any earlier payload (mass 0 removes it): the last body's ten inertial parameters
+  /// become model::with_point_mass of the robot file's. Bullet fixes a link's COM offset and
+  /// principal axes at setup (setupRevolute's pivot-to-COM vector and parent-to-link rotation;
+  /// only mass and the principal moments have setters), so the multibody is rebuilt from the new
+  /// model with the joint positions and velocities kept; rotors, currents, the sensor delay line
+  /// and sim time are untouched. Allocates. Throws PlantError (and changes nothing) when mass is
+  /// not finite or not in [0, max_payload_mass()], or com is not finite or |com| >
+  /// kMaxPayloadOffset.
+  void set_payload(double mass, const Eigen::Vector3d& com);
+  [[nodiscard]] const Payload& payload() const;
+  /// [kg] the largest payload set_payload accepts: 10 times the robot file's total link mass.
+  [[nodiscard]] double max_payload_mass() const;
 
   /// Advances the simulation by dt holding `input`. Throws PlantError on wrong size, non-finite
   /// values or voltage mode without motors (the node refuses such commands before this).

@@ -38,9 +38,11 @@ enum class Clock { kLockstep, kRealtime };
 /// point, or give the task-encoding laws a new objective (planner/io/objective_file.hpp has the
 /// format); the controller applies these itself (so lockstep runs repeat bit for bit). Or give
 /// the planner a task (kTask): an objective it publishes and selects the gradient law for, as
-/// for a PLANNER_REQUEST of method "objective", and which its supervisor (if on) watches.
+/// for a PLANNER_REQUEST of method "objective", and which its supervisor (if on) watches. Or
+/// change the plant's payload (kPayload): a point mass on the last body, which the plant applies
+/// itself at the first step from a state at or after `at` (Plant::set_payload).
 struct ScenarioEvent {
-  enum class Kind { kSelect, kSetPoint, kObjective, kTask };
+  enum class Kind { kSelect, kSetPoint, kObjective, kTask, kPayload };
   Kind kind = Kind::kSelect;
   double at = 0.0;  ///< [s] state time (sim time)
   std::string law;  ///< kSelect: registry name
@@ -48,6 +50,17 @@ struct ScenarioEvent {
   std::vector<double> set_point;                        ///< kSetPoint: [rad], one per joint
   std::shared_ptr<const planner::Objective> objective;  ///< kObjective, kTask: validated
   std::string key;                                      ///< "events[2]", for messages
+  std::vector<double> payload_com;                      ///< kPayload: [m] x, y, z (last body)
+  double payload_mass = 0.0;                            ///< kPayload: [kg]
+};
+
+/// `controller.model_error`: the controller's model is the robot file's with every inertial
+/// parameter times `scale`, then a point mass `payload_mass` at `payload_com` on the last body
+/// (controller::controller_belief). The plant keeps the robot file's model.
+struct ModelErrorSection {
+  std::vector<double> payload_com = {0.0, 0.0, 0.0};  ///< [m] in the last body's frame
+  double payload_mass = 0.0;                          ///< [kg]
+  double scale = 1.0;                                 ///< [-]
 };
 
 /// The `controller:` section. Absent values keep the controller's defaults.
@@ -59,6 +72,7 @@ struct ControllerSection {
   std::optional<double> status_period;            ///< [s]
   std::vector<double> set_point;                  ///< [rad]; empty = the first state's q
   std::optional<controller::StallOptions> stall;  ///< `stall:` thresholds (sec. 4.2.2)
+  std::optional<ModelErrorSection> model_error;   ///< a wrong model for the controller
 };
 
 /// The `planner.supervisor:` section (planner/node/supervisor.hpp has the meaning of each).
@@ -68,7 +82,10 @@ struct SupervisorSection {
   double time_limit = 1.0;                             ///< [s] per plan
   double handback_distance = 0.02;                     ///< [m | rad] goal error to hand back at
   double settle_time = 0.5;                            ///< [s] after the trajectory's end
-  int max_attempts = 3;                                ///< plans per objective version
+  double tracking_hold = 0.3;    ///< [s] a planned trajectory rests at its start
+  double reselect_period = 0.5;  ///< [s] of state time before a hand-over is sent again
+  int max_attempts = 3;          ///< plans per objective version
+  int reselects = 5;             ///< repetitions per hand-over
 };
 
 /// The `planner:` section (arm-planner): the law an executed objective request selects and its
@@ -99,6 +116,14 @@ struct Window {
   double tolerance = 0.0;  ///< lyapunov_non_increasing: allowed rise of V per step, times V(from)
 };
 
+/// `parameter_error_falls`: on PARAMETER_ESTIMATE, the largest error norm after `after` [s] is
+/// P; the last report's error norm must be at most `factor` times P (and P > 0: there are
+/// reports with a truth after `after`).
+struct ParameterErrorFall {
+  double after = 0.0;   ///< [s] sim time, e.g. the payload event's
+  double factor = 0.5;  ///< [-] in (0, 1)
+};
+
 /// The `expect:` section: what the end-to-end test (and the launcher's summary) checks in the
 /// log. Every check is optional; reaching the scenario's duration is always checked.
 struct Expectations {
@@ -122,6 +147,7 @@ struct Expectations {
   /// exactly these supervisor decisions (supervisor_event_t on <prefix>/SUPERVISOR), in order,
   /// by name ("task", "stall_planned", "plan_failed", "near_goal", "stall_ignored")
   std::optional<std::vector<std::string>> supervisor;
+  std::optional<ParameterErrorFall> parameter_error_falls;
   [[nodiscard]] int count() const;
 };
 

@@ -1,0 +1,120 @@
+# libFuzzer harnesses (README "Fuzzing"). With ARM_FUZZ=ON (clang) each harness is a libFuzzer
+# binary (-fsanitize=fuzzer; the whole build is instrumented with fuzzer-no-link,address,
+# undefined by the top-level CMakeLists.txt). Otherwise the same sources link a small driver
+# (standalone_driver.cpp) that runs every corpus file once: the fuzz_corpus_* ctest tests.
+#
+#   msg_<type>   one per messages/*.lcm: the type's receive path as the nodes run it
+#                (message_paths.cpp)
+#   robot_file   model::load_robot on a robot file (YAML)
+#   dh_table     model::load_dh_file on a DH table (YAML)
+#   urdf         model::load_urdf_string on a URDF document
+#   scenario     launch::load_scenario on a scenario file, and parse_gain on its lines
+#   log_reader   armlog's LogReader, classify() and field accessors on an LCM log
+# Targets: fuzz_messages (the msg_* harnesses), fuzz_messages_quick (those that need no robot
+# model: all but task_objective_t, planner_request_t and obstacle_t), fuzz_all, fuzz_corpus_gen.
+set(ARM_FUZZ_CORPUS ${CMAKE_CURRENT_SOURCE_DIR}/corpus)
+set(_fz ${CMAKE_CURRENT_SOURCE_DIR})
+add_custom_target(fuzz_messages)
+add_custom_target(fuzz_all)
+if(NOT ARM_FUZZ)
+  add_library(arm_fuzz_driver OBJECT standalone_driver.cpp)
+endif()
+
+# arm_fuzz_harness(<name> [MESSAGE] SOURCES ... LIBS ...)
+function(arm_fuzz_harness name)
+  cmake_parse_arguments(ARG "MESSAGE" "" "SOURCES;LIBS" ${ARGN})
+  set(target fuzz_${name})
+  if(ARM_FUZZ)
+    add_executable(${target} ${ARG_SOURCES})
+    target_link_options(${target} PRIVATE -fsanitize=fuzzer)
+    set(replay ${target} -runs=0 ${ARM_FUZZ_CORPUS}/${name})
+    if(name STREQUAL "urdf")  # urdfdom leaks on malformed documents (not ours): see tools/fuzz.sh
+      list(INSERT replay 1 -detect_leaks=0)
+    endif()
+  else()
+    add_executable(${target} ${ARG_SOURCES} $<TARGET_OBJECTS:arm_fuzz_driver>)
+    set(replay ${target} ${ARM_FUZZ_CORPUS}/${name})
+  endif()
+  target_link_libraries(${target} PRIVATE ${ARG_LIBS})
+  target_include_directories(${target} PRIVATE ${_fz})
+  target_compile_definitions(${target} PRIVATE ARM_SHARE_DIR="${ARM_SHARE_DIR}")
+  add_test(NAME fuzz_corpus_replays_clean_${name} COMMAND ${replay})
+  set_tests_properties(fuzz_corpus_replays_clean_${name} PROPERTIES TIMEOUT 120)
+  add_dependencies(fuzz_all ${target})
+  if(ARG_MESSAGE)
+    add_dependencies(fuzz_messages ${target})
+  endif()
+endfunction()
+
+# armlog's reader and payload checks, and the controller node's wire-count checks, from their
+# sources (their libraries pull in the plant and the control laws, which these paths do not use).
+add_library(arm_fuzz_armlog STATIC ${PROJECT_SOURCE_DIR}/tools/armlog/log_reader.cpp
+                                   ${PROJECT_SOURCE_DIR}/tools/armlog/message_types.cpp
+                                   ${PROJECT_SOURCE_DIR}/controller/node/controller_wire.cpp)
+target_include_directories(arm_fuzz_armlog PUBLIC ${PROJECT_SOURCE_DIR}/tools/armlog
+                                                  ${PROJECT_SOURCE_DIR}/controller/node)
+target_link_libraries(arm_fuzz_armlog PUBLIC arm_messages arm_plant_gate fmt::fmt)
+
+# The receive paths: arm_fuzz_paths needs no robot model; arm_fuzz_model_paths (task_objective_t,
+# planner_request_t, obstacle_t) needs the model, objective and planner-io libraries.
+add_library(arm_fuzz_paths STATIC message_paths.cpp)
+target_link_libraries(arm_fuzz_paths PUBLIC arm_fuzz_armlog Eigen3::Eigen)
+add_library(arm_fuzz_model_paths STATIC message_paths_model.cpp
+                                        ${PROJECT_SOURCE_DIR}/controller/node/objective_input.cpp)
+target_link_libraries(arm_fuzz_model_paths PUBLIC arm_fuzz_paths arm_planner_io arm_model)
+target_compile_definitions(arm_fuzz_model_paths PRIVATE ARM_SHARE_DIR="${ARM_SHARE_DIR}")
+set(ARM_FUZZ_MODEL_TYPES task_objective_t planner_request_t obstacle_t)
+
+file(GLOB _fuzz_lcm CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/messages/*.lcm)
+add_custom_target(fuzz_messages_quick)
+foreach(lcm_file ${_fuzz_lcm})
+  get_filename_component(type ${lcm_file} NAME_WE)
+  if(type IN_LIST ARM_FUZZ_MODEL_TYPES)
+    arm_fuzz_harness(msg_${type} MESSAGE SOURCES message_fuzz.cpp LIBS arm_fuzz_model_paths)
+    target_compile_definitions(fuzz_msg_${type} PRIVATE ARM_FUZZ_MODEL_PATH=1)
+  else()
+    arm_fuzz_harness(msg_${type} MESSAGE SOURCES message_fuzz.cpp LIBS arm_fuzz_paths)
+    add_dependencies(fuzz_messages_quick fuzz_msg_${type})
+  endif()
+  target_compile_definitions(fuzz_msg_${type} PRIVATE ARM_FUZZ_TYPE=${type}
+                             ARM_FUZZ_HEADER="arm_msgs/${type}.hpp")
+endforeach()
+
+# Findings fixed in this project (messages/harden_generated.cmake): their reproducers, which
+# crashed the gcc build's driver with SIGSEGV before the fix, must replay clean.
+foreach(type arm_command_t controller_select_t plan_status_t)
+  add_test(NAME fuzz_fixed_finding_lcm_string_length_replays_clean_${type}
+           COMMAND fuzz_msg_${type} ${ARM_FUZZ_CORPUS}/crash-lcm-string-length-${type})
+endforeach()
+
+arm_fuzz_harness(robot_file SOURCES robot_file_fuzz.cpp LIBS arm_model)
+arm_fuzz_harness(dh_table SOURCES dh_table_fuzz.cpp LIBS arm_model)
+arm_fuzz_harness(urdf SOURCES urdf_fuzz.cpp LIBS arm_model)
+arm_fuzz_harness(log_reader SOURCES log_reader_fuzz.cpp LIBS arm_fuzz_armlog)
+arm_fuzz_harness(scenario SOURCES scenario_fuzz.cpp LIBS arm_scenario)
+
+# Writes the seed corpus (valid encoded messages, a short log, the shipped robot and scenario
+# files) into a directory: fuzz_corpus_gen tests/fuzz/corpus
+add_executable(fuzz_corpus_gen corpus_gen.cpp)
+target_link_libraries(fuzz_corpus_gen PRIVATE arm_messages PkgConfig::LCM)
+target_compile_definitions(fuzz_corpus_gen PRIVATE ARM_SHARE_DIR="${ARM_SHARE_DIR}")
+
+if(NOT ARM_FUZZ)
+  # The short fuzz run (CI): tools/fuzz.sh --quick builds the message harnesses that need no
+  # robot model with clang in <build>-fuzz and fuzzes each for 2 s. Registered only where
+  # clang++ is installed.
+  find_program(ARM_CLANGXX clang++)
+  if(ARM_CLANGXX)
+    add_test(NAME fuzz_short_run_of_message_harnesses_finds_nothing
+             COMMAND ${PROJECT_SOURCE_DIR}/tools/fuzz.sh --quick --seconds 2
+                     --build ${CMAKE_BINARY_DIR}-fuzz)
+    set_tests_properties(fuzz_short_run_of_message_harnesses_finds_nothing
+                         PROPERTIES TIMEOUT 1500)
+  endif()
+
+  # Packets whose length does not match the message, and the loaders' error messages.
+  arm_add_test(fuzz_bad_input_test SOURCES bad_input_test.cpp
+               LIBS arm_fuzz_model_paths arm_scenario arm_model)
+  target_include_directories(fuzz_bad_input_test PRIVATE ${PROJECT_SOURCE_DIR}/controller/node)
+  target_compile_definitions(fuzz_bad_input_test PRIVATE ARM_FUZZ_CORPUS="${ARM_FUZZ_CORPUS}")
+endif()
