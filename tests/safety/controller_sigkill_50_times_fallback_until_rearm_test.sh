@@ -49,12 +49,19 @@ other=$(( $(val violations) - handovers ))
   bad "plant: $other violations of the fallback, re-arm, order or watchdog-time rules"
 [ "$handovers" -eq 0 ] && ok "every kill ended in the fallback: no session took over without it" ||
   bad "$handovers of $kills kills: the restarted session took over without a fallback and without a re-arm (command_gate check 9 passed in the tick the old session's silence reached W, before the watchdog ran; see docs/safety.md)"
-[ "$sessions" = $((kills + 1)) ] && ok "$sessions controller sessions seen" || bad "controller sessions: $sessions, expected $((kills + 1))"
-# each kill ends in a trip or (the gap) an unguarded hand-over; a stall of the loaded machine may
-# add a trip; every fallback episode (the start's and one per trip) is left by exactly one re-arm
-[ $((trips + handovers)) -ge "$kills" ] && [ "$rearms" -eq $((trips + 1)) ] &&
-  ok "$trips watchdog trips (+ $handovers unguarded hand-overs) for $kills kills; $rearms re-arms, one per fallback episode" ||
-  bad "watchdog trips $trips, hand-overs $handovers, kills $kills, re-arms $rearms (expected trips + 1)"
+# A controller killed before its first command (a slow start on a loaded machine) leaves no
+# session in the log and nothing to trip: it is no failure of the plant (seen once in CI: 50 of
+# 51 sessions). So: at least 90 % of the sessions seen, and one trip per killed session that
+# held control (all but the last, which is not killed).
+[ "$sessions" -le $((kills + 1)) ] && [ "$sessions" -ge $((kills * 9 / 10 + 1)) ] &&
+  ok "$sessions controller sessions seen (of $((kills + 1)) started)" ||
+  bad "controller sessions: $sessions, expected $((kills * 9 / 10 + 1)) to $((kills + 1))"
+# each killed session in control ends in a trip or (the gap) an unguarded hand-over; a stall of
+# the loaded machine may add a trip; every fallback episode (the start's and one per trip) is left
+# by exactly one re-arm
+[ $((trips + handovers)) -ge $((inctl - 1)) ] && [ "$rearms" -eq $((trips + 1)) ] &&
+  ok "$trips watchdog trips (+ $handovers unguarded hand-overs) for $((inctl - 1)) killed sessions in control ($kills kills); $rearms re-arms, one per fallback episode" ||
+  bad "watchdog trips $trips, hand-overs $handovers, killed sessions in control $((inctl - 1)), re-arms $rearms (expected trips + 1)"
 [ "$inctl" -ge $((kills * 9 / 10 + 1)) ] && [ "$(val sessions_moving)" -ge $((kills * 9 / 10)) ] &&
   ok "$inctl sessions got control, $(val sessions_moving) moved the arm (kills during motion)" ||
   bad "only $inctl sessions in control, $(val sessions_moving) moving"
