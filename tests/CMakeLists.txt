@@ -36,7 +36,9 @@ arm_add_test(plant_actuator_test SOURCES plant/actuator_test.cpp model/test_supp
 arm_add_test(plant_io_test SOURCES plant/plant_io_test.cpp model/test_support.cpp LIBS arm_plant)
 add_test(NAME lint_clang_format COMMAND ${CMAKE_SOURCE_DIR}/tools/lint.sh format ${CMAKE_SOURCE_DIR})
 add_test(NAME lint_clang_tidy COMMAND ${CMAKE_SOURCE_DIR}/tools/lint.sh tidy ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})
-set_tests_properties(lint_clang_tidy PROPERTIES TIMEOUT 1800)
+# COST: ctest -j starts the costliest tests first when it has no timing data yet (a fresh
+# clone), so the long clang-tidy run overlaps the rest of the suite instead of starting last.
+set_tests_properties(lint_clang_tidy PROPERTIES TIMEOUT 1800 COST 1000)
 
 # The MJCF arm of the plant benchmark (bench/mjcf_from_model.cpp) is the model library's arm.
 find_library(MUJOCO_LIBRARY mujoco REQUIRED)

@@ -109,7 +109,7 @@ if(NOT ARM_FUZZ)
              COMMAND ${PROJECT_SOURCE_DIR}/tools/fuzz.sh --quick --seconds 2
                      --build ${CMAKE_BINARY_DIR}-fuzz)
     set_tests_properties(fuzz_short_run_of_message_harnesses_finds_nothing
-                         PROPERTIES TIMEOUT 1500)
+                         PROPERTIES TIMEOUT 1500 COST 200)
   endif()
 
   # Packets whose length does not match the message, and the loaders' error messages.
