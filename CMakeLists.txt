@@ -22,6 +22,11 @@ endif()
 if(ARM_SANITIZE)
   add_compile_options(-fsanitize=${ARM_SANITIZE} -fno-omit-frame-pointer)
   add_link_options(-fsanitize=${ARM_SANITIZE})
+  # GCC's flow analysis sees the sanitizers' instrumentation and reports maybe-uninitialized in
+  # libstdc++'s std::function/std::regex that the normal build does not (a false positive).
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    add_compile_options(-Wno-maybe-uninitialized)
+  endif()
 endif()
 if(ARM_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
