@@ -30,6 +30,9 @@ packages=(
   python3
   # armlog plot draws its PNGs with gnuplot (no X11)
   gnuplot-nox
+  # arm-viewer: its web server (HTTP + WebSocket), npm for the page's libraries, and the
+  # headless browser of its tests (tests/viewer; playwright-core drives it, downloads none)
+  libcivetweb-dev npm chromium
 )
 
 missing=()
@@ -37,15 +40,37 @@ for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done
 
-if [ ${#missing[@]} -eq 0 ]; then
-  echo "setup: all ${#packages[@]} packages already installed"
-  exit 0
+# npm may come with Node.js from another Debian source (nodejs ships its own npm there); it
+# counts as installed when the command exists.
+if command -v npm >/dev/null 2>&1; then
+  keep=()
+  for p in "${missing[@]}"; do [ "$p" = npm ] || keep+=("$p"); done
+  missing=("${keep[@]}")
 fi
 
-SUDO=""
-if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
-echo "setup: installing ${#missing[@]} packages: ${missing[*]}"
-export DEBIAN_FRONTEND=noninteractive
-$SUDO apt-get update -qq
-$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "setup: all ${#packages[@]} packages already installed"
+else
+  SUDO=""
+  if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+  echo "setup: installing ${#missing[@]} packages: ${missing[*]}"
+  export DEBIAN_FRONTEND=noninteractive
+  $SUDO apt-get update -qq
+  $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi
+
+# The viewer page's libraries, at the exact versions of tools/arm_viewer/package.json, into
+# tools/arm_viewer/node_modules (git ignores it). No lock file is written or kept; playwright-core
+# is told not to fetch a browser (the tests use Debian's chromium).
+viewer="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)/arm_viewer"
+if ! node -e "
+  const p = require('$viewer/package.json');
+  const want = Object.assign({}, p.dependencies, p.devDependencies);
+  for (const [name, v] of Object.entries(want)) {
+    if (require('$viewer/node_modules/' + name + '/package.json').version !== v) process.exit(1);
+  }" 2>/dev/null; then
+  echo "setup: installing the viewer page's npm packages (tools/arm_viewer/package.json)"
+  (cd "$viewer" && PLAYWRIGHT_SKIP_BROWSER_DOWNLOAD=1 npm install --no-package-lock --no-audit \
+     --no-fund --loglevel=error)
+fi
 echo "setup: done"

@@ -2,6 +2,7 @@
 #   arm_scenario_nodes  a scenario as the nodes' options (arm-plant, arm-controller, arm-sim)
 #   arm_run_report      a run read back from its LCM log, and the scenario's expect: checks
 #   arm-sim             plant + controller in one process over memq://, writing the log itself
+#                       (--viewer: the browser viewer's bridge in the same process)
 #   arm-scenario        check scenario files; report a run from its log
 add_library(arm_scenario_nodes scenario_nodes.cpp)
 target_include_directories(arm_scenario_nodes PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
@@ -13,7 +14,8 @@ target_include_directories(arm_run_report PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(arm_run_report PUBLIC arm_scenario PRIVATE arm_messages fmt::fmt PkgConfig::LCM)
 
 add_executable(arm-sim arm_sim_main.cpp)
-target_link_libraries(arm-sim PRIVATE arm_scenario_nodes CLI11::CLI11 fmt::fmt PkgConfig::LCM)
+target_link_libraries(arm-sim PRIVATE arm_scenario_nodes arm_viewer_bridge CLI11::CLI11 fmt::fmt
+                      PkgConfig::LCM)
 
 add_executable(arm-scenario arm_scenario_main.cpp)
 target_link_libraries(arm-scenario PRIVATE arm_run_report CLI11::CLI11 fmt::fmt

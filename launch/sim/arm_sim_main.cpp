@@ -3,6 +3,9 @@
 //   arm-sim launch/scenarios/hotswap_panda.yaml --log /tmp/run.lcm
 // One thread: PlantNode::run() dispatches every handler (the controller's and the logger's too),
 // as in tests/controller_node/controller_node_memq_test.cpp.
+// --viewer PORT serves the browser viewer (tools/arm_viewer) from this process: memq:// has no
+// other process to reach, so the bridge subscribes here; its threads push to the page and
+// publish the page's controls, which this thread then dispatches.
 #include <fmt/format.h>
 
 #include <CLI/CLI.hpp>
@@ -14,7 +17,10 @@
 
 #include "arm/launch/scenario.hpp"
 #include "arm/messages/node_support.hpp"
+#include "arm_geometry.hpp"
 #include "controller_node.hpp"
+#include "live_bridge.hpp"
+#include "page_files.hpp"
 #include "plant_node.hpp"
 #include "scenario_nodes.hpp"
 
@@ -64,6 +70,7 @@ static int run_sim(int argc, char** argv) {
   double duration = 0.0, progress = 0.0;
   std::int64_t plant_id = 0, controller_id = 0;
   bool quiet = false;
+  int viewer_port = -1;
   app.add_option("scenario", scenario_file, "scenario YAML file")->required();
   app.add_option("--robots-dir", robots_dir, "extra directory to search for robot files");
   app.add_option("--log", log_path, "LCM log file to write (default: none)");
@@ -78,6 +85,9 @@ static int run_sim(int argc, char** argv) {
   app.add_option("--controller-sender-id", controller_id, "fix the controller's session id (> 0)")
       ->check(CLI::PositiveNumber);
   app.add_flag("--quiet", quiet, "no refusal lines on stderr");
+  app.add_option("--viewer", viewer_port,
+                 "serve the browser viewer on http://127.0.0.1:PORT/ (0: any free port)")
+      ->check(CLI::Range(0, 65535));
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -143,7 +153,22 @@ static int run_sim(int argc, char** argv) {
     fmt::print(stderr, "arm-sim: error: {}\n", e.what());
     return 2;
   }
+  std::unique_ptr<arm::viewer::LiveBridge> viewer;
+  if (viewer_port >= 0) {
+    arm::viewer::LiveBridgeOptions vopt;
+    vopt.prefix = s.channel_prefix();
+    vopt.server = arm::viewer::page_server_options(viewer_port);
+    try {
+      viewer = std::make_unique<arm::viewer::LiveBridge>(
+          lcm, std::make_unique<arm::viewer::ArmGeometry>(s.robot_description.model), vopt);
+    } catch (const std::exception& e) {
+      fmt::print(stderr, "arm-sim: error: viewer: {}\n", e.what());
+      return 3;
+    }
+  }
   fmt::print(stderr, "{}\n{}\n{}\n", controller->banner(), planner->banner(), plant->banner());
+  if (viewer) fmt::print(stderr, "{}\n", viewer->banner());
+  std::fflush(stderr);
   arm::messages::install_stop_handler(
       [](void* p) { static_cast<arm::plant::PlantNode*>(p)->request_stop(); }, plant.get());
   const int rc = plant->run();
@@ -153,6 +178,10 @@ static int run_sim(int argc, char** argv) {
   for (int k = 0; k < 1000 && lcm.handleTimeout(0) > 0; ++k) {
   }
   const char* signalled = arm::messages::stop_signalled() ? " (stopped by signal)" : "";
+  if (viewer) {
+    fmt::print(stderr, "{}\n", viewer->summary_line());
+    viewer.reset();
+  }
   fmt::print(stderr, "{}{}\n{}{}\n{}{}\n", plant->summary_line(), signalled,
              controller->summary_line(), signalled, planner->summary_line(), signalled);
   if (log) {

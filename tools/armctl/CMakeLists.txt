@@ -1,5 +1,11 @@
 # armctl: the command line for a running system (status, laws, select, set-point, sim control).
 # Added from launch/scenario/CMakeLists.txt (binary dir build/tools/armctl).
+# arm_bus_requests: the requests armctl sends, built without a bus; the viewer bridge
+# (tools/arm_viewer) sends the same messages through it.
+add_library(arm_bus_requests requests.cpp)
+target_include_directories(arm_bus_requests PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(arm_bus_requests PUBLIC arm_messages arm_message_auth
+                      PRIVATE arm_scenario arm_controller arm_node_support fmt::fmt)
 add_executable(armctl armctl.cpp)
-target_link_libraries(armctl PRIVATE arm_scenario arm_controller arm_planner_io arm_messages arm_message_auth arm_node_support CLI11::CLI11
+target_link_libraries(armctl PRIVATE arm_bus_requests arm_scenario arm_controller arm_planner_io arm_messages arm_message_auth arm_node_support CLI11::CLI11
                       fmt::fmt)

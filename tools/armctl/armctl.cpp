@@ -46,6 +46,7 @@
 #include "arm_msgs/refusal_t.hpp"
 #include "arm_msgs/sim_control_t.hpp"
 #include "arm_msgs/task_objective_t.hpp"
+#include "requests.hpp"
 
 namespace {
 
@@ -134,13 +135,12 @@ class Bus {
       throw Failure(kSilent, fmt::format("cannot open LCM at '{}'; check --lcm-url",
                                          url.empty() ? "the default URL" : url));
     }
-    session_ = arm::messages::random_session_id();
     lcm_.subscribe(".*", &Bus::on_message, this);
   }
 
   [[nodiscard]] const std::string& prefix() const { return prefix_; }
   [[nodiscard]] std::string channel(const char* name) const { return prefix_ + "/" + name; }
-  [[nodiscard]] std::int64_t session() const { return session_; }
+  [[nodiscard]] std::int64_t session() const { return stamper_.session(); }
   [[nodiscard]] double timeout() const { return timeout_; }
 
   std::optional<arm_state_t> state;
@@ -176,30 +176,12 @@ class Bus {
   }
 
   /// Selections are signed with this key when set (--auth-key).
-  std::optional<arm::messages::AuthKey> auth_key;
-
-  /// utime for what armctl sends: the newest state's (lockstep: sim time), else wall time.
-  [[nodiscard]] std::int64_t stamp() const {
-    if (state && (state->arm_flags & arm_state_t::ARM_FLAG_LOCKSTEP) != 0) return state->utime;
-    return std::chrono::duration_cast<std::chrono::microseconds>(
-               std::chrono::system_clock::now().time_since_epoch())
-        .count();
-  }
+  std::optional<arm::messages::AuthKey>& auth_key() { return stamper_.auth_key; }
 
   template <typename T>
   void publish(const char* name, T& msg) {
     const std::string ch = channel(name);
-    msg.utime = stamp();
-    msg.sender_id = session_;
-    msg.seq = seq_[ch]++;
-    if constexpr (std::is_same_v<T, controller_select_t>) {
-      if (auth_key) {
-        arm::messages::sign(msg, *auth_key, ch);
-      } else {
-        msg.mac_length = 0;
-        msg.mac.clear();
-      }
-    }
+    stamper_.stamp(msg, ch, state ? &*state : nullptr);
     if (lcm_.publish(ch, &msg) != 0) {
       throw Failure(kSilent, fmt::format("publishing on {} failed", ch));
     }
@@ -250,8 +232,7 @@ class Bus {
   lcm::LCM lcm_;
   std::string prefix_;
   double timeout_;
-  std::int64_t session_ = 0;
-  std::map<std::string, std::int64_t> seq_;
+  arm::requests::RequestStamper stamper_{arm::messages::random_session_id()};
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -368,23 +349,12 @@ int cmd_status(Bus& bus) {
 // A selection: sent on CONTROLLER_SELECT, answered in CONTROLLER_STATUS (last_request_*).
 int cmd_select(Bus& bus, int action, const std::string& law, const std::vector<std::string>& gains,
                std::optional<double> at, bool sim_clock) {
-  controller_select_t m{};
-  m.request_id = 1 + static_cast<std::int64_t>(arm::messages::random_session_id() % 1000000000);
-  m.action = action;
-  m.law_name = law;
-  arm::controller::ParameterValues values;
-  for (const auto& g : gains) {
-    const std::string bad = arm::launch::parse_gain(g, values);
-    if (!bad.empty()) throw Failure(kUsage, "--" + bad);
+  controller_select_t m;
+  try {
+    m = arm::requests::make_selection(action, law, gains, 0);
+  } catch (const arm::requests::RequestError& e) {
+    throw Failure(kUsage, std::string("--") + e.what());
   }
-  for (const auto& [name, vs] : values) {  // a repeated name keeps its values in order
-    for (const double v : vs) {
-      m.param_names.push_back(name);
-      m.param_values.push_back(v);
-    }
-  }
-  m.num_params = static_cast<std::int32_t>(m.param_names.size());
-  m.apply_at_utime = 0;
   std::int64_t at_utime = 0;
   if (at) {
     // --at is sim time; the controller compares with the state clock (sim time in lockstep,
@@ -498,30 +468,12 @@ bool await_taken(Bus& bus, const std::function<bool()>& taken, const std::string
 int cmd_set_point(Bus& bus, const std::vector<double>& q) {
   bus.need_state();
   const arm_state_t& st = *bus.state;
-  if (static_cast<int>(q.size()) != st.num_joints) {
-    throw Failure(kUsage, fmt::format("set-point has {} values but the arm on {} has {} joints",
-                                      q.size(), bus.channel("ARM_STATE"), st.num_joints));
-  }
-  for (std::size_t i = 0; i < q.size(); ++i) {
-    if (!std::isfinite(q[i])) throw Failure(kUsage, fmt::format("set-point[{}] is not finite", i));
-  }
   reference_trajectory_t m;
-  m.trajectory_id = arm::messages::random_session_id();
-  m.version = 0;
-  m.plan_request_id = 0;
-  m.start_utime = 0;
-  m.interpolation = reference_trajectory_t::INTERP_HOLD;
-  m.qd_norm_bound = 0.0;
-  m.num_joints = st.num_joints;
-  m.joint_names = st.joint_names;
-  arm_msgs::reference_knot_t k;
-  k.t = 0.0;
-  k.num_joints = st.num_joints;
-  k.q = q;
-  k.qd.assign(q.size(), 0.0);
-  k.qdd.assign(q.size(), 0.0);
-  m.knots = {k};
-  m.num_knots = 1;
+  try {
+    m = arm::requests::make_set_point(q, st);
+  } catch (const arm::requests::RequestError& e) {
+    throw Failure(kUsage, fmt::format("{} (on {})", e.what(), bus.channel("ARM_STATE")));
+  }
   bus.publish("ARM_REFERENCE", m);
   // Taken when the controller's status names it as the trajectory in use.
   if (!await_taken(
@@ -534,98 +486,24 @@ int cmd_set_point(Bus& bus, const std::vector<double>& q) {
   return kDone;
 }
 
-// "sphere:x,y,z,r", "box:x,y,z,sx,sy,sz", "cylinder:x,y,z,r,length" [m], base frame, axes of the
-// base (boxes and cylinders unrotated).
-arm_msgs::obstacle_t parse_obstacle(const std::string& text, int id) {
-  const auto colon = text.find(':');
-  const std::string shape = text.substr(0, colon);
-  std::vector<double> v;
-  if (colon != std::string::npos) {
-    std::string rest = text.substr(colon + 1);
-    std::size_t at = 0;
-    while (at <= rest.size()) {
-      const std::size_t comma = rest.find(',', at);
-      const std::string item =
-          rest.substr(at, comma == std::string::npos ? std::string::npos : comma - at);
-      try {
-        std::size_t used = 0;
-        v.push_back(std::stod(item, &used));
-        if (used != item.size()) throw std::invalid_argument(item);
-      } catch (const std::exception&) {
-        throw Failure(kUsage, fmt::format("--obstacle '{}': '{}' is not a number", text, item));
-      }
-      if (comma == std::string::npos) break;
-      at = comma + 1;
-    }
-  }
-  arm_msgs::obstacle_t o;
-  o.id = id;
-  o.name = text;
-  o.quaternion[0] = 1.0;
-  o.quaternion[1] = o.quaternion[2] = o.quaternion[3] = 0.0;
-  o.dims[0] = o.dims[1] = o.dims[2] = 0.0;
-  const std::size_t want = shape == "sphere" ? 4 : shape == "box" ? 6 : shape == "cylinder" ? 5 : 0;
-  if (want == 0 || v.size() != want) {
-    throw Failure(kUsage, fmt::format("--obstacle '{}': use sphere:x,y,z,r | box:x,y,z,sx,sy,sz | "
-                                      "cylinder:x,y,z,r,length [m, base frame]",
-                                      text));
-  }
-  for (int i = 0; i < 3; ++i) o.position[i] = v[static_cast<std::size_t>(i)];
-  o.shape = shape == "sphere" ? int{arm_msgs::obstacle_t::SHAPE_SPHERE}
-            : shape == "box"  ? int{arm_msgs::obstacle_t::SHAPE_BOX}
-                              : int{arm_msgs::obstacle_t::SHAPE_CYLINDER};
-  for (std::size_t i = 3; i < v.size(); ++i) o.dims[i - 3] = v[i];
-  return o;
-}
-
+// The goal as the command line has it: obstacles as text ("sphere:x,y,z,r", ...).
 struct GoalRequest {
-  std::vector<double> position, q;
-  std::vector<std::string> obstacles, params;
-  std::string method = "objective", tool_link;
-  double time_limit = 1.0;
-  bool plan_only = false;
+  arm::requests::GoalRequest request;
+  std::vector<std::string> obstacles;
 };
 
-int cmd_goal(Bus& bus, const GoalRequest& g) {
+int cmd_goal(Bus& bus, GoalRequest cli) {
   arm_msgs::planner_request_t m;
-  m.request_id = 1 + static_cast<std::int64_t>(arm::messages::random_session_id() % 1000000000);
-  m.method = g.method;
-  m.execute = !g.plan_only;
-  m.num_start_joints = 0;
-  if (!g.position.empty() && g.position.size() != 3)
-    throw Failure(
-        kUsage, fmt::format("goal: the position has {} values; give x,y,z [m]", g.position.size()));
-  if (g.position.empty() && g.q.empty())
-    throw Failure(kUsage, "goal: give x,y,z or --joint q1,...");
-  using R = arm_msgs::planner_request_t;
-  m.goal_kind = !g.position.empty() && !g.q.empty() ? int{R::GOAL_JOINT_AND_TASK_POSITION}
-                : !g.position.empty()               ? int{R::GOAL_TASK_POSITION}
-                                                    : int{R::GOAL_JOINT};
-  m.num_joints = static_cast<std::int32_t>(g.q.size());
-  m.q_goal = g.q;
-  for (int i = 0; i < 3; ++i) {
-    m.goal_position[i] = g.position.empty() ? 0.0 : g.position[static_cast<std::size_t>(i)];
-    m.tool_point[i] = 0.0;
-  }
-  m.goal_quaternion[0] = 1.0;
-  m.goal_quaternion[1] = m.goal_quaternion[2] = m.goal_quaternion[3] = 0.0;
-  m.tool_link = g.tool_link;
-  for (std::size_t i = 0; i < g.obstacles.size(); ++i)
-    m.obstacles.push_back(parse_obstacle(g.obstacles[i], static_cast<int>(i) + 1));
-  m.num_obstacles = static_cast<std::int32_t>(m.obstacles.size());
-  for (const auto& p : g.params) {
-    const auto eq = p.find('=');
-    if (eq == std::string::npos)
-      throw Failure(kUsage, fmt::format("--param '{}': use name=value", p));
-    m.param_names.push_back(p.substr(0, eq));
-    try {
-      m.param_values.push_back(std::stod(p.substr(eq + 1)));
-    } catch (const std::exception&) {
-      throw Failure(kUsage, fmt::format("--param '{}': the value is not a number", p));
+  try {
+    for (std::size_t i = 0; i < cli.obstacles.size(); ++i) {
+      cli.request.obstacles.push_back(
+          arm::requests::parse_obstacle(cli.obstacles[i], static_cast<int>(i) + 1));
     }
+    m = arm::requests::make_goal_request(cli.request);
+  } catch (const arm::requests::RequestError& e) {
+    throw Failure(kUsage, e.what());
   }
-  m.num_params = static_cast<std::int32_t>(m.param_names.size());
-  m.time_limit = g.time_limit;
+  const arm::requests::GoalRequest& g = cli.request;
   if (bus.prefix().empty()) bus.need_state();
   bus.publish("PLANNER_REQUEST", m);
   const arm_msgs::plan_status_t* answer = nullptr;
@@ -696,13 +574,7 @@ int cmd_sim(Bus& bus, int action, int steps) {
   bus.need_state();
   const std::int64_t start_step = bus.state->step_count;
   const bool lockstep = (bus.state->arm_flags & arm_state_t::ARM_FLAG_LOCKSTEP) != 0;
-  sim_control_t m{};
-  m.request_id = 1 + static_cast<std::int64_t>(arm::messages::random_session_id() % 1000000000);
-  m.action = action;
-  m.step_count = action == sim_control_t::ACTION_STEP ? steps : 0;
-  m.num_joints = 0;
-  m.payload_mass = 0.0;
-  for (double& c : m.payload_com) c = 0.0;
+  sim_control_t m = arm::requests::make_sim_control(action, steps);
   const std::size_t refusals_before = bus.refusals.size();
   bus.publish("SIM_CONTROL", m);
   // Seen in the plant's states, or refused on REFUSAL. A lockstep plant that pauses publishes no
@@ -758,13 +630,7 @@ int cmd_sim(Bus& bus, int action, int steps) {
 // ACTION_SET_PAYLOAD; done when the plant announces the payload under this request's id.
 int cmd_payload(Bus& bus, double mass, const std::vector<double>& com) {
   bus.need_state();
-  sim_control_t m{};
-  m.request_id = 1 + static_cast<std::int64_t>(arm::messages::random_session_id() % 1000000000);
-  m.action = sim_control_t::ACTION_SET_PAYLOAD;
-  m.step_count = 0;
-  m.num_joints = 0;
-  m.payload_mass = mass;
-  for (std::size_t k = 0; k < 3; ++k) m.payload_com[k] = com[k];
+  sim_control_t m = arm::requests::make_payload(mass, {com[0], com[1], com[2]});
   const std::size_t refusals_before = bus.refusals.size();
   bus.publish("SIM_CONTROL", m);
   const arm_msgs::plant_payload_t* answer = nullptr;
@@ -860,21 +726,23 @@ static int run_armctl(int argc, char** argv) {
       "goal",
       "a planning request to arm-planner: goal, obstacles, method (the obstacles replace "
       "the planner's; to move the goal or add an obstacle, send the whole request again)");
-  goal->add_option("position", goal_request.position, "[m] goal x,y,z of the tool, base frame")
+  goal->add_option("position", goal_request.request.position,
+                   "[m] goal x,y,z of the tool, base frame")
       ->delimiter(',');
-  goal->add_option("--joint", goal_request.q, "[rad] a joint goal (with a position: a posture)")
+  goal->add_option("--joint", goal_request.request.q,
+                   "[rad] a joint goal (with a position: a posture)")
       ->delimiter(',');
   goal->add_option("--obstacle", goal_request.obstacles,
                    "sphere:x,y,z,r | box:x,y,z,sx,sy,sz | cylinder:x,y,z,r,length [m], repeatable");
-  goal->add_option("--method", goal_request.method, "objective | navigation")
+  goal->add_option("--method", goal_request.request.method, "objective | navigation")
       ->capture_default_str();
-  goal->add_option("--param", goal_request.params, "name=value of the method, repeatable");
-  goal->add_option("--tool-link", goal_request.tool_link,
+  goal->add_option("--param", goal_request.request.params, "name=value of the method, repeatable");
+  goal->add_option("--tool-link", goal_request.request.tool_link,
                    "link of the tool point (default: the end effector)");
-  goal->add_option("--time-limit", goal_request.time_limit, "[s] planning budget")
+  goal->add_option("--time-limit", goal_request.request.time_limit, "[s] planning budget")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
-  goal->add_flag("--plan-only", goal_request.plan_only, "plan and report; publish nothing");
+  goal->add_flag("--plan-only", goal_request.request.plan_only, "plan and report; publish nothing");
   auto* objective = app.add_subcommand(
       "objective", "a task objective file (YAML) straight to the controller's ARM_OBJECTIVE");
   std::string objective_file, objective_robot;
@@ -899,7 +767,7 @@ static int run_armctl(int argc, char** argv) {
     auto key = arm::messages::load_auth_key(auth_key_file);
     if (auto* error = std::get_if<std::string>(&key))
       throw Failure(kUsage, "--auth-key: " + *error);
-    bus.auth_key = std::get<arm::messages::AuthKey>(key);
+    bus.auth_key() = std::get<arm::messages::AuthKey>(key);
   }
   if (status->parsed()) return cmd_status(bus);
   if (select->parsed()) {

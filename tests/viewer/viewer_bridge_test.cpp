@@ -1,0 +1,237 @@
+// The viewer bridge without a browser: messages to the page's JSON, the page's commands to bus
+// requests, bad input answered and counted, and the replay's time index over a log.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <lcm/lcm-cpp.hpp>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "arm/model/loaders.hpp"
+#include "arm_geometry.hpp"
+#include "feed.hpp"
+#include "log_index.hpp"
+#include "message_json.hpp"
+#include "page_commands.hpp"
+
+namespace {
+
+using arm::viewer::PageError;
+using arm::viewer::ViewerMode;
+using nlohmann::json;
+
+arm_msgs::arm_state_t two_link_state(double t, double q0) {
+  arm_msgs::arm_state_t s{};
+  s.utime = s.sim_utime = std::llround(t * 1e6);
+  s.sender_id = 7;
+  s.seq = 0;
+  s.step_count = 0;
+  s.last_command_seq = -1;
+  s.last_command_sender_id = 0;
+  s.applied_mode = 0;
+  s.arm_flags =
+      int{arm_msgs::arm_state_t::ARM_FLAG_LOCKSTEP} | int{arm_msgs::arm_state_t::ARM_FLAG_PAUSED};
+  s.num_commands_applied = s.num_commands_refused = s.num_watchdog_trips = 0;
+  s.num_joints = 2;
+  s.joint_names = {"joint1", "joint2"};
+  s.q = {q0, 0.5};
+  s.qd = {0.0, std::numeric_limits<double>::quiet_NaN()};
+  for (auto* v : {&s.motor_q, &s.motor_qd, &s.tau_measured, &s.tau_applied, &s.voltage_applied,
+                  &s.motor_current})
+    *v = {0.0, 0.0};
+  s.joint_flags = {0, 0};
+  return s;
+}
+
+std::vector<std::uint8_t> encode(const arm_msgs::arm_state_t& s) {
+  std::vector<std::uint8_t> out(static_cast<std::size_t>(s.getEncodedSize()));
+  s.encode(out.data(), 0, static_cast<int>(out.size()));
+  return out;
+}
+
+std::unique_ptr<arm::viewer::ArmGeometry> two_link() {
+  auto d = arm::model::load_robot("planar_2link", arm::model::robot_search_path(""));
+  return std::make_unique<arm::viewer::ArmGeometry>(d.model);
+}
+
+TEST(ViewerMessageJson, StateCarriesFieldsFlagNamesAndNonFiniteAsNull) {
+  const json j = arm::viewer::state_json(two_link_state(1.25, 0.1));
+  EXPECT_EQ(j["type"], "state");
+  EXPECT_DOUBLE_EQ(j["t"].get<double>(), 1.25);
+  EXPECT_DOUBLE_EQ(j["q"][0].get<double>(), 0.1);
+  EXPECT_EQ(arm::viewer::to_text(j["qd"]), "[0.0,null]");  // NaN on the bus is null on the page
+  EXPECT_EQ(j["flags"], json::array({"PAUSED", "LOCKSTEP"}));
+  EXPECT_TRUE(j["paused"].get<bool>());
+  EXPECT_FALSE(j["watchdog"].get<bool>());
+  EXPECT_NO_THROW((void)arm::viewer::to_text(j));
+}
+
+TEST(ViewerMessageJson, InvalidUtf8FromTheBusIsReplacedNotThrown) {
+  arm_msgs::refusal_t r{};
+  r.reason = "bad \xff byte";
+  EXPECT_NE(arm::viewer::to_text(arm::viewer::refusal_json(r)).find("bad"), std::string::npos);
+}
+
+TEST(ViewerGeometry, FramesAreTheModelsForwardKinematicsAndNullForBadQ) {
+  auto g = two_link();
+  const json f = g->frames({0.3, -0.2});
+  ASSERT_EQ(f.size(), static_cast<std::size_t>(g->dof()) + 1);  // bodies, then end effector
+  const Eigen::Vector3d ee = g->end_effector_position({0.3, -0.2});
+  EXPECT_NEAR(f.back()[0].get<double>(), ee.x(), 1e-12);
+  EXPECT_NEAR(f.back()[2].get<double>(), ee.z(), 1e-12);
+  EXPECT_TRUE(g->frames({0.3}).is_null());
+  EXPECT_TRUE(g->frames({0.3, std::numeric_limits<double>::infinity()}).is_null());
+  EXPECT_EQ(g->description()["bodies"].size(), 2U);
+}
+
+TEST(ViewerPageCommands, SelectBecomesTheControllerSelectArmctlSends) {
+  const auto c = arm::viewer::parse_page_command(
+      R"({"cmd":"select","id":5,"law":"pd_gravity","gains":{"kp":100,"kd[1]":2.5}})",
+      ViewerMode::kLive, nullptr);
+  const auto& r = std::get<arm::viewer::BusRequest>(c.action);
+  EXPECT_EQ(r.channel_name, "CONTROLLER_SELECT");
+  const auto& m = std::get<arm_msgs::controller_select_t>(r.message);
+  EXPECT_EQ(m.action, arm_msgs::controller_select_t::ACTION_SELECT);
+  EXPECT_EQ(m.law_name, "pd_gravity");
+  ASSERT_EQ(m.num_params, 2);
+  EXPECT_EQ(m.param_names[0], "kd[1]");  // ordered by name, as armctl's parse_gain map gives
+  EXPECT_DOUBLE_EQ(m.param_values[0], 2.5);
+  EXPECT_GT(m.request_id, 0);
+  EXPECT_EQ(c.id, 5);
+}
+
+TEST(ViewerPageCommands, GoalWithObstaclesBecomesAPlannerRequest) {
+  const auto c = arm::viewer::parse_page_command(
+      R"({"cmd":"goal","position":[0.4,0,0.4],"method":"navigation",
+          "obstacles":[{"shape":"sphere","position":[0.3,0.2,0.4],"dims":[0.1]},
+                       {"shape":"box","position":[0,0,1],"dims":[0.1,0.2,0.3]}]})",
+      ViewerMode::kLive, nullptr);
+  const auto& m =
+      std::get<arm_msgs::planner_request_t>(std::get<arm::viewer::BusRequest>(c.action).message);
+  EXPECT_EQ(m.goal_kind, arm_msgs::planner_request_t::GOAL_TASK_POSITION);
+  EXPECT_EQ(m.method, "navigation");
+  ASSERT_EQ(m.num_obstacles, 2);
+  EXPECT_EQ(m.obstacles[0].shape, arm_msgs::obstacle_t::SHAPE_SPHERE);
+  EXPECT_DOUBLE_EQ(m.obstacles[0].dims[0], 0.1);
+  EXPECT_EQ(m.obstacles[1].shape, arm_msgs::obstacle_t::SHAPE_BOX);
+  EXPECT_DOUBLE_EQ(m.obstacles[1].dims[2], 0.3);
+}
+
+TEST(ViewerPageCommands, SimControlAndSetPointUseTheNewestState) {
+  const auto state = two_link_state(0.0, 0.0);
+  const auto step =
+      arm::viewer::parse_page_command(R"({"cmd":"step","n":10})", ViewerMode::kLive, nullptr);
+  const auto& s =
+      std::get<arm_msgs::sim_control_t>(std::get<arm::viewer::BusRequest>(step.action).message);
+  EXPECT_EQ(s.action, arm_msgs::sim_control_t::ACTION_STEP);
+  EXPECT_EQ(s.step_count, 10);
+  const auto sp = arm::viewer::parse_page_command(R"({"cmd":"set_point","q":[0.1,0.2]})",
+                                                  ViewerMode::kLive, &state);
+  const auto& r = std::get<arm_msgs::reference_trajectory_t>(
+      std::get<arm::viewer::BusRequest>(sp.action).message);
+  EXPECT_EQ(r.joint_names, state.joint_names);
+  EXPECT_DOUBLE_EQ(r.knots.at(0).q.at(1), 0.2);
+}
+
+TEST(ViewerPageCommands, BadInputIsAPageErrorThatSaysWhat) {
+  auto error_of = [](const std::string& text, ViewerMode mode = ViewerMode::kLive) {
+    const auto state = two_link_state(0.0, 0.0);
+    try {
+      (void)arm::viewer::parse_page_command(text, mode, &state);
+    } catch (const PageError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(error_of("{not json").find("malformed JSON"), std::string::npos);
+  EXPECT_NE(error_of("[1,2]").find("JSON object"), std::string::npos);
+  EXPECT_NE(error_of(R"({"cmd":"fly"})").find("unknown command 'fly'"), std::string::npos);
+  EXPECT_NE(error_of(R"({"cmd":5})").find("\"cmd\""), std::string::npos);
+  EXPECT_NE(error_of(R"({"cmd":"select","law":"x","gains":{"kp":null}})").find("gain 'kp'"),
+            std::string::npos);  // the page's NaN arrives as null
+  EXPECT_NE(error_of(R"({"cmd":"select","law":"x","gains":{"kp":1e999}})"), "no error");
+  EXPECT_NE(error_of(R"({"cmd":"set_point","q":[0.1]})").find("2 joints"), std::string::npos);
+  EXPECT_NE(error_of(R"({"cmd":"goal","position":[1,2]})").find("x,y,z"), std::string::npos);
+  EXPECT_NE(error_of(R"({"cmd":"goal","position":[1,2,3],"obstacles":[{"shape":"sphere",
+                         "position":[0,0,0],"dims":[-1]}]})")
+                .find("must be > 0"),
+            std::string::npos);
+  EXPECT_NE(error_of(R"({"cmd":"step","n":0})").find("whole number"), std::string::npos);
+  EXPECT_NE(error_of(R"({"cmd":"seek","t":"soon"})", ViewerMode::kReplay).find("number"),
+            std::string::npos);
+  EXPECT_NE(error_of(R"({"cmd":"speed","value":1000})", ViewerMode::kReplay).find("0.01..100"),
+            std::string::npos);
+  EXPECT_NE(error_of(R"({"cmd":"select","law":"x"})", ViewerMode::kReplay).find("unknown command"),
+            std::string::npos);  // no bus in replay
+}
+
+TEST(ViewerPageInput, CountsBadInputAndAnswersWithTheErrorAndTheId) {
+  arm::viewer::PageInput input(ViewerMode::kLive);
+  const auto bad = input.read(R"({"cmd":"warp","id":42})", nullptr);
+  EXPECT_FALSE(bad.command.has_value());
+  EXPECT_EQ(bad.reply["ok"], false);
+  EXPECT_EQ(bad.reply["id"], 42);
+  EXPECT_NE(bad.reply["error"].get<std::string>().find("warp"), std::string::npos);
+  (void)input.read("\x01\x02 not json", nullptr);
+  (void)input.read(std::string(100000, '['), nullptr);  // too large: refused before parsing
+  EXPECT_EQ(input.bad_inputs(), 3);
+  EXPECT_TRUE(input.read(R"({"cmd":"pause"})", nullptr).command.has_value());
+  EXPECT_EQ(input.bad_inputs(), 3);
+}
+
+TEST(ViewerFeed, KeepsTheNewestStateWithFramesAndCountsMalformedMessages) {
+  arm::viewer::Feed feed(two_link());
+  for (int k = 0; k < 5; ++k) {
+    const auto bytes = encode(two_link_state(0.001 * k, 0.1 * k));
+    feed.ingest("ARM_STATE", bytes.data(), static_cast<int>(bytes.size()));
+  }
+  const std::uint8_t garbage[] = {1, 2, 3};
+  feed.ingest("ARM_STATE", garbage, 3);
+  feed.ingest("LYAPUNOV", garbage, -1);
+  feed.ingest("SOMETHING_ELSE", garbage, 3);  // not shown, not counted
+  EXPECT_EQ(feed.malformed(), 2);
+  const json batch = feed.drain();
+  ASSERT_EQ(batch["items"].size(), 1U);  // one state per frame, the newest
+  EXPECT_DOUBLE_EQ(batch["items"][0]["q"][0].get<double>(), 0.4);
+  EXPECT_EQ(batch["items"][0]["frames"].size(), 3U);
+  EXPECT_TRUE(feed.drain().is_null());
+}
+
+TEST(ViewerLogIndex, SeeksByIndexToTheStateLoggedAtATime) {
+  const std::string path =
+      (std::filesystem::temp_directory_path() / "viewer_log_index_test.lcm").string();
+  {
+    lcm::LogFile log(path, "w");
+    ASSERT_TRUE(log.good());
+    for (int k = 0; k < 100; ++k) {
+      const auto bytes = encode(two_link_state(0.01 * k, 0.001 * k));
+      lcm::LogEvent ev{};
+      ev.eventnum = k;
+      ev.timestamp = 1000 + k;
+      ev.channel = k == 50 ? "other/ARM_STATE" : "arm1/ARM_STATE";
+      ev.datalen = static_cast<std::int32_t>(bytes.size());
+      ev.data = const_cast<std::uint8_t*>(bytes.data());
+      ASSERT_EQ(log.writeEvent(&ev), 0);
+    }
+  }
+  const arm::viewer::LogIndex index(path, "");
+  EXPECT_EQ(index.prefix(), "arm1");  // the first arm in the log
+  EXPECT_EQ(index.entries().size(), 99U);
+  EXPECT_DOUBLE_EQ(index.start(), 0.0);
+  EXPECT_DOUBLE_EQ(index.end(), 0.99);
+  const std::size_t n = index.count_until(0.425);  // states at 0.00 .. 0.42
+  const auto last = index.last_of("ARM_STATE", n);
+  ASSERT_TRUE(last.has_value());
+  const auto bytes = index.payload(*last);
+  arm_msgs::arm_state_t s{};
+  ASSERT_EQ(s.decode(bytes.data(), 0, static_cast<int>(bytes.size())),
+            static_cast<int>(bytes.size()));
+  EXPECT_EQ(s.sim_utime, 420000);
+  EXPECT_DOUBLE_EQ(s.q[0], 0.042);
+  EXPECT_THROW(arm::viewer::LogIndex(path, "nobody"), arm::viewer::LogIndexError);
+  std::filesystem::remove(path);
+}
+
+}  // namespace

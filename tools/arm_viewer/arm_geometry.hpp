@@ -1,0 +1,48 @@
+// The arm as the page draws it: the kinematic description once (bodies, parents, joints,
+// collision shapes), then the body frames at each state through the model library's forward
+// kinematics, so the drawing has the plant's geometry and the page computes none.
+#pragma once
+
+#include <Eigen/Core>
+#include <nlohmann/json.hpp>
+#include <vector>
+
+#include "arm/controller/reference_trajectory.hpp"
+#include "arm/model/data.hpp"
+#include "arm/model/model.hpp"
+#include "arm_msgs/reference_trajectory_t.hpp"
+
+namespace arm::viewer {
+
+class ArmGeometry {
+ public:
+  explicit ArmGeometry(model::Model model);
+
+  [[nodiscard]] const model::Model& model() const { return model_; }
+  [[nodiscard]] int dof() const { return model_.dof(); }
+
+  /// {name, dof, bodies: [{name, parent, joint, lower, upper, shapes}], base_shapes,
+  ///  end_effector: {body, offset}}; shapes {kind, size, position, quaternion (w x y z)}.
+  [[nodiscard]] nlohmann::json description() const;
+
+  /// [[x, y, z, qw, qx, qy, qz] per body] in the base frame at q, then the end effector's
+  /// frame last; null when q does not have dof() finite entries.
+  nlohmann::json frames(const std::vector<double>& q);
+
+  /// [x, y, z] of the end effector at q (q must have dof() entries).
+  Eigen::Vector3d end_effector_position(const std::vector<double>& q);
+
+  /// {"type": "trajectory", id, version, duration, knots_q, ee_path: [[x,y,z], ...]}: the
+  /// planned path as the end effector will draw it (sampled along the interpolation).
+  nlohmann::json trajectory_json(const arm_msgs::reference_trajectory_t& m);
+
+ private:
+  model::Model model_;
+  model::Data data_;
+};
+
+/// The knots of a reference_trajectory_t in the controller's form (for sample_trajectory);
+/// empty when the message is inconsistent (sizes, non-increasing t).
+std::vector<controller::TrajectoryKnot> trajectory_knots(const arm_msgs::reference_trajectory_t& m);
+
+}  // namespace arm::viewer

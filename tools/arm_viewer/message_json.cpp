@@ -1,0 +1,246 @@
+#include "message_json.hpp"
+
+#include <utility>
+
+namespace arm::viewer {
+
+using nlohmann::json;
+
+namespace {
+
+constexpr double kMicro = 1e-6;
+
+const char* lifecycle_name(int s) {
+  using C = arm_msgs::controller_status_t;
+  switch (s) {
+    case C::STATE_INACTIVE:
+      return "INACTIVE";
+    case C::STATE_ACTIVE:
+      return "ACTIVE";
+    case C::STATE_SWAPPING:
+      return "SWAPPING";
+    case C::STATE_FAULT:
+      return "FAULT";
+    case C::STATE_STALE:
+      return "STALE";
+    default:
+      return "UNKNOWN";
+  }
+}
+
+const char* result_name(int r) {
+  using C = arm_msgs::controller_status_t;
+  switch (r) {
+    case C::RESULT_NONE:
+      return "none";
+    case C::RESULT_ACCEPTED:
+      return "accepted";
+    case C::RESULT_VALIDATED:
+      return "validated";
+    case C::RESULT_REFUSED:
+      return "refused";
+    case C::RESULT_SCHEDULED:
+      return "scheduled";
+    default:
+      return "unknown";
+  }
+}
+
+const char* certificate_name(int s) {
+  using L = arm_msgs::lyapunov_report_t;
+  switch (s) {
+    case L::CERT_CERTIFIED:
+      return "certified";
+    case L::CERT_NO_CERTIFICATE:
+      return "no certificate";
+    case L::CERT_VIOLATED:
+      return "VIOLATED";
+    default:
+      return "unknown";
+  }
+}
+
+const char* plan_result_name(int r) {
+  using P = arm_msgs::plan_status_t;
+  switch (r) {
+    case P::RESULT_SUCCESS:
+      return "success";
+    case P::RESULT_START_IN_COLLISION:
+      return "start in collision";
+    case P::RESULT_GOAL_IN_COLLISION:
+      return "goal in collision";
+    case P::RESULT_GOAL_UNREACHABLE:
+      return "goal unreachable";
+    case P::RESULT_TIMEOUT:
+      return "timeout";
+    case P::RESULT_INVALID_REQUEST:
+      return "invalid request";
+    case P::RESULT_IN_PROGRESS:
+      return "in progress";
+    default:
+      return "unknown";
+  }
+}
+
+template <typename Msg>
+json task_common(const Msg& m, const char* source) {
+  json obstacles = json::array();
+  for (const auto& o : m.obstacles) obstacles.push_back(obstacle_json(o));
+  const bool has_position = m.goal_kind == Msg::GOAL_TASK_POSITION ||
+                            m.goal_kind == Msg::GOAL_TASK_POSE ||
+                            m.goal_kind == Msg::GOAL_JOINT_AND_TASK_POSITION;
+  return {{"type", "task"},
+          {"source", source},
+          {"goal_kind", m.goal_kind},
+          {"goal_position", has_position
+                                ? json(std::vector<double>(m.goal_position, m.goal_position + 3))
+                                : json(nullptr)},
+          {"q_goal", m.q_goal},
+          {"obstacles", std::move(obstacles)}};
+}
+
+}  // namespace
+
+std::string to_text(const json& j) {
+  return j.dump(-1, ' ', false, json::error_handler_t::replace);
+}
+
+json arm_flag_names(int flags) {
+  using S = arm_msgs::arm_state_t;
+  static const std::pair<int, const char*> names[] = {
+      {S::ARM_FLAG_WATCHDOG_FALLBACK, "WATCHDOG_FALLBACK"},
+      {S::ARM_FLAG_INVALID_COMMAND, "INVALID_COMMAND"},
+      {S::ARM_FLAG_PAUSED, "PAUSED"},
+      {S::ARM_FLAG_LOCKSTEP, "LOCKSTEP"},
+      {S::ARM_FLAG_NO_COMMAND, "NO_COMMAND"},
+      {S::ARM_FLAG_RESET, "RESET"},
+      {S::ARM_FLAG_DISARMED, "DISARMED"}};
+  json out = json::array();
+  for (const auto& [bit, name] : names) {
+    if ((flags & bit) != 0) out.push_back(name);
+  }
+  return out;
+}
+
+json state_json(const arm_msgs::arm_state_t& s) {
+  using S = arm_msgs::arm_state_t;
+  return {{"type", "state"},
+          {"t", static_cast<double>(s.sim_utime) * kMicro},
+          {"utime", s.utime},
+          {"sender_id", s.sender_id},
+          {"seq", s.seq},
+          {"step", s.step_count},
+          {"joint_names", s.joint_names},
+          {"q", s.q},
+          {"qd", s.qd},
+          {"tau_applied", s.tau_applied},
+          {"tau_measured", s.tau_measured},
+          {"joint_flags", s.joint_flags},
+          {"arm_flags", s.arm_flags},
+          {"flags", arm_flag_names(s.arm_flags)},
+          {"watchdog", (s.arm_flags & S::ARM_FLAG_WATCHDOG_FALLBACK) != 0},
+          {"paused", (s.arm_flags & S::ARM_FLAG_PAUSED) != 0},
+          {"lockstep", (s.arm_flags & S::ARM_FLAG_LOCKSTEP) != 0},
+          {"watchdog_trips", s.num_watchdog_trips},
+          {"commands_applied", s.num_commands_applied},
+          {"commands_refused", s.num_commands_refused}};
+}
+
+json status_json(const arm_msgs::controller_status_t& c) {
+  json params = json::object();
+  const auto n = std::min({static_cast<std::size_t>(std::max(c.num_params, 0)),
+                           c.param_names.size(), c.param_values.size()});
+  for (std::size_t i = 0; i < n; ++i) params[c.param_names[i]] = c.param_values[i];
+  return {{"type", "status"},
+          {"utime", c.utime},
+          {"sender_id", c.sender_id},
+          {"lifecycle", lifecycle_name(c.lifecycle_state)},
+          {"law", c.active_law},
+          {"note", c.note},
+          {"params", std::move(params)},
+          {"swaps", c.num_swaps},
+          {"refused", c.num_refused},
+          {"last_refusal_reason", c.last_refusal_reason},
+          {"last_request_id", c.last_request_id},
+          {"last_request_sender_id", c.last_request_sender_id},
+          {"last_request_result", result_name(c.last_request_result)},
+          {"scheduled", c.num_scheduled},
+          {"trajectory_id", c.active_trajectory_id},
+          {"trajectory_start_utime", c.active_trajectory_start_utime},
+          {"objective_id", c.active_objective_id},
+          {"cycles", c.num_cycles},
+          {"commands_sent", c.num_commands_sent},
+          {"states_missed", c.num_states_missed},
+          {"inputs_refused", c.num_inputs_refused},
+          {"v", c.v},
+          {"vdot", c.vdot}};
+}
+
+json lyapunov_json(const arm_msgs::lyapunov_report_t& l) {
+  return {{"type", "lyapunov"},
+          {"utime", l.utime},
+          {"law", l.law_name},
+          {"seed_reference", l.seed_reference},
+          {"state_seq", l.state_seq},
+          {"v_unit", l.v_unit},
+          {"v", l.v},
+          {"vdot_measured", l.vdot_measured},
+          {"vdot_predicted", l.vdot_predicted},
+          {"vdot_tolerance", l.vdot_tolerance},
+          {"error_norm", l.error_norm},
+          {"error_bound", l.error_bound},
+          {"decay_rate", l.decay_rate},
+          {"ultimate_bound", l.ultimate_bound},
+          {"certificate", certificate_name(l.status)},
+          {"reason", l.reason}};
+}
+
+json refusal_json(const arm_msgs::refusal_t& r) {
+  return {{"type", "refusal"},     {"node", r.node_name},
+          {"channel", r.channel},  {"type_name", r.type_name},
+          {"field", r.field},      {"reason_code", r.reason_code},
+          {"reason", r.reason},    {"offending_sender_id", r.offending_sender_id},
+          {"count", r.num_refused}};
+}
+
+json plan_status_json(const arm_msgs::plan_status_t& p) {
+  return {{"type", "plan_status"},
+          {"request_id", p.request_id},
+          {"request_sender_id", p.request_sender_id},
+          {"result", plan_result_name(p.result)},
+          {"method", p.method},
+          {"reason", p.reason},
+          {"time_spent", p.time_spent},
+          {"executed", p.executed},
+          {"trajectory_id", p.trajectory_id},
+          {"objective_id", p.objective_id}};
+}
+
+json obstacle_json(const arm_msgs::obstacle_t& o) {
+  using O = arm_msgs::obstacle_t;
+  const char* shape = o.shape == O::SHAPE_SPHERE     ? "sphere"
+                      : o.shape == O::SHAPE_BOX      ? "box"
+                      : o.shape == O::SHAPE_CYLINDER ? "cylinder"
+                                                     : "unknown";
+  return {{"id", o.id},
+          {"name", o.name},
+          {"shape", shape},
+          {"position", std::vector<double>(o.position, o.position + 3)},
+          {"quaternion", std::vector<double>(o.quaternion, o.quaternion + 4)},
+          {"dims", std::vector<double>(o.dims, o.dims + 3)}};
+}
+
+json task_json(const arm_msgs::planner_request_t& r) {
+  json j = task_common(r, "planner_request");
+  j["method"] = r.method;
+  j["request_id"] = r.request_id;
+  return j;
+}
+
+json task_json(const arm_msgs::task_objective_t& o) {
+  json j = task_common(o, "objective");
+  j["objective_id"] = o.objective_id;
+  return j;
+}
+
+}  // namespace arm::viewer

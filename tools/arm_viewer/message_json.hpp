@@ -1,0 +1,42 @@
+// Bus messages as the JSON the viewer page reads: one object per message, "type" names it.
+// Field names are the .lcm fields'; units are theirs (times also as seconds, "t"). Non-finite
+// numbers become null (nlohmann's rule), which the page draws as gaps.
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "arm_msgs/arm_state_t.hpp"
+#include "arm_msgs/controller_status_t.hpp"
+#include "arm_msgs/lyapunov_report_t.hpp"
+#include "arm_msgs/obstacle_t.hpp"
+#include "arm_msgs/plan_status_t.hpp"
+#include "arm_msgs/planner_request_t.hpp"
+#include "arm_msgs/refusal_t.hpp"
+#include "arm_msgs/task_objective_t.hpp"
+
+namespace arm::viewer {
+
+/// The JSON text for the page; invalid UTF-8 from the bus (a name, a reason) is replaced, not
+/// thrown on.
+std::string to_text(const nlohmann::json& j);
+
+/// The names of the set ARM_FLAG_* bits, e.g. ["PAUSED", "LOCKSTEP"].
+nlohmann::json arm_flag_names(int flags);
+
+/// {"type": "state", "t" [s sim], q, qd, tau_applied, tau_measured, flags, watchdog, counters}.
+nlohmann::json state_json(const arm_msgs::arm_state_t& s);
+/// {"type": "status", law, lifecycle (name), params {name: value}, swaps, refused, ...}.
+nlohmann::json status_json(const arm_msgs::controller_status_t& c);
+/// {"type": "lyapunov", v, vdot_measured, vdot_predicted, error_norm, error_bound, ...}.
+nlohmann::json lyapunov_json(const arm_msgs::lyapunov_report_t& l);
+nlohmann::json refusal_json(const arm_msgs::refusal_t& r);
+nlohmann::json plan_status_json(const arm_msgs::plan_status_t& p);
+/// {id, name, shape: "sphere"|"box"|"cylinder", position, quaternion, dims}.
+nlohmann::json obstacle_json(const arm_msgs::obstacle_t& o);
+/// {"type": "task", source, goal_kind, goal_position (or null), q_goal, obstacles}: what a
+/// planner request or a task objective asks for (the goal and obstacles the page draws).
+nlohmann::json task_json(const arm_msgs::planner_request_t& r);
+nlohmann::json task_json(const arm_msgs::task_objective_t& o);
+
+}  // namespace arm::viewer
