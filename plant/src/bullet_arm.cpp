@@ -4,6 +4,7 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 namespace arm::plant::detail {
 
@@ -58,7 +59,9 @@ BulletArm::BulletArm(const model::Model& model, const Eigen::Vector3d& gravity)
     const btVector3 pivot_in_parent = bt(parent_link_T_joint.translation());
     const Eigen::Isometry3d parent_link_T_link = parent_link_T_joint * f.body_T_link;
     const Eigen::Matrix3d rp = f.body_T_link.linear();
-    const btVector3 axis = bt(rp.transpose() * b.joint.axis);
+    // Normalised after the rotation: Bullet's InverseDynamics tree (bullet_mass_matrix) wants
+    // |axis| = 1 to a few ulp (else it warns and normalises its own copy only).
+    const btVector3 axis = bt((rp.transpose() * b.joint.axis).normalized());
     const btVector3 pivot_to_com = bt(rp.transpose() * b.inertial.com);
     const btQuaternion parent_to_this = bt_quat(parent_link_T_link.linear().transpose());
     // Link i is body i; its parent link is its parent body (-1: the fixed base).
@@ -78,12 +81,9 @@ BulletArm::BulletArm(const model::Model& model, const Eigen::Vector3d& gravity)
   mb_->setMaxCoordinateVelocity(1e9);
   mb_->setUseGyroTerm(true);
   mb_->setHasSelfCollision(false);
-  unit_force_.assign(6 + n_, 0.0);
-  response_.assign(6 + n_, 0.0);
   // One pass sizes Bullet's scratch arrays (and its cached articulated inertias).
   advance_velocities(Eigen::VectorXd::Zero(n_), 0.0);
-  Eigen::MatrixXd a(n_, n_);
-  inverse_mass(a);
+  mass_ = std::make_unique<BulletMassMatrix>(*mb_);
 }
 
 BulletArm::~BulletArm() = default;
@@ -105,16 +105,6 @@ void BulletArm::advance_velocities(const Eigen::VectorXd& tau, double h) {
   mb_->computeAccelerationsArticulatedBodyAlgorithmMultiDof(h, scratch_r_, scratch_v_, scratch_m_,
                                                             false, false, false);
   mb_->clearForcesAndTorques();
-}
-
-void BulletArm::inverse_mass(Eigen::MatrixXd& out) {
-  for (int j = 0; j < n_; ++j) {
-    unit_force_[6 + j] = 1.0;
-    mb_->calcAccelerationDeltasMultiDof(unit_force_.data(), response_.data(), scratch_r_,
-                                        scratch_v_);
-    unit_force_[6 + j] = 0.0;
-    for (int i = 0; i < n_; ++i) out(i, j) = response_[6 + i];
-  }
 }
 
 void BulletArm::advance_positions(double h) { mb_->stepPositionsMultiDof(h); }

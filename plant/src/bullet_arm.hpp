@@ -5,24 +5,27 @@
 // semi-implicit Euler step:
 //   advance_velocities(tau, h)   v_free = v + h M(q)^-1 (tau + gravity - velocity products)
 //                                (Featherstone's articulated-body algorithm in Bullet)
-//   inverse_mass(A)              A = M(q)^-1 from the same articulated-body factorisation
-//   set velocities               v+ = v_free + A (joint impulses) (the plant's solve)
+//   mass_matrix(M)               M(q), Bullet's composite-rigid-body algorithm
+//                                (BulletInverseDynamics, see bullet_mass_matrix.hpp)
+//   set velocities               v+ = v_free + M^-1 (joint impulses) (the plant's solve)
 //   advance_positions(h)         q+ = q + h v+
-// This is exactly what btMultiBodyDynamicsWorld::stepSimulation does with one multibody and
-// no contacts (btMultiBodyDynamicsWorld.cpp of Bullet 3.24: solveExternalForces adds m g to
-// every link and calls computeAccelerationsArticulatedBodyAlgorithmMultiDof, the constraint
-// solver adds impulses through calcAccelerationDeltasMultiDof responses, and
-// integrateMultiBodyTransforms calls stepPositionsMultiDof), minus the world's broadphase,
-// island and solver bookkeeping.
+// This is what btMultiBodyDynamicsWorld::stepSimulation does with one multibody and no
+// contacts (btMultiBodyDynamicsWorld.cpp of Bullet 3.24: solveExternalForces adds m g to every
+// link and calls computeAccelerationsArticulatedBodyAlgorithmMultiDof, the constraint solver
+// adds impulses through the links' response, and integrateMultiBodyTransforms calls
+// stepPositionsMultiDof), minus the world's broadphase, island and solver bookkeeping. Bullet's
+// solver gets the response one unit impulse at a time (calcAccelerationDeltasMultiDof, an
+// articulated-body pass each, n passes for M^-1); the plant factors M once per step instead,
+// which is the same matrix (tests/plant/bullet_mass_matrix_test.cpp) at a fraction of the cost.
 #pragma once
 
 #include <BulletDynamics/Featherstone/btMultiBody.h>
 
 #include <Eigen/Core>
 #include <memory>
-#include <vector>
 
 #include "arm/model/model.hpp"
+#include "bullet_mass_matrix.hpp"
 
 namespace arm::plant::detail {
 
@@ -40,12 +43,13 @@ class BulletArm {
   void set_velocity(int j, double qd) { mb_->setJointVel(j, qd); }
 
   /// The velocity half of a semi-implicit Euler step: q' += h M^-1 (tau + gravity - B(q,q')q').
-  /// Caches the articulated-body inertias at q for inverse_mass().
   void advance_velocities(const Eigen::VectorXd& tau, double h);
 
-  /// M(q)^-1 at the q of the last advance_velocities (column j: the joint accelerations a unit
-  /// torque at joint j causes), n calls of Bullet's own constraint-response routine.
-  void inverse_mass(Eigen::MatrixXd& out);
+  /// M(q) at the current joint positions into `out` (n x n), from Bullet's InverseDynamics.
+  void mass_matrix(Eigen::MatrixXd& out) { mass_->compute(*mb_, out); }
+
+  /// The multibody itself (for tests that compare against Bullet's own routines).
+  [[nodiscard]] const btMultiBody& multibody() const { return *mb_; }
 
   /// The position half: q += h q' (exact for revolute and prismatic joints).
   void advance_positions(double h);
@@ -62,7 +66,7 @@ class BulletArm {
   btAlignedObjectArray<btScalar> scratch_r_;
   btAlignedObjectArray<btVector3> scratch_v_;
   btAlignedObjectArray<btMatrix3x3> scratch_m_;
-  std::vector<btScalar> unit_force_, response_;
+  std::unique_ptr<BulletMassMatrix> mass_;
 };
 
 }  // namespace arm::plant::detail

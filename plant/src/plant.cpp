@@ -21,9 +21,15 @@
 //     G. Wanner, "Solving ODEs II", 2nd ed., Springer 1996, IV.3: the trapezoidal rule is
 //     A-stable): the step's transmission impulse p = h (K_t (d + d+) / 2 + B_t (d' + d'+) / 2)
 //     with d = theta - q and d+ = d + h (d' + d'+) / 2, solved together with the links'
-//     response M(q)^-1 (from Bullet) and the rotors' 1 / J_r:
-//       (E + R + A) p = C^-1 K_t d + d' + d'_free,  C = h K_t / 4 + B_t / 2,  E = C^-1 / h,
+//     response M(q)^-1 and the rotors' 1 / J_r:
+//       (E + R + A) p = b = C^-1 K_t d + d' + d'_free,  C = h K_t / 4 + B_t / 2,  E = C^-1 / h,
 //     A = M^-1, R = diag(1 / J_r), d'_free the relative speed the step would reach without p.
+//     A is never formed. With D = E + R (diagonal) and K = M + D^-1,
+//       K^-1 D^-1 (D + A) = K^-1 (I + D^-1 A) = K^-1 (M + D^-1) M^-1 = A,
+//     so A (D + A)^-1 = K^-1 D^-1 and the links' velocity change is A p = K^-1 D^-1 b. M(q) is
+//     Bullet's (its composite-rigid-body algorithm, BulletInverseDynamics: bullet_mass_matrix.hpp)
+//     and K is factored once per step (Cholesky). D^-1 = (E + 1 / J_r)^-1 is the rotor as the
+//     links feel it through the transmission: N^2 J_m for a rigid gear.
 //   Rigid transmission: the same row with zero compliance (E = 0, d = 0): the impulse that
 //     keeps w = q' (a bilateral velocity constraint), i.e. the rotor is the armature N^2 J_m of
 //     eq. 17.
@@ -38,8 +44,9 @@
 //     the mirror at q_max), impulse >= 0: the step ends on the limit, not past it (a speculative
 //     stop, the contact form of Stewart and Trinkle); a joint found past a limit (set there) is
 //     pulled back by 0.2 of the overlap per step, Bullet's default joint-limit ERP.
-//   Friction and stop rows see the links through W = A - A (E + R + A)^-1 A (the links'
-//     response with the transmissions eliminated; (M + N^2 J_m)^-1 for rigid gears): a box LCP
+//   Friction and stop rows see the links through W = A - A (E + R + A)^-1 A = A - K^-1 D^-1 A =
+//     K^-1 (K - D^-1) A = K^-1 (the links' response with the transmissions eliminated;
+//     (M + N^2 J_m)^-1 for rigid gears, M^-1 without motors), from the same factor: a box LCP
 //     (M. Anitescu, F. Potra, "Formulating dynamic multi-rigid-body contact problems with
 //     friction as solvable linear complementarity problems", Nonlinear Dynamics 14, 1997) on at
 //     most 2 n joint-space rows, solved by projected Gauss-Seidel warm-started from the previous
@@ -88,6 +95,7 @@ struct Joint {
   double decay = 0.0;            // exp(-R_a h / L_a): the current's decay over a step (inductance)
   double compliance = 0.0;       // E of the transmission row (0: rigid)
   double deflection_gain = 0.0;  // C^-1 K_t of the transmission row [1 / s]
+  double coupled_inertia = 0.0;  // [kg m^2] (E + 1 / J_r)^-1: the rotor as the links feel it
   double lower = -kInf, upper = kInf;  // hard stops [rad] (infinite: none)
 };
 
@@ -148,6 +156,28 @@ void cholesky_solve(const Eigen::MatrixXd& l, Eigen::Index n, Eigen::VectorXd& x
   }
 }
 
+// inverse := (L L^T)^-1 = L^-T L^-1 (all of the leading n x n block), with y := L^-1 on the way;
+// both triangular, so only their nonzero parts are formed.
+void cholesky_inverse(const Eigen::MatrixXd& l, Eigen::Index n, Eigen::MatrixXd& y,
+                      Eigen::MatrixXd& inverse) {
+  for (Eigen::Index c = 0; c < n; ++c) {
+    y(c, c) = 1.0 / l(c, c);
+    for (Eigen::Index i = c + 1; i < n; ++i) {
+      double v = 0.0;
+      for (Eigen::Index k = c; k < i; ++k) v -= l(i, k) * y(k, c);
+      y(i, c) = v / l(i, i);
+    }
+  }
+  for (Eigen::Index c = 0; c < n; ++c) {
+    for (Eigen::Index r = c; r < n; ++r) {
+      double v = 0.0;
+      for (Eigen::Index k = r; k < n; ++k) v += y(k, r) * y(k, c);
+      inverse(r, c) = v;
+      inverse(c, r) = v;
+    }
+  }
+}
+
 }  // namespace
 
 struct Plant::Impl {
@@ -169,7 +199,9 @@ struct Plant::Impl {
   Eigen::VectorXd tau_link, q_start, v_start, v_free, w_free, rhs, p, v_row, u, impulse;
   Eigen::VectorXd tau_applied, voltage, transmitted;
   Eigen::VectorXi flags, stop_active;
-  Eigen::MatrixXd a_inv, s_chol, y_mat, w_mat, g_chol;
+  // k_chol: the Cholesky factor of K = M(q) + diag(coupled_inertia) (M(q) without motors);
+  // w_mat = K^-1, the links' response seen by the friction and stop rows.
+  Eigen::MatrixXd k_chol, y_mat, w_mat, g_chol;
   Eigen::VectorXd g_rhs;
   std::vector<int> free_rows;
   Eigen::VectorXi joint_taken;
@@ -242,6 +274,9 @@ struct Plant::Impl {
       j.deflection_gain = j.t.stiffness / c;
     }
     for (Joint& j : joints) {
+      if (j.motor) j.coupled_inertia = 1.0 / (j.compliance + 1.0 / j.rotor);
+    }
+    for (Joint& j : joints) {
       if (j.inductance) j.decay = std::exp(-j.m.armature_resistance * h / j.m.armature_inductance);
     }
     const int dof = n();
@@ -253,7 +288,7 @@ struct Plant::Impl {
     }
     flags = Eigen::VectorXi::Zero(dof);
     stop_active = Eigen::VectorXi::Zero(dof);
-    for (Eigen::MatrixXd* a : {&a_inv, &s_chol, &y_mat, &w_mat, &g_chol}) {
+    for (Eigen::MatrixXd* a : {&k_chol, &y_mat, &w_mat, &g_chol}) {
       *a = Eigen::MatrixXd::Zero(dof, dof);
     }
     g_rhs = Eigen::VectorXd::Zero(dof);
@@ -372,24 +407,24 @@ struct Plant::Impl {
     arm->advance_velocities(tau_link, h);
     for (int i = 0; i < dof; ++i) v_free[i] = arm->qd(i);
 
-    bool have_inverse = false;
+    // The transmission rows with the links eliminated (see the file comment): the links'
+    // velocity change is K^-1 (E + R)^-1 b, K = M + (E + R)^-1, K factored once.
+    bool factored = false;
     if (options.motors) {
-      arm->inverse_mass(a_inv);
-      have_inverse = true;
-      s_chol = a_inv;
+      arm->mass_matrix(k_chol);
       for (int i = 0; i < dof; ++i) {
         const Joint& j = joints[i];
-        s_chol(i, i) += 1.0 / j.rotor + j.compliance;
+        k_chol(i, i) += j.coupled_inertia;
         rhs[i] = w_free[i] - v_free[i];
         if (j.flexible) {
           rhs[i] += j.deflection_gain * (rotor_q[i] - q_start[i]) + (rotor_qd[i] - v_start[i]);
         }
+        v_row[i] = j.coupled_inertia * rhs[i];
       }
-      cholesky(s_chol, dof);
-      p = rhs;
-      cholesky_solve(s_chol, dof, p);
-      v_row = v_free;
-      v_row.noalias() += a_inv * p;
+      cholesky(k_chol, dof);
+      factored = true;
+      cholesky_solve(k_chol, dof, v_row);
+      v_row += v_free;
     } else {
       v_row = v_free;
     }
@@ -413,25 +448,14 @@ struct Plant::Impl {
     for (int pass = 0; pass <= dof; ++pass) {
       if (!add_stop_rows(h) && pass > 0) break;
       if (rows.empty()) break;
-      if (!have_inverse) {
-        arm->inverse_mass(a_inv);
-        have_inverse = true;
+      if (!factored) {
+        arm->mass_matrix(k_chol);  // no motors: K = M
+        cholesky(k_chol, dof);
+        factored = true;
       }
       if (!w_ready) {
         w_ready = true;
-        if (options.motors) {
-          // W = A - A S^-1 A = A - Y^T Y with Y = L^-1 A, S = L L^T.
-          y_mat = a_inv;
-          for (int c = 0; c < dof; ++c) forward_substitute(s_chol, dof, y_mat.col(c));
-          for (int c = 0; c < dof; ++c) {
-            for (int r = c; r < dof; ++r) {
-              w_mat(r, c) = a_inv(r, c) - y_mat.col(r).dot(y_mat.col(c));
-              w_mat(c, r) = w_mat(r, c);
-            }
-          }
-        } else {
-          w_mat = a_inv;
-        }
+        cholesky_inverse(k_chol, dof, y_mat, w_mat);  // W = K^-1
       }
       solve_rows();
     }
@@ -448,7 +472,7 @@ struct Plant::Impl {
       const double q_new = arm->q(i);
       // The transmission impulse from its own row, (E + R + A) p + A f = b, with A (p + f) =
       // u - v_free the links' velocity change: per joint, (E + R) p = b - (u - v_free).
-      p[i] = (rhs[i] - (u[i] - v_free[i])) / (j.compliance + 1.0 / j.rotor);
+      p[i] = j.coupled_inertia * (rhs[i] - (u[i] - v_free[i]));
       transmitted[i] = p[i] / h;
       if (j.flexible) {
         const double w_new = w_free[i] - p[i] / j.rotor;
