@@ -34,3 +34,9 @@ find_package(OpenSSL REQUIRED COMPONENTS Crypto)
 add_library(arm_message_auth src/message_auth.cpp)
 target_include_directories(arm_message_auth PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(arm_message_auth PUBLIC OpenSSL::Crypto)
+
+# The newest seq per sender (bounded, least recently used forgotten): the replay rules of the
+# plant's command gate and the controller's selections. Pure, no LCM; a library of its own so
+# that the pure gate links only this, and the controller nothing of the plant.
+add_library(arm_sender_seq_memory src/sender_seq_memory.cpp)
+target_include_directories(arm_sender_seq_memory PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -13,7 +13,7 @@ add_library(arm_controller_node ${_cnode}/controller_node.cpp ${_cnode}/controll
             ${_cnode}/parameter_estimate_wire.cpp
             ${_cnode}/objective_input.cpp)
 target_include_directories(arm_controller_node PUBLIC ${_cnode})
-target_link_libraries(arm_controller_node PUBLIC arm_controller_switch arm_model arm_messages arm_message_auth arm_node_support
+target_link_libraries(arm_controller_node PUBLIC arm_controller_switch arm_model arm_messages arm_message_auth arm_node_support arm_sender_seq_memory
                       PRIVATE arm_planner_io fmt::fmt)
 
 add_executable(arm-controller ${_cnode}/arm_controller_main.cpp)

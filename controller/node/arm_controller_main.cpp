@@ -64,6 +64,11 @@ static int run_controller(int argc, char** argv) {
                  "[cycles] publish <prefix>/LYAPUNOV on every N-th cycle only (V' is then "
                  "differenced over N cycles); fewer datagrams per cycle on a loaded bus")
       ->check(CLI::PositiveNumber);
+  app.add_option("--lyapunov-floor", opt.lyapunov_monitor.absolute_floor,
+                 "[V's unit: J, or rad^2/s^2 for laws normalised by M] V below this is not "
+                 "checked for CERT_VIOLATED (rounding noise of an arm at rest at its set point)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   app.add_option("--envelope-domain", opt.envelope_domain,
                  "[rad, rad/s stacked] radius of the domain the laws' error envelopes are proven "
                  "on (Theorem 4's eq. 26)")
@@ -163,6 +168,7 @@ static int run_controller(int argc, char** argv) {
     if (!given("--status-period")) opt.status_period = from_file.status_period;
     if (!given("--dt")) opt.dt = from_file.dt;
     if (!given("--set-point")) opt.set_point = from_file.set_point;
+    if (!given("--lyapunov-floor")) opt.lyapunov_monitor = from_file.lyapunov_monitor;
     if (!given("--clock") && loaded->clock) {
       clock =
           from_file.clock == arm::controller::ControllerClock::kLockstep ? "lockstep" : "realtime";

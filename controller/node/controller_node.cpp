@@ -43,7 +43,6 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr int kRefusalsLogged = 5;
 constexpr int kMaxScheduled = 64;       // scheduled bus requests held at once (a bound on memory)
 constexpr double kMaxWaitSlice = 0.02;  // [s] longest blocking wait in run()
-constexpr std::size_t kMaxSelectSenders = 64;  // selection senders whose newest seq is kept
 constexpr int kSaturationFlags = int{arm_state_t::JOINT_FLAG_VOLTAGE_SATURATED} |
                                  int{arm_state_t::JOINT_FLAG_CURRENT_SATURATED} |
                                  int{arm_state_t::JOINT_FLAG_TORQUE_SATURATED};
@@ -79,6 +78,7 @@ ControllerNode::ControllerNode(lcm::LCM& lcm, const model::RobotDescription& rob
       options_(options),
       robot_(robot),
       wire_(std::make_unique<Wire>()),
+      monitor_(options.lyapunov_monitor),
       objectives_(std::make_unique<ObjectiveInput>(robot_.model)),
       stall_(options.stall) {
   const int n = robot_.model.dof();
@@ -108,6 +108,11 @@ ControllerNode::ControllerNode(lcm::LCM& lcm, const model::RobotDescription& rob
         fmt::format("--max-torque-jump must be > 0 N m, got {}", options_.max_torque_jump));
   }
   if (auto bad = stall_options_problem(options_.stall)) throw std::invalid_argument(*bad);
+  if (!(options_.lyapunov_monitor.absolute_floor >= 0.0) ||
+      !std::isfinite(options_.lyapunov_monitor.absolute_floor)) {
+    throw std::invalid_argument(fmt::format("--lyapunov-floor must be >= 0 (V's unit), got {}",
+                                            options_.lyapunov_monitor.absolute_floor));
+  }
   if (!(options_.stall_resend_period >= 0.0) || !std::isfinite(options_.stall_resend_period)) {
     throw std::invalid_argument(
         fmt::format("--stall-resend-period must be >= 0 s, got {}", options_.stall_resend_period));
@@ -535,23 +540,15 @@ void ControllerNode::on_select(const lcm::ReceiveBuffer* rbuf, const std::string
            "sender_id and request_id must be > 0");
     return;
   }
-  if (const auto last = select_seq_by_sender_.find(m->sender_id);
-      last != select_seq_by_sender_.end() && m->seq <= last->second) {
+  if (!select_seqs_.is_newer(m->sender_id, m->seq)) {
     ++counters_.selects_replayed;
     refuse(channel, type, m->sender_id, m->seq, refusal_t::REASON_STALE, "seq",
            fmt::format("seq {} is not above {}, the newest from this sender (a duplicate or a "
                        "replay; each selection needs a new seq)",
-                       m->seq, last->second));
+                       m->seq, select_seqs_.find(m->sender_id)->seq));
     return;
   }
-  if (select_seq_by_sender_.find(m->sender_id) == select_seq_by_sender_.end()) {
-    if (select_senders_.size() >= kMaxSelectSenders) {
-      select_seq_by_sender_.erase(select_senders_.front());
-      select_senders_.erase(select_senders_.begin());
-    }
-    select_senders_.push_back(m->sender_id);
-  }
-  select_seq_by_sender_[m->sender_id] = m->seq;
+  select_seqs_.record(m->sender_id, m->seq);
   if (m->action < controller_select_t::ACTION_SELECT ||
       m->action > controller_select_t::ACTION_UPDATE_PARAMS) {
     refuse(channel, type, m->sender_id, m->seq, refusal_t::REASON_UNKNOWN_CODE, "action",

@@ -9,7 +9,6 @@
 #include <Eigen/Core>
 #include <atomic>
 #include <cstdint>
-#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -20,6 +19,7 @@
 #include "arm/controller/lyapunov_monitor.hpp"
 #include "arm/controller/stall_detector.hpp"
 #include "arm/messages/message_auth.hpp"
+#include "arm/messages/sender_seq_memory.hpp"
 #include "arm/model/loaders.hpp"
 #include "arm/planner/objective.hpp"
 #include "parameter_estimate_wire.hpp"
@@ -68,6 +68,9 @@ struct ControllerNodeOptions {
   std::vector<double> set_point;   ///< [rad] reference when none was received; empty = first q
   std::vector<ScheduledEvent> schedule;  ///< timed events (any order; applied in time order)
   StallOptions stall;  ///< when a task-encoding law's rest is a stall (sec. 4.2.2)
+  /// the certificate check's tolerances and floors (--lyapunov-floor, the scenario's
+  /// controller.lyapunov_floor)
+  LyapunovMonitorOptions lyapunov_monitor;
   /// [s] state time between re-sends of a stall event (same seq) while the arm stays at the
   /// stall, so that a receiver that lost the datagram still gets it; 0 = send once
   double stall_resend_period = 1.0;
@@ -186,10 +189,11 @@ class ControllerNode {
   void apply_due(std::int64_t utime);
   [[nodiscard]] int bus_scheduled() const;
   std::vector<Timed> timed_;
-  /// The newest selection seq accepted from each sender (at most kMaxSelectSenders, the oldest
-  /// forgotten first), so that a duplicated or replayed selection is refused, never re-applied.
-  std::map<std::int64_t, std::int64_t> select_seq_by_sender_;
-  std::vector<std::int64_t> select_senders_;  // in order of first appearance
+  /// The newest selection seq from each sender (the last 64 senders; the least recently
+  /// heard forgotten first), so that a duplicated or replayed selection is refused, never
+  /// re-applied.
+  static constexpr std::size_t kMaxSelectSenders = 64;
+  messages::SenderSeqMemory select_seqs_{kMaxSelectSenders};
 
   std::int64_t session_ = 0;
   std::int64_t plant_session_ = 0;  // sender of the newest state

@@ -28,8 +28,9 @@ LyapunovVerdict LyapunovMonitor::update(const LyapunovSample& s) {
   }
   const double dt = s.time - prev->time;
   out.vdot_measured = (s.v - prev->v) / dt;
-  if (!s.certified || !prev->certified ||
-      std::max(std::abs(s.v), std::abs(prev->v)) < options_.floor_ratio * peak_) {
+  const double v_larger = std::max(std::abs(s.v), std::abs(prev->v));
+  if (!s.certified || !prev->certified || v_larger < options_.floor_ratio * peak_ ||
+      v_larger < options_.absolute_floor) {
     run_ = 0;
     return out;
   }
@@ -38,8 +39,7 @@ LyapunovVerdict LyapunovMonitor::update(const LyapunovSample& s) {
   const double mean = predicted ? 0.5 * (*s.vdot + *prev->vdot) : 0.0;
   const double scale = predicted ? 0.5 * (std::abs(*s.vdot) + std::abs(*prev->vdot)) : 0.0;
   out.vdot_expected = mean;
-  out.tolerance = options_.relative_tolerance * scale +
-                  options_.absolute_tolerance * std::max(std::abs(s.v), std::abs(prev->v)) / dt;
+  out.tolerance = options_.relative_tolerance * scale + options_.absolute_tolerance * v_larger / dt;
   out.checked = true;
   if (out.vdot_measured > mean + out.tolerance) {
     ++run_;

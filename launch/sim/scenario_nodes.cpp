@@ -18,6 +18,8 @@ controller::ControllerNodeOptions controller_options(const Scenario& s,
   if (s.controller.state_timeout) opt.state_timeout = *s.controller.state_timeout;
   if (s.controller.max_torque_jump) opt.max_torque_jump = *s.controller.max_torque_jump;
   if (s.controller.status_period) opt.status_period = *s.controller.status_period;
+  if (s.controller.lyapunov_floor)
+    opt.lyapunov_monitor.absolute_floor = *s.controller.lyapunov_floor;
   opt.set_point = s.controller.set_point;
   if (s.controller.stall) opt.stall = *s.controller.stall;
   if (s.controller.model_error) {

@@ -10,7 +10,8 @@
 namespace arm::launch {
 
 /// prefix, clock, dt (the plant's, the control period), law, gains, state timeout, torque-jump
-/// bound, status period, set point and the timed events (origin "file: events[i]").
+/// bound, status period, Lyapunov floor, set point and the timed events (origin "file:
+/// events[i]").
 controller::ControllerNodeOptions controller_options(const Scenario& s,
                                                      controller::ControllerNodeOptions base = {});
 /// prefix, the planner section's law, gains and re-send period.

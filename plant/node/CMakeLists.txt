@@ -1,14 +1,19 @@
 # The arm-plant node. Added from plant/CMakeLists.txt with add_subdirectory(node).
 #   arm_plant_gate  pure acceptance rules (CommandGate) and wire-format count checks: no LCM, no Bullet
+#   arm_plant_command_fields  arm_command_t -> CommandFields (the generated message header, no
+#                   LCM calls): the node, armlog's resim and the fuzz harness share it
 #   arm_plant_node  the node's loop (PlantNode) over an lcm::LCM it is given
 #   arm-plant       the command line
 add_library(arm_plant_gate command_gate.cpp wire_check.cpp)
 target_include_directories(arm_plant_gate PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(arm_plant_gate PRIVATE fmt::fmt)
+target_link_libraries(arm_plant_gate PUBLIC arm_sender_seq_memory PRIVATE fmt::fmt)
+
+add_library(arm_plant_command_fields command_fields.cpp)
+target_link_libraries(arm_plant_command_fields PUBLIC arm_plant_gate arm_messages)
 
 add_library(arm_plant_node plant_node.cpp)
 target_include_directories(arm_plant_node PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(arm_plant_node PUBLIC arm_plant_gate arm_plant arm_model arm_messages arm_message_auth arm_node_support PRIVATE fmt::fmt)
+target_link_libraries(arm_plant_node PUBLIC arm_plant_gate arm_plant_command_fields arm_plant arm_model arm_messages arm_message_auth arm_node_support PRIVATE fmt::fmt)
 
 add_executable(arm-plant arm_plant_main.cpp)
 target_link_libraries(arm-plant PRIVATE arm_plant_node CLI11::CLI11 fmt::fmt)

@@ -2,9 +2,9 @@
 
 #include <fmt/format.h>
 
-#include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <utility>
 
 namespace arm::plant {
 
@@ -38,13 +38,14 @@ const char* reason_name(Reason reason) {
   return "REASON_?";
 }
 
-CommandGate::CommandGate(const CommandGateOptions& options) : options_(options) {
+CommandGate::CommandGate(const CommandGateOptions& options)
+    : options_(options), senders_(options.max_tracked_senders) {
   if (options_.dof <= 0) throw std::invalid_argument("CommandGate: dof must be > 0");
   if (!(options_.watchdog_timeout > 0.0) || !std::isfinite(options_.watchdog_timeout)) {
     throw std::invalid_argument(
         "CommandGate: watchdog_timeout must be a positive number of seconds");
   }
-  options_.max_tracked_senders = std::max<std::size_t>(1, options_.max_tracked_senders);
+  options_.max_tracked_senders = senders_.capacity();  // at least 1
 }
 
 Decision CommandGate::refuse(Reason reason, std::string field, std::string text) {
@@ -61,30 +62,6 @@ void CommandGate::engage(FallbackCause cause, const PlantView& view) {
   cause_ = cause;
   rearm_from_ = view.published_seq + 1;
   ++epoch_;
-}
-
-CommandGate::SenderMemory* CommandGate::find_sender(std::int64_t sender) {
-  for (auto& s : senders_) {
-    if (s.sender == sender) return &s;
-  }
-  return nullptr;
-}
-
-void CommandGate::remember(const CommandFields& cmd) {
-  SenderMemory* s = find_sender(cmd.sender_id);
-  if (s == nullptr) {
-    if (senders_.size() < options_.max_tracked_senders) {
-      s = &senders_.emplace_back();
-    } else {
-      s = &*std::min_element(
-          senders_.begin(), senders_.end(),
-          [](const SenderMemory& a, const SenderMemory& b) { return a.used < b.used; });
-    }
-    s->sender = cmd.sender_id;
-  }
-  s->seq = cmd.seq;
-  s->state_seq = cmd.state_seq;
-  s->used = ++lru_clock_;
 }
 
 Decision CommandGate::offer(const CommandFields& cmd, const PlantView& view) {
@@ -145,8 +122,8 @@ Decision CommandGate::offer(const CommandFields& cmd, const PlantView& view) {
                     cmd.state_sender_id, view.session));
   }
   // 8: per-sender sequence
-  if (const SenderMemory* s = find_sender(cmd.sender_id); s != nullptr && cmd.seq <= s->seq) {
-    if (cmd.seq == s->seq && cmd.state_seq == s->state_seq) {
+  if (const auto* s = senders_.find(cmd.sender_id); s != nullptr && cmd.seq <= s->seq) {
+    if (cmd.seq == s->seq && cmd.state_seq == s->extra) {
       ++duplicates_;
       Decision d;
       d.verdict = Verdict::kIgnoredDuplicate;
@@ -215,7 +192,7 @@ Decision CommandGate::offer(const CommandFields& cmd, const PlantView& view) {
   Decision d;
   d.verdict = Verdict::kAccepted;
   ++accepted_;
-  remember(cmd);
+  senders_.record(cmd.sender_id, cmd.seq, cmd.state_seq);
   has_command_ = true;
   held_seq_ = cmd.seq;
   held_sender_ = cmd.sender_id;

@@ -45,7 +45,8 @@
 #include <cstdint>
 #include <span>
 #include <string>
-#include <vector>
+
+#include "arm/messages/sender_seq_memory.hpp"
 
 namespace arm::plant {
 
@@ -79,7 +80,9 @@ struct CommandGateOptions {
   bool has_motors = false;        ///< motor layer on (voltage commands allowed)
   double watchdog_timeout = 0.1;  ///< [s] wall time; > 0
   ClockMode clock = ClockMode::kRealtime;
-  std::size_t max_tracked_senders = 64;  ///< sessions whose last seq is remembered (LRU)
+  /// sessions whose last seq is remembered for check 8 (messages::SenderSeqMemory: the least
+  /// recently accepted one is forgotten first)
+  std::size_t max_tracked_senders = 64;
 };
 
 /// The fields of one arm_command_t the gate looks at.
@@ -164,14 +167,8 @@ class CommandGate {
   [[nodiscard]] const CommandGateOptions& options() const { return options_; }
 
  private:
-  struct SenderMemory {
-    std::int64_t sender = 0, seq = -1, state_seq = -1;
-    std::uint64_t used = 0;  // LRU stamp
-  };
   Decision refuse(Reason reason, std::string field, std::string text);
   void engage(FallbackCause cause, const PlantView& view);
-  SenderMemory* find_sender(std::int64_t sender);
-  void remember(const CommandFields& cmd);
 
   CommandGateOptions options_;
   FallbackCause cause_ = FallbackCause::kNoCommand;
@@ -188,8 +185,8 @@ class CommandGate {
   double holder_heard_ = 0.0;
   std::int64_t answered_state_ = -1;  // lockstep: state already answered
 
-  std::vector<SenderMemory> senders_;
-  std::uint64_t lru_clock_ = 0;
+  // check 8: the newest accepted seq of each sender, with the state_seq it answered (extra)
+  messages::SenderSeqMemory senders_;
 
   std::int64_t accepted_ = 0, refused_ = 0, duplicates_ = 0, trips_ = 0;
 };

@@ -20,6 +20,7 @@
 #include "arm_msgs/plant_payload_t.hpp"
 #include "arm_msgs/refusal_t.hpp"
 #include "arm_msgs/sim_control_t.hpp"
+#include "command_fields.hpp"
 #include "wire_check.hpp"
 
 namespace arm::plant {
@@ -472,14 +473,7 @@ void PlantNode::on_command(const lcm::ReceiveBuffer* rbuf, const std::string& ch
       return;
     }
   }
-  CommandFields f;
-  f.sender_id = msg->sender_id;
-  f.seq = msg->seq;
-  f.state_seq = msg->state_seq;
-  f.state_sender_id = msg->state_sender_id;
-  f.armed = msg->armed != 0;
-  f.mode = msg->mode;
-  f.values = std::span<const double>(msg->value.data(), msg->value.size());
+  const CommandFields f = command_fields(*msg);
   const std::int64_t trips = gate_.num_watchdog_trips();
   const Decision d = gate_.offer(f, view());
   if (gate_.num_watchdog_trips() != trips) note_watchdog_trip();  // tripped by this command

@@ -5,7 +5,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
 #include <iostream>
+#include <optional>
 
 #include "../model/test_support.hpp"
 #include "arm/controller/registry.hpp"
@@ -50,6 +52,67 @@ TEST(LyapunovMonitor, QuietOnAnExactDecayAndFlagsARiseAfterItsPersistence) {
   for (int k = 0; k <= 10; ++k) {
     EXPECT_FALSE(m.update({1e-3 * k, std::exp(1e-3 * k), -1.0, false}).violated);
   }
+}
+
+// Noise at rest: an arm that starts at its set point has V made of rounding alone, so its peak
+// is noise too and the relative floor (1e-6 of the peak) does not silence it. The report that
+// prompted the absolute floor ("V' measured 6.2e-33 > predicted -2.9e-34 + tolerance 7.2e-35"):
+// V near 1e-32 J (1.2e-31 J at most in that run) rising by 6.2e-36 J per 1 ms cycle while the
+// law predicts V' = -2.9e-34 J/s. Without an absolute floor it is flagged on every cycle from the
+// third (so the sequence does trip the test); with the default floor it is never tested.
+TEST(LyapunovMonitor, RoundingNoiseAtRestBelowTheAbsoluteFloorIsNeverTested) {
+  for (const double floor : {LyapunovMonitorOptions{}.absolute_floor, 0.0}) {
+    LyapunovMonitorOptions o;
+    o.absolute_floor = floor;
+    LyapunovMonitor m(o);
+    long checked = 0;
+    for (int k = 0; k <= 6000; ++k) {
+      const LyapunovVerdict r = m.update({1e-3 * k, 1e-32 + 6.2e-36 * k, -2.9e-34, true});
+      checked += r.checked ? 1 : 0;
+    }
+    if (floor > 0.0) {
+      EXPECT_EQ(m.violations(), 0);
+      EXPECT_EQ(checked, 0);
+    } else {
+      EXPECT_GT(m.violations(), 1000) << "without the floor the noise is flagged";
+    }
+  }
+  // Uneven noise: V drawn from [0, 1e-28) J (some 1000 times that run's largest) by a fixed LCG
+  // (no seed to vary), V' <= 0 claimed (no prediction). Without the floor, runs of three rises
+  // (one in eight) are flagged many times; with it, never.
+  for (const double floor : {LyapunovMonitorOptions{}.absolute_floor, 0.0}) {
+    LyapunovMonitorOptions o;
+    o.absolute_floor = floor;
+    LyapunovMonitor m(o);
+    std::uint64_t x = 12345;
+    for (int k = 0; k <= 6000; ++k) {
+      x = x * 6364136223846793005ULL + 1442695040888963407ULL;
+      const double v = 1e-28 * static_cast<double>(x >> 11) * 0x1.0p-53;
+      (void)m.update({1e-3 * k, v, std::nullopt, true});
+    }
+    if (floor > 0.0) {
+      EXPECT_EQ(m.violations(), 0);
+    } else {
+      EXPECT_GT(m.violations(), 10);
+    }
+  }
+}
+
+// A genuine rise from rest: V grows tenfold per 1 ms cycle from 3e-21 J (below the floor) while
+// the law claims V' = -2 V. The intervals below the floor are not tested; from the first one
+// that reaches above it (k = 3, V = 3e-18 J) the rise is tested, and flagged after the
+// persistence (3 intervals: k = 5). The floor does not hide a rise that leaves the noise.
+TEST(LyapunovMonitor, ARiseFromRestAboveTheAbsoluteFloorIsFlaggedAfterItsPersistence) {
+  LyapunovMonitor m;
+  int first_checked = -1, flagged_at = -1;
+  for (int k = 0; k <= 8; ++k) {
+    const double v = 3e-21 * std::pow(10.0, k);
+    const LyapunovVerdict r = m.update({1e-3 * k, v, -2.0 * v, true});
+    if (r.checked && first_checked < 0) first_checked = k;
+    if (r.violated && flagged_at < 0) flagged_at = k;
+  }
+  EXPECT_EQ(first_checked, 3);
+  EXPECT_EQ(flagged_at, 5);
 }
 
 // A first time at which the monitor flags the trace, or -1.

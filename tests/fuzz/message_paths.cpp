@@ -2,7 +2,6 @@
 
 #include <Eigen/Core>
 #include <array>
-#include <span>
 #include <string>
 
 #include "arm/messages/decode.hpp"
@@ -24,6 +23,7 @@
 #include "arm_msgs/stall_event_t.hpp"
 #include "arm_msgs/supervisor_event_t.hpp"
 #include "arm_msgs/task_objective_t.hpp"
+#include "command_fields.hpp"
 #include "command_gate.hpp"
 #include "controller_wire.hpp"
 #include "message_types.hpp"
@@ -60,14 +60,7 @@ void plant_command(const std::uint8_t* data, std::size_t size) {
     o.has_motors = true;
     o.clock = clock;
     plant::CommandGate gate(o);
-    plant::CommandFields f;
-    f.sender_id = msg->sender_id;
-    f.seq = msg->seq;
-    f.state_seq = msg->state_seq;
-    f.state_sender_id = msg->state_sender_id;
-    f.armed = msg->armed != 0;
-    f.mode = msg->mode;
-    f.values = std::span<const double>(msg->value.data(), msg->value.size());
+    const plant::CommandFields f = plant::command_fields(*msg);  // the node's own copy
     plant::PlantView view;
     view.session = msg->state_sender_id;  // as if it answered this plant
     view.published_seq = msg->state_seq;

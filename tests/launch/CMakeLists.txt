@@ -15,10 +15,11 @@ add_test(NAME armctl_swap_netns_test
 set_tests_properties(armctl_swap_netns_test PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120)
 
 # The supervisor scenario in one process (memq://): hand-overs in order, goal reached.
+# The in-process scenario tests share memq_scenario.cpp (a scenario's nodes on one memq:// bus).
 arm_add_test(supervisor_scenario_memq_test SOURCES ${_ln}/supervisor_scenario_memq_test.cpp
-             LIBS arm_scenario_nodes arm_motion)
+             ${_ln}/memq_scenario.cpp LIBS arm_scenario_nodes arm_motion)
 
 # The adaptive payload scenario in one process (memq://): estimates on PARAMETER_ESTIMATE, the
 # payload event, the error norm rising and falling.
 arm_add_test(adaptive_payload_scenario_memq_test SOURCES ${_ln}/adaptive_payload_scenario_memq_test.cpp
-             LIBS arm_scenario_nodes)
+             ${_ln}/memq_scenario.cpp LIBS arm_scenario_nodes)

@@ -10,7 +10,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
 #include <lcm/lcm-cpp.hpp>
 #include <string>
 #include <vector>
@@ -18,15 +17,16 @@
 #include "arm/launch/scenario.hpp"
 #include "arm/messages/decode.hpp"
 #include "arm/model/parameters.hpp"
+#include "arm_msgs/lyapunov_report_t.hpp"
 #include "arm_msgs/parameter_estimate_t.hpp"
 #include "arm_msgs/plant_payload_t.hpp"
+#include "memq_scenario.hpp"
 #include "parameter_estimate_wire.hpp"
-#include "scenario_nodes.hpp"
 
 namespace arm::launch {
 namespace {
 
-namespace fs = std::filesystem;
+using arm_msgs::lyapunov_report_t;
 using arm_msgs::parameter_estimate_t;
 
 template <typename T>
@@ -42,32 +42,19 @@ struct Recorder {
 double t_of(const parameter_estimate_t& m) { return static_cast<double>(m.utime) * 1e-6; }
 
 TEST(AdaptivePayloadScenario, TheErrorNormOnTheBusRisesWithThePayloadAndFallsAgain) {
-  const Scenario s = load_scenario(
-      (fs::path(ARM_SHARE_DIR) / "scenarios" / "adaptive_payload_2link.yaml").string(),
-      (fs::path(ARM_SHARE_DIR) / "robots").string());
-  lcm::LCM lcm("memq://");
-  ASSERT_TRUE(lcm.good());
-  controller::ControllerNodeOptions copt;
-  copt.sender_id = 5151;
-  copt.log = false;
-  copt = controller_options(s, copt);
-  plant::PlantNodeOptions popt;
-  popt.sender_id = 4242;
-  popt.log_refusals = false;
-  popt.resend_interval = 1.0;
-  popt = plant_node_options(s, popt);
-  ASSERT_EQ(popt.payloads.size(), 1U);
-  const double t_payload = popt.payloads[0].at;
-  controller::ControllerNode ctrl(lcm, s.robot_description, copt);
-  plant::PlantNode plant(lcm, s.robot_description, s.plant, popt);
-  const std::string p = s.channel_prefix() + "/";
+  testing::MemqScenario run("adaptive_payload_2link.yaml");
+  const Scenario& s = run.scenario();
+  ASSERT_EQ(run.plant_options().payloads.size(), 1U);
+  const double t_payload = run.plant_options().payloads[0].at;
   Recorder<parameter_estimate_t> estimates;
   Recorder<arm_msgs::plant_payload_t> payloads;
-  lcm.subscribe(p + "PARAMETER_ESTIMATE", &Recorder<parameter_estimate_t>::on, &estimates);
-  lcm.subscribe(p + "PLANT_PAYLOAD", &Recorder<arm_msgs::plant_payload_t>::on, &payloads);
-  ASSERT_EQ(plant.run(), 0);
-  for (int k = 0; k < 1000 && lcm.handleTimeout(0) > 0; ++k) {
-  }
+  run.lcm().subscribe(run.channel("PARAMETER_ESTIMATE"), &Recorder<parameter_estimate_t>::on,
+                      &estimates);
+  run.lcm().subscribe(run.channel("PLANT_PAYLOAD"), &Recorder<arm_msgs::plant_payload_t>::on,
+                      &payloads);
+  Recorder<lyapunov_report_t> reports;
+  run.lcm().subscribe(run.channel("LYAPUNOV"), &Recorder<lyapunov_report_t>::on, &reports);
+  ASSERT_EQ(run.run(), 0);
 
   // At the status rate (every 0.05 s of sim time, plus one at the first state), for the whole run.
   const double period = *s.controller.status_period;
@@ -120,10 +107,25 @@ TEST(AdaptivePayloadScenario, TheErrorNormOnTheBusRisesWithThePayloadAndFallsAga
   EXPECT_EQ(payloads.all.back().mass, 1.0);
   EXPECT_EQ(payloads.all.back().sim_utime,
             static_cast<std::int64_t>(std::llround(t_payload * 1e6)));
-  EXPECT_EQ(ctrl.counters().estimates_sent, static_cast<std::int64_t>(estimates.all.size()));
+  EXPECT_EQ(run.controller().counters().estimates_sent,
+            static_cast<std::int64_t>(estimates.all.size()));
+  // At rest before the payload (the arm starts at its set point with the right model) V is
+  // rounding noise (1.2e-31 J at most, measured), far below the certificate check's absolute
+  // floor (1e-18 J): no CERT_VIOLATED report there (1997 of the 2000 without that floor).
+  double v_rest = 0.0;
+  int violated_at_rest = 0, at_rest = 0;
+  for (const auto& r : reports.all) {
+    if (static_cast<double>(r.utime) * 1e-6 >= t_payload) break;
+    ++at_rest;
+    v_rest = std::max(v_rest, r.v);
+    if (r.status == lyapunov_report_t::CERT_VIOLATED) ++violated_at_rest;
+  }
+  std::printf("at rest: %d LYAPUNOV reports, max V %.3g J\n", at_rest, v_rest);
+  EXPECT_GT(at_rest, 1000) << "one report per cycle for the first 2 s";
+  EXPECT_EQ(violated_at_rest, 0) << "largest V at rest " << v_rest << " J";
   // And the arm is back at its set point (tracking, not only estimation; 2.3e-6 rad measured at 6
   // s).
-  EXPECT_LT((plant.plant().truth().q - Eigen::Vector2d(0.3, 0.5)).norm(), 1e-4);
+  EXPECT_LT((run.plant().plant().truth().q - Eigen::Vector2d(0.3, 0.5)).norm(), 1e-4);
 }
 
 }  // namespace

@@ -113,6 +113,9 @@ INSTANTIATE_TEST_SUITE_P(
         Bad{"gain_value",
             kHead + "controller: {law: pd_gravity, gains: {kp: -3}}\n",
             {"'controller.gains'", "refuses", "kp"}},
+        Bad{"negative_lyapunov_floor",
+            kHead + "controller: {lyapunov_floor: -1.0e-18}\n",
+            {"'controller.lyapunov_floor'", ">= 0"}},
         Bad{"gains_without_law",
             kHead + "controller: {gains: {kp: 3}}\n",
             {"'controller.gains'", "need a law"}},
@@ -284,6 +287,18 @@ TEST(ScenarioLoader, ModelErrorIsRead) {
   EXPECT_DOUBLE_EQ(s.controller.model_error->scale, 1.5);
   EXPECT_DOUBLE_EQ(s.controller.model_error->payload_mass, 0.5);
   EXPECT_EQ(s.controller.model_error->payload_com, (std::vector<double>{0.0, 0.0, -0.1}));
+}
+
+TEST(ScenarioLoader, LyapunovFloorIsRead) {
+  const fs::path file = fs::temp_directory_path() / "arm_lyapunov_floor_scenario.yaml";
+  {
+    std::ofstream out(file);
+    out << kHead << "controller: {law: slotine_li, lyapunov_floor: 1.0e-15}\n";
+  }
+  const Scenario s = load_scenario(file.string());
+  fs::remove(file);
+  ASSERT_TRUE(s.controller.lyapunov_floor.has_value());
+  EXPECT_EQ(*s.controller.lyapunov_floor, 1.0e-15);  // read as written: exact
 }
 
 TEST(ScenarioLoader, RobotOverrideReplacesTheFilesRobot) {

@@ -7,7 +7,6 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <filesystem>
 #include <lcm/lcm-cpp.hpp>
 #include <string>
 #include <vector>
@@ -20,12 +19,11 @@
 #include "arm_msgs/controller_status_t.hpp"
 #include "arm_msgs/stall_event_t.hpp"
 #include "arm_msgs/supervisor_event_t.hpp"
-#include "scenario_nodes.hpp"
+#include "memq_scenario.hpp"
 
 namespace arm::launch {
 namespace {
 
-namespace fs = std::filesystem;
 using arm_msgs::supervisor_event_t;
 
 // One message per (sender_id, seq): stall events and supervisor decisions are re-sent
@@ -48,41 +46,19 @@ struct Recorder {
 };
 
 TEST(SupervisorScenario, ThePandaIsPlannedAroundItsStallAndReachesTheGoalWithHandOversInOrder) {
-  const Scenario s =
-      load_scenario((fs::path(ARM_SHARE_DIR) / "scenarios" / "supervisor_wall_panda.yaml").string(),
-                    (fs::path(ARM_SHARE_DIR) / "robots").string());
-  lcm::LCM lcm("memq://");
-  ASSERT_TRUE(lcm.good());
-  controller::ControllerNodeOptions copt;
-  copt.sender_id = 5151;
-  copt.log = false;
-  copt = controller_options(s, copt);
-  plant::PlantNodeOptions popt;
-  popt.sender_id = 4242;
-  popt.log_refusals = false;
-  popt.progress_interval = 0.0;
-  popt.resend_interval = 1.0;
-  popt = plant_node_options(s, popt);
-  planner::PlannerNodeOptions nopt;
-  nopt.sender_id = 5152;
-  nopt.log = false;
-  nopt = planner_options(s, nopt);
-  ASSERT_TRUE(nopt.supervisor.enabled);
-  controller::ControllerNode ctrl(lcm, s.robot_description, copt);
-  planner::PlannerNode planner(lcm, s.robot_description, nopt);
-  plant::PlantNode plant(lcm, s.robot_description, s.plant, popt);
-  const std::string p = s.channel_prefix() + "/";
+  testing::MemqScenario run("supervisor_wall_panda.yaml", testing::MemqScenario::Planner::kRun);
+  const Scenario& s = run.scenario();
+  ASSERT_TRUE(run.planner_options().supervisor.enabled);
   Recorder<supervisor_event_t> decisions;
   Recorder<arm_msgs::controller_status_t> statuses;
   Recorder<arm_msgs::arm_state_t> states;
   Recorder<arm_msgs::stall_event_t> stalls;
-  lcm.subscribe(p + "SUPERVISOR", &Recorder<supervisor_event_t>::on, &decisions);
-  lcm.subscribe(p + "CONTROLLER_STATUS", &Recorder<arm_msgs::controller_status_t>::on, &statuses);
-  lcm.subscribe(p + "ARM_STATE", &Recorder<arm_msgs::arm_state_t>::on, &states);
-  lcm.subscribe(p + "ARM_STALL", &Recorder<arm_msgs::stall_event_t>::on, &stalls);
-  ASSERT_EQ(plant.run(), 0);
-  for (int k = 0; k < 1000 && lcm.handleTimeout(0) > 0; ++k) {
-  }
+  run.lcm().subscribe(run.channel("SUPERVISOR"), &Recorder<supervisor_event_t>::on, &decisions);
+  run.lcm().subscribe(run.channel("CONTROLLER_STATUS"),
+                      &Recorder<arm_msgs::controller_status_t>::on, &statuses);
+  run.lcm().subscribe(run.channel("ARM_STATE"), &Recorder<arm_msgs::arm_state_t>::on, &states);
+  run.lcm().subscribe(run.channel("ARM_STALL"), &Recorder<arm_msgs::stall_event_t>::on, &stalls);
+  ASSERT_EQ(run.run(), 0);
 
   // The decisions, in order, each with the law it selected.
   std::string got;

@@ -5,8 +5,9 @@ add_library(armlog_lib STATIC log_reader.cpp message_types.cpp common.cpp info.c
                               play.cpp resim.cpp replay_controller.cpp)
 target_include_directories(armlog_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 # arm_plant_gate: the plant node's CommandGate and wire-count checks (resim, payload checks);
+# arm_plant_command_fields: the node's arm_command_t -> CommandFields copy (resim);
 # arm_controller_node: its wire-count checks for states, selects and references.
-target_link_libraries(armlog_lib PUBLIC arm_messages arm_plant arm_plant_gate arm_model
+target_link_libraries(armlog_lib PUBLIC arm_messages arm_plant arm_plant_gate arm_plant_command_fields arm_model
                       arm_controller_switch arm_controller_node fmt::fmt nlohmann_json::nlohmann_json)
 
 add_executable(armlog main.cpp)

@@ -27,6 +27,7 @@
 #include "arm_msgs/arm_command_t.hpp"
 #include "arm_msgs/arm_state_t.hpp"
 #include "arm_msgs/sim_control_t.hpp"
+#include "command_fields.hpp"
 #include "command_gate.hpp"
 #include "commands.hpp"
 #include "common.hpp"
@@ -95,14 +96,7 @@ class LockstepPlant {
       refused_since_publish_ = true;
       return;
     }
-    plant::CommandFields f;
-    f.sender_id = msg->sender_id;
-    f.seq = msg->seq;
-    f.state_seq = msg->state_seq;
-    f.state_sender_id = msg->state_sender_id;
-    f.armed = msg->armed != 0;
-    f.mode = msg->mode;
-    f.values = std::span<const double>(msg->value.data(), msg->value.size());
+    const plant::CommandFields f = plant::command_fields(*msg);
     const plant::Decision d = gate_.offer(f, view());
     switch (d.verdict) {
       case Verdict::kAccepted:

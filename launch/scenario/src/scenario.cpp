@@ -358,7 +358,7 @@ Scenario load_scenario(const std::string& file, const std::string& robots_dir,
     if (doc.has("controller")) {
       const YamlAt c = doc.child("controller");
       c.only_keys({"law", "gains", "state_timeout", "max_torque_jump", "status_period", "set_point",
-                   "stall", "model_error"});
+                   "stall", "model_error", "lyapunov_floor"});
       if (c.has("law")) s.controller.law = c.child("law").text();
       if (c.has("gains") && s.controller.law.empty()) {
         fail(c.child("gains"), "gains need a law (controller.law)");
@@ -378,6 +378,8 @@ Scenario load_scenario(const std::string& file, const std::string& robots_dir,
       if (c.has("max_torque_jump"))
         s.controller.max_torque_jump = positive(c.child("max_torque_jump"));
       if (c.has("status_period")) s.controller.status_period = positive(c.child("status_period"));
+      if (c.has("lyapunov_floor"))
+        s.controller.lyapunov_floor = non_negative(c.child("lyapunov_floor"));
       if (c.has("set_point"))
         s.controller.set_point = joint_vector(c.child("set_point"), dof, robot_name);
       if (c.has("stall")) {

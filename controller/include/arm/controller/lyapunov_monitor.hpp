@@ -16,6 +16,16 @@
 // computed torque on the 2-link tracking a 1 rad/s sine at Kp = 100 the measured V' is 27 % off
 // the continuous-time prediction once V is 1.5e-7 of its peak, which the proof does not
 // describe) and, lower still, V's increments are at the rounding of the state itself.
+// The test also stops below absolute_floor, whatever the peak: an arm that starts at rest at
+// its set point has a peak V made of rounding (1.2e-31 J measured for Slotine-Li holding the
+// 2-link arm still), so a floor relative to it tests noise (1997 false CERT_VIOLATED in the
+// first 2000 cycles of the adaptive payload scenario). The default, 1e-18 in V's unit (J for the
+// energy-like V, rad^2/s^2 for the laws normalised by M, rad^2 open loop), is V = 1/2 k e^2 of
+// an error e = 1.4e-9 rad or rad/s at unit weight k (1 N m/rad or 1 kg m^2; 1/s^2 or 1 for the
+// normalised forms): some 1e7 times the rounding of a joint angle near 1 rad (2.2e-16), so V
+// made of rounding stays below it, and far below any error a certificate is about (an error of
+// 1e-6 rad at that unit weight gives V = 5e-13). In a run that starts away from rest the
+// relative floor (1e-6 of a peak of 1e-3 or more) lies above it, so there it changes nothing.
 #pragma once
 
 #include <limits>
@@ -29,6 +39,7 @@ struct LyapunovMonitorOptions {
   double absolute_tolerance = 1e-9;  ///< [-] of V per step
   int persistence = 3;               ///< consecutive excesses before a violation is declared
   double floor_ratio = 1e-6;         ///< [-] V below this fraction of its peak is not tested
+  double absolute_floor = 1e-18;     ///< [V unit] V below this is not tested (rounding noise)
 };
 
 struct LyapunovSample {

@@ -70,6 +70,7 @@ struct ControllerSection {
   std::optional<double> state_timeout;            ///< [s]
   std::optional<double> max_torque_jump;          ///< [N m]
   std::optional<double> status_period;            ///< [s]
+  std::optional<double> lyapunov_floor;           ///< [V's unit] LyapunovMonitorOptions
   std::vector<double> set_point;                  ///< [rad]; empty = the first state's q
   std::optional<controller::StallOptions> stall;  ///< `stall:` thresholds (sec. 4.2.2)
   std::optional<ModelErrorSection> model_error;   ///< a wrong model for the controller
