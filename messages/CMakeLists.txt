@@ -26,8 +26,9 @@ target_link_libraries(arm_messages INTERFACE PkgConfig::LCM)
 target_include_directories(arm_messages INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
 
 # Plumbing every node shares (session ids, clock, signals); no LCM inside.
-add_library(arm_node_support src/node_support.cpp)
+add_library(arm_node_support src/node_support.cpp src/network_namespace.cpp)
 target_include_directories(arm_node_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(arm_node_support PRIVATE fmt::fmt)
 
 # Message authentication (HMAC-SHA256 with a shared key, OpenSSL's libcrypto); no LCM inside.
 find_package(OpenSSL REQUIRED COMPONENTS Crypto)

@@ -14,12 +14,17 @@
 #
 #   tests/soak/soak.sh                        # 10 minutes
 #   tests/soak/soak.sh --minutes 1 --warmup 20   # a quick look
+# The nodes run at nice -10 (--nice) and ask for an 8 MB socket receive buffer (the URL's
+# recv_buf_size; the kernel caps it at net.core.rmem_max, 4 MB on this machine): the soak
+# measures the software, so a build or test run beside it must not starve them. (Measured at
+# nice 0 with the default buffer on a 2-core machine loaded by a build and a test run: the plant
+# fell behind real time 5 times in 10 min and the controller lost 93 of 600001 states.)
 # Options: --minutes M (10), --swap-every S (30), --warmup S (60), --rss-slack KB (512),
-#          --build DIR (build), --out DIR. Needs root, iproute2 ('ip netns').
+#          --nice N (-10), --build DIR (build), --out DIR. Needs root, iproute2 ('ip netns').
 # Exit status: 0 if every check held, 1 if one failed, 2 for bad usage or a missing tool.
 set -uo pipefail
 root=$(cd "$(dirname "$0")/../.." && pwd)
-minutes=10 swap_every=30 warmup=60 rss_slack=512
+minutes=10 swap_every=30 warmup=60 rss_slack=512 niceness=-10
 build="$root/build" out=""
 while [[ $# -gt 0 ]]; do
   case "$1" in
@@ -27,9 +32,10 @@ while [[ $# -gt 0 ]]; do
     --swap-every) swap_every="$2"; shift 2 ;;
     --warmup) warmup="$2"; shift 2 ;;
     --rss-slack) rss_slack="$2"; shift 2 ;;
+    --nice) niceness="$2"; shift 2 ;;
     --build) build="$2"; shift 2 ;;
     --out) out="$2"; shift 2 ;;
-    -h|--help) sed -n '2,22p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,26p' "$0"; exit 0 ;;
     *) echo "soak.sh: unknown argument '$1' (see --help)" >&2; exit 2 ;;
   esac
 done
@@ -39,6 +45,7 @@ done
 duration=$(awk -v m="$minutes" 'BEGIN { printf "%.3f", m * 60 }')
 awk -v d="$duration" -v w="$warmup" 'BEGIN { exit !(w < d) }' ||
   { echo "soak.sh: --warmup ($warmup s) must be shorter than the run ($duration s)" >&2; exit 2; }
+[[ $niceness =~ ^-?[0-9]+$ ]] || { echo "soak.sh: --nice must be an integer, got '$niceness'" >&2; exit 2; }
 [ "$(id -u)" -eq 0 ] || { echo "soak.sh: needs root (it creates a network namespace)" >&2; exit 2; }
 command -v ip >/dev/null || { echo "soak.sh: 'ip' (iproute2) not found: apt-get install iproute2" >&2; exit 2; }
 plant_bin="$build/plant/node/arm-plant"
@@ -64,14 +71,14 @@ trap 'exit 130' INT TERM
 # shellcheck source=../support/multicast_netns.sh
 . "$root/tests/support/multicast_netns.sh"
 make_multicast_netns "$ns" "$out"
-url="$lcm_netns_url"
+url="$lcm_netns_url&recv_buf_size=8388608"
 
 echo "soak: $minutes min at 1 kHz realtime, Panda, plant and controller in namespace $ns; output in $out"
-ip netns exec "$ns" "$controller_bin" --scenario "$scenario" --lcm-url "$url" --quiet \
+ip netns exec "$ns" nice -n "$niceness" "$controller_bin" --scenario "$scenario" --lcm-url "$url" --quiet \
   2>"$out/controller.err" &
 ctl=$!; pids+=("$ctl")
 sleep 0.5
-ip netns exec "$ns" "$plant_bin" --scenario "$scenario" --lcm-url "$url" --duration "$duration" \
+ip netns exec "$ns" nice -n "$niceness" "$plant_bin" --scenario "$scenario" --lcm-url "$url" --duration "$duration" \
   --progress 60 2>"$out/plant.err" &
 plant=$!; pids+=("$plant")
 
@@ -129,7 +136,7 @@ ctl_line=$(grep "^arm-controller: .* cycles" "$out/controller.err" | tail -n 1)
 num() { sed -n "s/.*$1 \([0-9]*\).*/\1/p" <<<"$2" | head -n 1; }
 states=$(sed -n 's/.* \([0-9]*\) states (.*/\1/p' <<<"$plant_line")
 applied=$(num "commands applied" "$plant_line")
-refused=$(sed -n 's/.*applied [0-9]* \/ refused \([0-9]*\).*/\1/p' <<<"$plant_line")
+refused=$(sed -n 's/.*commands applied [0-9]* \/ refused \([0-9]*\).*/\1/p' <<<"$plant_line")
 ignored=$(num "re-sends ignored" "$plant_line")
 overruns=$(sed -n 's/.*fell behind real time \([0-9]*\) times.*/\1/p' <<<"$plant_line")
 cycles=$(sed -n 's/.*: \([0-9]*\) cycles.*/\1/p' <<<"$ctl_line")

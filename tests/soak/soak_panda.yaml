@@ -14,6 +14,7 @@ initial_q: [0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785]
 plant:
   motors: false
   friction: false
+  fallback: {kp: 50.0, kd: 10.0}       # [N m/rad], [N m s/rad] as in hotswap_panda.yaml
 controller:
   law: computed_torque
   gains: {kp: 100, kd: 20}               # [1/s^2], [1/s]: w_n = 10 rad/s, zeta = 1

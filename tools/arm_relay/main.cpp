@@ -17,6 +17,7 @@
 #include <utility>
 #include <vector>
 
+#include "arm/messages/network_namespace.hpp"
 #include "arm/messages/node_support.hpp"
 #include "fault_model.hpp"
 #include "relay_node.hpp"
@@ -77,7 +78,7 @@ int run_relay(int argc, char** argv) {
   for (const auto& [option, name] :
        {std::pair{"--netns-a", opt.netns_a}, {"--netns-b", opt.netns_b}}) {
     if (name.empty()) continue;
-    const std::string path = arm::relay::netns_path(name);
+    const std::string path = arm::messages::netns_path(name);
     if (!std::filesystem::exists(path)) {
       return usage_error(
           fmt::format("{} '{}': no such network namespace ({})", option, name, path));

@@ -1,9 +1,7 @@
 #include "relay_node.hpp"
 
-#include <fcntl.h>
 #include <fmt/format.h>
 #include <poll.h>
-#include <sched.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -12,8 +10,10 @@
 #include <cstdio>
 #include <cstring>
 #include <ctime>
+#include <functional>
 #include <lcm/lcm-cpp.hpp>
 
+#include "arm/messages/network_namespace.hpp"
 #include "arm/messages/node_support.hpp"
 
 namespace arm::relay {
@@ -44,46 +44,22 @@ Counters& Counters::operator+=(const Counters& o) {
 
 namespace {
 
-/// Runs f inside network namespace `name` (a name under /var/run/netns, as `ip netns` makes,
-/// or a path); empty = the current one. Sockets keep the namespace they were created in, so the
-/// LCM instance opened and subscribed in f talks on that namespace's bus afterwards.
-template <typename F>
-void in_netns(const std::string& name, const F& f) {
-  if (name.empty()) {
-    f();
-    return;
-  }
-  const std::string path = netns_path(name);
-  const int target = open(path.c_str(), O_RDONLY | O_CLOEXEC);
-  if (target < 0) {
-    throw BusError(fmt::format("network namespace '{}': cannot open {}: {}", name, path,
-                               std::strerror(errno)));
-  }
-  const int home = open("/proc/thread-self/ns/net", O_RDONLY | O_CLOEXEC);
-  if (home < 0 || setns(target, CLONE_NEWNET) != 0) {
-    const std::string why = std::strerror(errno);
-    close(target);
-    if (home >= 0) close(home);
-    throw BusError(fmt::format("network namespace '{}': cannot enter it: {}", name, why));
-  }
-  close(target);
+/// Runs f inside network namespace `name` ("" = ours): the LCM instance opened and subscribed
+/// in f talks on that namespace's bus afterwards. A namespace that cannot be entered is a BusError.
+void in_netns(const std::string& name, const std::function<void()>& f) {
   try {
-    f();
-  } catch (...) {
-    (void)setns(home, CLONE_NEWNET);
-    close(home);
+    messages::in_network_namespace(name, f);
+  } catch (const BusError&) {
+    throw;
+  } catch (const std::runtime_error& e) {
+    if (!name.empty() && std::string(e.what()).rfind("network namespace '", 0) == 0) {
+      throw BusError(e.what());
+    }
     throw;
   }
-  const int rc = setns(home, CLONE_NEWNET);
-  close(home);
-  if (rc != 0) throw BusError("cannot return to the relay's own network namespace");
 }
 
 }  // namespace
-
-std::string netns_path(const std::string& name) {
-  return name.find('/') == std::string::npos ? "/var/run/netns/" + name : name;
-}
 
 RelayNode::RelayNode(RelayOptions options)
     : options_(std::move(options)), model_(options_.rules, options_.seed) {

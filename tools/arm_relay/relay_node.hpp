@@ -30,10 +30,6 @@ class BusError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-/// The file of a network namespace: a name without '/' is one of `ip netns` (/var/run/netns/NAME),
-/// anything else a path (e.g. /proc/PID/ns/net).
-std::string netns_path(const std::string& name);
-
 struct RelayOptions {
   std::string url_a;             ///< bus A (messages received here go to B)
   std::string url_b;             ///< bus B

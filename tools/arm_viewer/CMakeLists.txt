@@ -11,7 +11,7 @@ find_library(CIVETWEB_LIBRARY civetweb REQUIRED)
 find_path(CIVETWEB_INCLUDE_DIR civetweb.h REQUIRED)
 add_library(arm_viewer_bridge STATIC message_json.cpp arm_geometry.cpp page_commands.cpp
             session_info.cpp feed.cpp web_server.cpp live_bridge.cpp log_index.cpp
-            replay_bridge.cpp page_files.cpp netns.cpp)
+            replay_bridge.cpp page_files.cpp)
 target_include_directories(arm_viewer_bridge PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(arm_viewer_bridge PUBLIC arm_bus_requests arm_messages arm_model
                       arm_controller nlohmann_json::nlohmann_json PkgConfig::LCM

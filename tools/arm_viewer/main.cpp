@@ -17,10 +17,10 @@
 #include <variant>
 
 #include "arm/messages/message_auth.hpp"
+#include "arm/messages/network_namespace.hpp"
 #include "arm/messages/node_support.hpp"
 #include "arm/model/loaders.hpp"
 #include "live_bridge.hpp"
-#include "netns.hpp"
 #include "page_files.hpp"
 #include "replay_bridge.hpp"
 
@@ -46,7 +46,8 @@ std::unique_ptr<arm::viewer::ArmGeometry> geometry_for(const std::string& robot,
 
 // The first arm heard on the bus (ARM_STATE or CONTROLLER_STATUS), as armctl finds it. Its
 // subscription stays: in LCM 1.3.1 the first one makes the receive socket, in the namespace
-// the caller is in (see netns.hpp), and the finder ignores everything once it has a prefix.
+// the caller is in (see arm/messages/network_namespace.hpp), and the finder ignores everything once
+// it has a prefix.
 struct PrefixFinder {
   std::string prefix;
   void on(const lcm::ReceiveBuffer* /*rbuf*/, const std::string& ch) {
@@ -144,7 +145,7 @@ static int run_viewer(int argc, char** argv) {
   PrefixFinder finder;
   finder.prefix = prefix;
   // Inside the namespace: the bus and its receive socket (made by the first subscription).
-  arm::viewer::in_network_namespace(netns, [&] {
+  arm::messages::in_network_namespace(netns, [&] {
     lcm = std::make_unique<lcm::LCM>(url);
     if (!lcm->good()) return;
     lcm->subscribe(".*", &PrefixFinder::on, &finder);

@@ -1,4 +1,4 @@
-#include "netns.hpp"
+#include "arm/messages/network_namespace.hpp"
 
 #include <fcntl.h>
 #include <fmt/format.h>
@@ -9,14 +9,18 @@
 #include <cstring>
 #include <stdexcept>
 
-namespace arm::viewer {
+namespace arm::messages {
+
+std::string netns_path(const std::string& name) {
+  return name.find('/') == std::string::npos ? "/var/run/netns/" + name : name;
+}
 
 void in_network_namespace(const std::string& name, const std::function<void()>& f) {
   if (name.empty()) {
     f();
     return;
   }
-  const std::string path = name.find('/') == std::string::npos ? "/var/run/netns/" + name : name;
+  const std::string path = netns_path(name);
   const int target = open(path.c_str(), O_RDONLY | O_CLOEXEC);
   if (target < 0) {
     throw std::runtime_error(fmt::format("network namespace '{}': cannot open {}: {}", name, path,
@@ -39,7 +43,10 @@ void in_network_namespace(const std::string& name, const std::function<void()>& 
   }
   const int rc = setns(home, CLONE_NEWNET);
   close(home);
-  if (rc != 0) throw std::runtime_error("cannot return to the viewer's own network namespace");
+  if (rc != 0) {
+    throw std::runtime_error(
+        fmt::format("network namespace '{}': cannot return to the process's own", name));
+  }
 }
 
-}  // namespace arm::viewer
+}  // namespace arm::messages
