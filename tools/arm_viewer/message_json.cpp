@@ -2,6 +2,8 @@
 
 #include <utility>
 
+#include "requests.hpp"
+
 namespace arm::viewer {
 
 using nlohmann::json;
@@ -105,22 +107,7 @@ std::string to_text(const json& j) {
   return j.dump(-1, ' ', false, json::error_handler_t::replace);
 }
 
-json arm_flag_names(int flags) {
-  using S = arm_msgs::arm_state_t;
-  static const std::pair<int, const char*> names[] = {
-      {S::ARM_FLAG_WATCHDOG_FALLBACK, "WATCHDOG_FALLBACK"},
-      {S::ARM_FLAG_INVALID_COMMAND, "INVALID_COMMAND"},
-      {S::ARM_FLAG_PAUSED, "PAUSED"},
-      {S::ARM_FLAG_LOCKSTEP, "LOCKSTEP"},
-      {S::ARM_FLAG_NO_COMMAND, "NO_COMMAND"},
-      {S::ARM_FLAG_RESET, "RESET"},
-      {S::ARM_FLAG_DISARMED, "DISARMED"}};
-  json out = json::array();
-  for (const auto& [bit, name] : names) {
-    if ((flags & bit) != 0) out.push_back(name);
-  }
-  return out;
-}
+json arm_flag_names(int flags) { return requests::arm_flag_names(flags); }
 
 json state_json(const arm_msgs::arm_state_t& s) {
   using S = arm_msgs::arm_state_t;

@@ -12,6 +12,7 @@
 // refusal) and says, naming the channel, when nothing answers within --timeout. Exit codes: 0
 // done, 1 refused, 2 bad usage, 3 nothing answered (or the bus failed).
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <CLI/CLI.hpp>
 #include <chrono>
@@ -104,19 +105,8 @@ std::string result_name(int r) {
 }
 
 std::string arm_flags(int f) {
-  static const std::pair<int, const char*> names[] = {
-      {arm_state_t::ARM_FLAG_WATCHDOG_FALLBACK, "WATCHDOG_FALLBACK"},
-      {arm_state_t::ARM_FLAG_INVALID_COMMAND, "INVALID_COMMAND"},
-      {arm_state_t::ARM_FLAG_PAUSED, "PAUSED"},
-      {arm_state_t::ARM_FLAG_LOCKSTEP, "LOCKSTEP"},
-      {arm_state_t::ARM_FLAG_NO_COMMAND, "NO_COMMAND"},
-      {arm_state_t::ARM_FLAG_RESET, "RESET"},
-      {arm_state_t::ARM_FLAG_DISARMED, "DISARMED"}};
-  std::string out;
-  for (const auto& [bit, name] : names) {
-    if ((f & bit) != 0) out += (out.empty() ? "" : "|") + std::string(name);
-  }
-  return out.empty() ? "none" : out;
+  const std::vector<std::string> names = arm::requests::arm_flag_names(f);
+  return names.empty() ? "none" : fmt::format("{}", fmt::join(names, "|"));
 }
 
 std::string numbers(const std::vector<double>& v) {

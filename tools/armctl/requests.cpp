@@ -215,4 +215,21 @@ arm_msgs::sim_control_t make_payload(double mass, const std::array<double, 3>& c
   return m;
 }
 
+std::vector<std::string> arm_flag_names(std::int32_t flags) {
+  using S = arm_msgs::arm_state_t;
+  static const std::pair<std::int32_t, const char*> names[] = {
+      {S::ARM_FLAG_WATCHDOG_FALLBACK, "WATCHDOG_FALLBACK"},
+      {S::ARM_FLAG_INVALID_COMMAND, "INVALID_COMMAND"},
+      {S::ARM_FLAG_PAUSED, "PAUSED"},
+      {S::ARM_FLAG_LOCKSTEP, "LOCKSTEP"},
+      {S::ARM_FLAG_NO_COMMAND, "NO_COMMAND"},
+      {S::ARM_FLAG_RESET, "RESET"},
+      {S::ARM_FLAG_DISARMED, "DISARMED"}};
+  std::vector<std::string> out;
+  for (const auto& [bit, name] : names) {
+    if ((flags & bit) != 0) out.emplace_back(name);
+  }
+  return out;
+}
+
 }  // namespace arm::requests

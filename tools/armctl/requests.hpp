@@ -100,4 +100,8 @@ arm_msgs::sim_control_t make_sim_control(int action, int steps);
 /// ACTION_SET_PAYLOAD: a point mass [kg] at com [m] in the last body's frame.
 arm_msgs::sim_control_t make_payload(double mass, const std::array<double, 3>& com);
 
+/// The names of the ARM_FLAG_* bits set in an arm_state_t's arm_flags, in bit order (armctl's
+/// status line and the viewer's status panel).
+std::vector<std::string> arm_flag_names(std::int32_t flags);
+
 }  // namespace arm::requests
