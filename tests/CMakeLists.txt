@@ -10,12 +10,21 @@ function(arm_add_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endfunction()
 
-arm_add_test(model_dynamics_test SOURCES model/dynamics_test.cpp model/test_support.cpp LIBS arm_model)
-arm_add_test(model_kinematics_test SOURCES model/kinematics_test.cpp model/test_support.cpp LIBS arm_model)
-arm_add_test(model_parameters_test SOURCES model/parameters_test.cpp model/test_support.cpp LIBS arm_model)
-arm_add_test(model_loaders_test SOURCES model/loaders_test.cpp model/test_support.cpp LIBS arm_model yaml-cpp)
-arm_add_test(model_kdl_reference_test SOURCES model/kdl_reference_test.cpp model/test_support.cpp
-             LIBS arm_model orocos-kdl)
+# Helpers many tests share, compiled once (they were compiled into each test that used them:
+# 25 and 10 times): the shipped robots and random configurations (model/test_support), and the
+# in-process closed loop of law and plant (controller/closed_loop).
+add_library(arm_test_support STATIC model/test_support.cpp)
+target_link_libraries(arm_test_support PUBLIC arm_model GTest::gtest)
+target_compile_definitions(arm_test_support PRIVATE ARM_SHARE_DIR="${ARM_SHARE_DIR}")
+add_library(arm_test_closed_loop STATIC controller/closed_loop.cpp)
+target_link_libraries(arm_test_closed_loop PUBLIC arm_test_support arm_controller arm_plant)
+
+arm_add_test(model_dynamics_test SOURCES model/dynamics_test.cpp LIBS arm_test_support arm_model)
+arm_add_test(model_kinematics_test SOURCES model/kinematics_test.cpp LIBS arm_test_support arm_model)
+arm_add_test(model_parameters_test SOURCES model/parameters_test.cpp LIBS arm_test_support arm_model)
+arm_add_test(model_loaders_test SOURCES model/loaders_test.cpp LIBS arm_test_support arm_model yaml-cpp)
+arm_add_test(model_kdl_reference_test SOURCES model/kdl_reference_test.cpp
+             LIBS arm_test_support arm_model orocos-kdl)
 
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
 add_test(NAME messages_every_field_has_unit_and_header
@@ -33,15 +42,15 @@ add_test(NAME robot_files_are_sourced_and_consistent
          COMMAND Python3::Interpreter ${CMAKE_SOURCE_DIR}/launch/robots/check_robots.py)
 add_test(NAME puma560_urdf_is_generated_from_its_dh_table
          COMMAND Python3::Interpreter ${CMAKE_SOURCE_DIR}/launch/robots/gen_puma560_urdf.py --check)
-arm_add_test(plant_dynamics_test SOURCES plant/plant_dynamics_test.cpp model/test_support.cpp LIBS arm_plant)
-arm_add_test(plant_actuator_test SOURCES plant/actuator_test.cpp model/test_support.cpp LIBS arm_plant)
-arm_add_test(plant_io_test SOURCES plant/plant_io_test.cpp model/test_support.cpp LIBS arm_plant)
-arm_add_test(plant_step_allocation_test SOURCES plant/step_allocation_test.cpp model/test_support.cpp
-             LIBS arm_plant)
+arm_add_test(plant_dynamics_test SOURCES plant/plant_dynamics_test.cpp LIBS arm_test_support arm_plant)
+arm_add_test(plant_actuator_test SOURCES plant/actuator_test.cpp LIBS arm_test_support arm_plant)
+arm_add_test(plant_io_test SOURCES plant/plant_io_test.cpp LIBS arm_test_support arm_plant)
+arm_add_test(plant_step_allocation_test SOURCES plant/step_allocation_test.cpp
+             LIBS arm_test_support arm_plant)
 # Reaches into the plant's Bullet internals (plant/src): Bullet's headers and double precision.
 arm_add_test(plant_bullet_mass_matrix_test
-             SOURCES plant/bullet_mass_matrix_test.cpp model/test_support.cpp
-             LIBS arm_plant BulletDynamics-float64 LinearMath-float64)
+             SOURCES plant/bullet_mass_matrix_test.cpp
+             LIBS arm_test_support arm_plant BulletDynamics-float64 LinearMath-float64)
 target_include_directories(plant_bullet_mass_matrix_test PRIVATE ${PROJECT_SOURCE_DIR}/plant/src)
 target_include_directories(plant_bullet_mass_matrix_test SYSTEM PRIVATE /usr/include/bullet)
 target_compile_definitions(plant_bullet_mass_matrix_test PRIVATE BT_USE_DOUBLE_PRECISION)
@@ -55,9 +64,9 @@ set_tests_properties(lint_clang_tidy PROPERTIES TIMEOUT 1800 COST 1000)
 find_library(MUJOCO_LIBRARY mujoco REQUIRED)
 find_path(MUJOCO_INCLUDE_DIR mujoco/mujoco.h REQUIRED)
 arm_add_test(mjcf_from_model_test
-             SOURCES bench/mjcf_from_model_test.cpp model/test_support.cpp
+             SOURCES bench/mjcf_from_model_test.cpp
                      ${PROJECT_SOURCE_DIR}/bench/mjcf_from_model.cpp
-             LIBS arm_model ${MUJOCO_LIBRARY})
+             LIBS arm_test_support arm_model ${MUJOCO_LIBRARY})
 target_include_directories(mjcf_from_model_test PRIVATE ${PROJECT_SOURCE_DIR}/bench
                            ${PROJECT_SOURCE_DIR}/tests/model ${MUJOCO_INCLUDE_DIR})
 include(plant_node/CMakeLists.txt)

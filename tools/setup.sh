@@ -12,8 +12,10 @@ packages=(
   liblcm-dev liblcm-bin libglib2.0-dev
   # linear algebra
   libeigen3-dev
-  # physics and collision (Debian builds Bullet with BT_USE_DOUBLE_PRECISION)
-  libbullet-dev
+  # physics and collision (Debian builds Bullet with BT_USE_DOUBLE_PRECISION); the extras hold
+  # the InverseDynamics libraries whose CRBA gives the plant M(q) (their headers are vendored in
+  # third_party/bullet3_inverse_dynamics: Debian ships none)
+  libbullet-dev libbullet-extras-dev
   # planning; OMPL's pkg-config file forgets these Boost parts
   libompl-dev libboost-serialization-dev libboost-filesystem-dev libboost-system-dev
   # robot descriptions

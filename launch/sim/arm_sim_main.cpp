@@ -3,6 +3,8 @@
 //   arm-sim launch/scenarios/hotswap_panda.yaml --log /tmp/run.lcm
 // One thread: PlantNode::run() dispatches every handler (the controller's and the logger's too),
 // as in tests/controller_node/controller_node_memq_test.cpp.
+// --arms N runs N copies of the scenario's nodes on the one bus (arm i on the channel prefix
+// "<prefix>_<i>", launch/sim/fleet.hpp), in lockstep, each with its own --arm-set-point.
 // --viewer PORT serves the browser viewer (tools/arm_viewer) from this process: memq:// has no
 // other process to reach, so the bridge subscribes here; its threads push to the page and
 // publish the page's controls, which this thread then dispatches.
@@ -19,6 +21,7 @@
 #include "arm/messages/node_support.hpp"
 #include "arm_geometry.hpp"
 #include "controller_node.hpp"
+#include "fleet.hpp"
 #include "live_bridge.hpp"
 #include "page_files.hpp"
 #include "plant_node.hpp"
@@ -60,6 +63,71 @@ class BusLog {
   long failures_ = 0;
 };
 
+std::string log_line(const BusLog& log, const std::string& path) {
+  return fmt::format("arm-sim: wrote {} events to {}{}", log.events(), path,
+                     log.failures() > 0 ? fmt::format(" ({} writes failed)", log.failures()) : "");
+}
+
+// --arms: the fleet in one thread; the viewer, if asked, shows arm 0.
+int run_fleet(lcm::LCM& lcm, const arm::launch::Scenario& s, int arms,
+              const std::vector<std::string>& set_points, bool quiet, double progress,
+              int viewer_port, const BusLog* log, const std::string& log_path) {
+  std::vector<arm::launch::FleetArm> fleet_arms(static_cast<std::size_t>(arms));
+  arm::launch::FleetOptions opt;
+  opt.log = !quiet;
+  opt.progress_interval = progress;
+  std::unique_ptr<arm::launch::Fleet> fleet;
+  try {
+    for (const auto& text : set_points) {
+      auto [i, q] = arm::launch::parse_arm_values(text, arms, s.robot_description.model.dof());
+      fleet_arms[static_cast<std::size_t>(i)].set_point = std::move(q);
+    }
+    fleet = std::make_unique<arm::launch::Fleet>(lcm, s, fleet_arms, opt);
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "arm-sim: error: --arms {}: {}\n", arms, e.what());
+    return 2;
+  }
+  std::unique_ptr<arm::viewer::LiveBridge> viewer;
+  if (viewer_port >= 0) {
+    arm::viewer::LiveBridgeOptions vopt;
+    vopt.prefix = fleet->prefix(0);
+    vopt.server = arm::viewer::page_server_options(viewer_port);
+    try {
+      viewer = std::make_unique<arm::viewer::LiveBridge>(
+          lcm, std::make_unique<arm::viewer::ArmGeometry>(s.robot_description.model), vopt);
+    } catch (const std::exception& e) {
+      fmt::print(stderr, "arm-sim: error: viewer: {}\n", e.what());
+      return 3;
+    }
+    fmt::print(stderr, "{} (arm 0 of {})\n", viewer->banner(), arms);
+  }
+  fmt::print(stderr, "arm-sim: {} arms of {} on prefixes {} .. {}, lockstep, one thread\n", arms,
+             s.name, fleet->prefix(0), fleet->prefix(arms - 1));
+  std::fflush(stderr);
+  arm::messages::install_stop_handler(
+      [](void* p) { static_cast<arm::launch::Fleet*>(p)->request_stop(); }, fleet.get());
+  const auto t0 = std::chrono::steady_clock::now();
+  const int rc = fleet->run();
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  arm::messages::remove_stop_handler();
+  if (viewer) {
+    fmt::print(stderr, "{}\n", viewer->summary_line());
+    viewer.reset();
+  }
+  const std::int64_t steps = fleet->total_steps();
+  fmt::print(stderr,
+             "arm-sim: {} arms: {} plant steps in {:.3f} s of wall time: {:.0f} control cycles/s "
+             "in all, {:.0f} per arm{}\n",
+             arms, steps, wall, wall > 0.0 ? static_cast<double>(steps) / wall : 0.0,
+             wall > 0.0 ? static_cast<double>(steps) / wall / arms : 0.0,
+             arm::messages::stop_signalled() ? " (stopped by signal)" : "");
+  if (log) {
+    fmt::print(stderr, "{}\n", log_line(*log, log_path));
+    if (log->failures() > 0) return 3;
+  }
+  return rc;
+}
+
 }  // namespace
 
 static int run_sim(int argc, char** argv) {
@@ -71,6 +139,8 @@ static int run_sim(int argc, char** argv) {
   std::int64_t plant_id = 0, controller_id = 0;
   bool quiet = false;
   int viewer_port = -1;
+  int arms = 0;
+  std::vector<std::string> arm_set_points;
   app.add_option("scenario", scenario_file, "scenario YAML file")->required();
   app.add_option("--robots-dir", robots_dir, "extra directory to search for robot files");
   app.add_option("--log", log_path, "LCM log file to write (default: none)");
@@ -88,6 +158,12 @@ static int run_sim(int argc, char** argv) {
   app.add_option("--viewer", viewer_port,
                  "serve the browser viewer on http://127.0.0.1:PORT/ (0: any free port)")
       ->check(CLI::Range(0, 65535));
+  app.add_option("--arms", arms,
+                 "run N arms of the scenario on the one bus, arm i on prefix <prefix>_<i> "
+                 "(lockstep)")
+      ->check(CLI::Range(1, 1024));
+  app.add_option("--arm-set-point", arm_set_points,
+                 "with --arms: arm I's set point, I:q1,q2,... [rad] (repeatable)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -127,6 +203,26 @@ static int run_sim(int argc, char** argv) {
       fmt::print(stderr, "arm-sim: error: cannot write the log file '{}'\n", log_path);
       return 2;
     }
+  }
+  if (!arm_set_points.empty() && arms == 0) {
+    fmt::print(stderr, "arm-sim: error: --arm-set-point needs --arms N\n");
+    return 2;
+  }
+  if (arms > 0) {
+    if (clock == "realtime") {
+      fmt::print(stderr,
+                 "arm-sim: error: --arms runs the fleet in lockstep (one thread steps "
+                 "every plant); drop --clock realtime\n");
+      return 2;
+    }
+    if (plant_id > 0 || controller_id > 0) {
+      fmt::print(stderr,
+                 "arm-sim: error: --arms picks each arm's session ids itself; drop "
+                 "--plant-sender-id and --controller-sender-id\n");
+      return 2;
+    }
+    return run_fleet(lcm, s, arms, arm_set_points, quiet, progress, viewer_port, log.get(),
+                     log_path);
   }
   arm::controller::ControllerNodeOptions copt;
   copt.sender_id = controller_id;
@@ -185,8 +281,7 @@ static int run_sim(int argc, char** argv) {
   fmt::print(stderr, "{}{}\n{}{}\n{}{}\n", plant->summary_line(), signalled,
              controller->summary_line(), signalled, planner->summary_line(), signalled);
   if (log) {
-    fmt::print(stderr, "arm-sim: wrote {} events to {}{}\n", log->events(), log_path,
-               log->failures() > 0 ? fmt::format(" ({} writes failed)", log->failures()) : "");
+    fmt::print(stderr, "{}\n", log_line(*log, log_path));
     if (log->failures() > 0) return 3;
   }
   return rc;

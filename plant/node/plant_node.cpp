@@ -758,28 +758,44 @@ int PlantNode::run() {
   return failed_ ? 3 : rc;
 }
 
-int PlantNode::run_lockstep() {
+bool PlantNode::begin_lockstep() {
   drain();  // anything that arrived before the first state meets the start guard
-  if (failed_ || !publish_state()) return 3;
-  while (!stop_.load(std::memory_order_relaxed) && !failed_) {
-    if (done()) break;
-    if (answer_ready_ && can_step()) {
-      answer_ready_ = false;
-      if (!step_once() || !publish_state()) return 3;
-      continue;
-    }
-    const double deadline = last_publish_wall_ + options_.resend_interval;
-    if (now() >= deadline) {
-      if (!answer_ready_) {
-        resend_state();
-      } else {
-        last_publish_wall_ = now();  // answered but paused: nothing to re-send
-      }
-      continue;
-    }
-    wait_and_handle(deadline);
+  return !failed_ && publish_state();
+}
+
+PlantNode::LockstepPoll PlantNode::poll_lockstep() {
+  if (failed_) return LockstepPoll::kFailed;
+  if (stop_.load(std::memory_order_relaxed) || done()) return LockstepPoll::kDone;
+  if (answer_ready_ && can_step()) {
+    answer_ready_ = false;
+    if (!step_once() || !publish_state()) return LockstepPoll::kFailed;
+    return LockstepPoll::kStepped;
   }
-  return failed_ ? 3 : 0;
+  if (now() >= last_publish_wall_ + options_.resend_interval) {
+    if (!answer_ready_) {
+      resend_state();
+    } else {
+      last_publish_wall_ = now();  // answered but paused: nothing to re-send
+    }
+  }
+  return failed_ ? LockstepPoll::kFailed : LockstepPoll::kWaiting;
+}
+
+int PlantNode::run_lockstep() {
+  if (!begin_lockstep()) return 3;
+  for (;;) {
+    switch (poll_lockstep()) {
+      case LockstepPoll::kFailed:
+        return 3;
+      case LockstepPoll::kDone:
+        return failed_ ? 3 : 0;
+      case LockstepPoll::kStepped:
+        break;
+      case LockstepPoll::kWaiting:
+        wait_and_handle(last_publish_wall_ + options_.resend_interval);
+        break;
+    }
+  }
 }
 
 int PlantNode::run_realtime() {

@@ -100,6 +100,16 @@ class PlantNode {
   /// Safe from a signal handler and from other threads.
   void request_stop() { stop_.store(true, std::memory_order_relaxed); }
 
+  /// Lockstep in steps, for a caller that drives several plants on one bus in one thread (the
+  /// fleet of launch/sim/fleet.hpp): begin_lockstep() handles what is queued and publishes the
+  /// first state (false after a failure it printed); each poll_lockstep() then steps once if the
+  /// state is answered, re-sends it when resend_interval has passed unanswered, and never waits.
+  /// The caller dispatches the bus between polls. run() in lockstep is exactly this loop with a
+  /// wait on the bus when a poll returns kWaiting.
+  enum class LockstepPoll { kStepped, kWaiting, kDone, kFailed };
+  [[nodiscard]] bool begin_lockstep();
+  [[nodiscard]] LockstepPoll poll_lockstep();
+
   [[nodiscard]] PlantNodeSummary summary() const;
   /// "arm-plant: 1000 steps (1.000 s sim), commands applied 1000 / refused 3, watchdog trips 0,
   /// ..."

@@ -2,14 +2,12 @@
 set(motion_test_dir ${CMAKE_CURRENT_LIST_DIR})
 arm_add_test(motion_collision_checker_test
              SOURCES ${motion_test_dir}/collision_checker_test.cpp
-                     ${motion_test_dir}/../../model/test_support.cpp
-             LIBS arm_motion)
+             LIBS arm_test_support arm_motion)
 arm_add_test(motion_time_parameterization_test
              SOURCES ${motion_test_dir}/time_parameterization_test.cpp LIBS arm_motion arm_controller)
 arm_add_test(motion_planner_test
              SOURCES ${motion_test_dir}/motion_planner_test.cpp
-                     ${motion_test_dir}/../../model/test_support.cpp
-             LIBS arm_motion arm_controller)
+             LIBS arm_test_support arm_motion arm_controller)
 foreach(t motion_collision_checker_test motion_planner_test)
   target_include_directories(${t} PRIVATE ${motion_test_dir}/../../model ${motion_test_dir})
 endforeach()

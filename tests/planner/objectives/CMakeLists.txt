@@ -4,6 +4,5 @@ arm_add_test(planner_objectives_test
                      ${CMAKE_CURRENT_LIST_DIR}/gradient_test.cpp
                      ${CMAKE_CURRENT_LIST_DIR}/validate_test.cpp
                      ${CMAKE_CURRENT_LIST_DIR}/navigation_test.cpp
-                     ${CMAKE_CURRENT_LIST_DIR}/../../model/test_support.cpp
-             LIBS arm_objectives)
+             LIBS arm_test_support arm_objectives)
 target_include_directories(planner_objectives_test PRIVATE ${CMAKE_CURRENT_LIST_DIR}/../../model)
