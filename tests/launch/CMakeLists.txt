@@ -28,3 +28,15 @@ arm_add_test(adaptive_payload_scenario_memq_test SOURCES ${_ln}/adaptive_payload
 # and a set point sent to one arm moves no other (bit-identical states).
 arm_add_test(fleet_memq_test SOURCES ${_ln}/fleet_memq_test.cpp
              LIBS arm_scenario_nodes arm_bus_requests)
+
+# arm-launch --hosts: the flagship across three host namespaces on a bridge (ttl=1) ends in the
+# same state, bit for bit, as in one namespace; every namespace removed. (~10 s)
+add_test(NAME launch_hosts_flagship_matches_one_host
+         COMMAND ${_ln}/launch_hosts_flagship_matches_one_host_test.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+set_tests_properties(launch_hosts_flagship_matches_one_host PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120)
+
+# arm-launch --arms 4: four arms as separate processes on one bus, each with its own set point,
+# reach their own goals; each plant applied only its own controller's commands. (~10 s)
+add_test(NAME launch_arms_netns_own_goals_no_crosstalk
+         COMMAND ${_ln}/launch_arms_netns_own_goals_no_crosstalk_test.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+set_tests_properties(launch_arms_netns_own_goals_no_crosstalk PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120)
