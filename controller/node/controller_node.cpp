@@ -425,6 +425,16 @@ void ControllerNode::on_reference(const lcm::ReceiveBuffer* rbuf, const std::str
     refuse(channel, type, 0, -1, refusal_t::REASON_DECODE_FAILED, "", *bad);
     return;
   }
+  // A re-send of the trajectory in force (same sender and id, version not higher) is ignored
+  // before decode, as after it below: a multi-megabyte trajectory re-sent every resend period
+  // would otherwise cost a full decode each time (~40 ms for 20,000 knots of the Panda).
+  if (const auto key = wire::reference_key(rbuf->data, size)) {
+    const Wire& w = *wire_;
+    if (key->sender_id > 0 && key->trajectory_id > 0 && key->sender_id == w.traj_sender &&
+        key->trajectory_id == w.traj_id && key->version <= w.traj_version) {
+      return;
+    }
+  }
   std::string why;
   const auto m = messages::decode<reference_trajectory_t>(rbuf->data, size, &why);
   if (!m) {
@@ -464,6 +474,7 @@ void ControllerNode::on_reference(const lcm::ReceiveBuffer* rbuf, const std::str
     return;
   }
   std::vector<Knot> knots;
+  knots.reserve(static_cast<std::size_t>(m->num_knots));
   for (int k = 0; k < m->num_knots; ++k) {
     const auto& src = m->knots[static_cast<std::size_t>(k)];
     if (src.num_joints != n) {

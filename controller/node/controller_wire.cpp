@@ -53,11 +53,31 @@ std::optional<std::string> reference_counts_problem(const void* data, int size, 
   for (std::int32_t k = 0; k < knots; ++k) {
     std::int32_t nj = 0;
     if (!r.skip(8) || !r.i32(nj)) return std::nullopt;
-    if (auto bad = fits(fmt::format("knots[{}].num_joints", k), nj, kKnotBytesPerJoint, r))
-      return bad;
+    // (the field name is formatted only for a refusal: 20,000 knots would cost 20,000 strings)
+    if (nj < 0 || std::int64_t{nj} * kKnotBytesPerJoint > r.left())
+      return fits(fmt::format("knots[{}].num_joints", k), nj, kKnotBytesPerJoint, r);
     if (!r.skip(nj * static_cast<int>(kKnotBytesPerJoint))) return std::nullopt;
   }
   return std::nullopt;
+}
+
+std::optional<ReferenceKey> reference_key(const void* data, int size) {
+  Reader r{static_cast<const unsigned char*>(data), size};
+  auto i64 = [&r](std::int64_t& out) {
+    std::int32_t hi = 0, lo = 0;
+    if (!r.i32(hi) || !r.i32(lo)) return false;
+    out = static_cast<std::int64_t>((std::uint64_t{static_cast<std::uint32_t>(hi)} << 32U) |
+                                    static_cast<std::uint32_t>(lo));
+    return true;
+  };
+  ReferenceKey k;
+  std::int64_t seq = 0;
+  // fingerprint, utime, sender_id, seq, trajectory_id, version
+  if (!r.skip(8 + 8) || !i64(k.sender_id) || !i64(seq) || !i64(k.trajectory_id) ||
+      !r.i32(k.version)) {
+    return std::nullopt;
+  }
+  return k;
 }
 
 }  // namespace arm::controller::wire

@@ -66,6 +66,7 @@ planner::PlannerNodeOptions planner_options(const Scenario& s, planner::PlannerN
   opt.tracking_gains = s.planner.tracking_gains;
   if (s.planner.acceleration_limit) opt.acceleration_limit = *s.planner.acceleration_limit;
   if (s.planner.resend_period) opt.resend_period = *s.planner.resend_period;
+  if (s.planner.knot_interval) opt.knot_interval = *s.planner.knot_interval;
   if (s.planner.supervisor) {
     const SupervisorSection& sv = *s.planner.supervisor;
     opt.supervisor.enabled = true;

@@ -44,6 +44,11 @@ static int run_planner(int argc, char** argv) {
   app.add_option("--acceleration-limit", opt.acceleration_limit,
                  "[rad/s^2] joint acceleration limit of OMPL trajectories (0 = 5, assumed)")
       ->check(CLI::NonNegativeNumber);
+  app.add_option("--knot-interval", opt.knot_interval,
+                 "[s] a knot every this long along an executed OMPL plan (0 = only at phase "
+                 "boundaries); the same profile in a larger ARM_REFERENCE")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   app.add_option("--trajectory-lead", opt.trajectory_lead,
                  "[s] a new plan is spliced into a running trajectory at its first rest knot at "
                  "least this far ahead (a fresh trajectory starts when the controller receives it)")
@@ -122,6 +127,7 @@ static int run_planner(int argc, char** argv) {
     if (!given("--tracking-law")) opt.tracking_law = from_file.tracking_law;
     if (!given("--tracking-gain")) opt.tracking_gains = from_file.tracking_gains;
     if (!given("--acceleration-limit")) opt.acceleration_limit = from_file.acceleration_limit;
+    if (!given("--knot-interval")) opt.knot_interval = from_file.knot_interval;
     opt.tasks = from_file.tasks;
     if (from_file.supervisor.enabled) {
       // The file's supervisor section, with the options given here on top.

@@ -76,7 +76,12 @@ PlannerNode::PlannerNode(lcm::LCM& lcm, const model::RobotDescription& robot,
         fmt::format("--acceleration-limit must be >= 0 rad/s^2 (0 = default), got {}",
                     options_.acceleration_limit));
   }
+  if (!(options_.knot_interval >= 0.0) || !std::isfinite(options_.knot_interval)) {
+    throw std::invalid_argument(
+        fmt::format("--knot-interval must be >= 0 s (0 = off), got {}", options_.knot_interval));
+  }
   MotionPlannerOptions motion;
+  motion.knot_interval = options_.knot_interval;
   if (options_.acceleration_limit > 0.0) {
     motion.acceleration_limits =
         Eigen::VectorXd::Constant(robot_.model.dof(), options_.acceleration_limit);
@@ -553,7 +558,9 @@ int PlannerNode::publish_trajectory(std::vector<TrajectoryKnot> knots, std::int6
   t.plan_request_id = plan_request_id;
   t.start_utime = start_utime;
   t.interpolation = arm_msgs::reference_trajectory_t::INTERP_CUBIC;
-  t.qd_norm_bound = kNaN;  // the controller derives it from the knots
+  // The exact bound for the planner's knots (quadratic within each span; time_parameterization):
+  // the controller would otherwise derive it by sampling every span.
+  t.qd_norm_bound = velocity_norm_bound(knots_);
   t.num_joints = n;
   t.joint_names.clear();
   for (const auto& b : robot_.model.bodies) t.joint_names.push_back(b.joint.name);

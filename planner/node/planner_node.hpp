@@ -64,6 +64,10 @@ struct PlannerNodeOptions {
   /// [rad/s^2] joint acceleration limit of OMPL trajectories (robot files carry none); 0 = the
   /// motion library's default (5 rad/s^2, assumed)
   double acceleration_limit = 0.0;
+  /// [s] a knot every knot_interval along an executed OMPL plan (MotionPlannerOptions::
+  /// knot_interval, densify()); 0 = knots only at the phase boundaries. The same profile, a
+  /// larger ARM_REFERENCE (180 bytes a knot for 7 joints).
+  double knot_interval = 0.0;
   double resend_period = 1.0;  ///< [s] state time between re-sends of the objective; 0 = never
   /// [s] how far ahead of the present a new plan is spliced into a running trajectory (a fresh
   /// trajectory starts when the controller receives it: start_utime 0, since planning takes

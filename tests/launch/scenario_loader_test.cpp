@@ -175,6 +175,9 @@ INSTANTIATE_TEST_SUITE_P(
         Bad{"supervisor_reselect_period",
             kHead + "planner: {supervisor: {reselect_period: 0}}\n",
             {"'planner.supervisor.reselect_period'", "must be > 0"}},
+        Bad{"knot_interval",
+            kHead + "planner: {knot_interval: -1.0e-4}\n",
+            {"'planner.knot_interval'", ">= 0"}},
         Bad{"supervisor_key",
             kHead + "planner: {supervisor: {handback: 1}}\n",
             {"'planner.supervisor.handback'", "unknown key"}},
@@ -256,6 +259,16 @@ TEST(ScenarioLoader, TheSupervisorScenarioGivesThePlannerItsTaskAndSupervisor) {
   ASSERT_TRUE(s.expect.swaps.has_value());
   ASSERT_EQ(s.expect.swaps->size(), 2U);
   EXPECT_TRUE(std::isnan(s.expect.swaps->front().at)) << "a swap without a time";
+}
+
+TEST(ScenarioLoader, KnotIntervalIsRead) {
+  // tests/safety's large-trajectory scenario (issue 12, item 3)
+  const Scenario s = load_scenario(
+      (fs::path(ARM_SHARE_DIR).parent_path() / "tests/safety/large_trajectory_panda.yaml")
+          .string());
+  ASSERT_TRUE(s.planner.knot_interval.has_value());
+  EXPECT_DOUBLE_EQ(*s.planner.knot_interval, 1.0e-4);
+  EXPECT_DOUBLE_EQ(s.planner.resend_period.value_or(-1.0), 0.1);
 }
 
 TEST(ScenarioLoader, TheAdaptivePayloadScenarioGivesThePlantItsPayloadEvent) {

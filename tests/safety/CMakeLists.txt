@@ -2,11 +2,17 @@
 # always removes (plant in A, controller in B, arm-relay between them), checked from lcm logs by
 # safety_check. Added from tests/CMakeLists.txt (add_subdirectory(safety)). Label: safety
 # (ctest -L safety); together they take about 55 s of wall time on a loaded 2-core machine, the
-# SIGKILL test 23 s of it (measured, docs/safety.md).
+# SIGKILL test 23 s of it (measured, docs/safety.md); the large-trajectory test (issue 12, item 3:
+# arm-planner too, 3.8 MB messages) adds ~25 s.
 add_executable(safety_check safety_check.cpp)
 target_link_libraries(safety_check PRIVATE arm_messages fmt::fmt)
 # (the same GCC 12 -O3 false positive inside lcm_coretypes.h as tests/armlog's log maker)
 target_compile_options(safety_check PRIVATE -Wno-array-bounds)
+
+# Issue 12, item 3: the witness of the large-trajectory test (reads both sides' logs).
+add_executable(large_trajectory_check large_trajectory_check.cpp)
+target_link_libraries(large_trajectory_check PRIVATE arm_messages fmt::fmt)
+target_compile_options(large_trajectory_check PRIVATE -Wno-array-bounds)
 
 set(_safety_tests
     state_loss_stops_commanding
@@ -14,7 +20,8 @@ set(_safety_tests
     controller_sigkill_50_times_fallback_until_rearm
     late_duplicate_reordered_never_applied_out_of_order
     restarted_sessions_and_start_guard
-    ten_percent_loss_stays_stable)
+    ten_percent_loss_stays_stable
+    large_trajectory_resend_under_datagram_loss)
 foreach(t IN LISTS _safety_tests)
   add_test(NAME safety_${t} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/${t}_test.sh ${CMAKE_BINARY_DIR})
   set_tests_properties(safety_${t} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120 LABELS safety)

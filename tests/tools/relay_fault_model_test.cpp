@@ -15,6 +15,7 @@ namespace {
 using arm::relay::Decision;
 using arm::relay::FaultModel;
 using arm::relay::FaultRule;
+using arm::relay::lcm_datagrams;
 using arm::relay::parse_rule;
 using arm::relay::RuleError;
 
@@ -175,6 +176,8 @@ void expect_refused(const std::string& text, const std::string& field) {
 
 TEST(RelayFaultModel, InvalidRulesRefusedWithTheirFieldNamed) {
   expect_refused("X:loss=1.5", "loss");
+  expect_refused("X:datagram_loss=1.01", "datagram_loss");
+  expect_refused("X:datagram_loss=-0.05", "datagram_loss");
   expect_refused("X:loss=-0.1", "loss");
   expect_refused("X:loss=nan", "loss");
   expect_refused("X:duplicate=2", "duplicate");
@@ -220,6 +223,103 @@ TEST(RelayFaultModel, RulesFileErrorsNameFileAndLine) {
   ASSERT_EQ(rules.size(), 2U);
   EXPECT_EQ(rules[1].jitter, 0.001);
   EXPECT_THROW((void)arm::relay::read_rules_file(path + ".missing"), RuleError);
+}
+
+}  // namespace
+
+namespace {
+
+// ---- datagram_loss: LCM's fragmentation of large messages (lcm/udpm_util.h, lcm_udpm.c 1.3.1)
+
+const std::string kReference = "panda/ARM_REFERENCE";  // 19 characters, framed with a NUL: 20
+
+TEST(RelayFaultModel, DatagramCountFollowsLcmUdpmFraming) {
+  // One datagram while strlen(channel) + 1 + size <= LCM_SHORT_MESSAGE_MAX_SIZE = 65499.
+  EXPECT_EQ(arm::relay::kLcmShortMessageMaxSize, 65499U);
+  EXPECT_EQ(arm::relay::kLcmFragmentMaxPayload, 65487U);
+  EXPECT_EQ(lcm_datagrams(kReference, 0), 1U);
+  EXPECT_EQ(lcm_datagrams(kReference, 65499 - 20), 1U);
+  // Larger: fragments of LCM_FRAGMENT_MAX_PAYLOAD = 65487 bytes of (channel, NUL, payload).
+  EXPECT_EQ(lcm_datagrams(kReference, 65499 - 20 + 1), 2U);
+  EXPECT_EQ(lcm_datagrams(kReference, 2 * 65487 - 20), 2U);
+  EXPECT_EQ(lcm_datagrams(kReference, 2 * 65487 - 20 + 1), 3U);
+  // The channel name counts: the same payload on a longer name crosses the boundary.
+  EXPECT_EQ(lcm_datagrams("X", 65499 - 2), 1U);
+  EXPECT_EQ(lcm_datagrams("XY", 65499 - 2), 2U);
+  // 20,000 knots of the 7-DOF arm: 180 bytes each (t, num_joints, q, qd, qdd) = 3.6 MB.
+  EXPECT_EQ(lcm_datagrams(kReference, 3600000), 55U);  // ceil(3600020 / 65487)
+}
+
+TEST(RelayFaultModel, DatagramLossDropRateWithinFiveSigmaOfOneMinusSurvivalToTheF) {
+  // P = 5 % per datagram: a one-datagram message is lost 5 % of the time, one of 55 datagrams
+  // 1 - 0.95^55 = 94 %. Binomial 5-sigma bounds over 10000 messages (five_sigma above).
+  for (const std::size_t size : {std::size_t{100}, std::size_t{200000}, std::size_t{3600000}}) {
+    FaultModel m = model_of(kReference + ":datagram_loss=0.05");
+    const auto f = static_cast<double>(lcm_datagrams(kReference, size));
+    const double p = 1.0 - std::pow(0.95, f);
+    int dropped = 0;
+    int by_datagram = 0;
+    for (int i = 0; i < kN; ++i) {
+      const Decision d = m.decide(kReference, i * kPeriod, 0, size);
+      EXPECT_EQ(static_cast<double>(d.datagrams), f);
+      if (d.releases.empty()) {
+        ++dropped;
+        by_datagram += d.datagram_dropped ? 1 : 0;
+      }
+    }
+    EXPECT_NEAR(dropped, p * kN, five_sigma(p, kN)) << size << " bytes, " << f << " datagrams";
+    EXPECT_EQ(by_datagram, dropped) << "with loss = 0 every drop is a datagram loss";
+  }
+}
+
+TEST(RelayFaultModel, LossAndDatagramLossAreIndependentAndCountedApart) {
+  // loss 0.2 and datagram_loss 0.05 on 3 datagrams: message losses 0.2, datagram losses
+  // 0.8 (1 - 0.95^3) = 0.1141, each within its binomial 5-sigma bound over 10000 messages.
+  FaultModel m = model_of(kReference + ":loss=0.2,datagram_loss=0.05");
+  const std::size_t size = 2 * arm::relay::kLcmFragmentMaxPayload;  // 3 datagrams with the channel
+  ASSERT_EQ(lcm_datagrams(kReference, size), 3U);
+  int message_lost = 0;
+  int datagram_lost = 0;
+  for (int i = 0; i < kN; ++i) {
+    const Decision d = m.decide(kReference, i * kPeriod, 0, size);
+    if (!d.releases.empty()) continue;
+    (d.datagram_dropped ? datagram_lost : message_lost) += 1;
+  }
+  const double p_datagram = 0.8 * (1.0 - std::pow(0.95, 3.0));
+  EXPECT_NEAR(message_lost, 0.2 * kN, five_sigma(0.2, kN));
+  EXPECT_NEAR(datagram_lost, p_datagram * kN, five_sigma(p_datagram, kN));
+}
+
+TEST(RelayFaultModel, DatagramLossKeepsSixDrawsPerMessage) {
+  // The sizes of earlier messages change which of them are dropped, never the draws of later
+  // ones: message k's jitter is the same whatever the sizes before it (and whether it survived).
+  std::vector<double> a;
+  std::vector<double> b;
+  for (int run = 0; run < 2; ++run) {
+    FaultModel m = model_of(kReference + ":datagram_loss=0.05,jitter=0.01");
+    for (int i = 0; i < 2000; ++i) {
+      const std::size_t size = i % 2 == 0 ? 10 : (run == 0 ? 100 : 3600000);
+      const Decision d = m.decide(kReference, 0.0, 0, size);
+      if (i % 2 == 0) (run == 0 ? a : b).push_back(d.releases.empty() ? -1.0 : d.releases[0].time);
+    }
+  }
+  EXPECT_EQ(a, b);
+  // And with datagram_loss = 0 a rule decides as before the key existed: loss alone.
+  FaultModel plain = model_of("X:loss=0.3");
+  FaultModel sized = model_of("X:loss=0.3");
+  for (int i = 0; i < kN; ++i) {
+    ASSERT_EQ(plain.decide("X", 0.0).releases.size(),
+              sized.decide("X", 0.0, 0, 3600000).releases.size());
+  }
+}
+
+TEST(RelayFaultModel, DatagramLossOneDropsEverythingZeroNothing) {
+  FaultModel all = model_of(kReference + ":datagram_loss=1");
+  FaultModel none = model_of(kReference + ":datagram_loss=0");
+  for (int i = 0; i < 1000; ++i) {
+    EXPECT_TRUE(all.decide(kReference, 0.0, 0, 10).releases.empty());
+    EXPECT_EQ(none.decide(kReference, 0.0, 0, 3600000).releases.size(), 1U);
+  }
 }
 
 }  // namespace

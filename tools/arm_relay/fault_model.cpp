@@ -65,8 +65,10 @@ void validate_rule(const FaultRule& rule, const std::string& origin) {
     throw RuleError(at + ": channel regex '" + rule.pattern +
                     "' is not a valid regex: " + e.what());
   }
-  const std::pair<const char*, double> probabilities[] = {
-      {"loss", rule.loss}, {"duplicate", rule.duplicate}, {"reorder", rule.reorder}};
+  const std::pair<const char*, double> probabilities[] = {{"loss", rule.loss},
+                                                          {"datagram_loss", rule.datagram_loss},
+                                                          {"duplicate", rule.duplicate},
+                                                          {"reorder", rule.reorder}};
   for (const auto& [key, v] : probabilities) {
     if (!std::isfinite(v) || v < 0.0 || v > 1.0) {
       std::ostringstream os;
@@ -116,6 +118,8 @@ FaultRule parse_rule(const std::string& text, const std::string& origin) {
     double* target = nullptr;
     if (key == "loss") {
       target = &rule.loss;
+    } else if (key == "datagram_loss") {
+      target = &rule.datagram_loss;
     } else if (key == "delay") {
       target = &rule.delay;
     } else if (key == "jitter") {
@@ -128,7 +132,9 @@ FaultRule parse_rule(const std::string& text, const std::string& origin) {
       target = &rule.hold;
     } else {
       throw RuleError(fmt::format(
-          "{}: {}: unknown field (known: loss, delay, jitter, duplicate, reorder, hold)", at, key));
+          "{}: {}: unknown field (known: loss, datagram_loss, delay, jitter, duplicate, reorder, "
+          "hold)",
+          at, key));
     }
     *target = parse_number(value, key, at);
   }
@@ -185,10 +191,25 @@ FaultModel::ChannelState& FaultModel::state_for(const std::string& channel, int 
   return it->second;
 }
 
-Decision FaultModel::decide(const std::string& channel, double arrival, int stream) {
+std::size_t lcm_datagrams(const std::string& channel, std::size_t payload_size) {
+  const std::size_t framed = channel.size() + 1 + payload_size;
+  if (framed <= kLcmShortMessageMaxSize) return 1;
+  return (framed + kLcmFragmentMaxPayload - 1) / kLcmFragmentMaxPayload;
+}
+
+double drop_probability(const FaultRule& rule, std::size_t datagrams) {
+  // (1 - P)^F as exp(F log1p(-P)): exact enough for small P and large F; P = 1 gives 0.
+  const double datagram_survival =
+      std::exp(static_cast<double>(datagrams) * std::log1p(-rule.datagram_loss));
+  return 1.0 - (1.0 - rule.loss) * datagram_survival;
+}
+
+Decision FaultModel::decide(const std::string& channel, double arrival, int stream,
+                            std::size_t payload_size) {
   ChannelState& s = state_for(channel, stream);
   Decision d;
   d.rule = s.rule;
+  d.datagrams = lcm_datagrams(channel, payload_size);
   if (s.rule < 0) {
     d.releases.push_back({arrival, false, false});
     return d;
@@ -200,6 +221,10 @@ Decision FaultModel::decide(const std::string& channel, double arrival, int stre
   const double u_jitter[2] = {unit(s.rng), unit(s.rng)};
   const double u_hold[2] = {unit(s.rng), unit(s.rng)};
   if (u_loss < r.loss) return d;
+  if (r.datagram_loss > 0.0 && u_loss < drop_probability(r, d.datagrams)) {
+    d.datagram_dropped = true;
+    return d;
+  }
   const int copies = u_dup < r.duplicate ? 2 : 1;
   for (int c = 0; c < copies; ++c) {
     const bool held = u_hold[c] < r.reorder;

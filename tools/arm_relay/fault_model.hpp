@@ -24,9 +24,14 @@ class RuleError : public std::invalid_argument {
 /// split at the LAST ':' (values never contain one, so a regex may). REGEX is ECMAScript,
 /// matched against the whole channel name (as LCM's subscribe does). Keys, all optional:
 struct FaultRule {
-  std::string text;        ///< the rule as given (for messages)
-  std::string pattern;     ///< the channel regex
-  double loss = 0.0;       ///< [1] probability that a message is dropped
+  std::string text;     ///< the rule as given (for messages)
+  std::string pattern;  ///< the channel regex
+  double loss = 0.0;    ///< [1] probability that a message is dropped
+  /// [1] probability that one UDP datagram of the message is lost. LCM's udpm sends a message
+  /// as lcm_datagrams(channel, size) datagrams (fragments) and drops the whole message when one
+  /// of them is missing, so the message is lost with probability 1 - (1 - P)^F; independent of
+  /// `loss` (both apply: the message survives with probability (1 - loss) (1 - P)^F).
+  double datagram_loss = 0.0;
   double delay = 0.0;      ///< [s] fixed delay added to every copy
   double jitter = 0.0;     ///< [s] each copy gets a further delay uniform in [0, jitter)
   double duplicate = 0.0;  ///< [1] probability that a message is released twice
@@ -48,6 +53,22 @@ void validate_rule(const FaultRule& rule, const std::string& origin);
 /// are skipped. Errors name the file and line. Throws RuleError (also when it cannot be read).
 std::vector<FaultRule> read_rules_file(const std::string& path);
 
+/// LCM 1.3.1's udpm framing on Linux (lcm/udpm_util.h): a message whose channel name, its NUL
+/// and payload fit in kLcmShortMessageMaxSize bytes goes in one datagram; a larger one is split
+/// into fragments of kLcmFragmentMaxPayload bytes of (channel, NUL, payload), each one datagram
+/// (at most 65535 of them; LCM_MAX_MESSAGE_SIZE = 2^28 bytes is the receiver's limit).
+inline constexpr std::size_t kLcmShortMessageMaxSize =
+    65499;  ///< [bytes] LCM_SHORT_MESSAGE_MAX_SIZE
+inline constexpr std::size_t kLcmFragmentMaxPayload = 65487;  ///< [bytes] LCM_FRAGMENT_MAX_PAYLOAD
+
+/// The number of UDP datagrams LCM's udpm publish sends for a message of `payload_size` bytes on
+/// `channel` (lcm_udpm_publish: 1, or ceil((strlen(channel) + 1 + size) / 65487)).
+std::size_t lcm_datagrams(const std::string& channel, std::size_t payload_size);
+
+/// [1] the probability that a message of `datagrams` datagrams is dropped by a rule:
+/// 1 - (1 - loss) (1 - datagram_loss)^datagrams.
+double drop_probability(const FaultRule& rule, std::size_t datagrams);
+
 /// One release of a message.
 struct Release {
   double time = 0.0;       ///< [s] on the caller's clock (arrival + delays)
@@ -58,12 +79,16 @@ struct Release {
 /// The decision of one message: empty = dropped; one release; two = duplicated.
 struct Decision {
   std::vector<Release> releases;
-  int rule = -1;  ///< index of the rule that applied, -1 = none (released at arrival)
+  int rule = -1;              ///< index of the rule that applied, -1 = none (released at arrival)
+  std::size_t datagrams = 1;  ///< lcm_datagrams() of the message
+  bool datagram_dropped = false;  ///< dropped by datagram_loss (not by loss)
 };
 
 /// Seeded decisions. Random numbers come from one std::mt19937_64 per (stream, channel),
 /// seeded from (seed, stream, FNV-1a of the channel name) through SplitMix64, and every message
-/// on a rule consumes exactly six draws. So the decisions for the k-th message of a channel
+/// on a rule consumes exactly six draws (one decides the drop, by loss and datagram_loss
+/// together: u < loss is a message loss, loss <= u < drop_probability() a datagram loss). So the
+/// decisions for the k-th message of a channel
 /// depend only on the seed, the stream, the channel name and k: not on other channels' traffic
 /// (whose interleaving with this channel's changes from run to run on a real bus) nor on
 /// arrival times (which only shift release times). `stream` separates directions (A->B = 0,
@@ -72,7 +97,9 @@ class FaultModel {
  public:
   FaultModel(std::vector<FaultRule> rules, std::uint64_t seed);
 
-  [[nodiscard]] Decision decide(const std::string& channel, double arrival, int stream = 0);
+  /// `payload_size` [bytes]: the message's size, for datagram_loss (0: a one-datagram message).
+  [[nodiscard]] Decision decide(const std::string& channel, double arrival, int stream = 0,
+                                std::size_t payload_size = 0);
 
   /// The index of the rule that applies to a channel, -1 for none.
   [[nodiscard]] int rule_for(const std::string& channel) const;

@@ -1,8 +1,9 @@
 // arm-relay: a fault-injection relay between two LCM buses.
 //   arm-relay --from URL_A --to URL_B [--netns-a NS] [--netns-b NS] [--both-ways] [--channel REGEX]
 //             [--rule 'REGEX:loss=0.1,delay=0.005,jitter=0.002,duplicate=0.01,reorder=0.05']...
+//             [--rule 'REGEX:datagram_loss=0.05'] (a message of F datagrams: lost w.p. 1-0.95^F)
 //             [--rules FILE] [--seed N] [--progress SECONDS] [--echo-window SECONDS]
-//             [--duration SECONDS] [--queue-capacity N]
+//             [--duration SECONDS] [--queue-capacity N] [--recv-buf-size BYTES]
 // Forwards every message on a channel matching --channel from bus A to bus B (and B to A with
 // --both-ways) with the seeded faults of the first matching rule (see fault_model.hpp), and
 // prints per-channel counters at exit (SIGINT, SIGTERM or --duration). Exit codes: 0 done,
@@ -47,8 +48,9 @@ int run_relay(int argc, char** argv) {
   app.add_option("--channel", opt.channel, "channels to forward (regex, whole name)")
       ->capture_default_str();
   app.add_option("--rule", rule_texts,
-                 "REGEX:key=value,... with keys loss, delay [s], jitter [s], duplicate, reorder, "
-                 "hold [s]; repeatable, first match wins");
+                 "REGEX:key=value,... with keys loss, datagram_loss (per UDP datagram of LCM's "
+                 "fragmentation), delay [s], jitter [s], duplicate, reorder, hold [s]; "
+                 "repeatable, first match wins");
   app.add_option("--rules", rules_file, "file of rules, one per line ('#' comments), after --rule")
       ->check(CLI::ExistingFile);
   app.add_option("--seed", opt.seed, "seed of the fault decisions")->capture_default_str();
@@ -63,6 +65,11 @@ int run_relay(int argc, char** argv) {
   app.add_option("--queue-capacity", opt.queue_capacity,
                  "LCM receive queue per subscription [messages]")
       ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--recv-buf-size", opt.recv_buf_size,
+                 "[bytes] kernel receive buffer asked for on udpm:// URLs that name none "
+                 "(recv_buf_size=; 0 = LCM's default); multi-MB messages need MBs")
+      ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   try {
     app.parse(argc, argv);

@@ -23,16 +23,20 @@ constexpr const char* kDirection[2] = {"A->B", "B->A"};
 constexpr const char* kLcmSelfTest = "LCM_SELF_TEST";
 
 std::string counters_text(const Counters& c) {
+  // (the datagram counters last: scripts read "received N," and "dropped N")
   return fmt::format(
       "received {}, forwarded {}, dropped {}, duplicated {}, reordered {}, echoes suppressed {}, "
-      "publish errors {}",
-      c.received, c.forwarded, c.dropped, c.duplicated, c.reordered, c.echoes, c.publish_errors);
+      "publish errors {}, datagrams {}, datagram-loss drops {}",
+      c.received, c.forwarded, c.dropped, c.duplicated, c.reordered, c.echoes, c.publish_errors,
+      c.datagrams, c.datagram_dropped);
 }
 
 }  // namespace
 
 Counters& Counters::operator+=(const Counters& o) {
   received += o.received;
+  datagrams += o.datagrams;
+  datagram_dropped += o.datagram_dropped;
   forwarded += o.forwarded;
   dropped += o.dropped;
   duplicated += o.duplicated;
@@ -61,8 +65,17 @@ void in_netns(const std::string& name, const std::function<void()>& f) {
 
 }  // namespace
 
+std::string url_with_receive_buffer(const std::string& url, int bytes) {
+  if (bytes <= 0 || url.rfind("udpm://", 0) != 0) return url;
+  if (url.find("recv_buf_size=") != std::string::npos) return url;
+  return url + (url.find('?') == std::string::npos ? '?' : '&') +
+         "recv_buf_size=" + std::to_string(bytes);
+}
+
 RelayNode::RelayNode(RelayOptions options)
     : options_(std::move(options)), model_(options_.rules, options_.seed) {
+  options_.url_a = url_with_receive_buffer(options_.url_a, options_.recv_buf_size);
+  options_.url_b = url_with_receive_buffer(options_.url_b, options_.recv_buf_size);
   const std::string* urls[2] = {&options_.url_a, &options_.url_b};
   const std::string* netns[2] = {&options_.netns_a, &options_.netns_b};
   void (RelayNode::*handlers[2])(const lcm::ReceiveBuffer*, const std::string&) = {
@@ -88,11 +101,37 @@ RelayNode::RelayNode(RelayOptions options)
 
 RelayNode::~RelayNode() = default;
 
+namespace {
+
+/// A 64-bit hash of a payload, 8 bytes a step (FNV-1a's one byte a step costs ~4 ms on a 3.8 MB
+/// trajectory, and the relay hashes each message twice). Not for adversaries: it tells the
+/// relay's own publications from other traffic.
+std::uint64_t payload_hash64(const void* data, std::size_t size, std::uint64_t h) {
+  const auto* p = static_cast<const unsigned char*>(data);
+  auto mix = [&h](std::uint64_t w) {
+    h ^= w;
+    h *= 0x9e3779b97f4a7c15ULL;
+    h ^= h >> 32U;
+  };
+  std::size_t i = 0;
+  for (; i + 8 <= size; i += 8) {
+    std::uint64_t w = 0;
+    std::memcpy(&w, p + i, 8);
+    mix(w);
+  }
+  std::uint64_t tail = 0;
+  if (size > i) std::memcpy(&tail, p + i, size - i);
+  mix(tail ^ (static_cast<std::uint64_t>(size) << 56U));
+  return h;
+}
+
+}  // namespace
+
 std::uint64_t RelayNode::echo_key(const std::string& channel, const void* data, std::size_t size) {
   std::uint64_t h = fnv1a64(channel.data(), channel.size());
   const char sep = '\0';
   h = fnv1a64(&sep, 1, h);
-  return fnv1a64(data, size, h);
+  return payload_hash64(data, size, h);
 }
 
 void RelayNode::on_a(const lcm::ReceiveBuffer* rbuf, const std::string& channel) {
@@ -127,16 +166,18 @@ void RelayNode::on_message(int side, const lcm::ReceiveBuffer* rbuf, const std::
   if (!track.name) track.name = std::make_shared<const std::string>(channel);
   ++c.received;
   const std::uint64_t index = track.arrivals++;
-  const Decision d = model_.decide(channel, now, direction);
+  const Decision d = model_.decide(channel, now, direction, rbuf->data_size);
+  c.datagrams += d.datagrams;
   if (d.releases.empty()) {
     ++c.dropped;
+    if (d.datagram_dropped) ++c.datagram_dropped;
     return;
   }
   if (d.releases.size() > 1) ++c.duplicated;
   const auto* bytes = static_cast<const std::uint8_t*>(rbuf->data);
   auto payload = std::make_shared<const std::vector<std::uint8_t>>(bytes, bytes + rbuf->data_size);
   for (const Release& r : d.releases) {
-    queue_.push(Pending{r.time, order_++, direction, index, track.name, payload});
+    queue_.push(Pending{r.time, order_++, direction, index, track.name, payload, key});
   }
 }
 
@@ -153,8 +194,7 @@ void RelayNode::release_due(double now) {
       track.max_released = p.index + 1;
     }
     if (options_.both_ways) {  // only then does the relay read `target`, and see the echo
-      echoes_[target][echo_key(*p.channel, p.payload->data(), p.payload->size())].push_back(
-          now + options_.echo_window);
+      echoes_[target][p.key].push_back(now + options_.echo_window);
     }
     if (bus_[target]->publish(*p.channel, p.payload->data(),
                               static_cast<unsigned int>(p.payload->size())) == 0) {

@@ -43,16 +43,26 @@ struct RelayOptions {
   double echo_window = 1.0;    ///< [s] how long a forwarded message's echo is expected
   double duration = 0.0;       ///< [s] stop after this long, 0 = until SIGINT/SIGTERM
   int queue_capacity = 10000;  ///< LCM's per-subscription receive queue [messages]
+  /// [bytes] SO_RCVBUF asked for on a udpm:// URL without recv_buf_size (0 = leave it): a
+  /// multi-megabyte message arrives as a burst of 64 KB datagrams that must all fit. Linux caps
+  /// the request at net.core.rmem_max and doubles it, so 8 MiB asks for all of a 4 MiB rmem_max.
+  int recv_buf_size = 8 << 20;
 };
+
+/// `url` with recv_buf_size=`bytes` added when it is a udpm:// URL without one (others, and
+/// bytes <= 0, unchanged).
+std::string url_with_receive_buffer(const std::string& url, int bytes);
 
 /// Counters of one direction and channel.
 struct Counters {
-  std::uint64_t received = 0;    ///< messages taken from the source bus (echoes not included)
-  std::uint64_t forwarded = 0;   ///< publications on the other bus (a duplicate counts twice)
-  std::uint64_t dropped = 0;     ///< messages the loss rule dropped
-  std::uint64_t duplicated = 0;  ///< messages released twice
-  std::uint64_t reordered = 0;   ///< releases overtaken by a message that arrived later
-  std::uint64_t echoes = 0;      ///< our own publications seen again and not forwarded back
+  std::uint64_t received = 0;          ///< messages taken from the source bus (echoes not included)
+  std::uint64_t forwarded = 0;         ///< publications on the other bus (a duplicate counts twice)
+  std::uint64_t datagrams = 0;         ///< UDP datagrams LCM used for the received messages
+  std::uint64_t dropped = 0;           ///< messages the loss or datagram_loss rule dropped
+  std::uint64_t datagram_dropped = 0;  ///< of them, by datagram_loss
+  std::uint64_t duplicated = 0;        ///< messages released twice
+  std::uint64_t reordered = 0;         ///< releases overtaken by a message that arrived later
+  std::uint64_t echoes = 0;            ///< our own publications seen again and not forwarded back
   std::uint64_t publish_errors = 0;
   Counters& operator+=(const Counters& o);
 };
@@ -85,6 +95,7 @@ class RelayNode {
     std::uint64_t index;  // arrival number on its (direction, channel)
     std::shared_ptr<const std::string> channel;
     std::shared_ptr<const std::vector<std::uint8_t>> payload;
+    std::uint64_t key;  // echo_key(channel, payload), computed once at arrival
     bool operator>(const Pending& o) const {
       return time != o.time ? time > o.time : order > o.order;
     }

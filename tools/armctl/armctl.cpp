@@ -516,12 +516,14 @@ int cmd_goal(Bus& bus, GoalRequest cli) {
                m.request_id, s.method, s.result, s.reason);
     return kRefused;
   }
-  fmt::print("{}: request {} ({}) done in {:.3g} s{}{}\n", bus.channel("PLAN_STATUS"), m.request_id,
-             s.method, s.time_spent,
-             s.executed
-                 ? fmt::format("; objective {} v{} published", s.objective_id, s.objective_version)
-                 : "; not executed (--plan-only)",
-             s.reason.empty() ? "" : "; " + s.reason);
+  fmt::print(
+      "{}: request {} ({}) done in {:.3g} s{}{}\n", bus.channel("PLAN_STATUS"), m.request_id,
+      s.method, s.time_spent,
+      !s.executed ? std::string("; not executed (--plan-only)")
+      : s.trajectory_id != 0
+          ? fmt::format("; trajectory {} v{} published", s.trajectory_id, s.trajectory_version)
+          : fmt::format("; objective {} v{} published", s.objective_id, s.objective_version),
+      s.reason.empty() ? "" : "; " + s.reason);
   return kDone;
 }
 

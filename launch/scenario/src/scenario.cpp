@@ -417,7 +417,7 @@ Scenario load_scenario(const std::string& file, const std::string& robots_dir,
     if (doc.has("planner")) {
       const YamlAt pl = doc.child("planner");
       pl.only_keys({"law", "gains", "tracking_law", "tracking_gains", "acceleration_limit",
-                    "resend_period", "supervisor"});
+                    "resend_period", "knot_interval", "supervisor"});
       if (pl.has("law")) s.planner.law = pl.child("law").text();
       const YamlAt law = pl.has("law") ? pl.child("law") : pl;
       if (pl.has("gains")) s.planner.gains = read_gains(pl.child("gains"), s.planner.law, dof);
@@ -434,6 +434,8 @@ Scenario load_scenario(const std::string& file, const std::string& robots_dir,
         s.planner.acceleration_limit = positive(pl.child("acceleration_limit"));
       if (pl.has("resend_period"))
         s.planner.resend_period = non_negative(pl.child("resend_period"));
+      if (pl.has("knot_interval"))
+        s.planner.knot_interval = non_negative(pl.child("knot_interval"));
       if (pl.has("supervisor")) s.planner.supervisor = read_supervisor(pl.child("supervisor"));
     }
 

@@ -89,6 +89,10 @@ MotionPlanner::MotionPlanner(const model::Model& model, MotionPlannerOptions opt
   if (!(acceleration_.array() > 0.0).all() || !acceleration_.allFinite()) {
     throw std::invalid_argument("acceleration limits must be finite and > 0");
   }
+  if (!(options_.knot_interval >= 0.0) || !std::isfinite(options_.knot_interval)) {
+    throw std::invalid_argument(
+        fmt::format("knot interval must be >= 0 s (0 = off), got {}", options_.knot_interval));
+  }
   if (options_.quiet_ompl) ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
 }
 
@@ -369,6 +373,13 @@ PlanOutcome MotionPlanner::plan_unguarded(const PlanRequest& request) {
                                 : acceleration_) *
       acceleration_scale;
   out.trajectory = parameterize_trapezoidal(waypoints, v, a);
+  if (options_.knot_interval > 0.0) {
+    try {
+      out.trajectory = densify(out.trajectory, options_.knot_interval);
+    } catch (const std::invalid_argument& e) {
+      return finish(PlanResult::kInvalidRequest, e.what());
+    }
+  }
   out.trajectory_duration = trajectory_duration(out.trajectory);
   return finish(PlanResult::kSuccess, "");
 }

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <stdexcept>
 
@@ -81,6 +82,57 @@ std::vector<TrajectoryKnot> parameterize_trapezoidal(const std::vector<Eigen::Ve
     knots.push_back({t, waypoints[k], zero, zero});
   }
   return knots;
+}
+
+std::vector<TrajectoryKnot> densify(const std::vector<TrajectoryKnot>& knots, double interval,
+                                    std::size_t max_knots) {
+  if (!(interval >= 0.0) || !std::isfinite(interval)) {
+    throw std::invalid_argument(
+        fmt::format("knot interval must be a finite number of seconds >= 0, got {}", interval));
+  }
+  if (interval == 0.0 || knots.size() < 2) return knots;
+  const double span = knots.back().t - knots.front().t;
+  const double grid = std::floor(knots.back().t / interval);
+  if (grid + static_cast<double>(knots.size()) > static_cast<double>(max_knots)) {
+    throw std::invalid_argument(fmt::format("knot interval {} s over {} s gives more than {} knots",
+                                            interval, span, max_knots));
+  }
+  std::vector<TrajectoryKnot> out;
+  out.reserve(knots.size() + static_cast<std::size_t>(grid));
+  // Walk the grid once along the spans: O(knots + grid points).
+  auto k = static_cast<std::int64_t>(std::max(1.0, std::ceil(knots.front().t / interval)));
+  for (std::size_t j = 0; j + 1 < knots.size(); ++j) {
+    const TrajectoryKnot& a = knots[j];
+    const TrajectoryKnot& b = knots[j + 1];
+    out.push_back(a);
+    const double h = b.t - a.t;
+    for (;; ++k) {
+      const double t = static_cast<double>(k) * interval;
+      if (t >= b.t) break;
+      if (t <= a.t + kMinPhase || t >= b.t - kMinPhase) continue;
+      // The cubic Hermite of sample_cubic, in this span.
+      const double s = (t - a.t) / h, s2 = s * s, s3 = s2 * s;
+      TrajectoryKnot knot;
+      knot.t = t;
+      knot.q = (2 * s3 - 3 * s2 + 1) * a.q + (s3 - 2 * s2 + s) * h * a.qd +
+               (-2 * s3 + 3 * s2) * b.q + (s3 - s2) * h * b.qd;
+      knot.qd = ((6 * s2 - 6 * s) * a.q + (3 * s2 - 4 * s + 1) * h * a.qd +
+                 (-6 * s2 + 6 * s) * b.q + (3 * s2 - 2 * s) * h * b.qd) /
+                h;
+      knot.qdd = ((12 * s - 6) * a.q + (6 * s - 4) * h * a.qd + (-12 * s + 6) * b.q +
+                  (6 * s - 2) * h * b.qd) /
+                 (h * h);
+      out.push_back(std::move(knot));
+    }
+  }
+  out.push_back(knots.back());
+  return out;
+}
+
+double velocity_norm_bound(const std::vector<TrajectoryKnot>& knots) {
+  double bound = 0.0;
+  for (const auto& k : knots) bound = std::max(bound, k.qd.norm());
+  return bound;
 }
 
 double trajectory_duration(const std::vector<TrajectoryKnot>& knots) {

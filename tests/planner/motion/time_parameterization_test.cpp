@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <random>
 
 #include "arm/controller/reference_trajectory.hpp"
@@ -121,6 +123,70 @@ TEST(TimeParameterization, OwnSamplerMatchesTheController) {
     EXPECT_LT((qd - r.qd).norm(), 1e-12);
     EXPECT_LT((qdd - r.qdd).norm(), 1e-9);
   }
+}
+
+// densify(): the same profile with a knot every `interval` seconds. Sampled through the
+// controller's INTERP_CUBIC sampler at 10001 times, the dense trajectory equals the sparse one to
+// 1e-9 rad (the Hermite reproduces each quadratic phase exactly, so only rounding remains); every
+// sparse knot is kept, the grid times k * interval are all present, and the spacing never exceeds
+// the interval.
+TEST(TimeParameterization, DensifyKeepsTheProfileAndPutsAKnotEveryInterval) {
+  Eigen::VectorXd v(3), a(3);
+  v << 1.0, 2.0, 0.5;
+  a << 5.0, 2.0, 3.0;
+  std::vector<Eigen::VectorXd> path(3, Eigen::VectorXd::Zero(3));
+  path[1] << 0.8, -0.4, 0.3;
+  path[2] << 0.1, 0.6, -0.2;
+  const auto sparse = parameterize_trapezoidal(path, v, a);
+  const double interval = 1e-3;
+  const auto dense = densify(sparse, interval);
+  const double duration = trajectory_duration(sparse);
+  EXPECT_DOUBLE_EQ(trajectory_duration(dense), duration);
+  // Grid points strictly inside (0, T), minus those within 1 ns of a sparse knot, plus the sparse.
+  std::size_t grid = 0;
+  for (int k = 1; k * interval < duration; ++k) {
+    bool near = false;
+    for (const auto& s : sparse) near = near || std::abs(s.t - k * interval) <= 1e-9;
+    grid += near ? 0 : 1;
+  }
+  EXPECT_EQ(dense.size(), sparse.size() + grid);
+  for (std::size_t k = 1; k < dense.size(); ++k) {
+    ASSERT_GT(dense[k].t, dense[k - 1].t) << k;
+    ASSERT_LE(dense[k].t - dense[k - 1].t, interval + 1e-12) << k;
+  }
+  for (const auto& s : sparse) {
+    const bool kept = std::any_of(dense.begin(), dense.end(), [&](const TrajectoryKnot& d) {
+      return d.t == s.t && d.q == s.q && d.qd == s.qd && d.qdd == s.qdd;
+    });
+    EXPECT_TRUE(kept) << "sparse knot at t = " << s.t;
+  }
+  const auto cs = to_controller(sparse);
+  const auto cd = to_controller(dense);
+  for (int i = 0; i <= 10000; ++i) {
+    const double t = duration * i / 10000.0;
+    const auto rs = controller::sample_trajectory(cs, controller::Interpolation::kCubic, t);
+    const auto rd = controller::sample_trajectory(cd, controller::Interpolation::kCubic, t);
+    ASSERT_LT((rs.q - rd.q).norm(), 1e-9) << "t = " << t;
+    ASSERT_LT((rs.qd - rd.qd).norm(), 1e-9) << "t = " << t;
+  }
+  // The bound the planner sends as qd_norm_bound equals what the controller derives by sampling
+  // every span 17 times (the largest ||qd|| is at a knot, qd being linear in each span), to 1e-12.
+  const double sampled = controller::trajectory_speed_bound(cd, controller::Interpolation::kCubic);
+  EXPECT_NEAR(velocity_norm_bound(dense), sampled, 1e-12);
+  EXPECT_NEAR(velocity_norm_bound(sparse), sampled, 1e-12);
+  EXPECT_GT(sampled, 0.1);
+}
+
+TEST(TimeParameterization, DensifyOffAndRefusals) {
+  Eigen::VectorXd v = Eigen::VectorXd::Ones(2), a = Eigen::VectorXd::Ones(2);
+  const std::vector<Eigen::VectorXd> path = {Eigen::Vector2d(0, 0), Eigen::Vector2d(1, 1)};
+  const auto sparse = parameterize_trapezoidal(path, v, a);
+  EXPECT_EQ(densify(sparse, 0.0).size(), sparse.size());
+  EXPECT_THROW((void)densify(sparse, -1e-3), std::invalid_argument);
+  EXPECT_THROW((void)densify(sparse, std::nan("")), std::invalid_argument);
+  EXPECT_THROW((void)densify(sparse, 1e-6, 1000), std::invalid_argument);  // > 1000 knots
+  const std::vector<Eigen::VectorXd> one = {Eigen::Vector2d(0, 0)};
+  EXPECT_EQ(densify(parameterize_trapezoidal(one, v, a), 1e-3).size(), 1U);
 }
 
 }  // namespace

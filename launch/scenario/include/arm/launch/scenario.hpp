@@ -99,6 +99,7 @@ struct PlannerSection {
   controller::ParameterValues tracking_gains;
   std::optional<double> acceleration_limit;     ///< [rad/s^2] of OMPL trajectories
   std::optional<double> resend_period;          ///< [s]
+  std::optional<double> knot_interval;          ///< [s] densify executed OMPL plans; 0 = off
   std::optional<SupervisorSection> supervisor;  ///< present: the supervisor is on
 };
 

@@ -76,7 +76,11 @@ struct MotionPlannerOptions {
   Eigen::VectorXd acceleration_limits;
   double default_acceleration_limit = 5.0;  ///< [rad/s^2] assumed, see docs
   double default_velocity_limit = 1.0;      ///< [rad/s] for joints whose model has none; assumed
-  bool quiet_ompl = true;                   ///< sets OMPL's (process-wide) log level to warnings
+  /// [s] also a knot every knot_interval of the plan's time (densify()); 0 = knots only at the
+  /// phase boundaries. The profile is the same either way; denser knots only make the message
+  /// larger (a receiver that samples between knots gets the same reference).
+  double knot_interval = 0.0;
+  bool quiet_ompl = true;  ///< sets OMPL's (process-wide) log level to warnings
 };
 
 /// Franka's "Limits for Panda" ddq_max [rad/s^2] (FCI documentation; libfranka's

@@ -29,6 +29,26 @@ std::vector<TrajectoryKnot> parameterize_trapezoidal(const std::vector<Eigen::Ve
                                                      const Eigen::VectorXd& velocity_limits,
                                                      const Eigen::VectorXd& acceleration_limits);
 
+/// The same trajectory with knots also every `interval` [s]: the knots at t = k interval
+/// (k = 1, 2, ... while k interval < the last knot's t) are inserted between the given ones, each
+/// sampled exactly from the cubic Hermite on (q, qd) of the span it falls in (for the output of
+/// parameterize_trapezoidal, the exact profile: q is quadratic within each span), with qdd the
+/// Hermite's second derivative there. Every given knot stays (so the knots at rest, where a plan
+/// may be spliced, and the phase boundaries where qdd jumps are kept); a grid time within 1 ns of
+/// a given knot is skipped, so times increase strictly. interval = 0 returns the knots
+/// unchanged. Throws std::invalid_argument for interval < 0 or not finite, or when the result
+/// would have more than max_knots knots.
+std::vector<TrajectoryKnot> densify(const std::vector<TrajectoryKnot>& knots, double interval,
+                                    std::size_t max_knots = 1000000);
+
+/// [rad/s] max over the knots of ||qd|| (Euclidean, joint space): the least upper bound of
+/// ||q_d'(t)|| under INTERP_CUBIC when q is quadratic within every span (the output of
+/// parameterize_trapezoidal and densify, and splices of them at knots): q_d' is then linear in
+/// each span and its norm convex, so the largest value is at a knot. The planner sends it as
+/// reference_trajectory_t.qd_norm_bound, which spares the controller deriving it by sampling
+/// (17 samples a span: ~30 ms for 20,000 knots). 0 for no knots.
+double velocity_norm_bound(const std::vector<TrajectoryKnot>& knots);
+
 /// [s] time of the last knot (0 for none).
 double trajectory_duration(const std::vector<TrajectoryKnot>& knots);
 

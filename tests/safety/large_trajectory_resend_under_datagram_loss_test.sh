@@ -1,0 +1,131 @@
+#!/usr/bin/env bash
+# Issue 12, item 3: a reference trajectory of several megabytes (the Panda, ~21,000 knots, 3.8 MB,
+# 58 LCM datagrams) crosses the bus whole, and under datagram loss the planner's versioned re-send
+# makes the controller end on the newest version. arm-plant and arm-planner in namespace A,
+# arm-controller in B, arm-relay between them both ways (tests/safety/safety_lib.sh); every
+# process asks for an 8 MiB receive buffer (recv_buf_size; net.core.rmem_max = 4 MiB here, which
+# Linux doubles: a message must fit whole while the reader catches up).
+#   clean: no loss. One plan; the controller's side logs its ARM_REFERENCE copies, which must be
+#     byte-identical to the planner side's (large_trajectory_check), whole (they decode, >= 20,000
+#     knots), and accepted (the controller's status names the version).
+#   lossy: datagram_loss=0.05 on ARM_REFERENCE (seed 12): each of a message's 58 datagrams is
+#     lost with probability 5 %, so a copy arrives with probability 0.95^58 = 5.1 %. Three plans
+#     (versions 0, 1, 2 of trajectory 1, ~2.5 s apart, each a fresh 2.1 s move between the two
+#     poses); the planner re-sends the one in force every 0.1 s. The controller's last status must
+#     name the planner's last version; the test prints how many copies that took. The decisions
+#     are seeded (tools/arm_relay/fault_model.hpp): with seed 12 the copies that get through are
+#     numbers 4, 13, 31, 185, 194, 208, 278, ... of the channel (0-based), whatever the timing; the
+#     versions go out at about copies 0, 25 and 50, so version 0 arrives with copy 4, version 1
+#     with 31 and version 2 only with copy 185, ~13 s after it was published (measured 12.98 to
+#     14.5 s over 5 runs). The wait allows 25 s (250 copies). Without the re-send (arm-planner
+#     --resend-period 0) the run fails: copies 0, 25 and 50 are all lost, and the controller ends
+#     on an old version (tried: version 1, a one-datagram plan of zero length, the arm never having
+#     moved; version 2 was never received).
+#   usage: large_trajectory_resend_under_datagram_loss_test.sh <build dir>
+# shellcheck source=safety_lib.sh
+. "$(dirname "$0")/safety_lib.sh" "${1:?usage: $0 <build dir>}" bigmsg
+
+planner_bin="$safety_build/planner/node/arm-planner"
+armctl_bin="$safety_build/tools/armctl/armctl"
+big_check="$safety_build/tests/safety/large_trajectory_check"
+for b in "$planner_bin" "$armctl_bin" "$big_check"; do
+  [ -x "$b" ] || { echo "FAIL: $b is not built"; exit 1; }
+done
+scenario="$safety_dir/large_trajectory_panda.yaml"
+prefix=panda
+url="$url&recv_buf_size=8388608"
+resend=0.1
+seed=12
+goal_plus=0.55,-0.785,0,-2.356,0,1.571,0.785
+goal_minus=-0.55,-0.785,0,-2.356,0,1.571,0.785
+
+start_planner() {  # in namespace A
+  ip netns exec "$ns_a" "$planner_bin" --scenario "$scenario" --lcm-url "$url" 2>"$tmp/planner.err" &
+  last_pid=$!; safety_pids+=("$last_pid")
+  wait_for "$tmp/planner.err" " session " "arm-planner"
+}
+log_side() {  # log_side <a|b> <file> <channel regex>
+  local ns=$ns_a
+  [ "$1" = b ] && ns=$ns_b
+  ip netns exec "$ns" nice -n -10 lcm-logger -q -f --lcm-url="$url" --channel="$3" "$2" >/dev/null 2>"$2.err" &
+  last_pid=$!; safety_pids+=("$last_pid")
+  sleep 0.1
+}
+goal() {  # goal <q>: a plan request to arm-planner, from namespace A
+  ip netns exec "$ns_a" "$armctl_bin" --lcm-url "$url" --prefix "$prefix" --timeout 3 goal --joint "$1" \
+    --method RRTConnect --time-limit 5 2>&1
+}
+# wait_version <log B> <version> <seconds>: until the controller's status names that version
+wait_version() {
+  local end=$(( $(date +%s) + $3 ))
+  while [ "$(date +%s)" -lt "$end" ]; do
+    "$big_check" --prefix "$prefix" --received "$1" >"$tmp/poll.out" 2>/dev/null
+    [ "$(sed -n 's/^final_status_version=//p' "$tmp/poll.out")" = "$2" ] && return 0
+    sleep 0.5
+  done
+  return 1
+}
+run_nodes() {  # run_nodes <name> <relay options...>
+  local name=$1; shift
+  start_relay "$name" --both-ways "$@"; relay=$last_pid
+  start_controller "$name.ctl"; ctl=$last_pid
+  start_plant "$name.plant"; plant=$last_pid
+  start_planner; planner=$last_pid
+}
+stop_nodes() {
+  stop_pid "$planner"; stop_pid "$plant"; stop_pid "$ctl"; stop_pid "$relay"
+}
+
+# ---- clean: byte-identical --------------------------------------------------------------------
+log_side a "$tmp/clean.a.lcm" "$prefix/(ARM_REFERENCE|PLAN_STATUS)"; la=$last_pid
+log_side b "$tmp/clean.b.lcm" "$prefix/(ARM_REFERENCE|CONTROLLER_STATUS|REFUSAL|ARM_STATE|ARM_COMMAND)"; lb=$last_pid
+run_nodes clean
+t0=$(date +%s%N)
+out=$(goal "$goal_plus") && ok "clean: plan answered: $out" || bad "clean: plan: $out"
+# (the planner's versions of trajectory 1 count from 0)
+wait_version "$tmp/clean.b.lcm" 0 10 && ok "clean: the controller follows version 0 $(( ($(date +%s%N) - t0) / 1000000 )) ms after the request" ||
+  bad "clean: the controller never named version 0"
+sleep 0.5  # a few re-sends
+stop_nodes; stop_logger "$la"; stop_logger "$lb"
+"$big_check" --prefix "$prefix" --sent "$tmp/clean.a.lcm" --received "$tmp/clean.b.lcm" --resend-period "$resend" \
+  >"$tmp/check.out" 2>&1
+sed 's/^/  /' "$tmp/check.out"
+[ "$(val received_versions)" = 1 ] && [ "$(val received_not_identical_to_sent)" = 0 ] &&
+  [ "$(val received_never_sent)" = 0 ] && [ "$(val received_inconsistent)" = 0 ] &&
+  ok "clean: all $(val received_messages) copies the controller's side received are byte-identical to the $(val sent_messages) the planner's side sent" ||
+  bad "clean: received copies differ from the sent ones"
+[ "$(val received_min_knots)" -ge 20000 ] 2>/dev/null && ok "clean: $(val received_min_knots) knots, whole" ||
+  bad "clean: the trajectory has $(val received_min_knots) knots (< 20,000, or it did not decode)"
+[ "$(val final_status_version)" = "$(val latest_planned_version)" ] && [ "$(val controller_refusals)" = 0 ] &&
+  ok "clean: the controller's status names version $(val final_status_version), it refused nothing (the plant refused $(val plant_refusals) late commands)" ||
+  bad "clean: status version $(val final_status_version) (planned $(val latest_planned_version)), $(val controller_refusals) refusals by the controller"
+grep -i "receive buffer\|smaller than" "$tmp"/*.err "$tmp"/*.relay 2>/dev/null | head -3
+
+# ---- lossy: the latest version wins -----------------------------------------------------------
+log_side a "$tmp/lossy.a.lcm" "$prefix/PLAN_STATUS"; la=$last_pid
+log_side b "$tmp/lossy.b.lcm" "$prefix/(ARM_REFERENCE|CONTROLLER_STATUS|REFUSAL|ARM_STATE|ARM_COMMAND)"; lb=$last_pid
+run_nodes lossy --rule "$prefix/ARM_REFERENCE:datagram_loss=0.05" --seed "$seed"
+for q in "$goal_plus" "$goal_minus" "$goal_plus"; do
+  out=$(goal "$q") && ok "lossy: plan answered: $out" || bad "lossy: plan: $out"
+  sleep 2.5  # past the plan's 2.1 s: the next one starts afresh (not spliced into this one)
+done
+wait_version "$tmp/lossy.b.lcm" 2 25 && ok "lossy: the controller's status reached version 2" ||
+  bad "lossy: the controller never named version 2"
+sleep 0.3
+stop_nodes; stop_logger "$la"; stop_logger "$lb"
+"$big_check" --prefix "$prefix" --sent "$tmp/lossy.a.lcm" --received "$tmp/lossy.b.lcm" --resend-period "$resend" \
+  >"$tmp/check.out" 2>&1
+sed 's/^/  /' "$tmp/check.out"
+latest=$(val latest_planned_version)
+[ -n "$latest" ] && [ "$(val final_status_version)" = "$latest" ] &&
+  ok "lossy: the controller ends on the planner's latest version $latest (after $(val latest_arrived_after) s, ~$(val latest_copies_sent_until_arrival) copies sent)" ||
+  bad "lossy: the controller ends on version $(val final_status_version), the planner's latest is ${latest:-?}"
+[ "$(val received_inconsistent)" = 0 ] && [ "$(val received_min_knots)" -ge 20000 ] 2>/dev/null && [ "$(val controller_refusals)" = 0 ] &&
+  ok "lossy: every copy that arrived is whole and equal to the others of its version" || bad "lossy: a received copy is broken"
+sent_refs=$(relay_count "$tmp/lossy.relay" "A->B" ARM_REFERENCE received)
+dropped=$(relay_count "$tmp/lossy.relay" "A->B" ARM_REFERENCE dropped)
+grep "ARM_REFERENCE" "$tmp/lossy.relay" | sed 's/^/  /'
+[ "${dropped:-0}" -gt 0 ] && [ "${sent_refs:-0}" -gt "${dropped:-0}" ] &&
+  ok "lossy: the relay dropped $dropped of $sent_refs ARM_REFERENCE copies (datagram_loss 0.05, seed $seed)" ||
+  bad "lossy: relay ARM_REFERENCE counts: received ${sent_refs:-?}, dropped ${dropped:-?}"
+finish
