@@ -7,7 +7,8 @@
 # closed loop across two processes against memq://, in a network namespace, as root) and the
 # multi-host / many-arm ones (bench/hosts_bench.sh: one arm across three host namespaces on a
 # bridge against one namespace, and aggregate lockstep cycles/s of 1, 4, 16, 64 arms on one bus,
-# as root). Each prints its side-by-side table last.
+# as root), then the in-process fleet (bench/fleet_bench.sh: 1, 4, 16, 64 arms on one memq://
+# bus in one thread). Each prints its side-by-side table last.
 #   bench/run.sh                                   everything
 #   bench/run.sh --benchmark_filter=panda          model_bench and plant_bench only, filtered
 #                                                  (a filter matches each program's own names,
@@ -17,6 +18,8 @@
 #   bench/run.sh --only model,plant
 #   bench/run.sh --only planner                    only planner_bench
 #   bench/run.sh --only hosts                      only bench/hosts_bench.sh
+#   bench/run.sh --only fleet                      only bench/fleet_bench.sh (N arms in one
+#                                                  process over memq://; needs no root)
 #   bench/run.sh --only hosts --arms 1,4           (other arguments go to hosts_bench.sh, see its --help)
 # Arguments starting with --benchmark_ go to model_bench and plant_bench (Google Benchmark
 # flags); every other argument goes to bus_bench.sh, or to hosts_bench.sh when the bus group is
@@ -26,15 +29,16 @@ cd "$(dirname "$0")/.."
 only="" gbench=() bus=()
 while [ $# -gt 0 ]; do
   case "$1" in
-    --only) only="${2:-}"; shift 2 || { echo "run.sh: error: --only needs model, plant, planner, bus, hosts or a comma list" >&2; exit 2; } ;;
+    --only) only="${2:-}"; shift 2 || { echo "run.sh: error: --only needs model, plant, planner, bus, hosts, fleet or a comma list" >&2; exit 2; } ;;
     --only=*) only="${1#*=}"; shift ;;
     --benchmark_*) gbench+=("$1"); shift ;;
     *) bus+=("$1"); shift ;;
   esac
 done
 want_model=1 want_plant=1 want_planner=1 want_bus=1 explicit_bus=0 want_hosts=1 explicit_hosts=0
+want_fleet=1
 if [ -n "$only" ]; then
-  want_model=0 want_plant=0 want_planner=0 want_bus=0 want_hosts=0
+  want_model=0 want_plant=0 want_planner=0 want_bus=0 want_hosts=0 want_fleet=0
   IFS=',' read -ra parts <<<"$only"
   for p in "${parts[@]}"; do
     case "$p" in
@@ -43,11 +47,12 @@ if [ -n "$only" ]; then
       planner) want_planner=1 ;;
       bus) want_bus=1 explicit_bus=1 ;;
       hosts) want_hosts=1 explicit_hosts=1 ;;
-      *) echo "run.sh: error: --only takes model, plant, planner, bus, hosts or a comma list of them, got '$p'" >&2; exit 2 ;;
+      fleet) want_fleet=1 ;;
+      *) echo "run.sh: error: --only takes model, plant, planner, bus, hosts, fleet or a comma list of them, got '$p'" >&2; exit 2 ;;
     esac
   done
 elif [ ${#gbench[@]} -gt 0 ]; then
-  want_bus=0 want_planner=0 want_hosts=0  # a Google Benchmark filter selects model_bench and plant_bench names
+  want_bus=0 want_planner=0 want_hosts=0 want_fleet=0  # a Google Benchmark filter selects model_bench and plant_bench names
 fi
 if [ $want_hosts -eq 1 ] && [ "$(id -u)" -ne 0 ]; then
   if [ $explicit_hosts -eq 1 ]; then
@@ -73,6 +78,7 @@ targets=()
 [ $want_planner -eq 0 ] || targets+=(planner_bench)
 [ $want_bus -eq 0 ] || targets+=(bus_roundtrip bus_lockstep_memq arm-plant arm-controller)
 [ $want_hosts -eq 0 ] || targets+=(arm-plant arm-controller arm-planner)
+[ $want_fleet -eq 0 ] || targets+=(arm-sim)
 cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release >/dev/null
 cmake --build "$build" --target "${targets[@]}" -j2
 [ $want_model -eq 0 ] || "$build"/bench/model_bench "${gbench[@]}"
@@ -82,3 +88,4 @@ cmake --build "$build" --target "${targets[@]}" -j2
 if [ $want_hosts -eq 1 ]; then
   if [ $want_bus -eq 1 ]; then bench/hosts_bench.sh --build "$build"; else bench/hosts_bench.sh --build "$build" "${bus[@]}"; fi
 fi
+[ $want_fleet -eq 0 ] || bench/fleet_bench.sh --build "$build"

@@ -8,7 +8,7 @@
 # keeps CI within its time on two cores. ARM_TIDY_DEEP=1 runs the analyzer's default deep mode
 # (about 15 minutes more on two cores); run it before a release.
 set -euo pipefail
-mode="$1"; root="$2"
+mode="$1"; root=$(cd "$2" && pwd)
 cd "$root"
 # Files matching git pathspecs (tracked and untracked-but-not-ignored); outside a git checkout
 # (an exported tree), the same patterns through find.
@@ -45,11 +45,11 @@ case "$mode" in
     done
     if [ ${#todo[@]} -gt 0 ]; then
       echo "clang-tidy: checking ${#todo[@]} of ${#files[@]} files (analyzer: $mode mode)"
-      run-clang-tidy -quiet -p "$build" -j "$(nproc)" "${mode_args[@]}" "${todo[@]}" >"$build/clang-tidy.log" 2>&1 || {
-        grep -E "(warning|error):" "$build/clang-tidy.log" | sort -u; exit 1; }
-      if grep -qE "(warning|error):" "$build/clang-tidy.log"; then
-        grep -E "(warning|error):" "$build/clang-tidy.log" | sort -u; exit 1
-      fi
+      # The files of one source directory are checked as one translation unit
+      # (tools/tidy_groups.py: the headers are parsed and walked once per group, not per file).
+      python3 "$root/tools/tidy_groups.py" --build "$build" --jobs "$(nproc)" \
+        "${mode_args[@]/#-extra-arg=/--extra-arg=}" "${todo[@]}" >"$build/clang-tidy.log" 2>&1 || {
+        sed -n '/^PASSED$/q;p' "$build/clang-tidy.log" | sort -u; exit 1; }
       for f in "${todo[@]}"; do
         key=$( (cat "$f" .clang-tidy "$build/compile_commands.json"; echo "$mode") | sha1sum | cut -c1-40)
         touch "$cache/$key"

@@ -1,4 +1,4 @@
-# Tests of arm-relay (tools/arm_relay). Included from tests/CMakeLists.txt
+# Tests of the tools: arm-relay (tools/arm_relay) and tools/tidy_groups.py. Included from tests/CMakeLists.txt
 # (include(tools/CMakeLists.txt)); paths are given from this file's directory.
 set(_tt ${CMAKE_CURRENT_LIST_DIR})
 arm_add_test(relay_fault_model_test SOURCES ${_tt}/relay_fault_model_test.cpp LIBS arm_relay_fault_model)
@@ -10,3 +10,9 @@ add_test(NAME arm_relay_netns_test
 set_tests_properties(arm_relay_netns_test PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120)
 # arm-relay's command line: one-line errors naming the option, rule or field; exit 2 / 3 (no bus).
 add_test(NAME arm_relay_cli COMMAND ${_tt}/arm_relay_cli_test.sh $<TARGET_FILE:arm-relay>)
+# tools/tidy_groups.py (lint_clang_tidy's engine) on a tiny project: a planted warning reported at
+# its file and line, colliding files split, clean files passed.
+add_test(NAME tidy_groups_reports_planted_warning_and_splits_collisions
+         COMMAND ${_tt}/tidy_groups_test.sh ${PROJECT_SOURCE_DIR})
+set_tests_properties(tidy_groups_reports_planted_warning_and_splits_collisions
+                     PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120)

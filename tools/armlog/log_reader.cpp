@@ -11,21 +11,14 @@
 #include <cerrno>
 #include <cstring>
 
+#include "big_endian.hpp"
+
 namespace arm::armlog {
 
 namespace {
 
 constexpr std::int32_t kMaxChannelLength = 1000;  // exclusive; LCM's eventlog.c uses the same
 constexpr std::size_t kScanBlock = 1 << 16;
-
-std::uint32_t be32(const std::uint8_t* p) {
-  return (std::uint32_t{p[0]} << 24) | (std::uint32_t{p[1]} << 16) | (std::uint32_t{p[2]} << 8) |
-         std::uint32_t{p[3]};
-}
-
-std::uint64_t be64(const std::uint8_t* p) {
-  return (std::uint64_t{be32(p)} << 32) | std::uint64_t{be32(p + 4)};
-}
 
 constexpr std::array<std::uint8_t, 4> kMagicBytes = {0xED, 0xA1, 0xDA, 0x01};
 

@@ -25,18 +25,13 @@
 #include "arm_msgs/stall_event_t.hpp"
 #include "arm_msgs/supervisor_event_t.hpp"
 #include "arm_msgs/task_objective_t.hpp"
+#include "big_endian.hpp"
 #include "controller_wire.hpp"
 #include "wire_check.hpp"
 
 namespace arm::armlog {
 
 namespace {
-
-std::uint64_t be64(const std::uint8_t* p) {
-  std::uint64_t v = 0;
-  for (int i = 0; i < 8; ++i) v = (v << 8) | p[i];
-  return v;
-}
 
 // A bounds-checked cursor over an encoded message, for the count checks written here.
 struct Cursor {
