@@ -63,6 +63,18 @@ class BusLog {
   long failures_ = 0;
 };
 
+// The viewer's bridge on this process's bus for the arm on `prefix`, or null when `port` < 0
+// (no --viewer). Throws what LiveBridge throws (a port in use, say).
+std::unique_ptr<arm::viewer::LiveBridge> make_viewer(lcm::LCM& lcm, const arm::launch::Scenario& s,
+                                                     const std::string& prefix, int port) {
+  if (port < 0) return nullptr;
+  arm::viewer::LiveBridgeOptions vopt;
+  vopt.prefix = prefix;
+  vopt.server = arm::viewer::page_server_options(port);
+  return std::make_unique<arm::viewer::LiveBridge>(
+      lcm, std::make_unique<arm::viewer::ArmGeometry>(s.robot_description.model), vopt);
+}
+
 std::string log_line(const BusLog& log, const std::string& path) {
   return fmt::format("arm-sim: wrote {} events to {}{}", log.events(), path,
                      log.failures() > 0 ? fmt::format(" ({} writes failed)", log.failures()) : "");
@@ -88,19 +100,13 @@ int run_fleet(lcm::LCM& lcm, const arm::launch::Scenario& s, int arms,
     return 2;
   }
   std::unique_ptr<arm::viewer::LiveBridge> viewer;
-  if (viewer_port >= 0) {
-    arm::viewer::LiveBridgeOptions vopt;
-    vopt.prefix = fleet->prefix(0);
-    vopt.server = arm::viewer::page_server_options(viewer_port);
-    try {
-      viewer = std::make_unique<arm::viewer::LiveBridge>(
-          lcm, std::make_unique<arm::viewer::ArmGeometry>(s.robot_description.model), vopt);
-    } catch (const std::exception& e) {
-      fmt::print(stderr, "arm-sim: error: viewer: {}\n", e.what());
-      return 3;
-    }
-    fmt::print(stderr, "{} (arm 0 of {})\n", viewer->banner(), arms);
+  try {
+    viewer = make_viewer(lcm, s, fleet->prefix(0), viewer_port);
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "arm-sim: error: viewer: {}\n", e.what());
+    return 3;
   }
+  if (viewer) fmt::print(stderr, "{} (arm 0 of {})\n", viewer->banner(), arms);
   fmt::print(stderr, "arm-sim: {} arms of {} on prefixes {} .. {}, lockstep, one thread\n", arms,
              s.name, fleet->prefix(0), fleet->prefix(arms - 1));
   std::fflush(stderr);
@@ -250,17 +256,11 @@ static int run_sim(int argc, char** argv) {
     return 2;
   }
   std::unique_ptr<arm::viewer::LiveBridge> viewer;
-  if (viewer_port >= 0) {
-    arm::viewer::LiveBridgeOptions vopt;
-    vopt.prefix = s.channel_prefix();
-    vopt.server = arm::viewer::page_server_options(viewer_port);
-    try {
-      viewer = std::make_unique<arm::viewer::LiveBridge>(
-          lcm, std::make_unique<arm::viewer::ArmGeometry>(s.robot_description.model), vopt);
-    } catch (const std::exception& e) {
-      fmt::print(stderr, "arm-sim: error: viewer: {}\n", e.what());
-      return 3;
-    }
+  try {
+    viewer = make_viewer(lcm, s, s.channel_prefix(), viewer_port);
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "arm-sim: error: viewer: {}\n", e.what());
+    return 3;
   }
   fmt::print(stderr, "{}\n{}\n{}\n", controller->banner(), planner->banner(), plant->banner());
   if (viewer) fmt::print(stderr, "{}\n", viewer->banner());

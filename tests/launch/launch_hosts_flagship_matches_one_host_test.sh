@@ -16,36 +16,10 @@
 # 130, the four namespaces and every process gone.
 # Exit 77 (skip) without root, ip, lcm-logger or network namespaces.
 #   usage: launch_hosts_flagship_matches_one_host_test.sh <source dir> <build dir>
-set -u
-src=${1:?usage: $0 <source dir> <build dir>}
-build=${2:?usage: $0 <source dir> <build dir>}
-skip() { echo "SKIP: $*"; exit 77; }
-[ "$(id -u)" -eq 0 ] || skip "not running as root (network namespaces need it)"
-command -v ip >/dev/null 2>&1 || skip "'ip' (iproute2) is not installed"
-command -v lcm-logger >/dev/null 2>&1 || skip "lcm-logger (liblcm-bin) is not installed"
-command -v python3 >/dev/null 2>&1 || skip "python3 is not installed (the launcher needs it)"
-ip netns add "armhosts_probe_$$" 2>/dev/null || skip "ip netns add is refused here"
-ip netns del "armhosts_probe_$$"
+. "$(dirname "$0")/launch_test_lib.sh" "$@" "armhosts_t$$"
 armlog="$build/tools/armlog/armlog"
 [ -x "$armlog" ] || { echo "FAIL: $armlog is not built (cmake --build $build --target armlog)"; exit 1; }
-
-tmp=$(mktemp -d)
-base="armhosts_t$$"
-launch_pid=""
-cleanup() {
-  [ -n "$launch_pid" ] && kill -TERM "$launch_pid" 2>/dev/null && wait "$launch_pid" 2>/dev/null
-  for ns in $(ip netns list | awk '{print $1}' | grep "^$base" || true); do ip netns del "$ns"; done
-  rm -rf "$tmp"
-}
-trap cleanup EXIT
-trap 'exit 130' INT TERM
-
-launcher="$src/launch/arm-launch"
 flag="$src/launch/scenarios/hotswap_panda.yaml"
-passes=0 failures=0
-ok() { passes=$((passes + 1)); echo "ok: $*"; }
-bad() { failures=$((failures + 1)); echo "FAIL: $*"; }
-ours() { ip netns list | awk '{print $1}' | grep "^$base" || true; }
 
 run() {  # run <label> <launcher args...>
   local label="$1"; shift

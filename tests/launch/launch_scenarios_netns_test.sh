@@ -10,33 +10,8 @@
 # Exit 77 (skip) when network namespaces are unavailable (not root, no ip) or lcm-logger is
 # missing. Every namespace of this test is deleted on exit.
 #   usage: launch_scenarios_netns_test.sh <source dir> <build dir>
-set -u
-src=${1:?usage: $0 <source dir> <build dir>}
-build=${2:?usage: $0 <source dir> <build dir>}
-skip() { echo "SKIP: $*"; exit 77; }
-[ "$(id -u)" -eq 0 ] || skip "not running as root (network namespaces need it)"
-command -v ip >/dev/null 2>&1 || skip "'ip' (iproute2) is not installed"
-command -v lcm-logger >/dev/null 2>&1 || skip "lcm-logger (liblcm-bin) is not installed"
-ip netns add "armlaunch_probe_$$" 2>/dev/null || skip "ip netns add is refused here"
-ip netns del "armlaunch_probe_$$"
-
-tmp=$(mktemp -d)
-base="armlaunch_t$$"
-launch_pid=""
-cleanup() {
-  [ -n "$launch_pid" ] && kill -TERM "$launch_pid" 2>/dev/null && wait "$launch_pid" 2>/dev/null
-  for ns in $(ip netns list | awk '{print $1}' | grep "^$base" || true); do ip netns del "$ns"; done
-  rm -rf "$tmp"
-}
-trap cleanup EXIT
-trap 'exit 130' INT TERM
-
-launcher="$src/launch/arm-launch"
+. "$(dirname "$0")/launch_test_lib.sh" "$@" "armlaunch_t$$"
 report="$build/launch/sim/arm-scenario"
-passes=0 failures=0
-ok() { passes=$((passes + 1)); echo "ok: $*"; }
-bad() { failures=$((failures + 1)); echo "FAIL: $*"; }
-ns_gone() { ! ip netns list | awk '{print $1}' | grep -qx "$1"; }
 
 n=0
 for scenario in "$src"/launch/scenarios/*.yaml; do
