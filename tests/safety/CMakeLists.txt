@@ -26,3 +26,6 @@ foreach(t IN LISTS _safety_tests)
   add_test(NAME safety_${t} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/${t}_test.sh ${CMAKE_BINARY_DIR})
   set_tests_properties(safety_${t} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120 LABELS safety)
 endforeach()
+# Its 3.8 MB re-sends every 0.1 s load both cores; alone, it cannot slow the other realtime
+# safety tests (the SIGKILL test's hand-over race was seen once beside it under CI's load).
+set_tests_properties(safety_large_trajectory_resend_under_datagram_loss PROPERTIES RUN_SERIAL TRUE)

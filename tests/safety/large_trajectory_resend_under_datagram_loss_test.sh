@@ -132,7 +132,11 @@ latest=$(val latest_planned_version)
 [ -n "$latest" ] && [ "$(val final_status_version)" = "$latest" ] &&
   ok "lossy: the controller ends on the planner's latest version $latest (after $(val latest_arrived_after) s, ~$(val latest_copies_sent_until_arrival) copies sent)" ||
   bad "lossy: the controller ends on version $(val final_status_version), the planner's latest is ${latest:-?}"
-[ "$(val received_inconsistent)" = 0 ] && [ "$(val received_min_knots)" -ge 20000 ] 2>/dev/null && [ "$(val controller_refusals)" = 0 ] &&
+# Whole and consistent, not >= 20,000 knots: when a version is lost entirely before the next
+# request (timing decides how many copies go out before it), the arm has not moved and the next
+# plan from where it rests can be short (seen: a 3-knot plan to the pose it already held). The
+# clean phase checks the 20,000 knots.
+[ "$(val received_inconsistent)" = 0 ] && [ "$(val controller_refusals)" = 0 ] &&
   ok "lossy: every copy that arrived is whole and equal to the others of its version" || bad "lossy: a received copy is broken"
 sent_refs=$(relay_count "$tmp/lossy.relay" "A->B" ARM_REFERENCE received)
 dropped=$(relay_count "$tmp/lossy.relay" "A->B" ARM_REFERENCE dropped)
