@@ -2,7 +2,7 @@
 add_library(arm_plant
   src/plant.cpp
   src/bullet_arm.cpp
-  src/bullet_mass_matrix.cpp
+  src/bullet_tree_dynamics.cpp
   src/plant_options.cpp
   src/fallback.cpp
 )

@@ -48,12 +48,12 @@ arm_add_test(plant_io_test SOURCES plant/plant_io_test.cpp LIBS arm_test_support
 arm_add_test(plant_step_allocation_test SOURCES plant/step_allocation_test.cpp
              LIBS arm_test_support arm_plant)
 # Reaches into the plant's Bullet internals (plant/src): Bullet's headers and double precision.
-arm_add_test(plant_bullet_mass_matrix_test
-             SOURCES plant/bullet_mass_matrix_test.cpp
+arm_add_test(plant_bullet_tree_dynamics_test
+             SOURCES plant/bullet_tree_dynamics_test.cpp
              LIBS arm_test_support arm_plant BulletDynamics-float64 LinearMath-float64)
-target_include_directories(plant_bullet_mass_matrix_test PRIVATE ${PROJECT_SOURCE_DIR}/plant/src)
-target_include_directories(plant_bullet_mass_matrix_test SYSTEM PRIVATE /usr/include/bullet)
-target_compile_definitions(plant_bullet_mass_matrix_test PRIVATE BT_USE_DOUBLE_PRECISION)
+target_include_directories(plant_bullet_tree_dynamics_test PRIVATE ${PROJECT_SOURCE_DIR}/plant/src)
+target_include_directories(plant_bullet_tree_dynamics_test SYSTEM PRIVATE /usr/include/bullet)
+target_compile_definitions(plant_bullet_tree_dynamics_test PRIVATE BT_USE_DOUBLE_PRECISION)
 add_test(NAME lint_clang_format COMMAND ${CMAKE_SOURCE_DIR}/tools/lint.sh format ${CMAKE_SOURCE_DIR})
 add_test(NAME lint_clang_tidy COMMAND ${CMAKE_SOURCE_DIR}/tools/lint.sh tidy ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})
 # COST: ctest -j starts the costliest tests first when it has no timing data yet (a fresh

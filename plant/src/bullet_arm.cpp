@@ -24,8 +24,9 @@ struct LinkFrame {
   double mass = 0.0;
 };
 
-// Bullet's articulated-body recursion divides by link masses and moments: a massless or
-// inertia-free body (an idealised one of a published table) gets a floor this small.
+// Bullet's articulated-body recursion divides by link masses and moments, and the plant's
+// Cholesky factor of M(q) needs M positive definite: a massless or inertia-free body (an
+// idealised one of a published table) gets a floor this small.
 constexpr double kMassFloor = 1e-9;      // [kg]
 constexpr double kInertiaFloor = 1e-12;  // [kg m^2]
 LinkFrame link_frame(const model::Inertial& in) {
@@ -59,7 +60,7 @@ BulletArm::BulletArm(const model::Model& model, const Eigen::Vector3d& gravity)
     const btVector3 pivot_in_parent = bt(parent_link_T_joint.translation());
     const Eigen::Isometry3d parent_link_T_link = parent_link_T_joint * f.body_T_link;
     const Eigen::Matrix3d rp = f.body_T_link.linear();
-    // Normalised after the rotation: Bullet's InverseDynamics tree (bullet_mass_matrix) wants
+    // Normalised after the rotation: Bullet's InverseDynamics tree (bullet_tree_dynamics) wants
     // |axis| = 1 to a few ulp (else it warns and normalises its own copy only).
     const btVector3 axis = bt((rp.transpose() * b.joint.axis).normalized());
     const btVector3 pivot_to_com = bt(rp.transpose() * b.inertial.com);
@@ -75,15 +76,14 @@ BulletArm::BulletArm(const model::Model& model, const Eigen::Vector3d& gravity)
   }
   mb_->finalizeMultiDof();
   // Bullet's defaults damp every link and cap joint rates at 100 rad/s; the damping would be
-  // friction nobody asked for.
+  // friction nobody asked for, and the cap (which set_velocity keeps, as Bullet's own velocity
+  // updates do) at 1e9 rad/s only bounds a diverging run, keeping its state finite.
   mb_->setLinearDamping(0.0);
   mb_->setAngularDamping(0.0);
   mb_->setMaxCoordinateVelocity(1e9);
   mb_->setUseGyroTerm(true);
   mb_->setHasSelfCollision(false);
-  // One pass sizes Bullet's scratch arrays (and its cached articulated inertias).
-  advance_velocities(Eigen::VectorXd::Zero(n_), 0.0);
-  mass_ = std::make_unique<BulletMassMatrix>(*mb_);
+  tree_ = std::make_unique<BulletTreeDynamics>(*mb_, gravity_);
 }
 
 BulletArm::~BulletArm() = default;
@@ -93,7 +93,7 @@ void BulletArm::set_joint(int j, double q, double qd) {
   mb_->setJointVel(j, qd);
 }
 
-void BulletArm::advance_velocities(const Eigen::VectorXd& tau, double h) {
+void BulletArm::articulated_body_step(const Eigen::VectorXd& tau, double h) {
   // Gravity as btMultiBodyDynamicsWorld::solveExternalForces applies it: m g on every link.
   const btVector3 g = bt(gravity_);
   for (int i = 0; i < n_; ++i) {

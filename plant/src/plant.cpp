@@ -1,7 +1,7 @@
-// The plant's step: the actuator layer turns the held input into motor torques, Bullet
-// advances the links' velocities, the plant solves the joint-space impulses of the
-// transmissions, friction and hard stops, Bullet advances the positions, then the sensor layer
-// measures.
+// The plant's step: the actuator layer turns the held input into motor torques, Bullet's
+// InverseDynamics tree gives the links' M(q) and bias forces, the plant solves the links' new
+// velocities with the joint-space impulses of the transmissions, friction and hard stops, Bullet
+// advances the positions, then the sensor layer measures.
 //
 // Actuator model per joint (seed 3.2):
 //   DC motor (eq. 17):  K_tau i = torque on the rotor;  i = (v - K_b w_m) / R_a  without
@@ -27,12 +27,27 @@
 //     A is never formed. With D = E + R (diagonal) and K = M + D^-1,
 //       K^-1 D^-1 (D + A) = K^-1 (I + D^-1 A) = K^-1 (M + D^-1) M^-1 = A,
 //     so A (D + A)^-1 = K^-1 D^-1 and the links' velocity change is A p = K^-1 D^-1 b. M(q) is
-//     Bullet's (its composite-rigid-body algorithm, BulletInverseDynamics: bullet_mass_matrix.hpp)
-//     and K is factored once per step (Cholesky). D^-1 = (E + 1 / J_r)^-1 is the rotor as the
-//     links feel it through the transmission: N^2 J_m for a rigid gear.
+//     Bullet's (its composite-rigid-body algorithm, BulletInverseDynamics:
+//     bullet_tree_dynamics.hpp) and K is factored once per step (Cholesky). D^-1 = (E + 1 / J_r)^-1
+//     is the rotor as the links feel it through the transmission: N^2 J_m for a rigid gear.
 //   Rigid transmission: the same row with zero compliance (E = 0, d = 0): the impulse that
 //     keeps w = q' (a bilateral velocity constraint), i.e. the rotor is the armature N^2 J_m of
 //     eq. 17.
+//   The links' free motion, from the same factor: Bullet's semi-implicit Euler step gives the
+//     links v_free = v + h A phi before any impulse, phi = tau_link - bias(q, v) with
+//     bias = B(q, v) v + k(q) (eq. 15's velocity products and gravity: the tree's Newton-Euler
+//     pass at q'' = 0) and tau_link the joint torques without motors (0 with them). v_free is
+//     never formed. With b0 = b + h A phi = C^-1 K_t d + d' + w_free - v (the row's right side at
+//     the links' start speed v), the links' velocity after the transmission rows is
+//       v_free + K^-1 D^-1 b = v + K^-1 D^-1 b0 + (I - K^-1 D^-1) h A phi,
+//     and I - K^-1 D^-1 = K^-1 (K - D^-1) = K^-1 M, so (I - K^-1 D^-1) A = K^-1:
+//       v_row = v + K^-1 (D^-1 b0 + h phi):
+//     one solve with the factor of K (the rows' own, now formed every step, also without motors
+//     or rows); no M^-1, no second factorisation. Without motors D^-1 = 0 and K = M:
+//     v_row = v + h M^-1 phi, Bullet's velocity step itself. (Bullet's own step gets v_free from
+//     an articulated-body pass instead: O(n), but on the 7-DOF Panda 25.3k instructions against
+//     the Newton-Euler pass's 7.9k, whose position kinematics the CRBA then reuses, 2.6k fewer
+//     for it: callgrind, bench/plant_bench.cpp.)
 //   Friction at the joint (Armstrong-Helouvry, Dupont, Canudas de Wit, Automatica 30(7), 1994,
 //     eq. for the Stribeck curve): F(v) = F_c + (F_s - F_c) exp(-(v / v_s)^2) + b |v|, imposed as
 //     the bound of a velocity-level joint constraint (time-stepping friction after Stewart and
@@ -196,11 +211,13 @@ struct Plant::Impl {
   // Friction and stop impulses of the last step, per joint (warm start) [N m s].
   Eigen::VectorXd friction_impulse, lower_impulse, upper_impulse;
   // Per-step workspaces, sized once (a step allocates nothing).
-  Eigen::VectorXd tau_link, q_start, v_start, v_free, w_free, rhs, p, v_row, u, impulse;
+  // rhs: the transmission rows' right side b0 at the links' start speed (see the file comment);
+  // bias: B(q, q') q' + k(q) from Bullet's tree.
+  Eigen::VectorXd tau_link, q_start, v_start, bias, w_free, rhs, p, v_row, u, impulse;
   Eigen::VectorXd tau_applied, voltage, transmitted;
   Eigen::VectorXi flags, stop_active;
-  // k_chol: the Cholesky factor of K = M(q) + diag(coupled_inertia) (M(q) without motors);
-  // w_mat = K^-1, the links' response seen by the friction and stop rows.
+  // k_chol: the Cholesky factor of K = M(q) + diag(coupled_inertia) (M(q) without motors), every
+  // step; w_mat = K^-1, the links' response seen by the friction and stop rows.
   Eigen::MatrixXd k_chol, y_mat, w_mat, g_chol;
   Eigen::VectorXd g_rhs;
   std::vector<int> free_rows;
@@ -280,10 +297,9 @@ struct Plant::Impl {
       if (j.inductance) j.decay = std::exp(-j.m.armature_resistance * h / j.m.armature_inductance);
     }
     const int dof = n();
-    for (Eigen::VectorXd* v :
-         {&rotor_q, &rotor_qd, &current, &friction_impulse, &lower_impulse, &upper_impulse,
-          &tau_link, &q_start, &v_start, &v_free, &w_free, &rhs, &p, &v_row, &u, &impulse,
-          &tau_applied, &voltage, &transmitted}) {
+    for (Eigen::VectorXd* v : {&rotor_q, &rotor_qd, &current, &friction_impulse, &lower_impulse,
+                               &upper_impulse, &tau_link, &q_start, &v_start, &bias, &w_free, &rhs,
+                               &p, &v_row, &u, &impulse, &tau_applied, &voltage, &transmitted}) {
       *v = Eigen::VectorXd::Zero(dof);
     }
     flags = Eigen::VectorXi::Zero(dof);
@@ -403,31 +419,25 @@ struct Plant::Impl {
         w_free[i] = rotor_qd[i] + h * tau_applied[i] / j.rotor;
       }
     }
-    // Bullet: the links' velocities after h under gravity, velocity products and tau_link.
-    arm->advance_velocities(tau_link, h);
-    for (int i = 0; i < dof; ++i) v_free[i] = arm->qd(i);
-
-    // The transmission rows with the links eliminated (see the file comment): the links'
-    // velocity change is K^-1 (E + R)^-1 b, K = M + (E + R)^-1, K factored once.
-    bool factored = false;
-    if (options.motors) {
-      arm->mass_matrix(k_chol);
-      for (int i = 0; i < dof; ++i) {
-        const Joint& j = joints[i];
-        k_chol(i, i) += j.coupled_inertia;
-        rhs[i] = w_free[i] - v_free[i];
+    // Bullet's tree: M(q) and bias(q, q') at the step's start. The links' free motion and the
+    // transmission rows with the links eliminated, from one factor of K = M + (E + R)^-1 (see
+    // the file comment): v_row = v + K^-1 ((E + R)^-1 b0 + h (tau_link - bias)).
+    arm->dynamics(k_chol, bias);
+    for (int i = 0; i < dof; ++i) {
+      const Joint& j = joints[i];
+      k_chol(i, i) += j.coupled_inertia;  // 0 without a motor
+      rhs[i] = 0.0;
+      if (j.motor) {
+        rhs[i] = w_free[i] - v_start[i];
         if (j.flexible) {
           rhs[i] += j.deflection_gain * (rotor_q[i] - q_start[i]) + (rotor_qd[i] - v_start[i]);
         }
-        v_row[i] = j.coupled_inertia * rhs[i];
       }
-      cholesky(k_chol, dof);
-      factored = true;
-      cholesky_solve(k_chol, dof, v_row);
-      v_row += v_free;
-    } else {
-      v_row = v_free;
+      v_row[i] = j.coupled_inertia * rhs[i] + h * (tau_link[i] - bias[i]);
     }
+    cholesky(k_chol, dof);
+    cholesky_solve(k_chol, dof, v_row);
+    v_row += v_start;
 
     impulse.setZero();
     stop_active.setZero();
@@ -448,11 +458,6 @@ struct Plant::Impl {
     for (int pass = 0; pass <= dof; ++pass) {
       if (!add_stop_rows(h) && pass > 0) break;
       if (rows.empty()) break;
-      if (!factored) {
-        arm->mass_matrix(k_chol);  // no motors: K = M
-        cholesky(k_chol, dof);
-        factored = true;
-      }
       if (!w_ready) {
         w_ready = true;
         cholesky_inverse(k_chol, dof, y_mat, w_mat);  // W = K^-1
@@ -464,15 +469,16 @@ struct Plant::Impl {
     }
     // u now holds the final link velocities (v_row without rows, the solve's result with them);
     // Bullet's position half-step follows.
-    for (int i = 0; i < dof; ++i) arm->set_velocity(i, u[i]);
+    for (int i = 0; i < dof; ++i) u[i] = arm->set_velocity(i, u[i]);  // Bullet's velocity cap
     arm->advance_positions(h);
     for (int i = 0; i < dof; ++i) {
       const Joint& j = joints[i];
       if (!j.motor) continue;
       const double q_new = arm->q(i);
       // The transmission impulse from its own row, (E + R + A) p + A f = b, with A (p + f) =
-      // u - v_free the links' velocity change: per joint, (E + R) p = b - (u - v_free).
-      p[i] = j.coupled_inertia * (rhs[i] - (u[i] - v_free[i]));
+      // u - v_free the links' velocity change: per joint, (E + R) p = b - (u - v_free) =
+      // b0 - (u - v), v_free cancelling (b0 = b + v_free - v, see the file comment).
+      p[i] = j.coupled_inertia * (rhs[i] - (u[i] - v_start[i]));
       transmitted[i] = p[i] / h;
       if (j.flexible) {
         const double w_new = w_free[i] - p[i] / j.rotor;

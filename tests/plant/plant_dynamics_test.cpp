@@ -2,12 +2,14 @@
 // arm of eq. 18 against RK4 references, and the hard stops.
 #include <gtest/gtest.h>
 
+#include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <cmath>
 #include <complex>
 #include <cstdio>
 #include <limits>
 #include <numbers>
+#include <random>
 
 #include "../model/test_support.hpp"
 #include "arm/model/dynamics.hpp"
@@ -289,8 +291,9 @@ TEST(HardStop, AJointSetPastItsLimitIsPushedBackToIt) {
 // A runtime payload (Plant::set_payload rebuilds the multibody from model::with_point_mass). From
 // rest, Bullet's first velocity half-step is exact: q'(h) = h M(q)^-1 (tau - k(q)) at the start
 // q, so q'(h) / h is the forward dynamics at q and is compared with the model library's for the
-// loaded model. Tolerance 1e-7 relative: Bullet's articulated-body recursion and the model's
-// Cholesky solve agree to round-off (~1e-12); the unloaded model must be off by more than 1 %
+// loaded model. Tolerance 1e-7 relative: Bullet's tree (its CRBA and Newton-Euler pass, solved on
+// the plant's Cholesky factor) and the model library agree to round-off (~1e-12; see
+// FreeStepVersusModel below); the unloaded model must be off by more than 1 %
 // (so the check tells a payload that was not applied). The COM is off the principal axes of the
 // last body so that the rebuilt link frame is rotated, not only shifted.
 class PayloadVersusModel : public ::testing::TestWithParam<std::string> {};
@@ -335,6 +338,78 @@ TEST_P(PayloadVersusModel, FirstStepAccelerationMatchesWithPointMass) {
 
 INSTANTIATE_TEST_SUITE_P(Shipped, PayloadVersusModel,
                          ::testing::Values("planar_2link", "panda", "puma560"));
+
+// ---------------------------------------------------------------------------------------------
+// The velocity half of the plant's step: Bullet's tree gives M(q) and the bias forces
+// B(q, q') q' + k(q), and the one Cholesky factor of K = M + (E + R)^-1 gives the links' new
+// speed (plant.cpp's file comment). Without friction, stops and saturation, one step from (q, q')
+// with the rotors turning with the links is then q'+ = q' + h (M + J)^-1 (tau - B q' - k), J = 0
+// without motors and diag(N^2 J_m) with rigid gears (torque mode: the ideal current amplifier puts
+// the command on the rotor exactly). Checked against the model library's CRBA and RNEA at random
+// states with speeds up to 3 rad/s (velocity products of the order of gravity's torques).
+//
+// Tolerance 1e-11 relative on (q'+ - q') / h. The plant's q'+ is q' plus a change of only h q'',
+// so it carries the rounding of q' (~3e-16 rad/s at 3 rad/s), ~3e-13 rad/s^2 once divided by h,
+// against accelerations of 1 to 100 rad/s^2; the rest is the rounding of two different dynamics
+// codes amplified by M's condition number, bounded like the mass matrix test's inverse (1e-11,
+// tests/plant/bullet_tree_dynamics_test.cpp). The worst of the 600 states is 4.0e-14 (2-link, no
+// motors). A missing velocity-product, gravity or rotor term is off by 1e-3 or more.
+constexpr double kStepTolerance = 1e-11;
+
+class FreeStepVersusModel : public ::testing::TestWithParam<std::string> {};
+
+double worst_first_step_error(const model::RobotDescription& robot, const PlantOptions& o,
+                              bool rotors, std::uint32_t seed) {
+  Plant plant(robot, o);
+  const model::Model& m = robot.model;
+  model::Data d(m);
+  const int n = m.dof();
+  Eigen::VectorXd armature = Eigen::VectorXd::Zero(n);
+  for (int i = 0; i < n && rotors; ++i) {
+    const double gear = robot.actuators[i].gear_ratio;
+    armature[i] = gear * gear * robot.actuators[i].motor->rotor_inertia;
+  }
+  std::mt19937 rng(seed);
+  double worst = 0.0;
+  for (int k = 0; k < 100; ++k) {
+    const Eigen::VectorXd q = model::testing::random_configuration(m, rng);
+    const Eigen::VectorXd qd = model::testing::random_vector(n, 3.0, rng);
+    const Eigen::VectorXd tau = model::testing::random_vector(n, 10.0, rng);
+    plant.set_state(q, qd);
+    plant.step({InputMode::kTorque, tau});
+    const Eigen::VectorXd measured = (plant.truth().qd - qd) / plant.dt();
+    Eigen::MatrixXd k_matrix = model::mass_matrix(m, d, q);
+    k_matrix.diagonal() += armature;
+    const Eigen::VectorXd bias = model::inverse_dynamics(m, d, q, qd, Eigen::VectorXd::Zero(n));
+    const Eigen::VectorXd expected = k_matrix.llt().solve(tau - bias);
+    const double error = (measured - expected).norm() / expected.norm();
+    EXPECT_LT(error, kStepTolerance) << "state " << k << "\nmeasured " << measured.transpose()
+                                     << "\nexpected " << expected.transpose();
+    worst = std::max(worst, error);
+  }
+  return worst;
+}
+
+TEST_P(FreeStepVersusModel, WithoutMotorsTheStepIsSemiImplicitEulerOnTheBiasForces) {
+  PlantOptions o = rigid_body_only();
+  o.joint_limits = false;
+  const double worst = worst_first_step_error(load_shipped(GetParam()), o, false, 20261223);
+  std::printf("%s, no motors: worst relative error %.2e\n", GetParam().c_str(), worst);
+}
+
+TEST_P(FreeStepVersusModel, WithRigidGearsTheRotorsAddTheirArmature) {
+  PlantOptions o;
+  o.flexible = false;
+  o.friction = false;
+  o.saturation = false;
+  o.joint_limits = false;
+  const double worst = worst_first_step_error(load_shipped(GetParam()), o, true, 20261224);
+  std::printf("%s, rigid gears: worst relative error %.2e\n", GetParam().c_str(), worst);
+}
+
+INSTANTIATE_TEST_SUITE_P(Arms, FreeStepVersusModel,
+                         ::testing::Values("planar_2link", "puma560", "panda"),
+                         model::testing::RobotName());
 
 // Out-of-range payloads throw and leave the plant as it was.
 TEST(Payload, ABadPayloadIsRefusedAndChangesNothing) {
