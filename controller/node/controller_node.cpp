@@ -227,6 +227,7 @@ ControllerNode::ControllerNode(lcm::LCM& lcm, const model::RobotDescription& rob
   ch_payload_ = options_.prefix + "/PLANT_PAYLOAD";
   ch_estimate_ = options_.prefix + "/PARAMETER_ESTIMATE";
   subscriptions_.push_back(lcm_.subscribe(ch_state_, &ControllerNode::on_state, this));
+  subscriptions_.back()->setQueueCapacity(options_.state_queue_capacity);
   subscriptions_.push_back(lcm_.subscribe(ch_select_, &ControllerNode::on_select, this));
   subscriptions_.push_back(lcm_.subscribe(ch_reference_, &ControllerNode::on_reference, this));
   subscriptions_.push_back(lcm_.subscribe(ch_objective_, &ControllerNode::on_objective, this));
@@ -899,6 +900,15 @@ void ControllerNode::publish_lyapunov(const Reference& reference, bool discontin
                                   ? Eigen::VectorXd(state_.qd - reference.qd)
                                   : state_.qd;
   m.error_norm = v.error_norm ? *v.error_norm : std::sqrt(eq.squaredNorm() + eqd.squaredNorm());
+  // q_d as the law got it; none while a task-encoding law follows an objective (it ignores q_d).
+  const bool joint_reference = law->objective_evaluation() == nullptr;
+  m.num_joints = joint_reference ? static_cast<std::int32_t>(reference.q.size()) : 0;
+  m.q_desired.assign(reference.q.data(), reference.q.data() + m.num_joints);
+  if (reference.qd.size() == reference.q.size()) {
+    m.qd_desired.assign(reference.qd.data(), reference.qd.data() + m.num_joints);
+  } else {
+    m.qd_desired.assign(static_cast<std::size_t>(m.num_joints), 0.0);  // empty qd means zero
+  }
   // The law's envelope, computed once per segment (from a swap, a new reference, a reset) with
   // |e| at the segment's first report as |e(0)|.
   if (envelope_due_) {

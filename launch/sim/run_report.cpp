@@ -204,6 +204,11 @@ RunReport read_run(const Scenario& s, const std::string& log) {
         r.controller_swaps = m->num_swaps;
       }
     } else if (ev->channel == ch_lyapunov) {
+      if (messages::wire::lyapunov_counts_problem(ev->data, ev->datalen,
+                                                  arm_msgs::lyapunov_report_t::getHash())) {
+        ++r.undecodable;
+        continue;
+      }
       const auto m = decode<arm_msgs::lyapunov_report_t>(*ev);
       if (!m) {
         ++r.undecodable;

@@ -423,6 +423,44 @@ TEST(ControllerNodeMemq, LyapunovReportsCanBeThinnedOut) {
   EXPECT_THROW(ControllerNode(lcm, robot, bad), std::invalid_argument);
 }
 
+// q_d travels in every report, whatever the reference came from: the set point of the options
+// (the command line's --set-point, or the scenario file's controller.set_point, which never goes
+// on ARM_REFERENCE), then a one-knot reference from the bus. Exact: the report copies the doubles
+// the law was given.
+TEST(ControllerNodeMemq, LyapunovReportsCarryTheJointReferenceTheLawWasGiven) {
+  lcm::LCM lcm("memq://");
+  const auto robot = two_link();
+  plant::PlantNode plant(lcm, robot, rigid(), plant_opts(0.5));
+  ControllerNodeOptions o = controller_opts();
+  o.set_point = {0.25, -0.5};
+  ControllerNode controller(lcm, robot, o);
+  Observer obs(lcm);
+  obs.script = [&](const arm_state_t& s) {
+    if (s.seq == 200) obs.set_point(kGoal);
+  };
+  EXPECT_EQ(plant.run(), 0);
+  obs.script = nullptr;
+  while (lcm.handleTimeout(0) > 0) {
+  }
+  ASSERT_EQ(obs.reports.size(), 501u);
+  std::size_t from_options = 0, from_bus = 0;
+  for (const auto& r : obs.reports) {
+    ASSERT_EQ(r.num_joints, 2);
+    ASSERT_EQ(r.q_desired.size(), 2u);
+    ASSERT_EQ(r.qd_desired, (std::vector<double>{0.0, 0.0}));
+    if (r.q_desired == std::vector<double>{0.25, -0.5}) {
+      ++from_options;
+      EXPECT_LE(r.state_seq, 201) << "the bus's set point replaced the options' one";
+    } else {
+      ASSERT_EQ(r.q_desired, (std::vector<double>{kGoal[0], kGoal[1]})) << r.state_seq;
+      EXPECT_GT(r.state_seq, 200);
+      ++from_bus;
+    }
+  }
+  EXPECT_GE(from_options, 200u);
+  EXPECT_GE(from_bus, 299u);
+}
+
 // The controller's robot file has every inertial parameter at half the plant's (a wrong robot
 // file): computed torque believes its model exact and claims V' = -e'^T Kd e'. LYAPUNOV says
 // CERT_VIOLATED with the numbers within 1 s of the start (measured 0.44 s; the error starts at

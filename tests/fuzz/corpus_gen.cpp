@@ -260,6 +260,9 @@ void write_messages() {
   ly.error_bound = 0.3;
   ly.decay_rate = 1.0;
   ly.ultimate_bound = 0.0;
+  ly.num_joints = 2;
+  ly.q_desired = {0.5, -0.25};
+  ly.qd_desired = {0.0, 0.0};
   ly.status = 0;
   ly.reason = "";
   write(ly, "report", "LYAPUNOV");

@@ -1,8 +1,10 @@
 // The viewer page in headless Chromium (Debian's /usr/bin/chromium, driven by playwright-core;
 // no browser is downloaded). One case per run:
-//   live_arm_moves_and_select_swaps arm-sim --viewer: (a) the drawn joint angles change; (b) a
+//   live_arm_moves_and_select_swaps arm-sim --viewer: (a) the drawn joint angles change, and the
+//                                   joint error against the scenario's set point is plotted; (b) a
 //                                   law selected on the page: the controller reports the swap,
-//                                   and bad input on the page gets the bridge's error
+//                                   and bad input on the page gets the bridge's error; (d) a set
+//                                   point, pause, step and resume from the page's controls
 //   replay_seek_shows_logged_state  arm-viewer --log: a seek shows the state logged at that time
 //                                   (read independently with armlog csv), and a step the next
 // Exit 0 pass, 1 fail, 77 skip (no chromium or no node_modules). Every wait is for a condition
@@ -82,7 +84,9 @@ async function live() {
   const sim = await startServer([opt['arm-sim'], swingingScenario(), '--viewer', '0', '--quiet']);
   const session = await openPage(launching, sim.url);
   await liveArmMoves(session);
+  await liveJointErrorPlotted(session);
   await liveSelectLawSwaps(session);
+  await liveSetPointPauseStep(session);
 }
 
 async function liveArmMoves({ page, errors }) {
@@ -99,6 +103,27 @@ async function liveArmMoves({ page, errors }) {
   await page.screenshot({ path: path.join(opt.out, 'live_arm_moves.png') });
   if (errors.length) fail(`page errors: ${errors.join('; ')}`);
   console.log(`(a) drawn q changed ${first.q[0].toFixed(4)} -> ${second.q[0].toFixed(4)} rad (t ${first.t.toFixed(3)} -> ${second.t.toFixed(3)} s); end effector moved ${moved.toFixed(4)} m`);
+}
+
+// The set point comes from the scenario file (never on ARM_REFERENCE): the joint error is
+// q - q_d with q_d from the controller's LYAPUNOV report, plotted. The scenario's q_d is 0, so
+// the plotted error must equal the drawn q exactly (both are the same double from one state).
+async function liveJointErrorPlotted({ page, errors }) {
+  await page.waitForFunction(() => {
+    const d = window.armViewer.plotted('error');
+    return d && d[1].filter((v) => v !== null).length > 10;
+  }, null, { timeout: 15000 });
+  const s = await page.evaluate(() => window.armViewer.state);
+  if (!Array.isArray(s.joint_error) || s.joint_error[0] !== s.q[0] - 0.0) {
+    fail(`joint error ${JSON.stringify(s.joint_error)} is not q - q_d = ${s.q[0]} - 0`);
+  }
+  const d = await page.evaluate(() => window.armViewer.plotted('error'));
+  const shown = d[1].filter((v) => v !== null);
+  const span = Math.max(...shown) - Math.min(...shown);
+  if (!(span > 0.01)) fail(`the plotted joint error does not follow the swing (span ${span} rad)`);
+  await page.screenshot({ path: path.join(opt.out, 'live_joint_error_plotted.png') });
+  if (errors.length) fail(`page errors: ${errors.join('; ')}`);
+  console.log(`(a') joint error plotted from the scenario's set point: ${shown.length} points, span ${span.toFixed(4)} rad`);
 }
 
 async function liveSelectLawSwaps({ page, errors }) {
@@ -127,6 +152,35 @@ async function liveSelectLawSwaps({ page, errors }) {
   await page.screenshot({ path: path.join(opt.out, 'live_select_law_swaps.png') });
   if (errors.length) fail(`page errors: ${errors.join('; ')}`);
   console.log(`(b) swap reported: law ${shown}, swaps ${before} -> ${swaps}; bad inputs answered with errors`);
+}
+
+// The page's set point goes out as armctl's one-knot ARM_REFERENCE: the joint error is then
+// q - 0.2 exactly (both sides subtract the same doubles). Pause holds the plant's step count,
+// Step N advances it by exactly N, Resume runs it on.
+async function liveSetPointPauseStep({ page, errors }) {
+  await page.fill('#set-point-q', '0.2');
+  await page.click('#set-point-send');
+  await page.waitForFunction(() => {
+    const s = window.armViewer.state;
+    return s && Array.isArray(s.joint_error) && s.joint_error[0] === s.q[0] - 0.2;
+  }, null, { timeout: 15000 });
+  await page.click('#sim-pause');
+  await page.waitForFunction(() => window.armViewer.state.paused, null, { timeout: 10000 });
+  const held = await page.evaluate(() => window.armViewer.state.step);
+  await page.waitForTimeout(300);
+  const still = await page.evaluate(() => window.armViewer.state.step);
+  if (still !== held) fail(`paused, but the plant stepped from ${held} to ${still}`);
+  await page.fill('#sim-step-n', '25');
+  await page.click('#sim-step');
+  await page.waitForFunction((n) => window.armViewer.state.step >= n, held + 25, { timeout: 10000 });
+  await page.waitForTimeout(300);
+  const stepped = await page.evaluate(() => window.armViewer.state.step);
+  if (stepped !== held + 25) fail(`Step 25 from step ${held} gave step ${stepped}`);
+  await page.click('#sim-resume');
+  await page.waitForFunction((n) => !window.armViewer.state.paused && window.armViewer.state.step > n + 50, stepped, { timeout: 10000 });
+  await page.screenshot({ path: path.join(opt.out, 'live_set_point_pause_step.png') });
+  if (errors.length) fail(`page errors: ${errors.join('; ')}`);
+  console.log(`(d) set point 0.2 from the page: error = q - 0.2; paused at step ${held}, Step 25 gave ${stepped}, resumed`);
 }
 
 async function replaySeekShowsLoggedState() {

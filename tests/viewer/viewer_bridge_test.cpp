@@ -11,6 +11,8 @@
 
 #include "arm/model/loaders.hpp"
 #include "arm_geometry.hpp"
+#include "arm_msgs/lyapunov_report_t.hpp"
+#include "arm_msgs/reference_trajectory_t.hpp"
 #include "feed.hpp"
 #include "log_index.hpp"
 #include "message_json.hpp"
@@ -45,7 +47,8 @@ arm_msgs::arm_state_t two_link_state(double t, double q0) {
   return s;
 }
 
-std::vector<std::uint8_t> encode(const arm_msgs::arm_state_t& s) {
+template <class Message>
+std::vector<std::uint8_t> encode(const Message& s) {
   std::vector<std::uint8_t> out(static_cast<std::size_t>(s.getEncodedSize()));
   s.encode(out.data(), 0, static_cast<int>(out.size()));
   return out;
@@ -197,6 +200,105 @@ TEST(ViewerFeed, KeepsTheNewestStateWithFramesAndCountsMalformedMessages) {
   EXPECT_DOUBLE_EQ(batch["items"][0]["q"][0].get<double>(), 0.4);
   EXPECT_EQ(batch["items"][0]["frames"].size(), 3U);
   EXPECT_TRUE(feed.drain().is_null());
+}
+
+arm_msgs::lyapunov_report_t report_with_set_point(std::vector<double> q_d) {
+  arm_msgs::lyapunov_report_t l{};
+  l.law_name = "pd_setpoint";
+  l.v_unit = "J";
+  l.num_joints = static_cast<std::int32_t>(q_d.size());
+  l.qd_desired.assign(q_d.size(), 0.0);
+  l.q_desired = std::move(q_d);
+  l.status = arm_msgs::lyapunov_report_t::CERT_CERTIFIED;
+  return l;
+}
+
+// A set point from the command line or the scenario file never goes on ARM_REFERENCE; the
+// controller's report carries it as q_d, so the page's joint-error plot has data.
+TEST(ViewerFeed, JointErrorIsQMinusTheReportsSetPointWhenNoTrajectoryIsActive) {
+  arm::viewer::Feed feed(two_link());
+  const auto ingest = [&feed](const char* channel, const auto& m) {
+    const auto bytes = encode(m);
+    feed.ingest(channel, bytes.data(), static_cast<int>(bytes.size()));
+  };
+  ingest("ARM_STATE", two_link_state(0.0, 0.4));
+  EXPECT_TRUE(feed.drain()["items"][0]["joint_error"].is_null());  // no q_d known yet
+
+  ingest("LYAPUNOV", report_with_set_point({0.3, -0.2}));
+  ingest("ARM_STATE", two_link_state(0.001, 0.4));
+  const json e = feed.state_sample(two_link_state(0.001, 0.4))["joint_error"];
+  ASSERT_EQ(e.size(), 2U);
+  EXPECT_EQ(e[0].get<double>(), 0.4 - 0.3);  // the same subtraction: exact
+  EXPECT_EQ(e[1].get<double>(), 0.5 - -0.2);
+
+  // A task-encoding law reports no joint reference (num_joints = 0): no joint error.
+  ingest("LYAPUNOV", report_with_set_point({}));
+  EXPECT_TRUE(feed.state_sample(two_link_state(0.002, 0.4))["joint_error"].is_null());
+  // A report for another arm size is not used either.
+  ingest("LYAPUNOV", report_with_set_point({0.1, 0.2, 0.3}));
+  EXPECT_TRUE(feed.state_sample(two_link_state(0.003, 0.4))["joint_error"].is_null());
+  EXPECT_EQ(feed.malformed(), 0);
+
+  // A report whose num_joints claims 2^31 - 1 joints in a 200-byte packet is refused before
+  // decode() would allocate 32 GB for it (the fuzzer's finding), and the feed goes on.
+  auto bytes = encode(report_with_set_point({0.3, -0.2}));
+  // from the end: reason "" (int32 length 1 + NUL), status, qd_desired, q_desired, num_joints
+  const std::size_t at = bytes.size() - 5 - 4 - 2 * 16 - 4;
+  bytes[at] = 0x7f;
+  bytes[at + 1] = bytes[at + 2] = bytes[at + 3] = 0xff;
+  feed.ingest("LYAPUNOV", bytes.data(), static_cast<int>(bytes.size()));
+  EXPECT_EQ(feed.malformed(), 1);
+  ingest("LYAPUNOV", report_with_set_point({0.3, -0.2}));
+  EXPECT_EQ(feed.state_sample(two_link_state(0.004, 0.4))["joint_error"][0].get<double>(),
+            0.4 - 0.3);
+}
+
+arm_msgs::reference_trajectory_t two_knot_trajectory(std::int64_t id, std::int32_t version) {
+  arm_msgs::reference_trajectory_t t{};
+  t.sender_id = 11;
+  t.trajectory_id = id;
+  t.version = version;
+  t.interpolation = arm_msgs::reference_trajectory_t::INTERP_CUBIC;
+  t.num_joints = 2;
+  t.joint_names = {"joint1", "joint2"};
+  for (int k = 0; k < 2; ++k) {
+    arm_msgs::reference_knot_t kn{};
+    kn.t = 1.0 * k;
+    kn.num_joints = 2;
+    kn.q = {0.1 * k, 0.2 * k};
+    kn.qd = {0.0, 0.0};
+    kn.qdd = {0.0, 0.0};
+    t.knots.push_back(kn);
+  }
+  t.num_knots = 2;
+  return t;
+}
+
+// The planner re-sends its trajectory every 0.1 s; the feed decodes and draws a version once.
+TEST(ViewerFeed, ATrajectoryResendIsSkippedAndANewVersionIsShown) {
+  arm::viewer::Feed feed(two_link());
+  const auto count_trajectories = [](const json& batch) {
+    int n = 0;
+    if (batch.is_null()) return 0;
+    for (const auto& item : batch["items"]) n += item["type"] == "trajectory" ? 1 : 0;
+    return n;
+  };
+  const auto v0 = encode(two_knot_trajectory(5, 0));
+  feed.ingest("ARM_REFERENCE", v0.data(), static_cast<int>(v0.size()));
+  EXPECT_EQ(count_trajectories(feed.drain()), 1);
+  for (int k = 0; k < 3; ++k) feed.ingest("ARM_REFERENCE", v0.data(), static_cast<int>(v0.size()));
+  EXPECT_EQ(count_trajectories(feed.drain()), 0);
+  EXPECT_EQ(feed.resends_skipped(), 3);
+  const auto v1 = encode(two_knot_trajectory(5, 1));
+  feed.ingest("ARM_REFERENCE", v1.data(), static_cast<int>(v1.size()));
+  EXPECT_EQ(count_trajectories(feed.drain()), 1);
+  auto other = two_knot_trajectory(5, 1);
+  other.sender_id = 12;  // another sender's trajectory with the same id is not a re-send
+  const auto v2 = encode(other);
+  feed.ingest("ARM_REFERENCE", v2.data(), static_cast<int>(v2.size()));
+  EXPECT_EQ(count_trajectories(feed.drain()), 1);
+  EXPECT_EQ(feed.resends_skipped(), 3);
+  EXPECT_EQ(feed.malformed(), 0);
 }
 
 TEST(ViewerLogIndex, SeeksByIndexToTheStateLoggedAtATime) {

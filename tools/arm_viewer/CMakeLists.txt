@@ -15,7 +15,8 @@ add_library(arm_viewer_bridge STATIC message_json.cpp arm_geometry.cpp page_comm
 target_include_directories(arm_viewer_bridge PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(arm_viewer_bridge PUBLIC arm_bus_requests arm_messages arm_model
                       arm_controller nlohmann_json::nlohmann_json PkgConfig::LCM
-                      PRIVATE armlog_lib arm_node_support ${CIVETWEB_LIBRARY} fmt::fmt)
+                      PRIVATE armlog_lib arm_node_support arm_controller_node arm_planner_io
+                      ${CIVETWEB_LIBRARY} fmt::fmt)
 target_include_directories(arm_viewer_bridge SYSTEM PRIVATE ${CIVETWEB_INCLUDE_DIR})
 target_compile_definitions(arm_viewer_bridge PRIVATE
                            ARM_VIEWER_WEB_DIR="${CMAKE_CURRENT_SOURCE_DIR}/web"

@@ -3,11 +3,15 @@
 #include <utility>
 
 #include "arm/messages/decode.hpp"
+#include "arm/messages/wire_reader.hpp"
+#include "arm/planner/objective_wire.hpp"
 #include "arm_msgs/plan_status_t.hpp"
 #include "arm_msgs/planner_request_t.hpp"
 #include "arm_msgs/refusal_t.hpp"
 #include "arm_msgs/task_objective_t.hpp"
+#include "controller_wire.hpp"
 #include "message_json.hpp"
+#include "message_types.hpp"
 
 namespace arm::viewer {
 
@@ -17,6 +21,34 @@ namespace {
 
 constexpr std::size_t kMaxQueuedEvents = 512;  // a page that falls behind loses the oldest
 constexpr std::size_t kMaxReferences = 8;      // trajectories kept for the joint error
+
+// The array counts of a message against its packet, before decode() allocates for them (it
+// resizes to the received count first: a short packet claiming 10^9 joints would allocate
+// gigabytes). The checks the nodes and armlog use; tests/fuzz found the LYAPUNOV one missing.
+bool counts_do_not_fit(const std::string& name, const void* data, int size) {
+  namespace w = messages::wire;
+  if (name == "ARM_STATE")
+    return w::state_counts_problem(data, size, arm_msgs::arm_state_t::getHash()).has_value();
+  if (name == "LYAPUNOV") {
+    return w::lyapunov_counts_problem(data, size, arm_msgs::lyapunov_report_t::getHash())
+        .has_value();
+  }
+  if (name == "ARM_REFERENCE") {
+    return controller::wire::reference_counts_problem(data, size,
+                                                      arm_msgs::reference_trajectory_t::getHash())
+        .has_value();
+  }
+  if (name == "ARM_OBJECTIVE") {
+    return planner::wire::objective_counts_problem(data, size).has_value();
+  }
+  if (name == "PLANNER_REQUEST")
+    return planner::wire::request_counts_problem(data, size).has_value();
+  if (name == "CONTROLLER_STATUS") {  // armlog's check: counts, then a full decode
+    const armlog::TypeInfo* t = armlog::type_by_channel(name);
+    return t != nullptr && !t->check(static_cast<const std::uint8_t*>(data), size).empty();
+  }
+  return false;
+}
 
 }  // namespace
 
@@ -32,6 +64,10 @@ void Feed::ingest(const std::string& name, const void* data, int size) {
   const std::lock_guard<std::mutex> lock(mutex_);
   ++ingested_;
   auto bad = [&] { ++malformed_; };
+  if (counts_do_not_fit(name, data, size)) {
+    bad();
+    return;
+  }
   if (name == "ARM_STATE") {
     if (auto m = messages::decode<arm_msgs::arm_state_t>(data, size)) {
       state_ = std::move(m);
@@ -79,6 +115,17 @@ void Feed::ingest(const std::string& name, const void* data, int size) {
       bad();
     }
   } else if (name == "ARM_REFERENCE") {
+    // A re-send of a trajectory held (same sender, id and version) is skipped before decoding,
+    // as the controller skips it: the planner re-sends every 0.1 s, and a 20,000-knot Panda
+    // trajectory would otherwise be decoded and drawn again each time.
+    if (const auto key = controller::wire::reference_key(data, size)) {
+      const auto held = references_.find(key->trajectory_id);
+      if (held != references_.end() && held->second.sender_id == key->sender_id &&
+          held->second.version == key->version) {
+        ++resends_skipped_;
+        return;
+      }
+    }
     if (auto m = messages::decode<arm_msgs::reference_trajectory_t>(data, size)) {
       if (references_.size() >= kMaxReferences) references_.erase(references_.begin());
       json j = geometry_ ? geometry_->trajectory_json(*m)
@@ -94,9 +141,17 @@ void Feed::ingest(const std::string& name, const void* data, int size) {
 }
 
 json Feed::joint_error_locked(const arm_msgs::arm_state_t& s) {
-  if (!status_ || status_->active_trajectory_id == 0) return nullptr;
-  const auto it = references_.find(status_->active_trajectory_id);
-  if (it == references_.end() || it->second.num_joints != s.num_joints) return nullptr;
+  // A trajectory is sampled at this state's time. A set point, or a trajectory the feed never
+  // saw, comes as q_d in the newest report: exact for a set point (constant between changes),
+  // one report behind for a trajectory.
+  const bool trajectory = status_ && status_->active_trajectory_id != 0;
+  const auto it = trajectory ? references_.find(status_->active_trajectory_id) : references_.end();
+  if (it == references_.end() || it->second.num_joints != s.num_joints) {
+    if (!lyapunov_ || lyapunov_->num_joints != s.num_joints) return nullptr;
+    json e = json::array();
+    for (std::size_t i = 0; i < s.q.size(); ++i) e.push_back(s.q[i] - lyapunov_->q_desired[i]);
+    return e;
+  }
   const auto& ref = it->second;
   const auto knots = trajectory_knots(ref);
   if (knots.empty() || ref.interpolation < 1 || ref.interpolation > 4) return nullptr;
@@ -170,6 +225,11 @@ std::optional<arm_msgs::arm_state_t> Feed::newest_state() const {
 json Feed::robot_description() const {
   const std::lock_guard<std::mutex> lock(mutex_);
   return geometry_ ? geometry_->description() : json(nullptr);
+}
+
+long Feed::resends_skipped() const {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  return resends_skipped_;
 }
 
 long Feed::malformed() const {

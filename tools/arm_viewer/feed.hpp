@@ -51,6 +51,9 @@ class Feed {
   [[nodiscard]] nlohmann::json robot_description() const;
   [[nodiscard]] long malformed() const;
   [[nodiscard]] long ingested() const;
+  /// ARM_REFERENCE re-sends (a trajectory already held, same sender, id and version) skipped
+  /// before decoding.
+  [[nodiscard]] long resends_skipped() const;
 
  private:
   nlohmann::json state_locked(const arm_msgs::arm_state_t& s);
@@ -68,7 +71,7 @@ class Feed {
   std::map<std::int64_t, arm_msgs::reference_trajectory_t> references_;  // by trajectory_id
   double lyapunov_t_ = 0.0;  // [s sim] of the newest state when the report came
   bool state_new_ = false, lyapunov_new_ = false;
-  long malformed_ = 0, ingested_ = 0;
+  long malformed_ = 0, ingested_ = 0, resends_skipped_ = 0;
 };
 
 }  // namespace arm::viewer

@@ -178,6 +178,7 @@ json lyapunov_json(const arm_msgs::lyapunov_report_t& l) {
           {"error_bound", l.error_bound},
           {"decay_rate", l.decay_rate},
           {"ultimate_bound", l.ultimate_bound},
+          {"q_desired", l.q_desired},
           {"certificate", certificate_name(l.status)},
           {"reason", l.reason}};
 }

@@ -10,6 +10,7 @@
 #include <utility>
 
 #include "arm/messages/decode.hpp"
+#include "arm/messages/wire_reader.hpp"
 #include "arm_msgs/arm_command_t.hpp"
 #include "arm_msgs/arm_state_t.hpp"
 #include "arm_msgs/controller_select_t.hpp"
@@ -122,6 +123,12 @@ std::string check_stall(const std::uint8_t* d, int n) {
   }
   return decodes<arm_msgs::stall_event_t>(d, n);
 }
+std::string check_lyapunov(const std::uint8_t* d, int n) {
+  if (auto p =
+          messages::wire::lyapunov_counts_problem(d, n, arm_msgs::lyapunov_report_t::getHash()))
+    return *p;
+  return decodes<arm_msgs::lyapunov_report_t>(d, n);
+}
 std::string header_only(const std::uint8_t* /*d*/, int n) {
   if (n < 8 + 3 * 8) return fmt::format("{} bytes is too short for the message header", n);
   return "";
@@ -142,7 +149,7 @@ const std::vector<TypeInfo>& known_types() {
       info<arm_msgs::task_objective_t>("ARM_OBJECTIVE", header_only, false),
       info<arm_msgs::controller_select_t>("CONTROLLER_SELECT", check_select, true),
       info<arm_msgs::controller_status_t>("CONTROLLER_STATUS", check_status, true),
-      info<arm_msgs::lyapunov_report_t>("LYAPUNOV", decodes<arm_msgs::lyapunov_report_t>, true),
+      info<arm_msgs::lyapunov_report_t>("LYAPUNOV", check_lyapunov, true),
       info<arm_msgs::stall_event_t>("ARM_STALL", check_stall, true),
       info<arm_msgs::planner_request_t>("PLANNER_REQUEST", header_only, false),
       info<arm_msgs::plan_status_t>("PLAN_STATUS", decodes<arm_msgs::plan_status_t>, true),
@@ -364,6 +371,9 @@ const Table<lyapunov_report_t>& lyapunov_table() {
       ARMLOG_FIELD(lyapunov_report_t, error_bound),
       ARMLOG_FIELD(lyapunov_report_t, decay_rate),
       ARMLOG_FIELD(lyapunov_report_t, ultimate_bound),
+      ARMLOG_FIELD(lyapunov_report_t, num_joints),
+      ARMLOG_FIELD(lyapunov_report_t, q_desired),
+      ARMLOG_FIELD(lyapunov_report_t, qd_desired),
       ARMLOG_FIELD(lyapunov_report_t, status),
       ARMLOG_FIELD(lyapunov_report_t, reason),
   };

@@ -226,6 +226,8 @@ function plotReport(l) {
   plots.envelope.push(l.t, [l.error_norm, l.error_bound, l.ultimate_bound]);
 }
 function clearPlots() { if (plots) Object.values(plots).forEach((p) => p.clear()); }
+// What a plot holds now ([t[], series 1[], ...]), for the browser tests.
+viewer.plotted = (name) => (plots && plots[name] ? plots[name].data.map((a) => a.slice()) : null);
 
 // ---- what the bridge sends -------------------------------------------------------------------
 function showState(s) {

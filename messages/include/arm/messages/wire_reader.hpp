@@ -97,4 +97,21 @@ inline std::optional<std::string> estimate_counts_problem(const void* data, int 
   return fits("num_entries", n, 2 * 5 + 8 + 8 + 1, r);
 }
 
+/// For a lyapunov_report_t buffer: why its num_joints cannot fit the buffer (q_desired and
+/// qd_desired, 8 bytes each per joint), or nullopt. Every receiver of reports (the viewer, the
+/// run report, armlog) checks this before decoding.
+inline std::optional<std::string> lyapunov_counts_problem(const void* data, int size,
+                                                          std::int64_t hash) {
+  Reader r{static_cast<const unsigned char*>(data), size};
+  if (auto bad = fingerprint(r, hash)) return bad;
+  // header (3 int64), law_name, seed_reference, state_seq, objective_id, trajectory_id, v_unit,
+  // v .. ultimate_bound (8 doubles)
+  if (!r.skip(3 * 8) || !r.string() || !r.string() || !r.skip(3 * 8) || !r.string() ||
+      !r.skip(8 * 8))
+    return std::nullopt;  // short: decode() says so
+  std::int32_t n = 0;
+  if (!r.i32(n)) return std::nullopt;
+  return fits("num_joints", n, 2 * 8, r);
+}
+
 }  // namespace arm::messages::wire
