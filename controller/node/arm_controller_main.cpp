@@ -55,6 +55,10 @@ static int run_controller(int argc, char** argv) {
                  "commanding and says so in its status")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
+  app.add_option("--queue-capacity", opt.state_queue_capacity,
+                 "[messages] LCM's receive queue for ARM_STATE (LCM's own default is 30)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000000));
   app.add_option("--max-torque-jump", opt.max_torque_jump,
                  "[N m] largest per-joint change of command a swap may cause; larger swaps are "
                  "refused")

@@ -83,6 +83,9 @@ struct ControllerNodeOptions {
   std::optional<messages::AuthKey> auth_key;
   std::int64_t sender_id = 0;  ///< session id; 0 = random (62 bits)
   bool log = true;             ///< print refusals and state-timeout lines on stderr
+  /// LCM's receive queue for ARM_STATE [messages] (LCM's own default is 30, 30 ms at 1 kHz:
+  /// a node descheduled that long lost states silently; 1000 is 1 s)
+  int state_queue_capacity = 1000;
   std::string node_name = "arm-controller";
 };
 

@@ -10,10 +10,6 @@
 
 namespace arm::controller {
 
-namespace {
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-}  // namespace
-
 model::Model controller_belief(const model::Model& robot, const ModelError& error) {
   if (!std::isfinite(error.scale) || !(error.scale > 0.0)) {
     throw std::invalid_argument(
@@ -74,8 +70,8 @@ void fill_parameter_estimate(arm_msgs::parameter_estimate_t& out, std::int64_t u
   out.num_entries = static_cast<std::int32_t>(n);
   out.names.assign(n, "");
   out.units.assign(n, "");
-  out.estimate.assign(n, kNaN);
-  out.truth.assign(n, kNaN);
+  out.estimate.assign(n, std::numeric_limits<double>::quiet_NaN());
+  out.truth.assign(n, std::numeric_limits<double>::quiet_NaN());
   out.adapted.assign(n, false);
   const bool truth = estimate.truth && static_cast<std::size_t>(estimate.truth->size()) == n;
   for (std::size_t i = 0; i < n; ++i) {
@@ -89,7 +85,7 @@ void fill_parameter_estimate(arm_msgs::parameter_estimate_t& out, std::int64_t u
   out.has_truth = truth;
   const bool norm = truth && estimate.error_norm.has_value();
   out.has_error_norm = norm;
-  out.error_norm = norm ? *estimate.error_norm : kNaN;
+  out.error_norm = norm ? *estimate.error_norm : std::numeric_limits<double>::quiet_NaN();
   out.interventions = estimate.interventions;
   out.payload_mass = payload_mass;
 }

@@ -639,20 +639,7 @@ void PlannerNode::on_stall(const lcm::ReceiveBuffer* rbuf, const std::string& ch
     // The trajectory rests at its start for tracking_hold after receipt: the tracking law is
     // selected once a status shows the controller holds it, while the reference still rests
     // where the arm does (reassert_supervisor_law).
-    std::vector<TrajectoryKnot> held;
-    held.reserve(out.trajectory.size() + 1);
-    if (!out.trajectory.empty()) {
-      TrajectoryKnot rest = out.trajectory.front();
-      rest.t = 0.0;
-      rest.qd.setZero();
-      rest.qdd.setZero();
-      held.push_back(std::move(rest));
-    }
-    for (TrajectoryKnot k : out.trajectory) {
-      k.t += options_.supervisor.tracking_hold;
-      held.push_back(std::move(k));
-    }
-    publish_trajectory(std::move(held), 0, 0);
+    publish_trajectory(rest_then_follow(out.trajectory, options_.supervisor.tracking_hold), 0, 0);
   }
   supervise(d, m->sender_id, m->seq, planning_time);
 }

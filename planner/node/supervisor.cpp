@@ -11,10 +11,6 @@
 
 namespace arm::planner {
 
-namespace {
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-}  // namespace
-
 const char* to_string(SupervisorMode mode) {
   switch (mode) {
     case SupervisorMode::kIdle:
@@ -80,7 +76,8 @@ Supervisor::Supervisor(const model::Model& model, SupervisorOptions options)
 }
 
 double Supervisor::goal_error(const Eigen::VectorXd& q) {
-  if (!objective_ || !data_ || q.size() != model_.dof() || !q.allFinite()) return kNaN;
+  if (!objective_ || !data_ || q.size() != model_.dof() || !q.allFinite())
+    return std::numeric_limits<double>::quiet_NaN();
   evaluate(model_, *objective_, *data_, q);
   return data_->goal_error;
 }
@@ -96,7 +93,7 @@ SupervisorDecision Supervisor::on_task(const Objective& objective, const Eigen::
     data_.reset();
     mode_ = SupervisorMode::kIdle;
     d.to = mode_;
-    d.goal_error = kNaN;
+    d.goal_error = std::numeric_limits<double>::quiet_NaN();
     d.reason = fmt::format("objective {} v{} has no goal to plan to: not supervised", objective.id,
                            objective.version);
     return d;
@@ -212,6 +209,23 @@ std::optional<SupervisorDecision> Supervisor::on_state(const Eigen::VectorXd& q,
   // attempts_ is not reset: a stall after the hand-back counts against the same budget, so
   // that a goal the gradient law cannot reach ends in kStallIgnored, not in a loop of plans.
   return d;
+}
+
+std::vector<TrajectoryKnot> rest_then_follow(const std::vector<TrajectoryKnot>& plan, double hold) {
+  std::vector<TrajectoryKnot> held;
+  held.reserve(plan.size() + 1);
+  if (!plan.empty() && hold > 0.0) {
+    TrajectoryKnot rest = plan.front();
+    rest.t = 0.0;
+    rest.qd.setZero();
+    rest.qdd.setZero();
+    held.push_back(std::move(rest));
+  }
+  for (TrajectoryKnot k : plan) {
+    k.t += hold;
+    held.push_back(std::move(k));
+  }
+  return held;
 }
 
 }  // namespace arm::planner

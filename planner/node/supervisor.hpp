@@ -138,4 +138,9 @@ class Supervisor {
   Eigen::Vector3d tool_offset_ = Eigen::Vector3d::Zero();
 };
 
+/// The plan as the supervisor hands it to the tracking law: at rest at its first knot for `hold`
+/// seconds after receipt (zero velocity and acceleration), then the plan shifted by `hold`; with
+/// hold = 0 the plan itself (a rest knot would repeat t = 0, which the controller refuses).
+std::vector<TrajectoryKnot> rest_then_follow(const std::vector<TrajectoryKnot>& plan, double hold);
+
 }  // namespace arm::planner

@@ -67,6 +67,10 @@ static int run_plant(int argc, char** argv) {
                  "[s] sim time to run, then exit; 0 = until SIGINT/SIGTERM")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
+  app.add_option("--queue-capacity", opt.command_queue_capacity,
+                 "[messages] LCM's receive queue for ARM_COMMAND (LCM's own default is 30)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000000));
   app.add_option("--resend-interval", opt.resend_interval,
                  "[s] lockstep: wall time after which an unanswered state is re-sent (same seq)")
       ->capture_default_str()

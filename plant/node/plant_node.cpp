@@ -228,6 +228,7 @@ PlantNode::PlantNode(lcm::LCM& lcm, const model::RobotDescription& robot,
   for (int i = 0; i < n; ++i) s.joint_names.push_back(robot.model.bodies[i].joint.name);
 
   subscriptions_.push_back(lcm_.subscribe(ch_command_, &PlantNode::on_command, this));
+  subscriptions_.back()->setQueueCapacity(options_.command_queue_capacity);
   subscriptions_.push_back(lcm_.subscribe(ch_sim_, &PlantNode::on_sim_control, this));
 }
 

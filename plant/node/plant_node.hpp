@@ -56,6 +56,9 @@ struct PlantNodeOptions {
   /// (arm/messages/message_auth.hpp); unsigned, forged or altered ones are refused with
   /// REASON_UNAUTHENTICATED and counted, before the command gate sees them.
   std::optional<messages::AuthKey> auth_key;
+  /// LCM's receive queue for ARM_COMMAND [messages] (LCM's own default is 30, 30 ms at 1 kHz:
+  /// a node descheduled that long lost commands silently; 1000 is 1 s)
+  int command_queue_capacity = 1000;
   std::string node_name = "arm-plant";
 };
 

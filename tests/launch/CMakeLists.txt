@@ -1,5 +1,8 @@
 # Tests of the scenario files, the launcher and armctl. Included from tests/CMakeLists.txt
 # (include(launch/CMakeLists.txt)); paths are given from this file's directory.
+# The launcher's tests check what lcm-logger recorded; two of them at once on two cores starve
+# it (a lockstep run beside another lost 60 % of its states in the logger and failed its
+# comparison), so they take turns (RESOURCE_LOCK launcher_log); other tests still run beside.
 set(_ln ${CMAKE_CURRENT_LIST_DIR})
 arm_add_test(scenario_loader_test SOURCES ${_ln}/scenario_loader_test.cpp LIBS arm_scenario)
 
@@ -7,12 +10,14 @@ arm_add_test(scenario_loader_test SOURCES ${_ln}/scenario_loader_test.cpp LIBS a
 # memq://), each checked against its expect: section from the log.
 add_test(NAME launch_scenarios_netns_test
          COMMAND ${_ln}/launch_scenarios_netns_test.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
-set_tests_properties(launch_scenarios_netns_test PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+set_tests_properties(launch_scenarios_netns_test PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300
+                     RESOURCE_LOCK launcher_log)
 
 # armctl on a running (realtime) system: select --at T, and the log shows the swap at T.
 add_test(NAME armctl_swap_netns_test
          COMMAND ${_ln}/armctl_swap_netns_test.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
-set_tests_properties(armctl_swap_netns_test PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120)
+set_tests_properties(armctl_swap_netns_test PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120
+                     RESOURCE_LOCK launcher_log)
 
 # The supervisor scenario in one process (memq://): hand-overs in order, goal reached.
 # The in-process scenario tests share memq_scenario.cpp (a scenario's nodes on one memq:// bus).
@@ -33,10 +38,12 @@ arm_add_test(fleet_memq_test SOURCES ${_ln}/fleet_memq_test.cpp
 # same state, bit for bit, as in one namespace; every namespace removed. (~10 s)
 add_test(NAME launch_hosts_flagship_matches_one_host
          COMMAND ${_ln}/launch_hosts_flagship_matches_one_host_test.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
-set_tests_properties(launch_hosts_flagship_matches_one_host PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120)
+set_tests_properties(launch_hosts_flagship_matches_one_host PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120
+                     RESOURCE_LOCK launcher_log)
 
 # arm-launch --arms 4: four arms as separate processes on one bus, each with its own set point,
 # reach their own goals; each plant applied only its own controller's commands. (~10 s)
 add_test(NAME launch_arms_netns_own_goals_no_crosstalk
          COMMAND ${_ln}/launch_arms_netns_own_goals_no_crosstalk_test.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
-set_tests_properties(launch_arms_netns_own_goals_no_crosstalk PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120)
+set_tests_properties(launch_arms_netns_own_goals_no_crosstalk PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120
+                     RESOURCE_LOCK launcher_log)

@@ -212,3 +212,33 @@ TEST(Supervisor, BadOptionsAreRefusedNamingTheOption) {
 
 }  // namespace
 }  // namespace arm::planner
+
+// The supervisor's hand-over trajectory: it rests where the plan starts for the hold, then
+// follows the plan shifted by it; with no hold it is the plan itself. Either way its knot times
+// rise strictly, as the controller requires of a reference (a rest knot at t = 0 before a plan
+// knot at t = 0 would be refused).
+TEST(Supervisor, HandOverTrajectoryRestsForTheHoldThenFollowsThePlan) {
+  std::vector<arm::planner::TrajectoryKnot> plan(3);
+  for (int k = 0; k < 3; ++k) {
+    plan[k].t = 0.5 * k;
+    plan[k].q = Eigen::Vector2d(0.1 * k, -0.2 * k);
+    plan[k].qd = Eigen::Vector2d(1.0, 2.0);  // nonzero, so the rest knot's zeroing shows
+    plan[k].qdd = Eigen::Vector2d(3.0, 4.0);
+  }
+  const auto held = arm::planner::rest_then_follow(plan, 0.3);
+  ASSERT_EQ(held.size(), 4u);
+  EXPECT_EQ(held[0].t, 0.0);
+  EXPECT_EQ(held[0].q, plan[0].q);
+  EXPECT_TRUE(held[0].qd.isZero() && held[0].qdd.isZero());
+  for (std::size_t k = 0; k < plan.size(); ++k) {
+    EXPECT_EQ(held[k + 1].t, plan[k].t + 0.3);
+    EXPECT_EQ(held[k + 1].q, plan[k].q);
+    EXPECT_EQ(held[k + 1].qd, plan[k].qd);
+  }
+  const auto direct = arm::planner::rest_then_follow(plan, 0.0);
+  ASSERT_EQ(direct.size(), plan.size());
+  for (std::size_t k = 0; k < plan.size(); ++k) EXPECT_EQ(direct[k].t, plan[k].t);
+  for (const auto* t : {&held, &direct})
+    for (std::size_t k = 1; k < t->size(); ++k) EXPECT_GT((*t)[k].t, (*t)[k - 1].t);
+  EXPECT_TRUE(arm::planner::rest_then_follow({}, 0.3).empty());
+}

@@ -48,7 +48,7 @@ other=$(( $(val violations) - handovers ))
   ok "plant: never out of the fallback without a re-arm (every exit checked), applied in order; every trip within [$W - 0.005, $W + 0.05] s" ||
   bad "plant: $other violations of the fallback, re-arm, order or watchdog-time rules"
 [ "$handovers" -eq 0 ] && ok "every kill ended in the fallback: no session took over without it" ||
-  bad "$handovers of $kills kills: the restarted session took over without a fallback and without a re-arm (command_gate check 9 passed in the tick the old session's silence reached W, before the watchdog ran; see docs/safety.md)"
+  bad "$handovers of $kills kills: the restarted session took over without a fallback and without a re-arm (no fallback state logged and the plant's trip counter did not rise)"
 # A controller killed before its first command (a slow start on a loaded machine) leaves no
 # session in the log and nothing to trip: it is no failure of the plant (seen once in CI: 50 of
 # 51 sessions). So: at least 90 % of the sessions seen, and one trip per killed session that
@@ -66,5 +66,6 @@ other=$(( $(val violations) - handovers ))
   ok "$inctl sessions got control, $(val sessions_moving) moved the arm (kills during motion)" ||
   bad "only $inctl sessions in control, $(val sessions_moving) moving"
 echo "watchdog latency [s]: min $(val watchdog_latency_min) max $(val watchdog_latency_max)"
+echo "fallback episodes whose every state the logger dropped (seen by the trip counter): $(val fallback_episodes_unlogged)"
 few_unlogged
 finish

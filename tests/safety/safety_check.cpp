@@ -178,6 +178,7 @@ int check_plant(const Args& a) {
   std::map<std::int64_t, Key> last_arrival;  // sender -> (seq, state_seq) of its newest arrival
 
   std::int64_t states = 0, rearms = 0, trips = 0, unlogged = 0, inferred_rearms = 0;
+  std::int64_t unseen_episodes = 0, prev_seq = -1;
   std::int64_t late_trip_states = 0;  // trip states the plant itself published late (stalled)
   double prev_utime = 0.0;
   std::set<std::int64_t> plant_sessions, controller_sessions, in_control;
@@ -271,13 +272,31 @@ int check_plant(const Args& a) {
           last = std::max(last, applied.second);
         }
       }
+      // The logger can drop every state of a short fallback episode: one state when a waiting
+      // session re-arms at once, as after a SIGKILL and restart. The plant's trip counter still
+      // shows the trip; the states between the two logged ones are missing. The episode began
+      // after the previous logged state, which is the re-arm rule's (weaker) bound here.
+      bool unseen_episode = false;
+      if (!fallback && !prev_fallback && have_prev && s->num_watchdog_trips > prev_trips) {
+        if (s->seq > prev_seq + 1) {
+          unseen_episode = true;
+          ++unseen_episodes;
+          episode_start = prev_seq + 1;
+        } else {
+          violation(fmt::format("state {}: the trip counter rose to {} but neither it nor the "
+                                "state before it shows the fallback",
+                                s->seq, s->num_watchdog_trips),
+                    "watchdog");
+        }
+      }
+      const bool after_fallback = prev_fallback || unseen_episode;
       if (!fallback) {
         // A fallback exit through a command the logger dropped: the controller answers states in
         // order (checked on its side), so the logged command of the same sender just below it
         // bounds the state it answers from below; if that is already in this episode, the re-arm
         // rule held.
         const CommandSeen* bound = nullptr;
-        if (cmd == nullptr && applied.second >= 0 && prev_fallback) {
+        if (cmd == nullptr && applied.second >= 0 && after_fallback) {
           auto it = commands.lower_bound(applied);
           if (it != commands.begin() && (--it)->first.first == applied.first &&
               it->second.state_sender == plant && it->second.state_seq >= episode_start)
@@ -288,7 +307,7 @@ int check_plant(const Args& a) {
           ++inferred_rearms;
           in_control.insert(applied.first);
           prev_sender_in_control = applied.first;
-        } else if (cmd == nullptr && applied.second >= 0 && !prev_fallback) {
+        } else if (cmd == nullptr && applied.second >= 0 && !after_fallback) {
           // in control with a command the logger dropped: nothing to check on this state
         } else if (cmd == nullptr || !cmd->armed) {
           violation(fmt::format("state {} is out of the fallback but its applied command {}/{} is "
@@ -296,7 +315,7 @@ int check_plant(const Args& a) {
                                 s->seq, applied.first, applied.second),
                     "rearm");
         } else {
-          if (prev_fallback) {
+          if (after_fallback) {
             ++rearms;
             if (cmd->state_seq < episode_start)
               violation(
@@ -307,7 +326,7 @@ int check_plant(const Args& a) {
           }
           in_control.insert(applied.first);
           // another session in control without a fallback state in between
-          if (!prev_fallback && prev_sender_in_control != 0 &&
+          if (!after_fallback && prev_sender_in_control != 0 &&
               applied.first != prev_sender_in_control) {
             ++handovers;
             const auto old = commands.find(prev_applied);
@@ -360,6 +379,7 @@ int check_plant(const Args& a) {
         }
       }
       prev_trips = s->num_watchdog_trips;
+      prev_seq = s->seq;
       prev_utime = static_cast<double>(s->utime) * 1e-6;
       prev_fallback = fallback;
       prev_applied = applied;
@@ -378,6 +398,7 @@ int check_plant(const Args& a) {
   fmt::print("states_applying_unlogged_commands={}\nrearms_through_unlogged_commands={}\n",
              unlogged, inferred_rearms);
   fmt::print("trip_states_published_late={}\n", late_trip_states);
+  fmt::print("fallback_episodes_unlogged={}\n", unseen_episodes);
   std::int64_t moving = 0;
   for (const auto& [sender, v] : max_speed) moving += v > 0.2 ? 1 : 0;
   fmt::print("sessions_moving={}\n", moving);  // peak |qd| > 0.2 rad/s while in control

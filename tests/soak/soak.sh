@@ -151,7 +151,11 @@ else
   [ "$missed" = 0 ] && ok "states: $states published, $cycles processed, 0 gaps in the seq" ||
     bad "states: $missed lost of $states (gaps in the seq the controller saw)"
   reached=$((applied + refused + ignored))
-  [ "$reached" = "$sent" ] && ok "commands: $sent sent, $reached reached the plant ($applied applied, $refused refused, $ignored re-sends ignored)" ||
+  # The plant stops after publishing its last state; the controller's answer to it comes when
+  # no plant is there to count it, so it is not a lost command.
+  last=0
+  [ "$cycles" = "$states" ] && [ "$reached" = $((sent - 1)) ] && last=1
+  [ $((reached + last)) = "$sent" ] && ok "commands: $sent sent, $reached reached the plant ($applied applied, $refused refused, $ignored re-sends ignored)$([ $last = 1 ] && echo ", and 1 answered the last state after the plant had stopped")" ||
     bad "commands: $sent sent, $reached reached the plant: $((sent - reached)) lost"
   [ "$refused" = 0 ] && ok "no command refused" || bad "$refused commands refused (see $out/plant.err)"
   read -r nswaps nrefused <<<"$swaps"
