@@ -45,8 +45,12 @@ add_test(NAME puma560_urdf_is_generated_from_its_dh_table
 arm_add_test(plant_dynamics_test SOURCES plant/plant_dynamics_test.cpp LIBS arm_test_support arm_plant)
 arm_add_test(plant_actuator_test SOURCES plant/actuator_test.cpp LIBS arm_test_support arm_plant)
 arm_add_test(plant_io_test SOURCES plant/plant_io_test.cpp LIBS arm_test_support arm_plant)
-arm_add_test(plant_step_allocation_test SOURCES plant/step_allocation_test.cpp
-             LIBS arm_test_support arm_plant)
+# It interposes malloc to count allocations, which the sanitizers' own allocator replaces (the
+# binary crashes under ASan): normal builds only.
+if(NOT ARM_SANITIZE)
+  arm_add_test(plant_step_allocation_test SOURCES plant/step_allocation_test.cpp
+               LIBS arm_test_support arm_plant)
+endif()
 # Reaches into the plant's Bullet internals (plant/src): Bullet's headers and double precision.
 arm_add_test(plant_bullet_tree_dynamics_test
              SOURCES plant/bullet_tree_dynamics_test.cpp

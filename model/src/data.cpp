@@ -2,7 +2,10 @@
 
 namespace arm::model {
 
-Data::Data(const Model& model) {
+// Eigen 3.4's LLT(Index) leaves the factor's status word uninitialised, and copying or moving
+// such an LLT reads it (UBSan: an invalid ComputationInfo): mass_llt is sized in place and
+// factors the identity once, so a Data is a valid value from the start.
+Data::Data(const Model& model) : mass_llt(model.dof()) {
   const auto n = static_cast<std::size_t>(model.dof());
   const int dof = model.dof();
   parent_R_body.assign(n, Eigen::Matrix3d::Identity());
@@ -24,7 +27,7 @@ Data::Data(const Model& model) {
   mass = Eigen::MatrixXd::Zero(dof, dof);
   jacobian = Eigen::MatrixXd::Zero(6, dof);
   regressor = Eigen::MatrixXd::Zero(dof, Eigen::Index{10} * dof);
-  mass_llt = Eigen::LLT<Eigen::MatrixXd>(dof);
+  mass_llt.compute(Eigen::MatrixXd::Identity(dof, dof));
 }
 
 }  // namespace arm::model

@@ -87,6 +87,13 @@ foreach(type arm_command_t controller_select_t plan_status_t)
            COMMAND fuzz_msg_${type} ${ARM_FUZZ_CORPUS}/crash-lcm-string-length-${type})
 endforeach()
 
+# A lyapunov_report_t whose num_joints claims 2^31 - 1 joints in 200 bytes: lcm-gen's decode
+# allocated 8.5 GB for it (the short fuzz run's out-of-memory finding), and its array size
+# overflows an int, so decode then reads past the packet (ASan: heap-buffer-overflow). Every
+# reader checks the count first (messages::wire::lyapunov_counts_problem); it must replay clean.
+add_test(NAME fuzz_fixed_finding_lyapunov_joint_count_replays_clean
+         COMMAND fuzz_msg_lyapunov_report_t ${ARM_FUZZ_CORPUS}/crash-lyapunov-joint-count-allocates)
+
 arm_fuzz_harness(robot_file SOURCES robot_file_fuzz.cpp LIBS arm_model)
 arm_fuzz_harness(dh_table SOURCES dh_table_fuzz.cpp LIBS arm_model)
 arm_fuzz_harness(urdf SOURCES urdf_fuzz.cpp LIBS arm_model)
