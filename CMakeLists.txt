@@ -26,6 +26,14 @@ if(ARM_SANITIZE)
   # libstdc++'s std::function/std::regex that the normal build does not (a false positive).
   if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
     add_compile_options(-Wno-maybe-uninitialized)
+    # GCC 12's -fsanitize=vptr breaks LCM 1.3.1's member-function dispatch
+    # (LCMMHUntypedSubscription::cb_func): the handler gets a garbage `this` and the program
+    # crashes, in a 20-line program with one memq:// subscription as in every node test (its
+    # output is right with -fno-sanitize=vptr, with clang's sanitizers and without any). The
+    # rest of UBSan stays on.
+    if(ARM_SANITIZE MATCHES "undefined")
+      add_compile_options(-fno-sanitize=vptr)
+    endif()
   endif()
 endif()
 if(ARM_FUZZ)
