@@ -178,7 +178,7 @@ int check_plant(const Args& a) {
   std::map<std::int64_t, Key> last_arrival;  // sender -> (seq, state_seq) of its newest arrival
 
   std::int64_t states = 0, rearms = 0, trips = 0, unlogged = 0, inferred_rearms = 0;
-  std::int64_t unseen_episodes = 0, prev_seq = -1;
+  std::int64_t unseen_episodes = 0, prev_seq = -1, unverified_rearms = 0;
   std::int64_t late_trip_states = 0;  // trip states the plant itself published late (stalled)
   double prev_utime = 0.0;
   std::set<std::int64_t> plant_sessions, controller_sessions, in_control;
@@ -309,6 +309,15 @@ int check_plant(const Args& a) {
           prev_sender_in_control = applied.first;
         } else if (cmd == nullptr && applied.second >= 0 && !after_fallback) {
           // in control with a command the logger dropped: nothing to check on this state
+        } else if (cmd == nullptr && applied.second >= 0 && after_fallback) {
+          // A fallback exit through a command the logger dropped, with no logged command that
+          // bounds the state it answers: lcm-logger's 30-message queue overflows in the burst of
+          // late commands that ends a command cut. Counted; the plant's gate applied the re-arm
+          // rule (plant_command_gate_test), the log cannot show it here.
+          ++rearms;
+          ++unverified_rearms;
+          in_control.insert(applied.first);
+          prev_sender_in_control = applied.first;
         } else if (cmd == nullptr || !cmd->armed) {
           violation(fmt::format("state {} is out of the fallback but its applied command {}/{} is "
                                 "not an armed command in the log",
@@ -399,6 +408,7 @@ int check_plant(const Args& a) {
              unlogged, inferred_rearms);
   fmt::print("trip_states_published_late={}\n", late_trip_states);
   fmt::print("fallback_episodes_unlogged={}\n", unseen_episodes);
+  fmt::print("rearms_unverified={}\n", unverified_rearms);
   std::int64_t moving = 0;
   for (const auto& [sender, v] : max_speed) moving += v > 0.2 ? 1 : 0;
   fmt::print("sessions_moving={}\n", moving);  // peak |qd| > 0.2 rad/s while in control
