@@ -8,3 +8,4 @@ target_link_libraries(arm-lyapunov PRIVATE arm_controller arm_plant arm_scenario
                       fmt::fmt nlohmann_json::nlohmann_json)
 target_compile_definitions(arm-lyapunov PRIVATE ARM_SHARE_DIR="${ARM_SHARE_DIR}")
 add_subdirectory(arm_relay)
+add_subdirectory(arm_logger)

@@ -15,11 +15,13 @@
 #include <cstdio>
 #include <lcm/lcm-cpp.hpp>
 #include <memory>
+#include <stdexcept>
 #include <string>
 
 #include "arm/launch/scenario.hpp"
 #include "arm/messages/node_support.hpp"
 #include "arm_geometry.hpp"
+#include "bus_log.hpp"
 #include "controller_node.hpp"
 #include "fleet.hpp"
 #include "live_bridge.hpp"
@@ -28,40 +30,6 @@
 #include "scenario_nodes.hpp"
 
 namespace {
-
-// Writes every message on the bus to an LCM log, stamped with the wall clock like lcm-logger.
-class BusLog {
- public:
-  BusLog(lcm::LCM& lcm, const std::string& path) : file_(path, "w") {
-    if (!file_.good()) return;
-    subscription_ = lcm.subscribe(".*", &BusLog::on_message, this);
-  }
-  [[nodiscard]] bool good() const { return subscription_ != nullptr; }
-  [[nodiscard]] long events() const { return events_; }
-  [[nodiscard]] long failures() const { return failures_; }
-
- private:
-  void on_message(const lcm::ReceiveBuffer* rbuf, const std::string& channel) {
-    lcm::LogEvent ev{};
-    ev.eventnum = events_;
-    ev.timestamp = std::chrono::duration_cast<std::chrono::microseconds>(
-                       std::chrono::system_clock::now().time_since_epoch())
-                       .count();
-    ev.channel = channel;
-    ev.datalen = static_cast<std::int32_t>(rbuf->data_size);
-    ev.data = rbuf->data;
-    if (file_.writeEvent(&ev) == 0) {
-      ++events_;
-    } else {
-      ++failures_;
-    }
-  }
-
-  lcm::LogFile file_;
-  lcm::Subscription* subscription_ = nullptr;
-  long events_ = 0;
-  long failures_ = 0;
-};
 
 // The viewer's bridge on this process's bus for the arm on `prefix`, or null when `port` < 0
 // (no --viewer). Throws what LiveBridge throws (a port in use, say).
@@ -75,15 +43,12 @@ std::unique_ptr<arm::viewer::LiveBridge> make_viewer(lcm::LCM& lcm, const arm::l
       lcm, std::make_unique<arm::viewer::ArmGeometry>(s.robot_description.model), vopt);
 }
 
-std::string log_line(const BusLog& log, const std::string& path) {
-  return fmt::format("arm-sim: wrote {} events to {}{}", log.events(), path,
-                     log.failures() > 0 ? fmt::format(" ({} writes failed)", log.failures()) : "");
-}
+std::string log_line(const arm::logger::BusLog& log) { return "arm-sim: " + log.summary(); }
 
 // --arms: the fleet in one thread; the viewer, if asked, shows arm 0.
 int run_fleet(lcm::LCM& lcm, const arm::launch::Scenario& s, int arms,
               const std::vector<std::string>& set_points, bool quiet, double progress,
-              int viewer_port, const BusLog* log, const std::string& log_path) {
+              int viewer_port, const arm::logger::BusLog* log) {
   std::vector<arm::launch::FleetArm> fleet_arms(static_cast<std::size_t>(arms));
   arm::launch::FleetOptions opt;
   opt.log = !quiet;
@@ -128,7 +93,7 @@ int run_fleet(lcm::LCM& lcm, const arm::launch::Scenario& s, int arms,
              wall > 0.0 ? static_cast<double>(steps) / wall / arms : 0.0,
              arm::messages::stop_signalled() ? " (stopped by signal)" : "");
   if (log) {
-    fmt::print(stderr, "{}\n", log_line(*log, log_path));
+    fmt::print(stderr, "{}\n", log_line(*log));
     if (log->failures() > 0) return 3;
   }
   return rc;
@@ -202,11 +167,14 @@ static int run_sim(int argc, char** argv) {
     fmt::print(stderr, "arm-sim: error: cannot open LCM at memq://\n");
     return 3;
   }
-  std::unique_ptr<BusLog> log;
+  std::unique_ptr<arm::logger::BusLog> log;
   if (!log_path.empty()) {
-    log = std::make_unique<BusLog>(lcm, log_path);
-    if (!log->good()) {
-      fmt::print(stderr, "arm-sim: error: cannot write the log file '{}'\n", log_path);
+    arm::logger::BusLogOptions log_options;
+    log_options.overwrite = true;  // --log names the file to write, as it always has
+    try {
+      log = std::make_unique<arm::logger::BusLog>(lcm, log_path, log_options);
+    } catch (const std::runtime_error& e) {
+      fmt::print(stderr, "arm-sim: error: --log: {}\n", e.what());
       return 2;
     }
   }
@@ -227,8 +195,7 @@ static int run_sim(int argc, char** argv) {
                  "--plant-sender-id and --controller-sender-id\n");
       return 2;
     }
-    return run_fleet(lcm, s, arms, arm_set_points, quiet, progress, viewer_port, log.get(),
-                     log_path);
+    return run_fleet(lcm, s, arms, arm_set_points, quiet, progress, viewer_port, log.get());
   }
   arm::controller::ControllerNodeOptions copt;
   copt.sender_id = controller_id;
@@ -281,7 +248,7 @@ static int run_sim(int argc, char** argv) {
   fmt::print(stderr, "{}{}\n{}{}\n{}{}\n", plant->summary_line(), signalled,
              controller->summary_line(), signalled, planner->summary_line(), signalled);
   if (log) {
-    fmt::print(stderr, "{}\n", log_line(*log, log_path));
+    fmt::print(stderr, "{}\n", log_line(*log));
     if (log->failures() > 0) return 3;
   }
   return rc;

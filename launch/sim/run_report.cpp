@@ -292,10 +292,10 @@ std::vector<CheckResult> check_expectations(const Scenario& s, const RunReport& 
   {
     CheckResult c;
     c.name = fmt::format("the run reached its duration ({} s)", end);
-    // The last 0.2 s may be missing from a log the logger dropped datagrams of (CI saw 67 ms
-    // missing with a fifth of the states lost; the launcher checks the plant's exit status,
-    // which says it ran to its duration, separately); a run that stopped earlier still fails.
-    c.pass = r.last_t >= end - std::max(0.5 * r.dt, 0.2);
+    // Half a step of slack, or 50 ms for a log that lost its last datagrams (arm-logger keeps
+    // what it has received; lcm-logger, used before, once lost the last 67 ms). The launcher
+    // checks the plant's exit status, which says it ran to its duration, separately.
+    c.pass = r.last_t >= end - std::max(0.5 * r.dt, 0.05);
     c.detail = r.last_t < 0.0 ? "no ARM_STATE in the log"
                               : fmt::format(
                                     "last evidence at t = {:.4f} s, last logged state at "

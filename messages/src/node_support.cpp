@@ -63,4 +63,11 @@ void remove_stop_handler() {
 
 bool stop_signalled() { return g_signalled.load(); }
 
+std::string url_with_receive_buffer(const std::string& url, int bytes) {
+  if (bytes <= 0 || url.rfind("udpm://", 0) != 0) return url;
+  if (url.find("recv_buf_size=") != std::string::npos) return url;
+  return url + (url.find('?') == std::string::npos ? '?' : '&') +
+         "recv_buf_size=" + std::to_string(bytes);
+}
+
 }  // namespace arm::messages

@@ -14,7 +14,7 @@ add_test(NAME arm_controller_cli COMMAND ${_cn}/arm_controller_cli_test.sh $<TAR
 # runs, and the same scenario in one process over memq (arm-sim), agree byte for byte.
 add_test(NAME lockstep_two_process_netns_test
          COMMAND ${_cn}/lockstep_two_process_netns_test.sh $<TARGET_FILE:arm-plant> $<TARGET_FILE:arm-controller>
-                 $<TARGET_FILE:armctl> $<TARGET_FILE:arm-sim>)
+                 $<TARGET_FILE:armctl> $<TARGET_FILE:arm-sim> $<TARGET_FILE:arm-logger>)
 set_tests_properties(lockstep_two_process_netns_test PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120)
 arm_add_test(controller_objective_memq_test SOURCES ${_cn}/objective_memq_test.cpp
              LIBS arm_controller_node arm_plant_node arm_planner_io arm_model)

@@ -4,26 +4,26 @@
 # lockstep, twice, each time with a swap requested over the bus by a third process: armctl sends
 # `select computed_torque --at 1.0` to the running controller before the plant starts (answered
 # SCHEDULED), the plant runs 2 s of sim time and must exit 0 by itself, armctl reports the swap
-# ACCEPTED when the plant reaches 1.0 s, and SIGTERM ends the controller (exit 0). lcm-logger
+# ACCEPTED when the plant reaches 1.0 s, and SIGTERM ends the controller (exit 0). arm-logger
 # records <prefix>/ARM_STATE and ARM_COMMAND. The runs use fixed sender ids, so the plant's
 # summary lines and every ARM_STATE both logs hold (by seq) must be identical, and each log must
 # hold at least 1000 ARM_STATE events (2001 are published). Then the same scenario runs in ONE
 # process over memq:// (arm-sim, the swap as a scenario event at 1.0 s): every state and every
 # command the bus run logged must equal the in-process run's byte for byte, the swap included.
 # Exit 77 (ctest SKIP_RETURN_CODE) only when network namespaces are unavailable (not root, no
-# `ip`, or `ip netns add` refused) or lcm-logger / python3 are missing. The namespace and the
+# `ip`, or `ip netns add` refused) or python3 is missing. The namespace and the
 # temporary files are always removed.
-#   usage: lockstep_two_process_netns_test.sh <arm-plant> <arm-controller> <armctl> <arm-sim>
+#   usage: lockstep_two_process_netns_test.sh <arm-plant> <arm-controller> <armctl> <arm-sim> <arm-logger>
 set -u
 plant=${1:?usage: $0 <arm-plant> <arm-controller>}
 controller=${2:?usage: $0 <arm-plant> <arm-controller> <armctl> <arm-sim>}
 armctl=${3:?usage: $0 <arm-plant> <arm-controller> <armctl> <arm-sim>}
-armsim=${4:?usage: $0 <arm-plant> <arm-controller> <armctl> <arm-sim>}
+armsim=${4:?usage: $0 <arm-plant> <arm-controller> <armctl> <arm-sim> <arm-logger>}
+logger=${5:?usage: $0 <arm-plant> <arm-controller> <armctl> <arm-sim> <arm-logger>}
 
-skip() { echo "SKIP: $* (this test needs root, 'ip netns', lcm-logger and python3; controller_node_memq_test covers the pair in-process)"; exit 77; }
+skip() { echo "SKIP: $* (this test needs root, 'ip netns' and python3; controller_node_memq_test covers the pair in-process)"; exit 77; }
 [ "$(id -u)" -eq 0 ] || skip "not running as root"
 command -v ip >/dev/null 2>&1 || skip "'ip' (iproute2) is not installed"
-command -v lcm-logger >/dev/null 2>&1 || skip "lcm-logger (Debian package liblcm-bin) is not installed"
 command -v python3 >/dev/null 2>&1 || skip "python3 is not installed"
 
 ns="armlock2_test_$$_${RANDOM}"
@@ -131,15 +131,14 @@ bad() { failures=$((failures + 1)); echo "FAIL: $*"; }
 
 run_pair() {  # run_pair <n>: logger, controller, plant; leaves run<n>.{log,plant.err,ctrl.err,last}
   local n=$1 rc
-  # (--lcm-url=, not -l: this lcm-logger lists -l in its help but rejects it)
-  ip netns exec "$ns" lcm-logger -q -f --lcm-url="$url" --channel="$prefix/ARM_(STATE|COMMAND)" "$tmp/run$n.log" \
+  ip netns exec "$ns" "$logger" -f --lcm-url "$url" --channel "$prefix/ARM_(STATE|COMMAND)" "$tmp/run$n.log" \
     2>"$tmp/run$n.logger.err" &
   log_pid=$!
   ip netns exec "$ns" "$controller" --scenario "$tmp/scenario.yaml" --lcm-url "$url" --sender-id 22 \
     2>"$tmp/run$n.ctrl.err" &
   ctrl_pid=$!
   sleep 0.5  # both subscribed before the first state (a late controller only costs a re-send)
-  kill -0 "$log_pid" 2>/dev/null || bad "run $n: lcm-logger did not start: $(cat "$tmp/run$n.logger.err")"
+  kill -0 "$log_pid" 2>/dev/null || bad "run $n: arm-logger did not start: $(cat "$tmp/run$n.logger.err")"
   kill -0 "$ctrl_pid" 2>/dev/null || bad "run $n: arm-controller did not start: $(cat "$tmp/run$n.ctrl.err")"
   # The swap request, over the bus from its own process, queued before the plant's first state.
   ip netns exec "$ns" "$armctl" --lcm-url "$url" --prefix "$prefix" --timeout 30 \
@@ -166,7 +165,7 @@ run_pair() {  # run_pair <n>: logger, controller, plant; leaves run<n>.{log,plan
   wait "$ctl_pid"; rc=$?; ctl_pid=""
   if [ $rc -eq 0 ] && grep -q "accepted" "$tmp/run$n.ctl.out"; then ok; echo "run $n armctl: $(tail -n 1 "$tmp/run$n.ctl.out")"; else
     bad "run $n: armctl exited $rc without the swap accepted: $(cat "$tmp/run$n.ctl.out" "$tmp/run$n.ctl.err")"; fi
-  sleep 0.3  # lcm-logger flushes every 100 ms
+  sleep 0.3  # the plant's last datagrams reach the logger
   kill -TERM "$ctrl_pid" 2>/dev/null; wait "$ctrl_pid"; rc=$?; ctrl_pid=""
   if [ $rc -eq 0 ]; then ok; else bad "run $n: arm-controller exited $rc after SIGTERM"; cat "$tmp/run$n.ctrl.err"; fi
   kill -INT "$log_pid" 2>/dev/null; wait "$log_pid"; log_pid=""

@@ -1,8 +1,9 @@
 # Tests of the scenario files, the launcher and armctl. Included from tests/CMakeLists.txt
 # (include(launch/CMakeLists.txt)); paths are given from this file's directory.
-# The launcher's tests check what lcm-logger recorded; two of them at once on two cores starve
-# it (a lockstep run beside another lost 60 % of its states in the logger and failed its
-# comparison), so they take turns (RESOURCE_LOCK launcher_log); other tests still run beside.
+# The launcher's tests check what the logger recorded; two of them at once on two cores starved
+# lcm-logger, which these tests used before arm-logger (a lockstep run beside another lost 60 % of
+# its states in the logger and failed its comparison), so they take turns (RESOURCE_LOCK
+# launcher_log); other tests still run beside.
 set(_ln ${CMAKE_CURRENT_LIST_DIR})
 arm_add_test(scenario_loader_test SOURCES ${_ln}/scenario_loader_test.cpp LIBS arm_scenario)
 

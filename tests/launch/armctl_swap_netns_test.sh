@@ -6,7 +6,7 @@
 # selection (reason printed, exit 1), a planning request to arm-planner (goal --plan-only, a bad
 # method, a malformed goal), pause / step / resume,
 # set-point, and the timeout error naming the channel when nothing answers (exit 3).
-# Exit 77 (skip) without network namespaces or lcm-logger. The namespace is always deleted.
+# Exit 77 (skip) without network namespaces. The namespace is always deleted.
 #   usage: armctl_swap_netns_test.sh <source dir> <build dir>
 set -u
 src=${1:?usage: $0 <source dir> <build dir>}
@@ -14,7 +14,6 @@ build=${2:?usage: $0 <source dir> <build dir>}
 skip() { echo "SKIP: $*"; exit 77; }
 [ "$(id -u)" -eq 0 ] || skip "not running as root (network namespaces need it)"
 command -v ip >/dev/null 2>&1 || skip "'ip' (iproute2) is not installed"
-command -v lcm-logger >/dev/null 2>&1 || skip "lcm-logger (liblcm-bin) is not installed"
 
 tmp=$(mktemp -d)
 ns="armctl_t$$"

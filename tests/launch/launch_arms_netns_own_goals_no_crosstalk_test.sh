@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # arm-launch --arms 4: four arms on one udpm:// bus in one network namespace, as separate
-# processes (4 arm-plants, 4 arm-controllers, 4 arm-planners, one lcm-logger), each on its own
+# processes (4 arm-plants, 4 arm-controllers, 4 arm-planners, one arm-logger), each on its own
 # channel prefix (pendulum_1dof_0 .. _3). Arms 0-2 get their own set points
 # (--arm-set-point I:q), arm 3 keeps the scenario's (0 rad). Checked from the log, not from the
 # launcher's word:
@@ -16,7 +16,7 @@
 # process receives every datagram of the group): measured here, the launcher took 30 s of wall
 # time for this scenario's 3 s with --arms 16, against 3 s with --arms 3 and about 6 s for this
 # whole test. The in-process 16-arm test is memq://.
-# Exit 77 (skip) without root, ip, lcm-logger or network namespaces.
+# Exit 77 (skip) without root, ip or network namespaces.
 #   usage: launch_arms_netns_own_goals_no_crosstalk_test.sh <source dir> <build dir>
 . "$(dirname "$0")/launch_test_lib.sh" "$@" "armhosts_a$$"
 armlog="$build/tools/armlog/armlog"

@@ -1,20 +1,20 @@
 #!/usr/bin/env bash
 # arm-launch --hosts: the flagship (launch/scenarios/hotswap_panda.yaml, lockstep, its full 6 s:
 # the swap at 2 s, the set point at 4 s, the payload at 4.5 s, the objective at 5 s) run with the
-# plant and lcm-logger, the controller and the planner in three host namespaces joined by a
+# plant and arm-logger, the controller and the planner in three host namespaces joined by a
 # bridge (udpm://...?ttl=1 over veths) ends in the same state, bit for bit, as the same run with
 # every process in one namespace (loopback, ttl=0). Lockstep makes the run a function of its
 # inputs, not of the network's timing, so there is no tolerance: every ARM_STATE logged in both
 # runs (matched by step_count) must have the same q and qd, compared as the exact bits (Python's
 # float.hex of armlog csv's 17 significant digits, which read back to the logged double), and
-# the final state (step 6000) must be among them (lcm-logger drops datagrams under load, so a pair
+# the final state (step 6000) must be among them (a logger can drop datagrams under load, so a pair
 # whose logs lack the final state is run again, at most 3 pairs). Both runs must meet the flagship's expect:
 # (arm-scenario report, exit 0), the hosts run's log must hold the controller's ARM_COMMANDs
 # (they crossed the bridge from host 2 to host 1), and every namespace of both runs (hosts,
 # switch, the single one) and of this test must be gone afterwards. Also: SIGINT in the middle of
 # a realtime run across hosts (each process checked to run in its host's namespace first): exit
 # 130, the four namespaces and every process gone.
-# Exit 77 (skip) without root, ip, lcm-logger or network namespaces.
+# Exit 77 (skip) without root, ip or network namespaces.
 #   usage: launch_hosts_flagship_matches_one_host_test.sh <source dir> <build dir>
 . "$(dirname "$0")/launch_test_lib.sh" "$@" "armhosts_t$$"
 armlog="$build/tools/armlog/armlog"
@@ -66,7 +66,7 @@ if last != 6000:
     print("FAIL: the last state is at step %d, not 6000 (6 s at 1 ms)" % last)
     fail = 1
 if not fail and (last not in one or last not in hosts):
-    print("note: the final state (step %d) is missing from the %s log (lcm-logger dropped it: see the "
+    print("note: the final state (step %d) is missing from the %s log (the logger dropped it: see the "
           "report's lost column); the %d common states are identical"
           % (last, "one-host" if last not in one else "hosts", len(common)))
     sys.exit(2)
@@ -78,8 +78,9 @@ sys.exit(fail)
 EOF
 }
 
-# lcm-logger drops datagrams under load (a tenth of them here, more on a busy machine): a pair
-# of runs in which either log lacks the final state is run again, 3 pairs at most.
+# A logger can still lose a datagram on a loaded machine (the kernel's socket buffer overflows;
+# lcm-logger, used before arm-logger, lost a tenth of them here): a pair of runs in which either
+# log lacks the final state is run again, 3 pairs at most.
 for attempt in 1 2 3; do
   run one --netns-name "${base}_one"
   run hosts --hosts --netns-name "${base}_h"
@@ -114,9 +115,9 @@ for _ in $(seq 100); do grep -q "arm-plant: robot" "$tmp/int.out" && break; slee
 [ "$(ours | wc -l)" -eq 4 ] && ok "SIGINT: 4 namespaces while running (3 hosts and the switch)" ||
   bad "SIGINT: $(ours | wc -l) namespaces while running, not 4: $(ours | tr '\n' ' ')"
 # Each process in its host: ip netns identify names the namespace of a pid.
-for node in arm-plant:h1 arm-controller:h2 arm-planner:h3 lcm-logger:h1; do
+for node in arm-plant:h1 arm-controller:h2 arm-planner:h3 arm-logger:h1; do
   pat="${node%%:*}"; want="${base}_int-${node##*:}"
-  [ "$pat" = lcm-logger ] && pid=$(pgrep -f "lcm-logger .*$tmp/int.lcm" | head -n 1) ||
+  [ "$pat" = arm-logger ] && pid=$(pgrep -f "arm-logger .*$tmp/int.lcm" | head -n 1) ||
     pid=$(pgrep -f "$pat --scenario $tmp/realtime.yaml" | head -n 1)
   got=$([ -n "$pid" ] && ip netns identify "$pid")
   [ "$got" = "$want" ] && ok "SIGINT run: $pat runs in $want" || bad "SIGINT run: $pat (pid ${pid:-none}) in '${got}', not $want"

@@ -1,14 +1,13 @@
 #!/usr/bin/env bash
 # The launcher end to end: every shipped scenario (launch/scenarios/*.yaml) runs as separate
-# processes (arm-plant, arm-controller, lcm-logger) over udpm:// in a network namespace the
+# processes (arm-plant, arm-controller, arm-logger) over udpm:// in a network namespace the
 # launcher creates; the launcher must exit 0 and remove its namespace, and this test then checks
 # the scenario's expect: section itself from the log (arm-scenario report). Also: the flagship
 # over memq:// (one process), a run stopped by SIGINT (exit 130, namespace and processes gone),
 # and a run whose controller is killed (the launcher names it with its status and exits 3); and
 # --relay: the pendulum with its controller behind a lossy arm-relay in a second namespace (exit 0,
 # the relay's counts printed with drops, both namespaces removed, the log is the plant side's).
-# Exit 77 (skip) when network namespaces are unavailable (not root, no ip) or lcm-logger is
-# missing. Every namespace of this test is deleted on exit.
+# Exit 77 (skip) when network namespaces are unavailable (not root, no ip). Every namespace of this test is deleted on exit.
 #   usage: launch_scenarios_netns_test.sh <source dir> <build dir>
 . "$(dirname "$0")/launch_test_lib.sh" "$@" "armlaunch_t$$"
 report="$build/launch/sim/arm-scenario"

@@ -1,7 +1,7 @@
 # shellcheck shell=bash
 # Sourced by the launcher's tests in network namespaces (launch_scenarios_netns_test.sh,
 # launch_hosts_*, launch_arms_*): the two arguments, the skip rules (exit 77 without root, ip,
-# lcm-logger, python3 or network namespaces), a scratch directory, pass/fail counters, and a
+# python3 or network namespaces), a scratch directory, pass/fail counters, and a
 # cleanup on exit that stops $launch_pid (if the test set it) and deletes every namespace whose
 # name starts with $base, also on failure or Ctrl-C.
 #   usage (in a test):  . "$(dirname "$0")/launch_test_lib.sh" "$@" <namespace base>
@@ -13,7 +13,6 @@ base=${3:?launch_test_lib.sh needs the namespace base name}
 skip() { echo "SKIP: $*"; exit 77; }
 [ "$(id -u)" -eq 0 ] || skip "not running as root (network namespaces need it)"
 command -v ip >/dev/null 2>&1 || skip "'ip' (iproute2) is not installed"
-command -v lcm-logger >/dev/null 2>&1 || skip "lcm-logger (liblcm-bin) is not installed"
 command -v python3 >/dev/null 2>&1 || skip "python3 is not installed (the launcher needs it)"
 ip netns add "${base}_probe" 2>/dev/null || skip "ip netns add is refused here"
 ip netns del "${base}_probe"

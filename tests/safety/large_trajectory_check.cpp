@@ -1,4 +1,4 @@
-// The witness of large_trajectory_resend_under_datagram_loss_test.sh: reads the lcm-logger logs of
+// The witness of large_trajectory_resend_under_datagram_loss_test.sh: reads the arm-logger logs of
 // both sides (A: the planner's, B: the controller's) and prints key=value lines for the test.
 //   large_trajectory_check --prefix P --received B.lcm [--sent A.lcm] [--resend-period S]
 // B: every ARM_REFERENCE the controller's side received (decoded per version: knots, bytes, LCM

@@ -47,9 +47,9 @@ start_planner() {  # in namespace A
 log_side() {  # log_side <a|b> <file> <channel regex>
   local ns=$ns_a
   [ "$1" = b ] && ns=$ns_b
-  ip netns exec "$ns" nice -n -10 lcm-logger -q -f --lcm-url="$url" --channel="$3" "$2" >/dev/null 2>"$2.err" &
+  ip netns exec "$ns" nice -n -10 "$logger_bin" -f --lcm-url "$url" --channel "$3" "$2" 2>"$2.err" &
   last_pid=$!; safety_pids+=("$last_pid")
-  sleep 0.1
+  wait_for "$2.err" "^arm-logger: recording" "arm-logger ($1)"
 }
 goal() {  # goal <q>: a plan request to arm-planner, from namespace A
   ip netns exec "$ns_a" "$armctl_bin" --lcm-url "$url" --prefix "$prefix" --timeout 3 goal --joint "$1" \

@@ -250,7 +250,7 @@ int check_plant(const Args& a) {
       if (applied.second >= 0) {
         const auto it = commands.find(applied);
         if (it == commands.end()) {
-          // The logger dropped it (lcm-logger can lose a datagram on a loaded machine): counted;
+          // The logger dropped it (a datagram can be lost on a loaded machine): counted;
           // a fallback exit through it cannot be verified and is a violation below.
           ++unlogged;
         } else {
@@ -311,9 +311,9 @@ int check_plant(const Args& a) {
           // in control with a command the logger dropped: nothing to check on this state
         } else if (cmd == nullptr && applied.second >= 0 && after_fallback) {
           // A fallback exit through a command the logger dropped, with no logged command that
-          // bounds the state it answers: lcm-logger's 30-message queue overflows in the burst of
-          // late commands that ends a command cut. Counted; the plant's gate applied the re-arm
-          // rule (plant_command_gate_test), the log cannot show it here.
+          // bounds the state it answers (lcm-logger's 30-message queue overflowed in the burst of
+          // late commands that ends a command cut; arm-logger's does not). Counted; the plant's
+          // gate applied the re-arm rule (plant_command_gate_test), the log cannot show it here.
           ++rearms;
           ++unverified_rearms;
           in_control.insert(applied.first);

@@ -2,7 +2,7 @@
 # Sourced by the fault tests of tests/safety: two network namespaces whose loopbacks carry LCM
 # multicast (tests/support/multicast_netns.sh), the plant in namespace A, the controller in B,
 # arm-relay between them (each bus opened in its namespace with --netns-a/--netns-b, so no veth and
-# no traffic on the host's interfaces), lcm-logger next to each side, and cleanup: every process
+# no traffic on the host's interfaces), arm-logger next to each side, and cleanup: every process
 # this file started is stopped and both namespaces are deleted on exit, also on failure or Ctrl-C.
 #   usage (in a test):  . "$(dirname "$0")/safety_lib.sh" "$build_dir" "$test_name"
 # Defines: ns_a ns_b url tmp prefix scenario, start_plant / start_controller / start_relay /
@@ -12,17 +12,17 @@ safety_build=${1:?usage: . safety_lib.sh <build dir> <test name>}
 safety_name=${2:?usage: . safety_lib.sh <build dir> <test name>}
 safety_dir=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 
-skip() { echo "SKIP: $* (the fault tests need root, 'ip netns' and lcm-logger)"; exit 77; }
+skip() { echo "SKIP: $* (the fault tests need root and 'ip netns')"; exit 77; }
 [ "$(id -u)" -eq 0 ] || skip "not running as root"
 command -v ip >/dev/null 2>&1 || skip "'ip' (iproute2) is not installed"
-command -v lcm-logger >/dev/null 2>&1 || skip "lcm-logger (liblcm-bin) is not installed"
 
 plant_bin="$safety_build/plant/node/arm-plant"
 controller_bin="$safety_build/controller/node/arm-controller"
 relay_bin="$safety_build/tools/arm_relay/arm-relay"
+logger_bin="$safety_build/tools/arm_logger/arm-logger"
 export armlog_bin="$safety_build/tools/armlog/armlog"  # (used by the session test)
 check_bin="$safety_build/tests/safety/safety_check"
-for b in "$plant_bin" "$controller_bin" "$relay_bin" "$check_bin"; do
+for b in "$plant_bin" "$controller_bin" "$relay_bin" "$logger_bin" "$check_bin"; do
   [ -x "$b" ] || { echo "FAIL: $b is not built"; exit 1; }
 done
 
@@ -105,19 +105,19 @@ start_relay() {
   last_pid=$!; safety_pids+=("$last_pid")
   wait_for "$tmp/$name.relay" "^arm-relay: udpm" "arm-relay ($name)"
 }
-# start_logger <a|b> <log file>: lcm-logger in that namespace, every channel of the arm. It is the
-# tests' witness, so it runs at a higher priority than the nodes (nice -10): on a loaded machine
-# it otherwise drops a few datagrams in a thousand (measured), which a check cannot tell from a
-# fault.
+# start_logger <a|b> <log file>: arm-logger in that namespace, every channel of the arm. It is the
+# tests' witness: it holds up to 100,000 received messages for its writer (lcm-logger, which these
+# tests used before, drops at 30 and lost re-arming commands in the burst after a cut), and it runs
+# at a higher priority than the nodes (nice -10) so that it keeps up on a loaded machine.
 start_logger() {
   local ns=$ns_a
   [ "$1" = b ] && ns=$ns_b
-  ip netns exec "$ns" nice -n -10 lcm-logger -q -f --lcm-url="$url&recv_buf_size=8388608" --channel="$prefix/.*" "$2" \
-    >/dev/null 2>"$2.err" &
+  ip netns exec "$ns" nice -n -10 "$logger_bin" -f --lcm-url "$url" --channel "$prefix/.*" "$2" \
+    2>"$2.err" &
   last_pid=$!; safety_pids+=("$last_pid")
-  sleep 0.1  # lcm-logger prints no banner; it subscribes at once
+  wait_for "$2.err" "^arm-logger: recording" "arm-logger ($1)"
 }
-# stop_logger <pid>: SIGINT (lcm-logger flushes and exits)
+# stop_logger <pid>: SIGINT (arm-logger writes what it has received, flushes and exits)
 stop_logger() { sleep 0.15; stop_pid "$1" INT; }
 # check <mode> <args...>: safety_check, output in $tmp/check.out and on stdout
 check() {

@@ -1,5 +1,6 @@
-# Tests of the tools: arm-relay (tools/arm_relay) and tools/tidy_groups.py. Included from tests/CMakeLists.txt
-# (include(tools/CMakeLists.txt)); paths are given from this file's directory.
+# Tests of the tools: arm-relay (tools/arm_relay), arm-logger (tools/arm_logger) and
+# tools/tidy_groups.py. Included from tests/CMakeLists.txt (include(tools/CMakeLists.txt)); paths
+# are given from this file's directory.
 set(_tt ${CMAKE_CURRENT_LIST_DIR})
 arm_add_test(relay_fault_model_test SOURCES ${_tt}/relay_fault_model_test.cpp LIBS arm_relay_fault_model)
 add_executable(relay_probe ${_tt}/relay_probe.cpp)
@@ -16,3 +17,9 @@ add_test(NAME tidy_groups_reports_planted_warning_and_splits_collisions
          COMMAND ${_tt}/tidy_groups_test.sh ${PROJECT_SOURCE_DIR})
 set_tests_properties(tidy_groups_reports_planted_warning_and_splits_collisions
                      PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120)
+# arm-logger (tools/arm_logger): its BusLog in-process over memq://, and the program on a real bus
+# in a network namespace the test creates and always removes.
+arm_add_test(bus_log_test SOURCES ${_tt}/bus_log_test.cpp LIBS arm_bus_log)
+add_test(NAME arm_logger_netns_test
+         COMMAND ${_tt}/arm_logger_netns_test.sh $<TARGET_FILE:arm-logger> $<TARGET_FILE:relay_probe>)
+set_tests_properties(arm_logger_netns_test PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120)

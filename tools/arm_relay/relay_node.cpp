@@ -65,17 +65,10 @@ void in_netns(const std::string& name, const std::function<void()>& f) {
 
 }  // namespace
 
-std::string url_with_receive_buffer(const std::string& url, int bytes) {
-  if (bytes <= 0 || url.rfind("udpm://", 0) != 0) return url;
-  if (url.find("recv_buf_size=") != std::string::npos) return url;
-  return url + (url.find('?') == std::string::npos ? '?' : '&') +
-         "recv_buf_size=" + std::to_string(bytes);
-}
-
 RelayNode::RelayNode(RelayOptions options)
     : options_(std::move(options)), model_(options_.rules, options_.seed) {
-  options_.url_a = url_with_receive_buffer(options_.url_a, options_.recv_buf_size);
-  options_.url_b = url_with_receive_buffer(options_.url_b, options_.recv_buf_size);
+  options_.url_a = messages::url_with_receive_buffer(options_.url_a, options_.recv_buf_size);
+  options_.url_b = messages::url_with_receive_buffer(options_.url_b, options_.recv_buf_size);
   const std::string* urls[2] = {&options_.url_a, &options_.url_b};
   const std::string* netns[2] = {&options_.netns_a, &options_.netns_b};
   void (RelayNode::*handlers[2])(const lcm::ReceiveBuffer*, const std::string&) = {

@@ -49,10 +49,6 @@ struct RelayOptions {
   int recv_buf_size = 8 << 20;
 };
 
-/// `url` with recv_buf_size=`bytes` added when it is a udpm:// URL without one (others, and
-/// bytes <= 0, unchanged).
-std::string url_with_receive_buffer(const std::string& url, int bytes);
-
 /// Counters of one direction and channel.
 struct Counters {
   std::uint64_t received = 0;          ///< messages taken from the source bus (echoes not included)

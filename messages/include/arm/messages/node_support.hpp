@@ -14,6 +14,10 @@ double steady_seconds();
 /// A random positive 62-bit id for a node's session (sender_id), so 0 and -1 stay "none".
 std::int64_t random_session_id();
 
+/// `url` with recv_buf_size=`bytes` added when it is a udpm:// URL without one (others, and
+/// bytes <= 0, unchanged). LCM caps the request at net.core.rmem_max.
+std::string url_with_receive_buffer(const std::string& url, int bytes);
+
 /// True for a channel prefix of letters, digits, '_', '-' and inner '/'.
 bool valid_channel_prefix(const std::string& prefix);
 

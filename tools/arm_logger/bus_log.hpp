@@ -1,0 +1,51 @@
+// BusLog: writes the messages of an LCM bus to an LCM event log (lcm-logger's format), stamped
+// with the wall clock, from a subscription with a deep receive queue.
+// Why not lcm-logger: LCM 1.3.1 drops a message when its subscription already holds 30 undelivered
+// ones, and lcm-logger has no option to raise that. A lockstep run or a burst of late commands
+// overflowed it on a loaded two-core machine (a fifth to a third of the states lost, while the
+// nodes, which read with 1000-deep queues, lost none). The same class logs arm-sim's memq:// bus.
+#pragma once
+
+#include <lcm/lcm-cpp.hpp>
+#include <string>
+
+namespace arm::logger {
+
+struct BusLogOptions {
+  std::string channel = ".*";   ///< LCM channel regex (the whole name must match)
+  int queue_capacity = 100000;  ///< [messages] undelivered messages LCM holds before it drops
+  bool overwrite = false;       ///< replace an existing file (lcm-logger's -f)
+};
+
+/// Subscribes on construction; every dispatched message becomes one event. Not copyable: LCM
+/// holds a pointer to it.
+class BusLog {
+ public:
+  /// Throws std::runtime_error naming the file when it exists (without overwrite) or cannot be
+  /// opened, and naming the option when the queue capacity is not positive.
+  BusLog(lcm::LCM& lcm, const std::string& path, const BusLogOptions& options = {});
+  ~BusLog();
+  BusLog(const BusLog&) = delete;
+  BusLog& operator=(const BusLog&) = delete;
+
+  [[nodiscard]] long events() const { return events_; }
+  [[nodiscard]] long long bytes() const { return bytes_; }
+  [[nodiscard]] long failures() const { return failures_; }
+  /// Flushes the file's buffer to the kernel; false if that failed.
+  bool flush();
+  /// "wrote N events (B bytes) to PATH", plus the failed writes when there were any.
+  [[nodiscard]] std::string summary() const;
+
+ private:
+  void on_message(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
+
+  lcm::LCM& lcm_;
+  std::string path_;
+  lcm::LogFile file_;
+  lcm::Subscription* subscription_ = nullptr;
+  long events_ = 0;
+  long long bytes_ = 0;
+  long failures_ = 0;
+};
+
+}  // namespace arm::logger

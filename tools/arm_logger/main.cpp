@@ -1,0 +1,122 @@
+// arm-logger: records an LCM bus to an event log (lcm-logger's format), with a deep receive queue.
+//   arm-logger [-q] [-f] [--lcm-url URL] [--channel REGEX] [--queue-capacity N]
+//              [--recv-buf-size BYTES] [--flush-interval S] [--duration S] FILE
+// It takes lcm-logger's place in the launcher and the tests: LCM drops a message when a
+// subscription holds 30 undelivered ones and lcm-logger cannot raise that (bus_log.hpp). On
+// SIGINT or SIGTERM it writes what LCM has already received, flushes and exits 0.
+// Exit codes: 0 done, 2 bad usage or the file cannot be written, 3 the bus failed.
+#include <fmt/format.h>
+
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <lcm/lcm-cpp.hpp>
+#include <regex>
+#include <stdexcept>
+#include <string>
+
+#include "arm/messages/node_support.hpp"
+#include "bus_log.hpp"
+
+namespace {
+
+constexpr int kUsage = 2, kBus = 3;
+
+int usage_error(const std::string& what) {
+  fmt::print(stderr, "arm-logger: error: {} (arm-logger --help shows the options)\n", what);
+  return kUsage;
+}
+
+int run_logger(int argc, char** argv) {
+  arm::logger::BusLogOptions opt;
+  std::string url;
+  std::string path;
+  int recv_buf_size = 8 << 20;
+  double flush_interval = 0.1;
+  double duration = 0.0;
+  bool quiet = false;
+  CLI::App app{"arm-logger: records an LCM bus to an event log (lcm-logger's format)"};
+  app.add_option("file", path, "log file to write")->required();
+  app.add_option("--lcm-url", url, "LCM URL (default: LCM_DEFAULT_URL or LCM's default)");
+  app.add_option("-c,--channel", opt.channel, "channels to record (regex, whole name)")
+      ->capture_default_str();
+  app.add_option("--queue-capacity", opt.queue_capacity,
+                 "[messages] received messages LCM holds for the writer before it drops")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--recv-buf-size", recv_buf_size,
+                 "[bytes] kernel receive buffer asked for on a udpm:// URL that names none "
+                 "(0 = LCM's default)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  app.add_option("--flush-interval", flush_interval, "[s] how often the file is flushed")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--duration", duration, "[s] stop after this long, 0 = until SIGINT/SIGTERM")
+      ->check(CLI::NonNegativeNumber);
+  app.add_flag("-f,--force", opt.overwrite, "overwrite FILE if it exists");
+  app.add_flag("-q,--quiet", quiet, "print nothing but errors");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() == 0) return app.exit(e);
+    return usage_error(e.what());
+  }
+  try {
+    const std::regex re(opt.channel);
+  } catch (const std::regex_error& e) {
+    return usage_error(fmt::format("--channel '{}': not a valid regex: {}", opt.channel, e.what()));
+  }
+  // A signal during start-up is remembered and ends the loop before its first wait.
+  arm::messages::install_stop_handler(nullptr, nullptr);
+  url = arm::messages::url_with_receive_buffer(url, recv_buf_size);
+  lcm::LCM lcm(url);
+  if (!lcm.good()) {
+    fmt::print(stderr, "arm-logger: error: cannot open LCM URL '{}'\n", url);
+    return kBus;
+  }
+  std::unique_ptr<arm::logger::BusLog> log;
+  try {
+    log = std::make_unique<arm::logger::BusLog>(lcm, path, opt);
+  } catch (const std::runtime_error& e) {
+    return usage_error(e.what());
+  }
+  if (!quiet) {
+    fmt::print(stderr, "arm-logger: recording '{}' on {} to {}\n", opt.channel,
+               url.empty() ? "LCM's default URL" : url, path);
+  }
+  const double t0 = arm::messages::steady_seconds();
+  double last_flush = t0;
+  const int wait_ms = std::max(1, static_cast<int>(flush_interval * 1000.0 / 2.0));
+  int rc = 0;
+  while (!arm::messages::stop_signalled()) {
+    const double now = arm::messages::steady_seconds();
+    if (duration > 0.0 && now - t0 >= duration) break;
+    if (lcm.handleTimeout(wait_ms) < 0 && !arm::messages::stop_signalled()) {
+      fmt::print(stderr, "arm-logger: error: the LCM bus failed while recording\n");
+      rc = kBus;
+      break;
+    }
+    if (now - last_flush >= flush_interval) {
+      log->flush();
+      last_flush = now;
+    }
+  }
+  // What LCM already received is written before the file closes.
+  while (lcm.handleTimeout(0) > 0) {
+  }
+  log->flush();
+  arm::messages::remove_stop_handler();
+  if (!quiet || log->failures() > 0) fmt::print(stderr, "arm-logger: {}\n", log->summary());
+  return log->failures() > 0 ? kUsage : rc;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    return run_logger(argc, argv);
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "arm-logger: error: {}\n", e.what());
+    return 1;
+  }
+}
