@@ -22,9 +22,14 @@ endif()
 if(ARM_SANITIZE)
   add_compile_options(-fsanitize=${ARM_SANITIZE} -fno-omit-frame-pointer)
   add_link_options(-fsanitize=${ARM_SANITIZE})
-  # GCC's flow analysis sees the sanitizers' instrumentation and reports maybe-uninitialized in
-  # libstdc++'s std::function/std::regex that the normal build does not (a false positive).
+  # Clang (tools/sanitize.sh): UBSan leaves the code defined in Eigen's headers alone, which
+  # halves the build (tools/ubsan_ignore.txt says why that loses little).
+  if(CMAKE_CXX_COMPILER_ID MATCHES "Clang" AND ARM_SANITIZE MATCHES "undefined")
+    add_compile_options(-fsanitize-ignorelist=${PROJECT_SOURCE_DIR}/tools/ubsan_ignore.txt)
+  endif()
   if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    # GCC's flow analysis sees the sanitizers' instrumentation and reports maybe-uninitialized in
+    # libstdc++'s std::function/std::regex that the normal build does not (a false positive).
     add_compile_options(-Wno-maybe-uninitialized)
     # GCC 12's -fsanitize=vptr breaks LCM 1.3.1's member-function dispatch
     # (LCMMHUntypedSubscription::cb_func): the handler gets a garbage `this` and the program

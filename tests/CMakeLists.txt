@@ -50,6 +50,22 @@ arm_add_test(plant_io_test SOURCES plant/plant_io_test.cpp LIBS arm_test_support
 if(NOT ARM_SANITIZE)
   arm_add_test(plant_step_allocation_test SOURCES plant/step_allocation_test.cpp
                LIBS arm_test_support arm_plant)
+else()
+  # The canary: each mode commits one error, and its test passes only if the sanitizer's report
+  # is in the output (PASS_REGULAR_EXPRESSION ignores the exit status), so a sanitized build whose
+  # sanitizers were silently off fails here.
+  add_executable(sanitizer_canary support/sanitizer_canary.cpp)
+  target_link_libraries(sanitizer_canary PRIVATE Eigen3::Eigen)
+  foreach(_mode_report IN ITEMS "heap|AddressSanitizer: heap-buffer-overflow"
+                                "overflow|runtime error: signed integer overflow"
+                                "eigen|AddressSanitizer: heap-buffer-overflow")
+    string(REPLACE "|" ";" _pair "${_mode_report}")
+    list(GET _pair 0 _mode)
+    list(GET _pair 1 _report)
+    add_test(NAME sanitizer_canary_reports_${_mode} COMMAND sanitizer_canary ${_mode})
+    set_tests_properties(sanitizer_canary_reports_${_mode} PROPERTIES
+                         PASS_REGULAR_EXPRESSION "${_report}")
+  endforeach()
 endif()
 # Reaches into the plant's Bullet internals (plant/src): Bullet's headers and double precision.
 arm_add_test(plant_bullet_tree_dynamics_test

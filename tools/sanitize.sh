@@ -1,42 +1,69 @@
 #!/usr/bin/env bash
 # The test suite under AddressSanitizer and UndefinedBehaviorSanitizer (issue 10, item 6; README
-# "Tests"): configures build-asan/ with -DARM_SANITIZE=address,undefined at -O1, builds it (no
-# benchmarks) and runs every test that runs in one process with ctest. Any sanitizer report fails
-# the test it happens in: UBSan does not recover (-fno-sanitize-recover), ASan aborts on its first
-# error, LeakSanitizer reports leaks at exit.
+# "Tests"): configures build-asan/ with clang and -DARM_SANITIZE=address,undefined at -O1, builds
+# it (no benchmarks) and runs every test that runs in one process with ctest. tools/test.sh (CI)
+# runs it after the normal suite. Any sanitizer report fails the test it happens in: ASan and
+# UBSan stop at their first report (halt_on_error), LeakSanitizer reports leaks at exit. The
+# canary tests (sanitizer_canary_reports_*) fail if the sanitizers were silently off.
+# Why clang: with UBSan leaving Eigen's headers alone (tools/ubsan_ignore.txt), its build takes
+# about 21 core-minutes and the tests 2.3 minutes; GCC 12 took 38 and 7.7, and GCC has no
+# ignore list.
 # Left out, and run by the normal build only: the tests in network namespaces and the safety
-# tests (realtime 1 kHz loops with wall-clock deadlines, which the sanitizers' 2-3x slowdown
-# would turn into missed deadlines rather than findings), the lint tests (no compiled code) and
-# the libFuzzer run (its own ASan+UBSan build, tools/fuzz.sh).
+# tests (realtime 1 kHz loops with wall-clock deadlines, which the sanitizers' slowdown would turn
+# into missed deadlines rather than findings), the lint tests (no compiled code) and the libFuzzer
+# run (its own ASan+UBSan build, tools/fuzz.sh).
 #
-#   tools/sanitize.sh                 configure, build, run (tools/test.sh calls it after ctest)
+#   tools/sanitize.sh                 configure, build, run
 #   tools/sanitize.sh -R plant        only the tests matching a ctest regex
+#   tools/sanitize.sh --build-only    configure and build (tools/test.sh runs this beside the
+#   tools/sanitize.sh --test-only     normal tests, then the tests)
 # Options: --build DIR (default build-asan), -j N (build jobs, default nproc), other arguments go
-# to ctest. Exit status: ctest's.
+# to ctest. Exit status: the build's, then ctest's.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 build="$root/build-asan"
 jobs=$(nproc)
+phase=all
 ctest_args=()
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --build) build="$2"; shift 2 ;;
     -j) jobs="$2"; shift 2 ;;
-    -h|--help) sed -n '2,17p' "$0"; exit 0 ;;
+    --build-only) phase=build; shift ;;
+    --test-only) phase=test; shift ;;
+    -h|--help) sed -n '2,22p' "$0"; exit 0 ;;
     *) ctest_args+=("$1"); shift ;;
   esac
 done
-launcher=()
-if command -v ccache >/dev/null; then
-  launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
+for tool in clang clang++ ninja; do
+  command -v "$tool" >/dev/null || {
+    echo "sanitize: $tool not found (tools/setup.sh installs it)" >&2; exit 2; }
+done
+if [ "$phase" != test ]; then
+  launcher=()
+  if command -v ccache >/dev/null; then
+    launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
+  fi
+  # A tree configured earlier with another compiler or generator (GCC and make, before
+  # 2026-12-24) cannot be reconfigured in place.
+  if [ -f "$build/CMakeCache.txt" ] &&
+    ! grep -q '^CMAKE_CXX_COMPILER:[A-Z]*=.*clang++' "$build/CMakeCache.txt"; then
+    echo "sanitize: $build was configured with another compiler; starting it afresh"
+    rm -rf "$build"
+  fi
+  t0=$(date +%s)
+  echo "sanitize: building $build (clang, ASan + UBSan, -O1)"
+  cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=None -DCMAKE_C_COMPILER=clang \
+    -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_CXX_FLAGS="-O1 -g1" -DARM_SANITIZE=address,undefined \
+    -DARM_BUILD_BENCH=OFF -DARM_WERROR=ON "${launcher[@]}" >/dev/null
+  cmake --build "$build" -j"$jobs"
+  echo "sanitize: built in $(( $(date +%s) - t0 )) s"
+  [ "$phase" = build ] && exit 0
 fi
-t0=$(date +%s)
-echo "sanitize: building $build (ASan + UBSan, -O1)"
-cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=None -DCMAKE_CXX_FLAGS="-O1 -g1" \
-  -DARM_SANITIZE=address,undefined -DARM_BUILD_BENCH=OFF -DARM_WERROR=ON "${launcher[@]}" >/dev/null
-cmake --build "$build" -j"$jobs"
-echo "sanitize: built in $(( $(date +%s) - t0 )) s; running the in-process tests"
-# halt_on_error and abort_on_error make a report a failed test; the suppressions file names the
+[ -f "$build/CTestTestfile.cmake" ] || {
+  echo "sanitize: $build is not built (run tools/sanitize.sh --build-only first)" >&2; exit 2; }
+echo "sanitize: running the in-process tests in $build"
+# halt_on_error and abort_on_error make a report a failed test; the suppressions files name the
 # third-party findings we cannot fix (each with its reason).
 export ASAN_OPTIONS="abort_on_error=1:halt_on_error=1:detect_stack_use_after_return=0:${ASAN_OPTIONS:-}"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:suppressions=$root/tools/ubsan.supp:${UBSAN_OPTIONS:-}"

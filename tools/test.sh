@@ -1,6 +1,42 @@
 #!/usr/bin/env bash
-# The test command: build everything (warnings are errors) and run every test with ctest.
+# The test command: build everything (warnings are errors), run every test with ctest, then the
+# in-process tests again under AddressSanitizer and UBSan (tools/sanitize.sh, clang, build-asan/).
+# The sanitized tree builds while the normal tests run, at the lowest CPU priority (SCHED_IDLE):
+# it gets only the cycles the tests leave idle (many of them wait on 1 kHz wall-clock loops), so
+# the tests' timing is not disturbed, and the sanitized tests run after the normal ones.
+#   tools/test.sh                       both (what CI runs)
+#   ARM_SKIP_SANITIZE=1 tools/test.sh   the normal build and its tests only
+# Extra arguments go to cmake's configure step of the normal build. Exit status: 0 when both
+# suites pass.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 "$root/tools/build.sh" "$@"
-ctest --test-dir "$root/build" --output-on-failure -j"$(nproc)" --timeout 600
+san_pid=""
+san_log="$root/build/sanitize-build.log"
+stop_background() { [ -n "$san_pid" ] && kill -- "-$san_pid" 2>/dev/null; true; }
+trap stop_background EXIT
+if [ "${ARM_SKIP_SANITIZE:-0}" != 1 ]; then
+  idle=(chrt --idle 0)
+  "${idle[@]}" true 2>/dev/null || idle=(nice -n 19)
+  echo "test: building the sanitized tree beside the tests (${idle[*]}; log: $san_log)"
+  # setsid: its own process group, so that an interrupted run stops the whole build
+  setsid "${idle[@]}" "$root/tools/sanitize.sh" --build-only >"$san_log" 2>&1 &
+  san_pid=$!
+fi
+rc=0
+ctest --test-dir "$root/build" --output-on-failure -j"$(nproc)" --timeout 600 || rc=$?
+if [ -n "$san_pid" ]; then
+  echo "test: the normal suite is done (exit $rc); waiting for the sanitized build"
+  build_rc=0
+  wait "$san_pid" || build_rc=$?
+  san_pid=""
+  if [ "$build_rc" -eq 0 ]; then
+    tail -n 1 "$san_log"
+    "$root/tools/sanitize.sh" --test-only || rc=$?
+  else
+    echo "test: the sanitized build failed (exit $build_rc); the end of $san_log:"
+    tail -n 40 "$san_log"
+    rc=1
+  fi
+fi
+exit "$rc"
