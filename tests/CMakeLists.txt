@@ -50,6 +50,11 @@ arm_add_test(plant_io_test SOURCES plant/plant_io_test.cpp LIBS arm_test_support
 if(NOT ARM_SANITIZE)
   arm_add_test(plant_step_allocation_test SOURCES plant/step_allocation_test.cpp
                LIBS arm_test_support arm_plant)
+  # Replaces operator new to see each decode's largest allocation.
+  arm_add_test(messages_decode_count_bound_test SOURCES messages/decode_count_bound_test.cpp
+               LIBS arm_messages)
+  target_compile_definitions(messages_decode_count_bound_test
+                             PRIVATE ARM_FUZZ_CORPUS_DIR="${PROJECT_SOURCE_DIR}/tests/fuzz/corpus")
 else()
   # The canary: each mode commits one error, and its test passes only if the sanitizer's report
   # is in the output (PASS_REGULAR_EXPRESSION ignores the exit status), so a sanitized build whose
@@ -63,8 +68,11 @@ else()
     list(GET _pair 0 _mode)
     list(GET _pair 1 _report)
     add_test(NAME sanitizer_canary_reports_${_mode} COMMAND sanitizer_canary ${_mode})
+    # Exit instead of abort after the report (tools/sanitize.sh sets abort_on_error=1, and ctest
+    # fails a test killed by a signal whatever its output).
     set_tests_properties(sanitizer_canary_reports_${_mode} PROPERTIES
-                         PASS_REGULAR_EXPRESSION "${_report}")
+                         PASS_REGULAR_EXPRESSION "${_report}"
+                         ENVIRONMENT "ASAN_OPTIONS=abort_on_error=0:halt_on_error=1;UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1")
   endforeach()
 endif()
 # Reaches into the plant's Bullet internals (plant/src): Bullet's headers and double precision.

@@ -3,10 +3,12 @@
 #   tools/lint.sh format <source dir>              clang-format --dry-run --Werror on our C++
 #   tools/lint.sh tidy <source dir> <build dir>    clang-tidy (.clang-tidy at the root) on the
 #                                                  libraries', nodes' and tools' sources
-# The static analyzer (clang-analyzer-*) runs in its shallow mode by default: it inlines fewer
-# callees, which makes the node files (long message handlers) three times cheaper to check and
-# keeps CI within its time on two cores. ARM_TIDY_DEEP=1 runs the analyzer's default deep mode
-# (about 15 minutes more on two cores); run it before a release.
+# The static analyzer (clang-analyzer-*) is off by default: it took 14 of clang-tidy's 37 s on
+# controller/src's files, time CI needs for the sanitized build since 2026-12-24 (the
+# sanitizers check the analyzer's kind of error, memory and undefined behaviour, on every path
+# the tests run). ARM_TIDY_ANALYZER=1 runs it in its shallow mode (it inlines fewer callees,
+# which makes the node files three times cheaper to check); ARM_TIDY_DEEP=1 in its default deep
+# mode (about 15 minutes more on two cores). Run one of them before a release.
 set -euo pipefail
 mode="$1"; root=$(cd "$2" && pwd)
 cd "$root"
@@ -35,8 +37,12 @@ case "$mode" in
     # clang-tidy is slow on Eigen-heavy files; skip files whose text and flags are unchanged since
     # they last passed (a cache in the build directory), so only a fresh build checks them all.
     cache="$build/clang-tidy-passed"; mkdir -p "$cache"
-    mode_args=(-extra-arg=-Xclang -extra-arg=-analyzer-config -extra-arg=-Xclang -extra-arg=mode=shallow)
-    mode=shallow
+    mode_args=(--checks=-clang-analyzer-*)
+    mode=off
+    if [ "${ARM_TIDY_ANALYZER:-0}" = 1 ]; then
+      mode_args=(-extra-arg=-Xclang -extra-arg=-analyzer-config -extra-arg=-Xclang -extra-arg=mode=shallow)
+      mode=shallow
+    fi
     if [ "${ARM_TIDY_DEEP:-0}" = 1 ]; then mode_args=(); mode=deep; fi
     todo=()
     for f in "${files[@]}"; do

@@ -19,8 +19,12 @@ if [ "${ARM_SKIP_SANITIZE:-0}" != 1 ]; then
   idle=(chrt --idle 0)
   "${idle[@]}" true 2>/dev/null || idle=(nice -n 19)
   echo "test: building the sanitized tree beside the tests (${idle[*]}; log: $san_log)"
-  # setsid: its own process group, so that an interrupted run stops the whole build
-  setsid "${idle[@]}" "$root/tools/sanitize.sh" --build-only >"$san_log" 2>&1 &
+  # setsid: its own process group, so that an interrupted run stops the whole build. A new
+  # session is also a new autogroup, which the kernel shares the CPU with fairly whatever the
+  # policy inside it (the first CI run gave the build half the CPU and doubled clang-tidy's
+  # time): the build's autogroup gets nice 19.
+  setsid bash -c 'echo 19 >/proc/self/autogroup 2>/dev/null; exec "$@"' sanitize \
+    "${idle[@]}" "$root/tools/sanitize.sh" --build-only >"$san_log" 2>&1 &
   san_pid=$!
 fi
 rc=0

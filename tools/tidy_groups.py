@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """clang-tidy over groups of source files, each group checked as one translation unit.
 
-    tools/tidy_groups.py --build build [--jobs 2] [--max-group 10] [--extra-arg ARG]... FILE...
+    tools/tidy_groups.py --build build [--jobs 2] [--max-group 10] [--extra-arg ARG]...
+                         [--checks CHECKS] FILE...
 
 Why: most of clang-tidy's time on a file goes to the headers it includes (Eigen, Bullet, fmt,
 LCM, the standard library), whose AST every check's matchers walk again for each file. The files
@@ -116,6 +117,7 @@ class Tidy:
 
     def check_file(self, path):
         cmd = [self.clang_tidy, "-p", self.args.build, "--quiet"] + \
+              (["--checks=" + self.args.checks] if self.args.checks else []) + \
               ["-extra-arg=" + a for a in self.args.extra_arg] + [path]
         _, diags = self.run(cmd)
         return diags
@@ -148,7 +150,7 @@ class Tidy:
         own = "|".join("^" + re.escape(p) + "$" for p in files)
         header_filter = "(%s)|%s" % (self.header_filter, own) if self.header_filter else own
         cmd = [self.clang_tidy, "-p", db_dir, "--quiet", "--header-filter=" + header_filter,
-               "--checks=-bugprone-suspicious-include"] + \
+               "--checks=-bugprone-suspicious-include" + ("," + self.args.checks if self.args.checks else "")] + \
               ["-extra-arg=" + a for a in self.args.extra_arg] + [unity]
         _, diags = self.run(cmd)
         errors = [d for d in diags if "[clang-diagnostic-error" in d]
@@ -170,6 +172,8 @@ def main():
     ap.add_argument("--jobs", type=int, default=os.cpu_count() or 1)
     ap.add_argument("--max-group", type=int, default=10, help="files per group at most (default 10)")
     ap.add_argument("--extra-arg", action="append", default=[], help="passed on as clang-tidy -extra-arg")
+    ap.add_argument("--checks", default="",
+                    help="passed on as clang-tidy --checks (added to .clang-tidy's, e.g. -clang-analyzer-*)")
     ap.add_argument("--verbose", action="store_true", help="say when a group is split")
     ap.add_argument("files", nargs="+")
     args = ap.parse_args()

@@ -22,8 +22,9 @@ armsim=${4:?usage: $0 <arm-plant> <arm-controller> <armctl> <arm-sim> <arm-logge
 logger=${5:?usage: $0 <arm-plant> <arm-controller> <armctl> <arm-sim> <arm-logger>}
 
 skip() { echo "SKIP: $* (this test needs root, 'ip netns' and python3; controller_node_memq_test covers the pair in-process)"; exit 77; }
-[ "$(id -u)" -eq 0 ] || skip "not running as root"
-command -v ip >/dev/null 2>&1 || skip "'ip' (iproute2) is not installed"
+# shellcheck source=../support/multicast_netns.sh
+. "$(dirname "$0")/../support/multicast_netns.sh"
+require_netns_tools
 command -v python3 >/dev/null 2>&1 || skip "python3 is not installed"
 
 ns="armlock2_test_$$_${RANDOM}"
@@ -46,8 +47,6 @@ cleanup() {
 trap cleanup EXIT
 trap 'exit 130' INT TERM
 
-# shellcheck source=../support/multicast_netns.sh
-. "$(dirname "$0")/../support/multicast_netns.sh"
 make_multicast_netns "$ns" "$tmp"
 url="$lcm_netns_url"
 prefix="lock2"

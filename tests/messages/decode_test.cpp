@@ -67,7 +67,9 @@ TEST(MessageDecode, ANegativeArrayCountIsRefusedNotThrown) {
   std::string why;
   EXPECT_FALSE(arm::messages::decode<arm_msgs::arm_command_t>(buf.data(),
                                                               static_cast<int>(buf.size()), &why));
-  EXPECT_NE(why.find("length"), std::string::npos) << why;
+  // The patched decode (messages/harden_generated.cmake) refuses the count before its resize
+  // would throw.
+  EXPECT_NE(why.find("array count"), std::string::npos) << why;
 }
 
 TEST(MessageDecode, AMessageOfAnotherTypeIsRefusedByItsFingerprint) {

@@ -15,8 +15,9 @@ plant=${1:?usage: $0 <arm-plant> <plant_bus_client>}
 client=${2:?usage: $0 <arm-plant> <plant_bus_client>}
 
 skip() { echo "SKIP: $* (the bus test needs root and 'ip netns'; the memq tests cover the node in-process)"; exit 77; }
-[ "$(id -u)" -eq 0 ] || skip "not running as root"
-command -v ip >/dev/null 2>&1 || skip "'ip' (iproute2) is not installed"
+# shellcheck source=../support/multicast_netns.sh
+. "$(dirname "$0")/../support/multicast_netns.sh"
+require_netns_tools
 
 ns="armplant_test_$$_${RANDOM}"
 plant_pid=""
@@ -33,8 +34,6 @@ cleanup() {
 trap cleanup EXIT
 trap 'exit 130' INT TERM
 
-# shellcheck source=../support/multicast_netns.sh
-. "$(dirname "$0")/../support/multicast_netns.sh"
 make_multicast_netns "$ns" "$tmp"
 url="$lcm_netns_url"
 fail=0

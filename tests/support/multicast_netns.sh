@@ -1,7 +1,12 @@
 # Sourced by the bus tests: makes a network namespace whose loopback carries LCM multicast, so
 # udpm:// traffic never touches the host's interfaces. The caller deletes it (ip netns del) in
 # its EXIT trap and defines skip() (exit 77) for machines that cannot make namespaces.
+#   require_netns_tools                         skip() unless root with `ip` (iproute2)
 #   make_multicast_netns <name> <scratch dir>
+require_netns_tools() {
+  [ "$(id -u)" -eq 0 ] || skip "not running as root"
+  command -v ip >/dev/null 2>&1 || skip "'ip' (iproute2) is not installed"
+}
 make_multicast_netns() {
   local ns="$1" tmp="$2"
   ip netns add "$ns" 2>"$tmp/netns.err" || skip "ip netns add failed: $(cat "$tmp/netns.err")"

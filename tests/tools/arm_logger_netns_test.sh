@@ -17,8 +17,9 @@ logger=${1:?usage: $0 <arm-logger> <relay_probe>}
 probe=${2:?usage: $0 <arm-logger> <relay_probe>}
 
 skip() { echo "SKIP: $* (this test needs root and 'ip netns'; bus_log_test covers the logger in-process)"; exit 77; }
-[ "$(id -u)" -eq 0 ] || skip "not running as root"
-command -v ip >/dev/null 2>&1 || skip "'ip' (iproute2) is not installed"
+# shellcheck source=../support/multicast_netns.sh
+. "$(dirname "$0")/../support/multicast_netns.sh"
+require_netns_tools
 
 ns="armlogger_test_$$_${RANDOM}"
 log_pid="" q30_pid=""
@@ -31,8 +32,6 @@ cleanup() {
 trap cleanup EXIT
 trap 'exit 130' INT TERM
 
-# shellcheck source=../support/multicast_netns.sh
-. "$(dirname "$0")/../support/multicast_netns.sh"
 make_multicast_netns "$ns" "$tmp"
 url="udpm://239.255.76.67:7703?ttl=0"
 n=5000 size=200

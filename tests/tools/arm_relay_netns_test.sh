@@ -29,8 +29,9 @@ relay=${1:?usage: $0 <arm-relay> <relay_probe>}
 probe=${2:?usage: $0 <arm-relay> <relay_probe>}
 
 skip() { echo "SKIP: $* (this test needs root and 'ip netns'; relay_fault_model_test covers the fault model)"; exit 77; }
-[ "$(id -u)" -eq 0 ] || skip "not running as root"
-command -v ip >/dev/null 2>&1 || skip "'ip' (iproute2) is not installed"
+# shellcheck source=../support/multicast_netns.sh
+. "$(dirname "$0")/../support/multicast_netns.sh"
+require_netns_tools
 
 ns="armrelay_test_$$_${RANDOM}"
 ns2="${ns}_b"
@@ -54,8 +55,6 @@ cleanup() {
 trap cleanup EXIT
 trap 'exit 130' INT TERM
 
-# shellcheck source=../support/multicast_netns.sh
-. "$(dirname "$0")/../support/multicast_netns.sh"
 make_multicast_netns "$ns" "$tmp"
 url_a="udpm://239.255.76.67:7701?ttl=0"
 url_b="udpm://239.255.76.67:7702?ttl=0"
