@@ -7,7 +7,10 @@
 # canary tests (sanitizer_canary_reports_*) fail if the sanitizers were silently off.
 # Why clang: with UBSan leaving Eigen's headers alone (tools/ubsan_ignore.txt), its build takes
 # about 21 core-minutes and the tests 2.3 minutes; GCC 12 took 38 and 7.7, and GCC has no
-# ignore list.
+# ignore list. Why a unity build (CMAKE_UNITY_BUILD, up to 8 files of a target per unit): the
+# headers and Eigen's instantiations are compiled once per unit instead of once per file, which
+# halves the build (10 core-minutes); the normal build is not one, so it still checks that every
+# file includes what it uses, and a name two files of a target both define fails this build.
 # Left out, and run by the normal build only: the tests in network namespaces and the safety
 # tests (realtime 1 kHz loops with wall-clock deadlines, which the sanitizers' slowdown would turn
 # into missed deadlines rather than findings), the lint tests (no compiled code) and the libFuzzer
@@ -55,7 +58,7 @@ if [ "$phase" != test ]; then
   echo "sanitize: building $build (clang, ASan + UBSan, -O1)"
   cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=None -DCMAKE_C_COMPILER=clang \
     -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_CXX_FLAGS="-O1 -g1" -DARM_SANITIZE=address,undefined \
-    -DARM_BUILD_BENCH=OFF -DARM_WERROR=ON "${launcher[@]}" >/dev/null
+    -DARM_BUILD_BENCH=OFF -DARM_WERROR=ON -DCMAKE_UNITY_BUILD=ON "${launcher[@]}" >/dev/null
   cmake --build "$build" -j"$jobs"
   echo "sanitize: built in $(( $(date +%s) - t0 )) s"
   [ "$phase" = build ] && exit 0
