@@ -10,17 +10,25 @@
 #     knots), and accepted (the controller's status names the version).
 #   lossy: datagram_loss=0.05 on ARM_REFERENCE (seed 12): each of a message's 58 datagrams is
 #     lost with probability 5 %, so a copy arrives with probability 0.95^58 = 5.1 %. Three plans
-#     (versions 0, 1, 2 of trajectory 1, ~2.5 s apart, each a fresh 2.1 s move between the two
-#     poses); the planner re-sends the one in force every 0.1 s. The controller's last status must
-#     name the planner's last version; the test prints how many copies that took. The decisions
-#     are seeded (tools/arm_relay/fault_model.hpp): with seed 12 the copies that get through are
-#     numbers 4, 13, 31, 185, 194, 208, 278, ... of the channel (0-based), whatever the timing; the
-#     versions go out at about copies 0, 25 and 50, so version 0 arrives with copy 4, version 1
-#     with 31 and version 2 only with copy 185, ~13 s after it was published (measured 12.98 to
-#     14.5 s over 5 runs). The wait allows 25 s (250 copies). Without the re-send (arm-planner
-#     --resend-period 0) the run fails: copies 0, 25 and 50 are all lost, and the controller ends
-#     on an old version (tried: version 1, a one-datagram plan of zero length, the arm never having
-#     moved; version 2 was never received).
+#     (versions 0, 1, 2 of trajectory 1, 4 s apart: to the + pose, to the - pose, to the - pose
+#     again); the planner re-sends the one in force every 0.1 s. The controller's last status must
+#     name the planner's last version, a whole 2.1 s move of >= 20,000 knots; the test prints how
+#     many copies that took. The decisions are seeded (tools/arm_relay/fault_model.hpp): with
+#     seed 12 the copies that get through are numbers 4, 13, 31, 185, 194, 208, 278, ... of the
+#     channel (0-based), whatever the timing. The versions go out at about copies 0, 40 and 80
+#     (not earlier than 4 s and 8 s: the sleeps run from armctl's answers; a re-send can only
+#     come late), so version 0 arrives with copy 4, version 1 never (no copy from 32 to 184 gets
+#     through: a lost version is superseded) and version 2 with copy 185, ~10.5 s after it was
+#     published. Version 2 asks for version 1's goal again: the arm is still at the + pose, so it
+#     is the same 2.1 s move. The wait allows 25 s (250 copies). Without the re-send (arm-planner
+#     --resend-period 0) the run fails: copies 0, 40 and 80 are all lost, and the controller ends
+#     on an old version.
+#     Why 4 s and not 2.5 as before: the controller starts a trajectory at the first state after
+#     it receives it, and the planner splices a new plan into one still in force (planner_node.cpp,
+#     plan_motion). At 2.5 s apart, version 1 went out at about copy 25, arrived with copy 31 and
+#     so ran until ~0.6 s + 2.1 s after the request for version 2: version 2 was spliced onto it,
+#     twice as long (116 datagrams, a copy arrives with probability 0.26 %), and never arrived in
+#     the 25 s (CI, 2026-12-24). At 4 s each request comes well after the previous move's end.
 #   usage: large_trajectory_resend_under_datagram_loss_test.sh <build dir>
 # shellcheck source=safety_lib.sh
 . "$(dirname "$0")/safety_lib.sh" "${1:?usage: $0 <build dir>}" bigmsg
@@ -109,7 +117,7 @@ grep -i "receive buffer\|smaller than" "$tmp"/*.err "$tmp"/*.relay 2>/dev/null |
 log_side a "$tmp/lossy.a.lcm" "$prefix/PLAN_STATUS"; la=$last_pid
 log_side b "$tmp/lossy.b.lcm" "$prefix/(ARM_REFERENCE|CONTROLLER_STATUS|REFUSAL|ARM_STATE|ARM_COMMAND)"; lb=$last_pid
 run_nodes lossy --rule "$prefix/ARM_REFERENCE:datagram_loss=0.05" --seed "$seed"
-for q in "$goal_plus" "$goal_minus" "$goal_plus"; do
+for q in "$goal_plus" "$goal_minus" "$goal_minus"; do
   # armctl's answer is not what this phase tests, and it can be lost: every socket in namespace A
   # receives each 3.8 MB copy (58 datagrams of 64 KB, which nearly fill an 8 MiB receive buffer
   # by the kernel's accounting) and its re-sends every 0.1 s, and armctl's small PLAN_STATUS
@@ -117,7 +125,7 @@ for q in "$goal_plus" "$goal_minus" "$goal_plus"; do
   # is checked below from its own side's log (planned_versions).
   if out=$(goal "$q"); then ok "lossy: plan answered: $out"; else
     echo "  note: armctl saw no answer ($out); the planner side's log is checked below"; fi
-  sleep 2.5  # past the plan's 2.1 s: the next one starts afresh (not spliced into this one)
+  sleep 4  # well past the 2.1 s plan's end, wherever the controller started it: not spliced
 done
 wait_version "$tmp/lossy.b.lcm" 2 25 && ok "lossy: the controller's status reached version 2" ||
   bad "lossy: the controller never named version 2"
@@ -132,12 +140,13 @@ latest=$(val latest_planned_version)
 [ -n "$latest" ] && [ "$(val final_status_version)" = "$latest" ] &&
   ok "lossy: the controller ends on the planner's latest version $latest (after $(val latest_arrived_after) s, ~$(val latest_copies_sent_until_arrival) copies sent)" ||
   bad "lossy: the controller ends on version $(val final_status_version), the planner's latest is ${latest:-?}"
-# Whole and consistent, not >= 20,000 knots: when a version is lost entirely before the next
-# request (timing decides how many copies go out before it), the arm has not moved and the next
-# plan from where it rests can be short (seen: a 3-knot plan to the pose it already held). The
-# clean phase checks the 20,000 knots.
 [ "$(val received_inconsistent)" = 0 ] && [ "$(val controller_refusals)" = 0 ] &&
   ok "lossy: every copy that arrived is whole and equal to the others of its version" || bad "lossy: a received copy is broken"
+# Every version that arrived is a whole move: a version adopted that the schedule above says is
+# lost would leave the arm at the - pose, and version 2 would be a 3-knot plan to where it rests.
+[ "$(val received_min_knots)" -ge 20000 ] 2>/dev/null &&
+  ok "lossy: every version that arrived is a whole move ($(val received_min_knots) knots or more)" ||
+  bad "lossy: a version that arrived has $(val received_min_knots) knots (< 20,000): see the schedule in this file's comment"
 sent_refs=$(relay_count "$tmp/lossy.relay" "A->B" ARM_REFERENCE received)
 dropped=$(relay_count "$tmp/lossy.relay" "A->B" ARM_REFERENCE dropped)
 grep "ARM_REFERENCE" "$tmp/lossy.relay" | sed 's/^/  /'
