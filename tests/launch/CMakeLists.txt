@@ -48,3 +48,11 @@ add_test(NAME launch_arms_netns_own_goals_no_crosstalk
          COMMAND ${_ln}/launch_arms_netns_own_goals_no_crosstalk_test.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
 set_tests_properties(launch_arms_netns_own_goals_no_crosstalk PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120
                      RESOURCE_LOCK launcher_log)
+
+# arm-launch --pin split: the plant's and the controller's processes run on the CPUs the launcher
+# names (read from /proc while they run) and the scenario still meets its expect:; the refusals
+# with --memq and on one CPU. (~3 s)
+add_test(NAME launch_pin_split_netns_test
+         COMMAND ${_ln}/launch_pin_split_netns_test.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+set_tests_properties(launch_pin_split_netns_test PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120
+                     RESOURCE_LOCK launcher_log)
