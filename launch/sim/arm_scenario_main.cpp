@@ -2,10 +2,13 @@
 //   arm-scenario check launch/scenarios/*.yaml          one line per file: OK or the error
 //   arm-scenario check x.yaml --json                    what the launcher needs, as JSON
 //   arm-scenario report x.yaml run.lcm                  summary + the file's expect: checks
+//   arm-scenario report x.yaml run.lcm --prefix x_3 --set-point 0.3   one arm of many (the
+//       launcher's --arms): its channels, and the set point its controller was started with
 // report exits 0 when every expectation is met, 1 when one is not, 2 on bad input.
 #include <fmt/format.h>
 
 #include <CLI/CLI.hpp>
+#include <cmath>
 #include <cstdio>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -33,6 +36,17 @@ static int run_tool(int argc, char** argv) {
       ->add_option("--duration", duration,
                    "[s] the run's duration, if it was not the scenario's (launcher --duration)")
       ->check(CLI::PositiveNumber);
+  std::string prefix;
+  std::vector<double> set_point;
+  report->add_option("--prefix", prefix,
+                     "the run's channel prefix, if it was not the scenario's (one arm of "
+                     "arm-launch --arms: <prefix>_<i>)");
+  report
+      ->add_option(
+          "--set-point", set_point,
+          "[rad] q1,q2,...: the set point the controller was started with, if it was not "
+          "the scenario's (arm-controller --set-point); later set_point events still apply")
+      ->delimiter(',');
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -85,6 +99,24 @@ static int run_tool(int argc, char** argv) {
   try {
     s = arm::launch::load_scenario(scenario_file, robots_dir);
     if (duration > 0.0) s.duration = duration;
+    if (!prefix.empty()) s.prefix = prefix;
+    if (!set_point.empty()) {
+      if (static_cast<int>(set_point.size()) != s.dof()) {
+        fmt::print(stderr,
+                   "arm-scenario: error: --set-point has {} values, but robot '{}' of {} has {} "
+                   "joints\n",
+                   set_point.size(), s.robot_description.model.name, scenario_file, s.dof());
+        return 2;
+      }
+      for (std::size_t i = 0; i < set_point.size(); ++i) {
+        if (!std::isfinite(set_point[i])) {
+          fmt::print(stderr, "arm-scenario: error: --set-point value {} ({}) is not finite\n",
+                     i + 1, set_point[i]);
+          return 2;
+        }
+      }
+      s.controller.set_point = set_point;
+    }
     r = arm::launch::read_run(s, log);
   } catch (const std::exception& e) {
     fmt::print(stderr, "arm-scenario: error: {}\n", e.what());

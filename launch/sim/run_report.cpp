@@ -296,7 +296,7 @@ std::vector<CheckResult> check_expectations(const Scenario& s, const RunReport& 
     // what it has received; lcm-logger, used before, once lost the last 67 ms). The launcher
     // checks the plant's exit status, which says it ran to its duration, separately.
     c.pass = r.last_t >= end - std::max(0.5 * r.dt, 0.05);
-    c.detail = r.last_t < 0.0 ? "no ARM_STATE in the log"
+    c.detail = r.last_t < 0.0 ? fmt::format("no {}/ARM_STATE in the log", s.channel_prefix())
                               : fmt::format(
                                     "last evidence at t = {:.4f} s, last logged state at "
                                     "{:.4f} s, {} states",
@@ -513,7 +513,7 @@ std::string format_summary(const Scenario& s, const RunReport& r) {
                      s.seed.empty() ? "" : " (seed " + s.seed + ")", r.log, r.events,
                      r.undecodable > 0 ? fmt::format(", {} undecodable", r.undecodable) : "");
   if (r.last_t < 0.0) {
-    out += "  no ARM_STATE in the log\n";
+    out += fmt::format("  no {}/ARM_STATE in the log (another --prefix?)\n", s.channel_prefix());
   } else {
     out += fmt::format("  states: {} logged from t = {:.3f} s to {:.3f} s\n", r.states, r.first_t,
                        r.final_state_t);

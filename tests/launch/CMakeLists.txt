@@ -56,3 +56,9 @@ add_test(NAME launch_pin_split_netns_test
          COMMAND ${_ln}/launch_pin_split_netns_test.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
 set_tests_properties(launch_pin_split_netns_test PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120
                      RESOURCE_LOCK launcher_log)
+
+# arm-scenario report --prefix / --set-point on one arm of an arm-sim --arms 2 log (memq://, no
+# root): against the arm's own set point it passes, against the scenario's it fails; bad values
+# refused. (~1 s)
+add_test(NAME scenario_report_prefix_set_point_test
+         COMMAND ${_ln}/scenario_report_prefix_set_point_test.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
