@@ -11,10 +11,11 @@ target_link_libraries(arm_controller_switch PUBLIC arm_controller PRIVATE fmt::f
 
 add_library(arm_controller_node ${_cnode}/controller_node.cpp ${_cnode}/controller_wire.cpp
             ${_cnode}/parameter_estimate_wire.cpp
-            ${_cnode}/objective_input.cpp)
+            ${_cnode}/objective_input.cpp ${_cnode}/reference_input.cpp
+            ${_cnode}/reference_decoder.cpp)
 target_include_directories(arm_controller_node PUBLIC ${_cnode})
 target_link_libraries(arm_controller_node PUBLIC arm_controller_switch arm_model arm_messages arm_message_auth arm_node_support arm_sender_seq_memory
-                      PRIVATE arm_planner_io fmt::fmt)
+                      PRIVATE arm_planner_io fmt::fmt Threads::Threads)
 
 add_executable(arm-controller ${_cnode}/arm_controller_main.cpp)
 target_link_libraries(arm-controller PRIVATE arm_controller_node CLI11::CLI11 fmt::fmt)

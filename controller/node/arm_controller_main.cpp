@@ -59,6 +59,11 @@ static int run_controller(int argc, char** argv) {
                  "[messages] LCM's receive queue for ARM_STATE (LCM's own default is 30)")
       ->capture_default_str()
       ->check(CLI::Range(1, 1000000));
+  app.add_option("--async-reference-bytes", opt.async_reference_bytes,
+                 "[bytes] realtime: an ARM_REFERENCE larger than this is decoded on a thread of "
+                 "its own and takes effect at the first state after it is ready, so that commands "
+                 "do not pause for it; 0 = decode every one in the control loop")
+      ->capture_default_str();
   app.add_option("--max-torque-jump", opt.max_torque_jump,
                  "[N m] largest per-joint change of command a swap may cause; larger swaps are "
                  "refused")

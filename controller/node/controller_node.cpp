@@ -27,6 +27,8 @@
 #include "arm_msgs/stall_event_t.hpp"
 #include "controller_wire.hpp"
 #include "objective_input.hpp"
+#include "reference_decoder.hpp"
+#include "reference_input.hpp"
 
 namespace arm::controller {
 
@@ -50,6 +52,9 @@ constexpr int kLimitFlags =
     int{arm_state_t::JOINT_FLAG_AT_LOWER_LIMIT} | int{arm_state_t::JOINT_FLAG_AT_UPPER_LIMIT};
 
 using Knot = TrajectoryKnot;
+// References on the decoding thread at most (waiting or in progress): a sender publishing new
+// multi-megabyte versions faster than they decode gets refusals, not an unbounded queue.
+constexpr std::size_t kReferencesWaiting = 4;
 
 }  // namespace
 
@@ -214,6 +219,11 @@ ControllerNode::ControllerNode(lcm::LCM& lcm, const model::RobotDescription& rob
   state_.q = Eigen::VectorXd::Zero(n);
   state_.qd = Eigen::VectorXd::Zero(n);
   joint_flags_.assign(static_cast<std::size_t>(n), 0);
+  for (const auto& body : robot_.model.bodies) joint_names_.push_back(body.joint.name);
+  if (options_.clock == ControllerClock::kRealtime && options_.async_reference_bytes > 0) {
+    decoder_ = std::make_unique<ReferenceDecoder>(
+        robot_.model.name, joint_names_, kReferencesWaiting, options_.reference_decode_hook);
+  }
 
   ch_state_ = options_.prefix + "/ARM_STATE";
   ch_command_ = options_.prefix + "/ARM_COMMAND";
@@ -276,6 +286,10 @@ std::string ControllerNode::summary_line() const {
                                  : std::string()) +
          (options_.auth_key
               ? fmt::format(", unauthenticated selections {}", c.selects_unauthenticated)
+              : std::string()) +
+         (c.references_decoded_aside > 0 || c.references_busy > 0
+              ? fmt::format(", references decoded aside {} (refused as busy {})",
+                            c.references_decoded_aside, c.references_busy)
               : std::string());
 }
 
@@ -428,98 +442,75 @@ void ControllerNode::on_reference(const lcm::ReceiveBuffer* rbuf, const std::str
   }
   // A re-send of the trajectory in force (same sender and id, version not higher) is ignored
   // before decode, as after it below: a multi-megabyte trajectory re-sent every resend period
-  // would otherwise cost a full decode each time (~40 ms for 20,000 knots of the Panda).
-  if (const auto key = wire::reference_key(rbuf->data, size)) {
+  // would otherwise cost a full decode each time (~40 ms for 20,000 knots of the Panda). So is
+  // a re-send of the version waiting on the decoding thread.
+  const auto key = wire::reference_key(rbuf->data, size);
+  if (key && key->sender_id > 0 && key->trajectory_id > 0) {
     const Wire& w = *wire_;
-    if (key->sender_id > 0 && key->trajectory_id > 0 && key->sender_id == w.traj_sender &&
-        key->trajectory_id == w.traj_id && key->version <= w.traj_version) {
+    if (key->sender_id == w.traj_sender && key->trajectory_id == w.traj_id &&
+        key->version <= w.traj_version) {
+      return;
+    }
+    if (decoder_ && key->sender_id == pending_sender_ && key->trajectory_id == pending_id_ &&
+        key->version <= pending_version_) {
       return;
     }
   }
-  std::string why;
-  const auto m = messages::decode<reference_trajectory_t>(rbuf->data, size, &why);
-  if (!m) {
-    refuse(channel, type, 0, -1, refusal_t::REASON_DECODE_FAILED, "", why);
-    return;
-  }
-  const int n = robot_.model.dof();
-  auto no = [&](int reason, const std::string& field, const std::string& text) {
-    refuse(channel, type, m->sender_id, m->seq, reason, field, text);
-  };
-  if (m->sender_id <= 0 || m->trajectory_id <= 0 || m->version < 0) {
-    no(refusal_t::REASON_OUT_OF_RANGE, "trajectory_id",
-       "sender_id and trajectory_id must be > 0 and version >= 0");
-    return;
-  }
-  if (m->num_joints != n) {
-    no(refusal_t::REASON_SIZE_MISMATCH, "num_joints",
-       fmt::format("{} joints, but robot '{}' has {}", m->num_joints, robot_.model.name, n));
-    return;
-  }
-  for (int i = 0; i < n; ++i) {
-    const std::string& expected = robot_.model.bodies[static_cast<std::size_t>(i)].joint.name;
-    if (m->joint_names[static_cast<std::size_t>(i)] != expected) {
-      no(refusal_t::REASON_UNKNOWN_NAME, fmt::format("joint_names[{}]", i),
-         fmt::format("'{}' is not joint {} '{}'", m->joint_names[static_cast<std::size_t>(i)], i,
-                     expected));
+  if (decoder_ && rbuf->data_size > options_.async_reference_bytes) {
+    const auto* bytes = static_cast<const std::uint8_t*>(rbuf->data);
+    ReferenceDecoder::Job job{channel, {bytes, bytes + size}, reference_generation_};
+    if (!decoder_->submit(std::move(job))) {
+      ++counters_.references_busy;
+      refuse(channel, type, key ? key->sender_id : 0, -1, refusal_t::REASON_NOT_ALLOWED, "",
+             fmt::format("{} references are already waiting to be decoded; this one is dropped "
+                         "(a re-send brings it again)",
+                         decoder_->capacity()));
       return;
     }
-  }
-  if (m->interpolation < reference_trajectory_t::INTERP_HOLD ||
-      m->interpolation > reference_trajectory_t::INTERP_QUINTIC) {
-    no(refusal_t::REASON_UNKNOWN_CODE, "interpolation", fmt::format("code {}", m->interpolation));
+    if (key) {
+      pending_sender_ = key->sender_id;
+      pending_id_ = key->trajectory_id;
+      pending_version_ = key->version;
+    }
     return;
   }
-  if (m->num_knots < 1) {
-    no(refusal_t::REASON_SIZE_MISMATCH, "num_knots", "a trajectory needs at least one knot");
+  apply_reference(channel, prepare_reference(rbuf->data, size, robot_.model.name, joint_names_),
+                  false);
+}
+
+void ControllerNode::apply_reference(const std::string& channel, ReferenceResult result,
+                                     bool superseded) {
+  if (const auto* no = std::get_if<ReferenceRefusal>(&result)) {
+    refuse(channel, "reference_trajectory_t", no->sender_id, no->seq, no->reason, no->field,
+           no->text);
     return;
   }
-  std::vector<Knot> knots;
-  knots.reserve(static_cast<std::size_t>(m->num_knots));
-  for (int k = 0; k < m->num_knots; ++k) {
-    const auto& src = m->knots[static_cast<std::size_t>(k)];
-    if (src.num_joints != n) {
-      no(refusal_t::REASON_SIZE_MISMATCH, fmt::format("knots[{}].num_joints", k),
-         fmt::format("{}, expected {}", src.num_joints, n));
-      return;
-    }
-    Knot knot;
-    knot.t = src.t;
-    knot.q = Eigen::Map<const Eigen::VectorXd>(src.q.data(), n);
-    knot.qd = Eigen::Map<const Eigen::VectorXd>(src.qd.data(), n);
-    knot.qdd = Eigen::Map<const Eigen::VectorXd>(src.qdd.data(), n);
-    if (m->interpolation == reference_trajectory_t::INTERP_HOLD) {
-      knot.qd.setZero();
-      knot.qdd.setZero();
-    }
-    if (!std::isfinite(knot.t) || !knot.q.allFinite() || !knot.qd.allFinite() ||
-        !knot.qdd.allFinite()) {
-      no(refusal_t::REASON_NOT_FINITE, fmt::format("knots[{}]", k), "a value is NaN or infinite");
-      return;
-    }
-    if (k > 0 && !(knot.t > knots.back().t)) {
-      no(refusal_t::REASON_INCONSISTENT, fmt::format("knots[{}].t", k),
-         "knot times must increase strictly");
-      return;
-    }
-    knots.push_back(std::move(knot));
-  }
+  if (superseded) return;
+  auto& p = std::get<PreparedReference>(result);
   Wire& w = *wire_;
-  const bool same_key = m->sender_id == w.traj_sender && m->trajectory_id == w.traj_id;
-  if (same_key && m->version <= w.traj_version) return;  // a re-send
-  w.traj_sender = m->sender_id;
-  w.traj_id = m->trajectory_id;
-  w.traj_version = m->version;
-  w.traj_start_utime = m->start_utime;
-  // delta_0 for Theorem 4: the sender's bound, or what the knots imply.
-  const auto interpolation = static_cast<Interpolation>(m->interpolation);
-  const double bound = std::isfinite(m->qd_norm_bound) && m->qd_norm_bound >= 0.0
-                           ? m->qd_norm_bound
-                           : trajectory_speed_bound(knots, interpolation);
-  w.traj_speed_bound = bound;
-  w.interpolation = interpolation;
-  w.knots = std::move(knots);
+  const bool same_key = p.sender_id == w.traj_sender && p.trajectory_id == w.traj_id;
+  if (same_key && p.version <= w.traj_version) return;  // a re-send
+  w.traj_sender = p.sender_id;
+  w.traj_id = p.trajectory_id;
+  w.traj_version = p.version;
+  w.traj_start_utime = p.start_utime;
+  w.traj_speed_bound = p.speed_bound;
+  w.interpolation = p.interpolation;
+  w.knots = std::move(p.knots);
   w.traj_changed = true;
+}
+
+void ControllerNode::collect_references() {
+  if (!decoder_) return;
+  while (auto done = decoder_->take()) {
+    ++counters_.references_decoded_aside;
+    apply_reference(done->channel, std::move(done->result),
+                    done->generation != reference_generation_);
+  }
+  if (decoder_->outstanding() == 0) {
+    pending_sender_ = pending_id_ = 0;
+    pending_version_ = -1;
+  }
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -635,6 +626,7 @@ void ControllerNode::apply_due(std::int64_t utime) {
     timed_.erase(timed_.begin());
     if (t.set_point) {
       set_point_ = t.q;
+      ++reference_generation_;  // a reference still on the decoding thread arrived before this
       Wire& w = *wire_;
       w.knots.clear();
       w.traj_sender = 0;
@@ -782,6 +774,7 @@ void ControllerNode::on_state(const lcm::ReceiveBuffer* rbuf, const std::string&
     if (set_point_.size() == 0) set_point_ = state_.q;  // hold where the arm is
     last_status_utime_ = s->utime;
   }
+  collect_references();     // the references decoded aside since the last state, in order
   apply_due(state_utime_);  // set points first change the reference this cycle uses
   const Reference ref = reference_at(state_utime_);
   if (resumed && switch_->has_active()) switch_->reactivate(state_, ref);
@@ -1055,6 +1048,7 @@ void ControllerNode::publish_status() {
 
 void ControllerNode::poll() {
   if (options_.clock != ControllerClock::kRealtime) return;
+  collect_references();
   const double now = wall();
   if (have_state_ && !stale_ && now - last_state_wall_ > options_.state_timeout) {
     stale_ = true;

@@ -3,12 +3,15 @@
 // (hot-swap, torque-jump bound) and publishes <prefix>/ARM_COMMAND (one per state),
 // <prefix>/CONTROLLER_STATUS, <prefix>/LYAPUNOV and <prefix>/REFUSAL. All the work happens in
 // the LCM handlers, so a test can put it on the same memq:// instance as a PlantNode and let the
-// plant's run() dispatch both; main() calls run() (which also watches the state timeout).
+// plant's run() dispatch both; main() calls run() (which also watches the state timeout). The
+// one exception: in realtime, a reference larger than async_reference_bytes is decoded on the
+// node's reference thread (reference_decoder.hpp) and applied at the next state or poll().
 #pragma once
 
 #include <Eigen/Core>
 #include <atomic>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -23,6 +26,7 @@
 #include "arm/model/loaders.hpp"
 #include "arm/planner/objective.hpp"
 #include "parameter_estimate_wire.hpp"
+#include "reference_input.hpp"
 
 namespace lcm {
 class LCM;
@@ -35,6 +39,7 @@ namespace arm::controller {
 enum class ControllerClock { kLockstep, kRealtime };
 
 class ObjectiveInput;
+class ReferenceDecoder;
 
 /// A timed event of a scenario for the controller, applied at the first state whose time is at
 /// or after `at` (state time: sim time in lockstep, so the effect is on a defined cycle and the
@@ -86,6 +91,14 @@ struct ControllerNodeOptions {
   /// LCM's receive queue for ARM_STATE [messages] (LCM's own default is 30, 30 ms at 1 kHz:
   /// a node descheduled that long lost states silently; 1000 is 1 s)
   int state_queue_capacity = 1000;
+  /// [bytes] realtime only: an ARM_REFERENCE larger than this is decoded and checked on the
+  /// node's reference-decoding thread (reference_decoder.hpp) and takes effect at the first
+  /// state after it is ready, so that the command stream does not pause for it; 0 = always in
+  /// the handler. Lockstep always decodes in the handler (a run repeats bit for bit).
+  std::size_t async_reference_bytes = 65536;
+  /// For tests: run on the decoding thread before each reference (holds it while a test sends
+  /// states). Empty in the node.
+  std::function<void()> reference_decode_hook;
   std::string node_name = "arm-controller";
 };
 
@@ -108,6 +121,8 @@ struct ControllerNodeCounters {
   std::int64_t payloads_received = 0;        ///< plant_payload_t accepted (changes and re-sends)
   std::int64_t selects_unauthenticated = 0;  ///< selections refused for their tag (auth on)
   std::int64_t selects_replayed = 0;  ///< selections whose seq was not above the sender's last
+  std::int64_t references_decoded_aside = 0;  ///< ARM_REFERENCEs decoded on the decoding thread
+  std::int64_t references_busy = 0;           ///< refused: the decoding thread had a full queue
 };
 
 class ControllerNode {
@@ -141,6 +156,11 @@ class ControllerNode {
   void on_state(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
   void on_select(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
   void on_reference(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
+  /// A prepared reference takes effect (or its refusal is published); `superseded`: a set point
+  /// replaced the reference after it arrived, so only a refusal is still reported.
+  void apply_reference(const std::string& channel, ReferenceResult result, bool superseded);
+  /// The decoding thread's finished references, applied in arrival order.
+  void collect_references();
   void on_objective(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
   void on_payload(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
   void publish_estimate();
@@ -162,6 +182,12 @@ class ControllerNode {
   model::RobotDescription robot_;
   std::unique_ptr<LawSwitch> switch_;
   std::unique_ptr<Wire> wire_;
+  std::vector<std::string> joint_names_;       // the robot's, in order (a reference must name them)
+  std::unique_ptr<ReferenceDecoder> decoder_;  // realtime with async_reference_bytes > 0
+  std::uint64_t reference_generation_ = 0;     // +1 when a set point drops the reference
+  // the newest (sender, id, version) on the decoding thread: its re-sends are skipped
+  std::int64_t pending_sender_ = 0, pending_id_ = 0;
+  std::int32_t pending_version_ = -1;
   std::vector<lcm::Subscription*> subscriptions_;
   std::string ch_state_, ch_command_, ch_select_, ch_reference_, ch_status_, ch_lyapunov_,
       ch_refusal_, ch_objective_, ch_stall_, ch_payload_, ch_estimate_;

@@ -20,3 +20,6 @@ arm_add_test(controller_objective_memq_test SOURCES ${_cn}/objective_memq_test.c
              LIBS arm_controller_node arm_plant_node arm_planner_io arm_model)
 arm_add_test(controller_parameter_estimate_wire_test SOURCES ${_cn}/parameter_estimate_wire_test.cpp
              LIBS arm_controller_node arm_model)
+arm_add_test(controller_reference_decoding_thread_memq_test
+             SOURCES ${_cn}/reference_decoding_thread_memq_test.cpp
+             LIBS arm_controller_node arm_plant_node arm_planner_io arm_model)
