@@ -328,6 +328,15 @@ void PlannerNode::on_request(const lcm::ReceiveBuffer* rbuf, const std::string& 
     return;
   }
   const double t0 = messages::steady_seconds();
+  // Every path below ends with answer(); a trajectory the request made goes out after it.
+  stage_trajectory_ = true;
+  struct PublishStagedAtEnd {
+    PlannerNode& node;
+    explicit PublishStagedAtEnd(PlannerNode& n) : node(n) {}
+    PublishStagedAtEnd(const PublishStagedAtEnd&) = delete;
+    PublishStagedAtEnd& operator=(const PublishStagedAtEnd&) = delete;
+    ~PublishStagedAtEnd() { node.publish_staged_trajectory(); }
+  } publish_staged_at_end(*this);
   plan_status_t& st = wire_->status;
   st.request_id = m->request_id;
   st.request_sender_id = m->sender_id;
@@ -541,8 +550,19 @@ void PlannerNode::plan_motion(const planner_request_t& m, const Eigen::VectorXd&
   ensure_law(options_.tracking_law, options_.tracking_gains);
 }
 
+void PlannerNode::publish_staged_trajectory() {
+  stage_trajectory_ = false;
+  if (!trajectory_staged_) return;
+  trajectory_staged_ = false;
+  lcm_.publish(ch_reference_, &wire_->trajectory);
+}
+
 int PlannerNode::publish_trajectory(std::vector<TrajectoryKnot> knots, std::int64_t plan_request_id,
                                     std::int64_t start_utime) {
+  if (trajectory_staged_) {  // a second one in the same handler: the first goes out, in order
+    trajectory_staged_ = false;
+    lcm_.publish(ch_reference_, &wire_->trajectory);
+  }
   const int n = robot_.model.dof();
   if (start_utime == 0) {
     trajectory_start_utime_ = state_utime_;  // until a status says
@@ -575,7 +595,11 @@ int PlannerNode::publish_trajectory(std::vector<TrajectoryKnot> knots, std::int6
     t.knots.push_back(std::move(knot));
   }
   t.num_knots = static_cast<std::int32_t>(t.knots.size());
-  lcm_.publish(ch_reference_, &t);
+  if (stage_trajectory_) {
+    trajectory_staged_ = true;  // on_request publishes it after its answer
+  } else {
+    lcm_.publish(ch_reference_, &t);
+  }
   last_trajectory_utime_ = state_utime_;
   return t.version;
 }

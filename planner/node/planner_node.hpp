@@ -181,6 +181,12 @@ class PlannerNode {
   int reselects_left_ = 0;                // repetitions the current hand-over may still make
   bool tracking_select_pending_ = false;  // select the tracking law once the trajectory shows
   bool lockstep_ = false;
+  // While a request is handled, a new trajectory is staged, not published: the PLAN_STATUS
+  // answer goes first (a small datagram sent after a multi-megabyte trajectory was lost at
+  // receivers still reading the burst), and the trajectory when the handler ends.
+  bool stage_trajectory_ = false;
+  bool trajectory_staged_ = false;
+  void publish_staged_trajectory();
   int trajectory_version_ = -1;  // of its one trajectory id (1)
   int objective_version_ = -1;
   std::atomic<bool> stop_{false};

@@ -121,7 +121,8 @@ for q in "$goal_plus" "$goal_minus" "$goal_minus"; do
   # armctl's answer is not what this phase tests, and it can be lost: every socket in namespace A
   # receives each 3.8 MB copy (58 datagrams of 64 KB, which nearly fill an 8 MiB receive buffer
   # by the kernel's accounting) and its re-sends every 0.1 s, and armctl's small PLAN_STATUS
-  # datagram, sent right after a copy, was seen dropped (twice, in both phases). Whether the planner planned and published each request
+  # datagram, sent right after a copy, was seen dropped (twice, in both phases, before the
+  # planner sent its answer ahead of the trajectory; a re-send can still precede it). Whether the planner planned and published each request
   # is checked below from its own side's log (planned_versions).
   if out=$(goal "$q"); then ok "lossy: plan answered: $out"; else
     echo "  note: armctl saw no answer ($out); the planner side's log is checked below"; fi
