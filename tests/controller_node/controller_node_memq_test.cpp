@@ -216,16 +216,7 @@ TEST(ControllerNodeMemq, RealtimeStateTimeoutStopsCommandingAndSaysSo) {
   Observer obs(lcm);
   std::int64_t seq = 0;
   auto send_state = [&] {
-    arm_state_t s{};
-    s.utime = 1000 * seq;
-    s.sender_id = kPlantSession;
-    s.seq = seq++;
-    s.num_joints = 2;
-    s.joint_names = {"joint1", "joint2"};
-    for (auto* v : {&s.q, &s.qd, &s.motor_q, &s.motor_qd, &s.tau_measured, &s.tau_applied,
-                    &s.voltage_applied, &s.motor_current})
-      v->assign(2, 0.0);
-    s.joint_flags.assign(2, 0);
+    const arm_state_t s = two_link_state(seq++);
     lcm.publish(std::string(kPrefix) + "/ARM_STATE", &s);
     while (lcm.handleTimeout(0) > 0) {
     }
@@ -294,16 +285,8 @@ TEST(ControllerNodeMemq, ResendGetsTheCachedCommandAndSaturationWithdrawsTheCert
   ControllerNode controller(lcm, robot, controller_opts());
   Observer obs(lcm);
   auto state = [&](std::int64_t seq, std::int32_t flags0) {
-    arm_state_t s{};
-    s.utime = 1000 * seq;
-    s.sender_id = kPlantSession;
-    s.seq = seq;
+    arm_state_t s = two_link_state(seq, 0.1);
     s.arm_flags = arm_state_t::ARM_FLAG_LOCKSTEP;
-    s.num_joints = 2;
-    s.joint_names = {"joint1", "joint2"};
-    for (auto* v : {&s.q, &s.qd, &s.motor_q, &s.motor_qd, &s.tau_measured, &s.tau_applied,
-                    &s.voltage_applied, &s.motor_current})
-      v->assign(2, 0.1);
     s.joint_flags = {flags0, 0};
     lcm.publish(std::string(kPrefix) + "/ARM_STATE", &s);
     while (lcm.handleTimeout(0) > 0) {

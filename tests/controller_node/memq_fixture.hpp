@@ -90,6 +90,48 @@ inline ControllerNodeOptions controller_opts() {
   return o;
 }
 
+// A state of the 2-link arm from the plant session kPlantSession: utime = sim_utime = 1 ms x
+// seq, every joint quantity `value`, no joint flags.
+inline arm_state_t two_link_state(std::int64_t seq, double value = 0.0) {
+  arm_state_t s{};
+  s.utime = 1000 * seq;
+  s.sim_utime = s.utime;
+  s.sender_id = kPlantSession;
+  s.seq = seq;
+  s.num_joints = 2;
+  s.joint_names = {"joint1", "joint2"};
+  for (auto* v : {&s.q, &s.qd, &s.motor_q, &s.motor_qd, &s.tau_measured, &s.tau_applied,
+                  &s.voltage_applied, &s.motor_current})
+    v->assign(2, value);
+  s.joint_flags.assign(2, 0);
+  return s;
+}
+
+// A one-knot hold trajectory at q from the test's sender kTool: a set point as a reference.
+inline reference_trajectory_t hold_reference(std::int64_t trajectory_id, std::int32_t version,
+                                             const std::vector<double>& q) {
+  reference_trajectory_t m;
+  m.utime = 0;
+  m.sender_id = kTool;
+  m.seq = version;
+  m.trajectory_id = trajectory_id;
+  m.version = version;
+  m.plan_request_id = 0;
+  m.start_utime = 0;
+  m.interpolation = reference_trajectory_t::INTERP_HOLD;
+  m.qd_norm_bound = 0.0;
+  m.num_joints = static_cast<std::int32_t>(q.size());
+  m.joint_names = {"joint1", "joint2"};
+  m.num_knots = 1;
+  m.knots.resize(1);
+  m.knots[0].t = 0.0;
+  m.knots[0].num_joints = m.num_joints;
+  m.knots[0].q = q;
+  m.knots[0].qd.assign(q.size(), 0.0);
+  m.knots[0].qdd.assign(q.size(), 0.0);
+  return m;
+}
+
 template <typename T>
 std::optional<T> decode(const lcm::ReceiveBuffer* rbuf) {
   return messages::decode<T>(rbuf->data, static_cast<int>(rbuf->data_size));
@@ -187,25 +229,7 @@ struct Observer {
     lcm.publish(std::string(kPrefix) + "/CONTROLLER_SELECT", &m);
   }
   void set_point(const Eigen::Vector2d& q) {
-    reference_trajectory_t m;
-    m.utime = 0;
-    m.sender_id = kTool;
-    m.seq = 0;
-    m.trajectory_id = 1;
-    m.version = 0;
-    m.plan_request_id = 0;
-    m.start_utime = 0;
-    m.interpolation = reference_trajectory_t::INTERP_HOLD;
-    m.qd_norm_bound = 0.0;
-    m.num_joints = 2;
-    m.joint_names = {"joint1", "joint2"};
-    m.num_knots = 1;
-    m.knots.resize(1);
-    m.knots[0].t = 0.0;
-    m.knots[0].num_joints = 2;
-    m.knots[0].q = {q[0], q[1]};
-    m.knots[0].qd = {0.0, 0.0};
-    m.knots[0].qdd = {0.0, 0.0};
+    const reference_trajectory_t m = hold_reference(1, 0, {q[0], q[1]});
     lcm.publish(std::string(kPrefix) + "/ARM_REFERENCE", &m);
   }
   // A select whose num_params is -1 (lcm-gen's decode would throw) and 7 bytes of garbage.

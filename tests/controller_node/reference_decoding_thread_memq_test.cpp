@@ -70,41 +70,13 @@ struct Rig {
     }
   }
   void send_state() {
-    arm_state_t s{};
-    s.utime = 1000 * seq;
-    s.sim_utime = s.utime;
-    s.sender_id = kPlantSession;
-    s.seq = seq++;
-    s.num_joints = 2;
-    s.joint_names = {"joint1", "joint2"};
-    for (auto* v : {&s.q, &s.qd, &s.motor_q, &s.motor_qd, &s.tau_measured, &s.tau_applied,
-                    &s.voltage_applied, &s.motor_current})
-      v->assign(2, 0.0);
-    s.joint_flags.assign(2, 0);
+    const arm_state_t s = two_link_state(seq++);
     lcm.publish(std::string(kPrefix) + "/ARM_STATE", &s);
     drain();
   }
   // A one-knot hold trajectory at q (NaN in q for a refusal), id 7, the given version.
   void send_reference(std::int32_t version, const std::vector<double>& q) {
-    reference_trajectory_t m;
-    m.utime = 0;
-    m.sender_id = kTool;
-    m.seq = version;
-    m.trajectory_id = 7;
-    m.version = version;
-    m.plan_request_id = 0;
-    m.start_utime = 0;
-    m.interpolation = reference_trajectory_t::INTERP_HOLD;
-    m.qd_norm_bound = 0.0;
-    m.num_joints = 2;
-    m.joint_names = {"joint1", "joint2"};
-    m.num_knots = 1;
-    m.knots.resize(1);
-    m.knots[0].t = 0.0;
-    m.knots[0].num_joints = 2;
-    m.knots[0].q = q;
-    m.knots[0].qd = {0.0, 0.0};
-    m.knots[0].qdd = {0.0, 0.0};
+    const reference_trajectory_t m = hold_reference(7, version, q);
     lcm.publish(std::string(kPrefix) + "/ARM_REFERENCE", &m);
     drain();
   }

@@ -44,6 +44,15 @@ planner_request_t request(std::int64_t id, const std::string& method) {
   return m;
 }
 
+// An RRTConnect request for a joint goal.
+planner_request_t joint_goal_request(std::int64_t id, double q1, double q2) {
+  planner_request_t m = request(id, "RRTConnect");
+  m.goal_kind = planner_request_t::GOAL_JOINT;
+  m.num_joints = 2;
+  m.q_goal = {q1, q2};
+  return m;
+}
+
 void set_goal(planner_request_t& m, const Eigen::Vector3d& y) {
   for (int i = 0; i < 3; ++i) m.goal_position[i] = y[i];
 }
@@ -128,10 +137,7 @@ TEST(PlannerNodeMemq, AnOmplRequestPublishesATrajectoryTheTrackingLawFollows) {
   const Eigen::Vector2d q_goal(1.2, -0.8);
   obs.script = [&](const arm_state_t& s) {
     if (s.seq != 100) return;
-    planner_request_t m = request(2, "RRTConnect");
-    m.goal_kind = planner_request_t::GOAL_JOINT;
-    m.num_joints = 2;
-    m.q_goal = {q_goal[0], q_goal[1]};
+    const planner_request_t m = joint_goal_request(2, q_goal[0], q_goal[1]);
     lcm.publish(std::string(kPrefix) + "/PLANNER_REQUEST", &m);
   };
   ASSERT_EQ(plant.run(), 0);
@@ -194,10 +200,7 @@ TEST(PlannerNodeMemq, ANewPlanWhileATrajectoryRunsIsSplicedInWithoutAJump) {
   lcm.subscribe(std::string(kPrefix) + "/ARM_REFERENCE", &Trajectories::on, &trajectories);
   const Eigen::Vector2d first(1.2, -0.8), second(-0.6, 0.9);
   auto joint_request = [&](std::int64_t id, const Eigen::Vector2d& q) {
-    planner_request_t m = request(id, "RRTConnect");
-    m.goal_kind = planner_request_t::GOAL_JOINT;
-    m.num_joints = 2;
-    m.q_goal = {q[0], q[1]};
+    const planner_request_t m = joint_goal_request(id, q[0], q[1]);
     lcm.publish(std::string(kPrefix) + "/PLANNER_REQUEST", &m);
   };
   obs.script = [&](const arm_state_t& s) {
@@ -273,10 +276,7 @@ TEST(PlannerNodeMemq, TheAnswerGoesOutBeforeTheTrajectoryItAnnounces) {
   lcm.subscribe(std::string(kPrefix) + "/ARM_REFERENCE", &Order::reference, &order);
   obs.script = [&](const arm_state_t& s) {
     if (s.seq != 100) return;
-    planner_request_t m = request(1, "RRTConnect");
-    m.goal_kind = planner_request_t::GOAL_JOINT;
-    m.num_joints = 2;
-    m.q_goal = {1.2, -0.8};
+    const planner_request_t m = joint_goal_request(1, 1.2, -0.8);
     lcm.publish(std::string(kPrefix) + "/PLANNER_REQUEST", &m);
   };
   ASSERT_EQ(plant.run(), 0);
