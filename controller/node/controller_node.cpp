@@ -456,7 +456,10 @@ void ControllerNode::on_reference(const lcm::ReceiveBuffer* rbuf, const std::str
       return;
     }
   }
-  if (decoder_ && rbuf->data_size > options_.async_reference_bytes) {
+  // Large ones go to the decoding thread; so does any reference while one is there, so that
+  // references take effect in the order they arrived.
+  if (decoder_ &&
+      (rbuf->data_size > options_.async_reference_bytes || decoder_->outstanding() > 0)) {
     const auto* bytes = static_cast<const std::uint8_t*>(rbuf->data);
     ReferenceDecoder::Job job{channel, {bytes, bytes + size}, reference_generation_};
     if (!decoder_->submit(std::move(job))) {

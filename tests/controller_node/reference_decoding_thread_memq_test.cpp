@@ -50,9 +50,9 @@ struct Rig {
   std::unique_ptr<Observer> obs;
   std::int64_t seq = 0;
 
-  explicit Rig(ControllerNodeOptions o) {
+  explicit Rig(ControllerNodeOptions o, std::size_t async_bytes = 1) {
     o.set_point = kStart;
-    o.async_reference_bytes = 1;
+    o.async_reference_bytes = async_bytes;
     o.status_period = 100.0;  // no periodic status from poll()
     o.reference_decode_hook = [this] { gate.pass(); };
     node = std::make_unique<ControllerNode>(lcm, robot, o);
@@ -75,8 +75,14 @@ struct Rig {
     drain();
   }
   // A one-knot hold trajectory at q (NaN in q for a refusal), id 7, the given version.
-  void send_reference(std::int32_t version, const std::vector<double>& q) {
-    const reference_trajectory_t m = hold_reference(7, version, q);
+  void send_reference(std::int32_t version, const std::vector<double>& q, int knots = 1,
+                      std::int64_t id = 7) {
+    reference_trajectory_t m = hold_reference(id, version, q);
+    for (int k = 1; k < knots; ++k) {  // more knots at rest at q, 1 s apart
+      m.knots.push_back(m.knots[0]);
+      m.knots.back().t = k;
+    }
+    m.num_knots = static_cast<std::int32_t>(m.knots.size());
     lcm.publish(std::string(kPrefix) + "/ARM_REFERENCE", &m);
     drain();
   }
@@ -176,6 +182,23 @@ TEST(ReferenceDecodingThread, AFullQueueRefusesTheNextOneWithTheReason) {
   rig.send_state();
   EXPECT_EQ(rig.last_q_desired(), (std::vector<double>{0.1 * 3, 0.0}))
       << "the newest reference that was taken is in force";
+}
+
+// A small reference (decoded in the handler on its own) that arrives while a large one is on
+// the thread waits behind it: references take effect in arrival order, the newest last.
+TEST(ReferenceDecodingThread, ASmallOneWaitsBehindALargeOneAndTheNewestWins) {
+  const std::size_t one_knot = hold_reference(8, 0, {0.0, 0.0}).getEncodedSize();
+  Rig rig(realtime(), one_knot);  // one knot: in the handler; 50: on the thread
+  rig.send_state();
+  rig.send_reference(0, {0.3, 0.1}, 50, 7);
+  rig.send_reference(0, {-0.4, 0.6}, 1, 8);
+  rig.send_state();
+  EXPECT_EQ(rig.last_q_desired(), kStart) << "the small one overtook the large one";
+  ASSERT_TRUE(rig.open_and_collect(2));
+  rig.send_state();
+  EXPECT_EQ(rig.last_q_desired(), (std::vector<double>{-0.4, 0.6}))
+      << "the older, larger reference took effect after the newer one";
+  EXPECT_EQ(rig.gate.passed, 2);
 }
 
 TEST(ReferenceDecodingThread, LockstepDecodesInTheHandler) {
