@@ -5,12 +5,13 @@
 # runs it after the normal suite. Any sanitizer report fails the test it happens in: ASan and
 # UBSan stop at their first report (halt_on_error), LeakSanitizer reports leaks at exit. The
 # canary tests (sanitizer_canary_reports_*) fail if the sanitizers were silently off.
-# Why clang: with UBSan leaving Eigen's headers alone (tools/ubsan_ignore.txt), its build takes
-# about 21 core-minutes and the tests 2.3 minutes; GCC 12 took 38 and 7.7, and GCC has no
-# ignore list. Why a unity build (CMAKE_UNITY_BUILD, up to 8 files of a target per unit): the
-# headers and Eigen's instantiations are compiled once per unit instead of once per file, which
-# halves the build (10 core-minutes); the normal build is not one, so it still checks that every
-# file includes what it uses, and a name two files of a target both define fails this build.
+# Why clang: with UBSan leaving Eigen's headers alone (tools/ubsan_ignore.txt), its build took
+# about 21 core-minutes file by file and the tests 2.3 minutes; GCC 12 took 38 and 7.7, and GCC
+# has no ignore list. Why a unity build (CMAKE_UNITY_BUILD, up to 8 files of a target per unit):
+# the headers and Eigen's instantiations are compiled once per unit instead of once per file,
+# which halves the build (10 core-minutes, tests 69 s); the normal build is not one, so it still
+# checks that every file includes what it uses, and a name two files of a target both define
+# fails this build.
 # Left out, and run by the normal build only: the tests in network namespaces and the safety
 # tests (realtime 1 kHz loops with wall-clock deadlines, which the sanitizers' slowdown would turn
 # into missed deadlines rather than findings), the lint tests (no compiled code) and the libFuzzer

@@ -56,6 +56,12 @@ using Knot = TrajectoryKnot;
 // multi-megabyte versions faster than they decode gets refusals, not an unbounded queue.
 constexpr std::size_t kReferencesWaiting = 4;
 
+// `k` is `held` again, or older: same sender and trajectory, version not higher (a re-send).
+bool not_newer(const wire::ReferenceKey& k, const wire::ReferenceKey& held) {
+  return k.sender_id == held.sender_id && k.trajectory_id == held.trajectory_id &&
+         k.version <= held.version;
+}
+
 }  // namespace
 
 struct ControllerNode::Wire {
@@ -447,14 +453,8 @@ void ControllerNode::on_reference(const lcm::ReceiveBuffer* rbuf, const std::str
   const auto key = wire::reference_key(rbuf->data, size);
   if (key && key->sender_id > 0 && key->trajectory_id > 0) {
     const Wire& w = *wire_;
-    if (key->sender_id == w.traj_sender && key->trajectory_id == w.traj_id &&
-        key->version <= w.traj_version) {
-      return;
-    }
-    if (decoder_ && key->sender_id == pending_sender_ && key->trajectory_id == pending_id_ &&
-        key->version <= pending_version_) {
-      return;
-    }
+    if (not_newer(*key, {w.traj_sender, w.traj_id, w.traj_version})) return;
+    if (pending_key_ && not_newer(*key, *pending_key_)) return;
   }
   // Large ones go to the decoding thread; so does any reference while one is there, so that
   // references take effect in the order they arrived.
@@ -470,11 +470,7 @@ void ControllerNode::on_reference(const lcm::ReceiveBuffer* rbuf, const std::str
                          decoder_->capacity()));
       return;
     }
-    if (key) {
-      pending_sender_ = key->sender_id;
-      pending_id_ = key->trajectory_id;
-      pending_version_ = key->version;
-    }
+    if (key) pending_key_ = key;
     return;
   }
   apply_reference(channel, prepare_reference(rbuf->data, size, robot_.model.name, joint_names_),
@@ -491,8 +487,10 @@ void ControllerNode::apply_reference(const std::string& channel, ReferenceResult
   if (superseded) return;
   auto& p = std::get<PreparedReference>(result);
   Wire& w = *wire_;
-  const bool same_key = p.sender_id == w.traj_sender && p.trajectory_id == w.traj_id;
-  if (same_key && p.version <= w.traj_version) return;  // a re-send
+  if (not_newer({p.sender_id, p.trajectory_id, p.version},
+                {w.traj_sender, w.traj_id, w.traj_version})) {
+    return;  // a re-send
+  }
   w.traj_sender = p.sender_id;
   w.traj_id = p.trajectory_id;
   w.traj_version = p.version;
@@ -510,10 +508,7 @@ void ControllerNode::collect_references() {
     apply_reference(done->channel, std::move(done->result),
                     done->generation != reference_generation_);
   }
-  if (decoder_->outstanding() == 0) {
-    pending_sender_ = pending_id_ = 0;
-    pending_version_ = -1;
-  }
+  if (decoder_->outstanding() == 0) pending_key_.reset();
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -25,6 +25,7 @@
 #include "arm/messages/sender_seq_memory.hpp"
 #include "arm/model/loaders.hpp"
 #include "arm/planner/objective.hpp"
+#include "controller_wire.hpp"
 #include "parameter_estimate_wire.hpp"
 #include "reference_input.hpp"
 
@@ -185,9 +186,8 @@ class ControllerNode {
   std::vector<std::string> joint_names_;       // the robot's, in order (a reference must name them)
   std::unique_ptr<ReferenceDecoder> decoder_;  // realtime with async_reference_bytes > 0
   std::uint64_t reference_generation_ = 0;     // +1 when a set point drops the reference
-  // the newest (sender, id, version) on the decoding thread: its re-sends are skipped
-  std::int64_t pending_sender_ = 0, pending_id_ = 0;
-  std::int32_t pending_version_ = -1;
+  // the newest reference on the decoding thread: its re-sends are skipped
+  std::optional<wire::ReferenceKey> pending_key_;
   std::vector<lcm::Subscription*> subscriptions_;
   std::string ch_state_, ch_command_, ch_select_, ch_reference_, ch_status_, ch_lyapunov_,
       ch_refusal_, ch_objective_, ch_stall_, ch_payload_, ch_estimate_;

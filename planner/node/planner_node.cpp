@@ -335,7 +335,10 @@ void PlannerNode::on_request(const lcm::ReceiveBuffer* rbuf, const std::string& 
     explicit PublishStagedAtEnd(PlannerNode& n) : node(n) {}
     PublishStagedAtEnd(const PublishStagedAtEnd&) = delete;
     PublishStagedAtEnd& operator=(const PublishStagedAtEnd&) = delete;
-    ~PublishStagedAtEnd() { node.publish_staged_trajectory(); }
+    ~PublishStagedAtEnd() {
+      node.stage_trajectory_ = false;
+      node.publish_staged_trajectory();
+    }
   } publish_staged_at_end(*this);
   plan_status_t& st = wire_->status;
   st.request_id = m->request_id;
@@ -551,7 +554,6 @@ void PlannerNode::plan_motion(const planner_request_t& m, const Eigen::VectorXd&
 }
 
 void PlannerNode::publish_staged_trajectory() {
-  stage_trajectory_ = false;
   if (!trajectory_staged_) return;
   trajectory_staged_ = false;
   lcm_.publish(ch_reference_, &wire_->trajectory);
@@ -559,10 +561,7 @@ void PlannerNode::publish_staged_trajectory() {
 
 int PlannerNode::publish_trajectory(std::vector<TrajectoryKnot> knots, std::int64_t plan_request_id,
                                     std::int64_t start_utime) {
-  if (trajectory_staged_) {  // a second one in the same handler: the first goes out, in order
-    trajectory_staged_ = false;
-    lcm_.publish(ch_reference_, &wire_->trajectory);
-  }
+  publish_staged_trajectory();  // a second one in the same handler: the first goes out, in order
   const int n = robot_.model.dof();
   if (start_utime == 0) {
     trajectory_start_utime_ = state_utime_;  // until a status says
