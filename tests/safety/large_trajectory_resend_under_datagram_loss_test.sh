@@ -21,8 +21,8 @@
 #     through: a lost version is superseded) and version 2 with copy 185, ~10.5 s after it was
 #     published. Version 2 asks for version 1's goal again: the arm is still at the + pose, so it
 #     is the same 2.1 s move. The wait allows 25 s (250 copies). Without the re-send (arm-planner
-#     --resend-period 0) the run fails: copies 0, 40 and 80 are all lost, and the controller ends
-#     on an old version.
+#     --resend-period 0) the run fails: the three versions are then the channel's copies 0, 1
+#     and 2, all lost, and the controller ends on none of them.
 #     Why 4 s and not 2.5 as before: the controller starts a trajectory at the first state after
 #     it receives it, and the planner splices a new plan into one still in force (planner_node.cpp,
 #     plan_motion). At 2.5 s apart, version 1 went out at about copy 25, arrived with copy 31 and
