@@ -8,7 +8,8 @@
 # multi-host / many-arm ones (bench/hosts_bench.sh: one arm across three host namespaces on a
 # bridge against one namespace, and aggregate lockstep cycles/s of 1, 4, 16, 64 arms on one bus,
 # as root), then the in-process fleet (bench/fleet_bench.sh: 1, 4, 16, 64 arms on one memq://
-# bus in one thread). Each prints its side-by-side table last.
+# bus in one thread). Each prints its side-by-side table last; all output also goes to
+# bench/RESULTS.md (ARM_BENCH_RESULTS names another file), headed by the date and the machine.
 #   bench/run.sh                                   everything
 #   bench/run.sh --benchmark_filter=panda          model_bench and plant_bench only, filtered
 #                                                  (a filter matches each program's own names,
@@ -81,6 +82,38 @@ targets=()
 [ $want_fleet -eq 0 ] || targets+=(arm-sim)
 cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release >/dev/null
 cmake --build "$build" --target "${targets[@]}" -j2
+# Everything the benchmarks print from here on also goes to bench/RESULTS.md (or the file named by
+# ARM_BENCH_RESULTS), headed by the date, the machine and what was selected: the one place the
+# latest figures are kept. A run that selected only some groups replaces the file all the same,
+# and its header says which groups it holds.
+results="${ARM_BENCH_RESULTS:-bench/RESULTS.md}"
+results_tmp=$(mktemp)
+finish_results() {
+  local rc=$?
+  exec 1>&3 2>&4   # close the pipe to tee and wait for it, so the file has every line
+  wait "$tee_pid" 2>/dev/null || true
+  {
+    echo "# Benchmark results"
+    echo
+    echo "Written by \`bench/run.sh\` on $(date -u '+%Y-%m-%d %H:%M UTC'); exit status $rc."
+    echo
+    echo "- machine: $(nproc) cores, $(sed -n 's/^model name[[:space:]]*: //p' /proc/cpuinfo | head -n 1),"
+    echo "  $(free -g | awk '/^Mem:/ {print $2}') GiB, $(. /etc/os-release && echo "$PRETTY_NAME"), $(uname -r)"
+    echo "- compiler: $(c++ --version | head -n 1); build: Release in \`$build\`"
+    echo "- selected: ${only:-all groups}${gbench:+ (${gbench[*]})}"
+    echo "- load average at the end: $(cut -d' ' -f1-3 /proc/loadavg)"
+    echo
+    echo '```'
+    cat "$results_tmp"
+    echo '```'
+  } >"$results"
+  rm -f "$results_tmp"
+  echo "run.sh: figures written to $results"
+}
+trap finish_results EXIT
+exec 3>&1 4>&2
+exec > >(tee "$results_tmp") 2>&1
+tee_pid=$!
 [ $want_model -eq 0 ] || "$build"/bench/model_bench "${gbench[@]}"
 [ $want_plant -eq 0 ] || "$build"/bench/plant_bench "${gbench[@]}"
 [ $want_planner -eq 0 ] || "$build"/bench/planner_bench
