@@ -2,8 +2,8 @@
 arm_add_test(controller_conformance_test
              SOURCES ${CMAKE_CURRENT_LIST_DIR}/conformance_test.cpp
              LIBS arm_test_closed_loop arm_controller arm_plant)
-arm_add_test(controller_seed_claims_test
-             SOURCES ${CMAKE_CURRENT_LIST_DIR}/seed_claims_test.cpp
+arm_add_test(controller_paper_claims_test
+             SOURCES ${CMAKE_CURRENT_LIST_DIR}/paper_claims_test.cpp
              LIBS arm_test_closed_loop arm_controller arm_plant)
 arm_add_test(controller_tracking_envelope_test
              SOURCES ${CMAKE_CURRENT_LIST_DIR}/tracking_envelope_test.cpp
@@ -34,3 +34,6 @@ arm_add_test(controller_adaptive_laws_test
 arm_add_test(controller_adaptive_gravity_manifold_test
              SOURCES ${CMAKE_CURRENT_LIST_DIR}/adaptive_gravity_manifold_test.cpp
              LIBS arm_test_closed_loop arm_controller arm_plant)
+arm_add_test(controller_proposition5_test
+             SOURCES ${CMAKE_CURRENT_LIST_DIR}/proposition5_test.cpp
+             LIBS arm_test_support arm_controller)

@@ -160,7 +160,7 @@ TEST_P(EveryLaw, RefusesBadParametersNamingThem) {
 // 1e-12 relative), i.e. the jump from the previous law is only what the new law's gains and
 // model imply at that state. A law with memory (the open-loop impulse) restarts its plan from
 // the state: its first command is the start impulse M-hat (v - q0') / dt, checked in
-// seed_claims_test (OpenLoop...); here it must be finite and the same on re-activation.
+// paper_claims_test (OpenLoop...); here it must be finite and the same on re-activation.
 TEST_P(EveryLaw, ActivatesWithoutAJumpOfItsOwn) {
   const auto running = make();
   const Accepted a = accepting_robot(*running);

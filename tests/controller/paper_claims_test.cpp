@@ -1,4 +1,4 @@
-// The seed's claims about its classical laws, each on the arm the seed (or issue 4) names, on
+// Koditschek (1987)'s claims about its classical laws, each on the arm the text names, on
 // the rigid-body plant (rigid_plant_options: motors, friction, saturation and hard stops off,
 // because the claims are about eq. 15; the actuator layer's reflected rotor inertia and
 // friction are not in the model's M and k).
@@ -53,7 +53,7 @@ model::RobotDescription scaled(model::RobotDescription robot, double factor) {
 // at most 1e-6 V(0): the plant integrates M th'' = tau semi-implicitly, whose energy error on
 // an oscillator is bounded by ~ (w dt)/2 of the oscillating energy and does not accumulate; at
 // the turning points, where only a rise could show, the measured rise is below 1e-9 V(0).
-TEST(SeedClaims, PdOnThePendulumConvergesFromPlusMinus3RadAndVNeverIncreases) {
+TEST(PaperClaims, PdOnThePendulumConvergesFromPlusMinus3RadAndVNeverIncreases) {
   const model::RobotDescription shipped = load_shipped("pendulum_1dof");
   model::Data d(shipped.model);
   const double m = model::mass_matrix(shipped.model, d, Eigen::VectorXd::Zero(1))(0, 0);
@@ -77,10 +77,10 @@ TEST(SeedClaims, PdOnThePendulumConvergesFromPlusMinus3RadAndVNeverIncreases) {
   }
 }
 
-// The impulses of sec. 2.1.2 need the seed's ideal actuator: with the robot file's torque limit
+// The impulses of sec. 2.1.2 need the paper's ideal actuator: with the robot file's torque limit
 // (0.076 N m on the Qube-Servo's amplifier) the default cruise speed's stop impulse (M v / dt =
 // 0.23 N m) is refused, naming the parameter; a slow enough cruise is accepted.
-TEST(SeedClaims, OpenLoopImpulsesMustFitTheTorqueLimit) {
+TEST(PaperClaims, OpenLoopImpulsesMustFitTheTorqueLimit) {
   const model::RobotDescription robot = load_shipped("pendulum_1dof");
   ControlContext c{robot.model, robot.model, rigid_plant_options().dt, Eigen::VectorXd(1)};
   c.torque_limit[0] = *robot.actuators[0].limits.torque;
@@ -100,7 +100,7 @@ TEST(SeedClaims, OpenLoopImpulsesMustFitTheTorqueLimit) {
 // slope between 1 s and 3 s after the stop equals that velocity to 1e-9 rad/s (free motion);
 // with the exact M-hat the error after the stop is below (v + |x20|) dt = 1.5e-3 rad (each of
 // the two finite pulses moves the arm differently from the ideal impulse by < (v+|x20|) dt / 2).
-TEST(SeedClaims, OpenLoopWithTenPercentInertiaErrorDriftsLinearly) {
+TEST(PaperClaims, OpenLoopWithTenPercentInertiaErrorDriftsLinearly) {
   const model::RobotDescription robot = load_shipped("pendulum_1dof");
   const double x20 = 0.5;
   const double target = 1.0;
@@ -133,7 +133,7 @@ TEST(SeedClaims, OpenLoopWithTenPercentInertiaErrorDriftsLinearly) {
     EXPECT_FALSE(trace.lyapunov.back().certified);
     std::cout << "open loop, M-hat/M = " << ratio << ": error at 2.5 s " << trace.error[at(2.5)][0]
               << " rad, at 4.5 s " << trace.error[at(4.5)][0] << " rad, drift "
-              << trace.qd[at(4.5)][0] << " rad/s (seed: " << drift << ")\n";
+              << trace.qd[at(4.5)][0] << " rad/s (sec. 2.1.2: " << drift << ")\n";
   }
 }
 
@@ -161,7 +161,7 @@ ParameterValues puma_gains(const model::Model& m, double w, double scale) {
 // Tolerances: |e| < 1e-4 rad after 5 s (slowest mode ~ kp/kd on the largest inertia, about
 // w/2 = 5 /s: the initial error of <= 2 pi decays to ~1e-10; 1e-4 leaves room for the coupled
 // modes); V may rise by at most 1e-6 V(0) (semi-implicit integration, as above).
-TEST(SeedClaims, PdWithGravityCancellationOnThePumaConvergesFrom20RandomStarts) {
+TEST(PaperClaims, PdWithGravityCancellationOnThePumaConvergesFrom20RandomStarts) {
   const model::RobotDescription robot = load_shipped("puma560");
   const ParameterValues gains = puma_gains(robot.model, 10.0, 1.0);
   std::mt19937 rng(1987);
@@ -190,7 +190,7 @@ TEST(SeedClaims, PdWithGravityCancellationOnThePumaConvergesFrom20RandomStarts) 
 // x16). Tolerances: settled means |q'| < 1e-3 rad/s over the last second; each x4 of the gains
 // must at least halve the steady error (the linear estimate |e| ~ |Kp^-1 k| predicts a
 // quarter; half leaves room for k(q) changing with the settled q).
-TEST(SeedClaims, PdWithoutGravityCancellationOnThePumaHasASteadyErrorThatFallsWithGain) {
+TEST(PaperClaims, PdWithoutGravityCancellationOnThePumaHasASteadyErrorThatFallsWithGain) {
   const model::RobotDescription robot = load_shipped("puma560");
   const Eigen::VectorXd target = Eigen::VectorXd::LinSpaced(robot.model.dof(), 0.4, -0.3);
   double previous = 0.0;
@@ -258,14 +258,14 @@ Eigen::VectorXd ct_acceleration(const Reference& r, const Eigen::VectorXd& q,
 constexpr double kCtKp = 100.0, kCtKd = 20.0;  // [1/s^2], [1/s]: w_n = 10 rad/s, zeta = 1
 constexpr double kRefA = 0.3, kRefW = 1.5;     // [rad], [rad/s], as in smooth_reference
 
-// (1) The seed's claim is about the continuous-time loop: eq. 32 applied at every instant. So
+// (1) The claim of sec. 5.2.1 is about the continuous-time loop: eq. 32 applied at every instant. So
 // here the law is evaluated at every stage of an RK4 integration of eq. 15 (the model library's
-// forward dynamics, h = 1 ms): no hold. Tolerance: |e| < 1e-6 rad after 2 s (the issue's
-// number; the initial 0.05 rad decays as (1 + 10 t) exp(-10 t): 2e-9 at 2 s; RK4's error at
+// forward dynamics, h = 1 ms): no hold. Tolerance: |e| < 1e-6 rad after 2 s (the claimed
+// figure; the initial 0.05 rad decays as (1 + 10 t) exp(-10 t): 2e-9 at 2 s; RK4's error at
 // h = 1 ms on motions of a few rad/s is far below). A zero-order hold of the same command over
 // 1 ms instead leaves a first-order error (held torque while M(q) and B q' + k drift within the
 // period): 1.9e-4 rad on the PUMA's wrist, halving with the period; the plant test (2) below.
-TEST(SeedClaims, ComputedTorqueWithTheExactModelTracksToOneMicroradian) {
+TEST(PaperClaims, ComputedTorqueWithTheExactModelTracksToOneMicroradian) {
   const model::RobotDescription robot = load_shipped("puma560");
   const model::Model& m = robot.model;
   const auto reference = smooth_reference(Eigen::VectorXd::LinSpaced(m.dof(), 0.2, -0.4));
@@ -307,7 +307,7 @@ TEST(SeedClaims, ComputedTorqueWithTheExactModelTracksToOneMicroradian) {
 // reference frequency the error is |G(j w)| (dt/2) A w^2 = 6.6e-5 rad, first order in dt. The
 // test asserts that prediction with 20 % margin and that halving dt halves the error (ratio in
 // [0.4, 0.6]): the residual is the plant's integration error, not the law's.
-TEST(SeedClaims, ComputedTorqueWithTheExactModelOnTheBulletPlantIsLimitedByItsIntegrator) {
+TEST(PaperClaims, ComputedTorqueWithTheExactModelOnTheBulletPlantIsLimitedByItsIntegrator) {
   const model::RobotDescription robot = load_shipped("puma560");
   const auto reference = smooth_reference(Eigen::VectorXd::LinSpaced(6, 0.2, -0.4));
   double previous = 0.0;
@@ -338,20 +338,27 @@ TEST(SeedClaims, ComputedTorqueWithTheExactModelOnTheBulletPlantIsLimitedByItsIn
 }
 
 // (3) A 20 % payload error: the plant carries 2 kg at the flange, the controller's model 1.6 kg.
-// The law must say it has no certificate, and the error must stay bounded. The bound: with any
-// model error the loop is e'' + kd e' + kp e = d(t), d = q'' - v the acceleration the model
-// failed to produce (measured from the trace: the plant changes q' by exactly q'' dt per step);
-// with kp = 100, kd = 20 (critically damped) the impulse response t exp(-10 t) is positive with
-// integral 1/kp, so after the transient |e_i| <= max |d_i| / kp. Asserted with a slack of 1e-4
-// rad for the plant's integration error (6.6e-5 rad, test (2)). Reported: the bound and the
-// error reached.
-TEST(SeedClaims, ComputedTorqueWithATwentyPercentPayloadErrorIsBoundedAndUncertified) {
+// The law must say it has no certificate, and the error must be what the model error makes it.
+// With tau = M-hat(q) v + h-hat(q, q') (eq. 32, v = q_r'' + kd (q_r' - q') + kp (q_r - q)) and the
+// robot's M q'' + h = tau, the loop is e'' + kd e' + kp e = d with
+//   d = M^-1 [(M-hat - M) v + h-hat - h]                 (e = q - q_r)
+// the acceleration the model error leaves, computed here from the two models at the recorded
+// (q, q') and the v of eq. 31, not from the measured q'' (which would make any law pass). The
+// test integrates that linear error system (RK4, 10 substeps per 1 ms, d held over each step as
+// the plant holds tau) from e(0) = 0 and compares with the measured error: they agree to 1e-4
+// rad after 0.5 s (the plant's semi-implicit integration bias is 6.6e-5 rad, test (2); measured
+// agreement below). From it the bound of the critically damped loop (impulse response t exp(-10
+// t) > 0 with integral 1/kp): |e_i| <= max |d_i| / kp, asserted with the same 1e-4 rad slack.
+// Negative control, checked by hand once: with computed_torque's feedback gains halved (a wrong
+// law) the prediction misses the measured error by 0.05 rad and the test fails; and a prediction
+// that assumes the exact model (d = 0) misses the measured error by its size (asserted > 1e-2).
+TEST(PaperClaims, ComputedTorqueWithATwentyPercentPayloadErrorHasThePredictedError) {
   const model::RobotDescription shipped = load_shipped("puma560");
   model::RobotDescription robot = shipped;
   robot.model = with_payload(shipped.model, 2.0);
+  const model::Model m_hat = with_payload(shipped.model, 1.6);
   const auto reference = smooth_reference(Eigen::VectorXd::LinSpaced(6, 0.2, -0.4));
-  auto law = configured("computed_torque", with_payload(shipped.model, 1.6), robot.model,
-                        {{"kp", {kCtKp}}, {"kd", {kCtKd}}});
+  auto law = configured("computed_torque", m_hat, robot.model, {{"kp", {kCtKp}}, {"kd", {kCtKd}}});
   plant::Plant plant(robot, rigid_plant_options());
   plant.set_state(reference(0.0).q, reference(0.0).qd);
   const auto trace = run_closed_loop(plant, *law, reference, 6.0);
@@ -359,22 +366,52 @@ TEST(SeedClaims, ComputedTorqueWithATwentyPercentPayloadErrorIsBoundedAndUncerti
   EXPECT_NE(trace.lyapunov.back().reason.find("differs"), std::string::npos)
       << trace.lyapunov.back().reason;
   const double dt = rigid_plant_options().dt;
-  Eigen::VectorXd d_max = Eigen::VectorXd::Zero(6);
+  model::Data data(robot.model), data_hat(m_hat);
+  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(6);
+  // The linear error system x = (e, e'), x' = (e', d - kd e' - kp e), d held over the step.
+  Eigen::VectorXd e = Eigen::VectorXd::Zero(6), ed = Eigen::VectorXd::Zero(6);
+  Eigen::VectorXd d_max = Eigen::VectorXd::Zero(6), e_max = Eigen::VectorXd::Zero(6);
+  double worst_miss = 0.0, miss_if_exact = 0.0;
   for (std::size_t k = 0; k + 1 < trace.t.size(); ++k) {
-    const Eigen::VectorXd a = (trace.qd[k + 1] - trace.qd[k]) / dt;
-    const Eigen::VectorXd v =
-        ct_acceleration(reference(trace.t[k]), trace.q[k], trace.qd[k], kCtKp, kCtKd);
-    d_max = d_max.cwiseMax((a - v).cwiseAbs());
-  }
-  Eigen::VectorXd e_max = Eigen::VectorXd::Zero(6);
-  for (std::size_t k = 0; k < trace.t.size(); ++k) {
+    const Eigen::VectorXd& q = trace.q[k];
+    const Eigen::VectorXd& qd = trace.qd[k];
+    const Eigen::VectorXd v = ct_acceleration(reference(trace.t[k]), q, qd, kCtKp, kCtKd);
+    const Eigen::MatrixXd m = model::mass_matrix(robot.model, data, q);
+    const Eigen::MatrixXd mh = model::mass_matrix(m_hat, data_hat, q);
+    const Eigen::VectorXd h = model::inverse_dynamics(robot.model, data, q, qd, zero);
+    const Eigen::VectorXd hh = model::inverse_dynamics(m_hat, data_hat, q, qd, zero);
+    const Eigen::VectorXd d = m.ldlt().solve((mh - m) * v + hh - h);
+    d_max = d_max.cwiseMax(d.cwiseAbs());
+    if (trace.t[k] >= 0.5) {
+      worst_miss = std::max(worst_miss, (trace.error[k] - e).cwiseAbs().maxCoeff());
+      miss_if_exact = std::max(miss_if_exact, trace.error[k].cwiseAbs().maxCoeff());
+    }
     if (trace.t[k] >= 2.0) e_max = e_max.cwiseMax(trace.error[k].cwiseAbs());
+    constexpr int kSub = 10;
+    const double hs = dt / kSub;
+    const auto acc = [&](const Eigen::VectorXd& x, const Eigen::VectorXd& xd) {
+      return Eigen::VectorXd(d - kCtKd * xd - kCtKp * x);
+    };
+    for (int i = 0; i < kSub; ++i) {
+      const Eigen::VectorXd a1 = acc(e, ed);
+      const Eigen::VectorXd v2 = ed + 0.5 * hs * a1;
+      const Eigen::VectorXd a2 = acc(e + 0.5 * hs * ed, v2);
+      const Eigen::VectorXd v3 = ed + 0.5 * hs * a2;
+      const Eigen::VectorXd a3 = acc(e + 0.5 * hs * v2, v3);
+      const Eigen::VectorXd v4 = ed + hs * a3;
+      const Eigen::VectorXd a4 = acc(e + hs * v3, v4);
+      e += hs / 6.0 * (ed + 2.0 * v2 + 2.0 * v3 + v4);
+      ed += hs / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4);
+    }
   }
   const Eigen::VectorXd bound = d_max / kCtKp;
   std::cout << "computed torque, 20 % payload error: max |e_i| after 2 s = " << e_max.transpose()
-            << " rad; bound max|d_i|/kp = " << bound.transpose() << " rad\n";
+            << " rad; bound max|d_i|/kp (d from the model difference) = " << bound.transpose()
+            << " rad; measured - predicted error after 0.5 s: " << worst_miss
+            << " rad (the measured error itself: " << miss_if_exact << " rad)\n";
+  EXPECT_LT(worst_miss, 1e-4) << "the error is not the one the model error predicts";
+  EXPECT_GT(miss_if_exact, 1e-2) << "a 20 % payload error should show";
   for (int i = 0; i < 6; ++i) EXPECT_LE(e_max[i], bound[i] + 1e-4) << "joint " << i;
-  EXPECT_GT(e_max.maxCoeff(), 1e-4) << "a 20 % payload error should show";
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -385,7 +422,7 @@ TEST(SeedClaims, ComputedTorqueWithATwentyPercentPayloadErrorIsBoundedAndUncerti
 // metric: accepted, and it tracks a smooth reference on the plant. Tolerance: |e| < 1e-4 rad
 // after 2 s (the same integrator bias as computed torque, 6.6e-5 rad at these gains and
 // reference, test (2) above).
-TEST(SeedClaims, InertiaSquareRootIsRefusedOnCurvedMetricsAndTracksOnAFlatOne) {
+TEST(PaperClaims, InertiaSquareRootIsRefusedOnCurvedMetricsAndTracksOnAFlatOne) {
   for (const char* name : {"planar_2link", "puma560", "panda"}) {
     const model::RobotDescription robot = load_shipped(name);
     auto law = default_registry().create("inertia_square_root");
@@ -421,7 +458,7 @@ TEST(SeedClaims, InertiaSquareRootIsRefusedOnCurvedMetricsAndTracksOnAFlatOne) {
 // kd/kp at the frequencies of this motion; 1.5 covers the stacked norm versus the per-joint
 // analysis). At the wrist singularity (q5 = 0: joints 4 and 6 aligned) the damped
 // least-squares inverse keeps the torque finite and the law says it has no certificate.
-TEST(SeedClaims, ResolvedAccelerationTracksInTaskSpaceAndIsDampedAtTheWristSingularity) {
+TEST(PaperClaims, ResolvedAccelerationTracksInTaskSpaceAndIsDampedAtTheWristSingularity) {
   const model::RobotDescription robot = load_shipped("puma560");
   const model::Model& m = robot.model;
   model::Data d(m);
