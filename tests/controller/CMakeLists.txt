@@ -37,3 +37,6 @@ arm_add_test(controller_adaptive_gravity_manifold_test
 arm_add_test(controller_proposition5_test
              SOURCES ${CMAKE_CURRENT_LIST_DIR}/proposition5_test.cpp
              LIBS arm_test_support arm_controller)
+arm_add_test(controller_adaptive_convergence_test
+             SOURCES ${CMAKE_CURRENT_LIST_DIR}/adaptive_convergence_test.cpp
+             LIBS arm_test_closed_loop arm_controller arm_plant)

@@ -258,8 +258,8 @@ Eigen::VectorXd ct_acceleration(const Reference& r, const Eigen::VectorXd& q,
 constexpr double kCtKp = 100.0, kCtKd = 20.0;  // [1/s^2], [1/s]: w_n = 10 rad/s, zeta = 1
 constexpr double kRefA = 0.3, kRefW = 1.5;     // [rad], [rad/s], as in smooth_reference
 
-// (1) The claim of sec. 5.2.1 is about the continuous-time loop: eq. 32 applied at every instant. So
-// here the law is evaluated at every stage of an RK4 integration of eq. 15 (the model library's
+// (1) The claim of sec. 5.2.1 is about the continuous-time loop: eq. 32 applied at every instant.
+// So here the law is evaluated at every stage of an RK4 integration of eq. 15 (the model library's
 // forward dynamics, h = 1 ms): no hold. Tolerance: |e| < 1e-6 rad after 2 s (the claimed
 // figure; the initial 0.05 rad decays as (1 + 10 t) exp(-10 t): 2e-9 at 2 s; RK4's error at
 // h = 1 ms on motions of a few rad/s is far below). A zero-order hold of the same command over

@@ -62,10 +62,10 @@ struct Gains {
 struct Measured {
   int states = 0;
   int v_lower_violations = 0, v_upper_violations = 0, vdot_violations = 0, dvd_violations = 0;
-  double tightest_vdot = std::numeric_limits<double>::infinity();  ///< min v' / (-alpha_3 |e|^2)
+  double tightest_vdot = std::numeric_limits<double>::infinity();   ///< min v' / (-alpha_3 |e|^2)
   double tightest_lower = std::numeric_limits<double>::infinity();  ///< min v / (alpha_1 |e|^2)
   double tightest_upper = std::numeric_limits<double>::infinity();  ///< min alpha_2 |e|^2 / v
-  double tightest_dvd = std::numeric_limits<double>::infinity();  ///< min alpha_4 |e| / |D v d|
+  double tightest_dvd = std::numeric_limits<double>::infinity();    ///< min alpha_4 |e| / |D v d|
   TrackingEnvelope theorem;
 };
 
@@ -77,11 +77,10 @@ std::unique_ptr<ControlLaw> law_for(const std::string& law_name, const model::Mo
   c.model = m;
   c.robot_model = m;
   const auto n = static_cast<std::size_t>(m.dof());
-  const ParameterValues values =
-      law_name == "pd_tracking"
-          ? ParameterValues{{"kp", {g.kp}}, {"kd", {g.kd}}}
-          : ParameterValues{{"kp", std::vector<double>(n, g.kp)},
-                            {"kd", std::vector<double>(n, g.kd)}};
+  const ParameterValues values = law_name == "pd_tracking"
+                                     ? ParameterValues{{"kp", {g.kp}}, {"kd", {g.kd}}}
+                                     : ParameterValues{{"kp", std::vector<double>(n, g.kp)},
+                                                       {"kd", std::vector<double>(n, g.kd)}};
   const ConfigureResult r = law->configure(c, values);
   EXPECT_TRUE(r.ok) << r.reason;
   return law;
