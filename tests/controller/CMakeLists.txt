@@ -40,3 +40,6 @@ arm_add_test(controller_proposition5_test
 arm_add_test(controller_adaptive_convergence_test
              SOURCES ${CMAKE_CURRENT_LIST_DIR}/adaptive_convergence_test.cpp
              LIBS arm_test_closed_loop arm_controller arm_plant)
+arm_add_test(controller_tracking_claims_test
+             SOURCES ${CMAKE_CURRENT_LIST_DIR}/tracking_claims_test.cpp
+             LIBS arm_test_closed_loop arm_controller arm_plant)
