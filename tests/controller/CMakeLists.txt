@@ -43,3 +43,6 @@ arm_add_test(controller_adaptive_convergence_test
 arm_add_test(controller_tracking_claims_test
              SOURCES ${CMAKE_CURRENT_LIST_DIR}/tracking_claims_test.cpp
              LIBS arm_test_closed_loop arm_controller arm_plant)
+arm_add_test(controller_task_encoding_test
+             SOURCES ${CMAKE_CURRENT_LIST_DIR}/task_encoding_test.cpp
+             LIBS arm_test_closed_loop arm_controller arm_plant)
