@@ -204,8 +204,11 @@ TEST(TomeiAdaptivePd, ReachesTheSetPointWithUnknownGravityParameters) {
 // as published tables have): M-hat(q) is singular from the first cycle (checked below), so
 // M-hat^-1 in the adaptive law would be infinite. The guard raises the eigenvalues of M-hat to
 // the floor; the test requires every command finite, the guard to have acted at the first
-// cycle, and the command bounded by 1e4 N m over 3 s of tracking (the arm's inertia times the
-// reference model's gains times the error stay far below that; an unguarded inverse gives Inf).
+// cycle, and the command over 3 s of tracking within 2x the largest torque the arm itself needs
+// on the reference (its inverse dynamics along q_r: 4.4 N m, mostly gravity; measured 4.0 and
+// 5.5 N m, 0.91x and 1.23x). An unguarded inverse gives Inf; the guard's floor 1e-4 kg m^2 only
+// keeps M_g^-1 <= 1e4, so a command near the arm's own needs is what the estimate and the
+// feedback achieve, not the floor.
 TEST(AdaptiveComputedTorque, GuardKeepsCommandsFiniteWithASingularInitialEstimate) {
   const model::RobotDescription robot = load_shipped("planar_2link");
   const model::Model guess = testing::with_body_scaled(robot.model, 1, 0.0);
@@ -216,21 +219,28 @@ TEST(AdaptiveComputedTorque, GuardKeepsCommandsFiniteWithASingularInitialEstimat
           .eigenvalues()
           .minCoeff();
   ASSERT_LT(smallest, 1e-12) << "the initial M-hat should be singular";
+  const auto ref = testing::sines(q0, {0.3}, {1.5});
+  double needed = 0.0;  // max |tau| of the robot's inverse dynamics along the reference [N m]
+  model::Data dr(robot.model);
+  for (double t = 0.0; t <= 3.0; t += 1e-3) {
+    const Reference r = ref(t);
+    needed = std::max(
+        needed, model::inverse_dynamics(robot.model, dr, r.q, r.qd, r.qdd).cwiseAbs().maxCoeff());
+  }
   for (const char* name : {"adaptive_computed_torque", "craig_hsu_sastry"}) {
     const auto law = default_registry().create(name);
     ASSERT_TRUE(law->configure(context_with(guess, robot.model), {{"gamma", {0.05}}}).ok);
     plant::Plant plant(robot, rigid_plant_options());
     plant.set_state(q0, Eigen::Vector2d::Zero());
-    const auto ref = testing::sines(q0, {0.3}, {1.5});
     const testing::AdaptiveTrace tr = run_adaptive(plant, *law, ref, 3.0);
     bool finite = true;
     for (const auto& tau : tr.loop.tau) finite = finite && tau.allFinite();
     std::cout << name << ": max |tau| " << max_abs_torque(tr.loop) << " N m, interventions "
               << tr.estimate.back().interventions << ", final error "
-              << max_abs_error(tr.loop, 2.0, 3.0) << " rad\n";
+              << max_abs_error(tr.loop, 2.0, 3.0) << " rad; the arm needs " << needed << " N m\n";
     EXPECT_TRUE(finite) << name;
     EXPECT_GE(tr.estimate.front().interventions, 1) << name << ": the guard did not act";
-    EXPECT_LT(max_abs_torque(tr.loop), 1e4) << name;
+    EXPECT_LT(max_abs_torque(tr.loop), 2.0 * needed) << name;
   }
 }
 
