@@ -55,15 +55,16 @@ testing::ReferenceAt ramp(double rate) {
 // Sec. 2.3.2: the PD of eq. 3 with the pre-compensation w^2 th_d only (pd_tracking, eq. 27 on
 // one joint: kp = M w^2, kd = 2 zeta w M) follows a ramp th_d = th_d' t with the steady error
 // th - th_d = -2 zeta th_d' / w (the first term of the text's e(t)), which falls as 1/w: high
-// gain. Measured for w = 5, 10, 20 rad/s, zeta = 0.7, th_d' = 0.5 rad/s: the error over the
-// last second of 10 s is -0.14, -0.07, -0.035 rad. Tolerance 1e-9 rad: at the steady state q' =
-// th_d' and q'' = 0, the held torque is 0 and the plant's step is exact, so the discrete loop has
-// the continuous steady error; the transient exp(-zeta w t) is below 1e-15 after 9 s for w >= 5.
-// The same ramp under inverse_dynamics_pd (sec. 2.3.3, feedback on q_r' - q' and the feed-forward)
-// is followed with no steady error (|e| < 1e-9 rad): the contrast shows the 2 zeta th_d' / w is the
-// missing velocity reference, not the plant. Negative control, checked by hand once: with
-// pd_tracking's damping acting on q_r' - q' (reading the reference velocity) the steady error
-// is 0 and the test fails.
+// gain. The text prints +2 th_d' zeta / w for e = x - x_d; the arm lags a rising ramp, so the
+// sign is minus (a sign lost in the scan). Measured for w = 5, 10, 20 rad/s, zeta = 0.7, th_d' =
+// 0.5 rad/s: the error over the last second of 10 s is -0.14, -0.07, -0.035 rad. Tolerance 1e-9
+// rad: at the steady state q' = th_d' and q'' = 0, the held torque is 0 and the plant's step is
+// exact, so the discrete loop has the continuous steady error; the transient exp(-zeta w t) is
+// below 1e-15 after 9 s for w >= 5. The same ramp under inverse_dynamics_pd (sec. 2.3.3, feedback
+// on q_r' - q' and the feed-forward) is followed with no steady error (|e| < 1e-9 rad): the
+// contrast shows the 2 zeta th_d' / w is the missing velocity reference, not the plant. Negative
+// control, checked by hand once: with pd_tracking's damping acting on q_r' - q' (reading the
+// reference velocity) the steady error is 0 and the test fails.
 TEST(HighGainTracking, SteadyErrorOnARampIsTwoZetaRateOverOmega) {
   const model::RobotDescription robot = load_shipped("pendulum_1dof");
   const double m = pendulum_inertia(robot);
