@@ -183,6 +183,7 @@ ControllerNode::ControllerNode(lcm::LCM& lcm, const model::RobotDescription& rob
     }
     Timed t;
     t.apply_utime = std::llround(e.at * 1e6);
+    t.sim_clock = true;
     t.sender = session_;
     t.request_id = static_cast<std::int64_t>(i) + 1;
     t.origin = where;
@@ -618,10 +619,18 @@ int ControllerNode::bus_scheduled() const {
       std::count_if(timed_.begin(), timed_.end(), [](const Timed& t) { return t.from_bus; }));
 }
 
-void ControllerNode::apply_due(std::int64_t utime) {
-  while (!timed_.empty() && timed_.front().apply_utime <= utime) {
-    Timed t = std::move(timed_.front());
-    timed_.erase(timed_.begin());
+void ControllerNode::apply_due(std::int64_t utime, std::int64_t sim_utime) {
+  // Scenario events are due by sim time, requests by state time: the same clock in lockstep
+  // (sim_utime == utime, so the due ones are a prefix of timed_), different ones in realtime
+  // (wall time there), so the earliest due entry in (apply_utime, arrival) order goes first.
+  const auto due = [&](const Timed& t) {
+    return t.apply_utime <= (t.sim_clock ? sim_utime : utime);
+  };
+  for (auto it = std::find_if(timed_.begin(), timed_.end(), due); it != timed_.end();
+       it = std::find_if(timed_.begin(), timed_.end(), due)) {
+    Timed t = std::move(*it);
+    timed_.erase(it);
+    const double at = static_cast<double>(t.sim_clock ? sim_utime : utime) * 1e-6;
     if (t.set_point) {
       set_point_ = t.q;
       ++reference_generation_;  // a reference still on the decoding thread arrived before this
@@ -632,8 +641,7 @@ void ControllerNode::apply_due(std::int64_t utime) {
       w.traj_version = -1;
       w.traj_changed = true;
       if (options_.log)
-        fmt::print(stderr, "{}: {}: new set point at t = {} s\n", options_.node_name, t.origin,
-                   static_cast<double>(utime) * 1e-6);
+        fmt::print(stderr, "{}: {}: new set point at t = {} s\n", options_.node_name, t.origin, at);
       continue;
     }
     if (t.objective) {
@@ -643,7 +651,7 @@ void ControllerNode::apply_due(std::int64_t utime) {
       stall_.reset();
       if (options_.log)
         fmt::print(stderr, "{}: {}: objective {} at t = {} s\n", options_.node_name, t.origin,
-                   t.objective->id, static_cast<double>(utime) * 1e-6);
+                   t.objective->id, at);
       publish_status();
       continue;
     }
@@ -772,8 +780,8 @@ void ControllerNode::on_state(const lcm::ReceiveBuffer* rbuf, const std::string&
     if (set_point_.size() == 0) set_point_ = state_.q;  // hold where the arm is
     last_status_utime_ = s->utime;
   }
-  collect_references();     // the references decoded aside since the last state, in order
-  apply_due(state_utime_);  // set points first change the reference this cycle uses
+  collect_references();  // the references decoded aside since the last state, in order
+  apply_due(state_utime_, s->sim_utime);  // set points first change this cycle's reference
   const Reference ref = reference_at(state_utime_);
   if (resumed && switch_->has_active()) switch_->reactivate(state_, ref);
 

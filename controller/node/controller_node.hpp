@@ -51,7 +51,9 @@ class ReferenceDecoder;
 struct ScheduledEvent {
   enum class Kind { kSelect, kSetPoint, kObjective };
   Kind kind = Kind::kSelect;
-  double at = 0.0;  ///< [s] state time
+  /// [s] sim time since the plant started (arm_state_t.sim_utime), in both clock modes: a
+  /// scenario's script is in scenario time, which a realtime state's utime (wall time) is not
+  double at = 0.0;
   std::string law;
   ParameterValues parameters;
   std::vector<double> set_point;                        ///< [rad], one per joint
@@ -201,11 +203,12 @@ class ControllerNode {
   std::optional<Reference> last_reference_;
   // A selection waiting for its time: one that arrived before the first state (apply_utime 0,
   // answered at the first state), a controller_select_t with apply_at_utime in the future, or a
-  // scenario event. Kept in (apply_utime, arrival) order.
+  // scenario event. Kept in (apply_utime, arrival) order; applied in that order once due.
   struct Timed {
-    std::int64_t apply_utime = 0;                         // [us] state time
-    bool from_bus = false;                                // counts against kMaxScheduled
-    bool set_point = false;                               // a set-point event (else a selection)
+    std::int64_t apply_utime = 0;  // [us] state time (utime), or sim time with sim_clock
+    bool sim_clock = false;        // a scenario event: due by arm_state_t.sim_utime
+    bool from_bus = false;         // counts against kMaxScheduled
+    bool set_point = false;        // a set-point event (else a selection)
     std::shared_ptr<const planner::Objective> objective;  // an objective event
     std::int64_t sender = 0, request_id = 0;
     int action = 0;
@@ -215,7 +218,7 @@ class ControllerNode {
     std::string origin;
   };
   void schedule(Timed t);
-  void apply_due(std::int64_t utime);
+  void apply_due(std::int64_t utime, std::int64_t sim_utime);
   [[nodiscard]] int bus_scheduled() const;
   std::vector<Timed> timed_;
   /// The newest selection seq from each sender (the last 64 senders; the least recently

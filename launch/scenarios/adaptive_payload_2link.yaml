@@ -31,3 +31,9 @@ expect:
   final_error_below: 1.0e-4       # [rad] back at the set point (2.3e-6 measured; 0.253 with gamma: 0)
   parameter_error_falls: {after: 2.0, factor: 0.2}   # last error norm <= 0.2 x its peak after the payload (0.097 measured; 1.0 with gamma: 0)
   max_refusals: 0
+  # Slotine & Li's V (1/2 s^T M s + 1/2 p~^T Gamma^-1 p~) rests on constant true parameters. The
+  # payload at t = 2 s changes them, and from then on LYAPUNOV reports CERT_VIOLATED in long
+  # stretches (2036 of 6001 reports, the first at t = 2.003 s, the longest 0.29 s) while the
+  # estimate adapts: the hypothesis is broken, so the honest status would be no certificate
+  # until the estimate is measured against the new truth. Before the payload: none.
+  certificate: {expect_violation: {after: 2.0, before: 2.1}}

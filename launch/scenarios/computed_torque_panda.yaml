@@ -25,3 +25,4 @@ expect:
   peak_torque_below: 87.0
   max_refusals: 0
   swaps: []
+  certificate: {violations_max: 0}

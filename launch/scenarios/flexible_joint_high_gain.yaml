@@ -27,3 +27,7 @@ expect:
   final_error_above: 1.0e-2          # [rad] still away from the set point at the end
   peak_torque_above: 86.0            # [N m] the 87 N m limit is reached
   max_refusals: 0
+  # The failure of sec. 2.2.3 shows as saturation, not as a violation: from the first step some
+  # joint is at its torque limit, so the law withdraws its certificate (CERT_NO_CERTIFICATE,
+  # "joint 0 saturated") in every report; there is nothing it claims that could be violated.
+  certificate: {violations_max: 0}

@@ -24,3 +24,10 @@ expect:
   final_error_below: 1.0e-3          # [rad]
   peak_torque_below: 87.0            # [N m]
   max_refusals: 0
+  # The certificate of eq. 20 is the rigid model's: V = 1/2 e^T K1 e + 1/2 q'^T M q' of the links
+  # alone. With flexible transmissions (eq. 18) the springs trade energy with the links at the
+  # ~33 Hz mode, so V rises for a few steps at a time although the arm converges: the
+  # higher-order dynamics of sec. 2.2.3 that the rigid certificate knows nothing of. Measured:
+  # the first violation at t = 0.003 s (V' = 2.57 against -0.157 predicted), 864 of 3001 reports
+  # violated, in bursts of at most 16 (0.015 s), spread over the whole approach.
+  certificate: {expect_violation: {after: 0.0, before: 0.1}}

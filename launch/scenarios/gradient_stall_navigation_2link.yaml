@@ -51,3 +51,4 @@ expect:
   lyapunov_non_increasing: {from: 5.25, tolerance: 1.0e-6}   # V = eps~ + 1/2 q'^T M q' after the blend
   max_refusals: 0
   swaps: []
+  certificate: {violations_max: 0}   # the stall is no violation: V stops falling, it does not rise

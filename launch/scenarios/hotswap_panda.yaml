@@ -37,3 +37,4 @@ expect:
   swaps: [{at: 2.0, law: computed_torque}]
   max_refusals: 0
   peak_torque_below: 87.0         # [N m] no joint at its torque limit
+  certificate: {violations_max: 0}   # pd_gravity (Theorem 3) and computed_torque (eq. 32) alike

@@ -27,3 +27,4 @@ expect:
   certified: {from: 0.002}   # the first state carries the plant's start-up fallback flag
   max_refusals: 0
   swaps: []
+  certificate: {violations_max: 0}

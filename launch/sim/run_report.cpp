@@ -146,8 +146,10 @@ RunReport read_run(const Scenario& s, const std::string& log) {
       stats.first_seq = stats.first_seq < 0 ? seq : std::min(stats.first_seq, seq);
       stats.last_seq = std::max(stats.last_seq, seq);
     } else if (ev->channel == ch_state || ev->channel == ch_command || ev->channel == ch_stall ||
-               ev->channel == ch_supervisor) {
-      continue;  // a re-send (lockstep states and commands, stall events, decisions): same content
+               ev->channel == ch_supervisor || ev->channel == ch_lyapunov) {
+      // a re-send (lockstep states and commands, stall events, decisions) or a duplicated
+      // datagram: same content, counted once
+      continue;
     }
     if (ev->channel == ch_state) {
       const auto m = decode<arm_msgs::arm_state_t>(*ev);
@@ -284,6 +286,142 @@ RunReport read_run(const Scenario& s, const std::string& log) {
   if (r.initial_law.empty() && !law_seen.empty()) r.initial_law = law_seen.front().second;
   return r;
 }
+
+std::vector<CertificateSummary> certificate_summary(const RunReport& r) {
+  std::vector<CertificateSummary> out;
+  auto entry = [&](const std::string& law) -> CertificateSummary& {
+    for (auto& c : out) {
+      if (c.law == law) return c;
+    }
+    out.push_back({});
+    out.back().law = law;
+    return out.back();
+  };
+  // In sim time order (the log's order, but for datagrams that arrived late).
+  std::vector<const LyapunovSample*> sorted;
+  sorted.reserve(r.lyapunov.size());
+  for (const auto& l : r.lyapunov) sorted.push_back(&l);
+  std::stable_sort(sorted.begin(), sorted.end(),
+                   [](const LyapunovSample* a, const LyapunovSample* b) { return a->t < b->t; });
+  const LyapunovSample* stretch_first = nullptr;  // the current stretch of CERT_VIOLATED
+  std::int64_t stretch_n = 0;
+  const LyapunovSample* prev = nullptr;
+  auto close_stretch = [&](const LyapunovSample* last) {
+    if (stretch_first == nullptr) return;
+    CertificateSummary& c = entry(stretch_first->law);
+    const double span = last->t - stretch_first->t;
+    const double longest = c.longest_to - c.longest_from;
+    if (span > longest || (span == longest && stretch_n > c.longest_reports)) {
+      c.longest_from = stretch_first->t;
+      c.longest_to = last->t;
+      c.longest_reports = stretch_n;
+    }
+    stretch_first = nullptr;
+    stretch_n = 0;
+  };
+  for (const LyapunovSample* l : sorted) {
+    CertificateSummary& c = entry(l->law);
+    const bool violated = l->status == arm_msgs::lyapunov_report_t::CERT_VIOLATED;
+    if (stretch_first != nullptr && (!violated || l->law != stretch_first->law)) {
+      close_stretch(prev);
+    }
+    if (l->status == arm_msgs::lyapunov_report_t::CERT_CERTIFIED) {
+      ++c.certified;
+    } else if (violated) {
+      ++c.violated;
+      if (c.first_violation_t < 0.0) {
+        c.first_violation_t = l->t;
+        c.first_violation_reason = l->reason;
+      }
+      if (stretch_first == nullptr) stretch_first = l;
+      ++stretch_n;
+    } else {
+      ++c.no_certificate;  // CERT_NO_CERTIFICATE (and any other code: no claim either)
+    }
+    prev = l;
+  }
+  if (prev != nullptr) close_stretch(prev);
+  return out;
+}
+
+namespace {
+
+// One expect.certificate rule against one law's summary; "" if met, else why not.
+std::string certificate_rule_fails(const CertificateRule& rule, const CertificateSummary& c) {
+  if (rule.violations_max) {
+    if (c.violated <= *rule.violations_max) return "";
+    return fmt::format("{}: {} violations (at most {})", c.law, c.violated, *rule.violations_max);
+  }
+  if (c.violated == 0) return fmt::format("{}: no violation", c.law);
+  if (c.first_violation_t < *rule.violation_after - 1e-9) {
+    return fmt::format("{}: first violation at t = {:.4f} s, before {} s", c.law,
+                       c.first_violation_t, *rule.violation_after);
+  }
+  if (rule.violation_before && c.first_violation_t > *rule.violation_before + 1e-9) {
+    return fmt::format("{}: first violation at t = {:.4f} s, after {} s", c.law,
+                       c.first_violation_t, *rule.violation_before);
+  }
+  return "";
+}
+
+std::string certificate_rule_text(const CertificateRule& rule) {
+  if (rule.violations_max) return fmt::format("violations_max {}", *rule.violations_max);
+  return fmt::format(
+      "expect_violation after {} s{}", *rule.violation_after,
+      rule.violation_before ? fmt::format(" and by {} s", *rule.violation_before) : std::string());
+}
+
+std::string certificate_counts(const CertificateSummary& c) {
+  std::string out = fmt::format("{}: {} certified, {} no certificate, {} violated", c.law,
+                                c.certified, c.no_certificate, c.violated);
+  if (c.violated > 0) out += fmt::format(", first at t = {:.4f} s", c.first_violation_t);
+  return out;
+}
+
+void check_certificate(const CertificateExpectation& x, const std::vector<CertificateSummary>& all,
+                       std::vector<CheckResult>& out) {
+  for (const auto& [law, rule] : x.laws) {
+    CheckResult c;
+    c.name = fmt::format("certificate of {}: {}", law, certificate_rule_text(rule));
+    const auto it = std::find_if(all.begin(), all.end(),
+                                 [&](const CertificateSummary& a) { return a.law == law; });
+    if (it == all.end()) {
+      c.detail = fmt::format("no LYAPUNOV report of {} (was it in force?)", law);
+    } else {
+      const std::string why = certificate_rule_fails(rule, *it);
+      c.pass = why.empty();
+      c.detail = why.empty() ? certificate_counts(*it) : why + "; " + certificate_counts(*it);
+    }
+    out.push_back(c);
+  }
+  if (!x.every) return;
+  CheckResult c;
+  c.name = fmt::format("certificate: {} ({})", certificate_rule_text(*x.every),
+                       x.laws.empty() ? "every law" : "every other law");
+  std::string why, counts;
+  int n = 0;
+  for (const auto& a : all) {
+    const bool named =
+        std::any_of(x.laws.begin(), x.laws.end(), [&](const auto& l) { return l.first == a.law; });
+    if (named) continue;
+    ++n;
+    const std::string w = certificate_rule_fails(*x.every, a);
+    if (!w.empty()) why += (why.empty() ? "" : "; ") + w;
+    counts += (counts.empty() ? "" : "; ") + certificate_counts(a);
+  }
+  if (all.empty()) {
+    c.detail = "no LYAPUNOV reports in the log";
+  } else if (n == 0) {
+    c.pass = true;
+    c.detail = "no other law reported";
+  } else {
+    c.pass = why.empty();
+    c.detail = why.empty() ? counts : why + " (" + counts + ")";
+  }
+  out.push_back(c);
+}
+
+}  // namespace
 
 std::vector<CheckResult> check_expectations(const Scenario& s, const RunReport& r) {
   std::vector<CheckResult> out;
@@ -504,6 +642,7 @@ std::vector<CheckResult> check_expectations(const Scenario& s, const RunReport& 
                                               bad->law, bad->reason);
     out.push_back(c);
   }
+  if (e.certificate) check_certificate(*e.certificate, certificate_summary(r), out);
   return out;
 }
 
@@ -555,6 +694,20 @@ std::string format_summary(const Scenario& s, const RunReport& r) {
         "  parameter estimate ({}): {} reports, error norm {:.4g} at t = {:.3f} s, {:.4g} at t = "
         "{:.3f} s (payload {} kg)\n",
         b.law, r.estimates.size(), a.error_norm, a.t, b.error_norm, b.t, b.payload_mass);
+  }
+  const auto certificates = certificate_summary(r);
+  if (certificates.empty()) {
+    out += fmt::format("  certificate: no {}/LYAPUNOV reports in the log\n", s.channel_prefix());
+  }
+  for (const auto& c : certificates) {
+    out += fmt::format("  certificate of {}: {} certified, {} no certificate, {} violated\n", c.law,
+                       c.certified, c.no_certificate, c.violated);
+    if (c.violated == 0) continue;
+    out += fmt::format("    first violation at t = {:.4f} s: {}\n", c.first_violation_t,
+                       c.first_violation_reason);
+    out +=
+        fmt::format("    longest violated stretch: {:.4f} s, t = {:.4f} to {:.4f} s ({} reports)\n",
+                    c.longest_to - c.longest_from, c.longest_from, c.longest_to, c.longest_reports);
   }
   if (r.selections_refused > 0 && !r.last_selection_refusal.empty()) {
     out += fmt::format("  last refused selection: {}\n", r.last_selection_refusal);

@@ -93,6 +93,21 @@ struct RunReport {
   double dt = 1e-3;  ///< [s] the plant's step (from the scenario)
 };
 
+/// What one law's certificate said over the run: its LYAPUNOV reports by status, the first
+/// violation, and the longest stretch of consecutive CERT_VIOLATED reports (no report of another
+/// status or law between them).
+struct CertificateSummary {
+  std::string law;
+  std::int64_t certified = 0, no_certificate = 0, violated = 0;
+  double first_violation_t = -1.0;  ///< [s] sim time; < 0: none
+  std::string first_violation_reason;
+  double longest_from = 0.0, longest_to = 0.0;  ///< [s] first and last report of the stretch
+  std::int64_t longest_reports = 0;             ///< its reports; 0: no violation
+};
+
+/// One entry per law in force (that sent a LYAPUNOV report), in the order they first reported.
+std::vector<CertificateSummary> certificate_summary(const RunReport& r);
+
 /// Reads the log. Throws ScenarioError if it cannot be opened.
 RunReport read_run(const Scenario& s, const std::string& log);
 

@@ -377,6 +377,59 @@ TEST(ControllerNodeMemq, ScheduledSelectionsTakeEffectAtTheirStateTime) {
   EXPECT_NEAR(last.q[1], 0.25, 2e-2);
 }
 
+// Realtime: a state's utime is wall time, its sim_utime the plant's time since its start. A
+// scenario event is in scenario time, so it is due by sim_utime (the set point of t = 5 ms at
+// the state of seq 5, not at the first state, whose wall time is long past 5 ms); a
+// controller_select_t's apply_at_utime stays on the state clock (wall time). States are sent by
+// the test, one per 1 ms of sim time, so every index is exact.
+TEST(ControllerNodeMemq, RealtimeScenarioEventsAreDueBySimTimeAndRequestsByStateTime) {
+  lcm::LCM lcm("memq://");
+  const auto robot = two_link();
+  ControllerNodeOptions o = controller_opts();
+  o.clock = ControllerClock::kRealtime;
+  o.state_timeout = 100.0;  // [s] no timeout between the test's states
+  o.status_period = 100.0;
+  o.set_point = {0.25, -0.5};
+  ScheduledEvent goal;
+  goal.kind = ScheduledEvent::Kind::kSetPoint;
+  goal.at = 0.005;  // [s] sim time: the state of seq 5
+  goal.set_point = {0.5, 0.25};
+  goal.origin = "test: events[0]";
+  ScheduledEvent ct;
+  ct.kind = ScheduledEvent::Kind::kSelect;
+  ct.at = 0.008;  // [s] sim time: the state of seq 8
+  ct.law = "computed_torque";
+  ct.parameters = {{"kp", {100.0}}, {"kd", {20.0}}};
+  ct.origin = "test: events[1]";
+  o.schedule = {goal, ct};
+  ControllerNode controller(lcm, robot, o);
+  Observer obs(lcm);
+  constexpr std::int64_t kWall = 1'798'135'700'000'000;  // [us] a wall-clock utime
+  auto send_state = [&](std::int64_t seq) {
+    arm_state_t s = two_link_state(seq);
+    s.utime = kWall + 1000 * seq;  // sim_utime stays 1 ms x seq
+    lcm.publish(std::string(kPrefix) + "/ARM_STATE", &s);
+    while (lcm.handleTimeout(0) > 0) {
+    }
+  };
+  send_state(0);
+  // A request for the state 12 ms of wall time after the first one, sent ahead of it.
+  obs.select(3, "pd_gravity", {{"kp", {20.0, 10.0}}, {"kd", {3.0, 0.5}}}, kWall + 12'000);
+  while (lcm.handleTimeout(0) > 0) {
+  }
+  for (std::int64_t k = 1; k < 16; ++k) send_state(k);
+  ASSERT_EQ(obs.commands.size(), 16u);
+  ASSERT_EQ(obs.reports.size(), 16u);
+  for (std::size_t k = 0; k < obs.reports.size(); ++k) {
+    const lyapunov_report_t& r = obs.reports[k];
+    ASSERT_EQ(r.num_joints, 2) << "state " << k;
+    // Exact: the set point is copied, not computed.
+    EXPECT_EQ(r.q_desired[0], k < 5 ? 0.25 : 0.5) << "state " << k;
+    const char* law = k < 8 ? "pd_gravity" : k < 12 ? "computed_torque" : "pd_gravity";
+    EXPECT_EQ(obs.commands[k].law_name, law) << "state " << k;
+  }
+}
+
 // --lyapunov-every 10: one report per 10 cycles, on states 0, 10, 20, ..., with V' differenced
 // over those 10 cycles (NaN on the first report only).
 TEST(ControllerNodeMemq, LyapunovReportsCanBeThinnedOut) {

@@ -6,6 +6,9 @@
 # launcher_log); other tests still run beside.
 set(_ln ${CMAKE_CURRENT_LIST_DIR})
 arm_add_test(scenario_loader_test SOURCES ${_ln}/scenario_loader_test.cpp LIBS arm_scenario)
+# The report's certificate summary and expect.certificate checks on an in-process log (~1 s).
+arm_add_test(run_report_certificate_test SOURCES ${_ln}/run_report_certificate_test.cpp
+             LIBS arm_run_report armlog_log_maker arm_messages fmt::fmt PkgConfig::LCM)
 
 # Every shipped scenario through the launcher in a network namespace (and the flagship over
 # memq://), each checked against its expect: section from the log.
@@ -62,3 +65,15 @@ set_tests_properties(launch_pin_split_netns_test PROPERTIES SKIP_RETURN_CODE 77 
 # refused. (~1 s)
 add_test(NAME scenario_report_prefix_set_point_test
          COMMAND ${_ln}/scenario_report_prefix_set_point_test.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+
+# The flagship with --clock realtime: its scenario events at their scenario time (sim time since
+# the plant started), every expectation met; over memq:// (no root) and as separate processes in
+# a network namespace (skipped without root). Each runs the flagship's 6 s at wall speed.
+add_test(NAME flagship_realtime_memq_test
+         COMMAND ${_ln}/flagship_realtime_memq_test.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+set_tests_properties(flagship_realtime_memq_test PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120
+                     RESOURCE_LOCK launcher_log)
+add_test(NAME flagship_realtime_netns_test
+         COMMAND ${_ln}/flagship_realtime_netns_test.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+set_tests_properties(flagship_realtime_netns_test PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120
+                     RESOURCE_LOCK launcher_log)

@@ -27,6 +27,8 @@ TEST(ScenarioLoader, EveryShippedScenarioLoadsAndStatesAnOutcome) {
     EXPECT_GT(s.duration, 0.0);
     EXPECT_TRUE(s.clock.has_value());
     EXPECT_GT(s.expect.count(), 1) << "a shipped scenario states its expected outcome";
+    EXPECT_TRUE(s.expect.certificate.has_value())
+        << "a shipped scenario states what its certificate must do (expect.certificate)";
     ++n;
   }
   EXPECT_GE(n, 5);
@@ -235,6 +237,46 @@ INSTANTIATE_TEST_SUITE_P(
         Bad{"expect_parameter_error_after",
             kHead + "expect: {parameter_error_falls: {factor: 0.5}}\n",
             {"'expect.parameter_error_falls.after'", "missing"}},
+        Bad{"certificate_not_a_map",
+            kHead + "expect: {certificate: 0}\n",
+            {"'expect.certificate'", "must be a mapping", "violations_max"}},
+        Bad{"certificate_empty",
+            kHead + "expect: {certificate: {}}\n",
+            {"'expect.certificate'", "must be a mapping"}},
+        Bad{"certificate_unknown_key",
+            kHead + "expect: {certificate: {violations: 0}}\n",
+            {"'expect.certificate.violations'",
+             "neither violations_max, expect_violation nor a law", "pd_gravity"}},
+        Bad{"certificate_negative_max",
+            kHead + "expect: {certificate: {violations_max: -1}}\n",
+            {"'expect.certificate.violations_max'", ">= 0"}},
+        Bad{"certificate_fraction_max",
+            kHead + "expect: {certificate: {violations_max: 0.5}}\n",
+            {"'expect.certificate.violations_max'", "whole number"}},
+        Bad{"certificate_both_rules",
+            kHead + "expect: {certificate: {violations_max: 0, expect_violation: {after: 0.5}}}\n",
+            {"'expect.certificate'", "not both"}},
+        Bad{"certificate_law_without_rule",
+            kHead + "expect: {certificate: {pd_gravity: {}}}\n",
+            {"'expect.certificate.pd_gravity'", "needs violations_max"}},
+        Bad{"certificate_law_not_a_map",
+            kHead + "expect: {certificate: {pd_gravity: 3}}\n",
+            {"'expect.certificate.pd_gravity'", "must be a mapping"}},
+        Bad{"certificate_law_rule_key",
+            kHead + "expect: {certificate: {pd_gravity: {max: 3}}}\n",
+            {"'expect.certificate.pd_gravity.max'", "unknown key"}},
+        Bad{"certificate_violation_no_after",
+            kHead + "expect: {certificate: {expect_violation: {before: 0.5}}}\n",
+            {"'expect.certificate.expect_violation.after'", "missing"}},
+        Bad{"certificate_violation_late",
+            kHead + "expect: {certificate: {expect_violation: {after: 5}}}\n",
+            {"'expect.certificate.expect_violation.after'", "after the scenario's duration"}},
+        Bad{"certificate_violation_before_after",
+            kHead + "expect: {certificate: {expect_violation: {after: 0.5, before: 0.2}}}\n",
+            {"'expect.certificate.expect_violation.before'", "is before 'after'"}},
+        Bad{"certificate_violation_not_a_map",
+            kHead + "expect: {certificate: {expect_violation: 0.5}}\n",
+            {"'expect.certificate.expect_violation'", "{after: T}"}},
         Bad{"yaml_syntax", "robot: [planar_2link\n", {"line"}},
         Bad{"gain_key_not_a_name",
             kHead + "controller: {law: pd_gravity, gains: {[kp, kd]: 3}}\n",
@@ -312,6 +354,33 @@ TEST(ScenarioLoader, LyapunovFloorIsRead) {
   fs::remove(file);
   ASSERT_TRUE(s.controller.lyapunov_floor.has_value());
   EXPECT_EQ(*s.controller.lyapunov_floor, 1.0e-15);  // read as written: exact
+}
+
+TEST(ScenarioLoader, CertificateRulesAreReadForEveryLawAndByLaw) {
+  const fs::path file = fs::temp_directory_path() / "arm_certificate_scenario.yaml";
+  {
+    std::ofstream out(file);
+    out << kHead
+        << "expect:\n  certificate:\n    violations_max: 2\n"
+           "    computed_torque: {expect_violation: {after: 0.25, before: 0.75}}\n"
+           "    pd_gravity: {violations_max: 0}\n";
+  }
+  const Scenario s = load_scenario(file.string());
+  fs::remove(file);
+  ASSERT_TRUE(s.expect.certificate.has_value());
+  const CertificateExpectation& c = *s.expect.certificate;
+  ASSERT_TRUE(c.every.has_value());
+  EXPECT_EQ(c.every->violations_max, 2);
+  EXPECT_FALSE(c.every->violation_after.has_value());
+  ASSERT_EQ(c.laws.size(), 2U);
+  EXPECT_EQ(c.laws[0].first, "computed_torque");  // file order
+  EXPECT_FALSE(c.laws[0].second.violations_max.has_value());
+  EXPECT_EQ(c.laws[0].second.violation_after, 0.25);  // read as written: exact
+  EXPECT_EQ(c.laws[0].second.violation_before, 0.75);
+  EXPECT_EQ(c.laws[0].second.key, "expect.certificate.computed_torque");
+  EXPECT_EQ(c.laws[1].first, "pd_gravity");
+  EXPECT_EQ(c.laws[1].second.violations_max, 0);
+  EXPECT_EQ(s.expect.count(), 1 + 3) << "reaching the duration, and one check per rule";
 }
 
 TEST(ScenarioLoader, RobotOverrideReplacesTheFilesRobot) {

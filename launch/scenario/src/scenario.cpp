@@ -226,6 +226,71 @@ void check_time(const YamlAt& at, double t, double duration) {
   }
 }
 
+// A mapping with exactly one of violations_max: N and expect_violation: {after: T, before: T2}.
+CertificateRule read_certificate_rule(const YamlAt& at, double duration) {
+  if (!at.node.IsMap()) {
+    fail(at, "must be a mapping: {violations_max: N} or {expect_violation: {after: T}}");
+  }
+  at.only_keys({"violations_max", "expect_violation"});
+  CertificateRule rule;
+  rule.key = at.key;
+  const bool max = at.has("violations_max"), expect = at.has("expect_violation");
+  if (max == expect) {
+    fail(at, max ? "give violations_max or expect_violation, not both"
+                 : "needs violations_max: N (at most N CERT_VIOLATED reports) or "
+                   "expect_violation: {after: T} (a violation the run demonstrates)");
+  }
+  if (max) {
+    const YamlAt m = at.child("violations_max");
+    const double v = non_negative(m);
+    if (v != std::floor(v)) fail(m, fmt::format("must be a whole number, got {}", v));
+    rule.violations_max = static_cast<long>(v);
+    return rule;
+  }
+  const YamlAt ev = at.child("expect_violation");
+  if (!ev.node.IsMap()) fail(ev, "must be a mapping {after: T} or {after: T, before: T2} [s]");
+  ev.only_keys({"after", "before"});
+  const YamlAt after = ev.child("after");
+  rule.violation_after = non_negative(after);
+  check_time(after, *rule.violation_after, duration);
+  if (ev.has("before")) {
+    const YamlAt before = ev.child("before");
+    rule.violation_before = non_negative(before);
+    check_time(before, *rule.violation_before, duration);
+    if (*rule.violation_before < *rule.violation_after) {
+      fail(before, fmt::format("is before 'after' ({} s)", *rule.violation_after));
+    }
+  }
+  return rule;
+}
+
+// expect.certificate: the rule keys for every law, and law names with a rule of their own.
+CertificateExpectation read_certificate(const YamlAt& at, double duration) {
+  if (!at.node.IsMap() || at.node.size() == 0) {
+    fail(at,
+         "must be a mapping: {violations_max: N}, {expect_violation: {after: T}}, or a law "
+         "name with such a rule ({computed_torque: {violations_max: 0}})");
+  }
+  const auto& registry = controller::default_registry();
+  CertificateExpectation out;
+  YAML::Node rest;  // the rule keys, read as one rule for every law
+  for (const auto& kv : at.node) {
+    const std::string name = at.key_text(kv.first);
+    if (name == "violations_max" || name == "expect_violation") {
+      rest[name] = kv.second;
+      continue;
+    }
+    if (!registry.contains(name)) {
+      fail(at.child(name),
+           fmt::format("'{}' is neither violations_max, expect_violation nor a law; known laws: {}",
+                       name, join(registry.names())));
+    }
+    out.laws.emplace_back(name, read_certificate_rule(at.child(name), duration));
+  }
+  if (rest.size() > 0) out.every = read_certificate_rule({rest, at.file, at.key}, duration);
+  return out;
+}
+
 }  // namespace
 
 int Expectations::count() const {
@@ -233,7 +298,10 @@ int Expectations::count() const {
          (peak_torque_above ? 1 : 0) + (final_error_above ? 1 : 0) + (max_refusals ? 1 : 0) +
          (swaps ? 1 : 0) + (lyapunov_non_increasing ? 1 : 0) + (certified ? 1 : 0) +
          (final_goal_error_below ? 1 : 0) + (stalls ? 1 : 0) + (supervisor ? 1 : 0) +
-         (parameter_error_falls ? 1 : 0) + 1;
+         (parameter_error_falls ? 1 : 0) +
+         (certificate ? (certificate->every ? 1 : 0) + static_cast<int>(certificate->laws.size())
+                      : 0) +
+         1;
 }
 
 const std::string& Scenario::channel_prefix() const {
@@ -500,7 +568,7 @@ Scenario load_scenario(const std::string& file, const std::string& robots_dir,
       x.only_keys({"final_error_below", "final_error_above", "final_speed_below",
                    "peak_torque_below", "peak_torque_above", "max_refusals", "swaps", "swap_window",
                    "lyapunov_non_increasing", "certified", "final_goal_error_below", "stalls",
-                   "supervisor", "parameter_error_falls"});
+                   "supervisor", "parameter_error_falls", "certificate"});
       Expectations& e = s.expect;
       const bool need_set_point = x.has("final_error_below") || x.has("final_error_above");
       if (x.has("final_error_below")) e.final_error_below = positive(x.child("final_error_below"));
@@ -597,6 +665,8 @@ Scenario load_scenario(const std::string& file, const std::string& robots_dir,
           fail(sv, "needs a planner.supervisor section (the supervisor is off without one)");
         e.supervisor = names;
       }
+      if (x.has("certificate"))
+        e.certificate = read_certificate(x.child("certificate"), s.duration);
     }
     return s;
   } catch (const model::ModelError& e) {

@@ -126,6 +126,25 @@ struct ParameterErrorFall {
   double factor = 0.5;  ///< [-] in (0, 1)
 };
 
+/// What one law's Lyapunov certificate must do in the run (lyapunov_report_t on
+/// <prefix>/LYAPUNOV): at most `violations_max` CERT_VIOLATED reports, or (`expect_violation`)
+/// at least one, the first at or after `violation_after` and, if given, at or before
+/// `violation_before`: a failure the paper predicts (e.g. high-gain flexible joints,
+/// Koditschek (1987), eq. 34). Exactly one of the two is set.
+struct CertificateRule {
+  std::optional<long> violations_max;
+  std::optional<double> violation_after;   ///< [s] sim time
+  std::optional<double> violation_before;  ///< [s] sim time; absent: any time after
+  std::string key;                         ///< "expect.certificate", for messages
+};
+
+/// `expect.certificate`: a rule for every law in force that has none of its own (`every`), and
+/// rules by law name (`certificate: {violations_max: 0, computed_torque: {violations_max: 5}}`).
+struct CertificateExpectation {
+  std::optional<CertificateRule> every;
+  std::vector<std::pair<std::string, CertificateRule>> laws;  ///< in file order
+};
+
 /// The `expect:` section: what the end-to-end test (and the launcher's summary) checks in the
 /// log. Every check is optional; reaching the scenario's duration is always checked.
 struct Expectations {
@@ -150,6 +169,7 @@ struct Expectations {
   /// by name ("task", "stall_planned", "plan_failed", "near_goal", "stall_ignored")
   std::optional<std::vector<std::string>> supervisor;
   std::optional<ParameterErrorFall> parameter_error_falls;
+  std::optional<CertificateExpectation> certificate;  ///< one check per rule
   [[nodiscard]] int count() const;
 };
 
