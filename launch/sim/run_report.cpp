@@ -380,7 +380,9 @@ std::string certificate_counts(const CertificateSummary& c) {
 
 void check_certificate(const CertificateExpectation& x, const std::vector<CertificateSummary>& all,
                        std::vector<CheckResult>& out) {
-  for (const auto& [law, rule] : x.laws) {
+  for (const auto& named : x.laws) {
+    const std::string& law = named.first;
+    const CertificateRule& rule = named.second;
     CheckResult c;
     c.name = fmt::format("certificate of {}: {}", law, certificate_rule_text(rule));
     const auto it = std::find_if(all.begin(), all.end(),
