@@ -1,4 +1,6 @@
-# The robot model library: Eigen in its interface; urdfdom, yaml-cpp and fmt inside.
+# The robot model library: Eigen in its interface; urdfdom (and tinyxml, the XML parser it uses),
+# yaml-cpp and fmt inside.
+pkg_check_modules(TINYXML REQUIRED IMPORTED_TARGET tinyxml)
 add_library(arm_model
   src/model.cpp
   src/data.cpp
@@ -10,6 +12,7 @@ add_library(arm_model
   src/robot_file.cpp
 )
 target_include_directories(arm_model PUBLIC include PRIVATE src)
-target_link_libraries(arm_model PUBLIC Eigen3::Eigen PRIVATE yaml-cpp fmt::fmt urdfdom::urdfdom_model)
+target_link_libraries(arm_model PUBLIC Eigen3::Eigen PRIVATE yaml-cpp fmt::fmt urdfdom::urdfdom_model
+                      PkgConfig::TINYXML)
 target_compile_definitions(arm_model PRIVATE ARM_SHARE_DIR="${ARM_SHARE_DIR}")
 set_target_properties(arm_model PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -18,8 +18,9 @@ packages=(
   libbullet-dev libbullet-extras-dev
   # planning; OMPL's pkg-config file forgets these Boost parts
   libompl-dev libboost-serialization-dev libboost-filesystem-dev libboost-system-dev
-  # robot descriptions
-  liburdfdom-dev liburdfdom-headers-dev
+  # robot descriptions; tinyxml is the XML parser urdfdom uses (the URDF loader reads the inertial
+  # numbers with it, as urdfdom zeroes those it cannot parse)
+  liburdfdom-dev liburdfdom-headers-dev libtinyxml-dev
   # configuration, command lines, formatting, JSON
   libyaml-cpp-dev libcli11-dev libfmt-dev nlohmann-json3-dev
   # tests and benchmarks: GoogleTest, Google Benchmark, and KDL as the independent reference

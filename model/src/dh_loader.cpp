@@ -7,6 +7,10 @@
 #include <fmt/format.h>
 
 #include <Eigen/Geometry>
+#include <filesystem>
+#include <map>
+#include <set>
+#include <utility>
 
 #include "arm/model/loaders.hpp"
 #include "arm/model/yaml_reading.hpp"
@@ -15,9 +19,46 @@ namespace arm::model {
 
 namespace detail {
 
+namespace {
+
+// yaml-cpp keeps both entries of a key written twice and reads the first: the second, which a
+// reader of the file takes to be in force, would be ignored. A node reached again through an
+// alias (same mark) is walked once, so nested aliases cannot make the walk exponential.
+void refuse_duplicate_keys(const YAML::Node& node, const std::string& file, const std::string& key,
+                           std::set<std::pair<int, int>>& walked) {
+  if (!node.IsMap() && !node.IsSequence()) return;
+  if (!walked.insert({node.Mark().line, node.Mark().column}).second) return;
+  if (node.IsSequence()) {
+    for (std::size_t i = 0; i < node.size(); ++i)
+      refuse_duplicate_keys(node[i], file, fmt::format("{}[{}]", key, i), walked);
+    return;
+  }
+  std::map<std::string, int> lines;
+  for (const auto& kv : node) {
+    if (!kv.first.IsScalar()) continue;  // YamlAt::key_text refuses it where it is read
+    const std::string k = kv.first.Scalar();
+    const std::string path = key.empty() ? k : key + "." + k;
+    const int line = kv.first.Mark().line + 1;
+    if (const auto [it, fresh] = lines.emplace(k, line); !fresh) {
+      throw ModelError(fmt::format("{}: key '{}' is given twice (lines {} and {}); give it once",
+                                   file, path, it->second, line));
+    }
+    refuse_duplicate_keys(kv.second, file, path, walked);
+  }
+}
+
+}  // namespace
+
 YamlAt load_yaml_file(const std::string& file) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(file, ec)) {
+    throw ModelError(fmt::format("{}: is a directory, not a YAML file", file));
+  }
   try {
-    return {YAML::LoadFile(file), file, ""};
+    YamlAt doc{YAML::LoadFile(file), file, ""};
+    std::set<std::pair<int, int>> walked;
+    refuse_duplicate_keys(doc.node, file, "", walked);
+    return doc;
   } catch (const YAML::BadFile&) {
     throw ModelError(fmt::format("{}: cannot open file", file));
   } catch (const YAML::Exception& e) {
@@ -81,6 +122,12 @@ Model load_dh_file(const std::filesystem::path& path) {
     }
     b.joint.lower = row.number_or("lower", b.joint.lower);
     b.joint.upper = row.number_or("upper", b.joint.upper);
+    for (const char* key : {"velocity", "effort"}) {
+      if (row.has(key) && !(row.number(key) > 0.0)) {
+        throw ModelError(fmt::format("{}: key '{}' must be > 0, got {}", path.string(),
+                                     row.path(key), row.number(key)));
+      }
+    }
     b.joint.velocity_limit = row.number_or("velocity", b.joint.velocity_limit);
     b.joint.effort_limit = row.number_or("effort", b.joint.effort_limit);
     b.inertial.mass = row.number("mass");

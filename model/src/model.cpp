@@ -43,14 +43,20 @@ void validate_inertial(const Model& model, const Body& b) {
   }
   const Eigen::Vector3d ev = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(i).eigenvalues();
   const double tol = 1e-9 * scale;
-  // Only semi-definiteness is required: published tables use idealised bodies (a zero-mass
-  // link carrying an axis inertia) that break the triangle inequality; is_physically_consistent
-  // (parameters.hpp) is the strict check.
   if (ev.minCoeff() < -tol) {
     throw ModelError(fmt::format(
         "robot '{}', body '{}': inertia about the COM has principal moments ({}, {}, {}); a "
         "negative moment is not physical",
         model.name, b.name, ev[0], ev[1], ev[2]));
+  }
+  // Every rigid body has I1 + I2 >= I3 (ascending principal moments); Bullet's multibody, which
+  // the plant runs, refuses a body without it, so every tool refuses it here alike. Tolerance:
+  // 1e-9 of the tensor's norm, round-off of the eigen-decomposition and of lumping fixed links.
+  if (ev[0] + ev[1] < ev[2] - tol) {
+    throw ModelError(fmt::format(
+        "robot '{}', body '{}': inertia about the COM has principal moments ({}, {}, {}), which "
+        "break the triangle inequality {} + {} >= {}: no rigid body has them",
+        model.name, b.name, ev[0], ev[1], ev[2], ev[0], ev[1], ev[2]));
   }
 }
 
@@ -81,6 +87,13 @@ void validate(const Model& model) {
     if (std::isnan(j.lower) || std::isnan(j.upper) || j.lower > j.upper) {
       throw ModelError(fmt::format("robot '{}', joint '{}': limits [{}, {}] are not an interval",
                                    model.name, j.name, j.lower, j.upper));
+    }
+    for (const auto& [what, limit] :
+         {std::pair{"effort", j.effort_limit}, std::pair{"velocity", j.velocity_limit}}) {
+      if (!(limit > 0.0)) {
+        throw ModelError(fmt::format("robot '{}', joint '{}': {} limit {} must be > 0", model.name,
+                                     j.name, what, limit));
+      }
     }
     validate_inertial(model, b);
   }

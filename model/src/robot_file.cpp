@@ -30,8 +30,9 @@ ActuatorSpec read_actuator(const YamlAt& a) {
   ActuatorSpec spec;
   spec.joint = a.child("joint").text();
   spec.gear_ratio = a.number_or("gear_ratio", 1.0);
-  if (spec.gear_ratio == 0.0) {
-    throw ModelError(fmt::format("{}: key '{}' must not be zero", a.file, a.path("gear_ratio")));
+  if (!(spec.gear_ratio > 0.0)) {
+    throw ModelError(fmt::format("{}: key '{}' must be > 0, got {}", a.file, a.path("gear_ratio"),
+                                 spec.gear_ratio));
   }
   if (a.has("motor")) {
     const YamlAt m = a.child("motor");

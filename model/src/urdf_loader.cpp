@@ -1,10 +1,19 @@
 // URDF -> Model with urdfdom. Fixed joints are merged into the moving body they hang from.
+// urdfdom logs an unparsable inertial value and goes on with a zero inertia, so the numbers of
+// each <inertial> are first read here with tinyxml (the parser urdfdom uses); a tree walk
+// refuses kinematic loops, which urdfdom builds into its link graph without a word.
 #include <console_bridge/console.h>
 #include <fmt/format.h>
+#include <tinyxml.h>
 #include <urdf_parser/urdf_parser.h>
 
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
 #include <fstream>
+#include <map>
 #include <mutex>
+#include <optional>
 #include <sstream>
 
 #include "arm/model/loaders.hpp"
@@ -20,9 +29,78 @@ class CapturingHandler : public console_bridge::OutputHandler {
            int /*line*/) override {
     if (level >= console_bridge::CONSOLE_BRIDGE_LOG_WARN)
       messages += (messages.empty() ? "" : "; ") + text;
+    if (level >= console_bridge::CONSOLE_BRIDGE_LOG_ERROR)
+      errors += (errors.empty() ? "" : "; ") + text;
   }
   std::string messages;
+  std::string errors;  ///< what urdfdom reported as an error, even where it went on
 };
+
+// A whole finite number, as urdfdom would read it, or nullopt ("heavy", "nan", "1e999", "").
+std::optional<double> finite_number(const std::string& text) {
+  const char* begin = text.c_str();
+  while (*begin == ' ' || *begin == '\t' || *begin == '\n' || *begin == '\r') ++begin;
+  if (*begin == '\0') return std::nullopt;
+  char* end = nullptr;
+  errno = 0;
+  const double v = std::strtod(begin, &end);
+  if (end == begin || errno == ERANGE || !std::isfinite(v)) return std::nullopt;
+  while (*end == ' ' || *end == '\t' || *end == '\n' || *end == '\r') ++end;
+  if (*end != '\0') return std::nullopt;
+  return v;
+}
+
+// "attribute 'value' is missing" / "attribute 'value' is 'heavy', not a finite number".
+std::string attribute_problem(const TiXmlElement& e, const char* attribute, int count) {
+  const char* raw = e.Attribute(attribute);
+  if (raw == nullptr) return fmt::format("attribute '{}' is missing", attribute);
+  std::istringstream words{std::string(raw)};
+  std::string word;
+  int n = 0;
+  bool ok = true;
+  while (words >> word) {
+    ++n;
+    ok = ok && finite_number(word).has_value();
+  }
+  if (ok && n == count) return "";
+  return fmt::format("attribute '{}' is '{}', not {}", attribute, raw,
+                     count == 1 ? "a finite number" : fmt::format("{} finite numbers", count));
+}
+
+// Every number of every link's <inertial> (origin, mass, inertia) must be there and finite.
+void check_inertial_numbers(const std::string& xml, const std::string& source) {
+  TiXmlDocument doc;
+  doc.Parse(xml.c_str());
+  if (doc.Error()) return;  // urdfdom reports a malformed document with its own reason
+  const TiXmlElement* robot = doc.FirstChildElement("robot");
+  if (robot == nullptr) return;
+  for (const TiXmlElement* link = robot->FirstChildElement("link"); link != nullptr;
+       link = link->NextSiblingElement("link")) {
+    const char* name_attr = link->Attribute("name");
+    const std::string name = name_attr != nullptr ? name_attr : "";
+    for (const TiXmlElement* in = link->FirstChildElement("inertial"); in != nullptr;
+         in = in->NextSiblingElement("inertial")) {
+      auto refuse = [&](const char* element, const std::string& problem) {
+        throw ModelError(
+            fmt::format("{}: link '{}': <inertial><{}> {}", source, name, element, problem));
+      };
+      if (const TiXmlElement* o = in->FirstChildElement("origin")) {
+        for (const char* a : {"xyz", "rpy"}) {
+          if (o->Attribute(a) == nullptr) continue;  // optional, 0 0 0
+          if (auto p = attribute_problem(*o, a, 3); !p.empty()) refuse("origin", p);
+        }
+      }
+      const TiXmlElement* mass = in->FirstChildElement("mass");
+      if (mass == nullptr) refuse("mass", "element is missing");
+      if (auto p = attribute_problem(*mass, "value", 1); !p.empty()) refuse("mass", p);
+      const TiXmlElement* inertia = in->FirstChildElement("inertia");
+      if (inertia == nullptr) refuse("inertia", "element is missing");
+      for (const char* a : {"ixx", "ixy", "ixz", "iyy", "iyz", "izz"}) {
+        if (auto p = attribute_problem(*inertia, a, 1); !p.empty()) refuse("inertia", p);
+      }
+    }
+  }
+}
 
 Eigen::Isometry3d to_isometry(const urdf::Pose& pose) {
   double x = 0, y = 0, z = 0, w = 1;
@@ -103,6 +181,7 @@ void add_shapes(const urdf::Link& link, const Eigen::Isometry3d& body_T_link,
 struct Builder {
   Model& model;
   const std::string& source;
+  std::map<std::string, std::string> reached;  // link name -> the joint it was reached by
 
   // Visits `link`, rigidly attached to body `body` (-1 = base) at `body_T_link`.
   void visit(const urdf::Link& link, int body, const Eigen::Isometry3d& body_T_link) {
@@ -124,6 +203,17 @@ struct Builder {
         throw ModelError(fmt::format("{}: joint '{}' names child link '{}', which is missing",
                                      source, j.name, j.child_link_name));
       }
+      // urdfdom links a loop (a joint whose child is an ancestor) into its graph; walking it
+      // would never end. A link reached twice is a loop or a link with two parent joints.
+      if (const auto seen = reached.find(child_ptr->name); seen != reached.end()) {
+        throw ModelError(fmt::format(
+            "{}: joint '{}' makes a kinematic loop: its child link '{}' is already in the tree "
+            "({}); a URDF is a tree, each link the child of at most one joint",
+            source, j.name, child_ptr->name,
+            seen->second.empty() ? "it is the root link"
+                                 : fmt::format("reached through joint '{}'", seen->second)));
+      }
+      reached.emplace(child_ptr->name, j.name);
       const Eigen::Isometry3d origin =
           body_T_link * to_isometry(j.parent_to_joint_origin_transform);
       if (j.type == urdf::Joint::FIXED) {
@@ -150,6 +240,15 @@ struct Builder {
       }
       b.joint.axis = axis.normalized();
       if (j.limits) {
+        for (const auto& [attribute, value] :
+             {std::pair{"effort", j.limits->effort}, std::pair{"velocity", j.limits->velocity}}) {
+          if (value < 0.0) {
+            throw ModelError(
+                fmt::format("{}: joint '{}': <limit> attribute '{}' is {}; it must "
+                            "be >= 0 (0: no limit)",
+                            source, j.name, attribute, value));
+          }
+        }
         if (j.type != urdf::Joint::CONTINUOUS) {
           b.joint.lower = j.limits->lower;
           b.joint.upper = j.limits->upper;
@@ -167,9 +266,10 @@ struct Builder {
 
 Model load_urdf_string(const std::string& xml, const std::string& end_effector,
                        const std::string& source) {
+  check_inertial_numbers(xml, source);
   static std::mutex console_mutex;  // console_bridge's handler is process-global
   urdf::ModelInterfaceSharedPtr urdf;
-  std::string messages;
+  std::string messages, errors;
   {
     std::lock_guard<std::mutex> lock(console_mutex);
     CapturingHandler handler;
@@ -177,14 +277,19 @@ Model load_urdf_string(const std::string& xml, const std::string& end_effector,
     urdf = urdf::parseURDF(xml);
     console_bridge::restorePreviousOutputHandler();
     messages = handler.messages;
+    errors = handler.errors;
   }
   if (!urdf) {
     throw ModelError(fmt::format("{}: not a valid URDF ({})", source,
                                  messages.empty() ? "urdfdom gave no reason" : messages));
   }
+  // urdfdom goes on past some errors (an inertial it cannot read becomes zero): refuse them.
+  if (!errors.empty()) throw ModelError(fmt::format("{}: not a valid URDF ({})", source, errors));
   Model model;
   model.name = urdf->getName();
-  Builder{model, source}.visit(*urdf->getRoot(), -1, Eigen::Isometry3d::Identity());
+  Builder builder{model, source, {}};
+  builder.reached.emplace(urdf->getRoot()->name, "");
+  builder.visit(*urdf->getRoot(), -1, Eigen::Isometry3d::Identity());
   if (model.bodies.empty()) {
     throw ModelError(fmt::format("{}: robot '{}' has no moving joint", source, model.name));
   }

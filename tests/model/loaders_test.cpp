@@ -99,6 +99,95 @@ TEST(UrdfLoader, RefusesNegativeMass) {
   EXPECT_THROW((void)load_urdf_string(bad, "", "neg"), ModelError);
 }
 
+// The loader's error for a URDF, "" if it loads.
+std::string urdf_error(const std::string& xml) {
+  try {
+    (void)load_urdf_string(xml, "", "hostile.urdf");
+  } catch (const ModelError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+std::string replaced(std::string s, const std::string& from, const std::string& to) {
+  const auto at = s.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  if (at != std::string::npos) s.replace(at, from.size(), to);
+  return s;
+}
+
+// A joint whose child is an ancestor: urdfdom links the loop into its graph (each link's parent
+// is the last joint naming it), and a walk of it never ended (the tools died of the recursion).
+TEST(UrdfLoader, RefusesAKinematicLoopNamingTheFileAndTheJoint) {
+  const std::string loop = replaced(kTwoLinkWithTool, "</robot>",
+                                    R"(<joint name="back" type="revolute">
+    <parent link="l2"/><child link="l1"/><axis xyz="0 0 1"/>
+    <limit lower="-1" upper="1" velocity="2" effort="10"/></joint></robot>)");
+  const std::string e = urdf_error(loop);
+  EXPECT_NE(e.find("hostile.urdf"), std::string::npos) << e;
+  EXPECT_NE(e.find("loop"), std::string::npos) << e;
+  // urdfdom's graph reaches l1 through 'back' (its last parent), so either joint of the loop
+  // may be the one reported; both name the loop's link.
+  EXPECT_TRUE(e.find("joint 'back'") != std::string::npos ||
+              e.find("joint 'j1'") != std::string::npos)
+      << e;
+  // A link that is the child of two joints (not a loop, but not a tree either) as well.
+  const std::string two_parents = replaced(kTwoLinkWithTool, "</robot>",
+                                           R"(<joint name="again" type="fixed">
+    <parent link="base"/><child link="tool"/></joint></robot>)");
+  EXPECT_NE(urdf_error(two_parents).find("'tool'"), std::string::npos) << urdf_error(two_parents);
+}
+
+// urdfdom logs an inertial value it cannot read and goes on with mass and inertia zero; the
+// loader refuses it, naming the file, the link and the attribute.
+TEST(UrdfLoader, RefusesUnparsableOrNonFiniteInertialValuesNamingLinkAndAttribute) {
+  const std::string mass = "<mass value=\"0.5\"/>";
+  for (const std::string value : {"heavy", "nan", "1e999", "inf", "", "0.5 0.5"}) {
+    const std::string e =
+        urdf_error(replaced(kTwoLinkWithTool, mass, "<mass value=\"" + value + "\"/>"));
+    EXPECT_NE(e.find("hostile.urdf"), std::string::npos) << value << ": " << e;
+    EXPECT_NE(e.find("link 'l2'"), std::string::npos) << value << ": " << e;
+    EXPECT_NE(e.find("<mass> attribute 'value'"), std::string::npos) << value << ": " << e;
+  }
+  const std::string missing = urdf_error(replaced(kTwoLinkWithTool, mass, "<mass/>"));
+  EXPECT_NE(missing.find("link 'l2': <inertial><mass> attribute 'value' is missing"),
+            std::string::npos)
+      << missing;
+  const std::string ixx = urdf_error(replaced(kTwoLinkWithTool, "ixx=\"0.001\"", "ixx=\"abc\""));
+  EXPECT_NE(ixx.find("link 'l2': <inertial><inertia> attribute 'ixx' is 'abc'"), std::string::npos)
+      << ixx;
+  const std::string origin = urdf_error(
+      replaced(kTwoLinkWithTool, "<origin xyz=\"0.1 0 0\"/>", "<origin xyz=\"0.1 nan 0\"/>"));
+  EXPECT_NE(origin.find("link 'l2': <inertial><origin> attribute 'xyz'"), std::string::npos)
+      << origin;
+  EXPECT_EQ(urdf_error(kTwoLinkWithTool), "");  // the unchanged document loads
+}
+
+// The limits every tool must agree on: a negative effort was dropped to "no limit" by the
+// loader (arm-model accepted it); an inertia without I1 + I2 >= I3 passed arm-model and was
+// refused by arm-plant's Bullet multibody without naming file or body.
+TEST(UrdfLoader, RefusesNegativeEffortAndInertiaBreakingTheTriangleInequality) {
+  const std::string effort =
+      urdf_error(replaced(kTwoLinkWithTool, "effort=\"10\"", "effort=\"-10\""));
+  EXPECT_NE(effort.find("hostile.urdf: joint 'j1': <limit> attribute 'effort' is -10"),
+            std::string::npos)
+      << effort;
+  // (0.001, 0.002, 0.004): 0.001 + 0.002 < 0.004, all moments positive.
+  const std::string triangle =
+      urdf_error(replaced(kTwoLinkWithTool, "iyy=\"0.002\" iyz=\"0\" izz=\"0.002\"",
+                          "iyy=\"0.002\" iyz=\"0\" izz=\"0.004\""));
+  EXPECT_NE(triangle.find("hostile.urdf"), std::string::npos) << triangle;
+  EXPECT_NE(triangle.find("body 'l2'"), std::string::npos) << triangle;
+  EXPECT_NE(triangle.find("triangle inequality"), std::string::npos) << triangle;
+  // On the edge (a thin rod, 0.002 + 0.002 = 0.004 exactly) it loads: the tolerance is only
+  // round-off.
+  EXPECT_EQ(urdf_error(replaced(
+                kTwoLinkWithTool,
+                "ixx=\"0.001\" ixy=\"0\" ixz=\"0\" iyy=\"0.002\" iyz=\"0\" izz=\"0.002\"",
+                "ixx=\"0.004\" ixy=\"0\" ixz=\"0\" iyy=\"0.002\" iyz=\"0\" izz=\"0.002\"")),
+            "");
+}
+
 // The seed's joint transformation (3.1.2), written out as a 4 x 4 matrix. The scan prints the
 // third column as (-sin a sin t, sin a cos t, cos a), which is not orthogonal to the second
 // column; the standard DH matrix (and the only rotation of this form) has (sin a sin t,
@@ -223,6 +312,14 @@ TEST_F(RobotFileInTempDir, ErrorsNameTheFileAndTheKey) {
         "damping: 1}}\n"
         "  - {joint: j2}\n");
   EXPECT_NE(error_of("neg_k.yaml").find("actuators[0].transmission.stiffness"), std::string::npos);
+  for (const char* gear : {"-100", "0"}) {
+    write("gear.yaml",
+          std::string("model: {urdf: two.urdf}\nactuators:\n  - {joint: j1, gear_ratio: ") + gear +
+              "}\n  - {joint: j2}\n");
+    EXPECT_NE(error_of("gear.yaml").find("gear.yaml: key 'actuators[0].gear_ratio' must be > 0"),
+              std::string::npos)
+        << error_of("gear.yaml");
+  }
   write("syntax.yaml", "model: {urdf: two.urdf\n");
   EXPECT_NE(error_of("syntax.yaml").find("syntax"), std::string::npos) << error_of("syntax.yaml");
   write("missing.yaml", "model: {urdf: nowhere.urdf}\n");
