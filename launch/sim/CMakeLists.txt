@@ -12,7 +12,7 @@ target_link_libraries(arm_scenario_nodes PUBLIC arm_scenario arm_controller_node
 
 add_library(arm_run_report run_report.cpp)
 target_include_directories(arm_run_report PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(arm_run_report PUBLIC arm_scenario PRIVATE arm_messages fmt::fmt PkgConfig::LCM)
+target_link_libraries(arm_run_report PUBLIC arm_scenario PRIVATE arm_log_reader arm_messages fmt::fmt)
 
 add_executable(arm-sim arm_sim_main.cpp)
 target_link_libraries(arm-sim PRIVATE arm_scenario_nodes arm_viewer_bridge arm_bus_log CLI11::CLI11 fmt::fmt

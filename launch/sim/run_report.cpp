@@ -4,7 +4,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <lcm/lcm-cpp.hpp>
 #include <limits>
 #include <set>
 
@@ -19,15 +18,16 @@
 #include "arm_msgs/refusal_t.hpp"
 #include "arm_msgs/stall_event_t.hpp"
 #include "arm_msgs/supervisor_event_t.hpp"
+#include "log_reader.hpp"
 
 namespace arm::launch {
 
 namespace {
 
 // The header fields every message starts with, after the 8-byte fingerprint (big-endian).
-bool header(const lcm::LogEvent& ev, std::int64_t& sender, std::int64_t& seq) {
-  if (ev.datalen < 32) return false;
-  const auto* b = static_cast<const std::uint8_t*>(ev.data);
+bool header(const armlog::Event& ev, std::int64_t& sender, std::int64_t& seq) {
+  if (ev.data.size() < 32) return false;
+  const std::uint8_t* b = ev.data.data();
   auto be64 = [&](int off) {
     std::uint64_t v = 0;
     for (int i = 0; i < 8; ++i) v = (v << 8U) | b[off + i];
@@ -39,8 +39,8 @@ bool header(const lcm::LogEvent& ev, std::int64_t& sender, std::int64_t& seq) {
 }
 
 template <typename T>
-std::optional<T> decode(const lcm::LogEvent& ev) {
-  return messages::decode<T>(ev.data, ev.datalen);
+std::optional<T> decode(const armlog::Event& ev) {
+  return messages::decode<T>(ev.data.data(), static_cast<int>(ev.data.size()));
 }
 
 std::string vec(const std::vector<double>& v) {
@@ -102,8 +102,14 @@ RunReport read_run(const Scenario& s, const std::string& log) {
   RunReport r;
   r.log = log;
   r.dt = s.plant.dt;
-  lcm::LogFile file(log, "r");
-  if (!file.good()) throw ScenarioError(fmt::format("cannot read the log file '{}'", log));
+  // armlog's checked reader: it stops at the first event it cannot trust (a cut log, a corrupted
+  // length) and says where; what came before is reported.
+  std::optional<armlog::LogReader> file;
+  try {
+    file.emplace(log, /*skip_damaged=*/false);
+  } catch (const armlog::InputError& e) {
+    throw ScenarioError(e.what());
+  }
   const std::string p = s.channel_prefix() + "/";
   const std::string ch_state = p + "ARM_STATE", ch_command = p + "ARM_COMMAND",
                     ch_status = p + "CONTROLLER_STATUS", ch_lyapunov = p + "LYAPUNOV",
@@ -134,7 +140,9 @@ RunReport read_run(const Scenario& s, const std::string& log) {
   auto saw_law = [&](const std::string& name, double t) {
     if (!name.empty()) law_seen.emplace_back(t, name);
   };
-  while (const lcm::LogEvent* ev = file.readNextEvent()) {
+  armlog::Event event;
+  const armlog::Event* ev = &event;
+  while (file->next(event)) {
     ++r.events;
     std::int64_t sender = 0, seq = 0;
     if (!header(*ev, sender, seq)) continue;
@@ -204,7 +212,8 @@ RunReport read_run(const Scenario& s, const std::string& log) {
         r.controller_swaps = m->num_swaps;
       }
     } else if (ev->channel == ch_lyapunov) {
-      if (messages::wire::lyapunov_counts_problem(ev->data, ev->datalen,
+      if (messages::wire::lyapunov_counts_problem(ev->data.data(),
+                                                  static_cast<int>(ev->data.size()),
                                                   arm_msgs::lyapunov_report_t::getHash())) {
         ++r.undecodable;
         continue;
@@ -240,7 +249,8 @@ RunReport read_run(const Scenario& s, const std::string& log) {
       r.supervisor.push_back({time_of(plant_session, m->state_seq), supervisor_event_name(m->event),
                               m->law_name, m->reason});
     } else if (ev->channel == ch_estimate) {
-      if (messages::wire::estimate_counts_problem(ev->data, ev->datalen,
+      if (messages::wire::estimate_counts_problem(ev->data.data(),
+                                                  static_cast<int>(ev->data.size()),
                                                   arm_msgs::parameter_estimate_t::getHash())) {
         ++r.undecodable;
         continue;
@@ -269,7 +279,7 @@ RunReport read_run(const Scenario& s, const std::string& log) {
       }
     }
   }
-  // (lcm::LogFile stops at the end or at the first incomplete event: a cut log reads up to it.)
+  for (const armlog::Damage& d : file->damage()) r.damage.push_back(armlog::describe(log, d));
   // Swaps: where the law changes along the sim time axis (a law selected again after another
   // is a swap again: a supervisor's hand-back).
   std::stable_sort(law_seen.begin(), law_seen.end(),
@@ -289,6 +299,13 @@ std::vector<CheckResult> check_expectations(const Scenario& s, const RunReport& 
   std::vector<CheckResult> out;
   const Expectations& e = s.expect;
   const double end = s.duration;
+  if (!r.damage.empty()) {  // only a damaged log gets this check: a clean one keeps its count
+    CheckResult c;
+    c.name = "the log is undamaged";
+    c.pass = false;
+    c.detail = r.damage.front();
+    out.push_back(c);
+  }
   {
     CheckResult c;
     c.name = fmt::format("the run reached its duration ({} s)", end);
@@ -512,6 +529,9 @@ std::string format_summary(const Scenario& s, const RunReport& r) {
   out += fmt::format("scenario {}{}: log {} ({} events{})\n", s.name,
                      s.seed.empty() ? "" : " (seed " + s.seed + ")", r.log, r.events,
                      r.undecodable > 0 ? fmt::format(", {} undecodable", r.undecodable) : "");
+  for (const std::string& d : r.damage) {
+    out += fmt::format("  {}; this report covers the events before it\n", d);
+  }
   if (r.last_t < 0.0) {
     out += fmt::format("  no {}/ARM_STATE in the log (another --prefix?)\n", s.channel_prefix());
   } else {

@@ -69,6 +69,8 @@ struct RunReport {
   std::string log;
   std::int64_t events = 0;
   std::int64_t undecodable = 0;  ///< events on a known channel that did not decode
+  /// armlog::describe() of where the log is damaged (reading stopped there); empty if it is not
+  std::vector<std::string> damage;
   std::map<std::string, std::map<std::int64_t, ChannelSenderStats>> channels;
   std::int64_t states = 0;      ///< distinct states of the last plant session
   double first_t = 0.0;         ///< [s] sim time of the first logged state
@@ -93,7 +95,9 @@ struct RunReport {
   double dt = 1e-3;  ///< [s] the plant's step (from the scenario)
 };
 
-/// Reads the log. Throws ScenarioError if it cannot be opened.
+/// Reads the log with armlog's checked reader (tools/armlog/log_reader.hpp) up to its end or to
+/// the first damage, which goes to `damage`. Throws ScenarioError if it cannot be opened or is
+/// not a regular file.
 RunReport read_run(const Scenario& s, const std::string& log);
 
 struct CheckResult {
@@ -102,7 +106,8 @@ struct CheckResult {
   std::string detail;  ///< what was measured
 };
 
-/// Evaluates the scenario's expect: section (plus "the run reached its duration").
+/// Evaluates the scenario's expect: section (plus "the run reached its duration", and for a
+/// damaged log a failed "the log is undamaged").
 std::vector<CheckResult> check_expectations(const Scenario& s, const RunReport& r);
 
 /// The human summary: final error, peak torque, swaps, refusals, messages per channel, log path.

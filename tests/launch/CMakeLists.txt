@@ -6,6 +6,13 @@
 # launcher_log); other tests still run beside.
 set(_ln ${CMAKE_CURRENT_LIST_DIR})
 arm_add_test(scenario_loader_test SOURCES ${_ln}/scenario_loader_test.cpp LIBS arm_scenario)
+# arm-launch refuses hostile scenario files (a path in name:, a URDF loop, initial_q out of range,
+# a key given twice) with exit 2 before any process starts; arm-scenario report reports a damaged
+# log (huge length, cut, bad first event) and refuses a directory. (~2 s)
+add_test(NAME launch_refuses_hostile_scenarios_test
+         COMMAND ${_ln}/launch_refuses_hostile_scenarios_test.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+add_test(NAME scenario_report_damaged_log_test
+         COMMAND ${_ln}/scenario_report_damaged_log_test.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
 
 # Every shipped scenario through the launcher in a network namespace (and the flagship over
 # memq://), each checked against its expect: section from the log.

@@ -96,6 +96,22 @@ INSTANTIATE_TEST_SUITE_P(
         Bad{"initial_q_size",
             kHead + "initial_q: [0.1]\n",
             {"'initial_q'", "1 entries", "2 joints"}},
+        // The name becomes <build>/runs/<name>.lcm: a path in it wrote outside that directory.
+        Bad{"name_path",
+            kHead + "name: \"../../../../elsewhere/x\"\n",
+            {"'name'", "not a plain file name", "letters, digits"}},
+        Bad{"name_dotdot", kHead + "name: \"..\"\n", {"'name'", "not a plain file name"}},
+        Bad{"name_space", kHead + "name: \"a b\"\n", {"'name'", "not a plain file name"}},
+        Bad{"initial_q_range",
+            kHead + "initial_q: [0.1, 4.0]\n",
+            {"'initial_q[1]'", "4 rad is outside joint 'joint2''s range"}},
+        // yaml-cpp keeps both entries and reads the first: the second would be ignored.
+        Bad{"duplicate_top_key",
+            kHead + "duration: 2.0\n",
+            {"'duration'", "given twice", "lines 3 and 4"}},
+        Bad{"duplicate_nested_key",
+            kHead + "controller:\n  law: pd_gravity\n  law: computed_torque\n",
+            {"'controller.law'", "given twice", "lines 5 and 6"}},
         Bad{"plant_key", kHead + "plant: {dtt: 0.001}\n", {"'plant.dtt'", "unknown key"}},
         Bad{"plant_dt", kHead + "plant: {dt: 1.0}\n", {"'plant.dt'", "(0, 0.1]"}},
         Bad{"controller_key",
@@ -241,6 +257,31 @@ INSTANTIATE_TEST_SUITE_P(
             {"'controller.gains'", "not a name", "line 4"}},
         Bad{"top_key_not_a_name", kHead + "? [robot, clock]\n: 1\n", {"not a name", "line 4"}}),
     [](const ::testing::TestParamInfo<Bad>& p) { return std::string(p.param.what); });
+
+TEST(ScenarioLoader, ADirectoryIsRefusedNamingThePath) {
+  const fs::path dir = fs::temp_directory_path() / "arm_scenario_is_a_directory.yaml";
+  fs::create_directories(dir);
+  try {
+    (void)load_scenario(dir.string());
+    ADD_FAILURE() << "a directory was accepted";
+  } catch (const ScenarioError& e) {
+    EXPECT_NE(std::string(e.what()).find(dir.string() + ": is a directory"), std::string::npos)
+        << e.what();
+  }
+  fs::remove(dir);
+}
+
+TEST(ScenarioLoader, APlainNameAndAnInRangeInitialQAreKept) {
+  const fs::path file = fs::temp_directory_path() / "arm_scenario_plain_name.yaml";
+  {
+    std::ofstream out(file);
+    out << kHead << "name: run-2_b.v1\ninitial_q: [3.141592653589793, -1.0]\n";
+  }
+  const Scenario s = load_scenario(file.string());
+  EXPECT_EQ(s.name, "run-2_b.v1");
+  EXPECT_EQ(s.initial_q, (std::vector<double>{M_PI, -1.0}));  // on the range's edge: in it
+  fs::remove(file);
+}
 
 TEST(ScenarioLoader, TheSupervisorScenarioGivesThePlannerItsTaskAndSupervisor) {
   const Scenario s = load_scenario((kScenarios / "supervisor_wall_panda.yaml").string());

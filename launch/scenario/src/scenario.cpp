@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdlib>
 
@@ -220,6 +221,33 @@ SupervisorSection read_supervisor(const YamlAt& at) {
   return sv;
 }
 
+// The name becomes the default log file (<build>/runs/<name>.lcm) and a namespace prefix: a plain
+// file name, so that it cannot point outside that directory.
+void check_name(const YamlAt& at, const std::string& name) {
+  const bool plain =
+      !name.empty() && name != "." && name != ".." &&
+      std::all_of(name.begin(), name.end(), [](char c) {
+        return std::isalnum(static_cast<unsigned char>(c)) != 0 || c == '_' || c == '-' || c == '.';
+      });
+  if (!plain) {
+    fail(at, fmt::format("'{}' is not a plain file name: use letters, digits, '_', '-' and '.' "
+                         "(it names the run's log file)",
+                         name));
+  }
+}
+
+// Joint positions the plant accepts at start: each within its joint's range.
+void check_in_range(const YamlAt& at, const std::vector<double>& q, const model::Model& m) {
+  for (std::size_t i = 0; i < q.size(); ++i) {
+    const model::Joint& j = m.bodies[i].joint;
+    if (q[i] < j.lower || q[i] > j.upper) {
+      fail(at.at(i), fmt::format("{} {} is outside joint '{}''s range [{}, {}]", q[i],
+                                 j.type == model::JointType::kPrismatic ? "m" : "rad", j.name,
+                                 j.lower, j.upper));
+    }
+  }
+}
+
 void check_time(const YamlAt& at, double t, double duration) {
   if (duration > 0.0 && t > duration) {
     fail(at, fmt::format("{} s is after the scenario's duration ({} s)", t, duration));
@@ -297,6 +325,7 @@ Scenario load_scenario(const std::string& file, const std::string& robots_dir,
     s.file = file;
     s.name =
         doc.has("name") ? doc.child("name").text() : std::filesystem::path(file).stem().string();
+    if (doc.has("name")) check_name(doc.child("name"), s.name);
     if (doc.has("description")) s.description = doc.child("description").text();
     if (doc.has("seed")) s.seed = doc.child("seed").text();
 
@@ -342,7 +371,11 @@ Scenario load_scenario(const std::string& file, const std::string& robots_dir,
         fail(duration, fmt::format("must be at most {} s, got {}", kMaxDuration, s.duration));
       }
     }
-    if (doc.has("initial_q")) s.initial_q = joint_vector(doc.child("initial_q"), dof, robot_name);
+    if (doc.has("initial_q")) {
+      const YamlAt q = doc.child("initial_q");
+      s.initial_q = joint_vector(q, dof, robot_name);
+      check_in_range(q, s.initial_q, s.robot_description.model);
+    }
 
     if (doc.has("plant")) {
       s.has_plant_section = true;
