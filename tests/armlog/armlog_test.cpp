@@ -23,6 +23,8 @@
 #include "arm_msgs/arm_command_t.hpp"
 #include "arm_msgs/arm_state_t.hpp"
 #include "arm_msgs/lyapunov_report_t.hpp"
+#include "arm_msgs/planner_request_t.hpp"
+#include "arm_msgs/task_objective_t.hpp"
 #include "commands.hpp"
 #include "common.hpp"
 #include "log_maker.hpp"
@@ -366,6 +368,113 @@ TEST(ArmlogDamage, CorruptedPayloadFingerprintIsAMalformedMessage) {
   EXPECT_NE(out.str().find("malformed"), std::string::npos) << out.str();
 }
 
+// A log of one message per event on channels x/<suffix>, numbered from 0 as lcm-logger writes.
+std::string write_messages(
+    const std::string& name,
+    const std::vector<std::pair<std::string, std::vector<std::uint8_t>>>& m) {
+  const std::string path = fixture().dir + "/" + name;
+  fs::remove(path);
+  lcm::LogFile log(path, "w");
+  std::int64_t n = 0;
+  for (const auto& [suffix, bytes] : m) {
+    lcm::LogEvent e{};
+    e.eventnum = n;
+    e.timestamp = 1000 * n++;
+    e.channel = "x/" + suffix;
+    e.datalen = static_cast<std::int32_t>(bytes.size());
+    e.data = const_cast<std::uint8_t*>(bytes.data());
+    log.writeEvent(&e);
+  }
+  return path;
+}
+
+template <typename T>
+std::vector<std::uint8_t> encoded(const T& m) {
+  std::vector<std::uint8_t> b(static_cast<std::size_t>(m.getEncodedSize()));
+  m.encode(b.data(), 0, static_cast<int>(b.size()));
+  return b;
+}
+
+void put_be32(std::vector<std::uint8_t>& b, std::size_t at, std::uint32_t v) {
+  for (int i = 0; i < 4; ++i) b[at + i] = static_cast<std::uint8_t>(v >> (24 - 8 * i));
+}
+
+// info judged task_objective_t and planner_request_t by their header alone, so an array count of
+// -1 or 0x7FFFFFFF (which arm-controller and arm-planner refuse) was counted valid. Now the
+// nodes' count checks and the full decode run: each such packet is malformed, the intact one not.
+TEST(ArmlogInfo, ObjectiveAndRequestCountsAreJudgedAsTheNodesJudgeThem) {
+  arm_msgs::task_objective_t objective{};  // every count 0: num_terms is the last 4 bytes
+  objective.sender_id = 5;
+  arm_msgs::planner_request_t request{};  // num_params, then time_limit (8 bytes), at the end
+  request.sender_id = 5;
+  request.time_limit = 1.0;
+  const auto o = encoded(objective);
+  const auto q = encoded(request);
+  std::vector<std::pair<std::string, std::vector<std::uint8_t>>> m = {{"ARM_OBJECTIVE", o},
+                                                                      {"PLANNER_REQUEST", q}};
+  for (const std::uint32_t count : {0xFFFFFFFFu, 0x7FFFFFFFu}) {
+    auto bad_o = o;
+    put_be32(bad_o, bad_o.size() - 4, count);
+    auto bad_q = q;
+    put_be32(bad_q, bad_q.size() - 12, count);
+    m.emplace_back("ARM_OBJECTIVE", bad_o);
+    m.emplace_back("PLANNER_REQUEST", bad_q);
+  }
+  const Ran r = info(write_messages("counts.lcm", m), true);
+  ASSERT_EQ(r.rc, kExitOk) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  for (const char* c : {"x/ARM_OBJECTIVE", "x/PLANNER_REQUEST"}) {
+    const auto& chj = channel(j, c);
+    EXPECT_EQ(chj["malformed_messages"], 2) << c;  // -1 and 0x7FFFFFFF; the intact one counts
+    EXPECT_EQ(sender(chj, 5)["messages"], 1) << c;
+  }
+}
+
+// A log damaged at byte 0 has no state because of the damage: resim and replay-controller say
+// where the log is damaged and exit 3 (they said "no state on <prefix>/ARM_STATE", exit 2).
+// A corrupted state (a malformed message: the nodes refuse it) is damage for replay-controller,
+// which skipped it and exited 0.
+TEST(ArmlogDamage, ResimAndReplayReportDamageBeforeTheFirstStateAndCorruptedStates) {
+  const auto& f = fixture();
+  std::vector<std::uint8_t> bad = f.bytes;
+  bad[0] ^= 0xFF;
+  const std::string first = write_file("damaged_at_0.lcm", bad);
+  ResimOptions rs;
+  rs.log = first;
+  rs.robot = "planar_2link";
+  rs.scenario = f.run.scenario;
+  std::ostringstream out, err;
+  EXPECT_EQ(run_resim(rs, out, err), kExitDamaged) << out.str() << err.str();
+  EXPECT_NE(err.str().find("damaged log '" + first + "': at byte offset 0 (event #0"),
+            std::string::npos)
+      << err.str();
+  EXPECT_EQ(err.str().find("<prefix>"), std::string::npos) << err.str();
+
+  ReplayOptions o;
+  o.log = first;
+  o.robot = "planar_2link";
+  o.law = "pd_gravity";
+  o.gains = test::pd_gravity_gains();
+  o.max_torque_jump = 1e9;
+  std::ostringstream out2, err2;
+  EXPECT_EQ(run_replay_controller(o, out2, err2), kExitDamaged) << out2.str() << err2.str();
+  EXPECT_NE(err2.str().find("at byte offset 0 (event #0"), std::string::npos) << err2.str();
+
+  const std::size_t k = event_of(ch("ARM_STATE"), 500);
+  std::vector<std::uint8_t> corrupted = f.bytes;
+  corrupted[f.run.event_offsets[k] + 28 + ch("ARM_STATE").size() + 3] ^= 0x10;  // fingerprint
+  o.log = write_file("corrupted_state.lcm", corrupted);
+  std::ostringstream out3, err3;
+  EXPECT_EQ(run_replay_controller(o, out3, err3), kExitDamaged) << out3.str() << err3.str();
+  EXPECT_NE(err3.str().find("1 malformed messages the command needs"), std::string::npos)
+      << err3.str();
+  EXPECT_NE(err3.str().find("event #" + std::to_string(k)), std::string::npos) << err3.str();
+  o.skip_damaged = true;  // read on: the state is skipped and reported, the rest compared
+  std::ostringstream out4, err4;
+  EXPECT_EQ(run_replay_controller(o, out4, err4), kExitOk) << out4.str() << err4.str();
+  EXPECT_NE(err4.str().find("skipped (--skip-damaged)"), std::string::npos) << err4.str();
+}
+
 // ---- resim -------------------------------------------------------------------------------
 
 // Bit for bit, no tolerance: Plant::step is a pure function of its inputs, and resim feeds it
@@ -516,11 +625,13 @@ TEST(ArmlogCsv, ExportsTheLoggedNumbers) {
   ASSERT_FALSE(rows.empty());
   EXPECT_EQ(rows[0], (std::vector<std::string>{"seq", "q[0]", "q[1]", "tau_applied[1]", "@event"}));
 
-  lcm::LogFile log(f.run.log, "r");
+  LogReader log(f.run.log, /*skip_damaged=*/false);
   std::size_t row = 1;
-  while (const lcm::LogEvent* e = log.readNextEvent()) {
+  Event event;
+  const Event* e = &event;
+  while (log.next(event)) {
     if (e->channel != ch("ARM_STATE")) continue;
-    const auto s = messages::decode<arm_state_t>(e->data, e->datalen);
+    const auto s = messages::decode<arm_state_t>(e->data.data(), static_cast<int>(e->data.size()));
     ASSERT_TRUE(s);
     ASSERT_LT(row, rows.size());
     const auto& r = rows[row++];
@@ -529,8 +640,9 @@ TEST(ArmlogCsv, ExportsTheLoggedNumbers) {
     EXPECT_EQ(std::strtod(r[1].c_str(), nullptr), s->q[0]) << r[1];
     EXPECT_EQ(std::strtod(r[2].c_str(), nullptr), s->q[1]) << r[2];
     EXPECT_EQ(std::strtod(r[3].c_str(), nullptr), s->tau_applied[1]) << r[3];
-    EXPECT_EQ(std::stoll(r[4]), e->eventnum);
+    EXPECT_EQ(std::stoll(r[4]), e->number);
   }
+  EXPECT_TRUE(log.damage().empty());
   EXPECT_EQ(row, rows.size());
   EXPECT_EQ(static_cast<std::int64_t>(rows.size()) - 1, f.run.plant.states_published);
 

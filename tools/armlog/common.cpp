@@ -76,6 +76,27 @@ int report_damage(const ScanResult& r, bool skip_damaged, std::ostream& err) {
   return kExitDamaged;
 }
 
+void MalformedSeen::note(const Event& e, const Classified& c) {
+  if (count++ > 0) return;
+  first_event = e.index;
+  first_offset = e.offset;
+  first_channel = e.channel;
+  first_problem = c.problem;
+}
+
+int report_damage(const ScanResult& r, bool skip_damaged, std::ostream& err,
+                  const MalformedSeen& malformed) {
+  const int damaged = report_damage(r, skip_damaged, err);
+  if (malformed.count == 0) return damaged;
+  fmt::print(err,
+             "armlog: damaged log '{}': {} malformed messages the command needs (the nodes refuse "
+             "them), the first on {} at event #{} (byte offset {}): {}{}\n",
+             r.path, malformed.count, malformed.first_channel, malformed.first_event,
+             malformed.first_offset, malformed.first_problem,
+             skip_damaged ? "; skipped (--skip-damaged)" : "");
+  return skip_damaged ? damaged : kExitDamaged;
+}
+
 struct ChannelFilter::Impl {
   std::regex re;
 };

@@ -63,6 +63,21 @@ ScanResult scan_log(const std::string& path, const ScanOptions& options,
 /// else kExitOk (a note is printed for skipped damage).
 int report_damage(const ScanResult& r, bool skip_damaged, std::ostream& err);
 
+/// The malformed messages (Classified::problem set: what a node refuses before using it) among
+/// those a command needs (resim's states, replay-controller's states, commands, references).
+struct MalformedSeen {
+  std::int64_t count = 0;
+  std::int64_t first_event = -1;
+  std::uint64_t first_offset = 0;
+  std::string first_channel, first_problem;
+  void note(const Event& e, const Classified& c);
+};
+
+/// report_damage, and then the malformed messages the command needed, as info reports them: a
+/// log the command cannot use whole is damaged for it (kExitDamaged unless skip_damaged).
+int report_damage(const ScanResult& r, bool skip_damaged, std::ostream& err,
+                  const MalformedSeen& malformed);
+
 /// Compiles a channel regex (ECMAScript, whole-name match); throws InputError naming the option.
 struct ChannelFilter {
   explicit ChannelFilter(const std::string& pattern, const std::string& option = "--channel");

@@ -11,6 +11,7 @@
 
 #include "arm/messages/decode.hpp"
 #include "arm/messages/wire_reader.hpp"
+#include "arm/planner/objective_wire.hpp"
 #include "arm_msgs/arm_command_t.hpp"
 #include "arm_msgs/arm_state_t.hpp"
 #include "arm_msgs/controller_select_t.hpp"
@@ -129,9 +130,22 @@ std::string check_lyapunov(const std::uint8_t* d, int n) {
     return *p;
   return decodes<arm_msgs::lyapunov_report_t>(d, n);
 }
-std::string header_only(const std::uint8_t* /*d*/, int n) {
-  if (n < 8 + 3 * 8) return fmt::format("{} bytes is too short for the message header", n);
-  return "";
+// The nodes' own count checks (arm-controller's ObjectiveInput, arm-planner's request handler,
+// the report's estimate reader), then the full decode. What needs the robot (an objective's
+// validation against the model) is left to resim and the nodes.
+std::string check_objective(const std::uint8_t* d, int n) {
+  if (auto p = planner::wire::objective_counts_problem(d, n)) return *p;
+  return decodes<arm_msgs::task_objective_t>(d, n);
+}
+std::string check_request(const std::uint8_t* d, int n) {
+  if (auto p = planner::wire::request_counts_problem(d, n)) return *p;
+  return decodes<arm_msgs::planner_request_t>(d, n);
+}
+std::string check_estimate(const std::uint8_t* d, int n) {
+  if (auto p =
+          messages::wire::estimate_counts_problem(d, n, arm_msgs::parameter_estimate_t::getHash()))
+    return *p;
+  return decodes<arm_msgs::parameter_estimate_t>(d, n);
 }
 
 template <typename T>
@@ -146,18 +160,17 @@ const std::vector<TypeInfo>& known_types() {
       info<arm_msgs::arm_state_t>("ARM_STATE", check_state, true),
       info<arm_msgs::arm_command_t>("ARM_COMMAND", check_command, true),
       info<arm_msgs::reference_trajectory_t>("ARM_REFERENCE", check_reference, true),
-      info<arm_msgs::task_objective_t>("ARM_OBJECTIVE", header_only, false),
+      info<arm_msgs::task_objective_t>("ARM_OBJECTIVE", check_objective, true),
       info<arm_msgs::controller_select_t>("CONTROLLER_SELECT", check_select, true),
       info<arm_msgs::controller_status_t>("CONTROLLER_STATUS", check_status, true),
       info<arm_msgs::lyapunov_report_t>("LYAPUNOV", check_lyapunov, true),
       info<arm_msgs::stall_event_t>("ARM_STALL", check_stall, true),
-      info<arm_msgs::planner_request_t>("PLANNER_REQUEST", header_only, false),
+      info<arm_msgs::planner_request_t>("PLANNER_REQUEST", check_request, true),
       info<arm_msgs::plan_status_t>("PLAN_STATUS", decodes<arm_msgs::plan_status_t>, true),
       info<arm_msgs::sim_control_t>("SIM_CONTROL", check_sim, true),
       info<arm_msgs::refusal_t>("REFUSAL", decodes<arm_msgs::refusal_t>, true),
       info<arm_msgs::supervisor_event_t>("SUPERVISOR", decodes<arm_msgs::supervisor_event_t>, true),
-      // counts not checked before decoding: header only (as for ARM_OBJECTIVE)
-      info<arm_msgs::parameter_estimate_t>("PARAMETER_ESTIMATE", header_only, false),
+      info<arm_msgs::parameter_estimate_t>("PARAMETER_ESTIMATE", check_estimate, true),
       info<arm_msgs::plant_payload_t>("PLANT_PAYLOAD", decodes<arm_msgs::plant_payload_t>, true),
   };
   return types;

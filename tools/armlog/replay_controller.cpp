@@ -138,11 +138,21 @@ int run_replay_controller(const ReplayOptions& o, std::ostream& out, std::ostrea
   std::int64_t compared = 0, identical = 0, unarmed = 0, other_law = 0, unmatched = 0;
   std::vector<double> max_diff(static_cast<std::size_t>(n), 0.0);
   std::string first_mismatch;
+  MalformedSeen malformed;
 
   const ScanResult r = scan_log(
       o.log, ScanOptions{o.skip_damaged, "replay-controller", true},
       [&](const Event& e, const Classified& c) {
-        if (c.type == nullptr || !c.problem.empty()) return true;
+        if (!c.problem.empty()) {  // a state, command or reference of the arm it replays
+          const TypeInfo* t = type_by_channel(e.channel);
+          const bool consumed =
+              t != nullptr && (t->name == "arm_state_t" || t->name == "arm_command_t" ||
+                               t->name == "reference_trajectory_t");
+          if (consumed && (prefix.empty() || e.channel.rfind(prefix + "/", 0) == 0))
+            malformed.note(e, c);
+          return true;
+        }
+        if (c.type == nullptr) return true;
         if (prefix.empty() && c.type->name == "arm_state_t")
           prefix = e.channel.substr(0, e.channel.size() - std::string("/ARM_STATE").size());
         if (prefix.empty()) {
@@ -224,6 +234,12 @@ int run_replay_controller(const ReplayOptions& o, std::ostream& out, std::ostrea
       },
       err);
 
+  // Damage first: a log damaged before its first state has no state because of the damage.
+  const int damage = report_damage(r, o.skip_damaged, err, malformed);
+  if ((!have_state || compared == 0) && damage != kExitOk) {
+    fmt::print(err, "armlog: replay-controller: nothing to compare before the damage\n");
+    return damage;
+  }
   if (!have_state) throw InputError(fmt::format("no ARM_STATE in '{}' to feed the law", o.log));
   if (compared == 0) {
     throw InputError(fmt::format(
@@ -240,7 +256,6 @@ int run_replay_controller(const ReplayOptions& o, std::ostream& out, std::ostrea
              "|logged - replayed| per joint [N m]: {}; not compared: {} unarmed, {} of other laws, "
              "{} without a matching state\n",
              o.law, prefix, compared, identical, diffs, unarmed, other_law, unmatched);
-  const int damage = report_damage(r, o.skip_damaged, err);
   if (!first_mismatch.empty()) {
     fmt::print(out, "replay-controller: {}\n", first_mismatch);
     return kExitMismatch;

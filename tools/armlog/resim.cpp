@@ -375,9 +375,14 @@ int run_resim(const ResimOptions& o, std::ostream& out, std::ostream& err) {
     return false;
   };
 
+  MalformedSeen malformed;  // states before the session's first one: resim needs them
   const ScanResult r = scan_log(
       o.log, ScanOptions{o.skip_damaged, "resim", true},
       [&](const Event& e, const Classified& c) {
+        if (!sim && !c.problem.empty() && (prefix.empty() || e.channel == ch_state)) {
+          const TypeInfo* t = type_by_channel(e.channel);
+          if (t != nullptr && t->name == "arm_state_t") malformed.note(e, c);
+        }
         if (prefix.empty() && c.problem.empty() && c.type != nullptr &&
             c.type->name == "arm_state_t") {
           const std::string suffix = "/ARM_STATE";
@@ -503,8 +508,13 @@ int run_resim(const ResimOptions& o, std::ostream& out, std::ostream& err) {
     return kExitMismatch;
   }
   if (!sim) {
-    throw InputError(fmt::format("no state on {} in '{}'",
-                                 prefix.empty() ? "<prefix>/ARM_STATE" : ch_state, o.log));
+    if (const int damaged = report_damage(r, o.skip_damaged, err, malformed); damaged != kExitOk) {
+      fmt::print(err, "armlog: resim: no usable state before the damage\n");
+      return damaged;
+    }
+    throw InputError(fmt::format("no state in '{}' ({})", o.log,
+                                 prefix.empty() ? "no channel ends in /ARM_STATE"
+                                                : fmt::format("none usable on {}", ch_state)));
   }
   const auto extra = static_cast<std::int64_t>(sim->produced().size());
   fmt::print(
@@ -518,7 +528,7 @@ int run_resim(const ResimOptions& o, std::ostream& out, std::ostream& err) {
       other_sessions > 0
           ? fmt::format("; {} states of other plant sessions ignored", other_sessions)
           : "");
-  return report_damage(r, o.skip_damaged, err);
+  return report_damage(r, o.skip_damaged, err, malformed);
 }
 
 }  // namespace arm::armlog
