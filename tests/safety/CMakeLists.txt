@@ -5,13 +5,13 @@
 # SIGKILL test 23 s of it (measured, docs/safety.md); the large-trajectory test (issue 12, item 3:
 # arm-planner too, 3.8 MB messages) adds ~25 s.
 add_executable(safety_check safety_check.cpp)
-target_link_libraries(safety_check PRIVATE arm_messages fmt::fmt)
+target_link_libraries(safety_check PRIVATE arm_messages arm_log_reader fmt::fmt)
 # (the same GCC 12 -O3 false positive inside lcm_coretypes.h as tests/armlog's log maker)
 target_compile_options(safety_check PRIVATE -Wno-array-bounds)
 
 # Issue 12, item 3: the witness of the large-trajectory test (reads both sides' logs).
 add_executable(large_trajectory_check large_trajectory_check.cpp)
-target_link_libraries(large_trajectory_check PRIVATE arm_messages fmt::fmt)
+target_link_libraries(large_trajectory_check PRIVATE arm_messages arm_log_reader fmt::fmt)
 target_compile_options(large_trajectory_check PRIVATE -Wno-array-bounds)
 
 set(_safety_tests

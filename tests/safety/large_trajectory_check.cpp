@@ -12,7 +12,6 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
-#include <lcm/lcm-cpp.hpp>
 #include <map>
 #include <optional>
 #include <string>
@@ -23,6 +22,7 @@
 #include "arm_msgs/plan_status_t.hpp"
 #include "arm_msgs/reference_trajectory_t.hpp"
 #include "arm_msgs/refusal_t.hpp"
+#include "log_reader.hpp"
 
 namespace {
 
@@ -59,13 +59,26 @@ bool read_log(const std::string& path, const std::string& prefix, Side& refs,
               std::vector<std::pair<std::int64_t, arm_msgs::plan_status_t>>* plans,
               std::optional<arm_msgs::controller_status_t>* status,
               std::map<std::string, int>* refusals, Gaps* gaps) {
-  lcm::LogFile log(path, "r");
-  if (!log.good()) {
-    std::fprintf(stderr, "large_trajectory_check: cannot read %s\n", path.c_str());
+  // armlog's checked reader, as every log reader of the project: damage is an error, not an end.
+  std::optional<arm::armlog::LogReader> log;
+  try {
+    log.emplace(path, /*skip_damaged=*/false);
+  } catch (const arm::armlog::InputError& e) {
+    std::fprintf(stderr, "large_trajectory_check: %s\n", e.what());
     return false;
   }
   const std::string ref = prefix + "/ARM_REFERENCE";
-  while (const lcm::LogEvent* ev = log.readNextEvent()) {
+  struct View {
+    std::string channel;
+    const std::uint8_t* data = nullptr;
+    int datalen = 0;
+    std::int64_t timestamp = 0;
+  } view;
+  const View* ev = &view;
+  arm::armlog::Event event;
+  while (log->next(event)) {
+    view = View{event.channel, event.data.data(), static_cast<int>(event.data.size()),
+                event.timestamp};
     const auto* d = static_cast<const std::uint8_t*>(ev->data);
     if (ev->channel == ref) {
       Bytes b(d, d + ev->datalen);
@@ -106,6 +119,10 @@ bool read_log(const std::string& path, const std::string& prefix, Side& refs,
       arm_msgs::controller_status_t s;
       if (s.decode(ev->data, 0, ev->datalen) == ev->datalen) *status = s;
     }
+  }
+  for (const auto& d : log->damage()) {
+    std::fprintf(stderr, "large_trajectory_check: %s\n", arm::armlog::describe(path, d).c_str());
+    return false;
   }
   return true;
 }

@@ -56,7 +56,6 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
-#include <lcm/lcm-cpp.hpp>
 #include <limits>
 #include <map>
 #include <optional>
@@ -68,6 +67,7 @@
 #include <vector>
 
 #include "arm/messages/decode.hpp"
+#include "log_reader.hpp"
 
 namespace {
 
@@ -87,19 +87,26 @@ struct Event {
 };
 
 std::vector<Event> read_log(const std::string& path) {
-  lcm::LogFile file(path, "r");
-  if (!file.good()) {
-    fmt::print(stderr, "safety_check: cannot read log '{}'\n", path);
+  // armlog's checked reader, as every log reader of the project: damage is an error, not an end.
+  std::optional<arm::armlog::LogReader> file;
+  try {
+    file.emplace(path, /*skip_damaged=*/false);
+  } catch (const arm::armlog::InputError& e) {
+    fmt::print(stderr, "safety_check: {}\n", e.what());
     std::exit(2);
   }
   std::vector<Event> out;
-  while (const lcm::LogEvent* e = file.readNextEvent()) {
+  arm::armlog::Event e;
+  while (file->next(e)) {
     Event ev;
-    ev.t = static_cast<double>(e->timestamp) * 1e-6;
-    ev.channel = e->channel;
-    const auto* p = static_cast<const unsigned char*>(e->data);
-    ev.data.assign(p, p + e->datalen);
+    ev.t = static_cast<double>(e.timestamp) * 1e-6;
+    ev.channel = e.channel;
+    ev.data.assign(e.data.begin(), e.data.end());
     out.push_back(std::move(ev));
+  }
+  for (const auto& d : file->damage()) {
+    fmt::print(stderr, "safety_check: {}\n", arm::armlog::describe(path, d));
+    std::exit(2);
   }
   return out;
 }

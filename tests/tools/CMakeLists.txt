@@ -19,7 +19,7 @@ set_tests_properties(tidy_groups_reports_planted_warning_and_splits_collisions
                      PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120)
 # arm-logger (tools/arm_logger): its BusLog in-process over memq://, and the program on a real bus
 # in a network namespace the test creates and always removes.
-arm_add_test(bus_log_test SOURCES ${_tt}/bus_log_test.cpp LIBS arm_bus_log)
+arm_add_test(bus_log_test SOURCES ${_tt}/bus_log_test.cpp LIBS arm_bus_log arm_log_reader)
 add_test(NAME arm_logger_netns_test
          COMMAND ${_tt}/arm_logger_netns_test.sh $<TARGET_FILE:arm-logger> $<TARGET_FILE:relay_probe>)
 set_tests_properties(arm_logger_netns_test PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120)

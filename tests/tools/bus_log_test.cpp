@@ -14,6 +14,8 @@
 #include <string>
 #include <vector>
 
+#include "log_reader.hpp"
+
 namespace {
 
 std::string temp_path(const std::string& name) {
@@ -48,12 +50,10 @@ struct Event {
 
 std::vector<Event> read_log(const std::string& path) {
   std::vector<Event> out;
-  lcm::LogFile f(path, "r");
-  EXPECT_TRUE(f.good()) << path;
-  while (const lcm::LogEvent* ev = f.readNextEvent()) {
-    const auto* d = static_cast<const std::uint8_t*>(ev->data);
-    out.push_back({ev->channel, std::vector<std::uint8_t>(d, d + ev->datalen), ev->eventnum});
-  }
+  arm::armlog::LogReader f(path, /*skip_damaged=*/false);  // armlog's checked reader
+  arm::armlog::Event ev;
+  while (f.next(ev)) out.push_back({ev.channel, ev.data, ev.number});
+  for (const auto& d : f.damage()) ADD_FAILURE() << arm::armlog::describe(path, d);
   return out;
 }
 
