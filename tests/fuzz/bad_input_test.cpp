@@ -29,6 +29,7 @@
 #include "arm_msgs/stall_event_t.hpp"
 #include "arm_msgs/supervisor_event_t.hpp"
 #include "arm_msgs/task_objective_t.hpp"
+#include "log_reader.hpp"
 #include "objective_input.hpp"
 
 namespace {
@@ -193,6 +194,59 @@ TEST_F(MalformedFile, ANonScalarKeyInARobotFileIsAnErrorNamingFileMappingAndLine
   EXPECT_NE(e.find("robot.yaml"), std::string::npos) << e;
   EXPECT_NE(e.find("'actuators[0]'"), std::string::npos) << e;
   EXPECT_NE(e.find("not a name (line 3)"), std::string::npos) << e;
+}
+
+TEST_F(MalformedFile, NegativeLimitsAndKeysGivenTwiceAreRefusedNamingFileAndKey) {
+  const std::string effort = dh_error("joints:\n  - " + kRow + ", effort: -5}\n");
+  EXPECT_NE(effort.find("table_dh.yaml: key 'joints[0].effort' must be > 0, got -5"),
+            std::string::npos)
+      << effort;
+  const std::string twice =
+      robot_error("model: {urdf: planar_2link.urdf}\nmodel: {urdf: other.urdf}\n");
+  EXPECT_NE(twice.find("robot.yaml: key 'model' is given twice (lines 1 and 2)"), std::string::npos)
+      << twice;
+  const std::string gear = robot_error(
+      "model: {urdf: planar_2link.urdf}\nactuators:\n  - {joint: joint1, gear_ratio: -3}\n  - "
+      "{joint: joint2}\n");
+  EXPECT_NE(gear.find("key 'actuators[0].gear_ratio' must be > 0, got -3"), std::string::npos)
+      << gear;
+}
+
+// The hostile seeds of the corpus (corpus_gen's write_hostile: a URDF loop, unreadable inertial
+// values, a negative effort, a path as scenario name, a key given twice, initial_q out of
+// range) are each refused with an error naming the file; before, the loop crashed the loader
+// and the others loaded. The damaged logs are read up to the damage, which is reported.
+TEST(HostileSeeds, EachIsRefusedNamingItsFile) {
+  int seeds = 0;
+  for (const char* harness : {"urdf", "dh_table", "scenario", "log_reader"}) {
+    for (const auto& e : fs::directory_iterator(fs::path(ARM_FUZZ_CORPUS) / harness)) {
+      const std::string name = e.path().filename().string();
+      if (name.rfind("hostile_", 0) != 0) continue;
+      ++seeds;
+      SCOPED_TRACE(e.path().string());
+      std::string error;
+      try {
+        if (std::string(harness) == "urdf") {
+          (void)arm::model::load_urdf_file(e.path());
+        } else if (std::string(harness) == "dh_table") {
+          (void)arm::model::load_dh_file(e.path());
+        } else if (std::string(harness) == "scenario") {
+          (void)arm::launch::load_scenario(e.path().string());
+        } else {
+          arm::armlog::LogReader reader(e.path().string(), false);
+          arm::armlog::Event event;
+          while (reader.next(event)) {
+          }
+          ASSERT_EQ(reader.damage().size(), 1U);
+          error = arm::armlog::describe(e.path().string(), reader.damage()[0]);
+        }
+      } catch (const std::exception& x) {
+        error = x.what();
+      }
+      EXPECT_NE(error.find(e.path().string()), std::string::npos) << "accepted, or: " << error;
+    }
+  }
+  EXPECT_GE(seeds, 11);
 }
 
 }  // namespace

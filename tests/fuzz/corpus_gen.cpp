@@ -2,9 +2,13 @@
 // (the robot the message harnesses check against), a short LCM log of them, and the shipped
 // robot, URDF, DH and scenario files. Run from the build: fuzz_corpus_gen tests/fuzz/corpus
 // (existing files of the same name are overwritten; crash-* reproducers are left alone).
+#include <array>
+#include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <lcm/lcm-cpp.hpp>
 #include <string>
 #include <vector>
@@ -452,6 +456,71 @@ void copy_shipped() {
     if (e.path().extension() == ".yaml") copy(e.path(), "scenario");
 }
 
+std::string read_text(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+void write_text(const std::string& harness, const std::string& name, const std::string& text) {
+  fs::create_directories(g_out / harness);
+  std::ofstream(g_out / harness / name, std::ios::binary) << text;
+}
+
+std::string replace_once(std::string s, const std::string& from, const std::string& to) {
+  const auto at = s.find(from);
+  if (at == std::string::npos) {
+    std::fprintf(stderr, "corpus_gen: '%s' not found\n", from.c_str());
+    std::exit(1);
+  }
+  return s.replace(at, from.size(), to);
+}
+
+// Shapes that once crashed a tool or slipped through a loader, as seeds: the fuzzer mutates from
+// them (a loop of other joints, another unreadable attribute, a huge length elsewhere).
+void write_hostile() {
+  const fs::path robots = fs::path(ARM_SHARE_DIR) / "robots";
+  const std::string urdf = read_text(robots / "planar_2link.urdf");
+  write_text("urdf", "hostile_loop.urdf",
+             replace_once(urdf, "</robot>",
+                          "<joint name=\"back\" type=\"revolute\"><parent link=\"link2\"/>"
+                          "<child link=\"link1\"/><axis xyz=\"0 0 1\"/><limit lower=\"-1\" "
+                          "upper=\"1\" velocity=\"1\" effort=\"1\"/></joint></robot>"));
+  write_text("urdf", "hostile_mass_not_a_number.urdf",
+             replace_once(urdf, "<mass value=\"6.5225\"/>", "<mass value=\"heavy\"/>"));
+  write_text("urdf", "hostile_mass_overflow.urdf",
+             replace_once(urdf, "<mass value=\"6.5225\"/>", "<mass value=\"1e999\"/>"));
+  write_text("urdf", "hostile_inertia_not_a_number.urdf",
+             replace_once(urdf, "ixx=\"", "ixx=\"abc\" old_ixx=\""));
+  write_text("urdf", "hostile_negative_effort.urdf",
+             replace_once(urdf, "effort=\"150.0\"", "effort=\"-150.0\""));
+  const std::string dh = read_text(robots / "puma560_dh.yaml");
+  write_text("dh_table", "hostile_negative_effort.yaml", replace_once(dh, "effort: ", "effort: -"));
+  const std::string head = "robot: planar_2link\nclock: lockstep\nduration: 1.0\n";
+  write_text("scenario", "hostile_name_path.yaml", head + "name: \"../../../../elsewhere/x\"\n");
+  write_text("scenario", "hostile_duplicate_key.yaml",
+             head + "controller:\n  law: pd_gravity\n  law: computed_torque\n");
+  write_text("scenario", "hostile_initial_q_range.yaml", head + "initial_q: [0.1, 4.0]\n");
+  // The short log with a huge data length in its middle (event 5), and cut inside event 3.
+  const std::string log = read_text(g_out / "log_reader" / "short.lcmlog");
+  std::vector<std::size_t> starts;
+  for (std::size_t o = 0; o + 28 <= log.size();) {
+    starts.push_back(o);
+    auto be32 = [&](std::size_t at) {
+      std::uint32_t v = 0;
+      for (int i = 0; i < 4; ++i) v = (v << 8U) | static_cast<std::uint8_t>(log[at + i]);
+      return v;
+    };
+    o += 28 + be32(o + 20) + be32(o + 24);
+  }
+  std::string huge = log;
+  constexpr std::array<std::uint8_t, 4> kHugeLength = {0x7F, 0xFF, 0xFF, 0xF0};  // big-endian
+  for (std::size_t i = 0; i < kHugeLength.size(); ++i)
+    huge[starts.at(5) + 24 + i] = static_cast<char>(kHugeLength[i]);
+  write_text("log_reader", "hostile_huge_length_middle.lcmlog", huge);
+  write_text("log_reader", "hostile_cut.lcmlog", log.substr(0, starts.at(3) + 40));
+  std::printf("hostile seeds written\n");
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -463,5 +532,6 @@ int main(int argc, char** argv) {
   write_messages();
   write_log();
   copy_shipped();
+  write_hostile();
   return 0;
 }
