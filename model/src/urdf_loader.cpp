@@ -7,7 +7,6 @@
 #include <tinyxml.h>
 #include <urdf_parser/urdf_parser.h>
 
-#include <cerrno>
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
@@ -42,9 +41,8 @@ std::optional<double> finite_number(const std::string& text) {
   while (*begin == ' ' || *begin == '\t' || *begin == '\n' || *begin == '\r') ++begin;
   if (*begin == '\0') return std::nullopt;
   char* end = nullptr;
-  errno = 0;
-  const double v = std::strtod(begin, &end);
-  if (end == begin || errno == ERANGE || !std::isfinite(v)) return std::nullopt;
+  const double v = std::strtod(begin, &end);  // an overflow is inf; an underflow, ~0, is kept
+  if (end == begin || !std::isfinite(v)) return std::nullopt;
   while (*end == ' ' || *end == '\t' || *end == '\n' || *end == '\r') ++end;
   if (*end != '\0') return std::nullopt;
   return v;
