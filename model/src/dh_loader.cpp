@@ -37,7 +37,9 @@ void refuse_duplicate_keys(const YAML::Node& node, const std::string& file, cons
   for (const auto& kv : node) {
     if (!kv.first.IsScalar()) continue;  // YamlAt::key_text refuses it where it is read
     const std::string k = kv.first.Scalar();
-    const std::string path = key.empty() ? k : key + "." + k;
+    std::string path = key;
+    if (!path.empty()) path += '.';
+    path += k;
     const int line = kv.first.Mark().line + 1;
     if (const auto [it, fresh] = lines.emplace(k, line); !fresh) {
       throw ModelError(fmt::format("{}: key '{}' is given twice (lines {} and {}); give it once",
