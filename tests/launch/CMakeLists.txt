@@ -9,6 +9,13 @@ arm_add_test(scenario_loader_test SOURCES ${_ln}/scenario_loader_test.cpp LIBS a
 # The report's certificate summary and expect.certificate checks on an in-process log (~1 s).
 arm_add_test(run_report_certificate_test SOURCES ${_ln}/run_report_certificate_test.cpp
              LIBS arm_run_report armlog_log_maker arm_messages fmt::fmt PkgConfig::LCM)
+# arm-launch refuses hostile scenario files (a path in name:, a URDF loop, initial_q out of range,
+# a key given twice) with exit 2 before any process starts; arm-scenario report reports a damaged
+# log (huge length, cut, bad first event) and refuses a directory. (~2 s)
+add_test(NAME launch_refuses_hostile_scenarios_test
+         COMMAND ${_ln}/launch_refuses_hostile_scenarios_test.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+add_test(NAME scenario_report_damaged_log_test
+         COMMAND ${_ln}/scenario_report_damaged_log_test.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
 
 # Every shipped scenario through the launcher in a network namespace (and the flagship over
 # memq://), each checked against its expect: section from the log.
