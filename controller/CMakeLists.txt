@@ -15,6 +15,7 @@ add_library(arm_controller
   src/reference_trajectory.cpp
   src/pendulum_pd_bound.cpp
   src/lyapunov_monitor.cpp
+  src/certificate.cpp
   src/inertia_square_root.cpp
   src/resolved_acceleration.cpp
   src/gradient_law.cpp

@@ -78,6 +78,20 @@ static int run_controller(int argc, char** argv) {
                  "checked for CERT_VIOLATED (rounding noise of an arm at rest at its set point)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
+  app.add_option("--rest-speed", opt.rest.speed,
+                 "[rad/s] a set-point law's arm is at rest while every |q'_j| is below this "
+                 "(with --rest-dwell and --rest-tolerance: a rest away from the set point is "
+                 "CERT_VIOLATED)")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  app.add_option("--rest-dwell", opt.rest.dwell,
+                 "[s] how long |q'| must stay below --rest-speed before it is a rest")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  app.add_option("--rest-tolerance", opt.rest.tolerance,
+                 "[rad] |q - q_d| beyond which a rest contradicts a set-point certificate")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   app.add_option("--envelope-domain", opt.envelope_domain,
                  "[rad, rad/s stacked] radius of the domain the laws' error envelopes are proven "
                  "on (Theorem 4's eq. 26)")

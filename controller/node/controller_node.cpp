@@ -10,6 +10,7 @@
 #include <random>
 #include <stdexcept>
 
+#include "arm/controller/certificate.hpp"
 #include "arm/controller/reference_trajectory.hpp"
 #include "arm/controller/registry.hpp"
 #include "arm/messages/decode.hpp"
@@ -45,9 +46,6 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr int kRefusalsLogged = 5;
 constexpr int kMaxScheduled = 64;       // scheduled bus requests held at once (a bound on memory)
 constexpr double kMaxWaitSlice = 0.02;  // [s] longest blocking wait in run()
-constexpr int kSaturationFlags = int{arm_state_t::JOINT_FLAG_VOLTAGE_SATURATED} |
-                                 int{arm_state_t::JOINT_FLAG_CURRENT_SATURATED} |
-                                 int{arm_state_t::JOINT_FLAG_TORQUE_SATURATED};
 constexpr int kLimitFlags =
     int{arm_state_t::JOINT_FLAG_AT_LOWER_LIMIT} | int{arm_state_t::JOINT_FLAG_AT_UPPER_LIMIT};
 
@@ -80,6 +78,7 @@ struct ControllerNode::Wire {
   std::vector<Knot> knots;
   Interpolation interpolation = Interpolation::kHold;
   bool traj_changed = false;      // V is not differenced across a change of reference
+  bool traj_stepped = false;      // held in steps: not continuously differentiable
   double traj_speed_bound = 0.0;  // [rad/s] delta_0 of the stored trajectory (Theorem 4)
 };
 
@@ -90,6 +89,7 @@ ControllerNode::ControllerNode(lcm::LCM& lcm, const model::RobotDescription& rob
       robot_(robot),
       wire_(std::make_unique<Wire>()),
       monitor_(options.lyapunov_monitor),
+      rest_(options.rest),
       objectives_(std::make_unique<ObjectiveInput>(robot_.model)),
       stall_(options.stall) {
   const int n = robot_.model.dof();
@@ -119,6 +119,7 @@ ControllerNode::ControllerNode(lcm::LCM& lcm, const model::RobotDescription& rob
         fmt::format("--max-torque-jump must be > 0 N m, got {}", options_.max_torque_jump));
   }
   if (auto bad = stall_options_problem(options_.stall)) throw std::invalid_argument(*bad);
+  if (auto bad = rest_options_problem(options_.rest)) throw std::invalid_argument(*bad);
   if (!(options_.lyapunov_monitor.absolute_floor >= 0.0) ||
       !std::isfinite(options_.lyapunov_monitor.absolute_floor)) {
     throw std::invalid_argument(fmt::format("--lyapunov-floor must be >= 0 (V's unit), got {}",
@@ -348,7 +349,8 @@ void ControllerNode::on_objective(const lcm::ReceiveBuffer* rbuf, const std::str
   publish_status();
 }
 
-// The plant's payload: the truth on PARAMETER_ESTIMATE is the robot file's model plus it.
+// The plant's payload: the truth on PARAMETER_ESTIMATE is the robot file's model plus it, and so
+// is the robot model the laws judge their certificates against (the commands do not change).
 void ControllerNode::on_payload(const lcm::ReceiveBuffer* rbuf, const std::string& channel) {
   const char* type = "plant_payload_t";
   std::string why;
@@ -377,6 +379,8 @@ void ControllerNode::on_payload(const lcm::ReceiveBuffer* rbuf, const std::strin
   truth_ = truth_model(robot_.model, m->mass, com);
   payload_mass_ = m->mass;
   payload_com_ = com;
+  switch_->update_robot_model(truth_);
+  robot_changed_ = true;  // V, the envelope and the rest are not carried across the change
   if (options_.log) {
     fmt::print(stderr, "{}: plant payload {} kg at ({}, {}, {}) m on '{}' (truth for {})\n",
                options_.node_name, m->mass, com.x(), com.y(), com.z(), m->body, ch_estimate_);
@@ -498,6 +502,10 @@ void ControllerNode::apply_reference(const std::string& channel, ReferenceResult
   w.traj_speed_bound = p.speed_bound;
   w.interpolation = p.interpolation;
   w.knots = std::move(p.knots);
+  w.traj_stepped = false;
+  if (w.interpolation == Interpolation::kHold) {
+    for (const Knot& k : w.knots) w.traj_stepped = w.traj_stepped || k.q != w.knots.front().q;
+  }
   w.traj_changed = true;
 }
 
@@ -630,6 +638,7 @@ void ControllerNode::apply_due(std::int64_t utime) {
       w.traj_sender = 0;
       w.traj_id = 0;
       w.traj_version = -1;
+      w.traj_stepped = false;
       w.traj_changed = true;
       if (options_.log)
         fmt::print(stderr, "{}: {}: new set point at t = {} s\n", options_.node_name, t.origin,
@@ -806,7 +815,8 @@ void ControllerNode::on_state(const lcm::ReceiveBuffer* rbuf, const std::string&
   // LYAPUNOV on every `lyapunov_every`-th cycle (V' is then differenced over that many cycles);
   // a swap, a new plant or resumed states between two reports still break the difference.
   lyapunov_break_ = lyapunov_break_ || swapped || new_plant || resumed || !armed ||
-                    objective_changed_ || wire_->traj_changed;
+                    objective_changed_ || wire_->traj_changed || robot_changed_;
+  robot_changed_ = false;
   if (armed && (counters_.cycles - 1) % options_.lyapunov_every == 0) {
     publish_lyapunov(ref, lyapunov_break_);
     lyapunov_break_ = false;
@@ -879,6 +889,7 @@ void ControllerNode::publish_lyapunov(const Reference& reference, bool discontin
   if (discontinuous || wire_->traj_changed || objective_changed_ ||
       (state_flags_ & arm_state_t::ARM_FLAG_RESET) != 0) {
     monitor_.reset();
+    rest_.reset();
     envelope_due_ = true;
   }
   const LyapunovVerdict verdict =
@@ -900,8 +911,8 @@ void ControllerNode::publish_lyapunov(const Reference& reference, bool discontin
   } else {
     m.qd_desired.assign(static_cast<std::size_t>(m.num_joints), 0.0);  // empty qd means zero
   }
-  // The law's envelope, computed once per segment (from a swap, a new reference, a reset) with
-  // |e| at the segment's first report as |e(0)|.
+  // The law's envelope, computed once per segment (from a swap, a new reference, a reset, a new
+  // robot model) with |e| at the segment's first report as |e(0)|.
   if (envelope_due_) {
     envelope_due_ = false;
     envelope_start_utime_ = state_utime_;
@@ -917,44 +928,42 @@ void ControllerNode::publish_lyapunov(const Reference& reference, bool discontin
   m.error_bound = enveloped ? envelope_->at(since) : kNaN;
   m.decay_rate = enveloped ? envelope_->decay_rate : kNaN;
   m.ultimate_bound = enveloped ? envelope_->ultimate : kNaN;
-  if (enveloped) m.seed_reference = v.equation + "; envelope: " + envelope_->equation;
-  // The plant's flags void the certificate: a clipped torque is not the law's torque, a hard
-  // stop is an outside force, and under the fallback the law is not in control.
-  std::string withdrawn;
-  for (std::size_t j = 0; j < joint_flags_.size() && withdrawn.empty(); ++j) {
+  // The judgement (certificate.hpp): the plant's flags, a stepped reference, the monitor, the
+  // envelope and a rest away from a set point, in that order.
+  CertificateInputs in;
+  in.report = v;
+  in.verdict = verdict;
+  in.envelope = envelope_;
+  in.envelope_time = since;
+  in.error_norm = m.error_norm;
+  in.plant.joints.resize(joint_flags_.size());
+  for (std::size_t j = 0; j < joint_flags_.size(); ++j) {
     const int f = joint_flags_[j];
-    if ((f & kSaturationFlags) != 0) {
-      withdrawn = fmt::format(
-          "certificate withdrawn: joint {} saturated ({}{}{}): the applied torque is not the law's",
-          j, (f & arm_state_t::JOINT_FLAG_VOLTAGE_SATURATED) ? "voltage " : "",
-          (f & arm_state_t::JOINT_FLAG_CURRENT_SATURATED) ? "current " : "",
-          (f & arm_state_t::JOINT_FLAG_TORQUE_SATURATED) ? "torque" : "");
-    } else if ((f & kLimitFlags) != 0) {
-      withdrawn =
-          fmt::format("certificate withdrawn: joint {} is at a hard stop (outside force)", j);
-    }
+    in.plant.joints[j] = {(f & arm_state_t::JOINT_FLAG_VOLTAGE_SATURATED) != 0,
+                          (f & arm_state_t::JOINT_FLAG_CURRENT_SATURATED) != 0,
+                          (f & arm_state_t::JOINT_FLAG_TORQUE_SATURATED) != 0,
+                          (f & kLimitFlags) != 0};
   }
-  if (withdrawn.empty() && (state_flags_ & arm_state_t::ARM_FLAG_WATCHDOG_FALLBACK) != 0) {
-    withdrawn = "certificate withdrawn: the plant applied its watchdog fallback, not the law";
-  }
-  if (!withdrawn.empty()) {
-    m.status = lyapunov_report_t::CERT_NO_CERTIFICATE;
-    m.reason = withdrawn;
-  } else if (v.certified && verdict.violated) {
-    m.status = lyapunov_report_t::CERT_VIOLATED;
-    m.reason = verdict.reason;
-    ++counters_.lyapunov_violations;
-  } else if (enveloped && m.error_norm > m.error_bound) {
-    m.status = lyapunov_report_t::CERT_VIOLATED;
-    m.reason = fmt::format("|e| = {:.4g} is outside the envelope {:.4g} ({}), {:.4g} s into it",
-                           m.error_norm, m.error_bound, envelope_->equation, since);
-    ++counters_.lyapunov_violations;
-  } else if (v.certified || enveloped) {
-    m.status = lyapunov_report_t::CERT_CERTIFIED;
-    m.reason = "";
-  } else {
-    m.status = lyapunov_report_t::CERT_NO_CERTIFICATE;
-    m.reason = v.reason.empty() ? "the law gives no certificate here" : v.reason;
+  in.plant.watchdog_fallback = (state_flags_ & arm_state_t::ARM_FLAG_WATCHDOG_FALLBACK) != 0;
+  const bool set_point = (reference.qd.size() == 0 || reference.qd.isZero(0.0)) &&
+                         (reference.qdd.size() == 0 || reference.qdd.isZero(0.0));
+  in.set_point_law = joint_reference && set_point;
+  in.rest = rest_.update(state_.time, state_.qd, eq);
+  in.stepped_reference = !wire_->knots.empty() && wire_->traj_stepped;
+  const CertificateJudgement judged = judge_certificate(in);
+  m.seed_reference = judged.equation;
+  m.reason = judged.reason;
+  switch (judged.status) {
+    case CertificateStatus::kCertified:
+      m.status = lyapunov_report_t::CERT_CERTIFIED;
+      break;
+    case CertificateStatus::kViolated:
+      m.status = lyapunov_report_t::CERT_VIOLATED;
+      ++counters_.lyapunov_violations;
+      break;
+    case CertificateStatus::kNoCertificate:
+      m.status = lyapunov_report_t::CERT_NO_CERTIFICATE;
+      break;
   }
   lcm_.publish(ch_lyapunov_, &m);
   ++counters_.lyapunov_sent;

@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "arm/controller/certificate.hpp"
 #include "arm/controller/control_law.hpp"
 #include "arm/controller/law_switch.hpp"
 #include "arm/controller/lyapunov_monitor.hpp"
@@ -77,6 +78,10 @@ struct ControllerNodeOptions {
   /// the certificate check's tolerances and floors (--lyapunov-floor, the scenario's
   /// controller.lyapunov_floor)
   LyapunovMonitorOptions lyapunov_monitor;
+  /// when a set-point law's arm is at rest away from its set point (CERT_VIOLATED): the
+  /// thresholds and why the defaults are right are in certificate.hpp (--rest-speed,
+  /// --rest-dwell, --rest-tolerance)
+  RestDetectorOptions rest;
   /// [s] state time between re-sends of a stall event (same seq) while the arm stays at the
   /// stall, so that a receiver that lost the datagram still gets it; 0 = send once
   double stall_resend_period = 1.0;
@@ -240,6 +245,7 @@ class ControllerNode {
   std::int64_t cycle_time_count_ = 0;
   std::vector<std::int32_t> joint_flags_;
   LyapunovMonitor monitor_;
+  RestDetector rest_;
   std::optional<CertificateEnvelope> envelope_;  // of the current segment
   std::int64_t envelope_start_utime_ = 0;
   std::unique_ptr<ObjectiveInput> objectives_;
@@ -253,6 +259,7 @@ class ControllerNode {
   bool lyapunov_break_ = false;
   bool envelope_due_ = true;        // V' must not be differenced across the next report
   bool objective_changed_ = false;  // V is not differenced across a change of objective
+  bool robot_changed_ = false;      // ... nor across a payload the plant announced
 };
 
 }  // namespace arm::controller

@@ -12,9 +12,11 @@
 // eq. 31), so with diagonal gains
 //   V = 1/2 e'^T e' + 1/2 e^T Kp e   [rad^2/s^2],    V' = -e'^T Kd e'
 // (the V of sec. 2.3.3, joint by joint; LaSalle on the LTI error system gives e -> 0).
-// Certified when the controller's model is the robot's; with a payload or any parameter error
-// (context.robot_model differs) the linearisation is not exact and the law says it has no
-// certificate.
+// V has no M (the loop is normalised by it), so the same V whatever the model. Certified when the
+// controller's dynamics are the robot model's over the joint range (M, B and k sampled,
+// law_support.hpp, at configure() and after each change of the robot model): with a payload the
+// plant announced or any parameter error the linearisation is not exact and the law says it has
+// no certificate.
 #include <fmt/format.h>
 
 #include "arm/model/dynamics.hpp"
@@ -39,9 +41,10 @@ class ComputedTorque final : public ControlLaw {
   ConfigureResult on_configure() override {
     kp_ = parameters().vector("kp");
     kd_ = parameters().vector("kd");
-    mismatch_ = model_mismatch_reason(context());
+    mismatch_ = dynamics_differ_over_range(context());
     return {};
   }
+  void on_robot_model() override { mismatch_ = dynamics_differ_over_range(context()); }
   Eigen::VectorXd on_compute(const JointState& s, const Reference& r) override {
     const int n = context().model.dof();
     const Eigen::VectorXd v = reference_acceleration(r, n) +
@@ -54,7 +57,7 @@ class ComputedTorque final : public ControlLaw {
     const Eigen::VectorXd e = s.q - r.q;
     const Eigen::VectorXd ed = s.qd - reference_velocity(r, n);
     LyapunovReport out;
-    out.equation = "eq. 30-32: V = 1/2 e'^T e' + 1/2 e^T Kp e";
+    out.equation = "eq. 30-32: V = 1/2 e'^T e' + 1/2 e^T Kp e (normalised by M: no M in V)";
     out.unit = "rad^2/s^2";
     out.value = 0.5 * ed.squaredNorm() + 0.5 * e.dot(kp_.cwiseProduct(e));
     out.derivative = -ed.dot(kd_.cwiseProduct(ed));

@@ -282,6 +282,18 @@ LyapunovReport ControlLaw::lyapunov(const JointState& state, const Reference& re
   return r;
 }
 
+ConfigureResult ControlLaw::update_robot_model(const model::Model& robot) {
+  if (!configured_) return refuse(fmt::format("law '{}': robot model before configure", name()));
+  if (robot.dof() != context_.model.dof()) {
+    return refuse(fmt::format("law '{}': the robot model has {} joints, the controller's {}",
+                              name(), robot.dof(), context_.model.dof()));
+  }
+  context_.robot_model = robot;
+  robot_data_.emplace(*context_.robot_model);
+  on_robot_model();
+  return {};
+}
+
 double CertificateEnvelope::at(double t) const {
   return std::exp(-decay_rate * t) * chi + ultimate;
 }

@@ -85,8 +85,10 @@ class Gradient final : public ControlLaw {
   ConfigureResult on_configure() override {
     k2_ = parameters().matrix("kd");
     blend_time_ = parameters().scalar("blend_time");
+    gravity_ = gravity_differs_over_range(context());
     return {};
   }
+  void on_robot_model() override { gravity_ = gravity_differs_over_range(context()); }
   void on_activate(const JointState& /*s*/, const Reference& r) override {
     previous_.set(context().model, nullptr);
     current_.set(context().model, r.objective);
@@ -114,8 +116,10 @@ class Gradient final : public ControlLaw {
     follow(s, r);
     const model::Model& m = context().model;
     LyapunovReport out;
-    out.equation = "sec. 4.2.2: V = eps~(q) + 1/2 q'^T M q'";
-    const double kinetic = 0.5 * s.qd.dot(model::mass_matrix(m, data(), s.q) * s.qd);
+    out.equation = "sec. 4.2.2: V = eps~(q) + 1/2 q'^T M q', " + inertia_used(context());
+    model::Data& arm_data = context().robot_model ? robot_data() : data();
+    const double kinetic =
+        0.5 * s.qd.dot(model::mass_matrix(arm_model(context()), arm_data, s.q) * s.qd);
     if (!current_.objective) {
       out.value = kinetic;
       out.derivative = -s.qd.dot(k2_ * s.qd);
@@ -140,8 +144,8 @@ class Gradient final : public ControlLaw {
     }
     out.value = eps + kinetic;
     out.derivative = vdot;
-    if (auto g = gravity_mismatch_reason(context(), data(), robot_data(), s.q)) {
-      out.reason = *g;
+    if (gravity_) {
+      out.reason = *gravity_;
     } else {
       out.certified = true;
     }
@@ -173,6 +177,7 @@ class Gradient final : public ControlLaw {
   }
 
   Eigen::MatrixXd k2_;
+  std::optional<std::string> gravity_;  // k-hat != k somewhere in the joint range
   double blend_time_ = 0.0;
   Held current_, previous_;
   double blend_start_ = 0.0;

@@ -159,9 +159,10 @@ class InertiaSquareRoot final : public ControlLaw {
     n_ = m0.llt().matrixL();
     kp_ = parameters().scalar("kp");
     kd_ = parameters().scalar("kd");
-    mismatch_ = model_mismatch_reason(context());
+    mismatch_ = dynamics_differ_over_range(context());
     return {};
   }
+  void on_robot_model() override { mismatch_ = dynamics_differ_over_range(context()); }
   Eigen::VectorXd on_compute(const JointState& s, const Reference& r) override {
     const int n = context().model.dof();
     const Eigen::MatrixXd nt = n_.transpose();

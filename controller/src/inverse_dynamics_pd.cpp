@@ -42,9 +42,10 @@ class InverseDynamicsPd final : public ControlLaw {
     kp_ = parameters().vector("kp");
     kd_ = parameters().vector("kd");
     not_lti_ = not_lti_reason(context().model, data());
-    mismatch_ = model_mismatch_reason(context());
+    mismatch_ = dynamics_differ_over_range(context());
     return {};
   }
+  void on_robot_model() override { mismatch_ = dynamics_differ_over_range(context()); }
   Eigen::VectorXd on_compute(const JointState& s, const Reference& r) override {
     const int n = context().model.dof();
     const Eigen::VectorXd qd_r = reference_velocity(r, n);
@@ -58,8 +59,9 @@ class InverseDynamicsPd final : public ControlLaw {
     const Eigen::VectorXd e = s.q - r.q;
     const Eigen::VectorXd ed = s.qd - reference_velocity(r, n);
     LyapunovReport out;
-    out.equation = "sec. 2.3.3: V = 1/2 e'^T M e' + 1/2 e^T Kp e";
-    out.value = 0.5 * ed.dot(model::mass_matrix(context().model, data(), s.q) * ed) +
+    out.equation = "sec. 2.3.3: V = 1/2 e'^T M e' + 1/2 e^T Kp e, " + inertia_used(context());
+    model::Data& d = context().robot_model ? robot_data() : data();
+    out.value = 0.5 * ed.dot(model::mass_matrix(arm_model(context()), d, s.q) * ed) +
                 0.5 * e.dot(kp_.cwiseProduct(e));
     if (not_lti_) {
       out.reason =

@@ -8,7 +8,6 @@
 #include <random>
 
 #include "arm/model/dynamics.hpp"
-#include "arm/model/parameters.hpp"
 
 namespace arm::controller::detail {
 
@@ -17,10 +16,10 @@ namespace {
 // Seeded configurations inside the joint limits (infinite limits clamped to [-pi, pi]), plus
 // q = 0. 16 samples: enough to see any gravity torque or configuration-dependent inertia of a
 // real arm (both are trigonometric in q and vanish only on a measure-zero set).
-std::vector<Eigen::VectorXd> sample_configurations(const model::Model& model) {
+std::vector<Eigen::VectorXd> sample_configurations(const model::Model& model, int count = 16) {
   std::mt19937 rng(19870401);
   std::vector<Eigen::VectorXd> out{Eigen::VectorXd::Zero(model.dof())};
-  for (int s = 0; s < 16; ++s) {
+  for (int s = 0; s < count; ++s) {
     Eigen::VectorXd q(model.dof());
     for (int i = 0; i < model.dof(); ++i) {
       const auto& j = model.bodies[i].joint;
@@ -79,42 +78,76 @@ std::optional<std::string> not_lti_reason(const model::Model& model, model::Data
   return std::nullopt;
 }
 
-std::optional<std::string> model_mismatch_reason(const ControlContext& context) {
-  if (!context.robot_model) return std::nullopt;
-  const model::Model& robot = *context.robot_model;
-  const Eigen::VectorXd p_hat = model::parameters(context.model);
-  const Eigen::VectorXd p = model::parameters(robot);
-  const Eigen::Index n = p.size();
-  for (Eigen::Index i = 0; i < n; ++i) {
-    const double scale = std::max({std::abs(p[i]), std::abs(p_hat[i]), 1e-12});
-    if (std::abs(p[i] - p_hat[i]) > 1e-9 * scale) {
-      const auto body = static_cast<std::size_t>(i / model::kParametersPerBody);
-      return fmt::format(
-          "the controller's model differs from the robot's: body '{}' parameter {} is {} in the "
-          "model, {} in the robot file",
-          robot.bodies[body].name, i % model::kParametersPerBody, p_hat[i], p[i]);
-    }
-  }
-  if ((context.model.gravity - robot.gravity).norm() > 1e-12) {
-    return "the controller's gravity vector differs from the robot's";
-  }
-  return std::nullopt;
+namespace {
+
+// The largest |a - b| and where, with the tolerance scale max |b|.
+struct Worst {
+  double excess = 0.0;  // difference over tolerance (> 1: they differ)
+  double difference = 0.0;
+  Eigen::VectorXd q;
+  const char* what = "";
+};
+
+void compare(Worst& w, const Eigen::MatrixXd& a, const Eigen::MatrixXd& b, double absolute,
+             const Eigen::VectorXd& q, const char* what) {
+  const double d = (a - b).cwiseAbs().maxCoeff();
+  const double tol = absolute + kTorqueRelative * b.cwiseAbs().maxCoeff();
+  if (d / tol > w.excess) w = {d / tol, d, q, what};
 }
 
-std::optional<std::string> gravity_mismatch_reason(const ControlContext& context, model::Data& data,
-                                                   model::Data& robot_data,
-                                                   const Eigen::VectorXd& q) {
+}  // namespace
+
+std::optional<std::string> gravity_differs_over_range(const ControlContext& context) {
   if (!context.robot_model) return std::nullopt;
-  const Eigen::VectorXd k_hat = model::gravity(context.model, data, q);
-  const Eigen::VectorXd k = model::gravity(*context.robot_model, robot_data, q);
-  const double err = (k_hat - k).cwiseAbs().maxCoeff();
-  if (err > kTorqueZero + 1e-9 * k.cwiseAbs().maxCoeff()) {
-    return fmt::format(
-        "the controller's gravity torque k-hat(q) differs from the robot's by up "
-        "to {} N m: gravity is not cancelled",
-        err);
+  const model::Model& robot = *context.robot_model;
+  model::Data d(context.model), rd(robot);
+  Worst w;
+  for (const auto& q : sample_configurations(robot, kHypothesisSamples)) {
+    compare(w, model::gravity(context.model, d, q), model::gravity(robot, rd, q), kTorqueAbsolute,
+            q, "gravity torque");
   }
-  return std::nullopt;
+  if (w.excess <= 1.0) return std::nullopt;
+  return fmt::format(
+      "the controller's gravity torque k-hat(q) differs from the robot's k(q) by up to {:.4g} N m "
+      "(at q = {} rad, over q = 0 and {} sampled configurations in the joint limits; tolerance "
+      "{:g} N m + {:g} of |k|): gravity is not cancelled",
+      w.difference, format_vector(w.q), kHypothesisSamples, kTorqueAbsolute, kTorqueRelative);
+}
+
+std::optional<std::string> dynamics_differ_over_range(const ControlContext& context) {
+  if (!context.robot_model) return std::nullopt;
+  const model::Model& robot = *context.robot_model;
+  model::Data d(context.model), rd(robot);
+  std::mt19937 rng(19870402);
+  std::normal_distribution<double> normal;
+  Worst w;
+  for (const auto& q : sample_configurations(robot, kHypothesisSamples)) {
+    Eigen::VectorXd u(q.size());
+    for (Eigen::Index i = 0; i < u.size(); ++i) u[i] = normal(rng);
+    u /= std::max(u.norm(), 1e-12);  // a unit joint velocity [rad/s]
+    compare(w, model::mass_matrix(context.model, d, q), model::mass_matrix(robot, rd, q), 0.0, q,
+            "inertia M(q) [kg m^2]");
+    compare(w, model::gravity(context.model, d, q), model::gravity(robot, rd, q), kTorqueAbsolute,
+            q, "gravity torque k(q) [N m]");
+    compare(w, model::coriolis(context.model, d, q, u), model::coriolis(robot, rd, q, u),
+            kTorqueAbsolute, q, "Coriolis term B(q, u) u at a unit velocity [N m]");
+  }
+  if (w.excess <= 1.0) return std::nullopt;
+  return fmt::format(
+      "the controller's model differs from the robot's: {} by up to {:.4g} at q = {} rad (over "
+      "q = 0 and {} sampled configurations in the joint limits; tolerance {:g} relative, {:g} N m "
+      "absolute)",
+      w.what, w.difference, format_vector(w.q), kHypothesisSamples, kTorqueRelative,
+      kTorqueAbsolute);
+}
+
+const model::Model& arm_model(const ControlContext& context) {
+  return context.robot_model ? *context.robot_model : context.model;
+}
+
+std::string inertia_used(const ControlContext& context) {
+  return context.robot_model ? "M of the robot model"
+                             : "M-hat of the controller's model (no robot model given)";
 }
 
 std::string format_vector(const Eigen::VectorXd& v) {

@@ -23,16 +23,34 @@ std::optional<std::string> not_lti_reason(const model::Model& model, model::Data
 /// Why the model has a gravity torque (sampled as above); nullopt if k(q) = 0 everywhere sampled.
 std::optional<std::string> gravity_reason(const model::Model& model, model::Data& data);
 
-/// Why the controller's model differs from the robot's (inertial parameters or gravity vector);
-/// nullopt if context.robot_model is absent or equal.
-std::optional<std::string> model_mismatch_reason(const ControlContext& context);
+/// The sampled hypothesis checks below compare the law's model with the robot's at q = 0 and
+/// kHypothesisSamples seeded configurations drawn uniformly inside the joint limits (infinite
+/// limits clamped to [-pi, pi]), once at configure() and after each update_robot_model(), never
+/// per cycle. Two torques agree when they differ by at most
+///   kTorqueAbsolute + kTorqueRelative * (the largest |entry| of the robot's at that q)   [N m]
+/// and two inertia matrices when they differ by at most kTorqueRelative of the robot's largest
+/// entry: rounding of the RNEA and CRBA is ~1e-15 of the entries, and an error at the tolerance
+/// moves a PD rest point by 1e-9 |k| / lambda_min(K1), far below any error a certificate is about,
+/// while a payload or a parameter error of a real arm differs by many orders more.
+inline constexpr int kHypothesisSamples = 64;
+inline constexpr double kTorqueAbsolute = 1e-9;  // [N m]
+inline constexpr double kTorqueRelative = 1e-9;  // [-]
 
-/// Why the controller's gravity torque k-hat(q) differs from the robot's at q (robot_data: a
-/// workspace for context.robot_model); nullopt if equal
-/// (to 1e-9 relative) or if there is no robot model.
-std::optional<std::string> gravity_mismatch_reason(const ControlContext& context, model::Data& data,
-                                                   model::Data& robot_data,
-                                                   const Eigen::VectorXd& q);
+/// Why the law's gravity torque k-hat(q) differs from the robot's k(q) somewhere in the joint
+/// range (the largest difference over the samples, where and by how much); nullopt if they agree
+/// everywhere sampled or there is no robot model.
+std::optional<std::string> gravity_differs_over_range(const ControlContext& context);
+
+/// Why the law's dynamics differ from the robot's: M(q), k(q) or the Coriolis term B(q, u) u
+/// (one seeded unit velocity u per sample), over the samples as above; nullopt if they agree or
+/// there is no robot model. What "exact model" means for the laws that cancel the dynamics.
+std::optional<std::string> dynamics_differ_over_range(const ControlContext& context);
+
+/// The model whose M the theorem's V uses: the robot's when the context has one, else the law's.
+const model::Model& arm_model(const ControlContext& context);
+/// Which M the reported V uses, for the report's equation text: "M of the robot model" or
+/// "M-hat of the controller's model (no robot model given)".
+std::string inertia_used(const ControlContext& context);
 
 /// "[a, b, c]" with 4 significant digits.
 std::string format_vector(const Eigen::VectorXd& v);

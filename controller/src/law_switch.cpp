@@ -117,6 +117,17 @@ SwitchResult LawSwitch::validate(const std::string& name, const ParameterValues&
   return build(name, parameters, state, reference, candidate);
 }
 
+void LawSwitch::update_robot_model(const model::Model& robot) {
+  if (robot.dof() != context_.model.dof()) {
+    throw ControlError(fmt::format("robot model with {} joints for a controller of {}", robot.dof(),
+                                   context_.model.dof()));
+  }
+  context_.robot_model = robot;
+  for (ControlLaw* law : {active_.get(), pending_.get()}) {
+    if (law != nullptr) law->update_robot_model(robot);
+  }
+}
+
 void LawSwitch::deactivate() {
   active_.reset();
   pending_.reset();

@@ -97,11 +97,14 @@ class Mrac1Dof final : public ControlLaw {
     k2_ = k2;
     gamma_ = parameters().scalar("gamma");
     m_hat_ = model::mass_matrix(context().model, data(), Eigen::VectorXd::Zero(1))(0, 0);
+    on_robot_model();
+    return {};
+  }
+  void on_robot_model() override {
     if (context().robot_model) {
       model::Data d(*context().robot_model);
       m_true_ = model::mass_matrix(*context().robot_model, d, Eigen::VectorXd::Zero(1))(0, 0);
     }
-    return {};
   }
   void on_activate(const JointState& /*s*/, const Reference& r) override {
     xm_ = Eigen::Vector2d(r.q[0], reference_velocity(r, 1)[0]);

@@ -15,8 +15,11 @@
 //   V = 1/2 e^T K1 e + 1/2 q'^T M(q) q',     V' = -q'^T K2 q' + q'^T (k-hat(q) - k(q))
 // With exact gravity V' = -q'^T K2 q' <= 0 (Corollary 3) and LaSalle gives global asymptotic
 // stability of (q_d, 0). M need not be known: only k. Certified when the reference is a set
-// point and the controller's k-hat equals the robot's k at the state (if the robot's model is
-// in the context); otherwise the reason says which fails.
+// point and the controller's k-hat equals the robot's k over the joint range (sampled at
+// configure() and after each change of the robot model, law_support.hpp); otherwise the reason
+// says which fails. V is evaluated with the robot model's M (Theorem 3's V: the arm's energy),
+// with the controller's M-hat only when no robot model is given; the report's equation says
+// which. So an inertia-only model error leaves the certificate (k-hat = k) on the theorem's V.
 #include <fmt/format.h>
 
 #include "arm/model/dynamics.hpp"
@@ -41,22 +44,25 @@ class PdGravity final : public ControlLaw {
   ConfigureResult on_configure() override {
     k1_ = parameters().matrix("kp");
     k2_ = parameters().matrix("kd");
+    gravity_ = gravity_differs_over_range(context());
     return {};
   }
+  void on_robot_model() override { gravity_ = gravity_differs_over_range(context()); }
   Eigen::VectorXd on_compute(const JointState& s, const Reference& r) override {
     return model::gravity(context().model, data(), s.q) - k2_ * s.qd - k1_ * (s.q - r.q);
   }
   LyapunovReport on_lyapunov(const JointState& s, const Reference& r) override {
     const Eigen::VectorXd e = s.q - r.q;
     LyapunovReport out;
-    out.equation = "Theorem 3: V = 1/2 e^T K1 e + 1/2 q'^T M q'";
+    out.equation = "Theorem 3: V = 1/2 e^T K1 e + 1/2 q'^T M q', " + inertia_used(context());
+    model::Data& d = context().robot_model ? robot_data() : data();
     out.value = 0.5 * e.dot(k1_ * e) +
-                0.5 * s.qd.dot(model::mass_matrix(context().model, data(), s.q) * s.qd);
-    out.derivative = -s.qd.dot(k2_ * s.qd);  // under the controller's own model
+                0.5 * s.qd.dot(model::mass_matrix(arm_model(context()), d, s.q) * s.qd);
+    out.derivative = -s.qd.dot(k2_ * s.qd);  // with k-hat = k
     if (!is_set_point(r)) {
       out.reason = "the reference moves: Theorem 3 certifies set points only";
-    } else if (auto g = gravity_mismatch_reason(context(), data(), robot_data(), s.q)) {
-      out.reason = *g;
+    } else if (gravity_) {
+      out.reason = *gravity_;
     } else {
       out.certified = true;
     }
@@ -65,6 +71,7 @@ class PdGravity final : public ControlLaw {
 
  private:
   Eigen::MatrixXd k1_, k2_;
+  std::optional<std::string> gravity_;  // k-hat != k somewhere in the joint range
 };
 
 }  // namespace

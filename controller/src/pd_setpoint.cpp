@@ -47,11 +47,16 @@ class PdSetpoint final : public ControlLaw {
   ConfigureResult on_configure() override {
     kp_ = parameters().vector("kp");
     kd_ = parameters().vector("kd");
+    check_gravity();
+    return {};
+  }
+  void on_robot_model() override { check_gravity(); }
+  // Sampled over the joint range (law_support.hpp), once per configuration or robot model.
+  void check_gravity() {
     gravity_ = gravity_reason(context().model, data());
     if (!gravity_ && context().robot_model) {
       gravity_ = gravity_reason(*context().robot_model, robot_data());
     }
-    return {};
   }
 
  public:
@@ -59,7 +64,7 @@ class PdSetpoint final : public ControlLaw {
   std::optional<CertificateEnvelope> envelope(const EnvelopeRequest& q) const override {
     CertificateEnvelope out;
     out.equation = "sec. 2.2.2, eqs. 6-8, Theorem 2";
-    const model::Model& m = context().model;
+    const model::Model& m = arm_model(context());  // the arm's inertia, not the belief's
     if (m.dof() != 1) {
       out.reason = "eq. 8's envelope is for the 1-DOF arm";
       return out;
@@ -87,13 +92,15 @@ class PdSetpoint final : public ControlLaw {
     return kp_.cwiseProduct(r.q - s.q) - kd_.cwiseProduct(s.qd);
   }
   LyapunovReport on_lyapunov(const JointState& s, const Reference& r) override {
-    const model::Model& m = context().model;
+    // eq. 5's V is the arm's energy: the robot model's M and k when given.
+    const model::Model& m = arm_model(context());
+    model::Data& d = context().robot_model ? robot_data() : data();
     const Eigen::VectorXd e = s.q - r.q;
     LyapunovReport out;
-    out.equation = "eq. 5: V = 1/2 q'^T M q' + 1/2 e^T Kp e";
-    out.value = 0.5 * s.qd.dot(model::mass_matrix(m, data(), s.q) * s.qd) +
-                0.5 * e.dot(kp_.cwiseProduct(e));
-    out.derivative = -s.qd.dot(kd_.cwiseProduct(s.qd)) - s.qd.dot(model::gravity(m, data(), s.q));
+    out.equation = "eq. 5: V = 1/2 q'^T M q' + 1/2 e^T Kp e, " + inertia_used(context());
+    out.value =
+        0.5 * s.qd.dot(model::mass_matrix(m, d, s.q) * s.qd) + 0.5 * e.dot(kp_.cwiseProduct(e));
+    out.derivative = -s.qd.dot(kd_.cwiseProduct(s.qd)) - s.qd.dot(model::gravity(m, d, s.q));
     out.error_norm = std::sqrt(e.squaredNorm() + s.qd.squaredNorm());
     if (gravity_) {
       out.reason = "no certificate under gravity without compensation: " + *gravity_ +

@@ -11,13 +11,13 @@
 //
 // Lyapunov function reported: the energy of Theorem 3 with K1 = w^2 I, K2 = 2 w zeta I,
 //   V = 1/2 q'^T M q' + 1/2 w^2 |q - q_r|^2,   V' = -2 w zeta |q'|^2 - w^2 (q - q_r)^T q_r'
-// (exact gravity; q_r' taken from the reference when it carries one, else zero). For a set
-// point it certifies convergence (Theorem 3). For a moving reference Theorem 4 bounds the
-// error in an envelope built from Proposition 5's quadratic V with gamma_0 of eq. 26; that
-// envelope is computed by theorem4_envelope() (tracking_envelope.hpp, tested against closed
-// loops), but this law's on-line report does not carry it yet (it needs |e(0)| and delta_0 from
-// the reference: the Lyapunov report of issue 6), so a moving reference is reported without a
-// certificate.
+// (exact gravity; q_r' taken from the reference when it carries one, else zero), M the robot
+// model's (the controller's M-hat when none is given; the equation text says which). For a set
+// point it certifies convergence (Theorem 3) when k-hat = k over the joint range (sampled,
+// law_support.hpp). For a moving reference Theorem 4 bounds the error in an envelope built from
+// Proposition 5's quadratic V with gamma_0 of eq. 26 (envelope(), which the node checks on-line);
+// its constants nu_M, mu_M, mu_hat are the robot model's, sampled with a safety margin
+// (sampled_arm_bounds), and follow a change of the robot model.
 #include <fmt/format.h>
 
 #include <cmath>
@@ -47,28 +47,30 @@ class PdTracking final : public ControlLaw {
   ConfigureResult on_configure() override {
     kp_ = parameters().scalar("kp");
     kd_ = parameters().scalar("kd");
-    // The bounds Theorem 4 needs, over the joint range (seeded samples: an estimate of the
-    // suprema from below, see tracking_envelope.hpp).
-    const model::InertiaBounds ib = model::sample_inertia_bounds(context().model, 500, 1);
-    nu_m_ = ib.smallest;
-    mu_m_ = ib.largest;
-    mu_hat_ = sample_coriolis_bound(context().model, 500, 2);
-    gravity_ok_ = !gravity_mismatch_reason(context(), data(), robot_data(),
-                                           Eigen::VectorXd::Zero(context().model.dof()));
+    check_hypotheses();
     return {};
+  }
+  void on_robot_model() override { check_hypotheses(); }
+  // The bounds Theorem 4 needs, of the arm (the robot model's), over the joint range, and k-hat = k
+  // over it: once per configuration or change of the robot model.
+  void check_hypotheses() {
+    bounds_ = sampled_arm_bounds(arm_model(context()));
+    gravity_ = gravity_differs_over_range(context());
   }
 
  public:
   std::optional<CertificateEnvelope> envelope(const EnvelopeRequest& q) const override {
     CertificateEnvelope out;
-    out.equation = "Theorem 4, Proposition 5, eq. 26";
-    if (!gravity_ok_) {
-      out.reason = "k-hat differs from the robot's k: the error system of eq. 28 does not hold";
+    out.equation = "Theorem 4, Proposition 5, eq. 26 (" + bounds_.describe() + ")";
+    if (gravity_) {
+      out.reason = "the error system of eq. 28 does not hold: " + *gravity_;
       return out;
     }
     const double w = std::sqrt(kp_), zeta = kd_ / (2.0 * w);
-    const TrackingEnvelope t = theorem4_envelope(
-        {w, zeta, nu_m_, mu_m_, mu_hat_, q.domain_radius, q.reference_speed_bound}, q.e0_norm);
+    const TrackingEnvelope t =
+        theorem4_envelope({w, zeta, bounds_.nu_M, bounds_.mu_M, bounds_.mu_hat, q.domain_radius,
+                           q.reference_speed_bound},
+                          q.e0_norm);
     out.valid = t.valid;
     out.reason = t.reason;
     out.decay_rate = t.envelope.decay_rate;
@@ -85,8 +87,10 @@ class PdTracking final : public ControlLaw {
     const int n = context().model.dof();
     const Eigen::VectorXd e = s.q - r.q;
     LyapunovReport out;
-    out.equation = "Theorem 3 energy with K1 = w^2 I, K2 = 2 w zeta I (eq. 27)";
-    out.value = 0.5 * s.qd.dot(model::mass_matrix(context().model, data(), s.q) * s.qd) +
+    out.equation =
+        "Theorem 3 energy with K1 = w^2 I, K2 = 2 w zeta I (eq. 27), " + inertia_used(context());
+    model::Data& d = context().robot_model ? robot_data() : data();
+    out.value = 0.5 * s.qd.dot(model::mass_matrix(arm_model(context()), d, s.q) * s.qd) +
                 0.5 * kp_ * e.squaredNorm();
     out.derivative = -kd_ * s.qd.squaredNorm() - kp_ * e.dot(reference_velocity(r, n));
     out.error_norm = std::sqrt(e.squaredNorm() + s.qd.squaredNorm());  // e = (q - q_r, q')
@@ -94,8 +98,8 @@ class PdTracking final : public ControlLaw {
       out.reason =
           "the reference moves: V is not a Lyapunov function here; Theorem 4's envelope "
           "(Proposition 5, eq. 26) is the certificate";
-    } else if (auto g = gravity_mismatch_reason(context(), data(), robot_data(), s.q)) {
-      out.reason = *g;
+    } else if (gravity_) {
+      out.reason = *gravity_;
     } else {
       out.certified = true;
     }
@@ -104,8 +108,8 @@ class PdTracking final : public ControlLaw {
 
  private:
   double kp_ = 0.0, kd_ = 0.0;
-  double nu_m_ = 0.0, mu_m_ = 0.0, mu_hat_ = 0.0;
-  bool gravity_ok_ = false;
+  ArmBounds bounds_;
+  std::optional<std::string> gravity_;  // k-hat != k somewhere in the joint range
 };
 
 }  // namespace

@@ -47,8 +47,10 @@ class PolePlacement final : public ControlLaw {
     k1_ = parameters().vector("k1");
     k2_ = parameters().vector("k2");
     m_hat_ = model::mass_matrix(context().model, data(), Eigen::VectorXd::Zero(k1_.size()));
+    mismatch_ = dynamics_differ_over_range(context());
     return {};
   }
+  void on_robot_model() override { mismatch_ = dynamics_differ_over_range(context()); }
   Eigen::VectorXd on_compute(const JointState& s, const Reference& r) override {
     return -m_hat_ * (k1_.cwiseProduct(s.q - r.q) + k2_.cwiseProduct(s.qd));
   }
@@ -61,8 +63,8 @@ class PolePlacement final : public ControlLaw {
     out.derivative = -s.qd.dot(k2_.cwiseProduct(s.qd));
     if (!is_set_point(r)) {
       out.reason = "the reference moves: eq. 10 places the poles of a set-point loop";
-    } else if (auto why = model_mismatch_reason(context())) {
-      out.reason = "no certificate: the poles are placed only if M-hat = M; " + *why;
+    } else if (mismatch_) {
+      out.reason = "no certificate: the poles are placed only if M-hat = M; " + *mismatch_;
     } else {
       out.certified = true;
     }
@@ -72,6 +74,7 @@ class PolePlacement final : public ControlLaw {
  private:
   Eigen::VectorXd k1_, k2_;
   Eigen::MatrixXd m_hat_;
+  std::optional<std::string> mismatch_;  // the dynamics differ somewhere in the joint range
 };
 
 }  // namespace

@@ -76,9 +76,10 @@ class ResolvedAcceleration final : public ControlLaw {
     s0_ = parameters().scalar("singular_value_threshold");
     l_max_ = parameters().scalar("max_damping");
     kn_ = parameters().scalar("null_space_damping");
-    mismatch_ = model_mismatch_reason(context());
+    mismatch_ = dynamics_differ_over_range(context());
     return {};
   }
+  void on_robot_model() override { mismatch_ = dynamics_differ_over_range(context()); }
 
   // The task reference and the task errors at the state; fills smallest_ and the Jacobian.
   void task_errors(const JointState& s, const Reference& r, Vector6d& e, Vector6d& ed,

@@ -54,6 +54,25 @@ Envelope theorem2_envelope(const QuadraticBounds& b, double x0_norm) {
   return e;
 }
 
+ArmBounds sampled_arm_bounds(const model::Model& model, int samples, double margin) {
+  if (!(margin >= 0.0)) throw model::ModelError("sampled_arm_bounds: the margin must be >= 0");
+  const model::InertiaBounds ib = model::sample_inertia_bounds(model, samples, 1);
+  ArmBounds out;
+  out.nu_M = ib.smallest / (1.0 + margin);
+  out.mu_M = ib.largest * (1.0 + margin);
+  out.mu_hat = sample_coriolis_bound(model, samples, 2) * (1.0 + margin);
+  out.margin = margin;
+  out.samples = samples;
+  return out;
+}
+
+std::string ArmBounds::describe() const {
+  return fmt::format(
+      "nu_M = {:.4g}, mu_M = {:.4g}, mu_hat = {:.4g} kg m^2 sampled at {} configurations with a "
+      "{:g} % safety margin",
+      nu_M, mu_M, mu_hat, samples, 100.0 * margin);
+}
+
 double sample_coriolis_bound(const model::Model& model, int samples, std::uint64_t seed) {
   if (samples < 1) throw model::ModelError("sample_coriolis_bound needs at least one sample");
   constexpr int kDirections = 16;

@@ -34,3 +34,6 @@ arm_add_test(controller_adaptive_laws_test
 arm_add_test(controller_adaptive_gravity_manifold_test
              SOURCES ${CMAKE_CURRENT_LIST_DIR}/adaptive_gravity_manifold_test.cpp
              LIBS arm_test_closed_loop arm_controller arm_plant)
+arm_add_test(controller_certificate_test
+             SOURCES ${CMAKE_CURRENT_LIST_DIR}/certificate_test.cpp
+             LIBS arm_test_closed_loop arm_controller arm_plant)

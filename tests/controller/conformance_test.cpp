@@ -5,9 +5,11 @@
 
 #include <cmath>
 #include <limits>
+#include <map>
 #include <string>
 
 #include "../model/test_support.hpp"
+#include "arm/controller/certificate.hpp"
 #include "arm/controller/lyapunov_monitor.hpp"
 #include "arm/controller/registry.hpp"
 #include "arm/model/dynamics.hpp"
@@ -202,8 +204,58 @@ TEST_P(EveryLaw, ActivatesWithoutAJumpOfItsOwn) {
 //    error term vanishes too. Measured rises are 0 (every certified law here, V(k+1) <= V(k));
 //    1e-6 V(0) is the margin for rounding. The V' sum is a rectangle rule: its error is
 //    O(dt) of the total change (measured below 1e-3 V(0)); 1e-2 leaves a factor of ten.
-TEST_P(EveryLaw, ClosedLoopSettlesAndCertifiedVNeverIncreases) {
+// Each law's certificate on this standard run, as the node would publish it (judge_certificate
+// with the LyapunovMonitor and a RestDetector at their defaults): certified on every report from
+// `from` on (before it: no certificate; every law here is certified from the start or never,
+// the gradient law too, since it activates with its objective and does not blend), or never
+// certified, with a phrase of the reason. A law whose status changes, or a new law
+// without an entry, fails here.
+struct ExpectedCertificate {
+  CertificateStatus status;
+  double from;          // [s]
+  const char* because;  // a phrase of the reason (no certificate)
+};
+const std::map<std::string, ExpectedCertificate>& expected_certificates() {
+  static const std::map<std::string, ExpectedCertificate> table = {
+      {"open_loop_impulse", {CertificateStatus::kNoCertificate, 0.0, "open loop"}},
+      {"pd_setpoint", {CertificateStatus::kNoCertificate, 0.0, "gravity"}},
+      {"pd_gravity", {CertificateStatus::kCertified, 0.0, ""}},
+      {"pole_placement", {CertificateStatus::kCertified, 0.0, ""}},
+      {"computed_torque", {CertificateStatus::kCertified, 0.0, ""}},
+      {"inverse_dynamics_pd", {CertificateStatus::kNoCertificate, 0.0, "no global certificate"}},
+      {"pd_tracking", {CertificateStatus::kCertified, 0.0, ""}},
+      {"inertia_square_root", {CertificateStatus::kCertified, 0.0, ""}},
+      {"resolved_acceleration", {CertificateStatus::kNoCertificate, 0.0, "not a diffeomorphism"}},
+      {"gradient", {CertificateStatus::kCertified, 0.0, ""}},
+      {"mrac_1dof", {CertificateStatus::kCertified, 0.0, ""}},
+      {"adaptive_gravity_pd", {CertificateStatus::kNoCertificate, 0.0, "manifold"}},
+      {"adaptive_computed_torque",
+       {CertificateStatus::kNoCertificate, 0.0, "no convergence proof"}},
+      {"craig_hsu_sastry", {CertificateStatus::kCertified, 0.0, ""}},
+      {"slotine_li", {CertificateStatus::kCertified, 0.0, ""}},
+      {"tomei_adaptive_pd", {CertificateStatus::kCertified, 0.0, ""}},
+  };
+  return table;
+}
+
+const char* status_name(CertificateStatus s) {
+  switch (s) {
+    case CertificateStatus::kCertified:
+      return "certified";
+    case CertificateStatus::kViolated:
+      return "violated";
+    case CertificateStatus::kNoCertificate:
+      break;
+  }
+  return "no certificate";
+}
+
+TEST_P(EveryLaw, ClosedLoopSettlesWithItsExpectedCertificate) {
   const auto law = make();
+  const auto expected_it = expected_certificates().find(law->name());
+  ASSERT_NE(expected_it, expected_certificates().end())
+      << law->name() << " has no entry in expected_certificates()";
+  const ExpectedCertificate& expected = expected_it->second;
   const Accepted a = accepting_robot(*law);
   const int n = a.context.model.dof();
   plant::Plant plant(a.robot, rigid_plant_options());
@@ -231,41 +283,60 @@ TEST_P(EveryLaw, ClosedLoopSettlesAndCertifiedVNeverIncreases) {
   }
   EXPECT_LT(trace.max_speed_after(5.0), 1e-2);
   const double e0 = (q0 - target).cwiseAbs().maxCoeff();
-  const double v0 = trace.lyapunov.front().value;
   RecordProperty("robot", a.robot.model.name);
   RecordProperty("final_error", std::to_string(trace.max_error_after(5.9)));
-  RecordProperty("certified", trace.always_certified() ? "yes" : "no");
-  // The on-line check (LyapunovMonitor, default tolerances) raises no violation on a nominal run.
+  // The node's judgement on every report (the on-line check at default tolerances raises no
+  // violation on a nominal run; a rest away from the target would).
   LyapunovMonitor monitor;
+  RestDetector rest;
   long checked = 0;
+  std::size_t first = trace.t.size();
   for (std::size_t k = 0; k < trace.t.size(); ++k) {
     const auto& r = trace.lyapunov[k];
-    const LyapunovVerdict v = monitor.update({trace.t[k], r.value, r.derivative, r.certified});
-    checked += v.checked ? 1 : 0;
-    ASSERT_FALSE(v.violated) << law->name() << ": " << v.reason;
+    CertificateInputs in;
+    in.report = r;
+    in.verdict = monitor.update({trace.t[k], r.value, r.derivative, r.certified});
+    checked += in.verdict.checked ? 1 : 0;
+    in.set_point_law = law->objective_evaluation() == nullptr;
+    in.rest = rest.update(trace.t[k], trace.qd[k], trace.error[k]);
+    const CertificateJudgement j = judge_certificate(in);
+    ASSERT_NE(j.status, CertificateStatus::kViolated) << law->name() << ": " << j.reason;
+    const bool in_force = trace.t[k] >= expected.from - 1e-9;
+    if (in_force && first == trace.t.size()) first = k;
+    const CertificateStatus want = in_force ? expected.status : CertificateStatus::kNoCertificate;
+    ASSERT_EQ(status_name(j.status), std::string(status_name(want)))
+        << law->name() << " at t = " << trace.t[k] << ": " << j.reason;
+    if (in_force && expected.status == CertificateStatus::kNoCertificate) {
+      ASSERT_NE(j.reason.find(expected.because), std::string::npos) << j.reason;
+    }
   }
-  if (trace.always_certified()) {
-    EXPECT_GT(checked, 500) << "intervals tested before V reached its floor";
-    EXPECT_LT(trace.max_error_after(5.9), 1e-2 * e0);
-    const double rise = trace.max_rise_of_v();
-    RecordProperty("max_rise_of_v_over_v0", std::to_string(rise / v0));
-    EXPECT_LE(rise, 1e-6 * v0) << "V rose by " << rise << " (V0 = " << v0 << ")";
-    double integral = 0.0;
-    bool has_derivative = true;
-    for (std::size_t k = 0; k + 1 < trace.t.size(); ++k) {
-      has_derivative = has_derivative && trace.lyapunov[k].derivative.has_value();
-      if (has_derivative) integral += *trace.lyapunov[k].derivative * (trace.t[k + 1] - trace.t[k]);
-    }
-    if (has_derivative) {
-      const double change = trace.lyapunov.back().value - v0;
-      std::cout << law->name() << ": V0 = " << v0 << ", change " << change << ", integral of V' "
-                << integral << "\n";
-      EXPECT_NEAR(integral, change, 1e-2 * v0);
-    }
-  } else {
+  if (expected.status != CertificateStatus::kCertified) {
     std::cout << law->name() << " on " << a.robot.model.name << ": not certified ("
               << trace.lyapunov.back().reason << "), final error " << trace.max_error_after(5.9)
               << " rad\n";
+    return;
+  }
+  // The certified laws' strongest checks, from `from` on.
+  EXPECT_GT(checked, 500) << "intervals tested before V reached its floor";
+  EXPECT_LT(trace.max_error_after(5.9), 1e-2 * e0);
+  const double v0 = trace.lyapunov[first].value;
+  double lowest = v0, rise = 0.0, integral = 0.0;
+  bool has_derivative = true;
+  for (std::size_t k = first; k < trace.t.size(); ++k) {
+    lowest = std::min(lowest, trace.lyapunov[k].value);
+    rise = std::max(rise, trace.lyapunov[k].value - lowest);
+    if (k + 1 < trace.t.size()) {
+      has_derivative = has_derivative && trace.lyapunov[k].derivative.has_value();
+      if (has_derivative) integral += *trace.lyapunov[k].derivative * (trace.t[k + 1] - trace.t[k]);
+    }
+  }
+  RecordProperty("max_rise_of_v_over_v0", std::to_string(rise / v0));
+  EXPECT_LE(rise, 1e-6 * v0) << "V rose by " << rise << " (V0 = " << v0 << ")";
+  if (has_derivative) {
+    const double change = trace.lyapunov.back().value - v0;
+    std::cout << law->name() << ": V0 = " << v0 << ", change " << change << ", integral of V' "
+              << integral << "\n";
+    EXPECT_NEAR(integral, change, 1e-2 * v0);
   }
 }
 

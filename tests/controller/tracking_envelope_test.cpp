@@ -195,5 +195,30 @@ TEST(TrackingEnvelope, RefusesWhatTheTheoremDoesNotCover) {
   EXPECT_NE(theorem4_envelope(bad, 0.05).reason.find("nu_M <= mu_M"), std::string::npos);
 }
 
+// The constants the on-line envelope uses (sampled_arm_bounds: 500 configurations, 50 % margin)
+// enclose the extremes found by 20,000 configurations of other seeds on every shipped robot:
+// nu_M below, mu_M and mu_hat above. Without the margin the 500-sample values lie inside the
+// denser estimates (the printed gaps: up to 17 % for mu_hat on the PUMA), so a bound taken from
+// inside would be too tight.
+TEST(TrackingEnvelope, MarginedSampledBoundsEncloseADenserSampleOnEveryShippedRobot) {
+  for (const char* name : {"pendulum_1dof", "planar_2link", "puma560", "panda"}) {
+    SCOPED_TRACE(name);
+    const model::Model m = load_shipped(name).model;
+    const ArmBounds b = sampled_arm_bounds(m);
+    EXPECT_EQ(b.margin, kSampledBoundMargin);
+    const model::InertiaBounds dense = model::sample_inertia_bounds(m, 20000, 11);
+    const double mu_hat = sample_coriolis_bound(m, 20000, 13);
+    const ArmBounds raw = sampled_arm_bounds(m, kSampledBoundSamples, 0.0);
+    std::cout << name << ": 500 samples within " << 100.0 * (raw.nu_M / dense.smallest - 1.0)
+              << " % (nu_M), " << 100.0 * (1.0 - raw.mu_M / dense.largest) << " % (mu_M), "
+              << 100.0 * (mu_hat > 0.0 ? 1.0 - raw.mu_hat / mu_hat : 0.0)
+              << " % (mu_hat) of 20,000\n";
+    EXPECT_LE(b.nu_M, dense.smallest);
+    EXPECT_GE(b.mu_M, dense.largest);
+    EXPECT_GE(b.mu_hat, mu_hat);
+    EXPECT_NE(b.describe().find("50 % safety margin"), std::string::npos) << b.describe();
+  }
+}
+
 }  // namespace
 }  // namespace arm::controller

@@ -573,5 +573,136 @@ TEST(ControllerNodeMemq, BadScheduledEventsAreErrorsNamingTheirOrigin) {
   expect_error(e, "1 entries");
 }
 
+// Runs `law` on the 2-link holding q = (0.3, 0.5) rad at rest for `duration` s, the plant
+// announcing `payload_mass` kg 0.26 m along the last body at t = 2 s (none if 0; the
+// adaptive_payload_2link scenario's posture and payload); the controller's robot file is
+// `controller_robot`.
+std::vector<lyapunov_report_t> hold_at_rest(const std::string& law, const ParameterValues& gains,
+                                            double payload_mass, double duration,
+                                            const model::RobotDescription& controller_robot,
+                                            std::vector<arm_state_t>* states = nullptr) {
+  lcm::LCM lcm("memq://");
+  const auto robot = two_link();
+  plant::PlantNodeOptions po = plant_opts(duration);
+  po.initial_q = {0.3, 0.5};
+  if (payload_mass > 0.0) {
+    po.payloads.push_back({Eigen::Vector3d(0.0, 0.0, -0.26), 2.0, payload_mass, "test"});
+  }
+  plant::PlantNode plant(lcm, robot, rigid(), po);
+  ControllerNodeOptions o = controller_opts();
+  o.law = law;
+  o.parameters = gains;
+  o.set_point = {0.3, 0.5};
+  ControllerNode controller(lcm, controller_robot, o);
+  Observer obs(lcm);
+  EXPECT_EQ(plant.run(), 0);
+  while (lcm.handleTimeout(0) > 0) {
+  }
+  if (states != nullptr) *states = obs.states;
+  return obs.reports;
+}
+
+// The measurement: computed torque holds the 2-link at rest; a 1 kg payload at t = 2 s
+// makes it sag (measured 0.47 rad) and stay there. Before the payload every report is certified;
+// after it none is (they used to alternate CERTIFIED and VIOLATED): the law's exact-model
+// hypothesis is judged against the robot file plus the announced payload, so the reports say
+// CERT_NO_CERTIFICATE naming the model difference. The commands are the law's as before (the
+// sag is there).
+TEST(ControllerNodeMemq, APayloadVoidsTheCertificateOfALawThatDoesNotKnowIt) {
+  std::vector<arm_state_t> states;
+  const auto reports = hold_at_rest("computed_torque", {{"kp", {100.0}}, {"kd", {20.0}}}, 1.0, 4.0,
+                                    two_link(), &states);
+  ASSERT_GT(reports.size(), 3000u);
+  int certified_after = 0, after = 0;
+  for (const auto& r : reports) {
+    if (r.state_seq == 0) continue;  // the plant's first state is its fallback's (withdrawn)
+    if (r.utime <= 2'000'000) {      // the state at 2 s is the last without the payload
+      ASSERT_EQ(r.status, lyapunov_report_t::CERT_CERTIFIED) << r.utime << ": " << r.reason;
+      continue;
+    }
+    ++after;
+    certified_after += r.status == lyapunov_report_t::CERT_CERTIFIED ? 1 : 0;
+    ASSERT_NE(r.status, lyapunov_report_t::CERT_CERTIFIED) << r.utime << ": " << r.reason;
+    if (r.status == lyapunov_report_t::CERT_NO_CERTIFICATE) {
+      ASSERT_NE(r.reason.find("differs from the robot's"), std::string::npos) << r.reason;
+    }
+  }
+  EXPECT_GT(after, 1900);
+  EXPECT_EQ(certified_after, 0);
+  const double sag = std::hypot(states.back().q[0] - 0.3, states.back().q[1] - 0.5);
+  std::cout << "1 kg payload under computed torque: sag " << sag << " rad, " << certified_after
+            << " of " << after << " reports after it certified\n";
+  EXPECT_GT(sag, 0.1) << "a law that does not know the payload cannot hold it";
+}
+
+// The same for pd_gravity, whose hypothesis is k-hat = k: the payload's gravity is not
+// cancelled, and the reason says so.
+TEST(ControllerNodeMemq, APayloadVoidsPdGravitysGravityHypothesis) {
+  const auto reports =
+      hold_at_rest("pd_gravity", controller_opts().parameters, 1.0, 3.0, two_link());
+  for (const auto& r : reports) {
+    if (r.state_seq == 0 || r.utime <= 2'000'000) continue;
+    ASSERT_EQ(r.status, lyapunov_report_t::CERT_NO_CERTIFICATE) << r.utime << ": " << r.reason;
+    ASSERT_NE(r.reason.find("gravity torque"), std::string::npos) << r.reason;
+  }
+}
+
+// Theorem 3's only rest is the set point. The controller's robot file has link 2 half as heavy
+// as the plant's: pd_gravity believes k-hat = k (no robot model tells it otherwise), its V' at
+// rest is 0 as predicted, so the monitor sees nothing; the arm comes to rest away from q_d
+// (0.044 rad measured). The rest detector (|q'| < 1e-3 rad/s for 0.5 s, |e| > 1e-2 rad) turns that
+// into CERT_VIOLATED with the rest error in the reason.
+TEST(ControllerNodeMemq, ARestAwayFromTheSetPointIsAViolation) {
+  auto wrong = two_link();
+  Eigen::VectorXd p = model::parameters(wrong.model);
+  p.segment(model::kParametersPerBody, model::kParametersPerBody) *= 0.5;
+  wrong.model = model::with_parameters(wrong.model, p);
+  std::vector<arm_state_t> states;
+  const auto reports =
+      hold_at_rest("pd_gravity", controller_opts().parameters, 0.0, 5.0, wrong, &states);
+  // The monitor flags the motion on and off (V' above -q'^T K2 q' while the gravity error moves
+  // the arm, within its tolerance between); once the arm creeps below the rest speed the rest
+  // detector speaks too, so from 2.5 s on every report is a violation (without the rest rule,
+  // 1760 of these 2501 said CERT_CERTIFIED), 1760 naming the rest (measured).
+  ASSERT_GT(reports.size(), 4900u);
+  int at_rest = 0;
+  for (const auto& r : reports) {
+    if (r.utime < 2'500'000) continue;
+    ASSERT_EQ(r.status, lyapunov_report_t::CERT_VIOLATED) << r.utime << ": " << r.reason;
+    at_rest += r.reason.find("at rest away from its set point") != std::string::npos ? 1 : 0;
+  }
+  EXPECT_GT(at_rest, 500);
+  const double e = std::hypot(states.back().q[0] - 0.3, states.back().q[1] - 0.5);
+  std::cout << "wrong link-2 mass under pd_gravity: rest error " << e << " rad, " << at_rest
+            << " reports name the rest\n";
+}
+
+// A reference held in steps (hold interpolation, two knots at different positions) is not
+// continuously differentiable: no certificate, saying Theorem 4 does not apply (it used to be
+// certified as a set point). A one-knot hold is a set point and stays certified (the first
+// test).
+TEST(ControllerNodeMemq, AReferenceHeldInStepsHasNoCertificate) {
+  lcm::LCM lcm("memq://");
+  const auto robot = two_link();
+  plant::PlantNode plant(lcm, robot, rigid(), plant_opts(1.0));
+  ControllerNode controller(lcm, robot, controller_opts());
+  Observer obs(lcm);
+  reference_trajectory_t m = hold_reference(3, 0, {0.2, 0.1});
+  m.knots.push_back(m.knots[0]);
+  m.knots[1].t = 0.5;
+  m.knots[1].q = {0.4, -0.1};
+  m.num_knots = 2;
+  lcm.publish(std::string(kPrefix) + "/ARM_REFERENCE", &m);
+  EXPECT_EQ(plant.run(), 0);
+  while (lcm.handleTimeout(0) > 0) {
+  }
+  ASSERT_GT(obs.reports.size(), 900u);
+  for (const auto& r : obs.reports) {
+    if (r.state_seq == 0) continue;
+    ASSERT_EQ(r.status, lyapunov_report_t::CERT_NO_CERTIFICATE) << r.reason;
+    ASSERT_NE(r.reason.find("Theorem 4 does not apply"), std::string::npos) << r.reason;
+  }
+}
+
 }  // namespace
 }  // namespace arm::controller

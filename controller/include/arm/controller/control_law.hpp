@@ -81,8 +81,11 @@ class Parameters {
 struct ControlContext {
   /// The controller's model of the arm (may be a p-hat model from model::with_parameters).
   model::Model model;
-  /// The robot's model as its robot file describes it. When given and its inertial parameters
-  /// differ from `model`'s, model-based laws report that they hold no certificate.
+  /// The robot's model: its robot file's, plus what the plant announced since (a payload; see
+  /// ControlLaw::update_robot_model). The laws judge their certificate's hypotheses against it
+  /// (k-hat = k, exact model, over sampled configurations in the joint range) and evaluate V
+  /// with its M where the theorem's V has the arm's M. Absent: the hypotheses are judged against
+  /// `model` itself, and the report says so.
   std::optional<model::Model> robot_model;
   double dt = 1e-3;  ///< [s] control period (one command per period, held)
   /// [N m] per-joint torque limit the command will meet downstream; empty: none. Laws do not
@@ -218,6 +221,11 @@ class ControlLaw {
   /// Joint torque [N m], one entry per joint.
   Eigen::VectorXd compute(const JointState& state, const Reference& reference);
   LyapunovReport lyapunov(const JointState& state, const Reference& reference);
+  /// The robot changed (the plant announced a payload): from now on the certificate's hypotheses
+  /// are judged against `robot` (same joints as the law's model). The law's own model,
+  /// parameters and memory are untouched, so its commands do not change; only its reports do.
+  /// Returns a refusal (and changes nothing) for a robot of another size or before configure().
+  ConfigureResult update_robot_model(const model::Model& robot);
 
   [[nodiscard]] bool configured() const { return configured_; }
   [[nodiscard]] bool active() const { return active_; }
@@ -228,6 +236,9 @@ class ControlLaw {
   /// The law's own checks after the generic ones; parameters() and context() are set.
   virtual ConfigureResult on_configure() { return {}; }
   virtual void on_activate(const JointState& /*state*/, const Reference& /*reference*/) {}
+  /// context().robot_model was replaced (update_robot_model): re-run the hypothesis checks that
+  /// on_configure() cached. Must not change what on_compute() commands.
+  virtual void on_robot_model() {}
   virtual Eigen::VectorXd on_compute(const JointState& state, const Reference& reference) = 0;
   virtual LyapunovReport on_lyapunov(const JointState& state, const Reference& reference) = 0;
 

@@ -52,6 +52,10 @@ class LawSwitch {
   void deactivate();
   /// Re-activates the running law from `state` (after a gap in the states).
   void reactivate(const JointState& state, const Reference& reference);
+  /// The robot changed (a payload the plant announced): the running, the pending and every law
+  /// built later judge their certificates against `robot` (ControlLaw::update_robot_model); the
+  /// commands do not change. Throws ControlError for a robot with another number of joints.
+  void update_robot_model(const model::Model& robot);
 
   /// One cycle: swaps in the pending law if its command at `state` is within the bound (else
   /// refuses it, counted, and the running law's command is returned), then the active law's

@@ -42,6 +42,31 @@ Envelope theorem2_envelope(const QuadraticBounds& bounds, double x0_norm);
 /// (seeded): an estimate from below of the supremum; `samples` configurations, 16 directions each.
 double sample_coriolis_bound(const model::Model& model, int samples, std::uint64_t seed);
 
+/// nu_M, mu_M (model::sample_inertia_bounds) and mu_hat (sample_coriolis_bound) from seeded
+/// samples inside the joint range, with a safety margin: a sample finds the extremes from inside
+/// (mu_M and mu_hat too small, nu_M too large), so the bounds Theorem 4 uses are
+///   nu_M = sampled / (1 + margin),  mu_M = sampled x (1 + margin),  mu_hat = sampled x (1 +
+///   margin).
+/// kSampledBoundMargin = 0.5 is the default: on the shipped robots 500 samples come within 1 % of
+/// the extremes of nu_M and mu_M over 20,000 samples, and within 17 % of mu_hat's (the PUMA; 9 %
+/// on the Panda), which peaks more narrowly; half again is about three times the largest gap
+/// (tests/controller/tracking_envelope_test.cpp checks the margined bounds enclose the 20,000-
+/// sample extremes on every shipped robot). A larger margin only widens the envelope (a weaker
+/// but still true claim); it is a margin, not a bound by construction.
+inline constexpr double kSampledBoundMargin = 0.5;
+inline constexpr int kSampledBoundSamples = 500;
+struct ArmBounds {
+  double nu_M = 0.0;    ///< [kg m^2] lower bound used (margin applied)
+  double mu_M = 0.0;    ///< [kg m^2] upper bound used (margin applied)
+  double mu_hat = 0.0;  ///< [kg m^2] upper bound used (margin applied)
+  double margin = 0.0;  ///< [-] the margin applied
+  int samples = 0;      ///< configurations sampled
+  /// "nu_M, mu_M, mu_hat sampled at 500 configurations, 50 % margin" (for report texts)
+  [[nodiscard]] std::string describe() const;
+};
+ArmBounds sampled_arm_bounds(const model::Model& model, int samples = kSampledBoundSamples,
+                             double margin = kSampledBoundMargin);
+
 /// Theorem 4's data: the law tau = k(q) + w^2 (q_r - q) - 2 w zeta q' (eq. 27), the arm's bounds
 /// over the domain, the domain radius and the reference speed bound.
 struct TrackingProblem {
