@@ -20,6 +20,7 @@ add_library(arm_controller
   src/resolved_acceleration.cpp
   src/gradient_law.cpp
   src/stall_detector.cpp
+  src/certificate_guard.cpp
   src/adaptive_support.cpp
   src/mrac_1dof.cpp
   src/adaptive_gravity_pd.cpp

@@ -142,6 +142,30 @@ static int run_controller(int argc, char** argv) {
                    "the stall (0 = once)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
+  auto* guard = app.add_option_group("certificate guard (off unless --guard is given)");
+  std::string guard_spec;
+  arm::controller::CertificateGuardOptions guard_options;
+  guard
+      ->add_option("--guard", guard_spec,
+                   "LAW[:name=value,...]: when the active law's certificate is CERT_VIOLATED in "
+                   "--guard-violations consecutive LYAPUNOV reports, or its error leaves the "
+                   "law's envelope, swap to LAW (e.g. pd_gravity:kp=30,kd=6) holding the "
+                   "position of that state, and say why in CONTROLLER_STATUS; it never swaps "
+                   "back by itself. Gains not given take the law's defaults")
+      ->type_name("LAW[:GAINS]");
+  guard
+      ->add_option("--guard-violations", guard_options.violations,
+                   "[reports] consecutive CERT_VIOLATED reports that trip the guard")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  bool guard_no_envelope = false;
+  guard->add_flag("--guard-no-envelope", guard_no_envelope,
+                  "do not trip when the error leaves the law's envelope (error_bound)");
+  guard
+      ->add_option("--guard-max-torque-jump", guard_options.max_torque_jump,
+                   "[N m] largest per-joint change of command the guard's swap may cause "
+                   "(default: unbounded; a refused swap is asked again at every report)")
+      ->check(CLI::PositiveNumber);
   app.add_option("--sender-id", opt.sender_id, "session id (> 0); default random")
       ->check(CLI::PositiveNumber);
   app.add_flag("--list-laws", list, "print the registered laws and exit");
@@ -201,6 +225,48 @@ static int run_controller(int argc, char** argv) {
                              given("--stall-sigma") || given("--stall-goal-tolerance") ||
                              given("--stall-dwell");
     if (!stall_given && loaded->controller.stall) opt.stall = from_file.stall;
+    if (!given("--guard")) opt.guard = from_file.guard;
+  }
+  if (!guard_spec.empty()) {
+    // LAW[:name=value,name=value,...]
+    const auto colon = guard_spec.find(':');
+    guard_options.law = guard_spec.substr(0, colon);
+    guard_options.gains.clear();
+    if (guard_options.law.empty()) {
+      fmt::print(stderr, "arm-controller: error: --guard '{}': no law before ':' (e.g. "
+                         "--guard pd_gravity:kp=30,kd=6)\n", guard_spec);
+      return 2;
+    }
+    std::string rest = colon == std::string::npos ? "" : guard_spec.substr(colon + 1);
+    if (colon != std::string::npos && rest.empty()) {
+      fmt::print(stderr, "arm-controller: error: --guard '{}': no gains after ':'\n", guard_spec);
+      return 2;
+    }
+    while (!rest.empty()) {
+      const auto comma = rest.find(',');
+      const std::string one = rest.substr(0, comma);
+      if (const std::string bad = parse_gain(one, guard_options.gains); !bad.empty()) {
+        fmt::print(stderr, "arm-controller: error: --guard: {}\n", bad);
+        return 2;
+      }
+      rest = comma == std::string::npos ? "" : rest.substr(comma + 1);
+    }
+    opt.guard = guard_options;
+  }
+  const bool guard_tuned = app.count("--guard-violations") > 0 ||
+                           app.count("--guard-no-envelope") > 0 ||
+                           app.count("--guard-max-torque-jump") > 0;
+  if (guard_tuned && !opt.guard) {
+    fmt::print(stderr, "arm-controller: error: --guard-violations, --guard-no-envelope and "
+                       "--guard-max-torque-jump need --guard (or controller.guard in the "
+                       "--scenario)\n");
+    return 2;
+  }
+  if (opt.guard) {
+    if (app.count("--guard-violations") > 0) opt.guard->violations = guard_options.violations;
+    if (guard_no_envelope) opt.guard->envelope = false;
+    if (app.count("--guard-max-torque-jump") > 0)
+      opt.guard->max_torque_jump = guard_options.max_torque_jump;
   }
   for (const auto& g : gains) {
     if (const std::string bad = parse_gain(g, opt.parameters); !bad.empty()) {

@@ -1,6 +1,7 @@
 #include "controller_node.hpp"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <algorithm>
 #include <chrono>
@@ -151,6 +152,12 @@ ControllerNode::ControllerNode(lcm::LCM& lcm, const model::RobotDescription& rob
   truth_ = robot_.model;
   context.dt = options_.dt;
   switch_ = std::make_unique<LawSwitch>(default_registry(), context, options_.max_torque_jump);
+  if (options_.guard) {
+    if (auto bad = certificate_guard_problem(*options_.guard, context, "--guard")) {
+      throw std::invalid_argument(*bad);
+    }
+    guard_.emplace(*options_.guard);
+  }
 
   session_ = options_.sender_id > 0 ? options_.sender_id : messages::random_session_id();
   if (!options_.law.empty()) {
@@ -276,6 +283,10 @@ std::string ControllerNode::banner() const {
              options_.law.empty() ? "none" : options_.law, ch_state_, ch_select_, ch_reference_,
              ch_objective_, ch_command_, ch_status_, ch_lyapunov_, ch_stall_, ch_refusal_,
              options_.max_torque_jump, options_.state_timeout) +
+         (guard_ ? fmt::format("; certificate guard: {} after {} CERT_VIOLATED reports{}",
+                               options_.guard->law, options_.guard->violations,
+                               options_.guard->envelope ? " or an envelope exit" : "")
+                 : std::string()) +
          (options_.auth_key ? "; commands signed, selections must be signed (authentication on)"
                             : "");
 }
@@ -294,6 +305,10 @@ std::string ControllerNode::summary_line() const {
                                  : std::string()) +
          (options_.auth_key
               ? fmt::format(", unauthenticated selections {}", c.selects_unauthenticated)
+              : std::string()) +
+         (guard_ && guard_->tripped()
+              ? fmt::format(", certificate guard tripped at t = {:.4f} s ({})",
+                            guard_->trip()->time, guard_->trip()->text)
               : std::string()) +
          (c.references_decoded_aside > 0 || c.references_busy > 0
               ? fmt::format(", references decoded aside {} (refused as busy {})",
@@ -640,15 +655,7 @@ void ControllerNode::apply_due(std::int64_t utime, std::int64_t sim_utime) {
     timed_.erase(it);
     const double at = static_cast<double>(t.sim_clock ? sim_utime : utime) * 1e-6;
     if (t.set_point) {
-      set_point_ = t.q;
-      ++reference_generation_;  // a reference still on the decoding thread arrived before this
-      Wire& w = *wire_;
-      w.knots.clear();
-      w.traj_sender = 0;
-      w.traj_id = 0;
-      w.traj_version = -1;
-      w.traj_stepped = false;
-      w.traj_changed = true;
+      hold_set_point(t.q);
       if (options_.log)
         fmt::print(stderr, "{}: {}: new set point at t = {} s\n", options_.node_name, t.origin, at);
       continue;
@@ -666,6 +673,18 @@ void ControllerNode::apply_due(std::int64_t utime, std::int64_t sim_utime) {
     }
     handle_select(t.sender, t.request_id, t.action, t.law, t.values);
   }
+}
+
+void ControllerNode::hold_set_point(const Eigen::VectorXd& q) {
+  set_point_ = q;
+  ++reference_generation_;  // a reference still on the decoding thread arrived before this
+  Wire& w = *wire_;
+  w.knots.clear();
+  w.traj_sender = 0;
+  w.traj_id = 0;
+  w.traj_version = -1;
+  w.traj_stepped = false;
+  w.traj_changed = true;
 }
 
 void ControllerNode::handle_select(std::int64_t sender, std::int64_t request_id, int action,
@@ -975,6 +994,56 @@ void ControllerNode::publish_lyapunov(const Reference& reference, bool discontin
   }
   lcm_.publish(ch_lyapunov_, &m);
   ++counters_.lyapunov_sent;
+  if (guard_) guard_report(m);
+}
+
+// ---------------------------------------------------------------------------------------------
+// The certificate guard
+
+void ControllerNode::guard_report(const lyapunov_report_t& m) {
+  const std::int64_t swaps = switch_->num_swaps();
+  if (!guard_->tripped()) {
+    if (swaps != guard_swaps_) guard_->restart();  // another law, another certificate
+    guard_swaps_ = swaps;
+    GuardSample sample;
+    sample.time = static_cast<double>(m.utime) * 1e-6;
+    sample.law = m.law_name;
+    sample.status = static_cast<CertificateStatus>(m.status);
+    sample.reason = m.reason;
+    sample.error_norm = m.error_norm;
+    sample.error_bound = m.error_bound;
+    if (!guard_->update(sample)) return;
+    // Tripped: hold the arm where it is (the law in force follows that set point until the
+    // guard law takes over at the next cycle boundary); V is not differenced across the change.
+    guard_trip_utime_ = state_utime_;
+    guard_hold_ = state_.q;
+    hold_set_point(guard_hold_);
+    monitor_.reset();
+    envelope_due_ = true;
+    if (options_.log) {
+      fmt::print(stderr, "{}: certificate guard tripped: {}; holding q = [{}] with {}\n",
+                 options_.node_name, guard_->trip()->text,
+                 fmt::join(guard_hold_.data(), guard_hold_.data() + guard_hold_.size(), ", "),
+                 options_.guard->law);
+    }
+  } else if (guard_settled_ || swaps != guard_swaps_) {
+    // A law was swapped in after the trip: the guard law, or one an operator selected since
+    // (the guard does not override a selection, and never swaps back by itself).
+    guard_settled_ = true;
+    return;
+  } else if (switch_->has_pending()) {
+    return;  // the guard's swap waits for the cycle boundary
+  }
+  const SwitchResult r = switch_->request(options_.guard->law, options_.guard->gains, state_,
+                                          reference_at(state_utime_),
+                                          options_.guard->max_torque_jump);
+  if (!r.accepted) {
+    if (counters_.guard_swap_refusals++ == 0 && options_.log) {
+      fmt::print(stderr, "{}: the guard's swap was refused (asked again each report): {}\n",
+                 options_.node_name, r.reason);
+    }
+  }
+  publish_status();
 }
 
 void ControllerNode::publish_status() {
@@ -1001,6 +1070,23 @@ void ControllerNode::publish_status() {
     st.lifecycle_state = controller_status_t::STATE_ACTIVE;
   }
   st.active_law = switch_->active_name();
+  const bool guard_tripped = guard_ && guard_->tripped();
+  st.guard_state = !guard_         ? int{controller_status_t::GUARD_OFF}
+                   : guard_tripped ? int{controller_status_t::GUARD_TRIPPED}
+                                   : int{controller_status_t::GUARD_WATCHING};
+  st.guard_law = guard_ ? options_.guard->law : "";
+  st.guard_reason = guard_tripped ? guard_->trip()->text : "";
+  st.guard_trip_utime = guard_tripped ? guard_trip_utime_ : 0;
+  st.guard_num_joints = guard_tripped ? static_cast<std::int32_t>(guard_hold_.size()) : 0;
+  st.guard_hold_q.assign(guard_hold_.data(), guard_hold_.data() + st.guard_num_joints);
+  if (guard_tripped && !guard_settled_ && st.note.empty()) {
+    st.note = fmt::format("certificate guard tripped; its swap to {} is not done yet{}",
+                          options_.guard->law,
+                          counters_.guard_swap_refusals > 0
+                              ? " (refused, asked again each report: " +
+                                    switch_->last_refusal_reason() + ")"
+                              : "");
+  }
   const bool reporting = switch_->active() != nullptr && !stale_ && lyapunov_seq_ >= 0 &&
                          wire_->lyapunov.law_name == st.active_law;
   st.v = reporting ? wire_->lyapunov.v : kNaN;

@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "arm/controller/certificate.hpp"
+#include "arm/controller/certificate_guard.hpp"
 #include "arm/controller/control_law.hpp"
 #include "arm/controller/law_switch.hpp"
 #include "arm/controller/lyapunov_monitor.hpp"
@@ -29,6 +30,10 @@
 #include "controller_wire.hpp"
 #include "parameter_estimate_wire.hpp"
 #include "reference_input.hpp"
+
+namespace arm_msgs {
+class lyapunov_report_t;
+}  // namespace arm_msgs
 
 namespace lcm {
 class LCM;
@@ -90,6 +95,10 @@ struct ControllerNodeOptions {
   /// the controller's model is the robot file's with this error (controller_belief); the truth
   /// on PARAMETER_ESTIMATE stays the robot file's plus the plant's announced payload
   ModelError model_error;
+  /// The certificate guard (off when empty; --guard, the scenario's controller.guard): when the
+  /// active law's LYAPUNOV reports trip it (certificate_guard.hpp), the node holds the arm at the
+  /// state's q with the guard law, swapped in through the LawSwitch, and says why in its status.
+  std::optional<CertificateGuardOptions> guard;
   /// Authentication (off when empty): commands are signed with this key, and selections must
   /// carry its tag (arm/messages/message_auth.hpp); unsigned or forged selections are refused
   /// with REASON_UNAUTHENTICATED.
@@ -122,6 +131,7 @@ struct ControllerNodeCounters {
   std::int64_t state_timeouts = 0;           ///< times states stopped for --state-timeout
   std::int64_t law_faults = 0;               ///< the law threw or commanded a non-finite torque
   std::int64_t lyapunov_violations = 0;      ///< LYAPUNOV reports with CERT_VIOLATED
+  std::int64_t guard_swap_refusals = 0;      ///< the guard's swap refused (asked again)
   std::int64_t objectives_accepted = 0;      ///< task objectives taken (bus and scenario)
   std::int64_t stalls_reported = 0;          ///< stall_event_t published (new stalls)
   std::int64_t stall_resends = 0;            ///< the same stall_event_t re-sent
@@ -180,6 +190,10 @@ class ControllerNode {
   void publish_command(bool armed, const Eigen::VectorXd& tau);
   void publish_lyapunov(const Reference& reference, bool swapped);
   void publish_status();
+  /// Feeds the guard the report just decided; on a trip (or while its swap waits) holds the arm.
+  void guard_report(const arm_msgs::lyapunov_report_t& report);
+  /// The reference becomes the fixed set point `q` (drops a received trajectory).
+  void hold_set_point(const Eigen::VectorXd& q);
   void refuse(const std::string& channel, const char* type, std::int64_t sender, std::int64_t seq,
               int reason, const std::string& field, const std::string& text);
   [[nodiscard]] double wall() const;  // [s] steady clock since construction
@@ -249,6 +263,11 @@ class ControllerNode {
   std::vector<std::int32_t> joint_flags_;
   LyapunovMonitor monitor_;
   RestDetector rest_;
+  std::optional<CertificateGuard> guard_;
+  Eigen::VectorXd guard_hold_;  // [rad] q at the trip (empty until then)
+  std::int64_t guard_trip_utime_ = 0;  // [us] state time of the trip
+  std::int64_t guard_swaps_ = 0;       // switch_->num_swaps() at the last report (or the trip)
+  bool guard_settled_ = false;  // a law was swapped in after the trip (the guard's, or selected)
   std::optional<CertificateEnvelope> envelope_;  // of the current segment
   std::int64_t envelope_start_utime_ = 0;
   std::unique_ptr<ObjectiveInput> objectives_;

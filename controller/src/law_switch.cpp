@@ -60,7 +60,7 @@ SwitchResult LawSwitch::refuse(std::string reason, double jump) {
 
 SwitchResult LawSwitch::build(const std::string& name, const ParameterValues& parameters,
                               const JointState& state, const Reference& reference,
-                              std::unique_ptr<ControlLaw>& out) {
+                              double bound, std::unique_ptr<ControlLaw>& out) {
   if (!registry_.contains(name)) {
     std::string known;
     for (const auto& n : registry_.names()) known += (known.empty() ? "" : ", ") + n;
@@ -93,8 +93,8 @@ SwitchResult LawSwitch::build(const std::string& name, const ParameterValues& pa
       }
     }
     r.torque_jump = max_abs_difference(running, first);
-    if (r.torque_jump > max_jump_) {
-      return refuse(jump_reason(active_->name(), name, running, first, r.torque_jump, max_jump_,
+    if (r.torque_jump > bound) {
+      return refuse(jump_reason(active_->name(), name, running, first, r.torque_jump, bound,
                                 "at the request"),
                     r.torque_jump);
     }
@@ -104,17 +104,26 @@ SwitchResult LawSwitch::build(const std::string& name, const ParameterValues& pa
 }
 
 SwitchResult LawSwitch::request(const std::string& name, const ParameterValues& parameters,
-                                const JointState& state, const Reference& reference) {
+                                const JointState& state, const Reference& reference,
+                                std::optional<double> jump_bound) {
+  const double bound = jump_bound.value_or(max_jump_);
+  if (!(bound > 0.0)) {
+    return refuse(fmt::format("swap to '{}' refused: its torque-jump bound must be > 0 N m, got {}",
+                              name, bound));
+  }
   std::unique_ptr<ControlLaw> candidate;
-  SwitchResult r = build(name, parameters, state, reference, candidate);
-  if (r.accepted) pending_ = std::move(candidate);
+  SwitchResult r = build(name, parameters, state, reference, bound, candidate);
+  if (r.accepted) {
+    pending_ = std::move(candidate);
+    pending_max_jump_ = bound;
+  }
   return r;
 }
 
 SwitchResult LawSwitch::validate(const std::string& name, const ParameterValues& parameters,
                                  const JointState& state, const Reference& reference) {
   std::unique_ptr<ControlLaw> candidate;
-  return build(name, parameters, state, reference, candidate);
+  return build(name, parameters, state, reference, max_jump_, candidate);
 }
 
 void LawSwitch::update_robot_model(const model::Model& robot) {
@@ -164,7 +173,7 @@ Eigen::VectorXd LawSwitch::compute(const JointState& state, const Reference& ref
       }
       Eigen::VectorXd old = active_->compute(state, reference);
       const double jump = max_abs_difference(old, next);
-      if (jump <= max_jump_) {
+      if (jump <= pending_max_jump_) {
         active_ = std::move(candidate);
         last_swap_jump_ = jump;
         ++num_swaps_;
@@ -172,7 +181,7 @@ Eigen::VectorXd LawSwitch::compute(const JointState& state, const Reference& ref
         last_command_ = next;
         return next;
       }
-      refuse(jump_reason(active_->name(), candidate->name(), old, next, jump, max_jump_,
+      refuse(jump_reason(active_->name(), candidate->name(), old, next, jump, pending_max_jump_,
                          "at the cycle boundary"),
              jump);
       last_command_ = old;

@@ -246,6 +246,12 @@ void write_messages() {
   st.vdot = -0.5;
   st.compute_time_mean = 1e-6;
   st.compute_time_max = 2e-6;
+  st.guard_state = controller_status_t::GUARD_TRIPPED;
+  st.guard_law = "pd_gravity";
+  st.guard_reason = "law computed_torque CERT_VIOLATED in 10 consecutive reports";
+  st.guard_trip_utime = 99000;
+  st.guard_num_joints = 2;
+  st.guard_hold_q = {0.3, 0.4};
   write(st, "status", "CONTROLLER_STATUS");
 
   lyapunov_report_t ly{};

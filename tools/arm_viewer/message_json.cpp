@@ -30,6 +30,20 @@ const char* lifecycle_name(int s) {
   }
 }
 
+const char* guard_name(int g) {
+  using C = arm_msgs::controller_status_t;
+  switch (g) {
+    case C::GUARD_OFF:
+      return "off";
+    case C::GUARD_WATCHING:
+      return "watching";
+    case C::GUARD_TRIPPED:
+      return "TRIPPED";
+    default:
+      return "unknown";
+  }
+}
+
 const char* result_name(int r) {
   using C = arm_msgs::controller_status_t;
   switch (r) {
@@ -160,7 +174,11 @@ json status_json(const arm_msgs::controller_status_t& c) {
           {"states_missed", c.num_states_missed},
           {"inputs_refused", c.num_inputs_refused},
           {"v", c.v},
-          {"vdot", c.vdot}};
+          {"vdot", c.vdot},
+          {"guard", guard_name(c.guard_state)},
+          {"guard_law", c.guard_law},
+          {"guard_reason", c.guard_reason},
+          {"guard_trip_t", static_cast<double>(c.guard_trip_utime) * kMicro}};
 }
 
 json lyapunov_json(const arm_msgs::lyapunov_report_t& l) {

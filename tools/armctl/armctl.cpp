@@ -287,6 +287,15 @@ void print_status(const Bus& bus) {
       c.num_scheduled, c.num_cycles, c.num_commands_sent, c.num_states_missed, c.num_inputs_refused,
       c.v, c.vdot);
   if (!params.empty()) fmt::print("  parameters: {}\n", params);
+  if (c.guard_state == controller_status_t::GUARD_WATCHING) {
+    fmt::print("  certificate guard: watching (swaps to {} if it trips)\n", c.guard_law);
+  } else if (c.guard_state == controller_status_t::GUARD_TRIPPED) {
+    std::string hold;
+    for (std::size_t j = 0; j < c.guard_hold_q.size(); ++j)
+      hold += fmt::format("{}{:.4g}", j ? ", " : "", c.guard_hold_q[j]);
+    fmt::print("  certificate guard: TRIPPED at t = {:.4f} s: {}; {} holds q = [{}] rad\n",
+               static_cast<double>(c.guard_trip_utime) * 1e-6, c.guard_reason, c.guard_law, hold);
+  }
 }
 
 int cmd_status(Bus& bus) {

@@ -359,6 +359,12 @@ const Table<controller_status_t>& status_table() {
       ARMLOG_FIELD(controller_status_t, last_state_seq),
       ARMLOG_FIELD(controller_status_t, v),
       ARMLOG_FIELD(controller_status_t, vdot),
+      ARMLOG_FIELD(controller_status_t, guard_state),
+      ARMLOG_FIELD(controller_status_t, guard_law),
+      ARMLOG_FIELD(controller_status_t, guard_reason),
+      ARMLOG_FIELD(controller_status_t, guard_trip_utime),
+      ARMLOG_FIELD(controller_status_t, guard_num_joints),
+      ARMLOG_FIELD(controller_status_t, guard_hold_q),
       ARMLOG_FIELD(controller_status_t, compute_time_mean),
       ARMLOG_FIELD(controller_status_t, compute_time_max),
   };

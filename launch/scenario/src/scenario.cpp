@@ -154,6 +154,42 @@ void check_law(const YamlAt& law_at, const YamlAt& gains_at, const std::string& 
   if (!r.ok) fail(gains_at, fmt::format("law '{}' refuses: {}", law, r.reason));
 }
 
+// controller.guard: {law: pd_gravity, gains: {...}, violations: 10, envelope: true,
+// max_torque_jump: 50}; every key optional ({} is the defaults).
+controller::CertificateGuardOptions read_guard(const YamlAt& at, const Scenario& s) {
+  if (!at.node.IsMap()) {
+    fail(at, "must be a mapping (law, gains, violations, envelope, max_torque_jump); {} for the "
+             "defaults");
+  }
+  at.only_keys({"law", "gains", "violations", "envelope", "max_torque_jump"});
+  controller::CertificateGuardOptions g;
+  if (at.has("law")) g.law = at.child("law").text();
+  const YamlAt law_at = at.has("law") ? at.child("law") : at;
+  if (!controller::default_registry().contains(g.law)) {
+    fail(law_at, fmt::format("unknown law '{}'; known laws: {}", g.law,
+                             join(controller::default_registry().names())));
+  }
+  if (at.has("gains")) g.gains = read_gains(at.child("gains"), g.law, s.dof());
+  if (at.has("violations")) {
+    const YamlAt v = at.child("violations");
+    const double count = v.number();
+    if (!(count >= 1.0) || count != std::floor(count) || count > 1e9) {
+      fail(v, fmt::format("must be a whole number of reports >= 1, got {}", count));
+    }
+    g.violations = static_cast<int>(count);
+  }
+  if (at.has("envelope")) g.envelope = at.child("envelope").boolean();
+  if (at.has("max_torque_jump")) g.max_torque_jump = positive(at.child("max_torque_jump"));
+  controller::ControlContext context;
+  context.model = s.robot_description.model;
+  context.robot_model = s.robot_description.model;
+  context.dt = s.plant.dt;
+  if (auto bad = controller::certificate_guard_problem(g, context, "")) {
+    fail(at.has("gains") ? at.child("gains") : law_at, *bad);
+  }
+  return g;
+}
+
 std::optional<Window> read_window(const YamlAt& at, double duration, bool with_tolerance) {
   Window w;
   if (at.node.IsScalar()) {
@@ -459,7 +495,7 @@ Scenario load_scenario(const std::string& file, const std::string& robots_dir,
     if (doc.has("controller")) {
       const YamlAt c = doc.child("controller");
       c.only_keys({"law", "gains", "state_timeout", "max_torque_jump", "status_period", "set_point",
-                   "stall", "model_error", "lyapunov_floor"});
+                   "stall", "model_error", "lyapunov_floor", "guard"});
       if (c.has("law")) s.controller.law = c.child("law").text();
       if (c.has("gains") && s.controller.law.empty()) {
         fail(c.child("gains"), "gains need a law (controller.law)");
@@ -513,6 +549,7 @@ Scenario load_scenario(const std::string& file, const std::string& robots_dir,
         }
         s.controller.model_error = e;
       }
+      if (c.has("guard")) s.controller.guard = read_guard(c.child("guard"), s);
     }
 
     if (doc.has("planner")) {

@@ -250,6 +250,10 @@ function showStatus(c) {
   $('status-law').textContent = c.law || 'none';
   $('status-lifecycle').textContent = c.lifecycle + (c.note ? ` (${c.note})` : '');
   $('status-params').textContent = Object.entries(c.params).map(([k, v]) => `${k}=${fmt(v, 4)}`).join(' ') || '-';
+  $('status-guard').textContent = c.guard === 'TRIPPED'
+    ? `TRIPPED at t = ${fmt(c.guard_trip_t, 4)} s, ${c.guard_law} holds the arm: ${c.guard_reason}`
+    : (c.guard === 'watching' ? `watching (${c.guard_law} if it trips)` : c.guard || 'off');
+  $('status-guard').className = c.guard === 'TRIPPED' ? 'warn' : '';
   $('status-swaps').textContent = String(c.swaps);
   $('status-refused').textContent = `${c.refused} selections${c.last_refusal_reason ? ` (last: ${c.last_refusal_reason})` : ''}; inputs refused ${c.inputs_refused}`;
   const ours = viewer.hello && c.last_request_sender_id === viewer.hello.session ? ' (from this page)' : '';

@@ -18,6 +18,7 @@
 #include <cstdint>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <string>
 #include <utility>
 
@@ -40,9 +41,12 @@ class LawSwitch {
   LawSwitch(const Registry& registry, ControlContext context, double max_torque_jump);
 
   /// Builds, configures and activates `name` from `state`; on success it becomes the pending law
-  /// (a pending one not yet swapped in is replaced). Counts refusals.
+  /// (a pending one not yet swapped in is replaced). Counts refusals. `jump_bound` [N m]
+  /// (> 0, may be +inf) bounds this swap instead of the switch's bound, at the request and at the
+  /// cycle boundary (the certificate guard's swap has a bound of its own).
   SwitchResult request(const std::string& name, const ParameterValues& parameters,
-                       const JointState& state, const Reference& reference);
+                       const JointState& state, const Reference& reference,
+                       std::optional<double> jump_bound = std::nullopt);
   /// The same checks as request() without keeping the candidate (ACTION_VALIDATE_ONLY).
   SwitchResult validate(const std::string& name, const ParameterValues& parameters,
                         const JointState& state, const Reference& reference);
@@ -82,7 +86,7 @@ class LawSwitch {
  private:
   SwitchResult build(const std::string& name, const ParameterValues& parameters,
                      const JointState& state, const Reference& reference,
-                     std::unique_ptr<ControlLaw>& out);
+                     double bound, std::unique_ptr<ControlLaw>& out);
   SwitchResult refuse(std::string reason, double jump = std::numeric_limits<double>::quiet_NaN());
 
   const Registry& registry_;
@@ -92,6 +96,7 @@ class LawSwitch {
   Eigen::VectorXd last_command_;  // the running law's most recent command
   std::string last_refusal_;
   double max_jump_;
+  double pending_max_jump_ = 0.0;  // [N m] the bound of the pending law's swap
   double last_swap_jump_ = std::numeric_limits<double>::quiet_NaN();
   std::int64_t num_swaps_ = 0;
   std::int64_t num_refusals_ = 0;

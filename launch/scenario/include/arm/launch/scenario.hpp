@@ -19,6 +19,7 @@
 #include <utility>
 #include <vector>
 
+#include "arm/controller/certificate_guard.hpp"
 #include "arm/controller/control_law.hpp"
 #include "arm/controller/stall_detector.hpp"
 #include "arm/model/loaders.hpp"
@@ -74,6 +75,8 @@ struct ControllerSection {
   std::vector<double> set_point;                  ///< [rad]; empty = the first state's q
   std::optional<controller::StallOptions> stall;  ///< `stall:` thresholds (sec. 4.2.2)
   std::optional<ModelErrorSection> model_error;   ///< a wrong model for the controller
+  /// `guard:` the certificate guard (law, gains, violations, envelope, max_torque_jump)
+  std::optional<controller::CertificateGuardOptions> guard;
 };
 
 /// The `planner.supervisor:` section (planner/node/supervisor.hpp has the meaning of each).
