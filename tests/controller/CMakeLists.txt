@@ -49,3 +49,5 @@ arm_add_test(controller_task_encoding_test
 arm_add_test(controller_certificate_test
              SOURCES ${CMAKE_CURRENT_LIST_DIR}/certificate_test.cpp
              LIBS arm_test_closed_loop arm_controller arm_plant)
+arm_add_test(controller_certificate_guard_test
+             SOURCES ${CMAKE_CURRENT_LIST_DIR}/certificate_guard_test.cpp LIBS arm_controller)

@@ -40,6 +40,11 @@ arm_add_test(supervisor_scenario_memq_test SOURCES ${_ln}/supervisor_scenario_me
 arm_add_test(adaptive_payload_scenario_memq_test SOURCES ${_ln}/adaptive_payload_scenario_memq_test.cpp
              ${_ln}/memq_scenario.cpp LIBS arm_scenario_nodes)
 
+# The certificate guard in one process (memq://): an unmodelled payload violates computed
+# torque's certificate, the guard swaps to PD plus gravity, holds the arm, and says why.
+arm_add_test(guard_payload_scenario_memq_test SOURCES ${_ln}/guard_payload_scenario_memq_test.cpp
+             ${_ln}/memq_scenario.cpp LIBS arm_scenario_nodes)
+
 # Many arms on one bus in one process (issue 12): 16 two-link arms, each to its own set point,
 # and a set point sent to one arm moves no other (bit-identical states).
 arm_add_test(fleet_memq_test SOURCES ${_ln}/fleet_memq_test.cpp

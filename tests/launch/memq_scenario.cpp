@@ -12,10 +12,12 @@ namespace fs = std::filesystem;
 constexpr int kMaxDrain = 1000;
 }  // namespace
 
-MemqScenario::MemqScenario(const std::string& file_name, Planner planner)
+MemqScenario::MemqScenario(const std::string& file_name, Planner planner,
+                           const std::function<void(Scenario&)>& edit)
     : scenario_(load_scenario((fs::path(ARM_SHARE_DIR) / "scenarios" / file_name).string(),
                               (fs::path(ARM_SHARE_DIR) / "robots").string())) {
   if (!lcm_.good()) throw std::runtime_error("memq:// is not usable");
+  if (edit) edit(scenario_);
   controller::ControllerNodeOptions copt;
   copt.sender_id = 5151;
   copt.log = false;

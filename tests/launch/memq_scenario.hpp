@@ -4,6 +4,7 @@
 // recorders on lcm() before run().
 #pragma once
 
+#include <functional>
 #include <lcm/lcm-cpp.hpp>
 #include <memory>
 #include <string>
@@ -20,7 +21,9 @@ class MemqScenario {
   /// Loads the scenario and constructs the nodes (controller, planner, plant, in that order).
   /// Session ids are fixed (controller 5151, planner 5152, plant 4242), node logs are off and
   /// the plant's lockstep re-send waits 1 s of wall time (a loaded machine is not a lost state).
-  explicit MemqScenario(const std::string& file_name, Planner planner = Planner::kNone);
+  /// `edit` (if given) changes the loaded scenario before the nodes are built (a test's variant).
+  explicit MemqScenario(const std::string& file_name, Planner planner = Planner::kNone,
+                        const std::function<void(Scenario&)>& edit = {});
   ~MemqScenario();
   MemqScenario(const MemqScenario&) = delete;
   MemqScenario& operator=(const MemqScenario&) = delete;
