@@ -233,8 +233,10 @@ static int run_controller(int argc, char** argv) {
     guard_options.law = guard_spec.substr(0, colon);
     guard_options.gains.clear();
     if (guard_options.law.empty()) {
-      fmt::print(stderr, "arm-controller: error: --guard '{}': no law before ':' (e.g. "
-                         "--guard pd_gravity:kp=30,kd=6)\n", guard_spec);
+      fmt::print(stderr,
+                 "arm-controller: error: --guard '{}': no law before ':' (e.g. "
+                 "--guard pd_gravity:kp=30,kd=6)\n",
+                 guard_spec);
       return 2;
     }
     std::string rest = colon == std::string::npos ? "" : guard_spec.substr(colon + 1);
@@ -257,9 +259,10 @@ static int run_controller(int argc, char** argv) {
                            app.count("--guard-no-envelope") > 0 ||
                            app.count("--guard-max-torque-jump") > 0;
   if (guard_tuned && !opt.guard) {
-    fmt::print(stderr, "arm-controller: error: --guard-violations, --guard-no-envelope and "
-                       "--guard-max-torque-jump need --guard (or controller.guard in the "
-                       "--scenario)\n");
+    fmt::print(stderr,
+               "arm-controller: error: --guard-violations, --guard-no-envelope and "
+               "--guard-max-torque-jump need --guard (or controller.guard in the "
+               "--scenario)\n");
     return 2;
   }
   if (opt.guard) {

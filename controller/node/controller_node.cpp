@@ -1002,7 +1002,8 @@ void ControllerNode::publish_lyapunov(const Reference& reference, bool discontin
 
 void ControllerNode::guard_report(const lyapunov_report_t& m) {
   const std::int64_t swaps = switch_->num_swaps();
-  if (!guard_->tripped()) {
+  const bool was_watching = !guard_->tripped();  // until this report
+  if (was_watching) {
     if (swaps != guard_swaps_) guard_->restart();  // another law, another certificate
     guard_swaps_ = swaps;
     GuardSample sample;
@@ -1034,16 +1035,14 @@ void ControllerNode::guard_report(const lyapunov_report_t& m) {
   } else if (switch_->has_pending()) {
     return;  // the guard's swap waits for the cycle boundary
   }
-  const SwitchResult r = switch_->request(options_.guard->law, options_.guard->gains, state_,
-                                          reference_at(state_utime_),
-                                          options_.guard->max_torque_jump);
-  if (!r.accepted) {
-    if (counters_.guard_swap_refusals++ == 0 && options_.log) {
-      fmt::print(stderr, "{}: the guard's swap was refused (asked again each report): {}\n",
-                 options_.node_name, r.reason);
-    }
+  const SwitchResult r =
+      switch_->request(options_.guard->law, options_.guard->gains, state_,
+                       reference_at(state_utime_), options_.guard->max_torque_jump);
+  if (!r.accepted && counters_.guard_swap_refusals++ == 0 && options_.log) {
+    fmt::print(stderr, "{}: the guard's swap was refused (asked again each report): {}\n",
+               options_.node_name, r.reason);
   }
-  publish_status();
+  if (was_watching || r.accepted) publish_status();  // not once per report while refused
 }
 
 void ControllerNode::publish_status() {
@@ -1080,12 +1079,11 @@ void ControllerNode::publish_status() {
   st.guard_num_joints = guard_tripped ? static_cast<std::int32_t>(guard_hold_.size()) : 0;
   st.guard_hold_q.assign(guard_hold_.data(), guard_hold_.data() + st.guard_num_joints);
   if (guard_tripped && !guard_settled_ && st.note.empty()) {
-    st.note = fmt::format("certificate guard tripped; its swap to {} is not done yet{}",
-                          options_.guard->law,
-                          counters_.guard_swap_refusals > 0
-                              ? " (refused, asked again each report: " +
-                                    switch_->last_refusal_reason() + ")"
-                              : "");
+    st.note = fmt::format(
+        "certificate guard tripped; its swap to {} is not done yet{}", options_.guard->law,
+        counters_.guard_swap_refusals > 0
+            ? " (refused, asked again each report: " + switch_->last_refusal_reason() + ")"
+            : "");
   }
   const bool reporting = switch_->active() != nullptr && !stale_ && lyapunov_seq_ >= 0 &&
                          wire_->lyapunov.law_name == st.active_law;

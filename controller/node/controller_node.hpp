@@ -264,7 +264,7 @@ class ControllerNode {
   LyapunovMonitor monitor_;
   RestDetector rest_;
   std::optional<CertificateGuard> guard_;
-  Eigen::VectorXd guard_hold_;  // [rad] q at the trip (empty until then)
+  Eigen::VectorXd guard_hold_;         // [rad] q at the trip (empty until then)
   std::int64_t guard_trip_utime_ = 0;  // [us] state time of the trip
   std::int64_t guard_swaps_ = 0;       // switch_->num_swaps() at the last report (or the trip)
   bool guard_settled_ = false;  // a law was swapped in after the trip (the guard's, or selected)

@@ -26,8 +26,7 @@ std::optional<std::string> counts_problem(const CertificateGuardOptions& o,
                 o.violations);
   }
   if (!(o.max_torque_jump > 0.0)) {
-    return said(what, "max_torque_jump must be > 0 N m (or unbounded), got {}",
-                o.max_torque_jump);
+    return said(what, "max_torque_jump must be > 0 N m (or unbounded), got {}", o.max_torque_jump);
   }
   return std::nullopt;
 }
@@ -70,7 +69,8 @@ std::optional<std::string> certificate_guard_problem(const CertificateGuardOptio
         command_for(o, context, rest, Eigen::VectorXd::Constant(n, 0.1));  // [rad] away
     if (!((here - there).cwiseAbs().maxCoeff() > 0.0)) {
       return said(
-          what, "guard law '{}' does not follow a joint set point (its command ignores q_d), so it "
+          what,
+          "guard law '{}' does not follow a joint set point (its command ignores q_d), so it "
           "cannot hold the arm; use a set-point law such as pd_gravity",
           o.law);
     }

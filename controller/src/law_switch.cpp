@@ -59,8 +59,8 @@ SwitchResult LawSwitch::refuse(std::string reason, double jump) {
 }
 
 SwitchResult LawSwitch::build(const std::string& name, const ParameterValues& parameters,
-                              const JointState& state, const Reference& reference,
-                              double bound, std::unique_ptr<ControlLaw>& out) {
+                              const JointState& state, const Reference& reference, double bound,
+                              std::unique_ptr<ControlLaw>& out) {
   if (!registry_.contains(name)) {
     std::string known;
     for (const auto& n : registry_.names()) known += (known.empty() ? "" : ", ") + n;

@@ -4,11 +4,11 @@
 # controller does not know: 1 kg at the tool, 0.26 m down link 2. The law's hypotheses look
 # intact (its model is the robot file's), but the motion contradicts its certificate: V rises
 # while the arm sags, so LYAPUNOV says CERT_VIOLATED. Unguarded, computed torque lets the arm
-# fall: its stiffness at the elbow is M-hat_22 Kp_2 = 0.66 N m/rad, and the payload's 2.5 N m
-# pull it radians away. Guarded: after 10 consecutive violated reports the controller swaps to PD
+# sag 0.63 rad: its stiffness at the elbow is M-hat_22 Kp_2 = 0.66 N m/rad against the payload's
+# 2.5 N m. Guarded: after 10 consecutive violated reports (12 ms) the controller swaps to PD
 # plus gravity (Theorem 3, eq. 20) holding the position of that state, CONTROLLER_STATUS says
 # why, and the guard does not swap back. The held arm still carries the payload its gravity
-# model lacks, so it rests K1^-1 (k - k-hat) away from the held q (about 0.1 rad at the elbow).
+# model lacks, so it rests K1^-1 (k - k-hat) away from the held q (0.064 rad at most, measured).
 # Plant: the rigid arm of eq. 15 (no motor layer, no friction).
 name: guard_payload_2link
 description: "2-link arm, computed torque at a set point: an unmodelled 1 kg payload at t = 1 s violates its certificate; the guard swaps to PD + gravity and holds the arm"
@@ -36,7 +36,7 @@ controller:
 events:
   - {at: 1.0, payload: {mass: 1.0, com: [0.0, 0.0, -0.26]}}   # the plant's, not the controller's
 expect:
-  final_speed_below: 1.0e-2   # [rad/s] held at rest (unguarded, the arm is still falling)
-  peak_torque_below: 15.0     # [N m] no torque limit reached (the elbow's is 15 N m)
+  final_speed_below: 1.0e-2   # [rad/s] held at rest (1.6e-6 measured)
+  peak_torque_below: 15.0     # [N m] no torque limit reached (the elbow's is 15 N m; 7.1 measured)
   swaps: [{law: pd_gravity}]  # the guard's, at a time the run decides
   max_refusals: 0

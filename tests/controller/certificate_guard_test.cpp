@@ -76,7 +76,8 @@ TEST(CertificateGuard, ACertifiedReportEndsTheRun) {
 TEST(CertificateGuard, AReportWithoutACertificateNeitherCountsNorEndsTheRun) {
   CertificateGuard guard(options(3));
   EXPECT_FALSE(guard.update(report(CertificateStatus::kViolated, 0.0)));
-  for (int k = 0; k < 100; ++k) EXPECT_FALSE(guard.update(report(CertificateStatus::kNoCertificate, 0.0)));
+  for (int k = 0; k < 100; ++k)
+    EXPECT_FALSE(guard.update(report(CertificateStatus::kNoCertificate, 0.0)));
   EXPECT_EQ(guard.run(), 1);
   EXPECT_FALSE(guard.update(report(CertificateStatus::kViolated, 0.0)));
   EXPECT_TRUE(guard.update(report(CertificateStatus::kViolated, 0.0)).has_value());
@@ -93,7 +94,7 @@ TEST(CertificateGuard, RestartEndsTheRunOfTheLawBefore) {
 
 TEST(CertificateGuard, AnErrorOutsideTheEnvelopeTripsAtOnceWhateverTheStatus) {
   CertificateGuard guard(options(1000));
-  EXPECT_FALSE(guard.update(report(CertificateStatus::kCertified, 0.1, 0.5, 0.5)));  // on it
+  EXPECT_FALSE(guard.update(report(CertificateStatus::kCertified, 0.1, 0.5, 0.5)));   // on it
   EXPECT_FALSE(guard.update(report(CertificateStatus::kCertified, 0.2, 0.4, kNaN)));  // no bound
   const auto trip = guard.update(report(CertificateStatus::kNoCertificate, 0.3, 0.51, 0.5));
   ASSERT_TRUE(trip.has_value());

@@ -24,6 +24,14 @@ refuses "unknown law" "unknown law 'nope'" --robot planar_2link --law nope
 refuses "indefinite gain" "not positive definite" --robot planar_2link --law pd_gravity --gain kp=-1
 refuses "gain without law" "--gain needs --law" --robot planar_2link --gain kp=1
 refuses "malformed gain" "is not name=value" --robot planar_2link --law pd_gravity --gain kp
+# The certificate guard's options: each refusal names the option and what is wrong.
+refuses "unknown guard law" "--guard: unknown guard law 'pd_gravty'; known laws:" --robot planar_2link --law pd_gravity --guard pd_gravty
+refuses "guard gains refused" "guard law 'pd_gravity' refuses its gains" --robot planar_2link --law pd_gravity --guard pd_gravity:kp=-1
+refuses "malformed guard gain" "--guard: gain 'kp' is not name=value" --robot planar_2link --law pd_gravity --guard pd_gravity:kp
+refuses "guard without a law" "no law before ':'" --robot planar_2link --guard :kp=1
+refuses "guard law ignores q_d" "does not follow a joint set point" --robot planar_2link --law pd_gravity --guard gradient
+refuses "guard tuning without a guard" "need --guard" --robot planar_2link --law pd_gravity --guard-violations 3
+refuses "zero guard violations" "--guard-violations" --robot planar_2link --law pd_gravity --guard pd_gravity --guard-violations 0
 
 log=$(mktemp)
 # memq:// has no other process: the node waits for states until SIGTERM, then says what it did.

@@ -29,3 +29,10 @@ endforeach()
 # Its 3.8 MB re-sends every 0.1 s load both cores; alone, it cannot slow the other realtime
 # safety tests (the SIGKILL test's hand-over race was seen once beside it under CI's load).
 set_tests_properties(safety_large_trajectory_resend_under_datagram_loss PROPERTIES RUN_SERIAL TRUE)
+
+# The certificate guard stops the swing that 200 ms of command delay causes (two 3 s realtime
+# runs, unguarded and guarded). Wall-clock: it runs the realtime loop.
+add_test(NAME safety_guard_stops_delayed_command_swing
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/guard_stops_delayed_command_swing_test.sh ${CMAKE_BINARY_DIR})
+set_tests_properties(safety_guard_stops_delayed_command_swing PROPERTIES SKIP_RETURN_CODE 77
+                     TIMEOUT 120 LABELS wallclock)

@@ -158,8 +158,9 @@ void check_law(const YamlAt& law_at, const YamlAt& gains_at, const std::string& 
 // max_torque_jump: 50}; every key optional ({} is the defaults).
 controller::CertificateGuardOptions read_guard(const YamlAt& at, const Scenario& s) {
   if (!at.node.IsMap()) {
-    fail(at, "must be a mapping (law, gains, violations, envelope, max_torque_jump); {} for the "
-             "defaults");
+    fail(at,
+         "must be a mapping (law, gains, violations, envelope, max_torque_jump); {} for the "
+         "defaults");
   }
   at.only_keys({"law", "gains", "violations", "envelope", "max_torque_jump"});
   controller::CertificateGuardOptions g;

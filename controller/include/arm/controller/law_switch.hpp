@@ -85,8 +85,8 @@ class LawSwitch {
 
  private:
   SwitchResult build(const std::string& name, const ParameterValues& parameters,
-                     const JointState& state, const Reference& reference,
-                     double bound, std::unique_ptr<ControlLaw>& out);
+                     const JointState& state, const Reference& reference, double bound,
+                     std::unique_ptr<ControlLaw>& out);
   SwitchResult refuse(std::string reason, double jump = std::numeric_limits<double>::quiet_NaN());
 
   const Registry& registry_;
