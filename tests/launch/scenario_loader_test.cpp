@@ -134,6 +134,21 @@ INSTANTIATE_TEST_SUITE_P(
         Bad{"negative_lyapunov_floor",
             kHead + "controller: {lyapunov_floor: -1.0e-18}\n",
             {"'controller.lyapunov_floor'", ">= 0"}},
+        Bad{"guard_law",
+            kHead + "controller: {guard: {law: pd_gravty}}\n",
+            {"'controller.guard.law'", "unknown law 'pd_gravty'"}},
+        Bad{"guard_gains",
+            kHead + "controller: {guard: {gains: {kp: -1}}}\n",
+            {"'controller.guard.gains'", "guard law 'pd_gravity' refuses its gains", "kp"}},
+        Bad{"guard_violations",
+            kHead + "controller: {guard: {violations: 0.5}}\n",
+            {"'controller.guard.violations'", "whole number of reports >= 1"}},
+        Bad{"guard_not_a_set_point_law",
+            kHead + "controller: {guard: {law: gradient}}\n",
+            {"'controller.guard", "does not follow a joint set point"}},
+        Bad{"guard_key",
+            kHead + "controller: {guard: {count: 3}}\n",
+            {"'controller.guard", "count"}},
         Bad{"gains_without_law",
             kHead + "controller: {gains: {kp: 3}}\n",
             {"'controller.gains'", "need a law"}},
@@ -422,6 +437,24 @@ TEST(ScenarioLoader, CertificateRulesAreReadForEveryLawAndByLaw) {
   EXPECT_EQ(c.laws[1].first, "pd_gravity");
   EXPECT_EQ(c.laws[1].second.violations_max, 0);
   EXPECT_EQ(s.expect.count(), 1 + 3) << "reaching the duration, and one check per rule";
+}
+
+TEST(ScenarioLoader, GuardIsReadWithItsDefaults) {
+  const fs::path file = fs::temp_directory_path() / "arm_guard_scenario.yaml";
+  {
+    std::ofstream out(file);
+    out << kHead
+        << "controller: {law: computed_torque, guard: {gains: {kp: [30, 3]}, violations: 4, "
+           "envelope: false}}\n";
+  }
+  const Scenario s = load_scenario(file.string());
+  fs::remove(file);
+  ASSERT_TRUE(s.controller.guard.has_value());
+  EXPECT_EQ(s.controller.guard->law, "pd_gravity");  // the default
+  EXPECT_EQ(s.controller.guard->violations, 4);
+  EXPECT_FALSE(s.controller.guard->envelope);
+  EXPECT_EQ(s.controller.guard->gains.at("kp"), (std::vector<double>{30.0, 3.0}));
+  EXPECT_TRUE(std::isinf(s.controller.guard->max_torque_jump));  // default: unbounded
 }
 
 TEST(ScenarioLoader, RobotOverrideReplacesTheFilesRobot) {
