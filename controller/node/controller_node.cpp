@@ -1009,7 +1009,10 @@ void ControllerNode::guard_report(const lyapunov_report_t& m) {
     GuardSample sample;
     sample.time = static_cast<double>(m.utime) * 1e-6;
     sample.law = m.law_name;
-    sample.status = static_cast<CertificateStatus>(m.status);
+    sample.status = m.status == lyapunov_report_t::CERT_CERTIFIED ? CertificateStatus::kCertified
+                    : m.status == lyapunov_report_t::CERT_VIOLATED
+                        ? CertificateStatus::kViolated
+                        : CertificateStatus::kNoCertificate;
     sample.reason = m.reason;
     sample.error_norm = m.error_norm;
     sample.error_bound = m.error_bound;

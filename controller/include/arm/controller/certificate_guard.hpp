@@ -23,6 +23,7 @@
 #include <optional>
 #include <string>
 
+#include "arm/controller/certificate.hpp"  // CertificateStatus
 #include "arm/controller/control_law.hpp"
 
 namespace arm::controller {
@@ -43,9 +44,6 @@ struct CertificateGuardOptions {
 std::optional<std::string> certificate_guard_problem(const CertificateGuardOptions& options,
                                                      const ControlContext& context,
                                                      const std::string& what = "guard");
-
-/// A certificate's status as lyapunov_report_t.status codes it (CERT_*).
-enum class CertificateStatus { kCertified = 1, kNoCertificate = 2, kViolated = 3 };
 
 /// One report as the guard reads it.
 struct GuardSample {
