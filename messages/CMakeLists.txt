@@ -37,7 +37,9 @@ target_include_directories(arm_message_auth PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/i
 target_link_libraries(arm_message_auth PUBLIC OpenSSL::Crypto)
 
 # The newest seq per sender (bounded, least recently used forgotten): the replay rules of the
-# plant's command gate and the controller's selections. Pure, no LCM; a library of its own so
-# that the pure gate links only this, and the controller nothing of the plant.
-add_library(arm_sender_seq_memory src/sender_seq_memory.cpp)
+# plant's command gate and the controller's selections; and LiveSequence, the controller's rules
+# for its plant's state seqs (a forged jump far ahead cannot lock it out). Pure, no LCM; a
+# library of its own so that the pure gate links only this, and the controller nothing of the
+# plant.
+add_library(arm_sender_seq_memory src/sender_seq_memory.cpp src/live_sequence.cpp)
 target_include_directories(arm_sender_seq_memory PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

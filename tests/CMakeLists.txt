@@ -38,6 +38,8 @@ arm_add_test(messages_decode_test SOURCES messages/decode_test.cpp LIBS arm_mess
 arm_add_test(messages_auth_test SOURCES messages/message_auth_test.cpp LIBS arm_messages arm_message_auth)
 arm_add_test(messages_sender_seq_memory_test SOURCES messages/sender_seq_memory_test.cpp
              LIBS arm_sender_seq_memory)
+arm_add_test(messages_live_sequence_test SOURCES messages/live_sequence_test.cpp
+             LIBS arm_sender_seq_memory)
 add_test(NAME robot_files_are_sourced_and_consistent
          COMMAND Python3::Interpreter ${CMAKE_SOURCE_DIR}/launch/robots/check_robots.py)
 add_test(NAME puma560_urdf_is_generated_from_its_dh_table

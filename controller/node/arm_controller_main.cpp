@@ -64,6 +64,12 @@ static int run_controller(int argc, char** argv) {
                  "its own and takes effect at the first state after it is ready, so that commands "
                  "do not pause for it; 0 = decode every one in the control loop")
       ->capture_default_str();
+  app.add_option("--max-state-jump", opt.max_state_jump,
+                 "[states] a state whose seq is more than this above the newest of a live plant "
+                 "session is refused until the next state follows it (a forged seq far ahead "
+                 "cannot lock the controller out)")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   app.add_option("--max-torque-jump", opt.max_torque_jump,
                  "[N m] largest per-joint change of command a swap may cause; larger swaps are "
                  "refused")

@@ -98,6 +98,12 @@ ControllerNode::ControllerNode(lcm::LCM& lcm, const model::RobotDescription& rob
     throw std::invalid_argument(fmt::format(
         "--state-timeout must be a positive number of seconds, got {}", options_.state_timeout));
   }
+  if (options_.max_state_jump < 1) {
+    throw std::invalid_argument(
+        fmt::format("--max-state-jump must be >= 1 (state seqs), got {}", options_.max_state_jump));
+  }
+  state_stream_ = messages::LiveSequence(
+      {.max_jump = options_.max_state_jump, .timeout = options_.state_timeout});
   if (!(options_.status_period > 0.0) || !std::isfinite(options_.status_period)) {
     throw std::invalid_argument(fmt::format(
         "--status-period must be a positive number of seconds, got {}", options_.status_period));
@@ -290,6 +296,10 @@ std::string ControllerNode::summary_line() const {
              c.stalls_reported, c.stall_resends) +
          (c.selects_replayed > 0 ? fmt::format(", replayed selections {}", c.selects_replayed)
                                  : std::string()) +
+         (c.state_jumps_refused > 0 || c.state_resyncs > 0
+              ? fmt::format(", state seq jumps refused {} (re-syncs {})", c.state_jumps_refused,
+                            c.state_resyncs)
+              : std::string()) +
          (options_.auth_key
               ? fmt::format(", unauthenticated selections {}", c.selects_unauthenticated)
               : std::string()) +
@@ -732,23 +742,51 @@ void ControllerNode::on_state(const lcm::ReceiveBuffer* rbuf, const std::string&
       return;
     }
   }
-  // Lockstep re-send of a state already answered: the cached command, unchanged.
-  if (have_state_ && s->sender_id == plant_session_ && s->seq == state_seq_) {
-    if (!wire_->command_bytes.empty()) {
-      lcm_.publish(ch_command_, wire_->command_bytes.data(),
-                   static_cast<unsigned int>(wire_->command_bytes.size()));
-      ++counters_.commands_sent;
-      ++counters_.command_resends;
-    }
-    return;
+  // Which states are taken (messages::LiveSequence): a new plant session at once, a state
+  // above the newest, but a seq far ahead of a live session only once a follow-up confirms it,
+  // and the genuine session again when a forged jump was taken and then fell silent.
+  const messages::SeqVerdict verdict = state_stream_.offer(s->sender_id, s->seq, wall());
+  switch (verdict) {
+    case messages::SeqVerdict::kRepeat:
+      // Lockstep re-send of a state already answered: the cached command, unchanged.
+      if (!wire_->command_bytes.empty()) {
+        lcm_.publish(ch_command_, wire_->command_bytes.data(),
+                     static_cast<unsigned int>(wire_->command_bytes.size()));
+        ++counters_.commands_sent;
+        ++counters_.command_resends;
+      }
+      return;
+    case messages::SeqVerdict::kOlder:
+      refuse(channel, type, s->sender_id, s->seq, refusal_t::REASON_STALE, "seq",
+             fmt::format("seq {} is older than the newest state {}", s->seq, state_seq_));
+      return;
+    case messages::SeqVerdict::kSuspectJump:
+      ++counters_.state_jumps_refused;
+      refuse(channel, type, s->sender_id, s->seq, refusal_t::REASON_OUT_OF_RANGE, "seq",
+             fmt::format("seq {} jumps more than {} ahead of the newest state {} of a live plant "
+                         "session; taken only if the next state follows it (a forged state?)",
+                         s->seq, options_.max_state_jump, state_seq_));
+      return;
+    case messages::SeqVerdict::kResync:
+      ++counters_.state_resyncs;
+      if (options_.log)
+        fmt::print(stderr,
+                   "{}: states of plant session {} resumed below the newest seq {} (seq {}), "
+                   "after {} s without a newer one: following them again\n",
+                   options_.node_name, s->sender_id, state_seq_, s->seq, options_.state_timeout);
+      break;
+    case messages::SeqVerdict::kFirst:
+    case messages::SeqVerdict::kNext:
+    case messages::SeqVerdict::kConfirmedJump:
+      break;
   }
-  if (have_state_ && s->sender_id == plant_session_ && s->seq < state_seq_) {
-    refuse(channel, type, s->sender_id, s->seq, refusal_t::REASON_STALE, "seq",
-           fmt::format("seq {} is older than the newest state {}", s->seq, state_seq_));
-    return;
+  // A re-sync restarts the sequence like a new plant (no difference across it).
+  const bool new_plant =
+      verdict == messages::SeqVerdict::kFirst || verdict == messages::SeqVerdict::kResync;
+  if (verdict == messages::SeqVerdict::kNext) {  // (wire seqs: their difference in uint64)
+    counters_.states_missed += static_cast<std::int64_t>(
+        static_cast<std::uint64_t>(s->seq) - static_cast<std::uint64_t>(state_seq_) - 1);
   }
-  const bool new_plant = !have_state_ || s->sender_id != plant_session_;
-  if (!new_plant && s->seq > state_seq_ + 1) counters_.states_missed += s->seq - state_seq_ - 1;
 
   state_.time = static_cast<double>(s->utime) * 1e-6;
   state_.q = Eigen::Map<const Eigen::VectorXd>(s->q.data(), n);

@@ -21,6 +21,7 @@
 #include "arm/controller/law_switch.hpp"
 #include "arm/controller/lyapunov_monitor.hpp"
 #include "arm/controller/stall_detector.hpp"
+#include "arm/messages/live_sequence.hpp"
 #include "arm/messages/message_auth.hpp"
 #include "arm/messages/sender_seq_memory.hpp"
 #include "arm/model/loaders.hpp"
@@ -65,6 +66,9 @@ struct ControllerNodeOptions {
   std::string law;             ///< initial law ("" = none: answer with armed = false)
   ParameterValues parameters;  ///< its parameters
   double state_timeout = 0.1;  ///< [s] wall time without a state before commanding stops (realtime)
+  /// [-] a state seq more than this above the newest of a live plant session waits for a
+  /// follow-up before it is taken (messages::LiveSequence, rule 4); >= 1
+  std::int64_t max_state_jump = 1000;
   double max_torque_jump = 10.0;   ///< [N m] per joint, on a swap
   double status_period = 0.1;      ///< [s] status every this much state time (lockstep: sim time)
   int lyapunov_every = 1;          ///< publish LYAPUNOV on every this many-th cycle (>= 1)
@@ -104,11 +108,13 @@ struct ControllerNodeOptions {
 };
 
 struct ControllerNodeCounters {
-  std::int64_t cycles = 0;           ///< states processed (law evaluated or unarmed answer)
-  std::int64_t commands_sent = 0;    ///< including lockstep re-sends of a cached command
-  std::int64_t command_resends = 0;  ///< lockstep re-sends answered from the cache
-  std::int64_t states_missed = 0;    ///< gaps in the state seq
-  std::int64_t inputs_refused = 0;   ///< malformed or invalid messages on any channel
+  std::int64_t cycles = 0;               ///< states processed (law evaluated or unarmed answer)
+  std::int64_t commands_sent = 0;        ///< including lockstep re-sends of a cached command
+  std::int64_t command_resends = 0;      ///< lockstep re-sends answered from the cache
+  std::int64_t states_missed = 0;        ///< gaps in the state seq
+  std::int64_t state_jumps_refused = 0;  ///< states refused as a suspect seq jump (LiveSequence)
+  std::int64_t state_resyncs = 0;   ///< plant sessions followed again below a jump (LiveSequence)
+  std::int64_t inputs_refused = 0;  ///< malformed or invalid messages on any channel
   std::int64_t selects_answered = 0;
   std::int64_t statuses_sent = 0;
   std::int64_t lyapunov_sent = 0;
@@ -227,6 +233,7 @@ class ControllerNode {
   std::int64_t session_ = 0;
   std::int64_t plant_session_ = 0;  // sender of the newest state
   std::int64_t state_seq_ = -1;     // newest state processed
+  messages::LiveSequence state_stream_{messages::LiveSequenceOptions{}};  // which states to take
   std::int64_t state_utime_ = 0;
   std::int64_t command_seq_ = -1, status_seq_ = -1, lyapunov_seq_ = -1, refusal_seq_ = -1,
                stall_seq_ = -1, estimate_seq_ = -1;

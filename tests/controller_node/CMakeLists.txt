@@ -23,3 +23,5 @@ arm_add_test(controller_parameter_estimate_wire_test SOURCES ${_cn}/parameter_es
 arm_add_test(controller_reference_decoding_thread_memq_test
              SOURCES ${_cn}/reference_decoding_thread_memq_test.cpp
              LIBS arm_controller_node arm_plant_node arm_planner_io arm_model)
+arm_add_test(controller_forged_state_memq_test SOURCES ${_cn}/forged_state_memq_test.cpp
+             LIBS arm_controller_node arm_plant_node arm_planner_io arm_model)

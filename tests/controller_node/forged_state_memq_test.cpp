@@ -1,0 +1,104 @@
+// Forged states with the plant's own session id and a seq far ahead (an unsigned arm_state_t
+// anyone on the bus can send): they must not lock the controller out of its plant. The plant
+// node (lockstep) and the controller node in one process over memq://, driven poll by poll;
+// the test's Observer publishes the forged states from the plant's state handler.
+// Before LiveSequence, the first forged state made every genuine state "older than the newest":
+// the controller stopped answering and the lockstep plant waited for good.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <thread>
+
+#include "memq_fixture.hpp"
+
+namespace arm::controller {
+namespace {
+
+using namespace memq_testing;  // NOLINT(google-build-using-namespace): the fixture's vocabulary
+
+constexpr double kDuration = 1.0;              // [s] sim time: 1000 states
+constexpr std::int64_t kForgeAt = 300;         // genuine state seq after which the forger sends
+constexpr std::int64_t kJump = 1'000'000'000;  // the forged seq is the genuine one plus this
+// Waits of 5 ms the test allows in all while the plant waits for an answer: 2 s of wall time,
+// 20 times the controller's state timeout (0.1 s), which bounds how long a taken forged jump
+// can hold the controller off (LiveSequence rule 3).
+constexpr int kMaxWaits = 400;
+
+struct Outcome {
+  bool done = false;
+  std::int64_t plant_steps = 0;
+  std::int64_t plant_refused = 0;
+  ControllerNodeCounters counters;
+  std::vector<refusal_t> refusals;
+};
+
+// Runs the lockstep loop; after genuine state kForgeAt the Observer publishes `forged` states
+// with the plant's session and seqs kForgeAt + kJump, + kJump + 1, ...
+Outcome run_with_forged_states(int forged) {
+  lcm::LCM lcm("memq://");
+  const auto robot = two_link();
+  plant::PlantNodeOptions po = plant_opts(kDuration);
+  po.resend_interval = 0.01;  // [s] lockstep re-sends, so that a re-sync can happen
+  plant::PlantNode plant(lcm, robot, rigid(), po);
+  ControllerNode controller(lcm, robot, controller_opts());
+  Observer obs(lcm);
+  obs.script = [&](const arm_state_t& s) {
+    if (s.seq != kForgeAt) return;
+    for (int k = 0; k < forged; ++k) {
+      arm_state_t f = s;  // the genuine state's content, a seq far ahead
+      f.seq = s.seq + kJump + k;
+      lcm.publish(std::string(kPrefix) + "/ARM_STATE", &f);
+    }
+  };
+  Outcome out;
+  EXPECT_TRUE(plant.begin_lockstep());
+  int waits = 0;
+  while (waits < kMaxWaits) {
+    while (lcm.handleTimeout(0) > 0) {
+    }
+    const auto p = plant.poll_lockstep();
+    if (p == plant::PlantNode::LockstepPoll::kDone) {
+      out.done = true;
+      break;
+    }
+    if (p == plant::PlantNode::LockstepPoll::kFailed) break;
+    if (p == plant::PlantNode::LockstepPoll::kWaiting) {
+      ++waits;
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+  }
+  while (lcm.handleTimeout(0) > 0) {
+  }
+  out.plant_steps = plant.summary().steps;
+  out.plant_refused = plant.summary().commands_refused;
+  out.counters = controller.counters();
+  out.refusals = obs.refusals;
+  return out;
+}
+
+TEST(ForgedStateMemq, OneForgedStateFarAheadIsRefusedAndTheLoopRunsOn) {
+  const Outcome o = run_with_forged_states(1);
+  EXPECT_TRUE(o.done) << "the plant waited for an answer for good after step " << o.plant_steps;
+  EXPECT_EQ(o.plant_steps, 1000);
+  EXPECT_EQ(o.counters.state_jumps_refused, 1);
+  EXPECT_EQ(o.counters.state_resyncs, 0);
+  EXPECT_EQ(o.plant_refused, 0) << "the forged state was not answered";
+  ASSERT_EQ(o.refusals.size(), 1u);
+  EXPECT_EQ(o.refusals[0].reason_code, refusal_t::REASON_OUT_OF_RANGE);
+  EXPECT_EQ(o.refusals[0].field, "seq");
+  EXPECT_EQ(o.refusals[0].offending_seq, kForgeAt + kJump);
+}
+
+TEST(ForgedStateMemq, ForgedStatesThatConfirmTheirJumpHoldTheLoopOffOnlyUntilAResync) {
+  const Outcome o = run_with_forged_states(3);
+  EXPECT_TRUE(o.done) << "the plant waited for an answer for good after step " << o.plant_steps;
+  EXPECT_EQ(o.plant_steps, 1000);
+  EXPECT_EQ(o.counters.state_jumps_refused, 1) << "the first forged state";
+  EXPECT_EQ(o.counters.state_resyncs, 1);
+  // The two forged states taken were answered; the plant refused those answers (lockstep: they
+  // answer no state it waits for).
+  EXPECT_EQ(o.plant_refused, 2);
+}
+
+}  // namespace
+}  // namespace arm::controller
