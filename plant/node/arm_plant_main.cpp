@@ -63,6 +63,11 @@ static int run_plant(int argc, char** argv) {
                  "silence after which another controller session may take over (both clocks)")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
+  app.add_option("--max-command-age", opt.max_command_age,
+                 "[s] realtime: refuse a command answering a state published longer ago than "
+                 "this (a late command; it does not feed the watchdog); 0 = no limit. Lockstep: "
+                 "unused (default: the scenario's plant.max_command_age, else 0.02)")
+      ->check(CLI::NonNegativeNumber);
   app.add_option("--duration", opt.duration,
                  "[s] sim time to run, then exit; 0 = until SIGINT/SIGTERM")
       ->capture_default_str()
@@ -122,6 +127,7 @@ static int run_plant(int argc, char** argv) {
         clock = *s->clock == arm::launch::Clock::kLockstep ? "lockstep" : "realtime";
       }
       if (!given("--duration") && s->duration > 0.0) opt.duration = s->duration;
+      if (!given("--max-command-age")) opt.max_command_age = s->plant.max_command_age;
       if (!given("--initial-q")) opt.initial_q = s->initial_q;
       if (!given("--prefix")) prefix = s->prefix;
       for (const auto& e : s->events) {  // the plant's own timed events: payload changes

@@ -45,7 +45,21 @@ CommandGate::CommandGate(const CommandGateOptions& options)
     throw std::invalid_argument(
         "CommandGate: watchdog_timeout must be a positive number of seconds");
   }
+  if (!(options_.max_command_age >= 0.0) || !std::isfinite(options_.max_command_age)) {
+    throw std::invalid_argument(
+        "CommandGate: max_command_age must be a number of seconds >= 0 (0 = no limit)");
+  }
   options_.max_tracked_senders = senders_.capacity();  // at least 1
+}
+
+void CommandGate::forget_states_before(double t) {
+  while (!recent_states_.empty() && recent_states_.front().second < t) recent_states_.pop_front();
+}
+
+void CommandGate::published(std::int64_t seq, double now) {
+  if (!(options_.max_command_age > 0.0) || options_.clock == ClockMode::kLockstep) return;
+  recent_states_.emplace_back(seq, now);
+  forget_states_before(now - options_.max_command_age);
 }
 
 Decision CommandGate::refuse(Reason reason, std::string field, std::string text) {
@@ -177,6 +191,18 @@ Decision CommandGate::offer(const CommandFields& cmd, const PlantView& view) {
           Reason::kInconsistent, "state_seq",
           fmt::format("state_seq {} answers a state this plant has not published (newest {})",
                       cmd.state_seq, view.published_seq));
+    }
+    if (options_.max_command_age > 0.0) {
+      // The states left are those published in the last max_command_age; one older than the
+      // oldest of them (or any, if none is left) was published before that.
+      forget_states_before(view.now - options_.max_command_age);
+      if (recent_states_.empty() || cmd.state_seq < recent_states_.front().first) {
+        return refuse(
+            Reason::kStale, "state_seq",
+            fmt::format("a late command: state {} was published more than {:.3f} s ago "
+                        "(--max-command-age; newest state {}); answer the newest state sooner",
+                        cmd.state_seq, options_.max_command_age, view.published_seq));
+      }
     }
   }
   // 11: re-arm

@@ -24,6 +24,8 @@
 //                                                         REASON_STALE          (7)
 //      realtime: state_seq < 0                            REASON_OUT_OF_RANGE   (4)
 //                state_seq above the newest state published REASON_INCONSISTENT (9)
+//                the state it answers was published more than max_command_age ago (a late
+//                command; with max_command_age > 0)      REASON_STALE          (7)
 //  11  re-arm rule: armed, the fallback is in force, and state_seq is below the first state
 //      published after the fallback engaged               REASON_NOT_ALLOWED    (10)
 //
@@ -34,6 +36,15 @@
 // holder's silence has tripped, and a re-arm (11). offer() runs the watchdog before its checks,
 // so this holds also for a command that arrives in the tick the silence reaches the timeout.
 //
+// Late commands (realtime, max_command_age > 0): the node tells the gate when it publishes each
+// state (published()); a command answering a state published more than max_command_age before
+// the command is offered is refused (10), after Drake's iiwa driver, which holds its position
+// when commands stop being fresh. Being refused, late commands do not feed the watchdog: when
+// every command arrives late, it trips and the fallback holds the arm (and re-arming needs a
+// command that is not late). The holder still counts as heard (check 9 comes first): a late
+// controller keeps its session. In lockstep the plant waits for the answer, so age does not
+// apply.
+//
 // Fallback: in force at start and after a reset/set-state (no command yet), after an accepted
 // unarmed command (disarm), and in realtime when no command was accepted for watchdog_timeout
 // (a watchdog trip). The node then applies arm::plant::fallback_torque about the position where
@@ -43,8 +54,10 @@
 #pragma once
 
 #include <cstdint>
+#include <deque>
 #include <span>
 #include <string>
+#include <utility>
 
 #include "arm/messages/sender_seq_memory.hpp"
 
@@ -83,6 +96,9 @@ struct CommandGateOptions {
   /// sessions whose last seq is remembered for check 8 (messages::SenderSeqMemory: the least
   /// recently accepted one is forgotten first)
   std::size_t max_tracked_senders = 64;
+  /// [s] realtime: a command answering a state published more than this before it is offered
+  /// is refused as late (check 10); 0 = no limit. Needs published() for every state.
+  double max_command_age = 0.0;
 };
 
 /// The fields of one arm_command_t the gate looks at.
@@ -134,6 +150,10 @@ class CommandGate {
   /// Judges one command. An accepted command becomes the held command.
   Decision offer(const CommandFields& cmd, const PlantView& view);
 
+  /// The node published state `seq` (each new one, in order) at `now` [s], the clock of
+  /// PlantView::now. Used by the late-command rule (max_command_age > 0); otherwise a no-op.
+  void published(std::int64_t seq, double now);
+
   /// Realtime watchdog; call every loop. Returns true when it tripped now (fallback engaged).
   /// Does nothing in lockstep: there the plant does not step without an answer.
   bool watchdog(const PlantView& view);
@@ -184,6 +204,10 @@ class CommandGate {
   std::int64_t holder_ = 0;
   double holder_heard_ = 0.0;
   std::int64_t answered_state_ = -1;  // lockstep: state already answered
+  // late-command rule: (seq, publication time) of the states published in the last
+  // max_command_age, oldest first
+  std::deque<std::pair<std::int64_t, double>> recent_states_;
+  void forget_states_before(double t);
 
   // check 8: the newest accepted seq of each sender, with the state_seq it answered (extra)
   messages::SenderSeqMemory senders_;

@@ -61,11 +61,17 @@ CommandGateOptions gate_options(const model::RobotDescription& robot, const Plan
     throw std::invalid_argument(fmt::format(
         "--watchdog-timeout must be a positive number of seconds, got {}", node.watchdog_timeout));
   }
+  if (!(node.max_command_age >= 0.0) || !std::isfinite(node.max_command_age)) {
+    throw std::invalid_argument(
+        fmt::format("--max-command-age must be a number of seconds >= 0 (0 = no limit), got {}",
+                    node.max_command_age));
+  }
   CommandGateOptions g;
   g.dof = robot.model.dof();
   g.has_motors = plant.motors;
   g.watchdog_timeout = node.watchdog_timeout;
   g.clock = node.clock;
+  g.max_command_age = node.clock == ClockMode::kRealtime ? node.max_command_age : 0.0;
   return g;
 }
 
@@ -293,8 +299,13 @@ std::string PlantNode::banner() const {
              plant_->substeps(), o.motors ? "on" : "off", session_, ch_state_, ch_refusal_,
              ch_command_, ch_sim_, options_.watchdog_timeout,
              options_.clock == ClockMode::kRealtime
-                 ? fmt::format(", state every {} step(s) ({:.1f} Hz)", decimation_,
-                               1.0 / (decimation_ * o.dt))
+                 ? fmt::format(", state every {} step(s) ({:.1f} Hz), {}", decimation_,
+                               1.0 / (decimation_ * o.dt),
+                               options_.max_command_age > 0.0
+                                   ? fmt::format("commands answering a state older than "
+                                                 "{:.3f} s refused",
+                                                 options_.max_command_age)
+                                   : std::string("no command age limit"))
                  : fmt::format(", re-send after {:.3f} s", options_.resend_interval)) +
          (options_.auth_key ? "; commands must be signed (authentication on)" : "");
 }
@@ -398,6 +409,7 @@ bool PlantNode::publish_state() {
   refused_since_publish_ = false;
   reset_flag_ = false;
   last_publish_wall_ = now();
+  gate_.published(state_seq_, last_publish_wall_);  // the late-command rule's clock
   ++summary_.states_published;
   return true;
 }

@@ -41,6 +41,9 @@ struct PlantNodeOptions {
   ClockMode clock = ClockMode::kRealtime;
   double publish_rate = 0.0;      ///< [Hz] realtime state rate; 0 = every step (1/dt)
   double watchdog_timeout = 0.1;  ///< [s] wall time
+  /// [s] realtime: commands answering a state published longer ago than this are refused as
+  /// late (CommandGate check 10) and do not feed the watchdog; 0 = no limit. Lockstep: unused.
+  double max_command_age = 0.02;
   double duration = 0.0;          ///< [s] sim time to run; 0 = until stopped
   double resend_interval = 0.05;  ///< [s] lockstep: wall time before state k is re-sent
   std::vector<double> initial_q;  ///< [rad]; empty = each joint at 0 clamped into its range

@@ -44,7 +44,8 @@ PlantOptions load_plant_options(const std::string& file, const std::string& key)
     YamlAt at = model::detail::load_yaml_file(file);
     if (!key.empty()) at = at.child(key);
     at.only_keys({"dt", "substeps", "motors", "inductance", "flexible", "friction", "saturation",
-                  "gravity", "joint_limits", "solver_iterations", "sensors", "fallback"});
+                  "gravity", "joint_limits", "solver_iterations", "sensors", "fallback",
+                  "max_command_age"});
     PlantOptions o;
     o.dt = non_negative(at, "dt", o.dt);
     if (!(o.dt > 0.0) || o.dt > 0.1) {
@@ -60,6 +61,11 @@ PlantOptions load_plant_options(const std::string& file, const std::string& key)
     o.gravity = flag(at, "gravity", o.gravity);
     o.joint_limits = flag(at, "joint_limits", o.joint_limits);
     o.solver_iterations = count(at, "solver_iterations", o.solver_iterations, 1, 10000);
+    o.max_command_age = non_negative(at, "max_command_age", o.max_command_age);
+    if (!std::isfinite(o.max_command_age)) {
+      throw model::ModelError(fmt::format("{}: key '{}' must be a finite number of seconds, got {}",
+                                          file, at.path("max_command_age"), o.max_command_age));
+    }
     if (at.has("sensors")) {
       const YamlAt s = at.child("sensors");
       s.only_keys({"delay_steps", "joint_encoder_counts", "motor_encoder_counts", "q_noise",

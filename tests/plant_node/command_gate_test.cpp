@@ -397,6 +397,89 @@ TEST(CommandGate, RemembersAtMostTheConfiguredNumberOfSenders) {
   EXPECT_TRUE(gate.offer(c(1, 4), view).accepted());  // forgotten: treated as a new session
 }
 
+// The late-command rule (check 10, realtime, max_command_age > 0). Times are binary fractions
+// (1/64 s steps, a 1/8 s age limit), so every comparison is exact.
+struct LateFixture : Fixture {
+  static constexpr double kAge = 0.125;  // [s]
+  explicit LateFixture(ClockMode clock) : Fixture(clock) {
+    gate = CommandGate(CommandGateOptions{3, true, kTimeout, clock, 64, kAge});
+  }
+  void publish() {  // the next state, now
+    ++published;
+    gate.published(published, now);
+  }
+};
+
+TEST(CommandGate, RealtimeRefusesACommandAnsweringAStateOlderThanMaxCommandAge) {
+  LateFixture f(ClockMode::kRealtime);
+  f.publish();  // state 1 at t = 1
+  f.now += 0.0625;
+  EXPECT_TRUE(f.offer(f.cmd(kCtrlA, 0, 1)).accepted()) << "1/16 s old";
+  f.now += 0.0625;  // state 1 is exactly kAge old: still fresh
+  EXPECT_TRUE(f.offer(f.cmd(kCtrlA, 1, 1)).accepted());
+  f.now += 0.015625;
+  const Decision d = f.offer(f.cmd(kCtrlA, 2, 1));
+  expect_refused(d, Reason::kStale, "state_seq");
+  EXPECT_NE(d.text.find("late"), std::string::npos) << d.text;
+  EXPECT_EQ(f.gate.command_seq(), 1) << "a refusal leaves the held command";
+  f.publish();  // state 2, now
+  EXPECT_TRUE(f.offer(f.cmd(kCtrlA, 3, 2)).accepted()) << "a fresh answer is taken again";
+  expect_refused(f.offer(f.cmd(kCtrlA, 4, 1)), Reason::kStale, "state_seq");
+}
+
+TEST(CommandGate, LateCommandsDoNotFeedTheWatchdogAndCannotReArm) {
+  LateFixture f(ClockMode::kRealtime);
+  f.publish();
+  ASSERT_TRUE(f.offer(f.cmd(kCtrlA, 0, 1)).accepted());
+  // From now on every command answers a state published 10/64 s (> kAge) before it arrives.
+  std::int64_t seq = 1;
+  for (int k = 0; k < 64; ++k) {
+    f.publish();
+    f.now += 0.015625;
+    if (f.published > 9) {
+      expect_refused(f.offer(f.cmd(kCtrlA, seq++, f.published - 9)), Reason::kStale, "state_seq");
+    }
+  }
+  EXPECT_TRUE(f.gate.in_fallback()) << "1 s of late commands only: the watchdog tripped";
+  EXPECT_EQ(f.gate.num_watchdog_trips(), 1);
+  EXPECT_EQ(f.gate.holder(), kCtrlA) << "a late controller still holds its session";
+  // A late answer to a state after the trip is still late: no re-arm.
+  expect_refused(f.offer(f.cmd(kCtrlA, seq++, f.published - 9)), Reason::kStale, "state_seq");
+  EXPECT_TRUE(f.gate.in_fallback());
+  const Decision d = f.offer(f.cmd(kCtrlA, seq++, f.published));
+  EXPECT_TRUE(d.accepted()) << d.text;
+  EXPECT_TRUE(d.rearmed) << "a fresh answer to a state showing the fallback re-arms";
+}
+
+TEST(CommandGate, MaxCommandAgeDoesNotApplyInLockstepOrWhenZero) {
+  LateFixture lock(ClockMode::kLockstep);
+  lock.publish();
+  lock.now += 10.0;  // the plant waits for the answer as long as it takes
+  EXPECT_TRUE(lock.offer(lock.cmd(kCtrlA, 0, 1)).accepted());
+  Fixture off(ClockMode::kRealtime);  // max_command_age 0: no limit, published() not needed
+  off.published = 1;
+  off.gate.published(1, off.now);
+  off.now += 0.0625;
+  EXPECT_TRUE(off.offer(off.cmd(kCtrlA, 0, 1)).accepted());
+  off.now += 0.1875;  // (below the watchdog timeout, above LateFixture's limit)
+  off.gate.published(2, off.now);
+  off.published = 2;
+  EXPECT_TRUE(off.offer(off.cmd(kCtrlA, 1, 1)).accepted()) << "0.25 s old, no limit";
+}
+
+TEST(CommandGate, ALateCommandIsRefusedBeforeTheReArmRule) {
+  // check 10 (late) before check 11 (re-arm): a backlog after a stall is refused as late
+  LateFixture f(ClockMode::kRealtime);
+  f.publish();
+  ASSERT_TRUE(f.offer(f.cmd(kCtrlA, 0, 1)).accepted());
+  f.now += 1.0;
+  ASSERT_TRUE(f.gate.watchdog(f.view()));
+  ASSERT_EQ(f.gate.rearm_from_seq(), 2);
+  f.publish();
+  // state 1 is both late and before the fallback: refused as late
+  expect_refused(f.offer(f.cmd(kCtrlA, 1, 1)), Reason::kStale, "state_seq");
+}
+
 TEST(CommandGate, RejectsBadOptions) {
   EXPECT_THROW(CommandGate(CommandGateOptions{0, false, kTimeout, ClockMode::kRealtime, 64}),
                std::invalid_argument);
@@ -404,6 +487,11 @@ TEST(CommandGate, RejectsBadOptions) {
                std::invalid_argument);
   EXPECT_THROW(CommandGate(CommandGateOptions{2, false, std::nan(""), ClockMode::kRealtime, 64}),
                std::invalid_argument);
+  EXPECT_THROW(CommandGate(CommandGateOptions{2, false, kTimeout, ClockMode::kRealtime, 64, -0.02}),
+               std::invalid_argument);
+  EXPECT_THROW(
+      CommandGate(CommandGateOptions{2, false, kTimeout, ClockMode::kRealtime, 64, std::nan("")}),
+      std::invalid_argument);
 }
 
 }  // namespace

@@ -558,6 +558,8 @@ TEST(PlantNodeMemq, RealtimeWatchdogEngagesWithinTheTimeoutHoldsTheArmAndNeedsAR
   o.watchdog_timeout = 0.05;  // [s]
   o.sender_id = kPlantSession;
   o.log_refusals = false;
+  o.max_command_age = 0.0;  // the re-arm rule alone (the age rule would refuse the 0.4 s old
+                            // command below first, as late)
   PlantNode node(lcm, robot, plant_options(), o);
   TestController ctrl(lcm, "arm1", robot);
   const Eigen::Vector2d goal(0.5, -0.4);

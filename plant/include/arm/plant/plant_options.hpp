@@ -37,6 +37,9 @@ struct PlantOptions {
   int solver_iterations = 10;  ///< Gauss-Seidel sweeps on the friction and stop rows per step
   SensorOptions sensors;
   FallbackOptions fallback;
+  /// [s] realtime: arm-plant refuses commands answering a state published longer ago than this
+  /// (its command gate, not the physics; --max-command-age overrides it); 0 = no limit
+  double max_command_age = 0.02;
 };
 
 /// Reads a `plant:` mapping from a YAML file; `key` is the dotted path to it (e.g. "plant").
