@@ -9,6 +9,11 @@ target_link_libraries(safety_check PRIVATE arm_messages fmt::fmt)
 # (the same GCC 12 -O3 false positive inside lcm_coretypes.h as tests/armlog's log maker)
 target_compile_options(safety_check PRIVATE -Wno-array-bounds)
 
+# The forger of the forged-state test: unsigned arm_state_t with a plant's session and any seq.
+add_executable(safety_forge safety_forge.cpp)
+target_link_libraries(safety_forge PRIVATE arm_messages fmt::fmt)
+target_compile_options(safety_forge PRIVATE -Wno-array-bounds)
+
 # Issue 12, item 3: the witness of the large-trajectory test (reads both sides' logs).
 add_executable(large_trajectory_check large_trajectory_check.cpp)
 target_link_libraries(large_trajectory_check PRIVATE arm_messages fmt::fmt)
@@ -25,6 +30,12 @@ set(_safety_tests
 foreach(t IN LISTS _safety_tests)
   add_test(NAME safety_${t} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/${t}_test.sh ${CMAKE_BINARY_DIR})
   set_tests_properties(safety_${t} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120 LABELS safety)
+endforeach()
+# Hostile input: a forged state far ahead, late commands (promises 6 and 7 of docs/safety.md).
+foreach(t forged_state_far_ahead_does_not_lock_out late_commands_refused_by_max_command_age)
+  add_test(NAME safety_${t} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/${t}_test.sh ${CMAKE_BINARY_DIR})
+  set_tests_properties(safety_${t} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120
+                                              LABELS "safety;wallclock")
 endforeach()
 # Its 3.8 MB re-sends every 0.1 s load both cores; alone, it cannot slow the other realtime
 # safety tests (the SIGKILL test's hand-over race was seen once beside it under CI's load).

@@ -6,7 +6,8 @@
 # only ARM_STATE (A -> B), one only ARM_COMMAND (B -> A); the command relay is SIGSTOPped for 0.4 s
 # (states keep flowing, the controller keeps answering them) and SIGCONTinued, so the commands
 # queued in its socket arrive late, all computed from states before the fallback: the plant must
-# refuse them (REASON_NOT_ALLOWED, the re-arm rule) and re-arm only on fresh ones.
+# refuse them (REASON_STALE on state_seq when older than --max-command-age, else REASON_NOT_ALLOWED,
+# the re-arm rule) and re-arm only on fresh ones.
 # Checked from the plant side's log with safety_check plant: the watchdog trip within
 # [W - 5 ms, W + 50 ms] of the last command's arrival (W + one 1 ms step is the promise, the rest
 # is scheduling slack for a loaded 2-core machine), no fallback exit without a re-arm, late
@@ -47,9 +48,10 @@ lat=$(val watchdog_latency_max)
   bad "no watchdog latency measured"
 [ "$rearms" = $((trips + 1)) ] && ok "$rearms re-arms: at start and after each trip" ||
   bad "re-arms: $rearms, expected $((trips + 1))"
-late=$(val refused_reason_10)
-[ "${late:-0}" -gt 0 ] && ok "$late late commands (computed before the fallback) refused by the re-arm rule (REASON_NOT_ALLOWED)" ||
-  bad "no late command refused by the re-arm rule: $(grep refused "$tmp/check.out" | tr '\n' ' ')"
+rearm_rule=$(val refused_reason_10) aged=$(val refused_late)
+late=$(( ${rearm_rule:-0} + ${aged:-0} ))
+[ "$late" -gt 0 ] && ok "$late late commands (computed before the fallback) refused: ${aged:-0} as older than the age limit (REASON_STALE), ${rearm_rule:-0} by the re-arm rule (REASON_NOT_ALLOWED)" ||
+  bad "no late command refused: $(grep refused "$tmp/check.out" | tr '\n' ' ')"
 echo "controller side:"
 check controller "$tmp/b.lcm" --prefix "$prefix" --state-timeout 0.1 --gap 0.3 >/dev/null ||
   bad "controller: invariant violated"

@@ -64,7 +64,10 @@ trips=$(val trips) rearms=$(val rearms)
 [ "${trips:-0}" -ge 1 ] && [ "$rearms" = $((trips + 2)) ] &&
   ok "$rearms re-arms: 1001 at start, 1002 after the fallback ($trips trips), 1002 on the new plant" ||
   bad "re-arms $rearms, trips $trips (expected trips + 2)"
-r1=$(val refused_plant1_reason_7)
+# (REASON_STALE also counts genuine commands refused as late by the age rule, --max-command-age,
+# when a loaded machine delays them: taken out)
+s7=$(val refused_plant1_reason_7) l1=$(val refused_plant1_late)
+r1=$(( ${s7:-0} - ${l1:-0} ))
 # (the first replay, and the start of the second while the old plant still runs)
 [ -n "$n1" ] && [ "${r1:-0}" -ge $((n1 / 2)) ] && [ "${r1:-0}" -le $((2 * n1)) ] &&
   ok "replayed session 1001: $r1 commands (replay of $n1 and part of the second) refused REASON_STALE by the old plant, none applied" ||

@@ -1,5 +1,5 @@
 // safety_check: reads LCM logs of a fault test (tests/safety) and checks the promises of
-// docs/safety.md from what the nodes published. Three modes:
+// docs/safety.md from what the nodes published. Four modes:
 //
 //   safety_check plant LOG --prefix P [--watchdog T --margin M]
 //     LOG was written next to the plant (its states, the commands as the plant received them, its
@@ -20,7 +20,12 @@
 //         state's utime minus that command's utime: one system clock in realtime, the relay
 //         included; the logger's receive times would add its own scheduling delays).
 //     Prints key=value lines: states, plant_sessions, controller_sessions, sessions_in_control,
-//     rearms, trips, watchdog latency min/max, out-of-order command arrivals, refusals by reason.
+//     rearms, trips, watchdog latency min/max, out-of-order command arrivals, refusals by reason,
+//     refused_late and refused_plant<k>_late (REASON_STALE on state_seq in realtime: the command
+//     answered a state older than --max-command-age; also in the REASON_STALE counts),
+//     max_abs_tau_applied [N m] over every state, and the age of the commands when sent (their
+//     utime minus the answered state's; percentiles, realtime: both are wall-clock stamps of one
+//     machine; the logger's receive times lag under load).
 //
 //   safety_check controller LOG --prefix P [--state-timeout T --margin M --gap G --sender S]
 //     LOG was written next to the controller (the states it received, its commands and status).
@@ -45,6 +50,16 @@
 //     1/2 e' K1 e by V(0) when the arm starts at rest). Exit 1 when a run is not stable in the
 //     sense of docs/safety.md: that error above 1.05 times its start (1/2 e' K1 e above
 //     1.1 V(0)), or the final error |q - q_set| above --final-bound rad.
+//
+//   safety_check forged LOG --prefix P --from F [--below B] [--window S]
+//     LOG was written next to the controller while a test publisher sent forged states with the
+//     plant's session and seqs >= F (far above any genuine one); states and answers with seqs
+//     >= B (another phase's forgeries) are ignored, and so is everything logged more than S
+//     seconds after the first forged state (default: the whole log). Prints: forged_states
+//     (logged), forged_refused (the controller's refusals of them, any reason), forged_answers
+//     (commands answering one), genuine_answers_after (first answers to genuine states logged after
+//     the first forged state), longest_silence_after [s] (the longest time after the first forged
+//     state without a new answer to a genuine state, up to the last genuine state logged).
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -194,6 +209,11 @@ int check_plant(const Args& a) {
   std::map<std::int64_t, int> plant_index;     // plant session -> 1, 2, ... in order of appearance
   std::map<std::int64_t, Key> applied_window;  // sender -> first, last state seq applying it
   std::int64_t handovers = 0, prev_sender_in_control = 0;
+  std::int64_t late_refusals = 0;     // REASON_STALE on state_seq in realtime: a late command
+  std::map<Key, double> state_stamp;  // (plant session, seq) -> its utime [s] (publish time)
+  std::vector<double> ages;  // [s] per command arrival: its utime minus the answered state's
+                             // (the age when the controller sent it; the logger's own time lags)
+  double max_abs_tau = 0.0;  // [N m] largest |tau_applied| of any state
 
   for (const Event& e : events) {
     if (e.channel == p + "ARM_COMMAND") {
@@ -201,6 +221,9 @@ int check_plant(const Args& a) {
       if (!c) continue;
       ++arrivals;
       ++arrivals_by_sender[c->sender_id];
+      if (const auto st = state_stamp.find({c->state_sender_id, c->state_seq});
+          st != state_stamp.end())
+        ages.push_back(static_cast<double>(c->utime) * 1e-6 - st->second);
       controller_sessions.insert(c->sender_id);
       const Key k{c->sender_id, c->seq};
       if (!commands.count(k))
@@ -227,6 +250,10 @@ int check_plant(const Args& a) {
         plant_index[r->sender_id] = static_cast<int>(plant_index.size()) + 1;
       refusals[fmt::format("plant{}_reason_{}", plant_index[r->sender_id], r->reason_code)]++;
       refusals_by_sender[r->offending_sender_id]++;
+      if (r->reason_code == refusal_t::REASON_STALE && r->field == "state_seq") {
+        ++late_refusals;
+        refusals[fmt::format("plant{}_late", plant_index[r->sender_id])]++;
+      }
     } else if (e.channel == p + "ARM_STATE") {
       const auto s = as<arm_state_t>(e);
       if (!s) continue;
@@ -243,6 +270,8 @@ int check_plant(const Args& a) {
         prev_applied = {0, -1};
         prev_sender_in_control = 0;
       }
+      for (double tau : s->tau_applied) max_abs_tau = std::max(max_abs_tau, std::abs(tau));
+      state_stamp[{s->sender_id, s->seq}] = static_cast<double>(s->utime) * 1e-6;
       const bool fallback = (s->arm_flags & arm_state_t::ARM_FLAG_WATCHDOG_FALLBACK) != 0;
       if (fallback && !prev_fallback && have_prev) episode_start = s->seq;  // a new episode
       const Key applied{s->last_command_sender_id, s->last_command_seq};
@@ -429,6 +458,17 @@ int check_plant(const Args& a) {
     total += n;
   }
   fmt::print("refused_total={}\nrefused_in_last_state={}\n", total, last_refused);
+  fmt::print("refused_late={}\nmax_abs_tau_applied={:.3f}\n", late_refusals, max_abs_tau);
+  if (!ages.empty()) {  // (realtime: the plant's wall-time stamps; in lockstep they are sim time)
+    std::sort(ages.begin(), ages.end());
+    const auto at = [&](double f) {
+      return ages[static_cast<std::size_t>(f * static_cast<double>(ages.size() - 1))];
+    };
+    fmt::print(
+        "command_age_p50={:.4f}\ncommand_age_p90={:.4f}\ncommand_age_p99={:.4f}\n"
+        "command_age_max={:.4f}\n",
+        at(0.5), at(0.9), at(0.99), ages.back());
+  }
   for (const auto& [sender, n] : refusals_by_sender)
     fmt::print("refused_sender_{}={}\n", sender, n);
   for (const auto& [sender, n] : arrivals_by_sender)
@@ -678,12 +718,63 @@ int check_loss(const Args& a) {
   return violations == 0 ? 0 : 1;
 }
 
+// ---------------------------------------------------------------------------------------------
+// forged
+
+int check_forged(const Args& a) {
+  const std::string p = a.get("--prefix") + "/";
+  const auto from = static_cast<std::int64_t>(a.num("--from", 1e9));
+  const auto below = static_cast<std::int64_t>(a.num("--below", 9e18));
+  const double window = a.num("--window", kInf);
+  const auto events = read_log(a.positional.at(0));
+  std::int64_t forged = 0, refused = 0, forged_answers = 0, genuine_after = 0;
+  double first_forged = kInf, last_answer = kInf, last_genuine_state = -kInf, longest = 0.0;
+  std::set<Key> answered;  // (plant session, state seq) of genuine states answered
+  for (const Event& e : events) {
+    if (e.t > first_forged + window) break;
+    if (e.channel == p + "ARM_STATE") {
+      const auto s = as<arm_state_t>(e);
+      if (!s || s->seq >= below) continue;
+      if (s->seq >= from) {
+        ++forged;
+        if (!std::isfinite(first_forged)) first_forged = last_answer = e.t;
+      } else {
+        last_genuine_state = e.t;
+      }
+    } else if (e.channel == p + "ARM_COMMAND") {
+      const auto c = as<arm_command_t>(e);
+      if (!c || c->state_seq >= below) continue;
+      if (c->state_seq >= from) {
+        ++forged_answers;
+        continue;
+      }
+      if (!answered.insert({c->state_sender_id, c->state_seq}).second) continue;  // a re-send
+      if (!std::isfinite(first_forged)) continue;
+      ++genuine_after;
+      longest = std::max(longest, e.t - last_answer);
+      last_answer = e.t;
+    } else if (e.channel == p + "REFUSAL") {
+      const auto r = as<refusal_t>(e);
+      if (r && r->node_name.rfind("arm-controller", 0) == 0 && r->channel == p + "ARM_STATE" &&
+          r->offending_seq >= from && r->offending_seq < below)
+        ++refused;
+    }
+  }
+  // (no answer since the last one while genuine states still came: that silence counts too)
+  if (std::isfinite(first_forged)) longest = std::max(longest, last_genuine_state - last_answer);
+  fmt::print("forged_states={}\nforged_refused={}\nforged_answers={}\n", forged, refused,
+             forged_answers);
+  fmt::print("genuine_answers_after={}\nlongest_silence_after={:.4f}\n", genuine_after,
+             std::isfinite(first_forged) ? longest : 0.0);
+  return forged > 0 ? 0 : 1;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   Args a;
   if (argc < 2) {
-    fmt::print(stderr, "usage: safety_check plant|controller|loss ... (see the source)\n");
+    fmt::print(stderr, "usage: safety_check plant|controller|loss|forged ... (see the source)\n");
     return 2;
   }
   a.mode = argv[1];
@@ -699,11 +790,13 @@ int main(int argc, char** argv) {
     if (a.mode == "plant" && !a.positional.empty()) return check_plant(a);
     if (a.mode == "controller" && !a.positional.empty()) return check_controller(a);
     if (a.mode == "loss") return check_loss(a);
+    if (a.mode == "forged" && !a.positional.empty()) return check_forged(a);
   } catch (const std::exception& e) {
     fmt::print(stderr, "safety_check: error: {}\n", e.what());
     return 2;
   }
   fmt::print(stderr,
-             "usage: safety_check plant LOG | controller LOG | loss ... (see the source)\n");
+             "usage: safety_check plant LOG | controller LOG | loss ... | forged LOG ... (see the "
+             "source)\n");
   return 2;
 }
