@@ -2,10 +2,11 @@
 # Builds the libFuzzer harnesses of tests/fuzz with clang (ARM_FUZZ=ON: address, undefined and
 # fuzzer instrumentation) in build-fuzz/ and runs each for a few seconds on its seed corpus.
 #
-#   tools/fuzz.sh                    every message harness, 5 s each
+#   tools/fuzz.sh                    every message harness and seq_streams, 5 s each
 #   tools/fuzz.sh --quick --seconds 3   the CI run (ctest): the message harnesses that need no
 #                                    robot model (all but task_objective_t, planner_request_t,
-#                                    obstacle_t), so clang builds no model or objective library
+#                                    obstacle_t), so clang builds no model or objective library,
+#                                    and seq_streams (sequences of seq jumps and replays)
 #   tools/fuzz.sh --all              every harness (adds the robot, URDF, DH, scenario and log
 #                                    loaders; the scenario harness builds the control, plant and
 #                                    planning libraries under clang, which CI has no time for)
@@ -60,6 +61,7 @@ if [[ ${#names[@]} -eq 0 ]]; then
     fi
     names+=("msg_$t")
   done
+  names+=(seq_streams)  # the sequence scripts (no robot model: cheap, in the quick run too)
   if [[ $all -eq 1 ]]; then names+=(robot_file dh_table urdf log_reader scenario); fi
 fi
 targets=()

@@ -10,6 +10,8 @@
 #   urdf         model::load_urdf_string on a URDF document
 #   scenario     launch::load_scenario on a scenario file, and parse_gain on its lines
 #   log_reader   armlog's LogReader, classify() and field accessors on an LCM log
+#   seq_streams  a script of genuine and adversarial messages (seq jumps, replays, session
+#                changes) against LiveSequence and CommandGate, checking their promises over time
 # Targets: fuzz_messages (the msg_* harnesses), fuzz_messages_quick (those that need no robot
 # model: all but task_objective_t, planner_request_t and obstacle_t), fuzz_all, fuzz_corpus_gen.
 set(ARM_FUZZ_CORPUS ${CMAKE_CURRENT_SOURCE_DIR}/corpus)
@@ -99,6 +101,9 @@ arm_fuzz_harness(dh_table SOURCES dh_table_fuzz.cpp LIBS arm_model)
 arm_fuzz_harness(urdf SOURCES urdf_fuzz.cpp LIBS arm_model)
 arm_fuzz_harness(log_reader SOURCES log_reader_fuzz.cpp LIBS arm_fuzz_armlog)
 arm_fuzz_harness(scenario SOURCES scenario_fuzz.cpp LIBS arm_scenario)
+# Scripts of a genuine stream and an adversary (seq jumps, replays, restarted sessions) against
+# the controller's LiveSequence and the plant's CommandGate (seq_stream_fuzz.cpp).
+arm_fuzz_harness(seq_streams SOURCES seq_stream_fuzz.cpp LIBS arm_plant_gate arm_sender_seq_memory)
 
 # Writes the seed corpus (valid encoded messages, a short log, the shipped robot and scenario
 # files) into a directory: fuzz_corpus_gen tests/fuzz/corpus
