@@ -100,9 +100,11 @@ void states(Script& s) {
             fail("a genuine state was refused though no adversary message was taken", genuine,
                  static_cast<long long>(v));
           // Promise 2: a taken one costs at most the timeout (and the few states a re-sync or a
-          // confirmation needs).
+          // confirmation needs). Except a repeat: a genuine state with the seq of a forged one
+          // that was taken is answered as a re-send of it (without signed states the controller
+          // cannot tell them apart); the next one is taken.
           if (now - adversary_last >= kTimeout && genuine_since >= LiveSequence::kResyncTrack &&
-              !ok)
+              !ok && v != arm::messages::SeqVerdict::kRepeat)
             fail("a genuine state was refused a timeout after the adversary's last message",
                  genuine, static_cast<long long>(v));
           if (ok) {
@@ -156,12 +158,13 @@ void commands(Script& s, bool lockstep) {
   double now = 1.0;
   double holder_heard = 0.0;  // [s] when the holder's last command was applied
   PlantView view{kPlant, published, now};
-  auto publish = [&] {
-    ++published;
+  auto publish = [&] {  // one tick of the node's realtime loop: the watchdog, then the state
     now += kPeriod;
     view = {kPlant, published, now};
+    (void)gate.watchdog(view);  // a trip now: the state published next shows the fallback
+    ++published;
+    view = {kPlant, published, now};
     gate.published(published, now);
-    (void)gate.watchdog(view);  // the node's loop runs it every tick
   };
   auto genuine = [&] {
     publish();
