@@ -3,13 +3,17 @@
 # 1 kHz) and arm-controller in a network namespace this script makes and always deletes
 # (tests/support/multicast_netns.sh; only lo, ttl=0), and a flooder (tests/safety/safety_forge
 # --garbage) publishing random payloads as valid LCM datagrams on <prefix>/ARM_STATE at each rate
-# for --seconds. Per rate, where every garbage datagram went:
-#   counted   refused by the controller (REASON_DECODE_FAILED, its summary's "inputs refused")
-#   kernel    dropped by the kernel at the controller's socket (its receive buffer was full;
-#             /proc/net/udp "drops" of the controller's socket)
-#   lcm       the rest: received by the socket but dropped inside LCM before the handler (LCM's
-#             receive ring buffer or the subscription's queue, --queue-capacity, was full)
-# and the genuine states the controller missed (its summary's "states missed").
+# for --seconds. Per rate:
+#   sent      garbage datagrams the flooder published
+#   counted   refused by the controller (REASON_DECODE_FAILED, its summary's "inputs refused"):
+#             garbage its handler saw; each one also makes it publish a refusal_t, which its own
+#             socket receives back (multicast loopback)
+#   uncounted sent - counted: dropped before the handler, by the kernel or inside LCM
+#   kernel    datagrams of every kind (garbage, states, the node's own echoes) the kernel dropped
+#             at the controller's socket because its receive buffer was full (/proc/net/udp
+#             "drops"); the rest of the uncounted garbage was dropped inside LCM (its receive
+#             thread discards a message when the subscription's queue, --queue-capacity, is full)
+#   states, missed  the controller's cycles and the gaps it counted in the genuine state seq
 #   usage: bench/flood_bench.sh [--build DIR] [--rates "1000 10000 ..."] [--seconds S] [--bytes N]
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
@@ -52,7 +56,7 @@ socket_drops() {
     awk -v re="^(${inodes%|})$" 'NR > 1 && $10 ~ re { d += $13 } END { print d + 0 }'
 }
 
-printf '%-8s %-8s %-8s %-8s %-8s %-8s %-14s\n' rate/s sent counted kernel lcm "states" "states missed"
+printf '%-8s %-8s %-8s %-10s %-8s %-8s %-8s\n' rate/s sent counted uncounted kernel states missed
 for rate in $rates; do
   dur=$(awk -v s="$seconds" 'BEGIN { print s + 1.5 }')
   ip netns exec "$ns" "$plant" --scenario "$scenario" --lcm-url "$url" --duration "$dur" --quiet \
@@ -78,6 +82,6 @@ for rate in $rates; do
   missed=$(sed -n 's/.*states missed \([0-9]*\).*/\1/p' "$tmp/ctl.err" | tail -n 1)
   cycles=$(sed -n 's/.*: \([0-9]*\) cycles.*/\1/p' "$tmp/ctl.err" | tail -n 1)
   kernel=$((d1 - d0))
-  printf '%-8s %-8s %-8s %-8s %-8s %-8s %-14s\n' "$rate" "$sent" "${refused:-?}" "$kernel" \
-    $((sent - ${refused:-0} - kernel)) "${cycles:-?}" "${missed:-?}"
+  printf '%-8s %-8s %-8s %-10s %-8s %-8s %-8s\n' "$rate" "$sent" "${refused:-?}" \
+    $((sent - ${refused:-0})) "$kernel" "${cycles:-?}" "${missed:-?}"
 done

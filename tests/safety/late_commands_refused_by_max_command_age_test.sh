@@ -9,9 +9,10 @@
 #     command applied), refuses the commands as late (at least half of those its logger saw: the
 #     plant's receive queue may drop some on a loaded machine, and the last 0.2 s of commands
 #     are still in the relay when it stops), and its torque stays the fallback's;
-#   D = 0.005 s: below A, so the loop runs: the controller arms the plant (>= 1 re-arm; on a
-#     loaded machine the controller itself can fall more than A behind, and then its late
-#     commands are refused too, so only the arming is required).
+#   D = 0.005 s: below A, so the loop runs: the controller arms the plant (>= 1 re-arm). On a
+#     loaded machine the controller itself can fall more than A behind (it answers states from
+#     its queue late), and then its commands are rightly refused too: this run is checked only
+#     when the median age of the answered states at send time is below 10 ms.
 # Checked from the plant side's log (safety_check plant: its invariants, re-arms, refusals, the
 # largest |tau_applied|). Tolerance for the torque: the fallback (kp 20, kd 4, plus gravity,
 # tests/safety/safety_2link.yaml) holds the arm at rest where it starts (q = 0, hanging, where
@@ -48,7 +49,13 @@ grep -q "commands answering a state older than 0.020 s refused" "$tmp/late.plant
 run prompt 0.005
 echo "commands delayed 5 ms:"
 if check plant "$tmp/prompt.a.lcm" --prefix "$prefix"; then ok "plant: invariants hold"; else bad "plant: invariant violated"; fi
-rearms=$(val rearms)
-[ "${rearms:-0}" -ge 1 ] && ok "armed ($rearms re-arms; $(val refused_late) commands late)" ||
-  bad "never armed with 5 ms of delay: $(grep refused "$tmp/check.out" | tr '\n' ' ')"
+rearms=$(val rearms) lag=$(val command_age_p50)
+# (the controller's own lag: the median age of the states it answered when it sent the answer;
+# on a loaded machine it can exceed A by itself, and then its commands are rightly late too)
+if awk -v l="${lag:-1}" 'BEGIN { exit !(l < 0.01) }'; then
+  [ "${rearms:-0}" -ge 1 ] && ok "armed ($rearms re-arms; $(val refused_late) commands late; controller lag $lag s)" ||
+    bad "never armed with 5 ms of delay and $lag s of controller lag: $(grep refused "$tmp/check.out" | tr '\n' ' ')"
+else
+  echo "not checked: the controller itself answered states ${lag:-?} s old (median; the machine is too loaded for A = 0.02 s): $(val refused_late) commands late, $rearms re-arms"
+fi
 finish
