@@ -17,7 +17,8 @@ controller::ControllerNodeOptions controller_options(const Scenario& s,
 /// prefix, the planner section's law, gains and re-send period.
 planner::PlannerNodeOptions planner_options(const Scenario& s,
                                             planner::PlannerNodeOptions base = {});
-/// prefix, clock, duration, initial_q (the rest of `base` is kept).
+/// prefix, clock, duration, initial_q, plant.max_command_age and the payload events (the rest of
+/// `base` is kept).
 plant::PlantNodeOptions plant_node_options(const Scenario& s, plant::PlantNodeOptions base = {});
 
 }  // namespace arm::launch

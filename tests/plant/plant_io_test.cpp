@@ -128,6 +128,19 @@ TEST_F(PlantFile, RefusesUnknownKeysNegativeValuesAndWrongTypesNamingFileAndKey)
   EXPECT_NE(error(dt).find("plant.dt"), std::string::npos) << error(dt);
 }
 
+TEST_F(PlantFile, MaxCommandAgeIsReadDefaultsTo20MsAndMustBeAFiniteNonNegativeTime) {
+  EXPECT_DOUBLE_EQ(load_plant_options(write("plant:\n  dt: 0.001\n"), "plant").max_command_age,
+                   0.02);
+  const auto f = write("plant:\n  max_command_age: 0.05\n");
+  EXPECT_DOUBLE_EQ(load_plant_options(f, "plant").max_command_age, 0.05);
+  const auto off = write("plant:\n  max_command_age: 0\n");
+  EXPECT_DOUBLE_EQ(load_plant_options(off, "plant").max_command_age, 0.0);
+  const auto negative = write("plant:\n  max_command_age: -0.02\n");
+  EXPECT_NE(error(negative).find("plant.max_command_age"), std::string::npos) << error(negative);
+  const auto inf = write("plant:\n  max_command_age: .inf\n");
+  EXPECT_NE(error(inf).find("plant.max_command_age"), std::string::npos) << error(inf);
+}
+
 TEST(PlantConstruction, MotorsOnWithoutMotorDataNamesTheJointAndTheFix) {
   auto r = load_shipped("planar_2link");
   r.actuators[1].motor.reset();
