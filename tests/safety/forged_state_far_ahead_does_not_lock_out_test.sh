@@ -7,9 +7,9 @@
 # the forged states in namespace B, next to the controller. Two phases, 1 s apart:
 #   1  one forged state, seq 10^9: refused (REASON_OUT_OF_RANGE, a suspect jump), never answered,
 #      and the controller goes on answering the genuine states;
-#   2  two consecutive forged states, seq 2 x 10^9 and + 1 (the second confirms the jump, so it
-#      is taken and answered once): the controller follows the genuine states again once the
-#      forged session is silent for its --state-timeout T (a re-sync).
+#   2  three consecutive forged states, seq 2 x 10^9, + 1, + 2 (the second confirms the jump, so
+#      it and the third are taken and answered): the controller follows the genuine states again
+#      once the forged ones are silent for its --state-timeout T (a re-sync).
 # Checked from the controller side's log (safety_check forged, 0.8 s after each phase's first
 # forged state) and the plant side's (its invariants). Tolerances: the longest time without a
 # new answer to a genuine state is bounded by 0.5 s in both phases: the promise is 0 periods in
@@ -38,7 +38,7 @@ forge() {  # forge <seq> <count>
 sleep 1.0
 forge $f1 1
 sleep 1.0
-forge $f2 2
+forge $f2 3
 sleep 1.0
 stop_pid "$plant"; stop_pid "$ctl"; stop_pid "$relay"; stop_pid "$relay_c"
 stop_logger "$log_a"; stop_logger "$log_b"
@@ -53,28 +53,30 @@ if check forged "$tmp/b.lcm" --prefix "$prefix" --from $f1 --below $f2 --window 
   awk -v l="$l" 'BEGIN { exit !(l < 0.5) }' && ok "longest silence after it $l s (< 0.5 s; 0 periods promised)" ||
     bad "the controller stopped answering for $l s"
 else bad "no forged state in the controller side's log"; fi
-echo "phase 2, two forged states (a confirmed jump):"
+echo "phase 2, three forged states (a confirmed jump):"
 if check forged "$tmp/b.lcm" --prefix "$prefix" --from $f2 --window 0.8; then
   r=$(val forged_refused) a=$(val forged_answers) g=$(val genuine_answers_after) l=$(val longest_silence_after)
-  # (1, 1 expected; 2, 0 if a genuine state slipped in between the two forged ones: it drops the
-  # candidate, so the second is suspect too)
-  if [ "$r" = 1 ] && [ "$a" = 1 ]; then ok "the first forged state was refused, the second (confirming it) taken and answered"
-  elif [ "$r" = 2 ] && [ "$a" = 0 ]; then ok "both forged states refused (a genuine state came between them)"
-  else bad "forged states: refused $r, answered $a (expected 1, 1)"; fi
+  # (1 refused, 2 answered expected; a genuine state that slips in between two forged ones (the
+  # forger descheduled between its publishes) drops the candidate, so the next forged one is
+  # suspect again: 2 and 1. Three forged states make a taken jump all but certain.)
+  if [ "$r" = 1 ] && [ "$a" = 2 ]; then ok "the first forged state was refused, the second (confirming it) and the third taken and answered"
+  elif [ "$r" = 2 ] && [ "$a" = 1 ]; then ok "two forged states refused (a genuine state came between them), the third taken"
+  else bad "forged states: refused $r, answered $a (expected 1 and 2, or 2 and 1)"; fi
   [ "${g:-0}" -gt 200 ] && ok "$g genuine states answered after them (> 200 in 0.8 s)" ||
     bad "only ${g:-0} genuine states answered after the forged ones: locked out"
   awk -v l="$l" 'BEGIN { exit !(l < 0.5) }' && ok "longest silence after them $l s (< 0.5 s; T = $T s promised)" ||
     bad "the controller stopped answering for $l s"
 else bad "no forged state in the controller side's log"; fi
 resyncs=$(sed -n 's/.*state seq jumps refused [0-9]* (re-syncs \([0-9]*\)).*/\1/p' "$tmp/ctl.err")
-[ "${resyncs:-x}" = "${a:-y}" ] && ok "the controller re-synchronised $resyncs time(s), once per forged jump it took" ||
-  bad "controller: re-syncs ${resyncs:-none}, forged jumps taken ${a:-?}: $(tail -n 1 "$tmp/ctl.err")"
+[ "${resyncs:-x}" = 1 ] && ok "the controller re-synchronised once, after the forged jump it took" ||
+  bad "controller: re-syncs ${resyncs:-none} (expected 1): $(tail -n 1 "$tmp/ctl.err")"
 echo "plant side:"
 if check plant "$tmp/a.lcm" --prefix "$prefix"; then ok "plant: invariants hold"; else bad "plant: invariant violated"; fi
 # (phase 2 holds the controller off for T = W, so the watchdog may trip once there; a loaded
-# machine may stall a node past W once more: every trip must be left by one re-arm)
-trips=$(val trips) rearms=$(val rearms)
-[ "$rearms" = $((trips + 1)) ] && ok "$trips watchdog trip(s), $rearms re-arms (one per fallback)" ||
-  bad "plant: trips $trips, re-arms $rearms (expected re-arms = trips + 1)"
+# machine may stall a node past W once more, or make its commands late (--max-command-age):
+# every trip must be left by one re-arm, except one still in force when the run stops)
+trips=$(val trips) rearms=$(val rearms) open_end=$(val fallback_at_end)
+[ "$rearms" = $((trips + 1 - ${open_end:-0})) ] && ok "$trips watchdog trip(s), $rearms re-arms (one per fallback$([ "${open_end:-0}" = 1 ] && echo "; the last still in force at the end"))" ||
+  bad "plant: trips $trips, re-arms $rearms, in the fallback at the end ${open_end:-?} (expected re-arms = trips + 1 - that)"
 few_unlogged
 finish

@@ -438,6 +438,7 @@ int check_plant(const Args& a) {
   fmt::print("trip_states_published_late={}\n", late_trip_states);
   fmt::print("fallback_episodes_unlogged={}\n", unseen_episodes);
   fmt::print("rearms_unverified={}\n", unverified_rearms);
+  fmt::print("fallback_at_end={}\n", prev_fallback ? 1 : 0);  // the last logged state's flag
   std::int64_t moving = 0;
   for (const auto& [sender, v] : max_speed) moving += v > 0.2 ? 1 : 0;
   fmt::print("sessions_moving={}\n", moving);  // peak |qd| > 0.2 rad/s while in control
