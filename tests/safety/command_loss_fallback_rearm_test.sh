@@ -46,8 +46,10 @@ trips=$(val trips) rearms=$(val rearms)
 lat=$(val watchdog_latency_max)
 [ -n "$lat" ] && ok "fallback $lat s after the last command (promise W = $W s + 1 ms; bound $W + 0.05 s)" ||
   bad "no watchdog latency measured"
-[ "$rearms" = $((trips + 1)) ] && ok "$rearms re-arms: at start and after each trip" ||
-  bad "re-arms: $rearms, expected $((trips + 1))"
+# (late commands on a loaded machine, --max-command-age, can leave the last fallback open)
+open_end=$(val fallback_at_end)
+[ "$rearms" = $((trips + 1 - ${open_end:-0})) ] && ok "$rearms re-arms: at start and after each trip$([ "${open_end:-0}" = 1 ] && echo " but the last, still in force at the end")" ||
+  bad "re-arms: $rearms, expected $((trips + 1 - ${open_end:-0}))"
 rearm_rule=$(val refused_reason_10) aged=$(val refused_late)
 late=$(( ${rearm_rule:-0} + ${aged:-0} ))
 [ "$late" -gt 0 ] && ok "$late late commands (computed before the fallback) refused: ${aged:-0} as older than the age limit (REASON_STALE), ${rearm_rule:-0} by the re-arm rule (REASON_NOT_ALLOWED)" ||

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Late commands (docs/safety.md, promise 7): a command answering a state the plant published
-# more than --max-command-age A ago (default 20 ms in realtime) is refused REASON_STALE on
+# more than --max-command-age A ago (default 20 ms in realtime, passed here because safety_lib.sh
+# runs the other fault tests without the limit) is refused REASON_STALE on
 # state_seq, and being refused it does not feed the watchdog. Before the rule, every command
 # delayed 200 ms by a relay was applied and the arm swung at its torque limits (150 N m).
 # Setup: plant (namespace A) and controller (namespace B) joined by one arm-relay both ways that
@@ -27,7 +28,7 @@ run() {  # run <name> <delay>
   start_logger a "$tmp/$name.a.lcm"; local la=$last_pid
   start_relay "$name" --both-ways --rule "$prefix/ARM_COMMAND:delay=$delay"; local relay=$last_pid
   start_controller "$name.ctl"; local ctl=$last_pid
-  start_plant "$name.plant" --duration 2.0; local plant=$last_pid
+  start_plant "$name.plant" --duration 2.0 --max-command-age 0.02; local plant=$last_pid
   wait "$plant"; local rc=$?
   [ $rc -eq 0 ] || bad "$name: arm-plant exit $rc: $(tail -n 2 "$tmp/$name.plant.err")"
   stop_pid "$ctl"; stop_pid "$relay"
@@ -45,7 +46,7 @@ rearms=$(val rearms) late=$(val refused_late) arrivals=$(val command_arrivals) t
 awk -v t="$tau" 'BEGIN { exit !(t < 50) }' && ok "largest |tau_applied| $tau N m (the fallback's; < 50 N m)" ||
   bad "largest |tau_applied| $tau N m: late commands moved the arm"
 grep -q "commands answering a state older than 0.020 s refused" "$tmp/late.plant.err" &&
-  ok "the plant's banner names the limit (default 0.020 s)" || bad "banner: $(head -n 1 "$tmp/late.plant.err")"
+  ok "the plant's banner names the limit (0.020 s, the default)" || bad "banner: $(head -n 1 "$tmp/late.plant.err")"
 run prompt 0.005
 echo "commands delayed 5 ms:"
 if check plant "$tmp/prompt.a.lcm" --prefix "$prefix"; then ok "plant: invariants hold"; else bad "plant: invariant violated"; fi

@@ -43,14 +43,18 @@ echo "  plant summary: $(grep 'steps (' "$tmp/plant.err" | tail -n 1)"
 # Counted: the plant's count against the logger's, within 5 %: exact on an idle machine (measured),
 # but under load a node's or the logger's LCM receive queue can overflow and drop a datagram
 # before it is judged or logged, so the two receivers do not see quite the same set.
-# (commands refused as late by the age rule, --max-command-age, are REASON_STALE too but not
-# counted as late arrivals by the logger: the relay's delays stay below the 20 ms limit, but a
-# stalled node can make one late; they are taken out and printed)
+# With the age rule (--max-command-age) a command can also be refused as late (REASON_STALE on
+# state_seq) when a loaded machine delays it; it is then not recorded as accepted, so a reordered
+# copy of it that arrives later is judged by its age too, not by its seq. So: every late or
+# duplicate arrival is refused REASON_STALE (by seq or age) or ignored (all of them >= 95 % of the
+# arrivals the logger saw), and the seq rule's refusals alone are not more than those arrivals
+# (+ 5 %). Without late commands the two bounds are the old "equal within 5 %".
 aged=$(val refused_late)
-judged=$(( ${stale:-0} - ${aged:-0} + ${ignored:-0} )) seen=$((late + copies))
-[ -n "$ignored" ] && [ $((judged * 20)) -ge $((seen * 19)) ] && [ $((judged * 20)) -le $((seen * 21)) ] &&
+judged=$(( ${stale:-0} + ${ignored:-0} )) by_seq=$(( ${stale:-0} - ${aged:-0} + ${ignored:-0} ))
+seen=$((late + copies))
+[ -n "$ignored" ] && [ $((judged * 20)) -ge $((seen * 19)) ] && [ $((by_seq * 20)) -le $((seen * 21)) ] &&
   ok "every one counted: $late + $copies arrivals seen, $stale refused REASON_STALE ($aged of them as late) + $ignored ignored re-sends (within 5 %)" ||
-  bad "late $late + copies $copies vs refused stale ${stale:-0} + ignored ${ignored:-?}"
+  bad "late $late + copies $copies vs refused stale ${stale:-0} (${aged:-0} as late) + ignored ${ignored:-?}"
 [ "${refused_total:-x}" = "${stale:-y}" ] && ok "no other refusal ($refused_total in all)" ||
   bad "refusals: $(grep refused "$tmp/check.out" | tr '\n' ' ')"
 trips=$(val trips) rearms=$(val rearms)

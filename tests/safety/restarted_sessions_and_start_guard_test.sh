@@ -60,16 +60,19 @@ w1=$(val applied_sender_1001) w2=$(val applied_sender_1002)
   bad "applied windows: 1001 $w1, 1002 $w2"
 # (1001 at start, 1002 after the kill's fallback, 1002 on the new plant: 3 with the one trip; a
 # stall of the loaded machine past W adds a trip and its re-arm)
-trips=$(val trips) rearms=$(val rearms)
-[ "${trips:-0}" -ge 1 ] && [ "$rearms" = $((trips + 2)) ] &&
+# (late commands on a loaded machine can leave the last fallback open at the end)
+trips=$(val trips) rearms=$(val rearms) open_end=$(val fallback_at_end)
+[ "${trips:-0}" -ge 1 ] && [ "$rearms" = $((trips + 2 - ${open_end:-0})) ] &&
   ok "$rearms re-arms: 1001 at start, 1002 after the fallback ($trips trips), 1002 on the new plant" ||
   bad "re-arms $rearms, trips $trips (expected trips + 2)"
-# (REASON_STALE also counts genuine commands refused as late by the age rule, --max-command-age,
-# when a loaded machine delays them: taken out)
-s7=$(val refused_plant1_reason_7) l1=$(val refused_plant1_late)
-r1=$(( ${s7:-0} - ${l1:-0} ))
+# (REASON_STALE also counts commands refused as late by the age rule, --max-command-age, when a
+# loaded machine delays them: session 1002's are taken out; session 1001's late ones stay in (a
+# replay of a command that was refused as late is refused as late again, not by its seq), so
+# the upper bound allows its own commands once more)
+s7=$(val refused_plant1_reason_7) l2=$(val refused_plant1_late_sender_1002)
+r1=$(( ${s7:-0} - ${l2:-0} ))
 # (the first replay, and the start of the second while the old plant still runs)
-[ -n "$n1" ] && [ "${r1:-0}" -ge $((n1 / 2)) ] && [ "${r1:-0}" -le $((2 * n1)) ] &&
+[ -n "$n1" ] && [ "${r1:-0}" -ge $((n1 / 2)) ] && [ "${r1:-0}" -le $((3 * n1)) ] &&
   ok "replayed session 1001: $r1 commands (replay of $n1 and part of the second) refused REASON_STALE by the old plant, none applied" ||
   bad "replayed session 1001: ${r1:-0} refused REASON_STALE of $n1"
 g8=$(val refused_plant2_reason_8) g10=$(val refused_plant2_reason_10)

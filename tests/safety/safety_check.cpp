@@ -21,8 +21,8 @@
 //         included; the logger's receive times would add its own scheduling delays).
 //     Prints key=value lines: states, plant_sessions, controller_sessions, sessions_in_control,
 //     rearms, trips, watchdog latency min/max, out-of-order command arrivals, refusals by reason,
-//     refused_late and refused_plant<k>_late (REASON_STALE on state_seq in realtime: the command
-//     answered a state older than --max-command-age; also in the REASON_STALE counts),
+//     refused_late, refused_plant<k>_late[_sender_<id>] (REASON_STALE on state_seq in realtime: the
+//     command answered a state older than --max-command-age; also in the REASON_STALE counts),
 //     max_abs_tau_applied [N m] over every state, and the age of the commands when sent (their
 //     utime minus the answered state's; percentiles, realtime: both are wall-clock stamps of one
 //     machine; the logger's receive times lag under load).
@@ -253,6 +253,8 @@ int check_plant(const Args& a) {
       if (r->reason_code == refusal_t::REASON_STALE && r->field == "state_seq") {
         ++late_refusals;
         refusals[fmt::format("plant{}_late", plant_index[r->sender_id])]++;
+        refusals[fmt::format("plant{}_late_sender_{}", plant_index[r->sender_id],
+                             r->offending_sender_id)]++;
       }
     } else if (e.channel == p + "ARM_STATE") {
       const auto s = as<arm_state_t>(e);

@@ -81,11 +81,18 @@ wait_for() {
   bad "$3 did not start: $(tail -n 3 "$1")"
   return 1
 }
-# start_plant <name> <arm-plant options...>: in namespace A; stderr in $tmp/<name>.err
+# start_plant <name> <arm-plant options...>: in namespace A; stderr in $tmp/<name>.err.
+# Without a --max-command-age among the options the plant runs with none (0): the age rule
+# (promise 7, 20 ms by default) refuses what a controller lagging on a loaded 2-core machine
+# answers late (its median lag measured 11 to 275 ms with six builds running), which would turn
+# the tests of the other promises into tests of that one; its own test passes the limit.
 start_plant() {
   local name=$1; shift
+  local age=(--max-command-age 0) a
+  for a in "$@"; do [ "$a" = --max-command-age ] && age=(); done
   # (ip netns exec, not in_a: ip execs the node, so $! is the node's pid and signals reach it)
-  ip netns exec "$ns_a" "$plant_bin" --scenario "$scenario" --lcm-url "$url" "$@" 2>"$tmp/$name.err" &
+  ip netns exec "$ns_a" "$plant_bin" --scenario "$scenario" --lcm-url "$url" "${age[@]}" "$@" \
+    2>"$tmp/$name.err" &
   last_pid=$!; safety_pids+=("$last_pid")
   wait_for "$tmp/$name.err" " session " "arm-plant ($name)"
 }

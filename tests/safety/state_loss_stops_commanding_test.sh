@@ -47,8 +47,9 @@ lat=$(val stale_latency_max)
 echo "plant side:"
 if check plant "$tmp/a.lcm" --prefix "$prefix"; then ok "plant: invariants hold"; else bad "plant: invariant violated"; fi
 # (1 trip from the cut; a loaded machine may stall a node past W once more, then rightly another)
-trips=$(val trips) rearms=$(val rearms)
-[ "${trips:-0}" -ge 1 ] && [ "$rearms" = $((trips + 1)) ] &&
+# (late commands on a loaded machine, --max-command-age, can leave the last fallback open)
+trips=$(val trips) rearms=$(val rearms) open_end=$(val fallback_at_end)
+[ "${trips:-0}" -ge 1 ] && [ "$rearms" = $((trips + 1 - ${open_end:-0})) ] &&
   ok "the plant's watchdog tripped ($trips) and the controller re-armed after each trip ($rearms re-arms)" ||
   bad "plant: trips $trips, re-arms $rearms (expected >= 1 and trips + 1)"
 few_unlogged
