@@ -1,13 +1,23 @@
 include(GoogleTest)
 find_package(orocos_kdl REQUIRED)
 
-# arm_add_test(<name> SOURCES ... LIBS ...): one GoogleTest executable registered with ctest.
+# arm_add_test(<name> SOURCES ... LIBS ... [LABELS ...]): one GoogleTest executable registered
+# with ctest; LABELS go to each of its tests.
+#
+# Label wallclock: every test that runs on the wall clock (realtime nodes, network namespaces,
+# arm-relay, the browser) carries it, so that `ctest -L wallclock` runs exactly them
+# (tools/test_busy.sh runs them beside a CPU hog; docs/testing.md). A new such test gets it too:
+# LABELS wallclock here, or set_property(TEST <name> APPEND PROPERTY LABELS wallclock).
 function(arm_add_test name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE ARM_SHARE_DIR="${ARM_SHARE_DIR}")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+  if(ARG_LABELS)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${ARG_LABELS}")
+  else()
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+  endif()
 endfunction()
 
 # Helpers many tests share, compiled once (they were compiled into each test that used them:
@@ -30,6 +40,11 @@ find_package(Python3 REQUIRED COMPONENTS Interpreter)
 add_test(NAME messages_every_field_has_unit_and_header
          COMMAND Python3::Interpreter ${CMAKE_SOURCE_DIR}/tools/lint_messages.py
                  ${CMAKE_SOURCE_DIR}/messages)
+# The label wallclock on every script test that uses namespaces, the relay, the launcher,
+# realtime nodes or the browser (tools/check_wallclock_labels.py; docs/testing.md).
+add_test(NAME every_wall_clock_script_test_has_the_wallclock_label
+         COMMAND Python3::Interpreter ${CMAKE_SOURCE_DIR}/tools/check_wallclock_labels.py
+                 ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})
 add_test(NAME arm_model_tool_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tools/arm_model_cli_test.sh
                                          $<TARGET_FILE:arm-model>)
 add_test(NAME arm_lyapunov_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tools/arm_lyapunov_cli_test.sh

@@ -28,6 +28,8 @@ packages=(
   libssl-dev
   # network namespaces for bus tests
   iproute2
+  # the CPU hog beside the wall-clock tests (tools/test_busy.sh)
+  stress-ng
   # message-file lint and small scripts
   python3
   # armlog plot draws its PNGs with gnuplot (no X11)

@@ -115,6 +115,8 @@ RunReport read_run(const Scenario& s, const std::string& log) {
   std::int64_t plant_session = 0;
   std::string law;  // law of the newest armed command
   std::set<std::pair<std::int64_t, std::int64_t>> refusals_seen;
+  // (plant session, seq) of the logged states in a watchdog trip's fallback
+  std::set<std::pair<std::int64_t, std::int64_t>> trip_fallback;
   std::int64_t status_seq = -1;
   // The sim time of state `seq`: exact if the log holds it, else (a state the logger missed)
   // from the newest logged state, at one step per seq (lockstep; realtime states may skip steps,
@@ -157,19 +159,25 @@ RunReport read_run(const Scenario& s, const std::string& log) {
       }
       const double t = static_cast<double>(m->sim_utime) * 1e-6;
       state_time[{m->sender_id, m->seq}] = t;
+      const bool fallback = (m->arm_flags & arm_msgs::arm_state_t::ARM_FLAG_WATCHDOG_FALLBACK) != 0;
+      // (the fallback at start, before the first command, is no trip: num_watchdog_trips is 0)
+      if (fallback && m->num_watchdog_trips > 0) trip_fallback.insert({m->sender_id, m->seq});
       known_seq = m->seq;
       known_t = t;
       if (m->sender_id != plant_session) {  // a new plant session: count from here
         plant_session = m->sender_id;
         r.states = 0;
         r.first_t = t;
+        r.watchdog_trips = 0;
       }
+      r.watchdog_trips = std::max(r.watchdog_trips, m->num_watchdog_trips);
       ++r.states;
       r.last_t = std::max(r.last_t, t);
       if (t >= r.final_state_t) {
         r.final_state_t = t;
         r.final_q = m->q;
         r.final_qd = m->qd;
+        r.final_in_fallback = fallback;
       }
       for (std::size_t j = 0; j < m->tau_applied.size(); ++j) {
         const double a = std::abs(m->tau_applied[j]);
@@ -220,6 +228,7 @@ RunReport read_run(const Scenario& s, const std::string& log) {
       saw_law(m->law_name, l.t);
       l.v = m->v;
       l.continuous = std::isfinite(m->vdot_measured);
+      l.in_trip_fallback = trip_fallback.count({plant_session, m->state_seq}) > 0;
       l.status = m->status;
       l.law = m->law_name;
       l.reason = m->reason;
@@ -263,6 +272,10 @@ RunReport read_run(const Scenario& s, const std::string& log) {
       if (!refusals_seen.insert({m->sender_id, m->seq}).second) continue;
       ++r.refusal_messages;
       ++r.refusals_by_node[m->node_name];
+      if (m->channel == ch_command && m->field == "armed" &&
+          m->reason_code == arm_msgs::refusal_t::REASON_NOT_ALLOWED) {
+        ++r.rearm_refusals;
+      }
       if (r.first_refusal.empty()) {
         r.first_refusal = fmt::format("{} on {}: {}{}", m->node_name, m->channel,
                                       m->field.empty() ? "" : m->field + ": ", m->reason);
@@ -342,12 +355,32 @@ std::vector<CheckResult> check_expectations(const Scenario& s, const RunReport& 
   }
   if (e.max_refusals) {
     CheckResult c;
-    const std::int64_t n = r.refusal_messages + r.selections_refused;
+    // With recoverable trips, the re-arm rule's refusals are the trips' (checked below).
+    const std::int64_t exempt = e.recoverable_watchdog_trips ? r.rearm_refusals : 0;
+    const std::int64_t n = r.refusal_messages - exempt + r.selections_refused;
     c.name = fmt::format("max_refusals {}", *e.max_refusals);
     c.pass = n <= *e.max_refusals;
-    c.detail = fmt::format("{} refusal messages, {} selections refused{}", r.refusal_messages,
+    c.detail = fmt::format("{} refusal messages{}, {} selections refused{}", r.refusal_messages,
+                           exempt > 0 ? fmt::format(" ({} of them by the re-arm rule after a "
+                                                    "recoverable watchdog trip, not counted)",
+                                                    exempt)
+                                      : "",
                            r.selections_refused,
                            r.first_refusal.empty() ? "" : "; first: " + r.first_refusal);
+    out.push_back(c);
+  }
+  if (e.recoverable_watchdog_trips) {
+    CheckResult c;
+    c.name = fmt::format("recoverable_watchdog_trips {} (each left by a re-arm)",
+                         *e.recoverable_watchdog_trips);
+    // The plant leaves a fallback only by a re-arm (plant_command_gate_test, tests/safety), so a
+    // run whose last state is out of the fallback left every trip by one.
+    c.pass = r.watchdog_trips <= *e.recoverable_watchdog_trips &&
+             !(r.watchdog_trips > 0 && r.final_in_fallback);
+    c.detail = fmt::format(
+        "{} watchdog trips, the last state {} the fallback, {} commands refused "
+        "by the re-arm rule",
+        r.watchdog_trips, r.final_in_fallback ? "in" : "out of", r.rearm_refusals);
     out.push_back(c);
   }
   if (e.swaps) {
@@ -398,8 +431,9 @@ std::vector<CheckResult> check_expectations(const Scenario& s, const RunReport& 
     double v0 = std::numeric_limits<double>::quiet_NaN(), worst = 0.0, worst_t = 0.0;
     std::size_t n = 0;
     const LyapunovSample* prev = nullptr;
+    const bool skip_trips = e.recoverable_watchdog_trips.has_value();
     for (const auto& l : r.lyapunov) {
-      if (!in_window(w, l.t)) {
+      if (!in_window(w, l.t) || (skip_trips && l.in_trip_fallback)) {
         prev = nullptr;
         continue;
       }
@@ -494,6 +528,7 @@ std::vector<CheckResult> check_expectations(const Scenario& s, const RunReport& 
     const LyapunovSample* bad = nullptr;
     for (const auto& l : r.lyapunov) {
       if (!in_window(w, l.t)) continue;
+      if (e.recoverable_watchdog_trips && l.in_trip_fallback) continue;
       ++n;
       if (l.status != arm_msgs::lyapunov_report_t::CERT_CERTIFIED && bad == nullptr) bad = &l;
     }
@@ -542,6 +577,12 @@ std::string format_summary(const Scenario& s, const RunReport& r) {
   for (const auto& [node, n] : r.refusals_by_node) out += fmt::format(", {} from {}", n, node);
   out += fmt::format("; selections refused {}\n", r.selections_refused);
   if (!r.first_refusal.empty()) out += fmt::format("  first refusal: {}\n", r.first_refusal);
+  if (r.watchdog_trips > 0) {
+    out += fmt::format(
+        "  watchdog trips: {} ({} commands refused by the re-arm rule; last state {} "
+        "the fallback)\n",
+        r.watchdog_trips, r.rearm_refusals, r.final_in_fallback ? "in" : "out of");
+  }
   for (const auto& st : r.stalls)
     out += fmt::format("  stall at t = {:.3f} s: {}\n", st.t, st.reason);
   for (const auto& d : r.supervisor) {

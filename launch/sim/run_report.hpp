@@ -33,6 +33,7 @@ struct LyapunovSample {
   double t = 0.0;  ///< [s] sim time
   double v = 0.0;
   bool continuous = false;  ///< vdot_measured finite: no swap, reset or reference change before it
+  bool in_trip_fallback = false;  ///< it answers a logged state of a watchdog trip's fallback
   int status = 0;
   std::string law, reason;
 };
@@ -81,6 +82,11 @@ struct RunReport {
   std::string initial_law;  ///< law of the first armed command
   std::vector<SwapSeen> swaps;
   std::int64_t refusal_messages = 0;
+  /// of them, the plant's refusals of armed commands by the re-arm rule (field "armed",
+  /// REASON_NOT_ALLOWED: the command answers a state from before the fallback engaged)
+  std::int64_t rearm_refusals = 0;
+  std::int64_t watchdog_trips = 0;  ///< the last plant session's num_watchdog_trips (largest seen)
+  bool final_in_fallback = false;   ///< the last logged state shows ARM_FLAG_WATCHDOG_FALLBACK
   std::map<std::string, std::int64_t> refusals_by_node;
   std::string first_refusal;            ///< "arm-plant on x/ARM_COMMAND: field: reason"
   std::int64_t selections_refused = 0;  ///< the controller's last status' num_refused

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # arm-controller's command line: --list-laws, one-line errors with exit 2, and a clean stop on
 # SIGTERM with its summary line. Usage: arm_controller_cli_test.sh <path to arm-controller>
+# Wall clock (label wallclock): the node runs on the wall clock until SIGTERM; nothing is timed.
 set -u
 tool="$1"
 passes=0 failures=0

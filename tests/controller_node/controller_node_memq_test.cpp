@@ -2,6 +2,8 @@
 // lcm::LCM: PlantNode::run() dispatches every handler, the controller's included, so both nodes
 // run in this thread with no timing in the loop. planar_2link with motors, friction, saturation
 // and hard stops off (the rigid arm of eq. 15, as in the controller library's tests).
+// Wall clock (label wallclock): one case runs the controller in realtime, the state timeout; its
+// test sleeps past the timeout (80 ms against 50 ms), which scheduling can only lengthen.
 #include <gtest/gtest.h>
 
 #include <cmath>

@@ -10,6 +10,8 @@
 # hold at least 1000 ARM_STATE events (2001 are published). Then the same scenario runs in ONE
 # process over memq:// (arm-sim, the swap as a scenario event at 1.0 s): every state and every
 # command the bus run logged must equal the in-process run's byte for byte, the swap included.
+# Wall clock (label wallclock): lockstep, so the runs are bit-identical whatever the scheduling;
+# the 1000-state floor allows for a logger that drops datagrams on a busy machine.
 # Exit 77 (ctest SKIP_RETURN_CODE) only when network namespaces are unavailable (not root, no
 # `ip`, or `ip netns add` refused) or python3 is missing. The namespace and the
 # temporary files are always removed.

@@ -6,6 +6,8 @@
 // states sent while the gate is shut are answered with the old reference; after it opens, the
 // next state uses the new one. No wall-clock timing is asserted; waits are bounded (5 s) only so
 // that a broken thread fails instead of hanging.
+// Wall clock (label wallclock): the realtime controller and its thread; the gate orders the
+// events, so nothing here depends on scheduling but the bounded waits' length.
 #include <gtest/gtest.h>
 
 #include <chrono>

@@ -12,13 +12,18 @@ arm_add_test(scenario_loader_test SOURCES ${_ln}/scenario_loader_test.cpp LIBS a
 add_test(NAME launch_scenarios_netns_test
          COMMAND ${_ln}/launch_scenarios_netns_test.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
 set_tests_properties(launch_scenarios_netns_test PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300
-                     RESOURCE_LOCK launcher_log)
+                     RESOURCE_LOCK launcher_log LABELS wallclock)
 
 # armctl on a running (realtime) system: select --at T, and the log shows the swap at T.
 add_test(NAME armctl_swap_netns_test
          COMMAND ${_ln}/armctl_swap_netns_test.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
 set_tests_properties(armctl_swap_netns_test PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120
-                     RESOURCE_LOCK launcher_log)
+                     RESOURCE_LOCK launcher_log LABELS wallclock)
+
+# expect: recoverable_watchdog_trips on a hand-written log: a trip left by a re-arm is accepted
+# (its re-arm refusals and fallback reports not counted), more trips or none left are not.
+arm_add_test(run_report_watchdog_trip_test SOURCES ${_ln}/run_report_watchdog_trip_test.cpp
+             LIBS arm_run_report arm_scenario arm_messages PkgConfig::LCM)
 
 # The supervisor scenario in one process (memq://): hand-overs in order, goal reached.
 # The in-process scenario tests share memq_scenario.cpp (a scenario's nodes on one memq:// bus).
@@ -40,14 +45,14 @@ arm_add_test(fleet_memq_test SOURCES ${_ln}/fleet_memq_test.cpp
 add_test(NAME launch_hosts_flagship_matches_one_host
          COMMAND ${_ln}/launch_hosts_flagship_matches_one_host_test.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
 set_tests_properties(launch_hosts_flagship_matches_one_host PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120
-                     RESOURCE_LOCK launcher_log)
+                     RESOURCE_LOCK launcher_log LABELS wallclock)
 
 # arm-launch --arms 4: four arms as separate processes on one bus, each with its own set point,
 # reach their own goals; each plant applied only its own controller's commands. (~10 s)
 add_test(NAME launch_arms_netns_own_goals_no_crosstalk
          COMMAND ${_ln}/launch_arms_netns_own_goals_no_crosstalk_test.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
 set_tests_properties(launch_arms_netns_own_goals_no_crosstalk PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120
-                     RESOURCE_LOCK launcher_log)
+                     RESOURCE_LOCK launcher_log LABELS wallclock)
 
 # arm-launch --pin split: the plant's and the controller's processes run on the CPUs the launcher
 # names (read from /proc while they run) and the scenario still meets its expect:; the refusals
@@ -55,7 +60,7 @@ set_tests_properties(launch_arms_netns_own_goals_no_crosstalk PROPERTIES SKIP_RE
 add_test(NAME launch_pin_split_netns_test
          COMMAND ${_ln}/launch_pin_split_netns_test.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
 set_tests_properties(launch_pin_split_netns_test PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120
-                     RESOURCE_LOCK launcher_log)
+                     RESOURCE_LOCK launcher_log LABELS wallclock)
 
 # arm-scenario report --prefix / --set-point on one arm of an arm-sim --arms 2 log (memq://, no
 # root): against the arm's own set point it passes, against the scenario's it fails; bad values

@@ -16,6 +16,8 @@
 # process receives every datagram of the group): measured here, the launcher took 30 s of wall
 # time for this scenario's 3 s with --arms 16, against 3 s with --arms 3 and about 6 s for this
 # whole test. The in-process 16-arm test is memq://.
+# Wall clock (label wallclock): the arms run in lockstep, so the goals and the cross-talk checks
+# do not depend on scheduling; only the run's length does.
 # Exit 77 (skip) without root, ip or network namespaces.
 #   usage: launch_arms_netns_own_goals_no_crosstalk_test.sh <source dir> <build dir>
 . "$(dirname "$0")/launch_test_lib.sh" "$@" "armhosts_a$$"

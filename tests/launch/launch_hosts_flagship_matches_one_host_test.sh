@@ -14,6 +14,8 @@
 # switch, the single one) and of this test must be gone afterwards. Also: SIGINT in the middle of
 # a realtime run across hosts (each process checked to run in its host's namespace first): exit
 # 130, the four namespaces and every process gone.
+# Wall clock (label wallclock): the compared runs are lockstep (no timing in them; a logger that
+# drops datagrams under load costs a re-run, see above); the realtime run is only interrupted.
 # Exit 77 (skip) without root, ip or network namespaces.
 #   usage: launch_hosts_flagship_matches_one_host_test.sh <source dir> <build dir>
 . "$(dirname "$0")/launch_test_lib.sh" "$@" "armhosts_t$$"

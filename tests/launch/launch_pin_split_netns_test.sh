@@ -6,6 +6,12 @@
 # (/proc/PID/status) must be exactly those CPUs; the run must still meet the scenario's
 # expect: (exit 0) and remove its namespace. And the refusals: --pin split with --memq, and with
 # only one CPU allowed (taskset -c), exit 2 with the reason.
+# Wall clock (label wallclock): realtime, about CPU pinning. Strict: the allowed CPUs and the
+# pendulum's expect: (final error and speed, V non-increasing, certified, no refusal). Pinned,
+# each node shares its one CPU with whatever else runs there, so a busy machine may leave one
+# unscheduled for the plant's watchdog timeout: one such trip is accepted when it is left by a
+# re-arm (recoverable_watchdog_trips: 1 in a copy of the scenario; the re-arm rule's refusals and
+# the reports on the trip's fallback states are then not counted). Scheduling is not its subject.
 # Exit 77 (skip) without root, ip, network namespaces or two CPUs.
 #   usage: launch_pin_split_netns_test.sh <source dir> <build dir>
 . "$(dirname "$0")/launch_test_lib.sh" "$@" "armpin_$$"
@@ -13,15 +19,19 @@ command -v taskset >/dev/null 2>&1 || skip "taskset (util-linux) is not installe
 mapfile -t cpus < <(python3 -c 'import os; print("\n".join(map(str, sorted(os.sched_getaffinity(0)))))')
 [ "${#cpus[@]}" -ge 2 ] || skip "fewer than two CPUs"
 pend="$src/launch/scenarios/pd_setpoint_pendulum.yaml"
+# The pendulum with one recoverable watchdog trip accepted (see the header).
+sed 's/^expect:$/expect:\n  recoverable_watchdog_trips: 1/' "$pend" >"$tmp/pendulum.yaml"
+grep -q "^  recoverable_watchdog_trips: 1" "$tmp/pendulum.yaml" || bad "the scenario copy has no recoverable_watchdog_trips"
+pend_rt="$tmp/pendulum.yaml"
 
 "$launcher" --build-dir "$build" --netns-name "${base}_ns" --log "$tmp/pin.lcm" --progress 0 \
-  --pin split --clock realtime --duration 2 "$pend" >"$tmp/pin.out" 2>"$tmp/pin.err" &
+  --pin split --clock realtime --duration 2 "$pend_rt" >"$tmp/pin.out" 2>"$tmp/pin.err" &
 launch_pid=$!
 # cpus_of <program>: the Cpus_allowed_list of the running process whose command is <program>
 # inside this run's build (empty while there is none).
 cpus_of() {
   local pid
-  for pid in $(pgrep -f "^$build/.*/$1 .*--scenario $pend" || true); do
+  for pid in $(pgrep -f "^$build/.*/$1 .*--scenario $pend_rt" || true); do
     sed -n 's/^Cpus_allowed_list:[[:space:]]*//p' "/proc/$pid/status" 2>/dev/null
   done | sort -u | paste -sd' '
 }

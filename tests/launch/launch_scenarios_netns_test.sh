@@ -7,6 +7,9 @@
 # and a run whose controller is killed (the launcher names it with its status and exits 3); and
 # --relay: the pendulum with its controller behind a lossy arm-relay in a second namespace (exit 0,
 # the relay's counts printed with drops, both namespaces removed, the log is the plant side's).
+# Wall clock (label wallclock): the scenarios and the relay run in lockstep, so their outcome is a
+# function of their inputs, not of scheduling; the realtime copy of the flagship is only
+# interrupted (SIGINT after 2 s, a SIGKILLed controller), and nothing in it is timed.
 # Exit 77 (skip) when network namespaces are unavailable (not root, no ip). Every namespace of this test is deleted on exit.
 #   usage: launch_scenarios_netns_test.sh <source dir> <build dir>
 . "$(dirname "$0")/launch_test_lib.sh" "$@" "armlaunch_t$$"

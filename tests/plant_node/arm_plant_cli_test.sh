@@ -2,6 +2,9 @@
 # arm-plant's command line: bad input exits 2 with one line that says what to do; a run over
 # memq:// (no network) ends after --duration with exit 0 and the summary line; SIGINT and SIGTERM
 # end a run without --duration cleanly (exit 0, summary, "stopped by signal").
+# Wall clock (label wallclock): the realtime run's step count is exact whatever the scheduling
+# (sim time counts steps: a plant behind real time takes longer, never fewer steps); nothing is
+# timed.
 #   usage: arm_plant_cli_test.sh <arm-plant>
 set -u
 plant=${1:?usage: $0 <arm-plant>}

@@ -6,6 +6,9 @@
 #             re-sent unchanged, a NaN command is refused on REFUSAL and counted;
 #   realtime: states arrive at the step rate, and when the client stops answering the watchdog
 #             fallback flag appears within the timeout (+0.1 s for scheduling two processes).
+# Wall clock (label wallclock): the lockstep part is exact; the realtime part is about the
+# watchdog, so its latency is strict (the flag within the timeout + 0.1 s of the last command);
+# an earlier trip while the client still answers (a stall on a busy machine) is not checked.
 # Then SIGTERM must end the plant with exit 0 and its one-line summary on stderr.
 # Exit 77 (ctest SKIP_RETURN_CODE) only when network namespaces are unavailable (not root, no
 # `ip`, or the kernel/container refuses `ip netns add`). The namespace is always deleted.

@@ -3,6 +3,8 @@
 // by publishing on the same bus. Uses the real arm_plant library (Bullet) and the shipped
 // planar_2link robot with its full actuator layer (motors, inductance, flexible transmissions,
 // friction, saturation).
+// Wall clock (label wallclock): the cases run in lockstep but one, the realtime watchdog, which
+// is about the watchdog's time: its latency bound (the timeout + 1 ms + 25 ms) is strict.
 #include <gtest/gtest.h>
 
 #include <algorithm>

@@ -1,7 +1,7 @@
 # The fault tests of docs/safety.md: one per promise, each in two network namespaces it creates and
 # always removes (plant in A, controller in B, arm-relay between them), checked from lcm logs by
-# safety_check. Added from tests/CMakeLists.txt (add_subdirectory(safety)). Label: safety
-# (ctest -L safety); together they take about 55 s of wall time on a loaded 2-core machine, the
+# safety_check. Added from tests/CMakeLists.txt (add_subdirectory(safety)). Labels: safety
+# (ctest -L safety) and wallclock (tests/CMakeLists.txt); together they take about 55 s of wall time on a loaded 2-core machine, the
 # SIGKILL test 23 s of it (measured, docs/safety.md); the large-trajectory test (issue 12, item 3:
 # arm-planner too, 3.8 MB messages) adds ~25 s.
 add_executable(safety_check safety_check.cpp)
@@ -24,7 +24,8 @@ set(_safety_tests
     large_trajectory_resend_under_datagram_loss)
 foreach(t IN LISTS _safety_tests)
   add_test(NAME safety_${t} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/${t}_test.sh ${CMAKE_BINARY_DIR})
-  set_tests_properties(safety_${t} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120 LABELS safety)
+  set_tests_properties(safety_${t} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120
+                       LABELS "safety;wallclock")
 endforeach()
 # Its 3.8 MB re-sends every 0.1 s load both cores; alone, it cannot slow the other realtime
 # safety tests (the SIGKILL test's hand-over race was seen once beside it under CI's load).

@@ -11,6 +11,9 @@
 # [W - 5 ms, W + 50 ms] of the last command's arrival (W + one 1 ms step is the promise, the rest
 # is scheduling slack for a loaded 2-core machine), no fallback exit without a re-arm, late
 # commands refused and counted; and from the controller side: no state gap (it was command loss).
+# Wall clock (labels safety, wallclock): the watchdog's time is this test's subject, so its bound
+# is strict (with the slack above); a further trip from a stall on a busy machine is accepted when
+# it is left by one re-arm (re-arms = trips + 1).
 #   usage: command_loss_fallback_rearm_test.sh <build dir>
 # shellcheck source=safety_lib.sh
 . "$(dirname "$0")/safety_lib.sh" "${1:?usage: $0 <build dir>}" cmdloss

@@ -13,6 +13,9 @@
 # control and moved the arm (> 0.2 rad/s): a session that starts slowly on a loaded machine may
 # be killed before it controls, which is no failure of the plant (it is still checked).
 # Setup: plant in namespace A, controllers in namespace B, one plain arm-relay both ways.
+# Wall clock (labels safety, wallclock): the watchdog's time after each kill is this test's subject
+# (strict, with the slack above); extra trips from stalls are accepted when each is left by one
+# re-arm (re-arms = trips + 1), and slow session starts by the 45-of-50 floor.
 #   usage: controller_sigkill_50_times_fallback_until_rearm_test.sh <build dir> [kills] [seed]
 # shellcheck source=safety_lib.sh
 . "$(dirname "$0")/safety_lib.sh" "${1:?usage: $0 <build dir> [kills] [seed]}" sigkill

@@ -29,6 +29,8 @@
 #     so ran until ~0.6 s + 2.1 s after the request for version 2: version 2 was spliced onto it,
 #     twice as long (116 datagrams, a copy arrives with probability 0.26 %), and never arrived in
 #     the 25 s (CI, 2026-12-24). At 4 s each request comes well after the previous move's end.
+# Wall clock (labels safety, wallclock): the loss decisions are seeded per copy, not per time, and
+# the checks are on versions and bytes; only the 25 s wait is a time, a bound on a hang.
 #   usage: large_trajectory_resend_under_datagram_loss_test.sh <build dir>
 # shellcheck source=safety_lib.sh
 . "$(dirname "$0")/safety_lib.sh" "${1:?usage: $0 <build dir>}" bigmsg

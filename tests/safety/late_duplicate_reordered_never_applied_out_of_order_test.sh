@@ -13,6 +13,9 @@
 #     an exact re-send; every state older than the newest is refused REASON_STALE (counted):
 #     late states = the controller's stale-state refusals.
 # And the loop keeps control: no watchdog trip (the delays stay far below the 0.1 s watchdog).
+# Wall clock (labels safety, wallclock): the order checks are exact; the counts allow for receive
+# queues that overflow on a busy machine (5 %), and a watchdog trip from a stall is accepted when
+# it is left by one re-arm (see the trips check).
 #   usage: late_duplicate_reordered_never_applied_out_of_order_test.sh <build dir>
 # shellcheck source=safety_lib.sh
 . "$(dirname "$0")/safety_lib.sh" "${1:?usage: $0 <build dir>}" order

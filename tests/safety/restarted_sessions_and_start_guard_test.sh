@@ -15,6 +15,8 @@
 # of the first (replayed at twice the rate; a burst through the relay loses datagrams in the
 # LCM receive queues of a loaded machine: 82 % arrived at 4x in one run) and at least 100
 # (0.1 s at 1 kHz) of the second reach the new plant, whose start time under load is not known.
+# Wall clock (labels safety, wallclock): "none applied" is exact; the counts are lower bounds (see
+# above), and a stall past W adds a trip that must be left by one re-arm (re-arms = trips + 2).
 #   usage: restarted_sessions_and_start_guard_test.sh <build dir>
 # shellcheck source=safety_lib.sh
 . "$(dirname "$0")/safety_lib.sh" "${1:?usage: $0 <build dir>}" session

@@ -11,6 +11,9 @@
 # Tolerance: the STATE_STALE status within [T - 5 ms, T + 50 ms] of the last state's arrival: the
 # promise is T + 20 ms (the node polls every 20 ms), the other 30 ms are for scheduling on a
 # loaded 2-core CI machine; "no command in the gap" is exact.
+# Wall clock (labels safety, wallclock): the state timeout is this test's subject (strict, with the
+# slack above); a trip of the plant's watchdog from a stall is accepted when it is left by one
+# re-arm (re-arms = trips + 1).
 #   usage: state_loss_stops_commanding_test.sh <build dir>
 # shellcheck source=safety_lib.sh
 . "$(dirname "$0")/safety_lib.sh" "${1:?usage: $0 <build dir>}" stateloss

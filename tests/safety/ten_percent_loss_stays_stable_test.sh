@@ -15,6 +15,9 @@
 # CERT_VIOLATED reports, lossy against clean. The loss itself is checked: the controller counted
 # at least 5 % of the states as missed (10 % expected; the binomial 5-sigma bound on ~2000 states
 # is 3.4 %, so 5 % cannot fail by chance), and the relay dropped some of every direction.
+# Wall clock (labels safety, wallclock): the bounds are on the error and V, which a node that is
+# scheduled late moves little (a late command holds the torque longer, as a lost one does); the
+# loss counts are seeded and bounded as above; nothing is timed.
 #   usage: ten_percent_loss_stays_stable_test.sh <build dir>
 # shellcheck source=safety_lib.sh
 . "$(dirname "$0")/safety_lib.sh" "${1:?usage: $0 <build dir>}" loss10

@@ -9,6 +9,8 @@
 #   - flat memory: each process's resident set grows by at most --rss-slack kB from the end of
 #     the warm-up (--warmup s, when every law and buffer has been made once) to the end;
 #   - the loop kept real time: the plant never fell behind (its realtime_overruns counter).
+# Wall clock: scheduling is this test's subject (no state lost, no overrun), so it is strict and
+# asks for a quiet machine (see --nice); it is not a ctest test and has no label.
 # Output in --out DIR (default build/soak-<date>): rss.csv (time, plant kB, controller kB), the
 # nodes' stderr, soak.png (gnuplot, if installed) and summary.txt.
 #

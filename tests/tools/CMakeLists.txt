@@ -8,9 +8,10 @@ target_link_libraries(relay_probe PRIVATE arm_messages arm_node_support CLI11::C
 # arm-relay between two udpm:// ports in a network namespace the test creates and always removes.
 add_test(NAME arm_relay_netns_test
          COMMAND ${_tt}/arm_relay_netns_test.sh $<TARGET_FILE:arm-relay> $<TARGET_FILE:relay_probe>)
-set_tests_properties(arm_relay_netns_test PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120)
+set_tests_properties(arm_relay_netns_test PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120 LABELS wallclock)
 # arm-relay's command line: one-line errors naming the option, rule or field; exit 2 / 3 (no bus).
 add_test(NAME arm_relay_cli COMMAND ${_tt}/arm_relay_cli_test.sh $<TARGET_FILE:arm-relay>)
+set_tests_properties(arm_relay_cli PROPERTIES LABELS wallclock)
 # tools/tidy_groups.py (lint_clang_tidy's engine) on a tiny project: a planted warning reported at
 # its file and line, colliding files split, clean files passed.
 add_test(NAME tidy_groups_reports_planted_warning_and_splits_collisions
@@ -22,4 +23,4 @@ set_tests_properties(tidy_groups_reports_planted_warning_and_splits_collisions
 arm_add_test(bus_log_test SOURCES ${_tt}/bus_log_test.cpp LIBS arm_bus_log)
 add_test(NAME arm_logger_netns_test
          COMMAND ${_tt}/arm_logger_netns_test.sh $<TARGET_FILE:arm-logger> $<TARGET_FILE:relay_probe>)
-set_tests_properties(arm_logger_netns_test PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120)
+set_tests_properties(arm_logger_netns_test PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120 LABELS wallclock)

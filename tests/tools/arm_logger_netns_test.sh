@@ -9,6 +9,7 @@
 #   - the channel regex: a second channel published alongside is not recorded;
 #   - an existing file is refused without -f (exit 2, the file unchanged), a bad regex and a
 #     bad URL are refused with errors naming them (exit 2, 3).
+# Wall clock (label wallclock): a burst on a real bus; nothing is timed, the counts are exact.
 # Exit 77 (ctest SKIP_RETURN_CODE) when network namespaces are unavailable (not root, no `ip`,
 # or `ip netns add` refused). The namespace and the temporary files are always removed.
 #   usage: arm_logger_netns_test.sh <arm-logger> <relay_probe>

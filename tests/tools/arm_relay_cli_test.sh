@@ -3,6 +3,7 @@
 # error naming the option (or the rule and its field) with exit 2; an LCM URL that cannot be
 # opened is exit 3; --help is exit 0. No root needed (nothing is opened before the checks but
 # for the exit-3 case, whose URL names no LCM provider).
+# Wall clock (label wallclock, as every arm-relay test): no relay runs and nothing is timed.
 #   usage: arm_relay_cli_test.sh <arm-relay>
 set -u
 relay=${1:?usage: $0 <arm-relay>}

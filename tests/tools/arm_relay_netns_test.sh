@@ -21,6 +21,8 @@
 #     the far namespace receives exactly what the relay forwarded, the near one only its own.
 # Tolerances: bounds are exact where the relay's decisions are deterministic and loopback UDP at
 # 2 kHz loses nothing (all counts and sets); the loss count gets the 5-sigma binomial bound.
+# Wall clock (label wallclock): the delay checks are about time (no message earlier than its
+# delay: exact; the median latency within 7.5 ms: scheduling slack); counts and sets are exact.
 # Exit 77 (ctest SKIP_RETURN_CODE) when network namespaces are unavailable (not root, no `ip`,
 # or `ip netns add` refused). The namespaces and the temporary files are always removed.
 #   usage: arm_relay_netns_test.sh <arm-relay> <relay_probe>

@@ -24,5 +24,5 @@ foreach(_case live_arm_moves_and_select_swaps replay_seek_shows_logged_state)
     add_test(NAME viewer_browser_${_case} COMMAND sh -c "echo 'node is not installed'; exit 77")
   endif()
   set_tests_properties(viewer_browser_${_case} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 60
-                       LABELS viewer)
+                       LABELS "viewer;wallclock")
 endforeach()

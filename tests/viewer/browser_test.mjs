@@ -9,6 +9,8 @@
 //                                   (read independently with armlog csv), and a step the next
 // Exit 0 pass, 1 fail, 77 skip (no chromium or no node_modules). Every wait is for a condition
 // on the page, bounded by a timeout; every process started here is stopped here, by its pid.
+// Wall clock (labels viewer, wallclock): the live case runs the arm in realtime; every check is a
+// condition waited for (bounded, so a slow machine costs time, not a failure), none is a time.
 import { spawn, spawnSync } from 'node:child_process';
 import { existsSync, mkdirSync, writeFileSync } from 'node:fs';
 import { createRequire } from 'node:module';

@@ -231,7 +231,8 @@ void check_time(const YamlAt& at, double t, double duration) {
 int Expectations::count() const {
   return (final_error_below ? 1 : 0) + (final_speed_below ? 1 : 0) + (peak_torque_below ? 1 : 0) +
          (peak_torque_above ? 1 : 0) + (final_error_above ? 1 : 0) + (max_refusals ? 1 : 0) +
-         (swaps ? 1 : 0) + (lyapunov_non_increasing ? 1 : 0) + (certified ? 1 : 0) +
+         (recoverable_watchdog_trips ? 1 : 0) + (swaps ? 1 : 0) +
+         (lyapunov_non_increasing ? 1 : 0) + (certified ? 1 : 0) +
          (final_goal_error_below ? 1 : 0) + (stalls ? 1 : 0) + (supervisor ? 1 : 0) +
          (parameter_error_falls ? 1 : 0) + 1;
 }
@@ -498,9 +499,10 @@ Scenario load_scenario(const std::string& file, const std::string& robots_dir,
     if (doc.has("expect")) {
       const YamlAt x = doc.child("expect");
       x.only_keys({"final_error_below", "final_error_above", "final_speed_below",
-                   "peak_torque_below", "peak_torque_above", "max_refusals", "swaps", "swap_window",
-                   "lyapunov_non_increasing", "certified", "final_goal_error_below", "stalls",
-                   "supervisor", "parameter_error_falls"});
+                   "peak_torque_below", "peak_torque_above", "max_refusals",
+                   "recoverable_watchdog_trips", "swaps", "swap_window", "lyapunov_non_increasing",
+                   "certified", "final_goal_error_below", "stalls", "supervisor",
+                   "parameter_error_falls"});
       Expectations& e = s.expect;
       const bool need_set_point = x.has("final_error_below") || x.has("final_error_above");
       if (x.has("final_error_below")) e.final_error_below = positive(x.child("final_error_below"));
@@ -518,6 +520,12 @@ Scenario load_scenario(const std::string& file, const std::string& robots_dir,
         const double v = non_negative(m);
         if (v != std::floor(v)) fail(m, fmt::format("must be a whole number, got {}", v));
         e.max_refusals = static_cast<long>(v);
+      }
+      if (x.has("recoverable_watchdog_trips")) {
+        const YamlAt m = x.child("recoverable_watchdog_trips");
+        const double v = non_negative(m);
+        if (v != std::floor(v)) fail(m, fmt::format("must be a whole number, got {}", v));
+        e.recoverable_watchdog_trips = static_cast<long>(v);
       }
       if (x.has("swap_window")) e.swap_window = non_negative(x.child("swap_window"));
       if (x.has("swaps")) {

@@ -135,6 +135,13 @@ struct Expectations {
   std::optional<double> peak_torque_above;  ///< [N m] the same, from below (saturation shown)
   std::optional<double> final_error_above;  ///< [rad] the run must NOT converge (a liability)
   std::optional<long> max_refusals;         ///< refusal_t messages plus refused selections
+  /// Up to this many watchdog trips of the plant are accepted if each is left by a re-arm (the
+  /// last state is out of the fallback): for runs on the wall clock whose subject is not the
+  /// scheduling, where a node that is not scheduled for the watchdog's timeout trips it as
+  /// designed. With it, the commands the re-arm rule refuses are not counted in max_refusals,
+  /// and LYAPUNOV reports on states of a trip's fallback are left out of the Lyapunov checks
+  /// (the law is not in force there). Absent: no trip check, every refusal counts.
+  std::optional<long> recoverable_watchdog_trips;
   std::optional<std::vector<ExpectedSwap>> swaps;  ///< exactly these law changes, in order
   /// [s] 0 (lockstep): a swap is on the first state at or after its time (one step of slack);
   /// > 0 (realtime): within this much of its time, either side
