@@ -95,7 +95,9 @@ for i in $(seq 1 "$runs"); do
   secs=$(( $(date +%s) - start ))
   load1=$(cut -d' ' -f1 /proc/loadavg)
   # ctest's tally lines ("100% tests passed, 0 tests failed out of 35"), one per suite
-  tally=$(grep -E "tests passed, [0-9]+ tests? failed out of" "$log" | sed 's/^[0-9]*% tests passed, //' | paste -sd';' -)
+  tally=$(grep -E "tests passed, [0-9]+ tests? failed out of" "$log" |
+    sed -E 's/.* ([0-9]+) tests? failed out of ([0-9]+).*/\1 \2/' |
+    awk '{printf "%s%d of %d passed", (NR > 1 ? "; " : ""), $2 - $1, $2}')
   failed=$(grep -E "^[[:space:]]+[0-9]+ - .* \((Failed|Timeout|SEGFAULT|Subprocess|Exception|Not Run)" "$log" |
     sed -E 's/^[[:space:]]+[0-9]+ - //; s/ \(/ (/' | paste -sd',' - | sed 's/,/, /g')
   if [ "$rc" -eq 0 ]; then result="passed"; else result="FAILED (exit $rc)"; failed_runs=$((failed_runs + 1)); fi

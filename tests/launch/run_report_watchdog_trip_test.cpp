@@ -86,12 +86,12 @@ std::string write_log(const LogSpec& spec) {
     l.seq = k - 1;
     l.law_name = "pd_gravity";
     l.state_seq = k;
-    l.v_unit = "J";
+    l.v_unit = std::string(1, 'J');  // (GCC 12's -Wrestrict misfires on = "J" at -O3)
     // V falls by 0.1 J a step under the law and rises while the fallback holds the arm
     l.v = (trip || second) ? 10.0 + 0.5 * k : 10.0 - 0.1 * k;
     l.vdot_measured = -1.0;  // finite: continuous with the previous report
-    l.status =
-        (trip || second) ? lyapunov_report_t::CERT_VIOLATED : lyapunov_report_t::CERT_CERTIFIED;
+    l.status = lyapunov_report_t::CERT_CERTIFIED;
+    if (trip || second) l.status = lyapunov_report_t::CERT_VIOLATED;
     write(log, event++, "planar_2link/LYAPUNOV", l);
     if (k == 9) {  // a command computed from state 7, before the fallback
       refusal_t r{};
