@@ -6,11 +6,12 @@
 # SCHEDULED), the plant runs 2 s of sim time and must exit 0 by itself, armctl reports the swap
 # ACCEPTED when the plant reaches 1.0 s, and SIGTERM ends the controller (exit 0). arm-logger
 # records <prefix>/ARM_STATE and ARM_COMMAND. The runs use fixed sender ids, so the plant's
-# summary lines and every ARM_STATE both logs hold (by seq) must be identical, and each log must
-# hold at least 1000 ARM_STATE events (2001 are published). Then the same scenario runs in ONE
+# summary lines (but their re-send counts) and every ARM_STATE both logs hold (by seq) must be
+# identical, and each log must hold at least 1000 ARM_STATE events (2001 are published). Then the same scenario runs in ONE
 # process over memq:// (arm-sim, the swap as a scenario event at 1.0 s): every state and every
 # command the bus run logged must equal the in-process run's byte for byte, the swap included.
 # Wall clock (label wallclock): lockstep, so the runs are bit-identical whatever the scheduling;
+# only the plant's re-sends of a state answered late depend on it (they are not compared), and
 # the 1000-state floor allows for a logger that drops datagrams on a busy machine.
 # Exit 77 (ctest SKIP_RETURN_CODE) only when network namespaces are unavailable (not root, no
 # `ip`, or `ip netns add` refused) or python3 is missing. The namespace and the
@@ -175,7 +176,9 @@ run_pair() {  # run_pair <n>: logger, controller, plant; leaves run<n>.{log,plan
   summary=$(grep "steps (.* s sim)" "$tmp/run$n.plant.err" | tail -n 1)
   if [[ "$summary" == "arm-plant: 2000 steps (2.000 s sim)"* ]]; then ok; echo "run $n plant: $summary"; else
     bad "run $n: no 2000-step summary from arm-plant: '$summary'"; cat "$tmp/run$n.plant.err"; fi
-  printf '%s\n' "$summary" >"$tmp/run$n.summary"
+  # The re-send counts are the wall clock's (a state the controller answers later than the
+  # plant's --resend-interval is re-sent, and its answer's copy ignored): compared without them.
+  sed -E 's/ \([0-9]+ re-sent\)//; s/ \/ re-sends ignored [0-9]+//' <<<"$summary" >"$tmp/run$n.summary"
   summary=$(grep "cycles, commands sent" "$tmp/run$n.ctrl.err" | tail -n 1)
   sent=$(sed -n 's/.* commands sent \([0-9]*\) .*/\1/p' <<<"$summary")
   if [ -n "$sent" ] && [ "$sent" -ge 1000 ] && [[ "$summary" == *"law faults 0"* ]]; then ok; echo "run $n controller: $summary"; else

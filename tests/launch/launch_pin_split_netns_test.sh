@@ -49,7 +49,7 @@ done
   bad "arm-controller's allowed CPUs: '${controller_cpus}' (expected ${cpus[1]})"
 wait "$launch_pid"; rc=$?; launch_pid=""
 [ $rc -eq 0 ] && ok "launcher exit 0: the scenario's expectations are met pinned" ||
-  { bad "launcher exit $rc"; tail -20 "$tmp/pin.out" "$tmp/pin.err"; }
+  { bad "launcher exit $rc"; tail -n 30 "$tmp/pin.out" "$tmp/pin.err"; }
 grep -q "^arm-launch: pinning: arm-plant on CPU ${cpus[0]}, arm-controller on CPU ${cpus[1]}" "$tmp/pin.err" &&
   ok "the launcher says where it pinned them" || bad "no pinning line in the launcher's output"
 ns_gone "${base}_ns" && ok "namespace ${base}_ns removed" || bad "namespace ${base}_ns left behind"

@@ -50,7 +50,10 @@ ns="${base}_int"
 "$launcher" --build-dir "$build" --netns-name "$ns" --log "$tmp/int.lcm" "$tmp/realtime.yaml" \
   >"$tmp/int.out" 2>&1 &
 launch_pid=$!
-sleep 2
+# Mid-run: once the plant runs (a fixed sleep from the start sent it, on a busy machine, before
+# the launcher had installed its handler: the run went on to its end), then 1 s into it.
+for _ in $(seq 200); do pgrep -f "arm-plant .*--scenario $tmp/realtime.yaml" >/dev/null && break; sleep 0.05; done
+sleep 1
 kill -INT "$launch_pid"; wait "$launch_pid"; rc=$?; launch_pid=""
 [ $rc -eq 130 ] && ok "SIGINT: launcher exit 130" || { bad "SIGINT: launcher exit $rc"; cat "$tmp/int.out"; }
 ns_gone "$ns" && ok "SIGINT: namespace removed" || bad "SIGINT: namespace $ns left behind"

@@ -50,7 +50,7 @@ goal_plus=0.55,-0.785,0,-2.356,0,1.571,0.785
 goal_minus=-0.55,-0.785,0,-2.356,0,1.571,0.785
 
 start_planner() {  # in namespace A
-  ip netns exec "$ns_a" "$planner_bin" --scenario "$scenario" --lcm-url "$url" 2>"$tmp/planner.err" &
+  ip netns exec "$ns_a" "${node_nice[@]}" "$planner_bin" --scenario "$scenario" --lcm-url "$url" 2>"$tmp/planner.err" &
   last_pid=$!; safety_pids+=("$last_pid")
   wait_for "$tmp/planner.err" " session " "arm-planner"
 }

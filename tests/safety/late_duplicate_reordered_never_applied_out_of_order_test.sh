@@ -50,7 +50,12 @@ judged=$(( ${stale:-0} + ${ignored:-0} )) seen=$((late + copies))
 [ -n "$ignored" ] && [ $((judged * 20)) -ge $((seen * 19)) ] && [ $((judged * 20)) -le $((seen * 21)) ] &&
   ok "every one counted: $late + $copies arrivals seen, $stale refused REASON_STALE + $ignored ignored re-sends (within 5 %)" ||
   bad "late $late + copies $copies vs refused stale ${stale:-0} + ignored ${ignored:-?}"
-[ "${refused_total:-x}" = "${stale:-y}" ] && ok "no other refusal ($refused_total in all)" ||
+# A watchdog trip from a stall (checked below: left by a re-arm) brings the re-arm rule's refusals
+# of the commands computed before it (REASON_NOT_ALLOWED); no other refusal is allowed.
+rearm_refused=0
+[ "$(val trips)" -gt 0 ] 2>/dev/null && rearm_refused=$(val refused_reason_10)
+[ "${refused_total:-x}" = "$(( ${stale:-0} + ${rearm_refused:-0} ))" ] &&
+  ok "no other refusal ($refused_total in all, ${rearm_refused:-0} of them by the re-arm rule after a trip)" ||
   bad "refusals: $(grep refused "$tmp/check.out" | tr '\n' ' ')"
 trips=$(val trips) rearms=$(val rearms)
 [ "$rearms" -ge 1 ] && [ "$rearms" -ge "$trips" ] && [ "$rearms" -le $((trips + 1)) ] &&

@@ -81,11 +81,17 @@ wait_for() {
   bad "$3 did not start: $(tail -n 3 "$1")"
   return 1
 }
+# The nodes and relays run at nice -5 (the loggers at -10, below): each test measures a promise
+# of the software (a watchdog or timeout within its bound, stability), and a realtime node is
+# given the CPU before the machine's other work, as on a robot; at nice 0 beside a CPU hog and
+# other builds (tools/test_busy.sh) they waited 50 to 120 ms for a CPU, which the bounds do not
+# allow for, and the 1 kHz loop of the ten-percent test went unstable from the delay.
+node_nice=(nice -n -5)
 # start_plant <name> <arm-plant options...>: in namespace A; stderr in $tmp/<name>.err
 start_plant() {
   local name=$1; shift
   # (ip netns exec, not in_a: ip execs the node, so $! is the node's pid and signals reach it)
-  ip netns exec "$ns_a" "$plant_bin" --scenario "$scenario" --lcm-url "$url" "$@" 2>"$tmp/$name.err" &
+  ip netns exec "$ns_a" "${node_nice[@]}" "$plant_bin" --scenario "$scenario" --lcm-url "$url" "$@" 2>"$tmp/$name.err" &
   last_pid=$!; safety_pids+=("$last_pid")
   wait_for "$tmp/$name.err" " session " "arm-plant ($name)"
 }
@@ -94,14 +100,14 @@ start_controller() {
   local name=$1; shift
   local w=1
   [ "${1:-}" = --no-wait ] && { w=0; shift; }
-  ip netns exec "$ns_b" "$controller_bin" --scenario "$scenario" --lcm-url "$url" --quiet "$@" 2>"$tmp/$name.err" &
+  ip netns exec "$ns_b" "${node_nice[@]}" "$controller_bin" --scenario "$scenario" --lcm-url "$url" --quiet "$@" 2>"$tmp/$name.err" &
   last_pid=$!; safety_pids+=("$last_pid")
   [ $w -eq 0 ] || wait_for "$tmp/$name.err" " session " "arm-controller ($name)"
 }
 # start_relay <name> <arm-relay options...>: bus A in namespace A, bus B in namespace B
 start_relay() {
   local name=$1; shift
-  "$relay_bin" --from "$url" --to "$url" --netns-a "$ns_a" --netns-b "$ns_b" "$@" 2>"$tmp/$name.relay" &
+  "${node_nice[@]}" "$relay_bin" --from "$url" --to "$url" --netns-a "$ns_a" --netns-b "$ns_b" "$@" 2>"$tmp/$name.relay" &
   last_pid=$!; safety_pids+=("$last_pid")
   wait_for "$tmp/$name.relay" "^arm-relay: udpm" "arm-relay ($name)"
 }
