@@ -50,14 +50,14 @@ goal_plus=0.55,-0.785,0,-2.356,0,1.571,0.785
 goal_minus=-0.55,-0.785,0,-2.356,0,1.571,0.785
 
 start_planner() {  # in namespace A
-  ip netns exec "$ns_a" "${node_nice[@]}" "$planner_bin" --scenario "$scenario" --lcm-url "$url" 2>"$tmp/planner.err" &
+  ip netns exec "$ns_a" "${node_prio[@]}" "$planner_bin" --scenario "$scenario" --lcm-url "$url" 2>"$tmp/planner.err" &
   last_pid=$!; safety_pids+=("$last_pid")
   wait_for "$tmp/planner.err" " session " "arm-planner"
 }
 log_side() {  # log_side <a|b> <file> <channel regex>
   local ns=$ns_a
   [ "$1" = b ] && ns=$ns_b
-  ip netns exec "$ns" nice -n -10 "$logger_bin" -f --lcm-url "$url" --channel "$3" "$2" 2>"$2.err" &
+  ip netns exec "$ns" "${witness_prio[@]}" "$logger_bin" -f --lcm-url "$url" --channel "$3" "$2" 2>"$2.err" &
   last_pid=$!; safety_pids+=("$last_pid")
   wait_for "$2.err" "^arm-logger: recording" "arm-logger ($1)"
 }

@@ -81,17 +81,19 @@ wait_for() {
   bad "$3 did not start: $(tail -n 3 "$1")"
   return 1
 }
-# The nodes and relays run at nice -5 (the loggers at -10, below): each test measures a promise
-# of the software (a watchdog or timeout within its bound, stability), and a realtime node is
-# given the CPU before the machine's other work, as on a robot; at nice 0 beside a CPU hog and
-# other builds (tools/test_busy.sh) they waited 50 to 120 ms for a CPU, which the bounds do not
-# allow for, and the 1 kHz loop of the ten-percent test went unstable from the delay.
-node_nice=(nice -n -5)
+# The nodes and relays run under SCHED_FIFO (the loggers below them; tests/support/
+# realtime_priority.sh): each test measures a promise of the software (a watchdog or timeout
+# within its bound, stability), so a realtime node gets the CPU before the machine's other work,
+# as on a robot. At normal priority beside a CPU hog and other builds (tools/test_busy.sh) they
+# waited 50 to 300 ms for a CPU, which the bounds do not allow for, and the 1 kHz loop of the
+# ten-percent test went unstable from the delay.
+# shellcheck source=../support/realtime_priority.sh
+. "$(dirname "${BASH_SOURCE[0]}")/../support/realtime_priority.sh"
 # start_plant <name> <arm-plant options...>: in namespace A; stderr in $tmp/<name>.err
 start_plant() {
   local name=$1; shift
   # (ip netns exec, not in_a: ip execs the node, so $! is the node's pid and signals reach it)
-  ip netns exec "$ns_a" "${node_nice[@]}" "$plant_bin" --scenario "$scenario" --lcm-url "$url" "$@" 2>"$tmp/$name.err" &
+  ip netns exec "$ns_a" "${node_prio[@]}" "$plant_bin" --scenario "$scenario" --lcm-url "$url" "$@" 2>"$tmp/$name.err" &
   last_pid=$!; safety_pids+=("$last_pid")
   wait_for "$tmp/$name.err" " session " "arm-plant ($name)"
 }
@@ -100,25 +102,25 @@ start_controller() {
   local name=$1; shift
   local w=1
   [ "${1:-}" = --no-wait ] && { w=0; shift; }
-  ip netns exec "$ns_b" "${node_nice[@]}" "$controller_bin" --scenario "$scenario" --lcm-url "$url" --quiet "$@" 2>"$tmp/$name.err" &
+  ip netns exec "$ns_b" "${node_prio[@]}" "$controller_bin" --scenario "$scenario" --lcm-url "$url" --quiet "$@" 2>"$tmp/$name.err" &
   last_pid=$!; safety_pids+=("$last_pid")
   [ $w -eq 0 ] || wait_for "$tmp/$name.err" " session " "arm-controller ($name)"
 }
 # start_relay <name> <arm-relay options...>: bus A in namespace A, bus B in namespace B
 start_relay() {
   local name=$1; shift
-  "${node_nice[@]}" "$relay_bin" --from "$url" --to "$url" --netns-a "$ns_a" --netns-b "$ns_b" "$@" 2>"$tmp/$name.relay" &
+  "${node_prio[@]}" "$relay_bin" --from "$url" --to "$url" --netns-a "$ns_a" --netns-b "$ns_b" "$@" 2>"$tmp/$name.relay" &
   last_pid=$!; safety_pids+=("$last_pid")
   wait_for "$tmp/$name.relay" "^arm-relay: udpm" "arm-relay ($name)"
 }
 # start_logger <a|b> <log file>: arm-logger in that namespace, every channel of the arm. It is the
 # tests' witness: it holds up to 100,000 received messages for its writer (lcm-logger, which these
 # tests used before, drops at 30 and lost re-arming commands in the burst after a cut), and it runs
-# at a higher priority than the nodes (nice -10) so that it keeps up on a loaded machine.
+# at realtime priority (witness_prio, below the nodes) so that it keeps up on a loaded machine.
 start_logger() {
   local ns=$ns_a
   [ "$1" = b ] && ns=$ns_b
-  ip netns exec "$ns" nice -n -10 "$logger_bin" -f --lcm-url "$url" --channel "$prefix/.*" "$2" \
+  ip netns exec "$ns" "${witness_prio[@]}" "$logger_bin" -f --lcm-url "$url" --channel "$prefix/.*" "$2" \
     2>"$2.err" &
   last_pid=$!; safety_pids+=("$last_pid")
   wait_for "$2.err" "^arm-logger: recording" "arm-logger ($1)"

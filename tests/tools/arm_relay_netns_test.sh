@@ -23,6 +23,7 @@
 # 2 kHz loses nothing (all counts and sets); the loss count gets the 5-sigma binomial bound.
 # Wall clock (label wallclock): the delay checks are about time (no message earlier than its
 # delay: exact; the median latency within 7.5 ms: scheduling slack); counts and sets are exact.
+# The relay and the probes run under SCHED_FIFO (tests/support/realtime_priority.sh).
 # Exit 77 (ctest SKIP_RETURN_CODE) when network namespaces are unavailable (not root, no `ip`,
 # or `ip netns add` refused). The namespaces and the temporary files are always removed.
 #   usage: arm_relay_netns_test.sh <arm-relay> <relay_probe>
@@ -33,6 +34,10 @@ probe=${2:?usage: $0 <arm-relay> <relay_probe>}
 skip() { echo "SKIP: $* (this test needs root and 'ip netns'; relay_fault_model_test covers the fault model)"; exit 77; }
 # shellcheck source=../support/multicast_netns.sh
 . "$(dirname "$0")/../support/multicast_netns.sh"
+# The relay and the probes under SCHED_FIFO (node_prio): the counts are exact and the delays are
+# measured, so a busy machine must not stall a receiver until its LCM queue overflows.
+# shellcheck source=../support/realtime_priority.sh
+. "$(dirname "$0")/../support/realtime_priority.sh"
 require_netns_tools
 
 ns="armrelay_test_$$_${RANDOM}"
@@ -72,7 +77,7 @@ in_ns() { ip netns exec "$ns" "$@"; }
 start_relay() {
   local name=$1; shift
   # (ip netns exec execs the relay: $! is the relay's pid, which the signals below must reach)
-  ip netns exec "$ns" "$relay" --from "$url_a" --to "$url_b" "$@" 2>"$tmp/$name.relay" &
+  ip netns exec "$ns" "${node_prio[@]}" "$relay" --from "$url_a" --to "$url_b" "$@" 2>"$tmp/$name.relay" &
   relay_pid=$!
   for _ in $(seq 50); do
     grep -q "^arm-relay: udpm" "$tmp/$name.relay" && return 0
@@ -90,7 +95,7 @@ stop_relay() {
 # probe <name> <probe options...>: publishes n messages, output in $tmp/<name>.probe
 probe() {
   local name=$1; shift
-  in_ns "$probe" --count "$n" --interval 0.0005 --quiet 0.5 --max-listen 10 --list "$tmp/$name.list" "$@" \
+  in_ns "${node_prio[@]}" "$probe" --count "$n" --interval 0.0005 --quiet 0.5 --max-listen 10 --list "$tmp/$name.list" "$@" \
     >"$tmp/$name.probe" 2>&1 || bad "$name: the probe failed: $(cat "$tmp/$name.probe")"
 }
 # field <file> <listen index> <word>: the number after <word> on the probe's line for a listener
@@ -200,11 +205,11 @@ done
 # forwarded, the publisher in the first sees only its own messages.
 make_multicast_netns "$ns2" "$tmp"
 url="$lcm_netns_url"
-"$relay" --from "$url" --to "$url" --netns-a "$ns" --netns-b "$ns2" --both-ways \
+"${node_prio[@]}" "$relay" --from "$url" --to "$url" --netns-a "$ns" --netns-b "$ns2" --both-ways \
   --rule 'RELAY_PROBE:loss=0.1' --seed 3 2>"$tmp/two.relay" &
 relay_pid=$!
 for _ in $(seq 50); do grep -q "^arm-relay: udpm" "$tmp/two.relay" && break; sleep 0.05; done
-ip netns exec "$ns2" "$probe" --publish "$url" --listen "$url" --count 0 --quiet 1 --max-listen 10 \
+ip netns exec "$ns2" "${node_prio[@]}" "$probe" --publish "$url" --listen "$url" --count 0 --quiet 1 --max-listen 10 \
   >"$tmp/two_far.probe" 2>&1 &
 far_pid=$!
 sleep 0.3  # the listener subscribes before the publisher starts
