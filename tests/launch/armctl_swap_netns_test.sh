@@ -10,7 +10,7 @@
 # 20 ms (the controller handles every state in order and applies the selection at the first one
 # at or after 2.0 s, so a node that is scheduled late does not move it). Not its subject: the
 # watchdog. A node not scheduled for the plant's watchdog timeout (0.1 s) on a busy machine trips
-# it as designed; one such trip is accepted when it is left by a re-arm (expect:
+# it as designed; up to one such trip a second is accepted when each is left by a re-arm (expect:
 # recoverable_watchdog_trips; the commands the re-arm rule refuses then are not refusals here).
 # Exit 77 (skip) without network namespaces. The namespace is always deleted.
 #   usage: armctl_swap_netns_test.sh <source dir> <build dir>
@@ -56,9 +56,10 @@ expect:
   swap_window: 0.02      # [s] realtime: the state at 2.0 s +- scheduling; armctl converts sim to wall time
   max_refusals: 1        # the one refused selection below
   # A node not scheduled for the watchdog's timeout (a busy machine) trips it as designed; this
-  # test is about armctl, so one trip is accepted if it is left by a re-arm (the commands the
-  # re-arm rule refuses are then not counted above). The watchdog is tests/safety's subject.
-  recoverable_watchdog_trips: 1
+  # test is about armctl, so up to one trip a second of the run is accepted, each left by a
+  # re-arm (the commands the re-arm rule refuses are then not counted above; two were seen in
+  # one run beside a CPU hog and other builds). The watchdog is tests/safety's subject.
+  recoverable_watchdog_trips: 4
 YAML
 
 "$src/launch/arm-launch" --build-dir "$build" --netns-name "$ns" --log "$tmp/swap.lcm" --progress 0 \

@@ -9,9 +9,10 @@
 # Wall clock (label wallclock): realtime, about CPU pinning. Strict: the allowed CPUs and the
 # pendulum's expect: (final error and speed, V non-increasing, certified, no refusal). Pinned,
 # each node shares its one CPU with whatever else runs there, so a busy machine may leave one
-# unscheduled for the plant's watchdog timeout: one such trip is accepted when it is left by a
-# re-arm (recoverable_watchdog_trips: 1 in a copy of the scenario; the re-arm rule's refusals and
-# the reports on the trip's fallback states are then not counted). Scheduling is not its subject.
+# unscheduled for the plant's watchdog timeout: up to one such trip a second of the 2 s run is
+# accepted, each left by a re-arm (recoverable_watchdog_trips: 2 in a copy of the scenario; the
+# re-arm rule's refusals and the reports on the trips' fallback states are then not counted).
+# Scheduling is not its subject.
 # Exit 77 (skip) without root, ip, network namespaces or two CPUs.
 #   usage: launch_pin_split_netns_test.sh <source dir> <build dir>
 . "$(dirname "$0")/launch_test_lib.sh" "$@" "armpin_$$"
@@ -20,8 +21,8 @@ mapfile -t cpus < <(python3 -c 'import os; print("\n".join(map(str, sorted(os.sc
 [ "${#cpus[@]}" -ge 2 ] || skip "fewer than two CPUs"
 pend="$src/launch/scenarios/pd_setpoint_pendulum.yaml"
 # The pendulum with one recoverable watchdog trip accepted (see the header).
-sed 's/^expect:$/expect:\n  recoverable_watchdog_trips: 1/' "$pend" >"$tmp/pendulum.yaml"
-grep -q "^  recoverable_watchdog_trips: 1" "$tmp/pendulum.yaml" || bad "the scenario copy has no recoverable_watchdog_trips"
+sed 's/^expect:$/expect:\n  recoverable_watchdog_trips: 2/' "$pend" >"$tmp/pendulum.yaml"
+grep -q "^  recoverable_watchdog_trips: 2" "$tmp/pendulum.yaml" || bad "the scenario copy has no recoverable_watchdog_trips"
 pend_rt="$tmp/pendulum.yaml"
 
 "$launcher" --build-dir "$build" --netns-name "${base}_ns" --log "$tmp/pin.lcm" --progress 0 \
