@@ -115,7 +115,8 @@ RunReport read_run(const Scenario& s, const std::string& log) {
   std::int64_t plant_session = 0;
   std::string law;  // law of the newest armed command
   std::set<std::pair<std::int64_t, std::int64_t>> refusals_seen;
-  // (plant session, seq) of the logged states in a watchdog trip's fallback
+  // (plant session, seq) of the logged states in the plant's fallback (a trip's, or the start-up
+  // one before the first command, which a busy machine can make last a few steps)
   std::set<std::pair<std::int64_t, std::int64_t>> trip_fallback;
   std::int64_t status_seq = -1;
   // The sim time of state `seq`: exact if the log holds it, else (a state the logger missed)
@@ -160,8 +161,7 @@ RunReport read_run(const Scenario& s, const std::string& log) {
       const double t = static_cast<double>(m->sim_utime) * 1e-6;
       state_time[{m->sender_id, m->seq}] = t;
       const bool fallback = (m->arm_flags & arm_msgs::arm_state_t::ARM_FLAG_WATCHDOG_FALLBACK) != 0;
-      // (the fallback at start, before the first command, is no trip: num_watchdog_trips is 0)
-      if (fallback && m->num_watchdog_trips > 0) trip_fallback.insert({m->sender_id, m->seq});
+      if (fallback) trip_fallback.insert({m->sender_id, m->seq});
       known_seq = m->seq;
       known_t = t;
       if (m->sender_id != plant_session) {  // a new plant session: count from here

@@ -33,7 +33,8 @@ struct LyapunovSample {
   double t = 0.0;  ///< [s] sim time
   double v = 0.0;
   bool continuous = false;  ///< vdot_measured finite: no swap, reset or reference change before it
-  bool in_trip_fallback = false;  ///< it answers a logged state of a watchdog trip's fallback
+  bool in_trip_fallback =
+      false;  ///< it answers a logged state in the fallback (a trip's or start-up's)
   int status = 0;
   std::string law, reason;
 };

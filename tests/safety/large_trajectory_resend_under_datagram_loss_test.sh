@@ -65,7 +65,10 @@ goal() {  # goal <q>: a plan request to arm-planner, from namespace A
   ip netns exec "$ns_a" "$armctl_bin" --lcm-url "$url" --prefix "$prefix" --timeout 3 goal --joint "$1" \
     --method RRTConnect --time-limit 5 2>&1
 }
-# wait_version <log B> <version> <seconds>: until the controller's status names that version
+# wait_version <log> <version> <seconds>: until the controller's status names that version. The
+# log is a status-only one (CONTROLLER_STATUS, kilobytes): polling the side's full log, which
+# grows by the 3.8 MB copies at 10 Hz, took one poll tens of seconds on a busy machine (the
+# clean phase's hand-over was seen after 63 s, and the test timed out).
 wait_version() {
   local end=$(( $(date +%s) + $3 ))
   while [ "$(date +%s)" -lt "$end" ]; do
@@ -89,16 +92,17 @@ stop_nodes() {
 # ---- clean: byte-identical --------------------------------------------------------------------
 log_side a "$tmp/clean.a.lcm" "$prefix/(ARM_REFERENCE|PLAN_STATUS)"; la=$last_pid
 log_side b "$tmp/clean.b.lcm" "$prefix/(ARM_REFERENCE|CONTROLLER_STATUS|REFUSAL|ARM_STATE|ARM_COMMAND)"; lb=$last_pid
+log_side b "$tmp/clean.status.lcm" "$prefix/CONTROLLER_STATUS"; lst=$last_pid
 run_nodes clean
 t0=$(date +%s%N)
 # armctl's answer can be lost (see the lossy phase); the plan is checked from the planner's log.
 if out=$(goal "$goal_plus"); then ok "clean: plan answered: $out"; else
   echo "  note: armctl saw no answer ($out); the planner side's log is checked below"; fi
 # (the planner's versions of trajectory 1 count from 0)
-wait_version "$tmp/clean.b.lcm" 0 10 && ok "clean: the controller follows version 0 $(( ($(date +%s%N) - t0) / 1000000 )) ms after the request" ||
+wait_version "$tmp/clean.status.lcm" 0 10 && ok "clean: the controller follows version 0 $(( ($(date +%s%N) - t0) / 1000000 )) ms after the request" ||
   bad "clean: the controller never named version 0"
 sleep 0.5  # a few re-sends
-stop_nodes; stop_logger "$la"; stop_logger "$lb"
+stop_nodes; stop_logger "$la"; stop_logger "$lb"; stop_logger "$lst"
 "$big_check" --prefix "$prefix" --sent "$tmp/clean.a.lcm" --received "$tmp/clean.b.lcm" --resend-period "$resend" \
   >"$tmp/check.out" 2>&1
 sed 's/^/  /' "$tmp/check.out"
@@ -118,6 +122,7 @@ grep -i "receive buffer\|smaller than" "$tmp"/*.err "$tmp"/*.relay 2>/dev/null |
 # ---- lossy: the latest version wins -----------------------------------------------------------
 log_side a "$tmp/lossy.a.lcm" "$prefix/PLAN_STATUS"; la=$last_pid
 log_side b "$tmp/lossy.b.lcm" "$prefix/(ARM_REFERENCE|CONTROLLER_STATUS|REFUSAL|ARM_STATE|ARM_COMMAND)"; lb=$last_pid
+log_side b "$tmp/lossy.status.lcm" "$prefix/CONTROLLER_STATUS"; lst=$last_pid
 run_nodes lossy --rule "$prefix/ARM_REFERENCE:datagram_loss=0.05" --seed "$seed"
 for q in "$goal_plus" "$goal_minus" "$goal_minus"; do
   # armctl's answer is not what this phase tests, and it can be lost: every socket in namespace A
@@ -130,10 +135,10 @@ for q in "$goal_plus" "$goal_minus" "$goal_minus"; do
     echo "  note: armctl saw no answer ($out); the planner side's log is checked below"; fi
   sleep 4  # well past the 2.1 s plan's end, wherever the controller started it: not spliced
 done
-wait_version "$tmp/lossy.b.lcm" 2 25 && ok "lossy: the controller's status reached version 2" ||
+wait_version "$tmp/lossy.status.lcm" 2 25 && ok "lossy: the controller's status reached version 2" ||
   bad "lossy: the controller never named version 2"
 sleep 0.3
-stop_nodes; stop_logger "$la"; stop_logger "$lb"
+stop_nodes; stop_logger "$la"; stop_logger "$lb"; stop_logger "$lst"
 "$big_check" --prefix "$prefix" --sent "$tmp/lossy.a.lcm" --received "$tmp/lossy.b.lcm" --resend-period "$resend" \
   >"$tmp/check.out" 2>&1
 sed 's/^/  /' "$tmp/check.out"
