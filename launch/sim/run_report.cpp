@@ -118,6 +118,13 @@ RunReport read_run(const Scenario& s, const std::string& log) {
   // (plant session, seq) of the logged states in the plant's fallback (a trip's, or the start-up
   // one before the first command, which a busy machine can make last a few steps)
   std::set<std::pair<std::int64_t, std::int64_t>> trip_fallback;
+  // The last plant session's logged states (sim time, held command seq, trips), to find the
+  // stall before each trip: the plant held one command from its arrival until the fallback.
+  struct Held {
+    double t;
+    std::int64_t command_seq, trips;
+  };
+  std::vector<Held> held;
   std::int64_t status_seq = -1;
   // The sim time of state `seq`: exact if the log holds it, else (a state the logger missed)
   // from the newest logged state, at one step per seq (lockstep; realtime states may skip steps,
@@ -169,7 +176,9 @@ RunReport read_run(const Scenario& s, const std::string& log) {
         r.states = 0;
         r.first_t = t;
         r.watchdog_trips = 0;
+        held.clear();
       }
+      held.push_back({t, m->last_command_seq, m->num_watchdog_trips});
       r.watchdog_trips = std::max(r.watchdog_trips, m->num_watchdog_trips);
       ++r.states;
       r.last_t = std::max(r.last_t, t);
@@ -283,6 +292,18 @@ RunReport read_run(const Scenario& s, const std::string& log) {
     }
   }
   // (lcm::LogFile stops at the end or at the first incomplete event: a cut log reads up to it.)
+  // The reports on the states of each trip's stall (the one command held from the state that
+  // first applied it to the trip) are as much not the law's as the fallback's: marked too.
+  std::stable_sort(held.begin(), held.end(),
+                   [](const Held& a, const Held& b) { return a.t < b.t; });
+  for (std::size_t i = 1; i < held.size(); ++i) {
+    if (held[i].trips <= held[i - 1].trips) continue;
+    std::size_t j = i - 1;
+    while (j > 0 && held[j - 1].command_seq == held[i - 1].command_seq) --j;
+    for (auto& l : r.lyapunov) {
+      if (l.t >= held[j].t - 1e-9 && l.t < held[i].t) l.in_trip_fallback = true;
+    }
+  }
   // Swaps: where the law changes along the sim time axis (a law selected again after another
   // is a swap again: a supervisor's hand-back).
   std::stable_sort(law_seen.begin(), law_seen.end(),
