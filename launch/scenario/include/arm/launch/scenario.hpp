@@ -140,8 +140,8 @@ struct Expectations {
   /// scheduling, where a node that is not scheduled for the watchdog's timeout trips it as
   /// designed. With it, the commands the re-arm rule refuses are not counted in max_refusals,
   /// and LYAPUNOV reports on states in the fallback (a trip's, or the start-up one, which a busy
-  /// machine can make last a few steps) are left out of the Lyapunov checks (the law is not in
-  /// force there). Absent: no trip check, every refusal counts.
+  /// machine can make last a few steps) or in the stall before a trip are left out of the
+  /// Lyapunov checks (the law is not in force there). Absent: no trip check, every refusal counts.
   std::optional<long> recoverable_watchdog_trips;
   std::optional<std::vector<ExpectedSwap>> swaps;  ///< exactly these law changes, in order
   /// [s] 0 (lockstep): a swap is on the first state at or after its time (one step of slack);
