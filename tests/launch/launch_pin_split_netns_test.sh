@@ -6,6 +6,16 @@
 # (/proc/PID/status) must be exactly those CPUs; the run must still meet the scenario's
 # expect: (exit 0) and remove its namespace. And the refusals: --pin split with --memq, and with
 # only one CPU allowed (taskset -c), exit 2 with the reason.
+# Wall clock (label wallclock): realtime, about CPU pinning. Strict: the allowed CPUs and the
+# pendulum's outcome (final error and speed, no refusal, no swap). Its Lyapunov checks (V
+# non-increasing, certified) are left out: they compare V along the measured motion with the
+# law's prediction, which in realtime holds only while every command is applied at the state it
+# answers, and a command late by a few steps without a trip failed them on a busy machine; they
+# are launch_scenarios_netns_test's, in lockstep. Pinned, each node shares its one CPU with
+# whatever else runs there, so a busy machine may leave one unscheduled for the plant's watchdog
+# timeout: up to one such trip a second of the 2 s run is accepted, each left by a re-arm
+# (recoverable_watchdog_trips: 2 in the copy of the scenario; the re-arm rule's refusals are then
+# not counted). Scheduling is not its subject.
 # Exit 77 (skip) without root, ip, network namespaces or two CPUs.
 #   usage: launch_pin_split_netns_test.sh <source dir> <build dir>
 . "$(dirname "$0")/launch_test_lib.sh" "$@" "armpin_$$"
@@ -13,15 +23,21 @@ command -v taskset >/dev/null 2>&1 || skip "taskset (util-linux) is not installe
 mapfile -t cpus < <(python3 -c 'import os; print("\n".join(map(str, sorted(os.sched_getaffinity(0)))))')
 [ "${#cpus[@]}" -ge 2 ] || skip "fewer than two CPUs"
 pend="$src/launch/scenarios/pd_setpoint_pendulum.yaml"
+# The pendulum with recoverable watchdog trips accepted and without its Lyapunov checks (see the
+# header).
+sed -e 's/^expect:$/expect:\n  recoverable_watchdog_trips: 2/' -e '/^  certified:/d' \
+  -e '/^  lyapunov_non_increasing:/d' "$pend" >"$tmp/pendulum.yaml"
+grep -q "^  recoverable_watchdog_trips: 2" "$tmp/pendulum.yaml" || bad "the scenario copy has no recoverable_watchdog_trips"
+pend_rt="$tmp/pendulum.yaml"
 
 "$launcher" --build-dir "$build" --netns-name "${base}_ns" --log "$tmp/pin.lcm" --progress 0 \
-  --pin split --clock realtime --duration 2 "$pend" >"$tmp/pin.out" 2>"$tmp/pin.err" &
+  --pin split --clock realtime --duration 2 "$pend_rt" >"$tmp/pin.out" 2>"$tmp/pin.err" &
 launch_pid=$!
 # cpus_of <program>: the Cpus_allowed_list of the running process whose command is <program>
 # inside this run's build (empty while there is none).
 cpus_of() {
   local pid
-  for pid in $(pgrep -f "^$build/.*/$1 .*--scenario $pend" || true); do
+  for pid in $(pgrep -f "^$build/.*/$1 .*--scenario $pend_rt" || true); do
     sed -n 's/^Cpus_allowed_list:[[:space:]]*//p' "/proc/$pid/status" 2>/dev/null
   done | sort -u | paste -sd' '
 }
@@ -39,7 +55,7 @@ done
   bad "arm-controller's allowed CPUs: '${controller_cpus}' (expected ${cpus[1]})"
 wait "$launch_pid"; rc=$?; launch_pid=""
 [ $rc -eq 0 ] && ok "launcher exit 0: the scenario's expectations are met pinned" ||
-  { bad "launcher exit $rc"; tail -20 "$tmp/pin.out" "$tmp/pin.err"; }
+  { bad "launcher exit $rc"; tail -n 30 "$tmp/pin.out" "$tmp/pin.err"; }
 grep -q "^arm-launch: pinning: arm-plant on CPU ${cpus[0]}, arm-controller on CPU ${cpus[1]}" "$tmp/pin.err" &&
   ok "the launcher says where it pinned them" || bad "no pinning line in the launcher's output"
 ns_gone "${base}_ns" && ok "namespace ${base}_ns removed" || bad "namespace ${base}_ns left behind"

@@ -7,6 +7,9 @@
 # and a run whose controller is killed (the launcher names it with its status and exits 3); and
 # --relay: the pendulum with its controller behind a lossy arm-relay in a second namespace (exit 0,
 # the relay's counts printed with drops, both namespaces removed, the log is the plant side's).
+# Wall clock (label wallclock): the scenarios and the relay run in lockstep, so their outcome is a
+# function of their inputs, not of scheduling; the realtime copy of the flagship is only
+# interrupted (SIGINT after 2 s, a SIGKILLed controller), and nothing in it is timed.
 # Exit 77 (skip) when network namespaces are unavailable (not root, no ip). Every namespace of this test is deleted on exit.
 #   usage: launch_scenarios_netns_test.sh <source dir> <build dir>
 . "$(dirname "$0")/launch_test_lib.sh" "$@" "armlaunch_t$$"
@@ -47,7 +50,10 @@ ns="${base}_int"
 "$launcher" --build-dir "$build" --netns-name "$ns" --log "$tmp/int.lcm" "$tmp/realtime.yaml" \
   >"$tmp/int.out" 2>&1 &
 launch_pid=$!
-sleep 2
+# Mid-run: once the plant runs (a fixed sleep from the start sent it, on a busy machine, before
+# the launcher had installed its handler: the run went on to its end), then 1 s into it.
+for _ in $(seq 200); do pgrep -f "arm-plant .*--scenario $tmp/realtime.yaml" >/dev/null && break; sleep 0.05; done
+sleep 1
 kill -INT "$launch_pid"; wait "$launch_pid"; rc=$?; launch_pid=""
 [ $rc -eq 130 ] && ok "SIGINT: launcher exit 130" || { bad "SIGINT: launcher exit $rc"; cat "$tmp/int.out"; }
 ns_gone "$ns" && ok "SIGINT: namespace removed" || bad "SIGINT: namespace $ns left behind"

@@ -13,6 +13,9 @@
 #     an exact re-send; every state older than the newest is refused REASON_STALE (counted):
 #     late states = the controller's stale-state refusals.
 # And the loop keeps control: no watchdog trip (the delays stay far below the 0.1 s watchdog).
+# Wall clock (labels safety, wallclock): the order checks are exact; the counts allow for receive
+# queues that overflow on a busy machine (5 %), and a watchdog trip from a stall is accepted when
+# it is left by one re-arm (see the trips check).
 #   usage: late_duplicate_reordered_never_applied_out_of_order_test.sh <build dir>
 # shellcheck source=safety_lib.sh
 . "$(dirname "$0")/safety_lib.sh" "${1:?usage: $0 <build dir>}" order
@@ -55,7 +58,12 @@ seen=$((late + copies))
 [ -n "$ignored" ] && [ $((judged * 20)) -ge $((seen * 19)) ] && [ $((by_seq * 20)) -le $((seen * 21)) ] &&
   ok "every one counted: $late + $copies arrivals seen, $stale refused REASON_STALE ($aged of them as late) + $ignored ignored re-sends (within 5 %)" ||
   bad "late $late + copies $copies vs refused stale ${stale:-0} (${aged:-0} as late) + ignored ${ignored:-?}"
-[ "${refused_total:-x}" = "${stale:-y}" ] && ok "no other refusal ($refused_total in all)" ||
+# A watchdog trip from a stall (checked below: left by a re-arm) brings the re-arm rule's refusals
+# of the commands computed before it (REASON_NOT_ALLOWED); no other refusal is allowed.
+rearm_refused=0
+[ "$(val trips)" -gt 0 ] 2>/dev/null && rearm_refused=$(val refused_reason_10)
+[ "${refused_total:-x}" = "$(( ${stale:-0} + ${rearm_refused:-0} ))" ] &&
+  ok "no other refusal ($refused_total in all, ${rearm_refused:-0} of them by the re-arm rule after a trip)" ||
   bad "refusals: $(grep refused "$tmp/check.out" | tr '\n' ' ')"
 trips=$(val trips) rearms=$(val rearms)
 [ "$rearms" -ge 1 ] && [ "$rearms" -ge "$trips" ] && [ "$rearms" -le $((trips + 1)) ] &&
