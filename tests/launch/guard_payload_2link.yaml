@@ -1,17 +1,21 @@
 # The certificate guard (controller.guard, controller/README.md). Computed torque (eq. 32 with
-# h = I, sec. 5.2.1) holds the 2-link arm at a set point with the right model, certified
-# (V = 1/2 e'^T e' + 1/2 e^T Kp e, V' = -e'^T Kd e'). At t = 1 s the plant gets a payload its
-# controller does not know: 1 kg at the tool, 0.26 m down link 2. The law's hypotheses look
-# intact (its model is the robot file's), but the motion contradicts its certificate: V rises
-# while the arm sags, so LYAPUNOV says CERT_VIOLATED. Unguarded, computed torque lets the arm
-# sag 0.63 rad: its stiffness at the elbow is M-hat_22 Kp_2 = 0.66 N m/rad against the payload's
-# 2.5 N m. Guarded: after 10 consecutive violated reports (12 ms) the controller swaps to PD
-# plus gravity (Theorem 3, eq. 20) holding the position of that state, CONTROLLER_STATUS says
-# why, and the guard does not swap back. The held arm still carries the payload its gravity
-# model lacks, so it rests K1^-1 (k - k-hat) away from the held q (0.064 rad at most, measured).
+# h = I, sec. 5.2.1) holds the 2-link arm at a set point with the robot file's model, while the
+# plant's arm carries 1 kg at the tool (0.26 m down link 2) that nobody announces: the test
+# tests/launch/guard_payload_scenario_memq_test.cpp gives the plant node the robot with that point
+# mass on link 2 (model::with_point_mass) and the controller the robot file. A payload event here
+# would be announced on PLANT_PAYLOAD and withdraw the certificate (no certificate, not violated),
+# so there is none. The law's hypotheses look intact, but the motion contradicts its certificate:
+# V rises while the arm starts to sag, so LYAPUNOV says CERT_VIOLATED (3 ms in). Unguarded,
+# computed torque swings down and comes to rest sagged (its stiffness at the elbow is
+# M-hat_22 Kp_2 = 0.66 N m/rad against the payload's 2.5 N m), where the rest rule keeps every
+# report CERT_VIOLATED (Theorem 3: the only rest is q_d). Guarded: after 10 consecutive violated
+# reports (12 ms in) the controller swaps to PD plus gravity
+# (Theorem 3, eq. 20) holding the position of that state, CONTROLLER_STATUS says why, and the
+# guard does not swap back. The held arm still carries the payload its gravity model lacks, so it
+# rests K1^-1 (k - k-hat) away from the held q (0.064 rad at most, measured).
 # Plant: the rigid arm of eq. 15 (no motor layer, no friction).
 name: guard_payload_2link
-description: "2-link arm, computed torque at a set point: an unmodelled 1 kg payload at t = 1 s violates its certificate; the guard swaps to PD + gravity and holds the arm"
+description: "2-link arm, computed torque at a set point: an unannounced 1 kg payload (the test gives it to the plant) sags the arm to a rest that violates its certificate; the guard swaps to PD + gravity and holds the arm"
 seed: "5.2.1, eq. 32; 4.2.1, Theorem 3, eq. 20"
 robot: planar_2link
 clock: lockstep
@@ -33,8 +37,6 @@ controller:
     # limits of the motors.
     gains: {kp: [300, 30], kd: [25, 2]}
     violations: 10                        # [reports] 10 ms at one report per 1 ms cycle
-events:
-  - {at: 1.0, payload: {mass: 1.0, com: [0.0, 0.0, -0.26]}}   # the plant's, not the controller's
 expect:
   final_speed_below: 1.0e-2   # [rad/s] held at rest (1.6e-6 measured)
   peak_torque_below: 15.0     # [N m] no torque limit reached (the elbow's is 15 N m; 7.1 measured)

@@ -13,7 +13,8 @@ constexpr int kMaxDrain = 1000;
 }  // namespace
 
 MemqScenario::MemqScenario(const std::string& file_name, Planner planner,
-                           const std::function<void(Scenario&)>& edit)
+                           const std::function<void(Scenario&)>& edit,
+                           const std::function<void(model::RobotDescription&)>& plant_robot)
     : scenario_(load_scenario((fs::path(ARM_SHARE_DIR) / "scenarios" / file_name).string(),
                               (fs::path(ARM_SHARE_DIR) / "robots").string())) {
   if (!lcm_.good()) throw std::runtime_error("memq:// is not usable");
@@ -37,8 +38,10 @@ MemqScenario::MemqScenario(const std::string& file_name, Planner planner,
     planner_ =
         std::make_unique<planner::PlannerNode>(lcm_, scenario_.robot_description, planner_options_);
   }
-  plant_ = std::make_unique<plant::PlantNode>(lcm_, scenario_.robot_description, scenario_.plant,
-                                              plant_options_);
+  model::RobotDescription plant_description = scenario_.robot_description;
+  if (plant_robot) plant_robot(plant_description);
+  plant_ =
+      std::make_unique<plant::PlantNode>(lcm_, plant_description, scenario_.plant, plant_options_);
 }
 
 MemqScenario::~MemqScenario() = default;

@@ -22,8 +22,12 @@ class MemqScenario {
   /// Session ids are fixed (controller 5151, planner 5152, plant 4242), node logs are off and
   /// the plant's lockstep re-send waits 1 s of wall time (a loaded machine is not a lost state).
   /// `edit` (if given) changes the loaded scenario before the nodes are built (a test's variant).
+  /// `plant_robot` (if given) changes the plant's copy of the robot only: the physical arm differs
+  /// from the model the controller holds, and nobody announces it (an unmodelled payload).
+  /// `file_name` is relative to launch/scenarios, or an absolute path.
   explicit MemqScenario(const std::string& file_name, Planner planner = Planner::kNone,
-                        const std::function<void(Scenario&)>& edit = {});
+                        const std::function<void(Scenario&)>& edit = {},
+                        const std::function<void(model::RobotDescription&)>& plant_robot = {});
   ~MemqScenario();
   MemqScenario(const MemqScenario&) = delete;
   MemqScenario& operator=(const MemqScenario&) = delete;
