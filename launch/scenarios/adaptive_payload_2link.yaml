@@ -31,11 +31,8 @@ expect:
   final_error_below: 1.0e-4       # [rad] back at the set point (2.3e-6 measured; 0.253 with gamma: 0)
   parameter_error_falls: {after: 2.0, factor: 0.2}   # last error norm <= 0.2 x its peak after the payload (0.097 measured; 1.0 with gamma: 0)
   max_refusals: 0
-  # Slotine & Li's V (1/2 s^T M s + 1/2 p~^T Gamma^-1 p~) is violated after the payload at t = 2 s
-  # (2036 of 6001 reports, the first at t = 2.003 s, stretches of up to 0.29 s), none before.
-  # Cause: the law measures p~ against the robot file's parameters (its context's robot_model,
-  # controller/src/adaptive_support.cpp, estimate_error), while PARAMETER_ESTIMATE's truth is the
-  # robot file's plus the plant's payload (the controller node's truth_, from PLANT_PAYLOAD). As
-  # p-hat learns the payload, V against the old truth rises: a wrong judgement, not the law's
-  # failure. Once V uses the payload's truth these violations should go (then: violations_max: 0).
-  certificate: {expect_violation: {after: 2.0, before: 2.1}}
+  # Slotine & Li's V (1/2 s^T M s + 1/2 p~^T Gamma^-1 p~) with p~ measured against the arm that
+  # exists: the robot file plus the payload the plant announces (the law follows PLANT_PAYLOAD).
+  # The payload at t = 2 s changes the truth, so V jumps there and the monitor starts afresh;
+  # after it V never rises: 6000 certified reports, none violated.
+  certificate: {violations_max: 0}
