@@ -297,6 +297,11 @@ RunReport read_run(const Scenario& s, const std::string& log) {
           m->reason_code == arm_msgs::refusal_t::REASON_NOT_ALLOWED) {
         ++r.rearm_refusals;
       }
+      if (m->channel == ch_command && m->field == "state_seq" &&
+          m->reason_code == arm_msgs::refusal_t::REASON_STALE &&
+          m->reason.find("late command") != std::string::npos) {
+        ++r.late_refusals;
+      }
       if (r.first_refusal.empty()) {
         r.first_refusal = fmt::format("{} on {}: {}{}", m->node_name, m->channel,
                                       m->field.empty() ? "" : m->field + ": ", m->reason);
@@ -533,15 +538,19 @@ std::vector<CheckResult> check_expectations(const Scenario& s, const RunReport& 
   }
   if (e.max_refusals) {
     CheckResult c;
-    // With recoverable trips, the re-arm rule's refusals are the trips' (checked below).
-    const std::int64_t exempt = e.recoverable_watchdog_trips ? r.rearm_refusals : 0;
+    // With recoverable trips, the re-arm rule's refusals are the trips' (checked below), and the
+    // late-command refusals are what the same stalls do before a trip (a controller that was not
+    // scheduled answers old states; the plant refuses them by design): neither is counted.
+    const std::int64_t exempt =
+        e.recoverable_watchdog_trips ? r.rearm_refusals + r.late_refusals : 0;
     const std::int64_t n = r.refusal_messages - exempt + r.selections_refused;
     c.name = fmt::format("max_refusals {}", *e.max_refusals);
     c.pass = n <= *e.max_refusals;
     c.detail = fmt::format("{} refusal messages{}, {} selections refused{}", r.refusal_messages,
-                           exempt > 0 ? fmt::format(" ({} of them by the re-arm rule after a "
-                                                    "recoverable watchdog trip, not counted)",
-                                                    exempt)
+                           exempt > 0 ? fmt::format(" ({} of them by the re-arm rule and {} as "
+                                                    "late commands, with recoverable watchdog "
+                                                    "trips allowed: not counted)",
+                                                    r.rearm_refusals, r.late_refusals)
                                       : "",
                            r.selections_refused,
                            r.first_refusal.empty() ? "" : "; first: " + r.first_refusal);
@@ -764,6 +773,10 @@ std::string format_summary(const Scenario& s, const RunReport& r) {
         "  watchdog trips: {} ({} commands refused by the re-arm rule; last state {} "
         "the fallback)\n",
         r.watchdog_trips, r.rearm_refusals, r.final_in_fallback ? "in" : "out of");
+  }
+  if (r.late_refusals > 0) {
+    out += fmt::format("  late commands refused by the plant (--max-command-age): {}\n",
+                       r.late_refusals);
   }
   for (const auto& st : r.stalls)
     out += fmt::format("  stall at t = {:.3f} s: {}\n", st.t, st.reason);

@@ -88,6 +88,9 @@ struct RunReport {
   /// of them, the plant's refusals of armed commands by the re-arm rule (field "armed",
   /// REASON_NOT_ALLOWED: the command answers a state from before the fallback engaged)
   std::int64_t rearm_refusals = 0;
+  /// of them, the plant's refusals of late commands (field "state_seq", REASON_STALE: the command
+  /// answers a state published more than the plant's --max-command-age ago)
+  std::int64_t late_refusals = 0;
   std::int64_t watchdog_trips = 0;  ///< the last plant session's num_watchdog_trips (largest seen)
   bool final_in_fallback = false;   ///< the last logged state shows ARM_FLAG_WATCHDOG_FALLBACK
   std::map<std::string, std::int64_t> refusals_by_node;

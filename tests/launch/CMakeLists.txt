@@ -16,6 +16,8 @@ add_test(NAME launch_refuses_hostile_scenarios_test
          COMMAND ${_ln}/launch_refuses_hostile_scenarios_test.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
 add_test(NAME scenario_report_damaged_log_test
          COMMAND ${_ln}/scenario_report_damaged_log_test.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+# (It starts the launcher, which refuses before any process runs: labelled with the launcher's tests.)
+set_tests_properties(launch_refuses_hostile_scenarios_test PROPERTIES LABELS wallclock)
 
 # Every shipped scenario through the launcher in a network namespace (and the flagship over
 # memq://), each checked against its expect: section from the log.
@@ -89,8 +91,8 @@ add_test(NAME scenario_report_prefix_set_point_test
 add_test(NAME flagship_realtime_memq_test
          COMMAND ${_ln}/flagship_realtime_memq_test.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
 set_tests_properties(flagship_realtime_memq_test PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120
-                     RESOURCE_LOCK launcher_log)
+                     RESOURCE_LOCK launcher_log LABELS wallclock)
 add_test(NAME flagship_realtime_netns_test
          COMMAND ${_ln}/flagship_realtime_netns_test.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
 set_tests_properties(flagship_realtime_netns_test PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120
-                     RESOURCE_LOCK launcher_log)
+                     RESOURCE_LOCK launcher_log LABELS wallclock)

@@ -8,14 +8,14 @@
 # only one CPU allowed (taskset -c), exit 2 with the reason.
 # Wall clock (label wallclock): realtime, about CPU pinning. Strict: the allowed CPUs and the
 # pendulum's outcome (final error and speed, no refusal, no swap). Its Lyapunov checks (V
-# non-increasing, certified) are left out: they compare V along the measured motion with the
+# non-increasing, certified, the certificate's violation count) are left out: they compare V along the measured motion with the
 # law's prediction, which in realtime holds only while every command is applied at the state it
 # answers, and a command late by a few steps without a trip failed them on a busy machine; they
 # are launch_scenarios_netns_test's, in lockstep. Pinned, each node shares its one CPU with
 # whatever else runs there, so a busy machine may leave one unscheduled for the plant's watchdog
 # timeout: up to one such trip a second of the 2 s run is accepted, each left by a re-arm
-# (recoverable_watchdog_trips: 2 in the copy of the scenario; the re-arm rule's refusals are then
-# not counted). Scheduling is not its subject.
+# (recoverable_watchdog_trips: 2 in the copy of the scenario; the re-arm rule's refusals and the
+# plant's refusals of late commands, which the same stalls cause, are then not counted). Scheduling is not its subject.
 # Exit 77 (skip) without root, ip, network namespaces or two CPUs.
 #   usage: launch_pin_split_netns_test.sh <source dir> <build dir>
 . "$(dirname "$0")/launch_test_lib.sh" "$@" "armpin_$$"
@@ -25,7 +25,7 @@ mapfile -t cpus < <(python3 -c 'import os; print("\n".join(map(str, sorted(os.sc
 pend="$src/launch/scenarios/pd_setpoint_pendulum.yaml"
 # The pendulum with recoverable watchdog trips accepted and without its Lyapunov checks (see the
 # header).
-sed -e 's/^expect:$/expect:\n  recoverable_watchdog_trips: 2/' -e '/^  certified:/d' \
+sed -e 's/^expect:$/expect:\n  recoverable_watchdog_trips: 2/' -e '/^  certified:/d' -e '/^  certificate:/d' \
   -e '/^  lyapunov_non_increasing:/d' "$pend" >"$tmp/pendulum.yaml"
 grep -q "^  recoverable_watchdog_trips: 2" "$tmp/pendulum.yaml" || bad "the scenario copy has no recoverable_watchdog_trips"
 pend_rt="$tmp/pendulum.yaml"

@@ -38,6 +38,7 @@ struct LogSpec {
   bool end_in_fallback = false;  // states 18 and 19 in a second trip's fallback
   int refusal_code = refusal_t::REASON_NOT_ALLOWED;
   std::string refusal_field = "armed";
+  std::string refusal_reason = "the plant is in its fallback since state 8";
 };
 
 template <typename T>
@@ -105,7 +106,7 @@ std::string write_log(const LogSpec& spec) {
       r.offending_seq = 7;
       r.field = spec.refusal_field;
       r.reason_code = spec.refusal_code;
-      r.reason = "the plant is in its fallback since state 8";
+      r.reason = spec.refusal_reason;
       r.num_refused = 1;
       write(log, event++, "planar_2link/REFUSAL", r);
     }
@@ -177,6 +178,19 @@ TEST(RunReportWatchdogTrip, ARefusalOfAnotherRuleStillCounts) {
   const auto o = outcome(scenario("  recoverable_watchdog_trips: 1\n"), spec);
   EXPECT_FALSE(o.at("max_refusals"));
   EXPECT_TRUE(o.at("recoverable_watchdog_trips"));
+}
+
+// The plant's refusal of a late command (--max-command-age: REASON_STALE on state_seq) is what
+// the stall before a trip does to the commands in flight, so with recoverable trips allowed it is
+// not counted either; without the key it is.
+TEST(RunReportWatchdogTrip, ALateCommandRefusalIsTheStallsAndNotCountedWithTheKey) {
+  LogSpec spec;
+  spec.refusal_code = refusal_t::REASON_STALE;
+  spec.refusal_field = "state_seq";
+  spec.refusal_reason =
+      "a late command: state 7 was published more than 0.020 s ago (--max-command-age)";
+  EXPECT_TRUE(outcome(scenario("  recoverable_watchdog_trips: 1\n"), spec).at("max_refusals"));
+  EXPECT_FALSE(outcome(scenario(""), spec).at("max_refusals"));
 }
 
 }  // namespace
