@@ -3,10 +3,23 @@
 # realtime run of the flagship (launch/scenarios/hotswap_panda.yaml) from the launcher's exit
 # status, its output, and the log (arm-scenario report, run again here: the outcome from the log,
 # not the launcher's word for it). Uses the caller's ok and bad.
-#   check_flagship_realtime <launcher exit> <stdout file> <stderr file> <build> <src> <log>
+# Strict: the swap at t = 2 s and the set point at t = 4 s of scenario time, the final error and
+# the peak torque. The run is on the wall clock, whose scheduling is not its subject: the copy of
+# the flagship it runs (flagship_realtime_copy) accepts one recoverable watchdog trip a second
+# (expect.recoverable_watchdog_trips, each left by a re-arm, and the refusals of late and
+# pre-fallback commands the stall brings not counted) and leaves out the Lyapunov checks, which
+# compare V with the law's prediction and hold only while every command is applied at the state it
+# answers; they are launch_scenarios_netns_test's, in lockstep.
+#   flagship_realtime_copy <src> <dest yaml>
+flagship_realtime_copy() {
+  sed -e 's/^expect:$/expect:\n  recoverable_watchdog_trips: 6/' -e '/^  certified:/d' \
+    -e '/^  certificate:/d' -e '/^  lyapunov_non_increasing:/d' \
+    "$1/launch/scenarios/hotswap_panda.yaml" >"$2"
+}
+#   check_flagship_realtime <launcher exit> <stdout file> <stderr file> <build> <src> <log> <yaml>
 check_flagship_realtime() {
   local rc=$1 out=$2 err=$3 build=$4 src=$5 log=$6
-  local flag="$src/launch/scenarios/hotswap_panda.yaml"
+  local flag=$7
   if [ "$rc" -eq 0 ] && grep -Eq "^scenario hotswap_panda: all [0-9]+ expectations met" "$out"; then
     ok "launcher exit 0, every expectation met"
   else

@@ -17,9 +17,10 @@ ok() { passes=$((passes + 1)); echo "ok: $*"; }
 bad() { failures=$((failures + 1)); echo "FAIL: $*"; }
 . "$(dirname "$0")/flagship_realtime_checks.sh"
 
+flagship_realtime_copy "$src" "$tmp/flagship.yaml"
 "$src/launch/arm-launch" --build-dir "$build" --memq --clock realtime --progress 0 \
-  --log "$tmp/run.lcm" >"$tmp/out" 2>"$tmp/err"
-check_flagship_realtime $? "$tmp/out" "$tmp/err" "$build" "$src" "$tmp/run.lcm"
+  --log "$tmp/run.lcm" "$tmp/flagship.yaml" >"$tmp/out" 2>"$tmp/err"
+check_flagship_realtime $? "$tmp/out" "$tmp/err" "$build" "$src" "$tmp/run.lcm" "$tmp/flagship.yaml"
 
 echo "$passes passed, $failures failed"
 [ "$failures" -eq 0 ]

@@ -9,9 +9,10 @@
 . "$(dirname "$0")/flagship_realtime_checks.sh"
 ns="${base}_1"
 
+flagship_realtime_copy "$src" "$tmp/flagship.yaml"
 "$launcher" --build-dir "$build" --netns-name "$ns" --clock realtime --progress 0 \
-  --log "$tmp/run.lcm" >"$tmp/out" 2>"$tmp/err"
-check_flagship_realtime $? "$tmp/out" "$tmp/err" "$build" "$src" "$tmp/run.lcm"
+  --log "$tmp/run.lcm" "$tmp/flagship.yaml" >"$tmp/out" 2>"$tmp/err"
+check_flagship_realtime $? "$tmp/out" "$tmp/err" "$build" "$src" "$tmp/run.lcm" "$tmp/flagship.yaml"
 ns_gone "$ns" && ok "namespace $ns removed" || bad "namespace $ns left behind"
 
 echo "$passes passed, $failures failed"
