@@ -267,6 +267,24 @@ Model load_urdf_string(const std::string& xml, const std::string& end_effector,
   check_inertial_numbers(xml, source);
   static std::mutex console_mutex;  // console_bridge's handler is process-global
   urdf::ModelInterfaceSharedPtr urdf;
+  // urdfdom holds a link's children by shared_ptr, so a kinematic loop (refused below) is a
+  // reference cycle that is never freed: unlink the children when the parse is done with.
+  struct UnlinkChildren {
+    urdf::ModelInterfaceSharedPtr& model;
+    explicit UnlinkChildren(urdf::ModelInterfaceSharedPtr& m) : model(m) {}
+    UnlinkChildren(const UnlinkChildren&) = delete;
+    UnlinkChildren& operator=(const UnlinkChildren&) = delete;
+    UnlinkChildren(UnlinkChildren&&) = delete;
+    UnlinkChildren& operator=(UnlinkChildren&&) = delete;
+    ~UnlinkChildren() {
+      if (!model) return;
+      for (auto& entry : model->links_) {
+        if (!entry.second) continue;
+        entry.second->child_links.clear();
+        entry.second->child_joints.clear();
+      }
+    }
+  } unlink_children{urdf};
   std::string messages, errors;
   {
     std::lock_guard<std::mutex> lock(console_mutex);
