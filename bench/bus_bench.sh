@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The bus benchmarks of issue 4, on loopback multicast inside a network namespace this script
+# The bus benchmarks, on loopback multicast inside a network namespace this script
 # makes and always deletes (tests/support/multicast_netns.sh; only lo, ttl=0):
 #   1. round trip state -> command -> state side between two processes: bus_roundtrip lcm-ping
 #      (a 7-DOF Panda arm_state_t out, the arm_command_t answering it back) against the real

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The multi-host and many-arm bus benchmarks of issue 12 (item 4): lockstep control cycles per
+# The multi-host and many-arm bus benchmarks: lockstep control cycles per
 # second (plant steps per wall second, from each arm-plant's summary line) of the real arm-plant
 # and arm-controller (7-DOF Panda, rigid plant, computed_torque, as bench/bus_bench.sh) as
 # separate processes over udpm://, in network namespaces this script makes and always deletes:

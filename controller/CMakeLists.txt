@@ -1,4 +1,4 @@
-# The control-law library: one interface, the seed's laws one file each, a registry by name.
+# The control-law library: one interface, Koditschek (1987)'s laws one file each, a registry by name.
 # Eigen, the model library and the objective library in its interface; no bus, no plant.
 add_library(arm_controller
   src/control_law.cpp

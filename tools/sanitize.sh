@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The test suite under AddressSanitizer and UndefinedBehaviorSanitizer (issue 10, item 6; README
+# The test suite under AddressSanitizer and UndefinedBehaviorSanitizer (README
 # "Tests"): configures build-asan/ with clang and -DARM_SANITIZE=address,undefined at -O1, builds
 # it (no benchmarks) and runs every test that runs in one process with ctest. tools/test.sh (CI)
 # runs it after the normal suite. Any sanitizer report fails the test it happens in: ASan and

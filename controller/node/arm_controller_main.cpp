@@ -29,7 +29,7 @@ using arm::launch::parse_gain;
 
 static int run_controller(int argc, char** argv) {
   CLI::App app{
-      "The controller: runs a control law of the seed on the LCM bus, answers every "
+      "The controller: runs a control law of Koditschek (1987) on the LCM bus, answers every "
       "<prefix>/ARM_STATE with one <prefix>/ARM_COMMAND, hot-swaps laws on "
       "<prefix>/CONTROLLER_SELECT, follows <prefix>/ARM_REFERENCE, publishes "
       "<prefix>/CONTROLLER_STATUS, <prefix>/LYAPUNOV and <prefix>/REFUSAL."};

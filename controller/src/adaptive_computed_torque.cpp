@@ -1,5 +1,5 @@
-// Adaptive computed torque, seed sec. 5.3.1: the "appealing" law with M-hat^-1 from the current
-// estimate, and the guard its failure needs.
+// Adaptive computed torque, Koditschek (1987), sec. 5.3.1: the "appealing" law with M-hat^-1 from
+// the current estimate, and the guard its failure needs.
 //
 // Reference model, joint by joint, integrated inside the law (like mrac_1dof):
 //   x_m' = [0 I; -K1 -K2] x_m + [0; I] u_pc,   u_pc = q_d'' + K2 q_d' + K1 q_d,
@@ -9,19 +9,20 @@
 //   a   = u_pc - K1 q - K2 q'
 //   tau = M_g(q) a + h-hat(q, q'),   h-hat = Y(q, q', 0) p-hat   (= Y(q, q', a) p-hat unguarded)
 //   p-hat' = Gamma H-bar^T M_g^-1 (K2/2 e1 + e2),   H-bar = Y(q, q', a),   e = x_m - x
-// Signs: e = x_m - x (the seed's), p~ = p - p-hat; the seed prints the adaptive law with this sign.
-// M_g is the guarded M-hat: M-hat(q) is computed from the current p-hat (mass_matrix_of, valid for
-// any p-hat, also an unphysical one), and THE GUARD raises every eigenvalue of M-hat below
-// `inertia_floor` to that floor (the nearest matrix with eigenvalues >= floor; a non-finite M-hat
-// becomes floor * I). The guarded matrix is used both in the command and in M-hat^-1 of the
-// adaptive law, so |M_g^-1| <= 1/floor and the command stays finite while p-hat is finite; each
-// step the guard acts counts as an intervention (parameter_estimate()->interventions).
+// Signs: e = x_m - x (Koditschek (1987)'s), p~ = p - p-hat; Koditschek (1987) prints the adaptive
+// law with this sign. M_g is the guarded M-hat: M-hat(q) is computed from the current p-hat
+// (mass_matrix_of, valid for any p-hat, also an unphysical one), and THE GUARD raises every
+// eigenvalue of M-hat below `inertia_floor` to that floor (the nearest matrix with eigenvalues >=
+// floor; a non-finite M-hat becomes floor * I). The guarded matrix is used both in the command and
+// in M-hat^-1 of the adaptive law, so |M_g^-1| <= 1/floor and the command stays finite while p-hat
+// is finite; each step the guard acts counts as an intervention
+// (parameter_estimate()->interventions).
 //
-// Lyapunov function: none. The seed: with M-hat^-1 in place of M^-1 "it is no longer obvious how
-// to demonstrate convergence", and M-hat need not stay invertible. The law reports the extended
-// candidate V = 1/2 e^T P_m e + 1/2 p~^T Gamma^-1 p~ (P_m = [K1 K2/2; K2/2 I]) for a person to
-// watch, never certified. No joint acceleration is needed (H-bar has the commanded a, not q'').
-// The Craig-Hsu-Sastry variant, which does converge, is craig_hsu_sastry.
+// Lyapunov function: none. Koditschek (1987): with M-hat^-1 in place of M^-1 "it is no longer
+// obvious how to demonstrate convergence", and M-hat need not stay invertible. The law reports the
+// extended candidate V = 1/2 e^T P_m e + 1/2 p~^T Gamma^-1 p~ (P_m = [K1 K2/2; K2/2 I]) for a
+// person to watch, never certified. No joint acceleration is needed (H-bar has the commanded a, not
+// q''). The Craig-Hsu-Sastry variant, which does converge, is craig_hsu_sastry.
 #include <fmt/format.h>
 
 #include "adaptive_support.hpp"
@@ -86,7 +87,7 @@ class AdaptiveComputedTorque final : public ComputedTorqueAdaptiveLaw {
     if (p_err && gamma_ > 0.0) out.value += parameter_energy(*p_err);
     out.error_norm = std::sqrt(e1.squaredNorm() + e2.squaredNorm());
     out.reason =
-        "no certificate: with M-hat^-1 in the adaptive law the seed (sec. 5.3.1) has no "
+        "no certificate: with M-hat^-1 in the adaptive law Koditschek (1987) (sec. 5.3.1) has no "
         "convergence proof; see craig_hsu_sastry";
     return out;
   }

@@ -1,21 +1,21 @@
-// Adaptive gravity cancellation for a PD controller, seed sec. 5.3.2, eq. (34) - the seed's
-// example of an adaptive law that does NOT reach the goal.
+// Adaptive gravity cancellation for a PD controller, Koditschek (1987), sec. 5.3.2, eq. (34) -
+// Koditschek (1987)'s example of an adaptive law that does NOT reach the goal.
 //
 //   tau    = Y_g(q) p-hat - K2 q' - K1 (q - q_d)          (k-hat(q) = Y_g(q) p-hat)
 //   p-hat' = -Gamma Y_g(q)^T q',   Gamma = gamma diag(scale^2) (adaptive_support.hpp)
 // with Y_g(q) = Y(q, 0, 0) the gravity regressor (k(q) = Y_g p; only the masses and first moments,
 // 4 per body, enter it; the other entries of p-hat never move).
-// Where the code differs from the print: the seed writes u = H p-hat - K2 x2 - K1 x1 with
+// Where the code differs from the print: Koditschek (1987) writes u = H p-hat - K2 x2 - K1 x1 with
 // x1 = q_d - q, which with the correct dynamics (eq. 16) is positive position feedback; its own
 // closed loop (34), x2' = -M^-1 [(B + K2) x2 + K1 x1 + H p~], holds with x1 = q - q_d, which is
-// what the code uses. Signs: e = q - q_d, p~ = p - p-hat (the seed's), so
+// what the code uses. Signs: e = q - q_d, p~ = p - p-hat (Koditschek (1987)'s), so
 //   M q'' + (B + K2) q' + K1 e + Y_g p~ = 0,   p~' = Gamma Y_g^T q'.                     (34)
 //
-// Lyapunov function (the seed's "total energy" extended by the parameter error):
+// Lyapunov function (Koditschek (1987)'s "total energy" extended by the parameter error):
 //   V = 1/2 q'^T M q' + 1/2 e^T K1 e + 1/2 p~^T Gamma^-1 p~,     V' = -q'^T K2 q' <= 0.
 // V is non-increasing, so solutions are bounded and (LaSalle) q' -> 0, but the equilibria are
-// the whole manifold  K1 (q - q_d) = Y_g(q) (p-hat - p) = k-hat(q) - k(q)  (the seed's M): the
-// arm stops wherever the PD spring balances the gravity error. Integrating the adaptive law,
+// the whole manifold  K1 (q - q_d) = Y_g(q) (p-hat - p) = k-hat(q) - k(q)  (Koditschek (1987)'s M):
+// the arm stops wherever the PD spring balances the gravity error. Integrating the adaptive law,
 // p-hat(t) = p-hat(0) - Gamma [u(q(t)) - u(q(0))] with U(q) = u(q)^T p the potential energy, so
 // the limit point is a critical point of
 //   W(q) = 1/2 e^T K1 e + U(q) - u(q)^T p-hat(0) + 1/2 |u(q) - u(q(0))|^2_Gamma
@@ -81,7 +81,8 @@ class AdaptiveGravityPd final : public InertialAdaptiveLaw {
     // The equilibrium residual: how far the PD spring is from balancing the gravity error.
     out.reason = fmt::format(
         "no certificate of convergence to the goal: V' = -q'^T K2 q' <= 0 only bounds the motion, "
-        "whose limit is a point of the manifold K1 (q - q_d) = k-hat(q) - k(q) (seed sec. 5.3.2); "
+        "whose limit is a point of the manifold K1 (q - q_d) = k-hat(q) - k(q) (Koditschek (1987), "
+        "sec. 5.3.2); "
         "|q - q_d| = {:.4g} rad now",
         e.norm());
     if (!is_set_point(r)) out.reason += "; the reference moves (eq. 34 is a set-point law)";

@@ -1,4 +1,4 @@
-// Helpers shared by the adaptive laws (issue 9; internal to arm_controller): regressors built on
+// Helpers shared by the adaptive laws (internal to arm_controller): regressors built on
 // model::regressor, M-hat from any parameter vector, the guard against an M-hat that is not
 // positive definite, and a base class that holds an inertial-parameter estimate p-hat.
 #pragma once

@@ -4,7 +4,7 @@
 //   v   = q_r'' + Kd (q_r' - q') + Kp (q_r - q)              (eq. 31 with the inverse filter)
 //
 // With h = I, Dh = I and (Dh)' = 0, so eq. 32, u = B x2 + k + M Dh^-1 [v - (Dh)' x2], reduces
-// to u = B x2 + k + M v as the seed itself states; v is eq. 31's -K z + Gamma_id(z_d) with the
+// to u = B x2 + k + M v as the paper itself states; v is eq. 31's -K z + Gamma_id(z_d) with the
 // inverse filter Gamma_id = K z_d + z_d''. Signs: e = q - q_r; the code computes
 // M v + (B q' + k) as one inverse-dynamics call, inverse_dynamics(q, q', v).
 //

@@ -1,19 +1,20 @@
-// Adaptive computed torque after Craig, Hsu and Sastry (1987), seed sec. 5.3.1 [62]: the inverse
-// dynamics precompensator, the true joint acceleration in the regressor, and parameter
+// Adaptive computed torque after Craig, Hsu and Sastry (1987), Koditschek (1987), sec. 5.3.1 [62]:
+// the inverse dynamics precompensator, the true joint acceleration in the regressor, and parameter
 // projection onto a bounded region.
 //
-//   e = q_d - q (the seed's sign),   a = q_d'' + K2 e' + K1 e
+//   e = q_d - q (Koditschek (1987)'s sign),   a = q_d'' + K2 e' + K1 e
 //   tau = M_g(q) a + h-hat(q, q'),   h-hat = Y(q, q', 0) p-hat     (= Y(q, q', a) p-hat unguarded)
 //   p-hat' = Gamma Y*^T M_g^-1 (K2/2 e + e'),   Y* = Y(q, q', q''_f),   then p-hat := Proj(p-hat)
 // Error equation: M-hat (a - q'') = Y(q, q', q'') p~ with p~ = p - p-hat, i.e.
-//   e'' + K2 e' + K1 e = M-hat^-1 Y* p~                                  (the seed's error system)
+//   e'' + K2 e' + K1 e = M-hat^-1 Y* p~                                  (Koditschek (1987)'s error
+//   system)
 // WHERE q'' COMES FROM: a filter inside the law. The measured q' is differenced over the control
 // period and low-passed (first order, cutoff `accel_cutoff` Hz): q''_f. With the in-process
 // plant's exact q' the difference is the acceleration of the previous period (one period late);
 // with a noisy sensor the cutoff trades noise for lag.
-// PROJECTION (the seed's "arresting the adaptation when p-hat leaves a pre-determined compact
-// region"): p-hat is clipped entry by entry to the box p0 +- r scale, p0 the initial estimate
-// (the controller's model), r = `region_radius`, scale_i = |p0_i| + the mean |p0| over the
+// PROJECTION (Koditschek (1987)'s "arresting the adaptation when p-hat leaves a pre-determined
+// compact region"): p-hat is clipped entry by entry to the box p0 +- r scale, p0 the initial
+// estimate (the controller's model), r = `region_radius`, scale_i = |p0_i| + the mean |p0| over the
 // entries of the same kind (mass, first moment, inertia) of all bodies (parameter_scale). Clipping
 // onto a box is the Euclidean projection for diagonal Gamma, so when the true p lies in the box it
 // can only decrease |p~|^2_Gamma^-1. The box does not by itself keep M-hat positive definite, so

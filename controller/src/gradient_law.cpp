@@ -1,11 +1,12 @@
-// Gradient control over joint space: the task-encoding law of seed sec. 4.2.2, eqs. 21-22.
+// Gradient control over joint space: the task-encoding law of Koditschek (1987), sec. 4.2.2, eqs.
+// 21-22.
 //
 //   tau = k-hat(q) - K2 q' - D_q eps~(q)^T                                     (eqs. 21-22)
 //
 // with eps~(q) = eps(g(q)) the task objective composed with the kinematics (the objective
 // library, planner/objectives), so D_q eps~^T = Dg(q)^T D_y eps^T for task-space terms.
 // Where the code differs from the print: the text states u = k - K2 q' - D eps^T, but eq. 22
-// prints the closed loop with + signs (a scan error, see ../shared/seeds/README.md); with the
+// prints the closed loop with + signs (a scan error); with the
 // correct dynamics M q'' + B q' + k = tau (eq. 15) only the minus signs make v below decrease.
 //
 // Lyapunov function (sec. 4.2.2): v = eps~(q) + 1/2 q'^T M(q) q'. Along the closed loop,

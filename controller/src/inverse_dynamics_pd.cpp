@@ -1,10 +1,11 @@
-// Inverse-dynamics feed-forward plus PD feedback, seed sec. 2.3.3 (u_serv = u_fb + u_pc).
+// Inverse-dynamics feed-forward plus PD feedback, Koditschek (1987), sec. 2.3.3 (u_serv = u_fb +
+// u_pc).
 //
 //   tau = M-hat(q_r) q_r'' + B-hat(q_r, q_r') q_r' + k-hat(q_r)          (u_pc, on the reference)
 //       + Kp (q_r - q) + Kd (q_r' - q')                                   (u_fb, PD of eq. 3)
 //
-// The seed's 2.3.3 derives u_id = M (theta_d'' + k^T [theta_d, theta_d']) for the LTI arm with
-// the pole-placement feedback (10); the printed formula has lost a bracket and the sign of the
+// Koditschek (1987)'s 2.3.3 derives u_id = M (theta_d'' + k^T [theta_d, theta_d']) for the LTI arm
+// with the pole-placement feedback (10); the printed formula has lost a bracket and the sign of the
 // feedback term. Here the feed-forward is the model's inverse dynamics along the reference
 // (known in advance, as 2.3.3 requires), computed off the state, and the feedback is a PD in
 // torque units. Signs: e = q - q_r.

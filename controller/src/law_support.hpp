@@ -16,8 +16,9 @@ Eigen::VectorXd reference_acceleration(const Reference& reference, int dof);
 /// True if the reference is a set point (velocity and acceleration zero or absent).
 bool is_set_point(const Reference& reference);
 
-/// Why the model is not the seed's LTI arm of 2.1 (M q'' = tau with constant M and no gravity
-/// torque), checked at seeded sample configurations inside the joint limits; nullopt if it is.
+/// Why the model is not Koditschek (1987)'s LTI arm of 2.1 (M q'' = tau with constant M and no
+/// gravity torque), checked at seeded sample configurations inside the joint limits; nullopt if it
+/// is.
 std::optional<std::string> not_lti_reason(const model::Model& model, model::Data& data);
 
 /// Why the model has a gravity torque (sampled as above); nullopt if k(q) = 0 everywhere sampled.

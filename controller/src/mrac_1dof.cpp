@@ -1,4 +1,4 @@
-// Model-reference adaptive control of the 1-DOF arm M theta'' = u, seed sec. 2.3.4.
+// Model-reference adaptive control of the 1-DOF arm M theta'' = u, Koditschek (1987), sec. 2.3.4.
 //
 // Reference model (the pole-placement loop of sec. 2.2.3), integrated inside the law:
 //   x_m' = A_m x_m + b_m u_pc,   A_m = [0 1; -k1 -k2],   b_m = [0; 1]
@@ -20,7 +20,7 @@
 //
 // Adaptation rate Gamma = gamma M-hat I (M-hat the controller's inertia, so gamma is relative:
 // the same for a 2e-4 kg m^2 pendulum and a heavy arm).
-// Lyapunov function (the seed's extended candidate, with the adaptation rate Gamma):
+// Lyapunov function (Koditschek (1987)'s extended candidate, with the adaptation rate Gamma):
 //   V = 1/2 e^T P_m e + 1/(2 M) k~^T Gamma^-1 k~,   P_m = [k1 k2/2; k2/2 1]   [rad^2/s^2]
 //   V' = 1/2 e^T (P_m A_m + A_m^T P_m) e = -e^T Q e,  Q = [k1 k2/2, k2^2/4; k2^2/4, k2/2]
 // P_m and Q are positive definite iff 4 k1 > k2^2 (configure refuses otherwise). V needs the true

@@ -1,26 +1,26 @@
-// Open-loop impulse control, seed sec. 2.1.2, kept to show how model error grows without
-// feedback.
+// Open-loop impulse control, Koditschek (1987), sec. 2.1.2, kept to show how model error grows
+// without feedback.
 //
 //   u = u_start + u_stop,  u_start = M-hat (v - x20) delta_0(t),  u_stop = -M-hat v delta_t*(t)
 //
-// The seed moves at unit speed (v = 1) towards theta_d > x10 and stops at t* = theta_d - x10.
-// Here v = cruise_speed * sign(q_d - q0) per joint and t* = |q_d - q0| / cruise_speed. An ideal
-// impulse cannot be commanded through a zero-order hold: each one is delivered as a single
+// Koditschek (1987) moves at unit speed (v = 1) towards theta_d > x10 and stops at t* = theta_d -
+// x10. Here v = cruise_speed * sign(q_d - q0) per joint and t* = |q_d - q0| / cruise_speed. An
+// ideal impulse cannot be commanded through a zero-order hold: each one is delivered as a single
 // control period of torque M-hat dv / dt (the same area M-hat dv). The stop period is chosen so
 // that the displacement of the two finite pulses (q0' dt/2 + v dt/2 and v dt/2) plus the cruise
 // equals q_d - q0 with the exact model: the stop pulse starts at step k = round((q_d - q0 -
 // q0' dt / 2) / (v dt)), k >= 1, counted from activation. The residual is at most v dt / 2.
 //
-// With M-hat != M the seed's result follows (sec. 2.1.2): after the stop pulse the arm moves
-// at (1 - M-hat/M) x20 forever, so the position error grows linearly in time (and is offset by
-// (M-hat/M - 1) v t* already at t*). The law ignores the state after activation: it is open
+// With M-hat != M Koditschek (1987)'s result follows (sec. 2.1.2): after the stop pulse the arm
+// moves at (1 - M-hat/M) x20 forever, so the position error grows linearly in time (and is offset
+// by (M-hat/M - 1) v t* already at t*). The law ignores the state after activation: it is open
 // loop. Memory: activation time, initial state and target (re-activating restarts the plan).
 //
 // The law needs the LTI arm of sec. 2.1 (M q'' = tau, constant M, no gravity): configure()
 // refuses any other robot with the reason. With a constant, possibly coupled M the vector
 // impulse M-hat dv moves every joint independently. With context.torque_limit given, a cruise
-// speed whose stop impulse exceeds a joint's limit is refused (the seed's ideal actuator has no
-// limit; a real one turns the impulse into a saturated, longer and weaker push).
+// speed whose stop impulse exceeds a joint's limit is refused (Koditschek (1987)'s ideal actuator
+// has no limit; a real one turns the impulse into a saturated, longer and weaker push).
 //
 // No Lyapunov function exists for an open loop: the report gives V = 1/2 |q - q_d|^2 [rad^2]
 // (not certified) so that its growth under model error shows.
@@ -44,7 +44,7 @@ class OpenLoopImpulse final : public ControlLaw {
   bool has_memory() const override { return true; }
   std::vector<ParameterSpec> parameter_specs() const override {
     return {{"cruise_speed", "rad/s", ParameterShape::kScalar, 0.0, 100.0, true, 1.0,
-             "speed between the two impulses (the seed's unit speed)"}};
+             "speed between the two impulses (Koditschek (1987)'s unit speed)"}};
   }
 
  protected:

@@ -2,7 +2,7 @@
 //
 //   tau = Kp (q_d - q) - Kd q'                                            (eq. 3, per joint)
 //
-// The seed writes it for the 1-DOF arm as u = w^2 (theta_d - x1) + 2 zeta w (0 - x2), so
+// Koditschek (1987) writes it for the 1-DOF arm as u = w^2 (theta_d - x1) + 2 zeta w (0 - x2), so
 // kp = w^2 [N m/rad] and kd = 2 zeta w [N m s/rad]; here both are per-joint diagonal gains. On a
 // multi-joint arm this is exactly the "n decoupled PD controllers operating at each joint
 // independently" of sec. 4.2.1 (eq. 20 without gravity cancellation): the same law, so it is
@@ -14,10 +14,10 @@
 // Lyapunov function (eq. 5, generalised with M(q)):
 //   V = 1/2 q'^T M(q) q' + 1/2 e^T Kp e,
 //   V' = -q'^T Kd q' - q'^T k(q)            (Corollary 3 removes 1/2 q'^T M' q' - q'^T B q')
-// With no gravity torque (the seed's horizontal pendulum) V' = -q'^T Kd q' <= 0 for ANY positive
-// M, and LaSalle gives convergence: certified. Under gravity the term -q'^T k(q) has no sign and
-// the arm settles where Kp e = -k(q): no certificate (a shifted-equilibrium energy would need a
-// high-gain bound on Kp, not done here). The reason says so.
+// With no gravity torque (Koditschek (1987)'s horizontal pendulum) V' = -q'^T Kd q' <= 0 for ANY
+// positive M, and LaSalle gives convergence: certified. Under gravity the term -q'^T k(q) has no
+// sign and the arm settles where Kp e = -k(q): no certificate (a shifted-equilibrium energy would
+// need a high-gain bound on Kp, not done here). The reason says so.
 #include <fmt/format.h>
 
 #include <cmath>

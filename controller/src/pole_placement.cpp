@@ -7,8 +7,8 @@
 // derives from it, [[0, 1], [-k1, -k2]], and its eigenvalues -(k2 +- sqrt(k2^2 - 4 k1))/2 need
 // the minus sign used here. theta is measured from the set point (e = q - q_d).
 //
-// The law needs the seed's LTI arm of 2.1, M q'' = tau with constant M and no gravity: only
-// there does multiplying by M-hat place the poles. configure() refuses any other robot, with
+// The law needs Koditschek (1987)'s LTI arm of 2.1, M q'' = tau with constant M and no gravity:
+// only there does multiplying by M-hat place the poles. configure() refuses any other robot, with
 // the reason (the multi-joint generalisation is computed torque, eq. 32).
 //
 // Gains per joint: k1 [1/s^2], k2 [1/s]; the closed loop of joint i is e'' + k2 e' + k1 e = 0,

@@ -7,7 +7,7 @@
 namespace arm::controller {
 
 namespace detail {
-// The adaptive laws (issue 9), one file each.
+// The adaptive laws, one file each.
 std::unique_ptr<ControlLaw> make_mrac_1dof();
 std::unique_ptr<ControlLaw> make_adaptive_gravity_pd();
 std::unique_ptr<ControlLaw> make_adaptive_computed_torque();

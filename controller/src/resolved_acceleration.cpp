@@ -1,5 +1,5 @@
 // Resolved acceleration: computed torque with h = g, the task-space version of eq. 32
-// (sec. 5.2.1, Luh, Walker and Paul 1980, the seed's [58]).
+// (sec. 5.2.1, Luh, Walker and Paul 1980, Koditschek (1987)'s [58]).
 //
 //   a   = w_r'' - kd (J q' - w_r') - kp e_w                 (eq. 31 in task coordinates)
 //   q'' = J#(q) (a - J'(q, q') q') + (I - J# J) (-kn q')    (eq. 32: Dh^-1 [v_d - (Dh)' x2])
@@ -11,8 +11,8 @@
 // (w_r = g(q_r), w_r' = J(q_r) q_r', w_r'' = J q_r'' + J' q_r'), so the law also runs on
 // joint-space trajectories.
 //
-// Kinematic singularities (the seed: "the condition fails at the kinematic singularities ...
-// such a transformation may be impracticable"): Dh^-1 is replaced by the damped least-squares
+// Kinematic singularities (Koditschek (1987): "the condition fails at the kinematic singularities
+// ... such a transformation may be impracticable"): Dh^-1 is replaced by the damped least-squares
 // inverse J# = (J^T J + l^2 I)^-1 J^T (n <= 6) or J^T (J J^T + l^2 I)^-1 (n > 6) with the
 // variable damping of Nakamura and Hanafusa (1986): l^2 = (1 - (s/s0)^2) l_max^2 when the
 // smallest singular value s of J is below s0, else 0. Near a singularity the law therefore

@@ -1,13 +1,13 @@
 // The Slotine-Li adaptive law (J.-J. E. Slotine and W. Li, "On the adaptive control of robot
-// manipulators", Int. J. Robotics Research 6(3), 1987) - what came after the seed's sec. 5.3:
-// no joint acceleration and no inverse of M-hat.
+// manipulators", Int. J. Robotics Research 6(3), 1987) - what came after Koditschek (1987)'s
+// sec. 5.3: no joint acceleration and no inverse of M-hat.
 //
 //   e    = q - q_d,   q_r' = q_d' - Lambda e,   q_r'' = q_d'' - Lambda e',   s = q' - q_r'
 //   tau  = Y_sl(q, q', q_r', q_r'') p-hat - K_D s
 //   p-hat' = -Gamma Y_sl^T s,   Gamma = gamma diag(scale^2) (adaptive_support.hpp)
 // with Y_sl p = M(q) q_r'' + C(q, q') q_r' + k(q) (C the Christoffel matrix, so M' - 2C is skew:
-// the seed's Corollary 3) and p the inertial parameters of model/parameters.hpp (10 per body).
-// Sign conventions: e = q - q_d, p~ = p-hat - p. The closed loop is
+// Koditschek (1987)'s Corollary 3) and p the inertial parameters of model/parameters.hpp (10 per
+// body). Sign conventions: e = q - q_d, p~ = p-hat - p. The closed loop is
 //   M s' + (C + K_D) s = Y_sl p~.
 //
 // Lyapunov function:
@@ -35,7 +35,8 @@ class SlotineLi final : public InertialAdaptiveLaw {
     return "Slotine-Li adaptive tracking law (1987): estimates the inertial parameters";
   }
   std::string equation() const override {
-    return "Slotine & Li 1987 (after seed sec. 5.3): tau = Y p-hat - K_D s, p-hat' = -Gamma Y^T s";
+    return "Slotine & Li 1987 (after Koditschek (1987), sec. 5.3): tau = Y p-hat - K_D s, p-hat' = "
+           "-Gamma Y^T s";
   }
   std::vector<ParameterSpec> parameter_specs() const override {
     return {{"lambda", "1/s", ParameterShape::kPerJoint, 0.0, 1e4, true, 5.0,

@@ -1,7 +1,7 @@
 // Adaptive PD with gravity estimation that does reach the goal, after P. Tomei, "Adaptive PD
 // controller for robot manipulators", IEEE Trans. Robotics and Automation 7(4), 1991 - the fix
-// of the seed's eq. 34 (sec. 5.3.2): the adaptive law is driven by q' plus a bounded function of
-// the position error, which makes the Lyapunov function strict in e.
+// of Koditschek (1987)'s eq. 34 (sec. 5.3.2): the adaptive law is driven by q' plus a bounded
+// function of the position error, which makes the Lyapunov function strict in e.
 //
 //   e = q - q_d (set point),   phi(e) = e / (1 + |e|)       (|phi| < 1, |D phi| <= 1)
 //   tau    = Y_g(q) p-hat - K_P e - K_D q'

@@ -1,6 +1,6 @@
 # pendulum_1dof: the 1-DOF "simple pendulum" of Koditschek 1987 sec. 2.1, moving in a horizontal
 # plane (joint axis vertical, no gravity torque): M th'' = tau, one rigid link on a direct-drive DC
-# servo. The seed gives no numbers; the hardware chosen is the Quanser Qube-Servo 3 (direct-drive
+# servo. Koditschek (1987) gives no numbers; the hardware chosen is the Quanser Qube-Servo 3 (direct-drive
 # brushed DC motor, rotary arm of its rotary-pendulum module with the pendulum link removed).
 # Sources:
 #  [1] Quanser Inc., "Qube-Servo 3 User Manual", sec. 2.4 "System Parameters", Table 2.2

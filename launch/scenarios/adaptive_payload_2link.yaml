@@ -1,4 +1,4 @@
-# Issue 9: adaptation watched on the bus. The Slotine-Li law (1987, after seed sec. 5.3) holds the
+# adaptation watched on the bus. The Slotine-Li law (1987, after Koditschek (1987), sec. 5.3) holds the
 # 2-link arm at a set point with the right model (its estimate starts at the robot file's
 # parameters, and nothing moves). At t = 2 s the plant gets a payload at runtime: 1 kg at the tool,
 # 0.26 m down link 2 (half again link 2's 2.05 kg), which the controller's model does not have.

@@ -1,4 +1,4 @@
-// Standard Denavit-Hartenberg table -> Model, the seed's 3.1.2 convention:
+// Standard Denavit-Hartenberg table -> Model, Koditschek (1987)'s 3.1.2 convention:
 //   i-1 F_i = Rz(theta_i) Tz(d_i) Tx(a_i) Rx(alpha_i).
 // The Model puts each joint's motion first, so body i's frame is DH frame i-1 turned by q_i
 // about its z (revolute) or slid along it (prismatic); DH frame i is body i's frame times the

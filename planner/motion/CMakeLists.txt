@@ -1,4 +1,4 @@
-# The joint-space motion-planning library (issue 8, item 1): Bullet collision checking of the
+# The joint-space motion-planning library: Bullet collision checking of the
 # model's link shapes, OMPL planners by name, path simplification, inverse kinematics and a
 # time parameterization within velocity and acceleration limits. Pure: no bus.
 find_package(ompl REQUIRED)

@@ -479,7 +479,7 @@ void PlannerNode::plan_motion(const planner_request_t& m, const Eigen::VectorXd&
   }
   // A trajectory of ours is in force and moving: splice the new plan in at the first knot at
   // rest (every waypoint is one) at least trajectory_lead ahead of the present, so the reference
-  // stays continuous in q and q' (issue 8, item 4). Without one, plan from `start`.
+  // stays continuous in q and q'. Without one, plan from `start`.
   const double now = static_cast<double>(state_utime_ - trajectory_start_utime_) * 1e-6;
   std::size_t splice = knots_.size();  // knots_.size(): no splice
   if (m.num_start_joints == 0 && !knots_.empty() && active_trajectory_id_ == 1 &&

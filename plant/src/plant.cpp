@@ -10,8 +10,8 @@
 //   Torque mode through an ideal current amplifier: i = tau / (N K_tau), limited by the current
 //     limit and by the voltage it can apply (R_a i + K_b w_m within the limit).
 //   Rotor: its own state (r, r'), a plant state beside Bullet's links, with the diagonal rotor
-//     inertia M_m of eq. 18: the seed's model (like Spong's reduced flexible-joint model, M. W.
-//     Spong, "Modeling and control of elastic joint robots", ASME J. Dyn. Syst. Meas. Control
+//     inertia M_m of eq. 18: Koditschek (1987)'s model (like Spong's reduced flexible-joint model,
+//     M. W. Spong, "Modeling and control of elastic joint robots", ASME J. Dyn. Syst. Meas. Control
 //     109(4), 1987, assumption that the rotor's kinetic energy is that of its own spin) has no
 //     gyroscopic coupling between rotor and link, so neither has the plant. Held in joint-side
 //     units: theta = r / N, w = r' / N, inertia J_r = N^2 J_m.
@@ -53,8 +53,9 @@
 //     the bound of a velocity-level joint constraint (time-stepping friction after Stewart and
 //     Trinkle, IJNME 39, 1996; Anitescu and Potra, Nonlinear Dynamics 14, 1997): the step's
 //     friction impulse f in [-h F, h F] makes q'+ = 0 if it can (the joint sticks exactly below
-//     breakaway) and is at its bound, against the motion, otherwise. The seed's delta-function
-//     stiction cannot be integrated literally; this is its standard time-stepping form.
+//     breakaway) and is at its bound, against the motion, otherwise. Koditschek (1987)'s
+//     delta-function stiction cannot be integrated literally; this is its standard time-stepping
+//     form.
 //   Hard stops: a unilateral velocity row per joint near a limit, q'+ >= (q_min - q) / h (and
 //     the mirror at q_max), impulse >= 0: the step ends on the limit, not past it (a speculative
 //     stop, the contact form of Stewart and Trinkle); a joint found past a limit (set there) is

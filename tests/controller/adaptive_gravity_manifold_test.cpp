@@ -1,5 +1,5 @@
-// The seed's failure of adaptive gravity cancellation (sec. 5.3.2, eq. 34), reproduced: on the
-// 2-link arm with wrong initial estimates the arm stops at a point that is not the goal, on the
+// Koditschek (1987)'s failure of adaptive gravity cancellation (sec. 5.3.2, eq. 34), reproduced: on
+// the 2-link arm with wrong initial estimates the arm stops at a point that is not the goal, on the
 // manifold of equilibria K1 (q - q_d) = k-hat(q) - k(q), at the point predicted without the
 // simulation.
 //
@@ -66,7 +66,7 @@ TEST(AdaptiveGravityPd, TwoLinkWithWrongEstimatesStopsOnTheManifoldNotAtTheGoal)
   const Eigen::VectorXd p_end = tr.estimate.back().estimate;
   const double speed_end = tr.loop.max_speed_after(29.0);
 
-  // The seed's manifold at the end point, with the model library's RNEA gravity (not the
+  // Koditschek (1987)'s manifold at the end point, with the model library's RNEA gravity (not the
   // regressor the law uses) for k(q).
   model::Data d(m);
   const Eigen::VectorXd zero = Eigen::VectorXd::Zero(2);
@@ -116,9 +116,10 @@ TEST(AdaptiveGravityPd, TwoLinkWithWrongEstimatesStopsOnTheManifoldNotAtTheGoal)
   RecordProperty("rest_point", std::to_string(q_end[0]) + " " + std::to_string(q_end[1]));
   // At rest (measured 6e-15 rad/s over the last second).
   EXPECT_LT(speed_end, 1e-6);
-  // Not at the goal: the seed's failure (measured |q - q_d| = 0.242 rad).
+  // Not at the goal: Koditschek (1987)'s failure (measured |q - q_d| = 0.242 rad).
   EXPECT_GT((q_end - q_d).norm(), 0.1);
-  // On the seed's manifold of equilibria (measured 1.3e-14 N m; rounding of two gravity paths).
+  // On Koditschek (1987)'s manifold of equilibria (measured 1.3e-14 N m; rounding of two gravity
+  // paths).
   EXPECT_LT(manifold_residual.norm(), 1e-8);
   // The stated point, q = (0.3590, 0.3781) rad, the minimum of W found by descent (to 1e-3 rad).
   EXPECT_NEAR(q_star[0], 0.3590, 1e-3);

@@ -1,5 +1,5 @@
-// The adaptive laws of issue 9 in closed loop with the in-process rigid-body plant
-// (rigid_plant_options: the seed's eq. 15, 1 kHz, zero-order hold).
+// The adaptive laws in closed loop with the in-process rigid-body plant
+// (rigid_plant_options: Koditschek (1987)'s eq. 15, 1 kHz, zero-order hold).
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
@@ -77,10 +77,10 @@ MracRun run_mrac(double m_factor, double gamma, double duration) {
 // 5e-3 rad (measured 3.2e-3 and 5.1e-4 rad: the floor of ~5e-4 rad is the reference model's own
 // Euler discretisation at 1 kHz, x_m lagging q_d by O(dt)); the same wrong M without adaptation
 // (gamma = 0) keeps a late error at least 10 times larger (measured 0.40 and 0.34 rad), so the
-// convergence is the adaptation's. V, the seed's extended Lyapunov function with the true M, must
-// not rise by more than 2e-2 V(0) (measured 0 and 6.6e-3): V' = -e^T Q e holds in continuous
-// time; the sampled loop (zero-order hold, Euler steps of k-hat) departs from it by O(dt) per
-// step where V' is near zero.
+// convergence is the adaptation's. V, Koditschek (1987)'s extended Lyapunov function with the true
+// M, must not rise by more than 2e-2 V(0) (measured 0 and 6.6e-3): V' = -e^T Q e holds in
+// continuous time; the sampled loop (zero-order hold, Euler steps of k-hat) departs from it by
+// O(dt) per step where V' is near zero.
 TEST(MracOneDof, TrackingErrorVanishesWithInertiaWrongByFactorFive) {
   for (const double factor : {0.2, 5.0}) {
     const MracRun adaptive = run_mrac(factor, 50.0, 150.0);

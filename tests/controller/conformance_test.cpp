@@ -35,7 +35,7 @@ ControlContext context_for(const model::RobotDescription& robot) {
 }
 
 // The robot a law runs on in this suite: the 2-link arm in a vertical plane (gravity, coupled
-// M(q)) if the law accepts it, else the seed's horizontal pendulum (LTI-only laws).
+// M(q)) if the law accepts it, else Koditschek (1987)'s horizontal pendulum (LTI-only laws).
 struct Accepted {
   model::RobotDescription robot;
   ControlContext context;

@@ -1,4 +1,4 @@
-// Authenticated commands and selections (issue 10 item 5), plant and controller nodes in one
+// Authenticated commands and selections, plant and controller nodes in one
 // process over memq:// in lockstep, both with the same key. A rogue publisher on the same bus
 // sends unsigned, wrongly keyed and altered commands and selections; every one is refused with
 // REASON_UNAUTHENTICATED and counted, none is applied, and the signed closed loop runs as

@@ -105,7 +105,7 @@ arm_fuzz_harness(scenario SOURCES scenario_fuzz.cpp LIBS arm_scenario)
 # the controller's LiveSequence and the plant's CommandGate (seq_stream_fuzz.cpp).
 arm_fuzz_harness(seq_streams SOURCES seq_stream_fuzz.cpp LIBS arm_plant_gate arm_sender_seq_memory)
 
-# Writes the seed corpus (valid encoded messages, a short log, the shipped robot and scenario
+# Writes the starting corpus (valid encoded messages, a short log, the shipped robot and scenario
 # files) into a directory: fuzz_corpus_gen tests/fuzz/corpus
 add_executable(fuzz_corpus_gen corpus_gen.cpp)
 target_link_libraries(fuzz_corpus_gen PRIVATE arm_messages PkgConfig::LCM)

@@ -77,8 +77,8 @@ TYPED_TEST(PacketLength, OnlyTheExactEncodedLengthDecodes) {
   EXPECT_EQ(raw.decode(buf.data(), 0, n + 1), n);
 }
 
-// The seed corpus is in step with messages/*.lcm: every tests/fuzz/corpus/msg_<type>/ file decodes
-// as its type (a changed .lcm file changes the fingerprint; then rerun fuzz_corpus_gen).
+// The starting corpus is in step with messages/*.lcm: every tests/fuzz/corpus/msg_<type>/ file
+// decodes as its type (a changed .lcm file changes the fingerprint; then rerun fuzz_corpus_gen).
 TYPED_TEST(PacketLength, EverySeedOfTheTypeDecodes) {
   const fs::path dir = fs::path(ARM_FUZZ_CORPUS) / ("msg_" + std::string(TypeParam::getTypeName()));
   ASSERT_TRUE(fs::is_directory(dir)) << dir;

@@ -52,7 +52,7 @@ arm_add_test(adaptive_payload_scenario_memq_test SOURCES ${_ln}/adaptive_payload
 arm_add_test(guard_payload_scenario_memq_test SOURCES ${_ln}/guard_payload_scenario_memq_test.cpp
              ${_ln}/memq_scenario.cpp LIBS arm_scenario_nodes)
 
-# Many arms on one bus in one process (issue 12): 16 two-link arms, each to its own set point,
+# Many arms on one bus in one process: 16 two-link arms, each to its own set point,
 # and a set point sent to one arm moves no other (bit-identical states).
 arm_add_test(fleet_memq_test SOURCES ${_ln}/fleet_memq_test.cpp
              LIBS arm_scenario_nodes arm_bus_requests)

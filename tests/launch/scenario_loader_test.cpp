@@ -23,7 +23,8 @@ TEST(ScenarioLoader, EveryShippedScenarioLoadsAndStatesAnOutcome) {
     if (entry.path().extension() != ".yaml") continue;
     SCOPED_TRACE(entry.path().string());
     const Scenario s = load_scenario(entry.path().string());
-    EXPECT_FALSE(s.seed.empty()) << "a shipped scenario names the seed section it demonstrates";
+    EXPECT_FALSE(s.seed.empty())
+        << "a shipped scenario names the section of Koditschek (1987) it demonstrates";
     EXPECT_GT(s.duration, 0.0);
     EXPECT_TRUE(s.clock.has_value());
     EXPECT_GT(s.expect.count(), 1) << "a shipped scenario states its expected outcome";
@@ -363,7 +364,7 @@ TEST(ScenarioLoader, TheSupervisorScenarioGivesThePlannerItsTaskAndSupervisor) {
 }
 
 TEST(ScenarioLoader, KnotIntervalIsRead) {
-  // tests/safety's large-trajectory scenario (issue 12, item 3)
+  // tests/safety's large-trajectory scenario
   const Scenario s = load_scenario(
       (fs::path(ARM_SHARE_DIR).parent_path() / "tests/safety/large_trajectory_panda.yaml")
           .string());

@@ -172,7 +172,8 @@ TEST_P(EveryRobot, RefusesJointVectorsOfWrongSizeOrNotFinite) {
 INSTANTIATE_TEST_SUITE_P(ShippedRobots, EveryRobot, ::testing::ValuesIn(testing::shipped_robots()),
                          testing::RobotName());
 
-// The seed's 1-DOF arm (2.1): M is the constant inertia about the joint axis, so nu_M = mu_M.
+// Koditschek (1987)'s 1-DOF arm (2.1): M is the constant inertia about the joint axis, so nu_M =
+// mu_M.
 TEST(Pendulum, InertiaBoundsCollapseToTheConstantInertia) {
   const Model m = load_shipped("pendulum_1dof").model;
   const InertiaBounds b = sample_inertia_bounds(m, 100, 3);

@@ -188,8 +188,8 @@ TEST(UrdfLoader, RefusesNegativeEffortAndInertiaBreakingTheTriangleInequality) {
             "");
 }
 
-// The seed's joint transformation (3.1.2), written out as a 4 x 4 matrix. The scan prints the
-// third column as (-sin a sin t, sin a cos t, cos a), which is not orthogonal to the second
+// Koditschek (1987)'s joint transformation (3.1.2), written out as a 4 x 4 matrix. The scan prints
+// the third column as (-sin a sin t, sin a cos t, cos a), which is not orthogonal to the second
 // column; the standard DH matrix (and the only rotation of this form) has (sin a sin t,
 // -sin a cos t, cos a), used here.
 Eigen::Matrix4d seed_dh_matrix(double theta, double d, double a, double alpha) {

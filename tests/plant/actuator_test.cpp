@@ -16,7 +16,8 @@ namespace {
 
 using model::testing::load_shipped;
 
-// The seed's horizontal 1-DOF arm: its joint axis is vertical, so gravity exerts no torque.
+// Koditschek (1987)'s horizontal 1-DOF arm: its joint axis is vertical, so gravity exerts no
+// torque.
 model::RobotDescription pendulum() { return load_shipped("pendulum_1dof"); }
 
 double link_inertia(const model::RobotDescription& r) {

@@ -107,8 +107,9 @@ INSTANTIATE_TEST_SUITE_P(Arms, BulletVersusModel, ::testing::Values("planar_2lin
                          model::testing::RobotName());
 
 // ---------------------------------------------------------------------------------------------
-// The flexible-joint arm of eq. 18 (the seed's model, Spong's reduced model: rotors with diagonal
-// inertia, no gyroscopic coupling between rotor and link) against an RK4 integration of it.
+// The flexible-joint arm of eq. 18 (Koditschek (1987)'s model, Spong's reduced model: rotors with
+// diagonal inertia, no gyroscopic coupling between rotor and link) against an RK4 integration of
+// it.
 //   link:   M(q) q'' + B(q, q') q' + k(q) = tau_s
 //   rotor:  J_r w' = tau - tau_s    (joint side: theta = r / N, w = r' / N, J_r = N^2 J_m)
 //   tau_s = K_t (theta - q) + B_t (w - q')

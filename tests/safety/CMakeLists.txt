@@ -2,7 +2,7 @@
 # always removes (plant in A, controller in B, arm-relay between them), checked from lcm logs by
 # safety_check. Added from tests/CMakeLists.txt (add_subdirectory(safety)). Labels: safety
 # (ctest -L safety) and wallclock (tests/CMakeLists.txt); together they take about 55 s of wall time on a loaded 2-core machine, the
-# SIGKILL test 23 s of it (measured, docs/safety.md); the large-trajectory test (issue 12, item 3:
+# SIGKILL test 23 s of it (measured, docs/safety.md); the large-trajectory test (item 3:
 # arm-planner too, 3.8 MB messages) adds ~25 s.
 add_executable(safety_check safety_check.cpp)
 target_link_libraries(safety_check PRIVATE arm_messages arm_log_reader fmt::fmt)
@@ -14,7 +14,7 @@ add_executable(safety_forge safety_forge.cpp)
 target_link_libraries(safety_forge PRIVATE arm_messages fmt::fmt)
 target_compile_options(safety_forge PRIVATE -Wno-array-bounds)
 
-# Issue 12, item 3: the witness of the large-trajectory test (reads both sides' logs).
+# the witness of the large-trajectory test (reads both sides' logs).
 add_executable(large_trajectory_check large_trajectory_check.cpp)
 target_link_libraries(large_trajectory_check PRIVATE arm_messages arm_log_reader fmt::fmt)
 target_compile_options(large_trajectory_check PRIVATE -Wno-array-bounds)

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Issue 12, item 3: a reference trajectory of several megabytes (the Panda, ~21,000 knots, 3.8 MB,
+# a reference trajectory of several megabytes (the Panda, ~21,000 knots, 3.8 MB,
 # 58 LCM datagrams) crosses the bus whole, and under datagram loss the planner's versioned re-send
 # makes the controller end on the newest version. arm-plant and arm-planner in namespace A,
 # arm-controller in B, arm-relay between them both ways (tests/safety/safety_lib.sh); every

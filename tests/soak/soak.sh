@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The soak test (issue 10, README "Soak test"; documented, not in CI: it takes its full duration).
+# The soak test (README "Soak test"; documented, not in CI: it takes its full duration).
 # arm-plant and arm-controller as separate processes over udpm:// in a network namespace this
 # script creates (and always deletes), 1 kHz realtime on the Panda (tests/soak/soak_panda.yaml),
 # with a set-point move and a law swap over the bus (armctl) every --swap-every seconds. It checks

@@ -1,5 +1,5 @@
-// arm-lyapunov: the seed's Lyapunov constants and envelope for a robot, a law and its gains, in
-// text or JSON, and optionally a simulation on the plant library that measures the error
+// arm-lyapunov: Koditschek (1987)'s Lyapunov constants and envelope for a robot, a law and its
+// gains, in text or JSON, and optionally a simulation on the plant library that measures the error
 // against the envelope.
 //   arm-lyapunov pendulum_1dof --law pd_setpoint --gain kp=9.2e-4 --gain kd=6.7e-4 --delta0 0.05
 //   arm-lyapunov planar_2link --law pd_tracking --gain kp=0.074 --gain kd=0.27 --amplitude 0.001
@@ -171,7 +171,8 @@ int run(const Options& o) {
 }  // namespace
 
 int parse_and_run(int argc, char** argv) {
-  CLI::App app{"The seed's Lyapunov constants and envelope for a robot, a law and its gains."};
+  CLI::App app{
+      "Koditschek (1987)'s Lyapunov constants and envelope for a robot, a law and its gains."};
   Options o;
   app.add_option("robot", o.robot, "shipped robot name or robot .yaml file")->required();
   app.add_option("--robots-dir", o.dir, "extra directory to search for robot files");

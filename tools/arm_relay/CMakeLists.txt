@@ -1,4 +1,4 @@
-# arm-relay: the fault-injection relay (issue 10 item 1). The fault model is a library without
+# arm-relay: the fault-injection relay. The fault model is a library without
 # LCM, tested on its own (tests/tools/relay_fault_model_test.cpp).
 add_library(arm_relay_fault_model fault_model.cpp)
 target_include_directories(arm_relay_fault_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

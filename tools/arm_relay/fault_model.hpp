@@ -89,7 +89,7 @@ struct Decision {
 /// on a rule consumes exactly six draws (one decides the drop, by loss and datagram_loss
 /// together: u < loss is a message loss, loss <= u < drop_probability() a datagram loss). So the
 /// decisions for the k-th message of a channel
-/// depend only on the seed, the stream, the channel name and k: not on other channels' traffic
+/// depend only on the RNG seed, the stream, the channel name and k: not on other channels' traffic
 /// (whose interleaving with this channel's changes from run to run on a real bus) nor on
 /// arrival times (which only shift release times). `stream` separates directions (A->B = 0,
 /// B->A = 1). Rules are tried in order; the first whose regex matches the whole name wins.

@@ -1,4 +1,4 @@
-# arm-viewer: the browser's view of a running system or a log (issue 11). Added from
+# arm-viewer: the browser's view of a running system or a log. Added from
 # tools/CMakeLists.txt.
 #   arm_viewer_bridge  messages to the page's JSON, the page's commands to bus requests
 #                      (through arm_bus_requests, armctl's), the web server (civetweb), live and

@@ -180,7 +180,7 @@ PlanOutcome MotionPlanner::plan_unguarded(const PlanRequest& request) {
   }
 
   // Seed before any OMPL object exists, so that every generator of this query is derived
-  // from the seed.
+  // from the RNG seed.
   if (request.seed != 0) seed_ompl(request.seed);
   const ob::SpaceInformationPtr si = make_space_information(checker_);
   const ob::PlannerPtr planner = make_planner(request.planner, si);

@@ -50,7 +50,7 @@ const std::vector<PipelineParameter>& pipeline_parameters() {
       {"acceleration_limit", "rad/s^2", 0.0, 0.0, inf,
        "if > 0: one acceleration limit for every joint, replacing the planner's per-joint ones"},
       {"ik_restarts", "-", 50.0, 0.0, 10000.0,
-       "task goals: random restarts of the inverse kinematics after the seed"},
+       "task goals: random restarts of the inverse kinematics after the initial guess"},
       {"ik_seed", "-", 1.0, 0.0, 4294967295.0, "task goals: seed of the IK restarts"},
   };
   return parameters;

@@ -1,4 +1,5 @@
-// evaluate(): eps~(q) = eps(g(q)) and D_q eps~ (seed sec. 4.2.2, eq. 21), the sum of the terms.
+// evaluate(): eps~(q) = eps(g(q)) and D_q eps~ (Koditschek (1987), sec. 4.2.2, eq. 21), the sum of
+// the terms.
 //
 // Point terms produce a force f_p = -D_p eps at points p of the arm (the tool point and the
 // control points); D_q eps~ = sum_p Dg_p(q)^T D_p eps. Rather than forming each point's 3 x n

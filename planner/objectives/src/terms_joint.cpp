@@ -1,5 +1,5 @@
-// Joint-space terms: the seed's eq. 19 with w = q, and a joint-limit barrier (Khatib's FIRAS
-// form, IJRR 1986, applied to the distance of each joint from its nearer limit).
+// Joint-space terms: Koditschek (1987)'s eq. 19 with w = q, and a joint-limit barrier (Khatib's
+// FIRAS form, IJRR 1986, applied to the distance of each joint from its nearer limit).
 #include <algorithm>
 #include <cmath>
 

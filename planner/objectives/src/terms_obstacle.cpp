@@ -1,4 +1,4 @@
-// Obstacle potentials for one point of the arm and one obstacle: the seed's Newtonian
+// Obstacle potentials for one point of the arm and one obstacle: Koditschek (1987)'s Newtonian
 // inverse-square potential (sec. 4.1.1) and Khatib's FIRAS potential (Khatib 1986,
 // "Real-time obstacle avoidance for manipulators and mobile robots", IJRR 5(1), the FIRAS function:
 // U = eta/2 (1/rho - 1/rho0)^2 for rho <= rho0, else 0).

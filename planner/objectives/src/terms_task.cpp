@@ -1,5 +1,5 @@
-// Task-space terms at the tool point y: the seed's eq. 19 end-point quadratic, Hogan's
-// impedance, the seed's 4.1.2 curve-tracing shaping function and the Rimon-Koditschek
+// Task-space terms at the tool point y: Koditschek (1987)'s eq. 19 end-point quadratic, Hogan's
+// impedance, Koditschek (1987)'s 4.1.2 curve-tracing shaping function and the Rimon-Koditschek
 // navigation function. Formulas and params: messages/objective_term_t.lcm.
 #include <Eigen/Geometry>
 #include <cmath>
@@ -29,7 +29,8 @@ bool acts_on_tool_point(const Term& term) {
   }
 }
 
-// Seed eq. 19, w = y: eps = weight |y - y_d|^2 (no 1/2, as in the seed), D_y = 2 weight (y - y_d).
+// Koditschek (1987), eq. 19, w = y: eps = weight |y - y_d|^2 (no 1/2, as in Koditschek (1987)), D_y
+// = 2 weight (y - y_d).
 double endpoint_task(const Term& term, const Objective& objective, const Eigen::Vector3d& y,
                      Eigen::Vector3d& grad) {
   const Eigen::Vector3d e = y - objective.goal_position;

@@ -61,8 +61,8 @@ bool free_point(const Objective& o, const Eigen::Vector3d& y) {
 }
 
 // Descent of phi at a point: steps along -grad phi / |grad phi| of adaptive length (x1.5 after a
-// decrease of phi, x0.5 after a refusal), the discrete fall line of the seed's 4.1 gradient
-// system. Returns the end point.
+// decrease of phi, x0.5 after a refusal), the discrete fall line of Koditschek (1987)'s 4.1
+// gradient system. Returns the end point.
 Eigen::Vector3d descend_phi(const Objective& o, Eigen::Vector3d y, int iterations) {
   Eigen::Vector3d g;
   double phi = evaluate_point(o, y, g);

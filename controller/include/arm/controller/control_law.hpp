@@ -1,4 +1,4 @@
-// One small control-law interface for every law of the seed (Koditschek 1987).
+// One small control-law interface for every law of Koditschek (1987).
 //
 // After libfranka (the whole control contract is one callback from state to command),
 // ros2_control (a lifecycle: configure, then activate, then compute each cycle) and OMPL (named,
@@ -128,7 +128,7 @@ struct LyapunovReport {
   std::optional<double> derivative;  ///< V' predicted along the closed loop [unit/s], if any
   bool certified = false;  ///< V is a Lyapunov function of this closed loop (under the model)
   std::string reason;      ///< why not certified (empty when certified)
-  std::string equation;    ///< where V comes from in the seed, e.g. "eq. 5"
+  std::string equation;    ///< where V comes from in Koditschek (1987), e.g. "eq. 5"
   /// |e| as the law's certificate defines it (rad and rad/s stacked), for laws with an envelope.
   std::optional<double> error_norm;
 };
@@ -151,7 +151,7 @@ struct CertificateEnvelope {
   [[nodiscard]] double at(double t) const;
 };
 
-/// An adaptive law's parameter estimate (issue 9): what it has learnt so far and, when the
+/// An adaptive law's parameter estimate: what it has learnt so far and, when the
 /// truth is known, how far that is from it. The coordinates are the law's own: the inertial
 /// parameters p of model/parameters.hpp (10 per body) for the regressor laws, the gains
 /// [alpha, beta, gamma] for the 1-DOF MRAC. Non-adaptive laws have none.
@@ -186,7 +186,8 @@ class ControlLaw {
 
   [[nodiscard]] virtual std::string name() const = 0;
   [[nodiscard]] virtual std::string description() const = 0;
-  [[nodiscard]] virtual std::string equation() const = 0;  ///< the seed's equation of the law
+  [[nodiscard]] virtual std::string equation()
+      const = 0;  ///< Koditschek (1987)'s equation of the law
   [[nodiscard]] virtual std::vector<ParameterSpec> parameter_specs() const = 0;
   /// The error envelope the law's certificate gives (Theorem 2 / Theorem 4), if it has one.
   [[nodiscard]] virtual std::optional<CertificateEnvelope> envelope(

@@ -1,6 +1,6 @@
-// Stall points of a task-encoding law (seed sec. 4.2.2) as events. The gradient law's closed loop
-// comes to rest at a critical point of eps~(q) = eps(g(q)): D_q eps~^T = Dg(q)^T D_y eps^T = 0.
-// Away from the goal that is either
+// Stall points of a task-encoding law (Koditschek (1987), sec. 4.2.2) as events. The gradient law's
+// closed loop comes to rest at a critical point of eps~(q) = eps(g(q)): D_q eps~^T = Dg(q)^T D_y
+// eps^T = 0. Away from the goal that is either
 //   - a critical point of the objective itself (D_y eps ~ 0 at the tool point, or the forces on
 //     the arm's points balance): a local minimum (or saddle) of eps~  -> kLocalMinimum;
 //   - a kinematic singularity: D_y eps != 0 but it lies in ker Dg^T, which needs Dg(q) to lose

@@ -1,6 +1,6 @@
-// The seed's tracking bounds as pure functions: Theorem 2's envelope for a disturbed system with
-// a quadratic Lyapunov function (sec. 1.2), and its use in Theorem 4 (sec. 5.1.2) for the
-// high-gain PD tracking law of eq. 27 with Proposition 5's Lyapunov function and gamma_0 chosen
+// Koditschek (1987)'s tracking bounds as pure functions: Theorem 2's envelope for a disturbed
+// system with a quadratic Lyapunov function (sec. 1.2), and its use in Theorem 4 (sec. 5.1.2) for
+// the high-gain PD tracking law of eq. 27 with Proposition 5's Lyapunov function and gamma_0 chosen
 // by eq. 26. No bus, no plant: a robot model, gains and a reference speed bound in, numbers out.
 //
 // Where the scan is garbled the constants are derived here (tracking_envelope.cpp says how):

@@ -1,4 +1,4 @@
-// Rigid-body dynamics of the seed's eq. 15: M(q) q'' + B(q, q') q' + k(q) = tau.
+// Rigid-body dynamics of Koditschek (1987)'s eq. 15: M(q) q'' + B(q, q') q' + k(q) = tau.
 // Inverse dynamics is the recursive Newton-Euler algorithm, M(q) the composite-rigid-body
 // algorithm (Featherstone, Rigid Body Dynamics Algorithms, 2008, ch. 5 and 6).
 #pragma once
@@ -36,9 +36,9 @@ double kinetic_energy(const Model& model, Data& data, const Eigen::VectorXd& q,
 /// Potential energy U(q) = -sum_i m_i g^T c_i(q) [J], zero with every COM at the base origin.
 double potential_energy(const Model& model, Data& data, const Eigen::VectorXd& q);
 
-/// Extremes of the eigenvalues of M(q) over the joint range (the seed's nu_M and mu_M, used by
-/// Proposition 5 and Theorem 4), from `samples` configurations drawn uniformly inside the joint
-/// limits (infinite limits are clamped to [-pi, pi]) with a seeded generator.
+/// Extremes of the eigenvalues of M(q) over the joint range (Koditschek (1987)'s nu_M and mu_M,
+/// used by Proposition 5 and Theorem 4), from `samples` configurations drawn uniformly inside the
+/// joint limits (infinite limits are clamped to [-pi, pi]) with a seeded generator.
 struct InertiaBounds {
   double smallest = 0.0;       ///< nu_M: min over samples of lambda_min(M(q)) [kg m^2]
   double largest = 0.0;        ///< mu_M: max over samples of lambda_max(M(q)) [kg m^2]

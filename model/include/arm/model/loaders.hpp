@@ -19,7 +19,7 @@ Model load_urdf_string(const std::string& xml, const std::string& end_effector,
                        const std::string& source);
 Model load_urdf_file(const std::filesystem::path& path, const std::string& end_effector = "");
 
-/// A standard Denavit-Hartenberg table (the seed's 3.1.2 convention:
+/// A standard Denavit-Hartenberg table (Koditschek (1987)'s 3.1.2 convention:
 /// i-1 F_i = Rz(theta_i) Tz(d_i) Tx(a_i) Rx(alpha_i)), YAML, see launch/robots/puma560_dh.yaml.
 /// Each row's COM and inertia are given in DH frame i. The end effector is DH frame n.
 Model load_dh_file(const std::filesystem::path& path);

@@ -3,7 +3,7 @@
 # 1/2 M th'^2 + 1/2 kp e^2, never rises (V' = -kd th'^2). Gains for the Qube-Servo arm's
 # M = 2.29e-4 kg m^2: w = sqrt(kp / M) = 6.6 rad/s, zeta = kd / (2 sqrt(kp M)) = 0.7; the largest
 # torque, kp x 1.5 rad = 0.015 N m, stays below the 0.076 N m limit.
-# Plant: the rigid arm of eq. 2 (no motor layer, no friction: the seed's model).
+# Plant: the rigid arm of eq. 2 (no motor layer, no friction: Koditschek (1987)'s model).
 name: pd_setpoint_pendulum
 description: "1-DOF arm, PD set point (eq. 3) from 1.5 rad; V of eq. 5 non-increasing"
 seed: "2.2, eq. 3 and eq. 5"

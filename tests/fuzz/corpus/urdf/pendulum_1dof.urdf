@@ -22,7 +22,7 @@
   <joint name="joint1" type="revolute">
     <parent link="base_link"/>
     <child link="link1"/>
-    <!-- axis vertical: the plane of motion is horizontal (seed sec. 2.1) -->
+    <!-- axis vertical: the plane of motion is horizontal (Koditschek (1987), sec. 2.1) -->
     <origin xyz="0 0 0.11" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
     <!-- lower/upper: assumed +-pi simulation range (the real arm has no mechanical stop);

@@ -23,7 +23,7 @@ struct TaskGoal {
 };
 
 struct IkOptions {
-  int restarts = 50;                    ///< random restarts after the seed
+  int restarts = 50;                    ///< random restarts after the initial guess
   int iterations = 150;                 ///< damped least-squares steps per start
   double damping = 0.05;                ///< lambda of (J J' + lambda^2 I)^-1 [m]
   double max_step = 0.3;                ///< [rad] largest joint step per iteration (norm)

@@ -55,7 +55,7 @@ ompl::base::PlannerPtr make_planner(const std::string& name,
 /// The names of a planner's parameters (its ParamSet).
 std::vector<std::string> planner_parameter_names(const ompl::base::Planner& planner);
 
-/// ompl::RNG::setSeed without its log line: the seed is process-wide, and OMPL logs an error
+/// ompl::RNG::setSeed without its log line: the RNG seed is process-wide, and OMPL logs an error
 /// whenever generators already exist, but it still reseeds the generator of seeds, so every
 /// generator created afterwards (a query's planner, samplers, simplifier) is determined by it.
 void seed_ompl(std::uint32_t seed);
