@@ -18,6 +18,7 @@
 #include "arm_msgs/lyapunov_report_t.hpp"
 #include "log_maker.hpp"
 #include "run_report.hpp"
+#include "temp_path.hpp"
 
 namespace arm::launch {
 namespace {
@@ -36,7 +37,7 @@ struct Recorded {
 const Recorded& recorded() {
   static const Recorded r = [] {
     Recorded out;
-    const fs::path dir = fs::temp_directory_path() / "arm_run_report_certificate_test";
+    const fs::path dir = arm::test::unique_temp_path("arm_run_report_certificate_test");
     out.run = armlog::test::record_violation_run(dir.string(), armlog::test::Violating::kWrongModel,
                                                  kDuration);
     lcm::LogFile file(out.run.log, "r");
@@ -52,7 +53,7 @@ const Recorded& recorded() {
 
 // The run's scenario with the given expect: section (planar_2link, prefix arm1, lockstep).
 Scenario scenario(const std::string& expect) {
-  const fs::path file = fs::temp_directory_path() / "arm_run_report_certificate.yaml";
+  const fs::path file = arm::test::unique_temp_path("arm_run_report_certificate", ".yaml");
   {
     std::ofstream out(file);
     out << "robot: planar_2link\nprefix: " << armlog::test::kPrefix

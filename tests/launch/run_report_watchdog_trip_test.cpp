@@ -21,6 +21,7 @@
 #include "arm_msgs/lyapunov_report_t.hpp"
 #include "arm_msgs/refusal_t.hpp"
 #include "run_report.hpp"
+#include "temp_path.hpp"
 
 namespace arm::launch {
 namespace {
@@ -56,7 +57,7 @@ void write(lcm::LogFile& log, int k, const std::string& channel, T& msg) {
 }
 
 std::string write_log(const LogSpec& spec) {
-  const std::string path = (fs::temp_directory_path() / "arm_run_report_trip_test.lcm").string();
+  const std::string path = (arm::test::unique_temp_path("arm_run_report_trip_test", ".lcm")).string();
   lcm::LogFile log(path, "w");
   EXPECT_TRUE(log.good());
   int event = 0;
@@ -115,7 +116,7 @@ std::string write_log(const LogSpec& spec) {
 }
 
 Scenario scenario(const std::string& recoverable) {
-  const fs::path file = fs::temp_directory_path() / "arm_run_report_trip_test.yaml";
+  const fs::path file = arm::test::unique_temp_path("arm_run_report_trip_test", ".yaml");
   {
     std::ofstream out(file);
     out << "robot: planar_2link\nclock: realtime\nduration: 0.019\ninitial_q: [0, 0]\n"

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "arm/launch/scenario.hpp"
+#include "temp_path.hpp"
 
 namespace arm::launch {
 namespace {
@@ -66,7 +67,7 @@ class BadScenario : public ::testing::TestWithParam<Bad> {};
 TEST_P(BadScenario, ErrorNamesFileKeyAndReason) {
   const Bad& b = GetParam();
   const fs::path file =
-      fs::temp_directory_path() / ("arm_bad_scenario_" + std::string(b.what) + ".yaml");
+      arm::test::unique_temp_path("arm_bad_scenario_" + std::string(b.what), ".yaml");
   {
     std::ofstream out(file);
     out << b.yaml;
@@ -320,7 +321,7 @@ INSTANTIATE_TEST_SUITE_P(
     [](const ::testing::TestParamInfo<Bad>& p) { return std::string(p.param.what); });
 
 TEST(ScenarioLoader, ADirectoryIsRefusedNamingThePath) {
-  const fs::path dir = fs::temp_directory_path() / "arm_scenario_is_a_directory.yaml";
+  const fs::path dir = arm::test::unique_temp_path("arm_scenario_is_a_directory", ".yaml");
   fs::create_directories(dir);
   try {
     (void)load_scenario(dir.string());
@@ -333,7 +334,7 @@ TEST(ScenarioLoader, ADirectoryIsRefusedNamingThePath) {
 }
 
 TEST(ScenarioLoader, APlainNameAndAnInRangeInitialQAreKept) {
-  const fs::path file = fs::temp_directory_path() / "arm_scenario_plain_name.yaml";
+  const fs::path file = arm::test::unique_temp_path("arm_scenario_plain_name", ".yaml");
   {
     std::ofstream out(file);
     out << kHead << "name: run-2_b.v1\ninitial_q: [3.141592653589793, -1.0]\n";
@@ -389,7 +390,7 @@ TEST(ScenarioLoader, TheAdaptivePayloadScenarioGivesThePlantItsPayloadEvent) {
 }
 
 TEST(ScenarioLoader, ModelErrorIsRead) {
-  const fs::path file = fs::temp_directory_path() / "arm_model_error_scenario.yaml";
+  const fs::path file = arm::test::unique_temp_path("arm_model_error_scenario", ".yaml");
   {
     std::ofstream out(file);
     out << kHead
@@ -405,7 +406,7 @@ TEST(ScenarioLoader, ModelErrorIsRead) {
 }
 
 TEST(ScenarioLoader, LyapunovFloorIsRead) {
-  const fs::path file = fs::temp_directory_path() / "arm_lyapunov_floor_scenario.yaml";
+  const fs::path file = arm::test::unique_temp_path("arm_lyapunov_floor_scenario", ".yaml");
   {
     std::ofstream out(file);
     out << kHead << "controller: {law: slotine_li, lyapunov_floor: 1.0e-15}\n";
@@ -417,7 +418,7 @@ TEST(ScenarioLoader, LyapunovFloorIsRead) {
 }
 
 TEST(ScenarioLoader, CertificateRulesAreReadForEveryLawAndByLaw) {
-  const fs::path file = fs::temp_directory_path() / "arm_certificate_scenario.yaml";
+  const fs::path file = arm::test::unique_temp_path("arm_certificate_scenario", ".yaml");
   {
     std::ofstream out(file);
     out << kHead
@@ -444,7 +445,7 @@ TEST(ScenarioLoader, CertificateRulesAreReadForEveryLawAndByLaw) {
 }
 
 TEST(ScenarioLoader, GuardIsReadWithItsDefaults) {
-  const fs::path file = fs::temp_directory_path() / "arm_guard_scenario.yaml";
+  const fs::path file = arm::test::unique_temp_path("arm_guard_scenario", ".yaml");
   {
     std::ofstream out(file);
     out << kHead
@@ -462,7 +463,7 @@ TEST(ScenarioLoader, GuardIsReadWithItsDefaults) {
 }
 
 TEST(ScenarioLoader, RobotOverrideReplacesTheFilesRobot) {
-  const fs::path file = fs::temp_directory_path() / "arm_scenario_override.yaml";
+  const fs::path file = arm::test::unique_temp_path("arm_scenario_override", ".yaml");
   {
     std::ofstream out(file);
     out << "plant: {motors: false}\n";  // a plant-only file, as arm-plant --robot X --scenario F

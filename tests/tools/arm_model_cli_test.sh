@@ -5,10 +5,12 @@ set -u
 tool="$1"
 failures=0
 passes=0
+out=$(mktemp)
+trap 'rm -f "$out"' EXIT
 check() {  # check <description> <command...>: the command must succeed
   local what="$1"; shift
-  if "$@" >/tmp/arm_model_cli.out 2>&1; then passes=$((passes + 1)); else
-    failures=$((failures + 1)); echo "FAIL: $what"; cat /tmp/arm_model_cli.out; fi
+  if "$@" >"$out" 2>&1; then passes=$((passes + 1)); else
+    failures=$((failures + 1)); echo "FAIL: $what"; cat "$out"; fi
 }
 refuses() {  # refuses <description> <expected text> <args...>: non-zero exit, one line naming it
   local what="$1" expect="$2"; shift 2

@@ -17,6 +17,7 @@
 #include "log_index.hpp"
 #include "message_json.hpp"
 #include "page_commands.hpp"
+#include "temp_path.hpp"
 
 namespace {
 
@@ -303,7 +304,7 @@ TEST(ViewerFeed, ATrajectoryResendIsSkippedAndANewVersionIsShown) {
 
 TEST(ViewerLogIndex, SeeksByIndexToTheStateLoggedAtATime) {
   const std::string path =
-      (std::filesystem::temp_directory_path() / "viewer_log_index_test.lcm").string();
+      (arm::test::unique_temp_path("viewer_log_index_test", ".lcm")).string();
   {
     lcm::LogFile log(path, "w");
     ASSERT_TRUE(log.good());
