@@ -29,8 +29,9 @@ packages=(
   libssl-dev
   # network namespaces for bus tests
   iproute2
-  # the CPU hog beside the wall-clock tests (tools/test_busy.sh)
-  stress-ng
+  # the CPU hog beside the wall-clock tests (tools/test_busy.sh); pgrep, chrt and renice, with
+  # which tools/test.sh sets the priority of the sanitized build it runs beside the tests
+  stress-ng procps util-linux bsdutils
   # message-file lint and small scripts
   python3
   # armlog plot draws its PNGs with gnuplot (no X11)
