@@ -46,6 +46,10 @@ add_test(NAME messages_every_field_has_unit_and_header
 add_test(NAME every_wall_clock_script_test_has_the_wallclock_label
          COMMAND Python3::Interpreter ${CMAKE_SOURCE_DIR}/tools/check_wallclock_labels.py
                  ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})
+add_test(NAME reap_stale_netns_removes_only_namespaces_of_dead_owners
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/support/reap_stale_netns_test.sh)
+set_tests_properties(reap_stale_netns_removes_only_namespaces_of_dead_owners PROPERTIES
+                     SKIP_RETURN_CODE 77 LABELS wallclock)
 add_test(NAME arm_model_tool_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tools/arm_model_cli_test.sh
                                          $<TARGET_FILE:arm-model>)
 add_test(NAME arm_lyapunov_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tools/arm_lyapunov_cli_test.sh

@@ -59,4 +59,8 @@ if [ -n "$san_pid" ]; then
     rc=1
   fi
 fi
+# A test that ctest killed at its timeout could not delete its network namespaces.
+# shellcheck source=../tests/support/reap_stale_netns.sh
+. "$root/tests/support/reap_stale_netns.sh"
+[ "$(id -u)" -ne 0 ] || reap_stale_netns
 exit "$rc"

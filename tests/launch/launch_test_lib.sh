@@ -14,6 +14,9 @@ skip() { echo "SKIP: $*"; exit 77; }
 [ "$(id -u)" -eq 0 ] || skip "not running as root (network namespaces need it)"
 command -v ip >/dev/null 2>&1 || skip "'ip' (iproute2) is not installed"
 command -v python3 >/dev/null 2>&1 || skip "python3 is not installed (the launcher needs it)"
+# shellcheck source=../support/reap_stale_netns.sh
+. "$(dirname "${BASH_SOURCE[0]}")/../support/reap_stale_netns.sh"
+reap_stale_netns
 ip netns add "${base}_probe" 2>/dev/null || skip "ip netns add is refused here"
 ip netns del "${base}_probe"
 

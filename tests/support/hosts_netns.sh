@@ -6,8 +6,11 @@
 # The caller deletes every namespace starting with <base>- in its EXIT trap (deleting a host
 # namespace removes its veth pair; deleting the switch, the bridge) and defines skip() (exit 77).
 #   make_hosts_netns <base> <n> <scratch dir>
+# shellcheck source=reap_stale_netns.sh
+. "$(dirname "${BASH_SOURCE[0]}")/reap_stale_netns.sh"
 make_hosts_netns() {
   local base="$1" n="$2" tmp="$3" sw="$1-sw" i h
+  reap_stale_netns
   ip netns add "$sw" 2>"$tmp/netns.err" || skip "ip netns add failed: $(cat "$tmp/netns.err")"
   ip -n "$sw" link set lo up &&
     ip -n "$sw" link add br0 type bridge &&

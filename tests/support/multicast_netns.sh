@@ -7,8 +7,11 @@ require_netns_tools() {
   [ "$(id -u)" -eq 0 ] || skip "not running as root"
   command -v ip >/dev/null 2>&1 || skip "'ip' (iproute2) is not installed"
 }
+# shellcheck source=reap_stale_netns.sh
+. "$(dirname "${BASH_SOURCE[0]}")/reap_stale_netns.sh"
 make_multicast_netns() {
   local ns="$1" tmp="$2"
+  reap_stale_netns
   ip netns add "$ns" 2>"$tmp/netns.err" || skip "ip netns add failed: $(cat "$tmp/netns.err")"
   ip -n "$ns" link set lo up || { echo "FAIL: cannot bring lo up in $ns"; exit 1; }
   ip -n "$ns" link set lo multicast on || { echo "FAIL: cannot enable multicast on lo in $ns"; exit 1; }
