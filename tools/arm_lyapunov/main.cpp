@@ -193,11 +193,13 @@ int parse_and_run(int argc, char** argv) {
   app.add_option("--simulate", o.simulate, "[s] also simulate this long and compare")
       ->check(CLI::NonNegativeNumber);
   app.add_flag("--json", o.json, "print JSON");
-  app.failure_message([](const CLI::App*, const CLI::Error& e) {
-    return fmt::format("arm-lyapunov: error: {} (arm-lyapunov --help shows the options)\n",
-                       e.what());
-  });
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() == 0) return app.exit(e);  // --help
+    fmt::print(stderr, "arm-lyapunov: error: {} (arm-lyapunov --help shows the options)\n", e.what());
+    return 2;
+  }
   try {
     return run(o);
   } catch (const std::exception& e) {

@@ -39,10 +39,13 @@ int run(int argc, char** argv) {
   app.add_option("--robots-dir", dir, "extra directory to search for robot files");
   app.add_flag("--json", json, "print JSON instead of text");
   app.add_flag("--list", list, "list the shipped robots and exit");
-  app.failure_message([](const CLI::App*, const CLI::Error& e) {
-    return fmt::format("arm-model: error: {} (arm-model --help shows the options)\n", e.what());
-  });
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() == 0) return app.exit(e);  // --help
+    fmt::print(stderr, "arm-model: error: {} (arm-model --help shows the options)\n", e.what());
+    return 2;
+  }
 
   try {
     const auto dirs = arm::model::robot_search_path(dir);
