@@ -197,7 +197,8 @@ int parse_and_run(int argc, char** argv) {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     if (e.get_exit_code() == 0) return app.exit(e);  // --help
-    fmt::print(stderr, "arm-lyapunov: error: {} (arm-lyapunov --help shows the options)\n", e.what());
+    fmt::print(stderr, "arm-lyapunov: error: {} (arm-lyapunov --help shows the options)\n",
+               e.what());
     return 2;
   }
   try {
