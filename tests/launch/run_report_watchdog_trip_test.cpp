@@ -57,7 +57,7 @@ void write(lcm::LogFile& log, int k, const std::string& channel, T& msg) {
 }
 
 std::string write_log(const LogSpec& spec) {
-  const std::string path = (arm::test::unique_temp_path("arm_run_report_trip_test", ".lcm")).string();
+  const std::string path = arm::test::unique_temp_path("arm_run_report_trip_test", ".lcm").string();
   lcm::LogFile log(path, "w");
   EXPECT_TRUE(log.good());
   int event = 0;

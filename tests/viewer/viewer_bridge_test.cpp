@@ -303,8 +303,7 @@ TEST(ViewerFeed, ATrajectoryResendIsSkippedAndANewVersionIsShown) {
 }
 
 TEST(ViewerLogIndex, SeeksByIndexToTheStateLoggedAtATime) {
-  const std::string path =
-      (arm::test::unique_temp_path("viewer_log_index_test", ".lcm")).string();
+  const std::string path = arm::test::unique_temp_path("viewer_log_index_test", ".lcm").string();
   {
     lcm::LogFile log(path, "w");
     ASSERT_TRUE(log.good());
