@@ -25,10 +25,13 @@ target_include_directories(arm_messages SYSTEM INTERFACE ${ARM_LCM_OUT})
 target_link_libraries(arm_messages INTERFACE PkgConfig::LCM)
 target_include_directories(arm_messages INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
 
-# Plumbing every node shares (session ids, clock, signals); no LCM inside.
-add_library(arm_node_support src/node_support.cpp src/network_namespace.cpp)
+# Plumbing every node and tool shares (session ids, clock, signals, the command-line
+# conventions); no LCM inside.
+add_library(arm_node_support src/node_support.cpp src/network_namespace.cpp src/command_line.cpp)
 target_include_directories(arm_node_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(arm_node_support PRIVATE fmt::fmt)
+target_link_libraries(arm_node_support PRIVATE fmt::fmt CLI11::CLI11)
+set_source_files_properties(src/command_line.cpp PROPERTIES
+                            COMPILE_DEFINITIONS ARM_PROJECT_VERSION="${PROJECT_VERSION}")
 
 # Message authentication (HMAC-SHA256 with a shared key, OpenSSL's libcrypto); no LCM inside.
 find_package(OpenSSL REQUIRED COMPONENTS Crypto)

@@ -50,8 +50,9 @@ add_test(NAME reap_stale_netns_removes_only_namespaces_of_dead_owners
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/support/reap_stale_netns_test.sh)
 set_tests_properties(reap_stale_netns_removes_only_namespaces_of_dead_owners PROPERTIES
                      SKIP_RETURN_CODE 77 LABELS wallclock)
-# docs/cli/ is each tool's --help (tools/gen_cli_docs.py), and every tool exits 2 on a bad option.
-add_test(NAME cli_docs_match_every_tools_help_and_bad_options_exit_2
+# docs/cli/ is each tool's --help (tools/gen_cli_docs.py); every tool answers --version and
+# exits 2 on a bad option.
+add_test(NAME cli_docs_match_every_tools_help_and_tools_keep_the_conventions
          COMMAND Python3::Interpreter ${CMAKE_SOURCE_DIR}/tools/gen_cli_docs.py
                  --build ${CMAKE_BINARY_DIR} --check)
 add_test(NAME arm_model_tool_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tools/arm_model_cli_test.sh

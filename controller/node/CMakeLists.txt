@@ -18,4 +18,4 @@ target_link_libraries(arm_controller_node PUBLIC arm_controller_switch arm_model
                       PRIVATE arm_planner_io fmt::fmt Threads::Threads)
 
 add_executable(arm-controller ${_cnode}/arm_controller_main.cpp)
-target_link_libraries(arm-controller PRIVATE arm_controller_node CLI11::CLI11 fmt::fmt)
+target_link_libraries(arm-controller PRIVATE arm_node_support arm_controller_node CLI11::CLI11 fmt::fmt)

@@ -15,6 +15,7 @@
 
 #include "arm/controller/registry.hpp"
 #include "arm/launch/scenario.hpp"
+#include "arm/messages/command_line.hpp"
 #include "arm/messages/message_auth.hpp"
 #include "arm/messages/node_support.hpp"
 #include "arm/model/loaders.hpp"
@@ -180,14 +181,8 @@ static int run_controller(int argc, char** argv) {
                  "key file (64 hex digits, mode 600): sign commands with it and accept only "
                  "selections signed with it (HMAC-SHA256). Default: off");
   app.add_flag("--quiet", quiet, "no refusal lines on stderr (still published and counted)");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    if (e.get_exit_code() == 0) return app.exit(e);
-    fmt::print(stderr, "arm-controller: error: {} (arm-controller --help shows the options)\n",
-               e.what());
-    return 2;
-  }
+  if (const auto rc = arm::messages::parse_command_line(app, "arm-controller", argc, argv))
+    return *rc;
   if (list) {
     for (const auto& name : arm::controller::default_registry().names()) fmt::print("{}\n", name);
     return 0;

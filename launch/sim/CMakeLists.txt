@@ -15,9 +15,9 @@ target_include_directories(arm_run_report PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(arm_run_report PUBLIC arm_scenario PRIVATE arm_log_reader arm_messages fmt::fmt)
 
 add_executable(arm-sim arm_sim_main.cpp)
-target_link_libraries(arm-sim PRIVATE arm_scenario_nodes arm_viewer_bridge arm_bus_log CLI11::CLI11 fmt::fmt
+target_link_libraries(arm-sim PRIVATE arm_node_support arm_scenario_nodes arm_viewer_bridge arm_bus_log CLI11::CLI11 fmt::fmt
                       PkgConfig::LCM)
 
 add_executable(arm-scenario arm_scenario_main.cpp)
-target_link_libraries(arm-scenario PRIVATE arm_run_report CLI11::CLI11 fmt::fmt
+target_link_libraries(arm-scenario PRIVATE arm_node_support arm_run_report CLI11::CLI11 fmt::fmt
                       nlohmann_json::nlohmann_json)

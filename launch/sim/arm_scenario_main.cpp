@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "arm/launch/scenario.hpp"
+#include "arm/messages/command_line.hpp"
 #include "run_report.hpp"
 
 static int run_tool(int argc, char** argv) {
@@ -47,14 +48,8 @@ static int run_tool(int argc, char** argv) {
           "[rad] q1,q2,...: the set point the controller was started with, if it was not "
           "the scenario's (arm-controller --set-point); later set_point events still apply")
       ->delimiter(',');
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    if (e.get_exit_code() == 0) return app.exit(e);
-    fmt::print(stderr, "arm-scenario: error: {} (arm-scenario --help shows the options)\n",
-               e.what());
-    return 2;
-  }
+  if (const auto rc = arm::messages::parse_command_line(app, "arm-scenario", argc, argv))
+    return *rc;
   if (check->parsed()) {
     if (json && files.size() != 1) {
       fmt::print(stderr, "arm-scenario: error: --json takes one file\n");

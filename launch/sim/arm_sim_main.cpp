@@ -19,6 +19,7 @@
 #include <string>
 
 #include "arm/launch/scenario.hpp"
+#include "arm/messages/command_line.hpp"
 #include "arm/messages/node_support.hpp"
 #include "arm_geometry.hpp"
 #include "bus_log.hpp"
@@ -135,13 +136,7 @@ static int run_sim(int argc, char** argv) {
       ->check(CLI::Range(1, 1024));
   app.add_option("--arm-set-point", arm_set_points,
                  "with --arms: arm I's set point, I:q1,q2,... [rad] (repeatable)");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    if (e.get_exit_code() == 0) return app.exit(e);
-    fmt::print(stderr, "arm-sim: error: {} (arm-sim --help shows the options)\n", e.what());
-    return 2;
-  }
+  if (const auto rc = arm::messages::parse_command_line(app, "arm-sim", argc, argv)) return *rc;
   arm::launch::Scenario s;
   try {
     s = arm::launch::load_scenario(scenario_file, robots_dir);

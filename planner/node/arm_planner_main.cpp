@@ -11,6 +11,7 @@
 #include <variant>
 
 #include "arm/launch/scenario.hpp"
+#include "arm/messages/command_line.hpp"
 #include "arm/messages/message_auth.hpp"
 #include "arm/messages/node_support.hpp"
 #include "arm/model/loaders.hpp"
@@ -98,13 +99,7 @@ static int run_planner(int argc, char** argv) {
                  "key file (64 hex digits, mode 600): sign selections with it (HMAC-SHA256), for "
                  "a controller with authentication on. Default: off");
   app.add_flag("--quiet", quiet, "no request and refusal lines on stderr");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    if (e.get_exit_code() == 0) return app.exit(e);
-    fmt::print(stderr, "arm-planner: error: {} (arm-planner --help shows the options)\n", e.what());
-    return 2;
-  }
+  if (const auto rc = arm::messages::parse_command_line(app, "arm-planner", argc, argv)) return *rc;
   if (robot.empty() && scenario.empty()) {
     fmt::print(stderr,
                "arm-planner: error: --robot is required (or a --scenario with a robot: key)\n");

@@ -19,6 +19,7 @@
 #include <variant>
 
 #include "arm/launch/scenario.hpp"
+#include "arm/messages/command_line.hpp"
 #include "arm/messages/message_auth.hpp"
 #include "arm/messages/node_support.hpp"
 #include "arm/model/loaders.hpp"
@@ -101,13 +102,7 @@ static int run_plant(int argc, char** argv) {
                  "(HMAC-SHA256); others are refused as REASON_UNAUTHENTICATED. Default: off");
   app.add_flag("--quiet", quiet,
                "do not print refusals on stderr (they are still published and counted)");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    if (e.get_exit_code() == 0) return app.exit(e);  // --help
-    fmt::print(stderr, "arm-plant: error: {} (arm-plant --help shows the options)\n", e.what());
-    return 2;
-  }
+  if (const auto rc = arm::messages::parse_command_line(app, "arm-plant", argc, argv)) return *rc;
 
   if (robot.empty() && scenario.empty()) {
     fmt::print(stderr,

@@ -14,6 +14,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "arm/messages/command_line.hpp"
 #include "arm/messages/node_support.hpp"
 #include "bus_log.hpp"
 
@@ -55,12 +56,7 @@ int run_logger(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber);
   app.add_flag("-f,--force", opt.overwrite, "overwrite FILE if it exists");
   app.add_flag("-q,--quiet", quiet, "print nothing but errors");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    if (e.get_exit_code() == 0) return app.exit(e);
-    return usage_error(e.what());
-  }
+  if (const auto rc = arm::messages::parse_command_line(app, "arm-logger", argc, argv)) return *rc;
   try {
     const std::regex re(opt.channel);
   } catch (const std::regex_error& e) {

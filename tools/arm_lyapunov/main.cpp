@@ -15,6 +15,7 @@
 #include "arm/controller/registry.hpp"
 #include "arm/controller/tracking_envelope.hpp"
 #include "arm/launch/scenario.hpp"
+#include "arm/messages/command_line.hpp"
 #include "arm/model/dynamics.hpp"
 #include "arm/model/loaders.hpp"
 #include "arm/plant/plant.hpp"
@@ -193,14 +194,8 @@ int parse_and_run(int argc, char** argv) {
   app.add_option("--simulate", o.simulate, "[s] also simulate this long and compare")
       ->check(CLI::NonNegativeNumber);
   app.add_flag("--json", o.json, "print JSON");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    if (e.get_exit_code() == 0) return app.exit(e);  // --help
-    fmt::print(stderr, "arm-lyapunov: error: {} (arm-lyapunov --help shows the options)\n",
-               e.what());
-    return 2;
-  }
+  if (const auto rc = arm::messages::parse_command_line(app, "arm-lyapunov", argc, argv))
+    return *rc;
   try {
     return run(o);
   } catch (const std::exception& e) {

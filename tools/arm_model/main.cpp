@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <iostream>
 
+#include "arm/messages/command_line.hpp"
 #include "arm/model/loaders.hpp"
 #include "report.hpp"
 
@@ -39,13 +40,7 @@ int run(int argc, char** argv) {
   app.add_option("--robots-dir", dir, "extra directory to search for robot files");
   app.add_flag("--json", json, "print JSON instead of text");
   app.add_flag("--list", list, "list the shipped robots and exit");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    if (e.get_exit_code() == 0) return app.exit(e);  // --help
-    fmt::print(stderr, "arm-model: error: {} (arm-model --help shows the options)\n", e.what());
-    return 2;
-  }
+  if (const auto rc = arm::messages::parse_command_line(app, "arm-model", argc, argv)) return *rc;
 
   try {
     const auto dirs = arm::model::robot_search_path(dir);

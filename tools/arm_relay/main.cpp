@@ -18,6 +18,7 @@
 #include <utility>
 #include <vector>
 
+#include "arm/messages/command_line.hpp"
 #include "arm/messages/network_namespace.hpp"
 #include "arm/messages/node_support.hpp"
 #include "fault_model.hpp"
@@ -71,12 +72,7 @@ int run_relay(int argc, char** argv) {
                  "(recv_buf_size=; 0 = LCM's default); multi-MB messages need MBs")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    if (e.get_exit_code() == 0) return app.exit(e);
-    return usage_error(e.what());
-  }
+  if (const auto rc = arm::messages::parse_command_line(app, "arm-relay", argc, argv)) return *rc;
   if (opt.url_a == opt.url_b && opt.netns_a == opt.netns_b) {
     return usage_error("--from and --to are the same URL '" + opt.url_a +
                        "' in the same network namespace: the relay would receive what it forwards "

@@ -16,6 +16,7 @@
 #include <thread>
 #include <variant>
 
+#include "arm/messages/command_line.hpp"
 #include "arm/messages/message_auth.hpp"
 #include "arm/messages/network_namespace.hpp"
 #include "arm/messages/node_support.hpp"
@@ -98,13 +99,7 @@ static int run_viewer(int argc, char** argv) {
   app.add_option("--web-root", web_root, "the page's files (default: the source tree's)");
   app.add_option("--modules-dir", modules_dir,
                  "node_modules with three and uplot (default: tools/arm_viewer/node_modules)");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    if (e.get_exit_code() == 0) return app.exit(e);
-    fmt::print(stderr, "arm-viewer: error: {} (arm-viewer --help shows the options)\n", e.what());
-    return kUsage;
-  }
+  if (const auto rc = arm::messages::parse_command_line(app, "arm-viewer", argc, argv)) return *rc;
   if (!prefix.empty() && !arm::messages::valid_channel_prefix(prefix)) {
     fmt::print(stderr, "arm-viewer: error: --prefix '{}' is not a channel prefix\n", prefix);
     return kUsage;

@@ -30,6 +30,7 @@
 
 #include "arm/controller/registry.hpp"
 #include "arm/launch/scenario.hpp"
+#include "arm/messages/command_line.hpp"
 #include "arm/messages/decode.hpp"
 #include "arm/messages/message_auth.hpp"
 #include "arm/messages/node_support.hpp"
@@ -753,13 +754,7 @@ static int run_armctl(int argc, char** argv) {
   objective->add_option(
       "--robot", objective_robot,
       "robot the objective is for (default: the shipped robot named like the prefix)");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    if (e.get_exit_code() == 0) return app.exit(e);
-    fmt::print(stderr, "armctl: error: {} (armctl --help shows the commands)\n", e.what());
-    return kUsage;
-  }
+  if (const auto rc = arm::messages::parse_command_line(app, "armctl", argc, argv)) return *rc;
   if (laws->parsed()) return cmd_laws(law_filter);
   if (validate && update)
     throw Failure(kUsage, "select: --validate and --update exclude each other");

@@ -17,4 +17,4 @@ target_link_libraries(armlog_lib PUBLIC arm_log_reader arm_messages arm_planner_
                       arm_controller_switch arm_controller_node fmt::fmt nlohmann_json::nlohmann_json)
 
 add_executable(armlog main.cpp)
-target_link_libraries(armlog PRIVATE armlog_lib CLI11::CLI11 fmt::fmt)
+target_link_libraries(armlog PRIVATE arm_node_support armlog_lib CLI11::CLI11 fmt::fmt)

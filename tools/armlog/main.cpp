@@ -18,6 +18,7 @@
 #include <map>
 #include <memory>
 
+#include "arm/messages/command_line.hpp"
 #include "commands.hpp"
 #include "common.hpp"
 
@@ -135,12 +136,7 @@ int run(int argc, char** argv) {
   s_replay->add_option("--tolerance", replay.tolerance,
                        "largest |logged - replayed| accepted per joint [N m] (default 0: exact)");
 
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    const int rc = app.exit(e);
-    return rc == 0 ? 0 : arm::armlog::kExitInput;
-  }
+  if (const auto rc = arm::messages::parse_command_line(app, "armlog", argc, argv)) return *rc;
 
   try {
     if (s_info->parsed()) return arm::armlog::run_info(info, std::cout, std::cerr);
