@@ -80,3 +80,43 @@ endif()
 if(ARM_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
+
+# Install: libraries with a CMake package config (find_package(lyapunov_arm)), their headers and
+# the generated message headers, the tools, the shipped robots and scenarios and the viewer's
+# page. Installed tools find their data under <prefix>/share/lyapunov-arm
+# (arm::model::installed_share_dir), not in this source tree.
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+set(ARM_INSTALL_SHARE_DIR "${CMAKE_INSTALL_DATADIR}/lyapunov-arm")
+set(ARM_INSTALL_CMAKE_DIR "${CMAKE_INSTALL_LIBDIR}/cmake/lyapunov_arm")
+install(TARGETS arm_model arm_objectives arm_controller arm_plant arm_messages arm_node_support
+        EXPORT lyapunov_arm_targets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+foreach(_dir model controller planner/objectives plant messages)
+  install(DIRECTORY ${PROJECT_SOURCE_DIR}/${_dir}/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+endforeach()
+install(DIRECTORY ${PROJECT_BINARY_DIR}/messages/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT lyapunov_arm_targets NAMESPACE lyapunov_arm:: FILE lyapunov_armTargets.cmake
+        DESTINATION ${ARM_INSTALL_CMAKE_DIR})
+configure_package_config_file(tools/cmake/lyapunov_armConfig.cmake.in
+                              ${PROJECT_BINARY_DIR}/lyapunov_armConfig.cmake
+                              INSTALL_DESTINATION ${ARM_INSTALL_CMAKE_DIR}
+                              PATH_VARS ARM_INSTALL_SHARE_DIR)
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/lyapunov_armConfigVersion.cmake
+                                 COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/lyapunov_armConfig.cmake
+              ${PROJECT_BINARY_DIR}/lyapunov_armConfigVersion.cmake
+        DESTINATION ${ARM_INSTALL_CMAKE_DIR})
+install(TARGETS arm-plant arm-controller arm-planner arm-sim arm-scenario armctl armlog arm-logger
+                arm-relay arm-viewer arm-model arm-lyapunov
+        RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+set(ARM_PROJECT_VERSION ${PROJECT_VERSION})
+configure_file(launch/arm-launch ${PROJECT_BINARY_DIR}/install/arm-launch @ONLY)
+install(PROGRAMS ${PROJECT_BINARY_DIR}/install/arm-launch DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY launch/robots/ DESTINATION ${ARM_INSTALL_SHARE_DIR}/robots
+        PATTERN "*.py" EXCLUDE PATTERN "__pycache__" EXCLUDE)
+install(DIRECTORY launch/scenarios/ DESTINATION ${ARM_INSTALL_SHARE_DIR}/scenarios)
+install(DIRECTORY tools/arm_viewer/web/ DESTINATION ${ARM_INSTALL_SHARE_DIR}/viewer/web)
+install(DIRECTORY tools/arm_viewer/node_modules/three tools/arm_viewer/node_modules/uplot
+        DESTINATION ${ARM_INSTALL_SHARE_DIR}/viewer/node_modules OPTIONAL)

@@ -29,7 +29,8 @@ add_library(arm_controller
   src/slotine_li.cpp
   src/tomei_adaptive_pd.cpp
 )
-target_include_directories(arm_controller PUBLIC include PRIVATE src)
+target_include_directories(arm_controller PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                                $<INSTALL_INTERFACE:include> PRIVATE src)
 target_link_libraries(arm_controller PUBLIC arm_model arm_objectives PRIVATE fmt::fmt)
 set_target_properties(arm_controller PROPERTIES POSITION_INDEPENDENT_CODE ON)
 add_subdirectory(node)

@@ -21,14 +21,16 @@ add_custom_target(arm_messages_gen DEPENDS ${ARM_LCM_HEADERS})
 add_library(arm_messages INTERFACE)
 add_dependencies(arm_messages arm_messages_gen)
 # SYSTEM: generated code is not ours to fix warnings in.
-target_include_directories(arm_messages SYSTEM INTERFACE ${ARM_LCM_OUT})
+target_include_directories(arm_messages SYSTEM INTERFACE $<BUILD_INTERFACE:${ARM_LCM_OUT}>
+                                                  $<INSTALL_INTERFACE:include>)
 target_link_libraries(arm_messages INTERFACE PkgConfig::LCM)
-target_include_directories(arm_messages INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(arm_messages INTERFACE $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 
 # Plumbing every node and tool shares (session ids, clock, signals, the command-line
 # conventions); no LCM inside.
 add_library(arm_node_support src/node_support.cpp src/network_namespace.cpp src/command_line.cpp)
-target_include_directories(arm_node_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(arm_node_support PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                                   $<INSTALL_INTERFACE:include>)
 target_link_libraries(arm_node_support PRIVATE fmt::fmt CLI11::CLI11)
 set_source_files_properties(src/command_line.cpp PROPERTIES
                             COMPILE_DEFINITIONS ARM_PROJECT_VERSION="${PROJECT_VERSION}")

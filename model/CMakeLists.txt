@@ -11,7 +11,8 @@ add_library(arm_model
   src/dh_loader.cpp
   src/robot_file.cpp
 )
-target_include_directories(arm_model PUBLIC include PRIVATE src)
+target_include_directories(arm_model PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                           $<INSTALL_INTERFACE:include> PRIVATE src)
 target_link_libraries(arm_model PUBLIC Eigen3::Eigen PRIVATE yaml-cpp fmt::fmt urdfdom::urdfdom_model
                       PkgConfig::TINYXML)
 target_compile_definitions(arm_model PRIVATE ARM_SHARE_DIR="${ARM_SHARE_DIR}")

@@ -6,7 +6,8 @@ add_library(arm_plant
   src/plant_options.cpp
   src/fallback.cpp
 )
-target_include_directories(arm_plant PUBLIC include PRIVATE src)
+target_include_directories(arm_plant PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                           $<INSTALL_INTERFACE:include> PRIVATE src)
 # Debian ships Bullet twice; the -float64 libraries are the double-precision build, and every
 # file that includes a Bullet header must define BT_USE_DOUBLE_PRECISION to match them.
 # The InverseDynamics libraries (M(q) by Bullet's CRBA) come without their headers in Debian;

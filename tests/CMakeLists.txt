@@ -135,3 +135,8 @@ include(tools/CMakeLists.txt)
 include(viewer/CMakeLists.txt)
 add_subdirectory(safety)
 add_subdirectory(fuzz)
+
+# The installed copy (cmake --install) works without the source and build trees.
+add_test(NAME installed_tree_works_outside_the_source_tree
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/installed_tree_works_outside_the_source_tree_test.sh
+                 ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})

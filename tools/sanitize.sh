@@ -72,5 +72,7 @@ echo "sanitize: running the in-process tests in $build"
 export ASAN_OPTIONS="abort_on_error=1:halt_on_error=1:detect_stack_use_after_return=0:${ASAN_OPTIONS:-}"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:suppressions=$root/tools/ubsan.supp:${UBSAN_OPTIONS:-}"
 export LSAN_OPTIONS="suppressions=$root/tools/lsan.supp:${LSAN_OPTIONS:-}"
+# (not the install test, which builds a project of its own without the sanitizers, nor the CLI
+# pages, which the normal build checks)
 ctest --test-dir "$build" --output-on-failure -j"$(nproc)" --timeout 600 \
-  -E 'netns|^safety_|^lint_|^fuzz_short_run' "${ctest_args[@]}"
+  -E 'netns|^safety_|^lint_|^fuzz_short_run|^installed_tree|^cli_docs' "${ctest_args[@]}"

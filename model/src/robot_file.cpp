@@ -180,8 +180,21 @@ std::vector<std::filesystem::path> robot_search_path(const std::string& extra_di
   std::vector<std::filesystem::path> dirs;
   if (!extra_dir.empty()) dirs.emplace_back(extra_dir);
   if (const char* env = std::getenv("ARM_ROBOTS_PATH")) dirs.emplace_back(env);
-  dirs.emplace_back(std::filesystem::path(ARM_SHARE_DIR) / "robots");
+  if (const auto share = installed_share_dir()) {
+    dirs.emplace_back(*share / "robots");
+  } else {
+    dirs.emplace_back(std::filesystem::path(ARM_SHARE_DIR) / "robots");
+  }
   return dirs;
+}
+
+std::optional<std::filesystem::path> installed_share_dir() {
+  std::error_code ec;
+  const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  if (ec || exe.parent_path().filename() != "bin") return std::nullopt;
+  const auto share = exe.parent_path().parent_path() / "share" / "lyapunov-arm";
+  if (!std::filesystem::is_directory(share, ec)) return std::nullopt;
+  return share;
 }
 
 std::vector<std::string> list_robots(const std::vector<std::filesystem::path>& search_dirs) {

@@ -9,6 +9,7 @@ add_library(arm_objectives
   src/evaluate.cpp
   src/navigation.cpp
 )
-target_include_directories(arm_objectives PUBLIC include PRIVATE src)
+target_include_directories(arm_objectives PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                                $<INSTALL_INTERFACE:include> PRIVATE src)
 target_link_libraries(arm_objectives PUBLIC arm_model PRIVATE fmt::fmt)
 set_target_properties(arm_objectives PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -70,8 +70,14 @@ struct RobotDescription {
 RobotDescription load_robot(const std::string& name_or_path,
                             const std::vector<std::filesystem::path>& search_dirs);
 
+/// The data directory of an installed copy, `<prefix>/share/lyapunov-arm`, when the running
+/// program is `<prefix>/bin/<tool>` and that directory exists; nullopt in the build tree.
+std::optional<std::filesystem::path> installed_share_dir();
+
 /// Where tools look for robot files, in order: `extra_dir` (if not empty), the directory in the
-/// environment variable ARM_ROBOTS_PATH (if set), and the shipped launch/robots/.
+/// environment variable ARM_ROBOTS_PATH (if set), the installed robots
+/// (`installed_share_dir()/robots`) when the program runs from an install, else the source
+/// tree's launch/robots/.
 std::vector<std::filesystem::path> robot_search_path(const std::string& extra_dir);
 
 /// Names of the robots (`*.yaml` files with a `model` key) in the search directories.
