@@ -63,6 +63,8 @@ add_test(NAME puma560_urdf_is_generated_from_its_dh_table
 arm_add_test(plant_dynamics_test SOURCES plant/plant_dynamics_test.cpp LIBS arm_test_support arm_plant)
 arm_add_test(plant_actuator_test SOURCES plant/actuator_test.cpp LIBS arm_test_support arm_plant)
 arm_add_test(plant_io_test SOURCES plant/plant_io_test.cpp LIBS arm_test_support arm_plant)
+arm_add_test(plant_integrator_test SOURCES plant/integrator_test.cpp
+             LIBS arm_test_support arm_plant)
 # It interposes malloc to count allocations, which the sanitizers' own allocator replaces (the
 # binary crashes under ASan): normal builds only.
 if(NOT ARM_SANITIZE)

@@ -99,6 +99,11 @@ static int run_plant(int argc, char** argv) {
   app.add_option("--auth-key", auth_key_file,
                  "key file (64 hex digits, mode 600): accept only commands signed with this key "
                  "(HMAC-SHA256); others are refused as REASON_UNAUTHENTICATED. Default: off");
+  std::string integrator;
+  app.add_option("--integrator", integrator,
+                 "the links' rigid-body integrator: semi_implicit_euler or rk4 (default: the "
+                 "scenario's plant.integrator, else semi_implicit_euler; plant/README.md)")
+      ->check(CLI::IsMember({"semi_implicit_euler", "rk4"}));
   app.add_flag("--quiet", quiet,
                "do not print refusals on stderr (they are still published and counted)");
   try {
@@ -137,6 +142,7 @@ static int run_plant(int argc, char** argv) {
              e.payload_mass, fmt::format("{}: {}", scenario, e.key)});
       }
     }
+    if (!integrator.empty()) plant_options.integrator = *arm::plant::parse_integrator(integrator);
     if (s && robot.empty()) {
       description = s->robot_description;
     } else {

@@ -55,10 +55,19 @@ class BulletArm {
     return clamped;
   }
 
+  /// [rad/s] the cap set_velocity applies.
+  [[nodiscard]] double max_velocity() const { return mb_->getMaxCoordinateVelocity(); }
+
   /// M(q) [kg m^2] and b(q, q') = B(q, q') q' + k(q) [N m | N] at the current joint positions
   /// and velocities into `mass` (n x n) and `bias` (n), from Bullet's InverseDynamics: the
   /// links' free acceleration is M^-1 (tau - b). No allocation.
   void dynamics(Eigen::MatrixXd& mass, Eigen::VectorXd& bias) { tree_->compute(*mb_, mass, bias); }
+
+  /// The same at the joint state (q, qd) (n each), the multibody left where it is.
+  void dynamics_at(const Eigen::VectorXd& q, const Eigen::VectorXd& qd, Eigen::MatrixXd& mass,
+                   Eigen::VectorXd& bias) {
+    tree_->compute(q, qd, mass, bias);
+  }
 
   /// M(q) alone at the current joint positions into `out` (n x n).
   void mass_matrix(Eigen::MatrixXd& out) { tree_->compute(*mb_, out); }

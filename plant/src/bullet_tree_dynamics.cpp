@@ -26,6 +26,8 @@ struct BulletTreeDynamics::Tree {
   void read_positions(const btMultiBody& multibody) {
     for (int i = 0; i < q.size(); ++i) q(i) = multibody.getJointPos(i);
   }
+  // M and b at (q, qd), into the caller's matrix and vector.
+  void mass_and_bias(Eigen::MatrixXd& out_mass, Eigen::VectorXd& bias);
   void copy_mass(Eigen::MatrixXd& out) const {
     const int n = q.size();
     for (int j = 0; j < n; ++j) {
@@ -69,20 +71,35 @@ void BulletTreeDynamics::compute(const btMultiBody& multibody, Eigen::MatrixXd& 
   tree_->read_positions(multibody);
   const int n = tree_->q.size();
   for (int i = 0; i < n; ++i) tree_->qd(i) = multibody.getJointVel(i);
+  tree_->mass_and_bias(mass, bias);
+}
+
+void BulletTreeDynamics::compute(const Eigen::VectorXd& q, const Eigen::VectorXd& qd,
+                                 Eigen::MatrixXd& mass, Eigen::VectorXd& bias) {
+  const int n = tree_->q.size();
+  for (int i = 0; i < n; ++i) {
+    tree_->q(i) = q[i];
+    tree_->qd(i) = qd[i];
+  }
+  tree_->mass_and_bias(mass, bias);
+}
+
+void BulletTreeDynamics::Tree::mass_and_bias(Eigen::MatrixXd& out_mass, Eigen::VectorXd& bias) {
+  const int n = q.size();
   // The Newton-Euler pass updates the tree's kinematics (positions, velocities, accelerations)
   // from (q, q', 0); the mass matrix then skips its own position update (update_kinematics =
   // false: it reads only the bodies' rotations and offsets from their parents, which the pass
   // has just set), zeroes the matrix and fills both triangles.
-  if (tree_->tree->calculateInverseDynamics(tree_->q, tree_->qd, tree_->qdd, &tree_->forces) != 0) {
+  if (tree->calculateInverseDynamics(q, qd, qdd, &forces) != 0) {
     throw PlantError("Bullet's InverseDynamics could not compute the bias forces");
   }
-  if (tree_->tree->calculateMassMatrix(tree_->q, /*update_kinematics=*/false,
-                                       /*initialize_matrix=*/true,
-                                       /*set_lower_triangular_matrix=*/true, &tree_->mass) != 0) {
+  if (tree->calculateMassMatrix(q, /*update_kinematics=*/false,
+                                /*initialize_matrix=*/true,
+                                /*set_lower_triangular_matrix=*/true, &mass) != 0) {
     throw PlantError("Bullet's InverseDynamics could not compute the mass matrix");
   }
-  for (int i = 0; i < n; ++i) bias[i] = tree_->forces(i);
-  tree_->copy_mass(mass);
+  for (int i = 0; i < n; ++i) bias[i] = forces(i);
+  copy_mass(out_mass);
 }
 
 }  // namespace arm::plant::detail

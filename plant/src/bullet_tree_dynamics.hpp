@@ -39,6 +39,11 @@ class BulletTreeDynamics {
   /// the tree's position kinematics, which the mass matrix then reuses.
   void compute(const btMultiBody& multibody, Eigen::MatrixXd& mass, Eigen::VectorXd& bias);
 
+  /// The same at the joint positions `q` and velocities `qd` (n each) instead of the
+  /// multibody's: a stage of the plant's RK4 step, which leaves the multibody where it is.
+  void compute(const Eigen::VectorXd& q, const Eigen::VectorXd& qd, Eigen::MatrixXd& mass,
+               Eigen::VectorXd& bias);
+
  private:
   struct Tree;  // keeps Bullet's InverseDynamics headers out of this one
   std::unique_ptr<Tree> tree_;

@@ -216,7 +216,10 @@ struct Plant::Impl {
   // bias: B(q, q') q' + k(q) from Bullet's tree.
   Eigen::VectorXd tau_link, q_start, v_start, bias, w_free, rhs, p, v_row, u, impulse;
   Eigen::VectorXd tau_applied, voltage, transmitted;
-  Eigen::VectorXi flags, stop_active;
+  // RK4 (Integrator::kRk4): the stage state and acceleration, the held torque, the sums.
+  Eigen::VectorXd stage_q, stage_v, stage_a, stage_bias, held, v_sum, dq;
+  Eigen::MatrixXd stage_mass;
+  Eigen::VectorXi flags, stop_active, stuck;
   // k_chol: the Cholesky factor of K = M(q) + diag(coupled_inertia) (M(q) without motors), every
   // step; w_mat = K^-1, the links' response seen by the friction and stop rows.
   Eigen::MatrixXd k_chol, y_mat, w_mat, g_chol;
@@ -303,9 +306,13 @@ struct Plant::Impl {
                                &p, &v_row, &u, &impulse, &tau_applied, &voltage, &transmitted}) {
       *v = Eigen::VectorXd::Zero(dof);
     }
+    for (Eigen::VectorXd* v : {&stage_q, &stage_v, &stage_a, &stage_bias, &held, &v_sum, &dq}) {
+      *v = Eigen::VectorXd::Zero(dof);
+    }
     flags = Eigen::VectorXi::Zero(dof);
     stop_active = Eigen::VectorXi::Zero(dof);
-    for (Eigen::MatrixXd* a : {&k_chol, &y_mat, &w_mat, &g_chol}) {
+    stuck = Eigen::VectorXi::Zero(dof);
+    for (Eigen::MatrixXd* a : {&k_chol, &y_mat, &w_mat, &g_chol, &stage_mass}) {
       *a = Eigen::MatrixXd::Zero(dof, dof);
     }
     g_rhs = Eigen::VectorXd::Zero(dof);
@@ -438,7 +445,11 @@ struct Plant::Impl {
     }
     cholesky(k_chol, dof);
     cholesky_solve(k_chol, dof, v_row);
-    v_row += v_start;
+    if (options.integrator == Integrator::kRk4) {
+      rk4_stages(h);  // v_row and the position increment dq from four stages
+    } else {
+      v_row += v_start;
+    }
 
     impulse.setZero();
     stop_active.setZero();
@@ -470,8 +481,12 @@ struct Plant::Impl {
     }
     // u now holds the final link velocities (v_row without rows, the solve's result with them);
     // Bullet's position half-step follows.
-    for (int i = 0; i < dof; ++i) u[i] = arm->set_velocity(i, u[i]);  // Bullet's velocity cap
-    arm->advance_positions(h);
+    if (options.integrator == Integrator::kRk4) {
+      rk4_positions(h);
+    } else {
+      for (int i = 0; i < dof; ++i) u[i] = arm->set_velocity(i, u[i]);  // Bullet's velocity cap
+      arm->advance_positions(h);
+    }
     for (int i = 0; i < dof; ++i) {
       const Joint& j = joints[i];
       if (!j.motor) continue;
@@ -495,6 +510,57 @@ struct Plant::Impl {
     }
   }
 
+  // RK4 on K(q) q'' = tau_link + g - bias(q, q') over the step (g: the transmission rows' held
+  // torque, see the file comment), on entry v_row = h K(q)^-1 (tau_link + g - bias) (stage 1,
+  // from the step's own factor). Leaves v_row = v + h/6 (A1 + 2 A2 + 2 A3 + A4) and
+  // dq = h/6 (V1 + 2 V2 + 2 V3 + V4).
+  void rk4_stages(double h) {
+    const int dof = n();
+    stage_a = v_row / h;  // A1
+    for (int i = 0; i < dof; ++i) held[i] = joints[i].coupled_inertia * rhs[i] / h + tau_link[i];
+    dq = v_start;     // V1 + 2 V2 + 2 V3 + V4 so far
+    v_sum = stage_a;  // A1 + 2 A2 + 2 A3 + A4 so far
+    stage_v = v_start;
+    for (int stage = 2; stage <= 4; ++stage) {
+      const double c = stage == 4 ? h : 0.5 * h;
+      stage_q = q_start + c * stage_v;  // Q_s = q + c V_{s-1}
+      stage_v = v_start + c * stage_a;  // V_s = v + c A_{s-1}
+      arm->dynamics_at(stage_q, stage_v, stage_mass, stage_bias);
+      for (int i = 0; i < dof; ++i) {
+        stage_mass(i, i) += joints[i].coupled_inertia;
+        stage_a[i] = held[i] - stage_bias[i];
+      }
+      cholesky(stage_mass, dof);
+      cholesky_solve(stage_mass, dof, stage_a);  // A_s
+      const double w = stage == 4 ? 1.0 : 2.0;
+      v_sum += w * stage_a;
+      dq += w * stage_v;
+    }
+    v_row = v_start + (h / 6.0) * v_sum;
+    dq *= h / 6.0;
+  }
+
+  // RK4's positions q + dq, moved by h times what the rows changed the velocities (their
+  // impulses act at the step's start); a joint with a stop row or stuck by friction this step
+  // takes q + h u instead (the semi-implicit position step), so that it ends within its limit
+  // (the stop row bounds q + h u) or exactly where it stood.
+  void rk4_positions(double h) {
+    const int dof = n();
+    stuck.setZero();
+    for (const Row& r : rows) {
+      if (!r.stop && *r.impulse > r.lo && *r.impulse < r.hi) stuck[r.joint] = 1;
+    }
+    const double cap = arm->max_velocity();
+    for (int i = 0; i < dof; ++i) {
+      const double ui = std::clamp(u[i], -cap, cap);
+      const bool held_here = stop_active[i] != 0 || stuck[i] != 0;
+      const double q_new =
+          held_here ? q_start[i] + h * ui : q_start[i] + dq[i] + h * (ui - v_row[i]);
+      u[i] = ui;
+      arm->set_joint(i, q_new, ui);
+    }
+  }
+
   // Adds a stop row for every joint with a limit that the current speeds u would carry to within
   // kStopMargin of it, or past it; returns whether it added any.
   bool add_stop_rows(double h) {
@@ -503,15 +569,23 @@ struct Plant::Impl {
       const Joint& j = joints[i];
       if (stop_active[i]) continue;
       const double q = q_start[i];
-      const double end = q + h * u[i];
-      if (end <= j.lower + kStopMargin) {
+      // Where the step would end: q + h u, and under RK4 its own position (q + dq moved by the
+      // rows' velocity change), so that a joint RK4 would carry past a limit gets its row.
+      double low = q + h * u[i];
+      double high = low;
+      if (options.integrator == Integrator::kRk4) {
+        const double rk4_end = q + dq[i] + h * (u[i] - v_row[i]);
+        low = std::min(low, rk4_end);
+        high = std::max(high, rk4_end);
+      }
+      if (low <= j.lower + kStopMargin) {
         const double gap = q - j.lower;  // < 0: past the limit
         const double v_min = (gap >= 0.0 ? -gap : -kStopRecovery * gap) / h;
         lower_impulse[i] = std::max(lower_impulse[i], 0.0);
         rows.push_back(Row{i, v_min, 0.0, kInf, &lower_impulse[i], true});
         stop_active[i] = 1;
         added = true;
-      } else if (end >= j.upper - kStopMargin) {
+      } else if (high >= j.upper - kStopMargin) {
         const double gap = j.upper - q;
         const double v_max = (gap >= 0.0 ? gap : kStopRecovery * gap) / h;
         upper_impulse[i] = std::min(upper_impulse[i], 0.0);

@@ -39,18 +39,45 @@ int count(const YamlAt& at, const std::string& k, int fallback, int lo, int hi) 
 
 }  // namespace
 
+const char* integrator_name(Integrator integrator) {
+  switch (integrator) {
+    case Integrator::kRk4:
+      return "rk4";
+    case Integrator::kSemiImplicitEuler:
+      break;
+  }
+  return "semi_implicit_euler";
+}
+
+std::optional<Integrator> parse_integrator(const std::string& name) {
+  for (const Integrator i : {Integrator::kSemiImplicitEuler, Integrator::kRk4}) {
+    if (name == integrator_name(i)) return i;
+  }
+  return std::nullopt;
+}
+
 PlantOptions load_plant_options(const std::string& file, const std::string& key) {
   try {
     YamlAt at = model::detail::load_yaml_file(file);
     if (!key.empty()) at = at.child(key);
-    at.only_keys({"dt", "substeps", "motors", "inductance", "flexible", "friction", "saturation",
-                  "gravity", "joint_limits", "solver_iterations", "sensors", "fallback",
-                  "max_command_age"});
+    at.only_keys({"dt", "integrator", "substeps", "motors", "inductance", "flexible", "friction",
+                  "saturation", "gravity", "joint_limits", "solver_iterations", "sensors",
+                  "fallback", "max_command_age"});
     PlantOptions o;
     o.dt = non_negative(at, "dt", o.dt);
     if (!(o.dt > 0.0) || o.dt > 0.1) {
       throw model::ModelError(
           fmt::format("{}: key '{}' must be in (0, 0.1] s, got {}", file, at.path("dt"), o.dt));
+    }
+    if (at.has("integrator")) {
+      const std::string name = at.child("integrator").text();
+      const std::optional<Integrator> i = parse_integrator(name);
+      if (!i) {
+        throw model::ModelError(
+            fmt::format("{}: key '{}' must be semi_implicit_euler or rk4, got '{}'", file,
+                        at.path("integrator"), name));
+      }
+      o.integrator = *i;
     }
     o.substeps = count(at, "substeps", o.substeps, 0, 10000);
     o.motors = flag(at, "motors", o.motors);

@@ -116,6 +116,26 @@ TEST_F(PlantFile, ReadsEveryKey) {
   EXPECT_DOUBLE_EQ(o.fallback.kd, 2.0);
 }
 
+// plant.integrator: the two names are read, the default is the semi-implicit step, and any
+// other value is refused naming file, key, the value and the names allowed.
+TEST_F(PlantFile, ReadsTheIntegratorAndRefusesAnUnknownOneNamingFileAndKey) {
+  EXPECT_EQ(load_plant_options(write("plant:\n  dt: 0.001\n"), "plant").integrator,
+            Integrator::kSemiImplicitEuler);
+  EXPECT_EQ(load_plant_options(write("plant:\n  integrator: rk4\n"), "plant").integrator,
+            Integrator::kRk4);
+  EXPECT_EQ(
+      load_plant_options(write("plant:\n  integrator: semi_implicit_euler\n"), "plant").integrator,
+      Integrator::kSemiImplicitEuler);
+  const auto bad = write("plant:\n  integrator: rk45\n");
+  const std::string e = error(bad);
+  EXPECT_NE(e.find(bad), std::string::npos) << e;
+  EXPECT_NE(e.find("plant.integrator"), std::string::npos) << e;
+  EXPECT_NE(e.find("rk45"), std::string::npos) << e;
+  EXPECT_NE(e.find("semi_implicit_euler or rk4"), std::string::npos) << e;
+  const std::string list = error(write("plant:\n  integrator: [rk4]\n"));
+  EXPECT_NE(list.find("plant.integrator"), std::string::npos) << list;
+}
+
 TEST_F(PlantFile, RefusesUnknownKeysNegativeValuesAndWrongTypesNamingFileAndKey) {
   const auto unknown = write("plant:\n  dt: 0.001\n  stifness: 3\n");
   EXPECT_NE(error(unknown).find("plant.stifness"), std::string::npos) << error(unknown);

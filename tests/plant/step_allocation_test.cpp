@@ -54,6 +54,7 @@ namespace {
 struct Configuration {
   const char* name;
   bool motors, flexible, friction;
+  Integrator integrator = Integrator::kSemiImplicitEuler;
 };
 
 class StepAllocations : public ::testing::TestWithParam<Configuration> {};
@@ -67,6 +68,7 @@ TEST_P(StepAllocations, AStepAllocatesNothing) {
   o.motors = c.motors;
   o.flexible = c.flexible;
   o.friction = c.friction;
+  o.integrator = c.integrator;
   const long at_start = g_allocations.load();
   Plant plant(robot, o);
   ASSERT_GT(g_allocations.load(), at_start);  // the counter sees the construction's allocations
@@ -84,15 +86,16 @@ TEST_P(StepAllocations, AStepAllocatesNothing) {
   EXPECT_GT(plant.truth().joint_flags[3] & joint_flag::kAtUpperLimit, 0);  // the stop row ran
 }
 
-INSTANTIATE_TEST_SUITE_P(Plant, StepAllocations,
-                         ::testing::Values(Configuration{"defaults", true, true, true},
-                                           Configuration{"rigid_gear_friction", true, false, true},
-                                           Configuration{"rigid_gear", true, false, false},
-                                           Configuration{"rigid_arm_friction", false, false, true},
-                                           Configuration{"rigid_arm", false, false, false}),
-                         [](const ::testing::TestParamInfo<Configuration>& param) {
-                           return param.param.name;
-                         });
+INSTANTIATE_TEST_SUITE_P(
+    Plant, StepAllocations,
+    ::testing::Values(Configuration{"defaults", true, true, true},
+                      Configuration{"rigid_gear_friction", true, false, true},
+                      Configuration{"rigid_gear", true, false, false},
+                      Configuration{"rigid_arm_friction", false, false, true},
+                      Configuration{"rigid_arm", false, false, false},
+                      Configuration{"defaults_rk4", true, true, true, Integrator::kRk4},
+                      Configuration{"rigid_arm_rk4", false, false, false, Integrator::kRk4}),
+    [](const ::testing::TestParamInfo<Configuration>& param) { return param.param.name; });
 
 }  // namespace
 }  // namespace arm::plant

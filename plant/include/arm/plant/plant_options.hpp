@@ -4,6 +4,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <optional>
 #include <string>
 
 namespace arm::plant {
@@ -24,8 +25,21 @@ struct FallbackOptions {
   bool gravity = true;  ///< add the model's k(q)
 };
 
+/// How the links' smooth rigid-body motion (eq. 15: M(q) q'' + B(q, q') q' + k(q) = tau) is
+/// integrated over a step; the transmissions, friction and stops keep their implicit
+/// velocity-level solve under either (plant/README.md, "Integrators").
+enum class Integrator {
+  kSemiImplicitEuler,  ///< "semi_implicit_euler": Bullet's and MuJoCo's default step, order 1
+  kRk4,                ///< "rk4": classical Runge-Kutta on the joint-space dynamics, order 4
+};
+
+/// The scenario spelling of `integrator` ("semi_implicit_euler", "rk4").
+const char* integrator_name(Integrator integrator);
+
 struct PlantOptions {
-  double dt = 1e-3;          ///< [s] step of the plant (one command per step)
+  double dt = 1e-3;  ///< [s] step of the plant (one command per step)
+  /// the rigid-body integrator (plant.integrator); see plant/README.md for the choice of default
+  Integrator integrator = Integrator::kSemiImplicitEuler;
   int substeps = 0;          ///< physics sub-steps per dt; 0: one (the transmissions are implicit)
   bool motors = true;        ///< DC motor layer (seed eq. 17); off: joint torques applied directly
   bool inductance = true;    ///< armature inductance (seed 3.2.2); off: i = (v - K_b w) / R_a
@@ -45,5 +59,8 @@ struct PlantOptions {
 /// Reads a `plant:` mapping from a YAML file; `key` is the dotted path to it (e.g. "plant").
 /// Unknown keys, wrong types and out-of-range values are errors naming file, key and reason.
 PlantOptions load_plant_options(const std::string& file, const std::string& key);
+
+/// The integrator named `name` ("semi_implicit_euler" or "rk4"); nullopt for any other name.
+std::optional<Integrator> parse_integrator(const std::string& name);
 
 }  // namespace arm::plant
