@@ -20,7 +20,8 @@ find_path(MUJOCO_INCLUDE_DIR mujoco/mujoco.h REQUIRED)
 # shared with tests/bench/mjcf_from_model_test.cpp, which proves both are the same arm).
 add_executable(plant_bench plant_bench.cpp mjcf_from_model.cpp)
 target_include_directories(plant_bench PRIVATE ${MUJOCO_INCLUDE_DIR})
-target_link_libraries(plant_bench PRIVATE arm_plant arm_model ${MUJOCO_LIBRARY} benchmark::benchmark)
+target_link_libraries(plant_bench PRIVATE arm_plant arm_controller arm_model ${MUJOCO_LIBRARY}
+                      benchmark::benchmark)
 target_compile_definitions(plant_bench PRIVATE ARM_SHARE_DIR="${ARM_SHARE_DIR}")
 
 # The bus benchmarks (bench/bus_bench.sh runs them in a network namespace): the round trip

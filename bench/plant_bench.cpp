@@ -22,8 +22,8 @@
 // targets: at least 100 times faster than real time, and at most 1.5 times MuJoCo's step
 // (Euler, MuJoCo's default integrator and, like Bullet's, semi-implicit). MuJoCo's RK4 is shown
 // too. Timing is CPU time per step (controller included on both sides), median of 5 repetitions.
-// `plant_bench --steps N --row KEY --sim ours|mujoco_euler|mujoco_rk4` runs one simulation N steps
-// without timing, for callgrind's instruction counts (see run_steps).
+// `plant_bench --steps N --row KEY --sim ours|ours_rk4|mujoco_euler|mujoco_rk4` runs one simulation
+// N steps without timing, for callgrind's instruction counts (see run_steps).
 //
 // So that the arm moves, every simulation is driven by the same joint-space PD law about a
 // slowly moving reference, tau = k(q0) + Kp (q_ref(t) - q) - Kd q', with gains scaled by each
@@ -55,6 +55,8 @@
 #include <string>
 #include <vector>
 
+#include "arm/controller/lyapunov_monitor.hpp"
+#include "arm/controller/registry.hpp"
 #include "arm/model/data.hpp"
 #include "arm/model/dynamics.hpp"
 #include "arm/model/loaders.hpp"
@@ -280,6 +282,7 @@ Motion preflight(Case& c, const am::Model& model, Read read) {
 struct Row {
   Config config;
   OurCase ours;
+  OurCase ours_rk4;            // the same plant with plant.integrator = rk4
   std::vector<MjCase> mujoco;  // one per kIntegrators entry
   std::optional<Motion> ours_motion;
   std::vector<Motion> mujoco_motion;
@@ -293,9 +296,11 @@ void register_row(Row& row) {
         ->ReportAggregatesOnly(true)
         ->MinTime(kMinTimeSeconds);
   };
-  if (row.ours.plant) {
-    reg(benchmark_name(row.config.key, "ours"), [&row](benchmark::State& st) {
-      OurCase& c = row.ours;
+  for (OurCase* ours : {&row.ours, &row.ours_rk4}) {
+    if (!ours->plant) continue;
+    const std::string impl = ours == &row.ours ? "ours" : "ours_rk4";
+    reg(benchmark_name(row.config.key, impl), [ours](benchmark::State& st) {
+      OurCase& c = *ours;
       try {
         for (auto _ : st) {
           step(c);
@@ -351,18 +356,17 @@ void finish(Drift& d, const std::vector<double>& energy) {
   d.worst_cross_check /= d.max_kinetic;
 }
 
-Drift swing_ours(const am::RobotDescription& robot, const Swing& swing) {
+Drift swing_ours(const am::RobotDescription& robot, const Swing& swing, ap::Integrator integrator) {
   Drift d;
   d.swing = swing.name;
-  d.simulator = "ours (Bullet)";
+  d.simulator = std::string("ours ") + ap::integrator_name(integrator);
   try {
     ap::PlantOptions o;
     o.motors = false;
     o.friction = false;
     o.dt = kDt;
+    o.integrator = integrator;
     ap::Plant plant(robot, o);
-    d.simulator = "ours (Bullet, " + std::to_string(plant.substeps()) + " substep" +
-                  (plant.substeps() == 1 ? "" : "s") + ")";
     const am::Model& model = robot.model;
     am::Data data(model);
     plant.set_state(to_vector(swing.q), Eigen::VectorXd::Zero(model.dof()));
@@ -565,8 +569,270 @@ void print_tables(const ab::RecordingReporter& rep, const std::vector<std::uniqu
 
 }  // namespace
 
-// --steps N --row KEY --sim ours|mujoco_euler|mujoco_rk4: N steps of one simulation of the table
-// under the same PD hold, no timing, for an instruction count that a busy machine does not
+// ---------------------------------------------------------------------------------------------
+// The plant's integrators (plant.integrator) side by side: cost, accuracy, energy, certificates.
+
+// The step's cost under each integrator, per configuration; the goal: RK4 at most 2 x the
+// semi-implicit step.
+constexpr double kTargetRk4Cost = 2.0;
+// The accuracy goal at 0.3 s of the passive swing [rad].
+constexpr double kTargetSwingError = 1e-5;
+
+void print_integrator_costs(const ab::RecordingReporter& rep,
+                            const std::vector<std::unique_ptr<Row>>& rows) {
+  std::printf(
+      "plant.integrator: the step's CPU time under each integrator, same rows and PD hold as "
+      "above\n");
+  std::printf("%-21s %12s %10s %11s %12s %13s   %s\n", "configuration", "semi-impl [us]",
+              "rk4 [us]", "rk4/semi", "MuJoCo RK4", "rk4/MuJoCo RK4", "goal rk4/semi <= 2");
+  std::printf("%s\n", std::string(118, '-').c_str());
+  for (const auto& r : rows) {
+    const auto ours = rep.nanoseconds(benchmark_name(r->config.key, "ours"));
+    const auto rk4 = rep.nanoseconds(benchmark_name(r->config.key, "ours_rk4"));
+    const auto mj = rep.nanoseconds(benchmark_name(r->config.key, "mujoco_rk4"));
+    if (!ours && !rk4) continue;
+    const char* goal =
+        !ours || !rk4 ? "not measured" : (*rk4 / *ours <= kTargetRk4Cost ? "MET" : "NOT MET");
+    std::printf("%-21s %14s %10s %11s %12s %14s   %s\n", r->config.key.c_str(), us(ours).c_str(),
+                us(rk4).c_str(), ratio(rk4, ours).c_str(), us(mj).c_str(), ratio(rk4, mj).c_str(),
+                goal);
+  }
+  std::printf("\n");
+}
+
+// The passive swing of the issue that asked for a more accurate plant: rest at kAccuracyStart,
+// gravity, no motors, friction or stops, 0.3 s; each simulator's q(0.3 s) against MuJoCo's RK4 at
+// 0.1 ms, which the plant's own RK4 at 0.1 ms cross-checks.
+const std::vector<double> kAccuracyStart = {0.3, -0.5, 0.4, -1.8, 0.2, 1.2, 0.5};
+constexpr double kAccuracySeconds = 0.3;
+constexpr double kReferenceDt = 1e-4;
+
+struct SwingEnd {
+  Eigen::VectorXd q;
+  double energy_change = 0.0;  // [J] E(0.3 s) - E(0), the model library's T + U
+  double e0 = 0.0;             // [J]
+};
+
+SwingEnd accuracy_ours(const am::RobotDescription& robot, ap::Integrator integrator, double dt) {
+  ap::PlantOptions o;
+  o.motors = false;
+  o.friction = false;
+  o.saturation = false;
+  o.dt = dt;
+  o.integrator = integrator;
+  ap::Plant plant(robot, o);
+  const am::Model& model = robot.model;
+  am::Data data(model);
+  plant.set_state(to_vector(kAccuracyStart), Eigen::VectorXd::Zero(model.dof()));
+  const auto energy = [&] {
+    return am::kinetic_energy(model, data, plant.truth().q, plant.truth().qd) +
+           am::potential_energy(model, data, plant.truth().q);
+  };
+  SwingEnd end;
+  end.e0 = energy();
+  const ap::Input zero{ap::InputMode::kTorque, Eigen::VectorXd::Zero(model.dof())};
+  const long steps = std::lround(kAccuracySeconds / dt);
+  for (long k = 0; k < steps; ++k) plant.step(zero);
+  end.q = plant.truth().q;
+  end.energy_change = energy() - end.e0;
+  return end;
+}
+
+SwingEnd accuracy_mujoco(const am::RobotDescription& robot, ab::MjIntegrator integrator,
+                         double dt) {
+  ab::MjcfOptions o;
+  o.friction = false;
+  o.motors_as_armature = false;
+  o.integrator = integrator;
+  const ab::MjModelPtr m = ab::load_mjcf_string(ab::mjcf_from_model(robot, dt, o));
+  const ab::MjDataPtr md(mj_makeData(m.get()));
+  const am::Model& model = robot.model;
+  am::Data data(model);
+  for (int i = 0; i < m->nq; ++i) md->qpos[i] = kAccuracyStart[static_cast<std::size_t>(i)];
+  Eigen::Map<const Eigen::VectorXd> q(md->qpos, m->nq), qd(md->qvel, m->nv);
+  const auto energy = [&] {
+    return am::kinetic_energy(model, data, q, qd) + am::potential_energy(model, data, q);
+  };
+  SwingEnd end;
+  end.e0 = energy();
+  const long steps = std::lround(kAccuracySeconds / dt);
+  for (long k = 0; k < steps; ++k) mj_step(m.get(), md.get());
+  end.q = q;
+  end.energy_change = energy() - end.e0;
+  return end;
+}
+
+void print_accuracy(const am::RobotDescription& free_arm) {
+  const SwingEnd reference = accuracy_mujoco(free_arm, ab::MjIntegrator::kRk4, kReferenceDt);
+  const SwingEnd ours_fine = accuracy_ours(free_arm, ap::Integrator::kRk4, kReferenceDt);
+  std::printf(
+      "passive swing accuracy: %s without joint limits, gravity, no motors or friction, from rest "
+      "at q(0) = %s rad, %g s;\nreference MuJoCo RK4 at %g ms (the plant's RK4 at %g ms differs "
+      "from it by %.2e rad); E(0) = %.4f J\n",
+      kRobot.c_str(), vector_text(kAccuracyStart).c_str(), kAccuracySeconds, kReferenceDt * 1e3,
+      kReferenceDt * 1e3, (ours_fine.q - reference.q).cwiseAbs().maxCoeff(), reference.e0);
+  std::printf("%-26s %8s %22s %16s   %s\n", "simulator", "dt [ms]", "max |q - q_ref| [rad]",
+              "E(T) - E(0) [J]", "goal <= 1e-5 rad");
+  std::printf("%s\n", std::string(96, '-').c_str());
+  const auto line = [&](const char* name, const SwingEnd& e, bool goal) {
+    const double error = (e.q - reference.q).cwiseAbs().maxCoeff();
+    std::printf("%-26s %8g %22.3e %16.3e   %s\n", name, kDt * 1e3, error, e.energy_change,
+                goal ? (error <= kTargetSwingError ? "MET" : "NOT MET") : "");
+  };
+  line("ours semi_implicit_euler", accuracy_ours(free_arm, ap::Integrator::kSemiImplicitEuler, kDt),
+       true);
+  line("ours rk4", accuracy_ours(free_arm, ap::Integrator::kRk4, kDt), true);
+  line("MuJoCo Euler", accuracy_mujoco(free_arm, ab::MjIntegrator::kEuler, kDt), false);
+  line("MuJoCo RK4", accuracy_mujoco(free_arm, ab::MjIntegrator::kRk4, kDt), false);
+  std::printf("\n");
+}
+
+// The certificate on a lightly damped PD run: pd_gravity (Koditschek (1987), eq. 20, Theorem 3:
+// V = 1/2 e^T K1 e + 1/2 q'^T M q', V' = -q'^T K2 q'), K1 = M_ii(q_d) w^2, K2 = 2 zeta w M_ii
+// (w = 2 pi 2 Hz, zeta = 0.05) on the plant without motors, friction or saturation, 10 s from
+// rest 0.3 rad off the set point, one command per 1 ms step, in-process. The certificate is true
+// (k-hat = k), so every violation the LyapunovMonitor reports is a false one: the sampled
+// loop's (the torque held over each 1 ms while the arm moves) and the integrator's error on V.
+// Reported: intervals tested, intervals over the tolerance and false violations at the monitor's
+// defaults (relative tolerance 0.25, persistence 3), the violation rate, and the smallest relative
+// tolerance that raises none (bisection over the recorded samples). The rows with 10 physics
+// substeps per command (plant.substeps) integrate the same sampled loop 10 times finer: RK4 there
+// is the sampled loop's own V', so the difference of a row from it is its integrator's part.
+constexpr double kCertificateDamping = 0.05;
+constexpr double kCertificateSeconds = 10.0;
+
+struct CertificateRun {
+  std::string integrator;
+  std::vector<arm::controller::LyapunovSample> samples;
+  std::string error;
+};
+
+CertificateRun certificate_run(const am::RobotDescription& robot, ap::Integrator integrator,
+                               int substeps) {
+  namespace ac = arm::controller;
+  CertificateRun run;
+  run.integrator = ap::integrator_name(integrator);
+  if (substeps > 1) run.integrator += ", " + std::to_string(substeps) + " substeps";
+  try {
+    const am::Model& model = robot.model;
+    const int n = model.dof();
+    ap::PlantOptions o;
+    o.motors = false;
+    o.friction = false;
+    o.saturation = false;
+    o.dt = kDt;
+    o.integrator = integrator;
+    o.substeps = substeps;
+    ap::Plant plant(robot, o);
+    const Eigen::VectorXd goal = to_vector(kQHold);
+    Eigen::VectorXd q0 = goal;
+    for (int i = 0; i < n; ++i) q0[i] += (i % 2 == 0 ? 0.3 : -0.3);
+    plant.set_state(q0, Eigen::VectorXd::Zero(n));
+    am::Data data(model);
+    const Eigen::VectorXd m = am::mass_matrix(model, data, goal).diagonal();
+    std::vector<double> kp(static_cast<std::size_t>(n)), kd(static_cast<std::size_t>(n));
+    for (int i = 0; i < n; ++i) {
+      kp[static_cast<std::size_t>(i)] = m[i] * kHoldFrequency * kHoldFrequency;
+      kd[static_cast<std::size_t>(i)] = m[i] * 2.0 * kCertificateDamping * kHoldFrequency;
+    }
+    auto law = ac::default_registry().create("pd_gravity");
+    ac::ControlContext context;
+    context.model = model;
+    context.robot_model = model;
+    context.dt = kDt;
+    const ac::ConfigureResult c = law->configure(context, {{"kp", kp}, {"kd", kd}});
+    if (!c.ok) throw std::runtime_error(c.reason);
+    const ac::Reference r{goal, Eigen::VectorXd::Zero(n), Eigen::VectorXd::Zero(n), {}, {}};
+    const long steps = std::lround(kCertificateSeconds / kDt);
+    for (long k = 0; k <= steps; ++k) {
+      const ap::Measurement& y = plant.measurement();
+      const ac::JointState state{plant.time(), y.q, y.qd};
+      if (k == 0) law->activate(state, r);
+      const Eigen::VectorXd tau = law->compute(state, r);
+      const ac::LyapunovReport v = law->lyapunov(state, r);
+      run.samples.push_back({state.time, v.value, v.derivative, v.certified});
+      if (k < steps) plant.step({ap::InputMode::kTorque, tau});
+    }
+  } catch (const std::exception& e) {
+    run.error = e.what();
+  }
+  return run;
+}
+
+struct MonitorCount {
+  long checked = 0, exceeded = 0, violations = 0;
+};
+
+// The monitor over the samples from time `from` on [s].
+MonitorCount monitor(const std::vector<arm::controller::LyapunovSample>& samples,
+                     double relative_tolerance, double from) {
+  arm::controller::LyapunovMonitorOptions o;
+  o.relative_tolerance = relative_tolerance;
+  arm::controller::LyapunovMonitor m(o);
+  MonitorCount count;
+  for (const auto& s : samples) {
+    if (s.time < from) continue;
+    const auto v = m.update(s);
+    count.checked += v.checked ? 1 : 0;
+    count.exceeded += v.checked && v.vdot_measured > v.vdot_expected + v.tolerance ? 1 : 0;
+    count.violations += v.violated ? 1 : 0;
+  }
+  return count;
+}
+
+// The smallest relative tolerance with no false violation from `from` on (bisection on its
+// logarithm); NaN if even 100 is not enough.
+double smallest_tolerance(const std::vector<arm::controller::LyapunovSample>& samples,
+                          double from) {
+  double lo = 1e-8, hi = 100.0;
+  if (monitor(samples, hi, from).violations > 0) return std::numeric_limits<double>::quiet_NaN();
+  if (monitor(samples, lo, from).violations == 0) return lo;
+  while (hi / lo > 1.01) {
+    const double mid = std::sqrt(lo * hi);
+    (monitor(samples, mid, from).violations > 0 ? lo : hi) = mid;
+  }
+  return hi;
+}
+
+// The start from rest: V' = -q'^T K2 q' rises from 0 as t^2, so the trapezoid mean the monitor
+// predicts over the first intervals is well above the interval's true mean (1/2 against 1/3 of
+// the end value on the first), whatever the integrator; the second column leaves these out.
+constexpr double kStartTransient = 0.05;  // [s]
+
+void print_certificates(const am::RobotDescription& robot) {
+  std::printf(
+      "certificates on a lightly damped PD run: pd_gravity (eq. 20, Theorem 3) on %s, damping "
+      "ratio %g, %g Hz, %g s from rest 0.3 rad off the set point, motors, friction, saturation and "
+      "stops off, dt = %g ms, in-process;\nthe certificate is true, so every violation is false "
+      "(LyapunovMonitor at its defaults: relative tolerance 0.25, persistence 3)\n",
+      kRobot.c_str(), kCertificateDamping, kHoldFrequency / (2.0 * std::numbers::pi),
+      kCertificateSeconds, kDt * 1e3);
+  std::printf("%-32s %8s %15s %17s %15s %24s %24s\n", "integrator", "checked", "over tolerance",
+              "false violations", "violation rate", "smallest tolerance, all", "from t = 50 ms on");
+  std::printf("%s\n", std::string(142, '-').c_str());
+  const arm::controller::LyapunovMonitorOptions defaults;
+  for (const auto& [i, substeps] :
+       std::vector<std::pair<ap::Integrator, int>>{{ap::Integrator::kSemiImplicitEuler, 1},
+                                                   {ap::Integrator::kRk4, 1},
+                                                   {ap::Integrator::kSemiImplicitEuler, 10},
+                                                   {ap::Integrator::kRk4, 10}}) {
+    const CertificateRun run = certificate_run(robot, i, substeps);
+    if (!run.error.empty()) {
+      std::printf("%-32s not run: %s\n", run.integrator.c_str(), run.error.c_str());
+      continue;
+    }
+    const MonitorCount c = monitor(run.samples, defaults.relative_tolerance, 0.0);
+    std::printf(
+        "%-32s %8ld %15ld %17ld %15.2e %24.3g %24.3g\n", run.integrator.c_str(), c.checked,
+        c.exceeded, c.violations,
+        c.checked > 0 ? static_cast<double>(c.violations) / static_cast<double>(c.checked) : 0.0,
+        smallest_tolerance(run.samples, 0.0), smallest_tolerance(run.samples, kStartTransient));
+  }
+  std::printf("\n");
+}
+
+// --steps N --row KEY --sim ours|ours_rk4|mujoco_euler|mujoco_rk4: N steps of one simulation of the
+// table under the same PD hold, no timing, for an instruction count that a busy machine does not
 // disturb: (callgrind's count at N = 3000) - (at N = 1000), divided by 2000, is one step.
 int run_steps(const am::RobotDescription& robot, int argc, char** argv) {
   int steps = 0;
@@ -582,8 +848,9 @@ int run_steps(const am::RobotDescription& robot, int argc, char** argv) {
     if (config.key != key) continue;
     config.plant.dt = kDt;
     double sum = 0.0;
-    if (sim == "ours") {
+    if (sim == "ours" || sim == "ours_rk4") {
       OurCase c;
+      if (sim == "ours_rk4") config.plant.integrator = ap::Integrator::kRk4;
       c.plant = std::make_unique<ap::Plant>(robot, config.plant);
       c.input.value = Eigen::VectorXd::Zero(model.dof());
       reset(c, model);
@@ -641,8 +908,14 @@ int main(int argc, char** argv) {
         const ap::Measurement& y = c.plant->measurement();
         return std::pair{y.q.data(), y.qd.data()};
       });
+      ap::PlantOptions rk4 = row->config.plant;
+      rk4.integrator = ap::Integrator::kRk4;
+      row->ours_rk4.plant = std::make_unique<ap::Plant>(robot, rk4);
+      row->ours_rk4.input = row->ours.input;
+      reset(row->ours_rk4, model);
     } catch (const std::exception& e) {
       row->ours.plant.reset();
+      row->ours_rk4.plant.reset();
       row->ours.error = e.what();
       std::fprintf(stderr, "plant_bench: no plant for %s: %s\n", config.key.c_str(), e.what());
     }
@@ -669,7 +942,9 @@ int main(int argc, char** argv) {
   const am::RobotDescription free_arm = without_limits(robot);
   std::vector<Drift> drifts;
   for (const Swing& swing : kSwings) {
-    drifts.push_back(swing_ours(free_arm, swing));
+    for (const ap::Integrator i : {ap::Integrator::kSemiImplicitEuler, ap::Integrator::kRk4}) {
+      drifts.push_back(swing_ours(free_arm, swing, i));
+    }
     for (const auto& [name, integrator] : kIntegrators) {
       drifts.push_back(
           swing_mujoco(free_arm, swing, integrator,
@@ -679,5 +954,8 @@ int main(int argc, char** argv) {
 
   std::fflush(stdout);
   print_tables(reporter, rows, drifts, model);
+  print_integrator_costs(reporter, rows);
+  print_accuracy(free_arm);
+  print_certificates(free_arm);
   return 0;
 }
