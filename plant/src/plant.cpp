@@ -69,6 +69,15 @@
 //     step (the method of Bullet's own constraint solver), then an exact re-solve of the rows
 //     inside their bounds (see polish_rows). The transmission impulses follow per joint from the
 //     final link velocities.
+//   RK4 (plant.integrator: rk4): the term h K^-1 (D^-1 b0 / h + phi) above is the first stage of
+//     classical RK4 on K(q) q'' = tau_link + g - bias(q, q'), g = D^-1 b0 / h the transmission
+//     rows' torque held over the step at its implicit value (for a rigid gear, exactly the motor
+//     torque: b0 = h tau_m / J_r); three more stages evaluate K and bias at the RK4 stage states
+//     (Bullet's tree at given (q, q'), the multibody untouched). The friction and stop rows then
+//     act as impulses at the step's start on W = K(q)^-1 (u = v_rk4 + W f, positions q + dq_rk4 +
+//     h W f), except that a joint with a stop row, or stuck by friction, takes q + h u: it ends
+//     within its limit, or exactly where it stood. The transmissions, the motor electrics and the
+//     rotors' update are those of the semi-implicit step.
 #include "arm/plant/plant.hpp"
 
 #include <fmt/format.h>
