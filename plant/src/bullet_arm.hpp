@@ -68,6 +68,10 @@ class BulletArm {
                    Eigen::VectorXd& bias) {
     tree_->compute(q, qd, mass, bias);
   }
+  /// b alone at (q, qd).
+  void bias_at(const Eigen::VectorXd& q, const Eigen::VectorXd& qd, Eigen::VectorXd& bias) {
+    tree_->compute_bias(q, qd, bias);
+  }
 
   /// M(q) alone at the current joint positions into `out` (n x n).
   void mass_matrix(Eigen::MatrixXd& out) { tree_->compute(*mb_, out); }

@@ -84,6 +84,19 @@ void BulletTreeDynamics::compute(const Eigen::VectorXd& q, const Eigen::VectorXd
   tree_->mass_and_bias(mass, bias);
 }
 
+void BulletTreeDynamics::compute_bias(const Eigen::VectorXd& q, const Eigen::VectorXd& qd,
+                                      Eigen::VectorXd& bias) {
+  const int n = tree_->q.size();
+  for (int i = 0; i < n; ++i) {
+    tree_->q(i) = q[i];
+    tree_->qd(i) = qd[i];
+  }
+  if (tree_->tree->calculateInverseDynamics(tree_->q, tree_->qd, tree_->qdd, &tree_->forces) != 0) {
+    throw PlantError("Bullet's InverseDynamics could not compute the bias forces");
+  }
+  for (int i = 0; i < n; ++i) bias[i] = tree_->forces(i);
+}
+
 void BulletTreeDynamics::Tree::mass_and_bias(Eigen::MatrixXd& out_mass, Eigen::VectorXd& bias) {
   const int n = q.size();
   // The Newton-Euler pass updates the tree's kinematics (positions, velocities, accelerations)

@@ -44,6 +44,9 @@ class BulletTreeDynamics {
   void compute(const Eigen::VectorXd& q, const Eigen::VectorXd& qd, Eigen::MatrixXd& mass,
                Eigen::VectorXd& bias);
 
+  /// b alone at (q, qd) (the Newton-Euler pass, no mass matrix).
+  void compute_bias(const Eigen::VectorXd& q, const Eigen::VectorXd& qd, Eigen::VectorXd& bias);
+
  private:
   struct Tree;  // keeps Bullet's InverseDynamics headers out of this one
   std::unique_ptr<Tree> tree_;

@@ -70,10 +70,11 @@
 //     inside their bounds (see polish_rows). The transmission impulses follow per joint from the
 //     final link velocities.
 //   RK4 (plant.integrator: rk4): the term h K^-1 (D^-1 b0 / h + phi) above is the first stage of
-//     classical RK4 on K(q) q'' = tau_link + g - bias(q, q'), g = D^-1 b0 / h the transmission
-//     rows' torque held over the step at its implicit value (for a rigid gear, exactly the motor
-//     torque: b0 = h tau_m / J_r); three more stages evaluate K and bias at the RK4 stage states
-//     (Bullet's tree at given (q, q'), the multibody untouched). The friction and stop rows then
+//     fourth-order Runge-Kutta-Nystrom (rk4_stages) on K(q) q'' = tau_link + g - bias(q, q'),
+//     g = D^-1 b0 / h the transmission rows' torque held over the step at its implicit value
+//     (for a rigid gear, exactly the motor torque: b0 = h tau_m / J_r); three more stages
+//     evaluate K and bias at its stage states (Bullet's tree at given (q, q'), the multibody
+//     untouched; the third at the second's position, bias only). The friction and stop rows then
 //     act as impulses at the step's start on W = K(q)^-1 (u = v_rk4 + W f, positions q + dq_rk4 +
 //     h W f), except that a joint with a stop row, or stuck by friction, takes q + h u: it ends
 //     within its limit, or exactly where it stood. The transmissions, the motor electrics and the
@@ -519,34 +520,56 @@ struct Plant::Impl {
     }
   }
 
-  // RK4 on K(q) q'' = tau_link + g - bias(q, q') over the step (g: the transmission rows' held
-  // torque, see the file comment), on entry v_row = h K(q)^-1 (tau_link + g - bias) (stage 1,
-  // from the step's own factor). Leaves v_row = v + h/6 (A1 + 2 A2 + 2 A3 + A4) and
-  // dq = h/6 (V1 + 2 V2 + 2 V3 + V4).
+  // Fourth-order Runge-Kutta-Nystrom on K(q) q'' = tau_link + g - bias(q, q') over the step (g:
+  // the transmission rows' held torque, see the file comment), in the form for q'' = f(q, q')
+  // whose two middle stages share one position (E. J. Nystrom, Acta Soc. Sci. Fennicae 50(13),
+  // 1925; E. Kreyszig, "Advanced Engineering Mathematics", 10th ed., Wiley 2011, sec. 21.3):
+  //   A1 = f(q, v)                      (the step's own factor: on entry v_row = h A1)
+  //   Q2 = q + h/2 v + h^2/8 A1,  A2 = f(Q2, v + h/2 A1)
+  //                               A3 = f(Q2, v + h/2 A2)   (K(Q2)'s factor again: bias only)
+  //   Q4 = q + h v + h^2/2 A3,    A4 = f(Q4, v + h A3)
+  //   v+ = v + h/6 (A1 + 2 A2 + 2 A3 + A4),  q+ = q + h v + h^2/6 (A1 + A2 + A3)
+  // (q+ is classical RK4's position formula; the middle stages' common position saves one M(q)
+  // and one factorisation of the three that classical RK4 adds). Leaves v_row = v+ and
+  // dq = q+ - q.
   void rk4_stages(double h) {
     const int dof = n();
     stage_a = v_row / h;  // A1
     for (int i = 0; i < dof; ++i) held[i] = joints[i].coupled_inertia * rhs[i] / h + tau_link[i];
-    dq = v_start;     // V1 + 2 V2 + 2 V3 + V4 so far
     v_sum = stage_a;  // A1 + 2 A2 + 2 A3 + A4 so far
-    stage_v = v_start;
-    for (int stage = 2; stage <= 4; ++stage) {
-      const double c = stage == 4 ? h : 0.5 * h;
-      stage_q = q_start + c * stage_v;  // Q_s = q + c V_{s-1}
-      stage_v = v_start + c * stage_a;  // V_s = v + c A_{s-1}
-      arm->dynamics_at(stage_q, stage_v, stage_mass, stage_bias);
-      for (int i = 0; i < dof; ++i) {
-        stage_mass(i, i) += joints[i].coupled_inertia;
-        stage_a[i] = held[i] - stage_bias[i];
-      }
-      cholesky(stage_mass, dof);
-      cholesky_solve(stage_mass, dof, stage_a);  // A_s
-      const double w = stage == 4 ? 1.0 : 2.0;
-      v_sum += w * stage_a;
-      dq += w * stage_v;
+    dq = stage_a;     // A1 + A2 + A3 so far
+    // Stage 2.
+    stage_q = q_start + (0.5 * h) * v_start + (h * h / 8.0) * stage_a;
+    stage_v = v_start + (0.5 * h) * stage_a;
+    arm->dynamics_at(stage_q, stage_v, stage_mass, stage_bias);
+    for (int i = 0; i < dof; ++i) {
+      stage_mass(i, i) += joints[i].coupled_inertia;
+      stage_a[i] = held[i] - stage_bias[i];
     }
+    cholesky(stage_mass, dof);
+    cholesky_solve(stage_mass, dof, stage_a);  // A2
+    v_sum += 2.0 * stage_a;
+    dq += stage_a;
+    // Stage 3, at stage 2's position.
+    stage_v = v_start + (0.5 * h) * stage_a;
+    arm->bias_at(stage_q, stage_v, stage_bias);
+    stage_a = held - stage_bias;
+    cholesky_solve(stage_mass, dof, stage_a);  // A3
+    v_sum += 2.0 * stage_a;
+    dq += stage_a;
+    // Stage 4.
+    stage_q = q_start + h * v_start + (0.5 * h * h) * stage_a;
+    stage_v = v_start + h * stage_a;
+    arm->dynamics_at(stage_q, stage_v, stage_mass, stage_bias);
+    for (int i = 0; i < dof; ++i) {
+      stage_mass(i, i) += joints[i].coupled_inertia;
+      stage_a[i] = held[i] - stage_bias[i];
+    }
+    cholesky(stage_mass, dof);
+    cholesky_solve(stage_mass, dof, stage_a);  // A4
+    v_sum += stage_a;
     v_row = v_start + (h / 6.0) * v_sum;
-    dq *= h / 6.0;
+    dq = h * v_start + (h * h / 6.0) * dq;
   }
 
   // RK4's positions q + dq, moved by h times what the rows changed the velocities (their

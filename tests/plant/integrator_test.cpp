@@ -1,4 +1,5 @@
-// The plant's rigid-body integrators (plant.integrator): RK4's order of convergence and energy
+// The plant's rigid-body integrators (plant.integrator): RK4's order of convergence (the
+// plant's fourth-order Runge-Kutta-Nystrom against classical RK4 of the model library) and energy
 // on the Panda's passive swing, and each layer of the plant (motors with rigid and flexible
 // transmissions, friction, hard stops) still doing its job under RK4.
 #include <gtest/gtest.h>
@@ -105,7 +106,7 @@ TEST(Rk4, ConvergesAtFourthOrderOnThePassiveSwing) {
 
 // The energy of the hanging swing (0.5 rad from the stable hanging equilibrium, gravity only,
 // plant_bench's "hanging") over 10 s at 1 ms: RK4 within 1e-6 of the largest kinetic energy
-// (the bound plant/README.md states; measured 1.9e-9), the semi-implicit step beyond it (its
+// (the bound plant/README.md states; measured 2.3e-9), the semi-implicit step beyond it (its
 // energy error oscillates at ~w h of the motion's energy, 2.1e-2 here).
 double hanging_drift(const PlantOptions& o, const model::RobotDescription& r) {
   Plant plant(r, o);

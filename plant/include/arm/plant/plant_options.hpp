@@ -30,7 +30,7 @@ struct FallbackOptions {
 /// velocity-level solve under either (plant/README.md, "Integrators").
 enum class Integrator {
   kSemiImplicitEuler,  ///< "semi_implicit_euler": Bullet's and MuJoCo's default step, order 1
-  kRk4,                ///< "rk4": classical Runge-Kutta on the joint-space dynamics, order 4
+  kRk4,                ///< "rk4": Runge-Kutta(-Nystrom) on the joint-space dynamics, order 4
 };
 
 /// The scenario spelling of `integrator` ("semi_implicit_euler", "rk4").
