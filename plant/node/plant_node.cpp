@@ -290,14 +290,15 @@ std::string PlantNode::banner() const {
   std::string joints;
   for (const auto& b : m.bodies) joints += (joints.empty() ? "" : ", ") + b.joint.name;
   return fmt::format(
-             "{}: robot {} ({} joints: {}), {} clock, dt {} s x {} substeps, motors {}, session "
+             "{}: robot {} ({} joints: {}), {} clock, dt {} s x {} substeps ({}), motors {}, "
+             "session "
              "{}; "
              "publishes {} and {}, "
              "listens on {} and {}; watchdog {:.3f} s{}",
              options_.node_name, m.name, m.dof(), joints,
              options_.clock == ClockMode::kLockstep ? "lockstep" : "realtime", o.dt,
-             plant_->substeps(), o.motors ? "on" : "off", session_, ch_state_, ch_refusal_,
-             ch_command_, ch_sim_, options_.watchdog_timeout,
+             plant_->substeps(), integrator_name(o.integrator), o.motors ? "on" : "off", session_,
+             ch_state_, ch_refusal_, ch_command_, ch_sim_, options_.watchdog_timeout,
              options_.clock == ClockMode::kRealtime
                  ? fmt::format(", state every {} step(s) ({:.1f} Hz), {}", decimation_,
                                1.0 / (decimation_ * o.dt),
