@@ -69,6 +69,16 @@
 //     step (the method of Bullet's own constraint solver), then an exact re-solve of the rows
 //     inside their bounds (see polish_rows). The transmission impulses follow per joint from the
 //     final link velocities.
+//   RK4 (plant.integrator: rk4): the term h K^-1 (D^-1 b0 / h + phi) above is the first stage of
+//     fourth-order Runge-Kutta-Nystrom (rk4_stages) on K(q) q'' = tau_link + g - bias(q, q'),
+//     g = D^-1 b0 / h the transmission rows' torque held over the step at its implicit value
+//     (for a rigid gear, exactly the motor torque: b0 = h tau_m / J_r); three more stages
+//     evaluate K and bias at its stage states (Bullet's tree at given (q, q'), the multibody
+//     untouched; the third at the second's position, bias only). The friction and stop rows then
+//     act as impulses at the step's start on W = K(q)^-1 (u = v_rk4 + W f, positions q + dq_rk4 +
+//     h W f), except that a joint with a stop row, or stuck by friction, takes q + h u: it ends
+//     within its limit, or exactly where it stood. The transmissions, the motor electrics and the
+//     rotors' update are those of the semi-implicit step.
 #include "arm/plant/plant.hpp"
 
 #include <fmt/format.h>
@@ -216,7 +226,10 @@ struct Plant::Impl {
   // bias: B(q, q') q' + k(q) from Bullet's tree.
   Eigen::VectorXd tau_link, q_start, v_start, bias, w_free, rhs, p, v_row, u, impulse;
   Eigen::VectorXd tau_applied, voltage, transmitted;
-  Eigen::VectorXi flags, stop_active;
+  // RK4 (Integrator::kRk4): the stage state and acceleration, the held torque, the sums.
+  Eigen::VectorXd stage_q, stage_v, stage_a, stage_bias, held, v_sum, dq;
+  Eigen::MatrixXd stage_mass;
+  Eigen::VectorXi flags, stop_active, stuck;
   // k_chol: the Cholesky factor of K = M(q) + diag(coupled_inertia) (M(q) without motors), every
   // step; w_mat = K^-1, the links' response seen by the friction and stop rows.
   Eigen::MatrixXd k_chol, y_mat, w_mat, g_chol;
@@ -303,9 +316,13 @@ struct Plant::Impl {
                                &p, &v_row, &u, &impulse, &tau_applied, &voltage, &transmitted}) {
       *v = Eigen::VectorXd::Zero(dof);
     }
+    for (Eigen::VectorXd* v : {&stage_q, &stage_v, &stage_a, &stage_bias, &held, &v_sum, &dq}) {
+      *v = Eigen::VectorXd::Zero(dof);
+    }
     flags = Eigen::VectorXi::Zero(dof);
     stop_active = Eigen::VectorXi::Zero(dof);
-    for (Eigen::MatrixXd* a : {&k_chol, &y_mat, &w_mat, &g_chol}) {
+    stuck = Eigen::VectorXi::Zero(dof);
+    for (Eigen::MatrixXd* a : {&k_chol, &y_mat, &w_mat, &g_chol, &stage_mass}) {
       *a = Eigen::MatrixXd::Zero(dof, dof);
     }
     g_rhs = Eigen::VectorXd::Zero(dof);
@@ -438,7 +455,11 @@ struct Plant::Impl {
     }
     cholesky(k_chol, dof);
     cholesky_solve(k_chol, dof, v_row);
-    v_row += v_start;
+    if (options.integrator == Integrator::kRk4) {
+      rk4_stages(h);  // v_row and the position increment dq from four stages
+    } else {
+      v_row += v_start;
+    }
 
     impulse.setZero();
     stop_active.setZero();
@@ -470,8 +491,12 @@ struct Plant::Impl {
     }
     // u now holds the final link velocities (v_row without rows, the solve's result with them);
     // Bullet's position half-step follows.
-    for (int i = 0; i < dof; ++i) u[i] = arm->set_velocity(i, u[i]);  // Bullet's velocity cap
-    arm->advance_positions(h);
+    if (options.integrator == Integrator::kRk4) {
+      rk4_positions(h);
+    } else {
+      for (int i = 0; i < dof; ++i) u[i] = arm->set_velocity(i, u[i]);  // Bullet's velocity cap
+      arm->advance_positions(h);
+    }
     for (int i = 0; i < dof; ++i) {
       const Joint& j = joints[i];
       if (!j.motor) continue;
@@ -495,6 +520,79 @@ struct Plant::Impl {
     }
   }
 
+  // Fourth-order Runge-Kutta-Nystrom on K(q) q'' = tau_link + g - bias(q, q') over the step (g:
+  // the transmission rows' held torque, see the file comment), in the form for q'' = f(q, q')
+  // whose two middle stages share one position (E. J. Nystrom, Acta Soc. Sci. Fennicae 50(13),
+  // 1925; E. Kreyszig, "Advanced Engineering Mathematics", 10th ed., Wiley 2011, sec. 21.3):
+  //   A1 = f(q, v)                      (the step's own factor: on entry v_row = h A1)
+  //   Q2 = q + h/2 v + h^2/8 A1,  A2 = f(Q2, v + h/2 A1)
+  //                               A3 = f(Q2, v + h/2 A2)   (K(Q2)'s factor again: bias only)
+  //   Q4 = q + h v + h^2/2 A3,    A4 = f(Q4, v + h A3)
+  //   v+ = v + h/6 (A1 + 2 A2 + 2 A3 + A4),  q+ = q + h v + h^2/6 (A1 + A2 + A3)
+  // (q+ is classical RK4's position formula; the middle stages' common position saves one M(q)
+  // and one factorisation of the three that classical RK4 adds). Leaves v_row = v+ and
+  // dq = q+ - q.
+  void rk4_stages(double h) {
+    const int dof = n();
+    stage_a = v_row / h;  // A1
+    for (int i = 0; i < dof; ++i) held[i] = joints[i].coupled_inertia * rhs[i] / h + tau_link[i];
+    v_sum = stage_a;  // A1 + 2 A2 + 2 A3 + A4 so far
+    dq = stage_a;     // A1 + A2 + A3 so far
+    // Stage 2.
+    stage_q = q_start + (0.5 * h) * v_start + (h * h / 8.0) * stage_a;
+    stage_v = v_start + (0.5 * h) * stage_a;
+    arm->dynamics_at(stage_q, stage_v, stage_mass, stage_bias);
+    for (int i = 0; i < dof; ++i) {
+      stage_mass(i, i) += joints[i].coupled_inertia;
+      stage_a[i] = held[i] - stage_bias[i];
+    }
+    cholesky(stage_mass, dof);
+    cholesky_solve(stage_mass, dof, stage_a);  // A2
+    v_sum += 2.0 * stage_a;
+    dq += stage_a;
+    // Stage 3, at stage 2's position.
+    stage_v = v_start + (0.5 * h) * stage_a;
+    arm->bias_at(stage_q, stage_v, stage_bias);
+    stage_a = held - stage_bias;
+    cholesky_solve(stage_mass, dof, stage_a);  // A3
+    v_sum += 2.0 * stage_a;
+    dq += stage_a;
+    // Stage 4.
+    stage_q = q_start + h * v_start + (0.5 * h * h) * stage_a;
+    stage_v = v_start + h * stage_a;
+    arm->dynamics_at(stage_q, stage_v, stage_mass, stage_bias);
+    for (int i = 0; i < dof; ++i) {
+      stage_mass(i, i) += joints[i].coupled_inertia;
+      stage_a[i] = held[i] - stage_bias[i];
+    }
+    cholesky(stage_mass, dof);
+    cholesky_solve(stage_mass, dof, stage_a);  // A4
+    v_sum += stage_a;
+    v_row = v_start + (h / 6.0) * v_sum;
+    dq = h * v_start + (h * h / 6.0) * dq;
+  }
+
+  // RK4's positions q + dq, moved by h times what the rows changed the velocities (their
+  // impulses act at the step's start); a joint with a stop row or stuck by friction this step
+  // takes q + h u instead (the semi-implicit position step), so that it ends within its limit
+  // (the stop row bounds q + h u) or exactly where it stood.
+  void rk4_positions(double h) {
+    const int dof = n();
+    stuck.setZero();
+    for (const Row& r : rows) {
+      if (!r.stop && *r.impulse > r.lo && *r.impulse < r.hi) stuck[r.joint] = 1;
+    }
+    const double cap = arm->max_velocity();
+    for (int i = 0; i < dof; ++i) {
+      const double ui = std::clamp(u[i], -cap, cap);
+      const bool held_here = stop_active[i] != 0 || stuck[i] != 0;
+      const double q_new =
+          held_here ? q_start[i] + h * ui : q_start[i] + dq[i] + h * (ui - v_row[i]);
+      u[i] = ui;
+      arm->set_joint(i, q_new, ui);
+    }
+  }
+
   // Adds a stop row for every joint with a limit that the current speeds u would carry to within
   // kStopMargin of it, or past it; returns whether it added any.
   bool add_stop_rows(double h) {
@@ -503,15 +601,23 @@ struct Plant::Impl {
       const Joint& j = joints[i];
       if (stop_active[i]) continue;
       const double q = q_start[i];
-      const double end = q + h * u[i];
-      if (end <= j.lower + kStopMargin) {
+      // Where the step would end: q + h u, and under RK4 its own position (q + dq moved by the
+      // rows' velocity change), so that a joint RK4 would carry past a limit gets its row.
+      double low = q + h * u[i];
+      double high = low;
+      if (options.integrator == Integrator::kRk4) {
+        const double rk4_end = q + dq[i] + h * (u[i] - v_row[i]);
+        low = std::min(low, rk4_end);
+        high = std::max(high, rk4_end);
+      }
+      if (low <= j.lower + kStopMargin) {
         const double gap = q - j.lower;  // < 0: past the limit
         const double v_min = (gap >= 0.0 ? -gap : -kStopRecovery * gap) / h;
         lower_impulse[i] = std::max(lower_impulse[i], 0.0);
         rows.push_back(Row{i, v_min, 0.0, kInf, &lower_impulse[i], true});
         stop_active[i] = 1;
         added = true;
-      } else if (end >= j.upper - kStopMargin) {
+      } else if (high >= j.upper - kStopMargin) {
         const double gap = j.upper - q;
         const double v_max = (gap >= 0.0 ? gap : kStopRecovery * gap) / h;
         upper_impulse[i] = std::min(upper_impulse[i], 0.0);
