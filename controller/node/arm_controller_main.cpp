@@ -232,6 +232,10 @@ static int run_controller(int argc, char** argv) {
                              given("--stall-dwell");
     if (!stall_given && loaded->controller.stall) opt.stall = from_file.stall;
     if (!given("--guard")) opt.guard = from_file.guard;
+    // Each rest threshold on the command line wins; the others come from the file.
+    if (!given("--rest-speed")) opt.rest.speed = from_file.rest.speed;
+    if (!given("--rest-dwell")) opt.rest.dwell = from_file.rest.dwell;
+    if (!given("--rest-tolerance")) opt.rest.tolerance = from_file.rest.tolerance;
   }
   if (!guard_spec.empty()) {
     // LAW[:name=value,name=value,...]

@@ -464,8 +464,8 @@ void ControllerNode::check_stall() {
   last_stall_send_time_ = state_.time;
   ++counters_.stalls_reported;
   if (options_.log)
-    fmt::print(stderr, "{}: stall at t = {:.3f} s: {}\n", options_.node_name, state_.time,
-               event->text);
+    fmt::print(stderr, "{}: stall at t = {:.3f} s: {}\n", options_.node_name,
+               static_cast<double>(state_sim_utime_) * 1e-6, event->text);
 }
 
 void ControllerNode::on_reference(const lcm::ReceiveBuffer* rbuf, const std::string& channel) {
@@ -663,7 +663,7 @@ void ControllerNode::apply_due(std::int64_t utime, std::int64_t sim_utime) {
        it = std::find_if(timed_.begin(), timed_.end(), due)) {
     Timed t = std::move(*it);
     timed_.erase(it);
-    const double at = static_cast<double>(t.sim_clock ? sim_utime : utime) * 1e-6;
+    const double at = static_cast<double>(sim_utime) * 1e-6;  // since the plant started
     if (t.set_point) {
       hold_set_point(t.q);
       if (options_.log)
@@ -828,6 +828,7 @@ void ControllerNode::on_state(const lcm::ReceiveBuffer* rbuf, const std::string&
   state_.q = Eigen::Map<const Eigen::VectorXd>(s->q.data(), n);
   state_.qd = Eigen::Map<const Eigen::VectorXd>(s->qd.data(), n);
   state_utime_ = s->utime;
+  state_sim_utime_ = s->sim_utime;
   state_seq_ = s->seq;
   plant_session_ = s->sender_id;
   state_flags_ = s->arm_flags;
@@ -958,7 +959,8 @@ void ControllerNode::publish_lyapunov(const Reference& reference, bool discontin
     envelope_due_ = true;
   }
   const LyapunovVerdict verdict =
-      monitor_.update({static_cast<double>(state_utime_) * 1e-6, m.v, v.derivative, v.certified});
+      monitor_.update({static_cast<double>(state_sim_utime_) * 1e-6, m.v, v.derivative, v.certified,
+                       v.half_step_rate});
   m.vdot_measured = verdict.vdot_measured;
   m.vdot_predicted = v.derivative && std::isfinite(*v.derivative) ? *v.derivative : kNaN;
   m.vdot_tolerance = verdict.checked ? verdict.tolerance : kNaN;
@@ -1045,7 +1047,7 @@ void ControllerNode::guard_report(const lyapunov_report_t& m) {
     if (swaps != guard_swaps_) guard_->restart();  // another law, another certificate
     guard_swaps_ = swaps;
     GuardSample sample;
-    sample.time = static_cast<double>(m.utime) * 1e-6;
+    sample.time = static_cast<double>(state_sim_utime_) * 1e-6;  // m.utime: wall in realtime
     sample.law = m.law_name;
     sample.status = m.status == lyapunov_report_t::CERT_CERTIFIED ? CertificateStatus::kCertified
                     : m.status == lyapunov_report_t::CERT_VIOLATED

@@ -257,6 +257,9 @@ class ControllerNode {
   std::int64_t state_seq_ = -1;     // newest state processed
   messages::LiveSequence state_stream_{messages::LiveSequenceOptions{}};  // which states to take
   std::int64_t state_utime_ = 0;
+  // [us] the state's arm_state_t.sim_utime: time since the plant started in both clock modes,
+  // the time of certificate reasons and log lines (utime is wall time in realtime).
+  std::int64_t state_sim_utime_ = 0;
   std::int64_t command_seq_ = -1, status_seq_ = -1, lyapunov_seq_ = -1, refusal_seq_ = -1,
                stall_seq_ = -1, estimate_seq_ = -1;
   std::int64_t last_status_utime_ = 0;

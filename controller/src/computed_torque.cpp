@@ -61,6 +61,10 @@ class ComputedTorque final : public ControlLaw {
     out.unit = "rad^2/s^2";
     out.value = 0.5 * ed.squaredNorm() + 0.5 * e.dot(kp_.cwiseProduct(e));
     out.derivative = -ed.dot(kd_.cwiseProduct(ed));
+    // D_e V = Kp e; q'' = v, the commanded acceleration (the exact model's closed loop).
+    const Eigen::VectorXd v =
+        reference_acceleration(r, n) - kd_.cwiseProduct(ed) - kp_.cwiseProduct(e);
+    out.half_step_rate = kp_.cwiseProduct(e).norm() * v.norm();
     if (mismatch_) {
       out.reason =
           "no certificate: computed torque linearises exactly only with the robot's "

@@ -40,6 +40,11 @@ LyapunovVerdict LyapunovMonitor::update(const LyapunovSample& s) {
   const double scale = predicted ? 0.5 * (std::abs(*s.vdot) + std::abs(*prev->vdot)) : 0.0;
   out.vdot_expected = mean;
   out.tolerance = options_.relative_tolerance * scale + options_.absolute_tolerance * v_larger / dt;
+  if (s.half_step_rate && prev->half_step_rate && std::isfinite(*s.half_step_rate) &&
+      std::isfinite(*prev->half_step_rate)) {
+    out.tolerance +=
+        0.5 * dt * std::max(std::abs(*s.half_step_rate), std::abs(*prev->half_step_rate));
+  }
   out.checked = true;
   if (out.vdot_measured > mean + out.tolerance) {
     ++run_;

@@ -22,6 +22,7 @@ controller::ControllerNodeOptions controller_options(const Scenario& s,
     opt.lyapunov_monitor.absolute_floor = *s.controller.lyapunov_floor;
   opt.set_point = s.controller.set_point;
   if (s.controller.stall) opt.stall = *s.controller.stall;
+  if (s.controller.rest) opt.rest = *s.controller.rest;
   opt.guard = s.controller.guard;
   if (s.controller.model_error) {
     const ModelErrorSection& e = *s.controller.model_error;

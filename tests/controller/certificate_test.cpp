@@ -179,7 +179,8 @@ TEST(CertificateFollowsTheRobot, APayloadVoidsComputedTorquesCertificateUntilThe
     const Eigen::VectorXd tau = law->compute(s, ref);
     CertificateInputs in;
     in.report = law->lyapunov(s, ref);
-    in.verdict = monitor.update({t, in.report.value, in.report.derivative, in.report.certified});
+    in.verdict = monitor.update(
+        {t, in.report.value, in.report.derivative, in.report.certified, in.report.half_step_rate});
     in.set_point_law = true;
     in.rest = rest.update(t, y.qd, y.q - q0);
     const CertificateJudgement j = judge_certificate(in);

@@ -295,7 +295,7 @@ TEST_P(EveryLaw, ClosedLoopSettlesWithItsExpectedCertificate) {
     const auto& r = trace.lyapunov[k];
     CertificateInputs in;
     in.report = r;
-    in.verdict = monitor.update({trace.t[k], r.value, r.derivative, r.certified});
+    in.verdict = monitor.update({trace.t[k], r.value, r.derivative, r.certified, r.half_step_rate});
     checked += in.verdict.checked ? 1 : 0;
     in.set_point_law = law->objective_evaluation() == nullptr;
     in.rest = rest.update(trace.t[k], trace.qd[k], trace.error[k]);

@@ -4,12 +4,15 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <iostream>
 #include <optional>
+#include <vector>
 
 #include "../model/test_support.hpp"
+#include "arm/controller/reference_trajectory.hpp"
 #include "arm/controller/registry.hpp"
 #include "arm/model/dynamics.hpp"
 #include "arm/model/parameters.hpp"
@@ -30,7 +33,7 @@ TEST(LyapunovMonitor, QuietOnAnExactDecayAndFlagsARiseAfterItsPersistence) {
   LyapunovMonitor m;
   for (int k = 0; k <= 5000; ++k) {
     const double t = 1e-3 * k, v = std::exp(-2.0 * t);
-    const LyapunovVerdict r = m.update({t, v, -2.0 * v, true});
+    const LyapunovVerdict r = m.update({t, v, -2.0 * v, true, std::nullopt});
     ASSERT_FALSE(r.violated) << r.reason;
     if (k > 0) {
       ASSERT_TRUE(r.checked);
@@ -40,7 +43,7 @@ TEST(LyapunovMonitor, QuietOnAnExactDecayAndFlagsARiseAfterItsPersistence) {
   int flagged_at = -1;
   for (int k = 0; k <= 10; ++k) {
     const double t = 1e-3 * k, v = std::exp(t);
-    const LyapunovVerdict r = m.update({t, v, -2.0 * v, true});
+    const LyapunovVerdict r = m.update({t, v, -2.0 * v, true, std::nullopt});
     if (r.violated && flagged_at < 0) {
       flagged_at = k;
       EXPECT_NE(r.reason.find("consecutive"), std::string::npos) << r.reason;
@@ -50,7 +53,7 @@ TEST(LyapunovMonitor, QuietOnAnExactDecayAndFlagsARiseAfterItsPersistence) {
   // Not certified: never tested, never flagged (the law claims nothing).
   m.reset();
   for (int k = 0; k <= 10; ++k) {
-    EXPECT_FALSE(m.update({1e-3 * k, std::exp(1e-3 * k), -1.0, false}).violated);
+    EXPECT_FALSE(m.update({1e-3 * k, std::exp(1e-3 * k), -1.0, false, std::nullopt}).violated);
   }
 }
 
@@ -67,7 +70,8 @@ TEST(LyapunovMonitor, RoundingNoiseAtRestBelowTheAbsoluteFloorIsNeverTested) {
     LyapunovMonitor m(o);
     long checked = 0;
     for (int k = 0; k <= 6000; ++k) {
-      const LyapunovVerdict r = m.update({1e-3 * k, 1e-32 + 6.2e-36 * k, -2.9e-34, true});
+      const LyapunovVerdict r =
+          m.update({1e-3 * k, 1e-32 + 6.2e-36 * k, -2.9e-34, true, std::nullopt});
       checked += r.checked ? 1 : 0;
     }
     if (floor > 0.0) {
@@ -88,7 +92,7 @@ TEST(LyapunovMonitor, RoundingNoiseAtRestBelowTheAbsoluteFloorIsNeverTested) {
     for (int k = 0; k <= 6000; ++k) {
       x = x * 6364136223846793005ULL + 1442695040888963407ULL;
       const double v = 1e-28 * static_cast<double>(x >> 11) * 0x1.0p-53;
-      (void)m.update({1e-3 * k, v, std::nullopt, true});
+      (void)m.update({1e-3 * k, v, std::nullopt, true, std::nullopt});
     }
     if (floor > 0.0) {
       EXPECT_EQ(m.violations(), 0);
@@ -107,7 +111,7 @@ TEST(LyapunovMonitor, ARiseFromRestAboveTheAbsoluteFloorIsFlaggedAfterItsPersist
   int first_checked = -1, flagged_at = -1;
   for (int k = 0; k <= 8; ++k) {
     const double v = 3e-21 * std::pow(10.0, k);
-    const LyapunovVerdict r = m.update({1e-3 * k, v, -2.0 * v, true});
+    const LyapunovVerdict r = m.update({1e-3 * k, v, -2.0 * v, true, std::nullopt});
     if (r.checked && first_checked < 0) first_checked = k;
     if (r.violated && flagged_at < 0) flagged_at = k;
   }
@@ -115,14 +119,79 @@ TEST(LyapunovMonitor, ARiseFromRestAboveTheAbsoluteFloorIsFlaggedAfterItsPersist
   EXPECT_EQ(flagged_at, 5);
 }
 
-// A first time at which the monitor flags the trace, or -1.
-double first_violation(const testing::Trace& trace) {
+// A first time at which the monitor flags the trace, or -1. As the controller node feeds it:
+// with the law's half-step rate unless `half_step` is false.
+double first_violation(const testing::Trace& trace, bool half_step = true) {
   LyapunovMonitor m;
   for (std::size_t k = 0; k < trace.t.size(); ++k) {
     const auto& r = trace.lyapunov[k];
-    if (m.update({trace.t[k], r.value, r.derivative, r.certified}).violated) return trace.t[k];
+    const std::optional<double> rate = half_step ? r.half_step_rate : std::nullopt;
+    if (m.update({trace.t[k], r.value, r.derivative, r.certified, rate}).violated)
+      return trace.t[k];
   }
   return -1.0;
+}
+
+// How many intervals the monitor flags along the trace.
+long violations(const testing::Trace& trace, bool half_step) {
+  LyapunovMonitor m;
+  for (std::size_t k = 0; k < trace.t.size(); ++k) {
+    const auto& r = trace.lyapunov[k];
+    const std::optional<double> rate = half_step ? r.half_step_rate : std::nullopt;
+    (void)m.update({trace.t[k], r.value, r.derivative, r.certified, rate});
+  }
+  return m.violations();
+}
+
+// Computed torque (eq. 32, h = I) with the exact model on the rigid Panda tracking what the
+// planner publishes after a stall: a trapezoidal-velocity move (planner/motion
+// time_parameterization: accelerate, cruise, decelerate, q'' piecewise constant) sampled as the
+// controller node samples it (cubic Hermite between the knots). The plant's q' is the mean
+// velocity over its last step (it advances q by dt q'(t + dt)), so along the samples
+// d/dt e = e' + (dt/2) q'': with Kp = 100, Kd = 20 that holds |e| near (dt/2) Kd |q''| / Kp and V
+// rises where V' = -e'^T Kd e' predicts a fall. Without the half-step term the monitor flags
+// most of the move (1782 of 2704 reports in the supervisor_wall_panda scenario); with it, none.
+TEST(LyapunovMonitor, ComputedTorqueTrackingATrapezoidalMoveIsNotFlaggedForTheHalfStep) {
+  const model::RobotDescription robot = load_shipped("panda");
+  const int n = robot.model.dof();
+  Eigen::VectorXd q0(n), delta(n);
+  q0 << 0.0, -0.5, 0.0, -2.0, 0.0, 1.6, 0.8;
+  delta << 0.8, 0.6, -0.7, 0.9, 0.8, -0.6, 0.9;  // [rad]
+  // Path parameter s: 0.4 s at s'' = 2.5 1/s^2, 0.6 s at s' = 1 1/s, 0.4 s braking; |q''| up to
+  // 2.5 |delta| = 5.3 rad/s^2, |q'| up to 2.1 rad/s.
+  const double a = 2.5, ta = 0.4, tc = 0.6, sa = 0.5 * a * ta * ta, v = a * ta;
+  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(n);
+  const double t0 = 0.2;  // [s] at rest first
+  std::vector<TrajectoryKnot> knots = {
+      {0.0, q0, zero, zero},
+      {t0, q0, zero, a * delta},
+      {t0 + ta, q0 + sa * delta, v * delta, zero},
+      {t0 + ta + tc, q0 + (sa + v * tc) * delta, v * delta, -a * delta},
+      {t0 + 2 * ta + tc, q0 + (2 * sa + v * tc) * delta, zero, zero}};
+  auto reference = [&](double t) { return sample_trajectory(knots, Interpolation::kCubic, t); };
+  auto law = default_registry().create("computed_torque");
+  ControlContext c;
+  c.model = robot.model;
+  c.robot_model = c.model;
+  ASSERT_TRUE(law->configure(c, {{"kp", {100.0}}, {"kd", {20.0}}}).ok);
+  plant::Plant plant(robot, rigid_plant_options());
+  plant.set_state(q0, zero);
+  const auto trace = run_closed_loop(plant, *law, reference, 2.0);
+  ASSERT_TRUE(trace.always_certified()) << "the exact model: the law claims its certificate";
+  const long with_half_step = violations(trace, true);
+  const long without = violations(trace, false);
+  double largest = 0.0;  // max |q - q_r| (Euclidean over the joints) [rad]
+  for (const auto& e : trace.error) largest = std::max(largest, e.norm());
+  std::cout << "computed torque on a trapezoidal move: max |e| " << largest
+            << " rad; flagged intervals " << without << " without the half-step term, "
+            << with_half_step << " with it\n";
+  // The offset is real and of the size the half step predicts: (dt/2) Kd |q''| / Kp = 5.3e-4 rad
+  // once settled at the largest |q''| (5.2e-4 measured: 0.4 s is two time constants of the
+  // error); a factor of 2 either way allows for the transients at the switches.
+  EXPECT_GT(largest, 2.5e-4);
+  EXPECT_LT(largest, 1.1e-3);
+  EXPECT_GT(without, 100);
+  EXPECT_EQ(with_half_step, 0);
 }
 
 // Computed torque (eq. 32) whose model has every inertial parameter at half the robot's, and is

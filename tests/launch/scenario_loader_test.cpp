@@ -136,6 +136,21 @@ INSTANTIATE_TEST_SUITE_P(
         Bad{"negative_lyapunov_floor",
             kHead + "controller: {lyapunov_floor: -1.0e-18}\n",
             {"'controller.lyapunov_floor'", ">= 0"}},
+        Bad{"rest_speed_zero",
+            kHead + "controller: {rest: {speed: 0}}\n",
+            {"'controller.rest.speed'", "> 0"}},
+        Bad{"rest_dwell_negative",
+            kHead + "controller: {rest: {dwell: -0.5}}\n",
+            {"'controller.rest.dwell'", "> 0"}},
+        Bad{"rest_tolerance_infinite",
+            kHead + "controller: {rest: {tolerance: .inf}}\n",
+            {"'controller.rest.tolerance'", "finite number"}},
+        Bad{"rest_tolerance_text",
+            kHead + "controller: {rest: {tolerance: wide}}\n",
+            {"'controller.rest.tolerance'"}},
+        Bad{"rest_key",
+            kHead + "controller: {rest: {speeed: 1.0e-3}}\n",
+            {"'controller.rest.speeed'", "unknown key"}},
         Bad{"guard_law",
             kHead + "controller: {guard: {law: pd_gravty}}\n",
             {"'controller.guard.law'", "unknown law 'pd_gravty'"}},
@@ -415,6 +430,22 @@ TEST(ScenarioLoader, LyapunovFloorIsRead) {
   fs::remove(file);
   ASSERT_TRUE(s.controller.lyapunov_floor.has_value());
   EXPECT_EQ(*s.controller.lyapunov_floor, 1.0e-15);  // read as written: exact
+}
+
+// controller.rest: the keys given are read exactly, the absent one keeps the default of
+// RestDetectorOptions (certificate.hpp); without the section the controller's defaults stand.
+TEST(ScenarioLoader, RestThresholdsAreReadAndAbsentOnesKeepTheirDefaults) {
+  const fs::path file = arm::test::unique_temp_path("arm_rest_scenario", ".yaml");
+  {
+    std::ofstream out(file);
+    out << kHead << "controller: {law: pd_gravity, rest: {speed: 2.0e-3, tolerance: 0.05}}\n";
+  }
+  const Scenario s = load_scenario(file.string());
+  fs::remove(file);
+  ASSERT_TRUE(s.controller.rest.has_value());
+  EXPECT_EQ(s.controller.rest->speed, 2.0e-3);
+  EXPECT_EQ(s.controller.rest->tolerance, 0.05);
+  EXPECT_EQ(s.controller.rest->dwell, controller::RestDetectorOptions{}.dwell);
 }
 
 TEST(ScenarioLoader, CertificateRulesAreReadForEveryLawAndByLaw) {

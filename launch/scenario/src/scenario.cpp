@@ -497,7 +497,7 @@ Scenario load_scenario(const std::string& file, const std::string& robots_dir,
     if (doc.has("controller")) {
       const YamlAt c = doc.child("controller");
       c.only_keys({"law", "gains", "state_timeout", "max_torque_jump", "status_period", "set_point",
-                   "stall", "model_error", "lyapunov_floor", "guard"});
+                   "stall", "rest", "model_error", "lyapunov_floor", "guard"});
       if (c.has("law")) s.controller.law = c.child("law").text();
       if (c.has("gains") && s.controller.law.empty()) {
         fail(c.child("gains"), "gains need a law (controller.law)");
@@ -536,6 +536,15 @@ Scenario load_scenario(const std::string& file, const std::string& robots_dir,
             st.has("goal_tolerance") ? positive(st.child("goal_tolerance")) : o.goal_tolerance;
         o.dwell_time = st.has("dwell") ? positive(st.child("dwell")) : o.dwell_time;
         s.controller.stall = o;
+      }
+      if (c.has("rest")) {
+        const YamlAt r = c.child("rest");
+        r.only_keys({"speed", "dwell", "tolerance"});
+        controller::RestDetectorOptions o;  // certificate.hpp: what each means, and the defaults
+        if (r.has("speed")) o.speed = positive(r.child("speed"));              // [rad/s]
+        if (r.has("dwell")) o.dwell = positive(r.child("dwell"));              // [s]
+        if (r.has("tolerance")) o.tolerance = positive(r.child("tolerance"));  // [rad]
+        s.controller.rest = o;
       }
       if (c.has("model_error")) {
         const YamlAt me = c.child("model_error");

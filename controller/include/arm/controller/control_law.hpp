@@ -131,6 +131,12 @@ struct LyapunovReport {
   std::string equation;    ///< where V comes from in Koditschek (1987), e.g. "eq. 5"
   /// |e| as the law's certificate defines it (rad and rad/s stacked), for laws with an envelope.
   std::optional<double> error_norm;
+  /// |D_e V| |q''| [unit/s^2], for laws that give it: the sampled state's q' is the mean velocity
+  /// over the last sample interval (a time-stepping plant advances q by h q'(t+h); an encoder's
+  /// backward difference measures the same), half a step behind q, so along the samples
+  /// d/dt e = e' + (h/2) q'' and the measured slope of V exceeds the continuous V' by up to
+  /// (h/2) |D_e V| |q''| (LyapunovMonitor adds that to its tolerance).
+  std::optional<double> half_step_rate;
 };
 
 /// What an envelope needs beyond the law's own parameters and model.

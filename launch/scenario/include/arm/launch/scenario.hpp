@@ -19,6 +19,7 @@
 #include <utility>
 #include <vector>
 
+#include "arm/controller/certificate.hpp"
 #include "arm/controller/certificate_guard.hpp"
 #include "arm/controller/control_law.hpp"
 #include "arm/controller/stall_detector.hpp"
@@ -74,7 +75,10 @@ struct ControllerSection {
   std::optional<double> lyapunov_floor;           ///< [V's unit] LyapunovMonitorOptions
   std::vector<double> set_point;                  ///< [rad]; empty = the first state's q
   std::optional<controller::StallOptions> stall;  ///< `stall:` thresholds (sec. 4.2.2)
-  std::optional<ModelErrorSection> model_error;   ///< a wrong model for the controller
+  /// `rest:` when a set-point law's arm is at rest away from q_d (speed [rad/s], dwell [s],
+  /// tolerance [rad]; absent keys keep RestDetectorOptions' defaults)
+  std::optional<controller::RestDetectorOptions> rest;
+  std::optional<ModelErrorSection> model_error;  ///< a wrong model for the controller
   /// `guard:` the certificate guard (law, gains, violations, envelope, max_torque_jump)
   std::optional<controller::CertificateGuardOptions> guard;
 };
