@@ -21,6 +21,13 @@
 // the law keeps the same guard as adaptive_computed_torque (eigenvalues of M-hat raised to
 // `inertia_floor`).
 //
+// The proof needs M-hat(q) positive definite along the whole motion (M-hat^-1 in the error
+// equation); the box does not ensure it. Once the guard has had to act (an eigenvalue of M-hat
+// below `inertia_floor`), the motion since activation is no longer the proof's: V is not bounded
+// by its value at activation any more (measured on the 2-link at gamma = 0.3: the guard acts
+// 0.352 s in, V jumps from 0.31 to 12.4, 46 times its start, and then falls while every report
+// said CERTIFIED). So the law reports no certificate from the first guard action until it is
+// activated again, with the time and the eigenvalue in the reason.
 // Lyapunov function (P_m = [K1 K2/2; K2/2 I] joint by joint, needs 4 K1 > K2^2):
 //   V = 1/2 E^T P_m E + 1/2 p~^T Gamma^-1 p~,  E = (e, e')      [rad^2/s^2]
 //   V' = -E^T Q E + (K2/2 e + e')^T M-hat^-1 Y* p~ - p~^T Gamma^-1 p-hat' = -E^T Q E <= 0
@@ -29,6 +36,7 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <optional>
 
 #include "adaptive_support.hpp"
 #include "arm/model/dynamics.hpp"
@@ -75,6 +83,8 @@ class CraigHsuSastry final : public ComputedTorqueAdaptiveLaw {
     qdd_f_ = Eigen::VectorXd::Zero(s.qd.size());
     qd_prev_ = s.qd;
     guard_acted_ = false;
+    activated_at_ = s.time;
+    first_guard_.reset();
   }
   Eigen::VectorXd on_compute(const JointState& s, const Reference& r) override {
     const int n = context().model.dof();
@@ -90,6 +100,7 @@ class CraigHsuSastry final : public ComputedTorqueAdaptiveLaw {
     const GuardedInertia g = guard_inertia(mass_matrix_of(m, data(), s.q, p_hat_), floor_);
     guard_acted_ = g.changed;
     if (g.changed) ++interventions_;
+    if (g.changed && !first_guard_) first_guard_ = {s.time - activated_at_, g.smallest_eigenvalue};
     const Eigen::VectorXd h_hat =
         model::regressor(m, data(), s.q, s.qd, Eigen::VectorXd::Zero(n)) * p_hat_;
     Eigen::VectorXd tau = g.m * a + h_hat;
@@ -123,6 +134,13 @@ class CraigHsuSastry final : public ComputedTorqueAdaptiveLaw {
       out.reason = "the robot's parameters lie outside the projection box: no certificate";
     } else if (guard_acted_) {
       out.reason = "the M-hat guard acted at this state: the error equation is not the proof's";
+    } else if (first_guard_) {
+      out.reason = fmt::format(
+          "M-hat lost positive definiteness {:.4g} s after activation (smallest eigenvalue {:.4g} "
+          "kg m^2, raised to the floor {:.4g}): the proof needs M-hat > 0 along the whole motion, "
+          "so V is no longer bounded by its start; no certificate until the law is activated "
+          "again",
+          first_guard_->time, first_guard_->eigenvalue, floor_);
     } else if (gamma_ <= 0.0 && p_err->norm() > 0.0) {
       out.reason = "gamma = 0 with a parameter error: no adaptation, no certificate";
     } else {
@@ -135,6 +153,12 @@ class CraigHsuSastry final : public ComputedTorqueAdaptiveLaw {
   Eigen::VectorXd lower_, upper_, qdd_f_, qd_prev_;
   double alpha_ = 1.0;
   bool guard_acted_ = false;
+  double activated_at_ = 0.0;  // [s] the state time at activation
+  struct FirstGuard {
+    double time = 0.0;        // [s] since activation
+    double eigenvalue = 0.0;  // [kg m^2] smallest of the unguarded M-hat then
+  };
+  std::optional<FirstGuard> first_guard_;  // the first guard action since activation
 };
 
 }  // namespace

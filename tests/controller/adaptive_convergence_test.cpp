@@ -21,6 +21,7 @@
 
 #include "../model/test_support.hpp"
 #include "adaptive_fixtures.hpp"
+#include "arm/controller/lyapunov_monitor.hpp"
 #include "arm/controller/registry.hpp"
 #include "arm/model/dynamics.hpp"
 
@@ -166,6 +167,47 @@ TEST(AdaptiveComputedTorque, AtAHighRateMHatLosesDefinitenessAndOnlyProjectionKe
   EXPECT_LE(chs.largest_estimate_step, 1.0 + 1e-12);
   EXPECT_LT(max_abs_error(chs.trace.loop, 0.0, 5.0), 0.1);
   EXPECT_LT(chs.smallest_m_hat_eigenvalue, 0.0);
+}
+
+}  // namespace
+}  // namespace arm::controller
+namespace arm::controller {
+namespace {
+
+// The hypothesis of the Craig-Hsu-Sastry proof that the box does not give: M-hat(q) > 0 along
+// the whole motion. At gamma = 0.3 (30 times the default) the guard has to act 0.352 s in
+// (measured), and V of the law's report then jumps to 12.4, 46 times its start (0.26), and falls
+// again: a certificate that said CERTIFIED there (as the law did on 9977 of 10001 reports) would
+// claim a bound that the motion broke. From the first guard action every report must be
+// NO_CERTIFICATE, naming the lost definiteness; before it, and at the default rate throughout
+// (where the guard never acts), the law keeps its certificate. Exact counts, no tolerance: the
+// statuses are decisions, not measurements.
+TEST(AdaptiveComputedTorque, CraigHsuSastryGivesUpItsCertificateOnceMHatLosesDefiniteness) {
+  const LoopRun fast = run_law("craig_hsu_sastry", 0.3, 10.0);
+  std::size_t first = fast.trace.loop.t.size();
+  for (std::size_t k = 0; k < fast.trace.estimate.size(); ++k) {
+    if (fast.trace.estimate[k].interventions > 0 &&
+        fast.trace.loop.lyapunov[k].reason.find("guard acted at this state") != std::string::npos) {
+      first = k;
+      break;
+    }
+  }
+  ASSERT_LT(first, fast.trace.loop.t.size()) << "the guard must act at gamma = 0.3";
+  std::cout << "craig_hsu_sastry gamma 0.3: first guard action at t = " << fast.trace.loop.t[first]
+            << " s\n";
+  long certified_before = 0, certified_after = 0;
+  for (std::size_t k = 0; k < fast.trace.loop.t.size(); ++k) {
+    const LyapunovReport& r = fast.trace.loop.lyapunov[k];
+    (k < first ? certified_before : certified_after) += r.certified ? 1 : 0;
+    if (k > first && !r.certified &&
+        r.reason.find("guard acted at this state") == std::string::npos) {
+      EXPECT_NE(r.reason.find("lost positive definiteness"), std::string::npos) << r.reason;
+    }
+  }
+  EXPECT_EQ(certified_before, static_cast<long>(first));
+  EXPECT_EQ(certified_after, 0);
+  const LoopRun slow = run_law("craig_hsu_sastry", 0.01, 10.0);
+  for (const LyapunovReport& r : slow.trace.loop.lyapunov) ASSERT_TRUE(r.certified) << r.reason;
 }
 
 }  // namespace
