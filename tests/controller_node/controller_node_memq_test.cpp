@@ -530,6 +530,53 @@ TEST(ControllerNodeMemq, AWrongModelIsReportedAsACertificateViolation) {
             << " s: " << first->reason << "\n";
 }
 
+// Realtime: a state's utime is wall time (here 1.8e9 s after 1970), its sim_utime the plant's
+// time since its start. The certificate's reasons give times since the plant started: the
+// wrong-model violation of the test above, with the states stamped as a realtime plant stamps
+// them (the test steps the plant library on each command), names a time under 1 s, not the
+// wall clock's 1.8e9 s. Tolerance: the bound 1 s is the lockstep run's own (first violation
+// 0.44 s into it), nine orders of magnitude from the epoch.
+TEST(ControllerNodeMemq, RealtimeCertificateReasonsGiveTimeSinceThePlantStarted) {
+  lcm::LCM lcm("memq://");
+  const auto robot = two_link();
+  model::RobotDescription wrong = robot;
+  wrong.model = model::with_parameters(robot.model, 0.5 * model::parameters(robot.model));
+  ControllerNodeOptions o = controller_opts();
+  o.clock = ControllerClock::kRealtime;
+  o.state_timeout = 100.0;  // [s] no timeout between the test's states
+  o.status_period = 100.0;
+  o.law = "computed_torque";
+  o.parameters = {{"kp", {100.0}}, {"kd", {20.0}}};
+  ControllerNode controller(lcm, wrong, o);
+  Observer obs(lcm);
+  obs.set_point(kGoal);
+  plant::Plant arm(robot, rigid());
+  constexpr std::int64_t kWall = 1'798'135'700'000'000;  // [us] a wall-clock utime
+  for (std::int64_t k = 0; k <= 1000; ++k) {
+    const plant::Measurement& y = arm.measurement();
+    arm_state_t s = two_link_state(k);  // sim_utime 1 ms x k
+    s.utime = kWall + 1000 * k;
+    s.q.assign(y.q.data(), y.q.data() + 2);
+    s.qd.assign(y.qd.data(), y.qd.data() + 2);
+    lcm.publish(std::string(kPrefix) + "/ARM_STATE", &s);
+    while (lcm.handleTimeout(0) > 0) {
+    }
+    ASSERT_EQ(obs.commands.size(), static_cast<std::size_t>(k + 1));
+    const auto& c = obs.commands.back().value;
+    arm.step({plant::InputMode::kTorque, Eigen::Vector2d(c[0], c[1])});
+  }
+  const auto first = std::find_if(obs.reports.begin(), obs.reports.end(), [](const auto& r) {
+    return r.status == lyapunov_report_t::CERT_VIOLATED;
+  });
+  ASSERT_NE(first, obs.reports.end()) << "no violation reported";
+  const auto at = first->reason.find("(t = ");
+  ASSERT_NE(at, std::string::npos) << first->reason;
+  const double t = std::stod(first->reason.substr(at + 5));
+  std::cout << "realtime, wrong model: " << first->reason << "\n";
+  EXPECT_GT(t, 0.0);
+  EXPECT_LT(t, 1.0);
+}
+
 // The on-line Theorem 4 envelope: pd_tracking on the 1-DOF arm (kp = M: natural frequency
 // 1 rad/s, zeta = 0.7 sqrt(M)) follows a cubic-interpolated 0.5 rad, 0.2 rad/s sine (knots every
 // 0.1 s carrying q and q'). Every LYAPUNOV report carries the envelope (Theorem 4, delta_0 from
