@@ -17,6 +17,7 @@
 #include "arm/planner/objective.hpp"
 #include "arm_msgs/arm_state_t.hpp"
 #include "arm_msgs/controller_status_t.hpp"
+#include "arm_msgs/lyapunov_report_t.hpp"
 #include "arm_msgs/stall_event_t.hpp"
 #include "arm_msgs/supervisor_event_t.hpp"
 #include "memq_scenario.hpp"
@@ -53,6 +54,9 @@ TEST(SupervisorScenario, ThePandaIsPlannedAroundItsStallAndReachesTheGoalWithHan
   Recorder<arm_msgs::controller_status_t> statuses;
   Recorder<arm_msgs::arm_state_t> states;
   Recorder<arm_msgs::stall_event_t> stalls;
+  Recorder<arm_msgs::lyapunov_report_t> reports;
+  run.lcm().subscribe(run.channel("LYAPUNOV"), &Recorder<arm_msgs::lyapunov_report_t>::on,
+                      &reports);
   run.lcm().subscribe(run.channel("SUPERVISOR"), &Recorder<supervisor_event_t>::on, &decisions);
   run.lcm().subscribe(run.channel("CONTROLLER_STATUS"),
                       &Recorder<arm_msgs::controller_status_t>::on, &statuses);
@@ -114,6 +118,25 @@ TEST(SupervisorScenario, ThePandaIsPlannedAroundItsStallAndReachesTheGoalWithHan
     ++checked;
   }
   EXPECT_GT(checked, 100);
+
+  // Both laws keep their certificates: no LYAPUNOV report is CERT_VIOLATED. Computed torque
+  // tracks the trapezoidal plan with the exact model; the half step between the plant's q and
+  // q' (lyapunov_monitor.hpp) made 1782 of its 2704 reports CERT_VIOLATED before the check
+  // allowed it. Exact counts: statuses are decisions.
+  long tracked = 0, certified = 0, violated = 0;
+  std::string first;
+  for (const auto& r : reports.all) {
+    if (r.status == arm_msgs::lyapunov_report_t::CERT_VIOLATED) {
+      ++violated;
+      if (first.empty()) first = r.law_name + ": " + r.reason;
+    }
+    if (r.law_name != "computed_torque") continue;
+    ++tracked;
+    certified += r.status == arm_msgs::lyapunov_report_t::CERT_CERTIFIED ? 1 : 0;
+  }
+  EXPECT_EQ(violated, 0) << first;
+  EXPECT_GT(tracked, 1000);
+  EXPECT_EQ(certified, tracked);
 }
 
 }  // namespace
