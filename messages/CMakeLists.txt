@@ -18,6 +18,25 @@ add_custom_command(
   COMMENT "lcm-gen: generating C++ for ${CMAKE_CURRENT_SOURCE_DIR}/*.lcm"
   VERBATIM)
 add_custom_target(arm_messages_gen DEPENDS ${ARM_LCM_HEADERS})
+# Python types for the same files (lcm-gen --python), for tools/python/arm_logs and anyone
+# reading logs in Python: <build>/python/arm_msgs/<type>.py. Built by default, never committed.
+set(ARM_LCM_PY_OUT ${CMAKE_BINARY_DIR}/python)
+set(ARM_LCM_PY_FILES ${ARM_LCM_PY_OUT}/arm_msgs/__init__.py)
+foreach(lcm_file ${ARM_LCM_FILES})
+  get_filename_component(type_name ${lcm_file} NAME_WE)
+  list(APPEND ARM_LCM_PY_FILES ${ARM_LCM_PY_OUT}/arm_msgs/${type_name}.py)
+endforeach()
+add_custom_command(
+  OUTPUT ${ARM_LCM_PY_FILES}
+  # lcm-gen adds to an existing __init__.py: start from none so a removed type leaves no import
+  COMMAND ${CMAKE_COMMAND} -E rm -rf ${ARM_LCM_PY_OUT}/arm_msgs
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${ARM_LCM_PY_OUT}
+  COMMAND ${LCM_GEN} --python --ppath ${ARM_LCM_PY_OUT} ${ARM_LCM_FILES}
+  DEPENDS ${ARM_LCM_FILES}
+  COMMENT "lcm-gen: generating Python for ${CMAKE_CURRENT_SOURCE_DIR}/*.lcm"
+  VERBATIM)
+add_custom_target(arm_messages_python ALL DEPENDS ${ARM_LCM_PY_FILES})
+
 add_library(arm_messages INTERFACE)
 add_dependencies(arm_messages arm_messages_gen)
 # SYSTEM: generated code is not ours to fix warnings in.

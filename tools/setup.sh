@@ -33,6 +33,8 @@ packages=(
   stress-ng
   # message-file lint and small scripts
   python3
+  # tools/python/arm_logs (log tables as numpy arrays) and its example figures
+  python3-numpy python3-matplotlib
   # armlog plot draws its PNGs with gnuplot (no X11)
   gnuplot-nox
   # arm-viewer: its web server (HTTP + WebSocket), npm for the page's libraries, and the

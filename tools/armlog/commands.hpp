@@ -22,10 +22,22 @@ int run_info(const InfoOptions& o, std::ostream& out, std::ostream& err);
 struct CsvOptions {
   std::string log;
   std::string channel;              ///< regex matching whole channel names
-  std::vector<std::string> fields;  ///< "q", "q[2]", "@event", ...; empty = every field
+  std::vector<std::string> fields;  ///< "q", "q[2]", "knots[0].q", "@sim_t", ...; empty = all
+  /// "" = one CSV on `out` (every matching channel must carry one type); else one file per
+  /// matching channel in this directory (created), and `out` gets "file<TAB>N rows<TAB>channel"
+  std::string output_dir;
   bool skip_damaged = false;
 };
 int run_csv(const CsvOptions& o, std::ostream& out, std::ostream& err);
+
+struct McapOptions {
+  std::string log;
+  std::string output;                    ///< the .mcap file (overwritten)
+  std::size_t chunk_size = 1024 * 1024;  ///< [bytes] a chunk is closed once its records reach this
+  bool skip_damaged = false;
+};
+/// The log as MCAP (JSON messages, a JSON Schema per type); `out` gets one summary line.
+int run_mcap(const McapOptions& o, std::ostream& out, std::ostream& err);
 
 struct PlotOptions {
   std::string log;

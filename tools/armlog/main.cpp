@@ -1,6 +1,8 @@
 // armlog: tools over LCM event logs (the lcm-logger format) of this project's bus.
 //   armlog info LOG [--json]
 //   armlog csv LOG --channel arm1/ARM_STATE --fields utime,q,tau_applied[0]
+//   armlog csv LOG --channel 'panda/.*' --output-dir DIR
+//   armlog mcap LOG -o RUN.mcap
 //   armlog plot LOG -o DIR
 //   armlog play LOG [--speed 2] [--loop] [--start 1.5] [--channel 'arm1/.*'] [--clock utime]
 //   armlog resim LOG --robot planar_2link [--scenario FILE]
@@ -40,7 +42,7 @@ std::string parse_gain(const std::string& text, std::map<std::string, std::vecto
 
 int run(int argc, char** argv) {
   CLI::App app{
-      "Tools over LCM logs of the arm bus: info, csv, plot, play, resim, "
+      "Tools over LCM logs of the arm bus: info, csv, mcap, plot, play, resim, "
       "replay-controller. Exit status: 0 fine, 1 a difference found (resim, "
       "replay-controller), 2 bad input, 3 a damaged log (unless --skip-damaged)."};
   app.require_subcommand(1);
@@ -73,9 +75,25 @@ int run(int argc, char** argv) {
   s_csv
       ->add_option("--fields", csv.fields,
                    "comma-separated fields: name (arrays expand to name[0], name[1], ...), "
-                   "name[i], or @event, @log_utime, @t, @channel; default: all")
+                   "name[i], nested paths (knots[0].q), or @event, @log_utime, @t (log time [s] "
+                   "from the first event), @sim_t (the arm's sim time [s]), @channel; default: "
+                   "@log_utime, @sim_t and every field")
       ->delimiter(',');
-  s_csv->add_option("-o,--output", csv_out, "write to this file instead of standard output");
+  auto* csv_file =
+      s_csv->add_option("-o,--output", csv_out, "write to this file instead of standard output");
+  s_csv
+      ->add_option("--output-dir", csv.output_dir,
+                   "one CSV per matching channel in this directory (panda/ARM_STATE -> "
+                   "DIR/panda.ARM_STATE.csv); needed when the channels carry several types")
+      ->excludes(csv_file);
+
+  arm::armlog::McapOptions mcap;
+  auto* s_mcap = app.add_subcommand(
+      "mcap", "the log as MCAP (JSON with a JSON Schema per type) for Foxglove and PlotJuggler");
+  add_log(s_mcap, mcap.log, mcap.skip_damaged);
+  s_mcap->add_option("-o,--output", mcap.output, "the .mcap file to write")->required();
+  s_mcap->add_option("--chunk-size", mcap.chunk_size,
+                     "close a chunk once its records reach this many bytes (default 1 MiB)");
 
   arm::armlog::PlotOptions plot;
   auto* s_plot = app.add_subcommand("plot", "PNG figures: joint error, torques, V and V', swaps");
@@ -145,11 +163,13 @@ int run(int argc, char** argv) {
   try {
     if (s_info->parsed()) return arm::armlog::run_info(info, std::cout, std::cerr);
     if (s_csv->parsed()) {
-      if (csv_out.empty()) return arm::armlog::run_csv(csv, std::cout, std::cerr);
+      if (csv_out.empty() || !csv.output_dir.empty())
+        return arm::armlog::run_csv(csv, std::cout, std::cerr);
       std::ofstream f(csv_out);
       if (!f) throw InputError(fmt::format("cannot write -o '{}'", csv_out));
       return arm::armlog::run_csv(csv, f, std::cerr);
     }
+    if (s_mcap->parsed()) return arm::armlog::run_mcap(mcap, std::cout, std::cerr);
     if (s_plot->parsed()) return arm::armlog::run_plot(plot, std::cout, std::cerr);
     if (s_play->parsed()) {
       play.clock = clock == "utime" ? arm::armlog::PlayClock::kUtime : arm::armlog::PlayClock::kLog;

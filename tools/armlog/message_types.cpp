@@ -29,6 +29,7 @@
 #include "arm_msgs/task_objective_t.hpp"
 #include "big_endian.hpp"
 #include "controller_wire.hpp"
+#include "lcm_schema.hpp"
 #include "wire_check.hpp"
 
 namespace arm::armlog {
@@ -243,212 +244,68 @@ Classified classify(std::string_view channel, const std::uint8_t* data, std::siz
 
 namespace {
 
-Value val(std::int8_t x) { return std::int64_t{x}; }
-Value val(std::int32_t x) { return std::int64_t{x}; }
-Value val(std::int64_t x) { return x; }
-Value val(double x) { return x; }
-Value val(const std::string& x) { return x; }
-Value val(const std::vector<double>& x) { return x; }
-Value val(const std::vector<std::string>& x) { return x; }
-Value val(const std::vector<std::int32_t>& x) {
-  return std::vector<std::int64_t>(x.begin(), x.end());
-}
-
-template <typename T>
-using Getter = Value (*)(const T&);
-
-template <typename T>
-struct Table {
-  std::vector<std::string> names;
-  std::vector<Getter<T>> getters;
-  Table(std::initializer_list<std::pair<const char*, Getter<T>>> fields) {
-    for (const auto& [n, g] : fields) {
-      names.emplace_back(n);
-      getters.push_back(g);
-    }
+// A field of the message decoded last, as a Value: integers and booleans as int64 (booleans 0/1,
+// as the C++ types hold them), floating point as double, strings; one-dimensional arrays of
+// those as vectors; anything nested (struct-typed or multi-dimensional) as its JSON text.
+Value to_value(const LcmField& f, const Json& v) {
+  const bool floating = f.type == "double" || f.type == "float";
+  const bool nested = f.nested != nullptr || f.dims.size() > 1;
+  if (nested) return v.dump(-1, ' ', false, Json::error_handler_t::replace);
+  auto scalar_int = [](const Json& x) -> std::int64_t {
+    if (x.is_boolean()) return x.get<bool>() ? 1 : 0;
+    return x.get<std::int64_t>();
+  };
+  if (f.dims.empty()) {
+    if (floating) return v.get<double>();
+    if (f.type == "string") return v.get<std::string>();
+    return scalar_int(v);
   }
-};
-
-// NOLINTBEGIN(bugprone-macro-parentheses)
-#define ARMLOG_FIELD(T, f)                  \
-  {                                         \
-#f, [](const T& m) { return val(m.f); } \
+  if (floating) {
+    std::vector<double> a;
+    a.reserve(v.size());
+    for (const Json& x : v) a.push_back(x.get<double>());
+    return a;
   }
-// NOLINTEND(bugprone-macro-parentheses)
-
-using arm_msgs::arm_command_t;
-using arm_msgs::arm_state_t;
-using arm_msgs::controller_status_t;
-using arm_msgs::lyapunov_report_t;
-using arm_msgs::refusal_t;
-using arm_msgs::sim_control_t;
-
-const Table<arm_state_t>& state_table() {
-  static const Table<arm_state_t> t = {
-      ARMLOG_FIELD(arm_state_t, utime),
-      ARMLOG_FIELD(arm_state_t, sender_id),
-      ARMLOG_FIELD(arm_state_t, seq),
-      ARMLOG_FIELD(arm_state_t, sim_utime),
-      ARMLOG_FIELD(arm_state_t, step_count),
-      ARMLOG_FIELD(arm_state_t, last_command_seq),
-      ARMLOG_FIELD(arm_state_t, last_command_sender_id),
-      ARMLOG_FIELD(arm_state_t, applied_mode),
-      ARMLOG_FIELD(arm_state_t, arm_flags),
-      ARMLOG_FIELD(arm_state_t, num_commands_applied),
-      ARMLOG_FIELD(arm_state_t, num_commands_refused),
-      ARMLOG_FIELD(arm_state_t, num_watchdog_trips),
-      ARMLOG_FIELD(arm_state_t, num_joints),
-      ARMLOG_FIELD(arm_state_t, joint_names),
-      ARMLOG_FIELD(arm_state_t, q),
-      ARMLOG_FIELD(arm_state_t, qd),
-      ARMLOG_FIELD(arm_state_t, motor_q),
-      ARMLOG_FIELD(arm_state_t, motor_qd),
-      ARMLOG_FIELD(arm_state_t, tau_measured),
-      ARMLOG_FIELD(arm_state_t, tau_applied),
-      ARMLOG_FIELD(arm_state_t, voltage_applied),
-      ARMLOG_FIELD(arm_state_t, motor_current),
-      ARMLOG_FIELD(arm_state_t, joint_flags),
-  };
-  return t;
+  if (f.type == "string") {
+    std::vector<std::string> a;
+    a.reserve(v.size());
+    for (const Json& x : v) a.push_back(x.get<std::string>());
+    return a;
+  }
+  std::vector<std::int64_t> a;
+  a.reserve(v.size());
+  for (const Json& x : v) a.push_back(scalar_int(x));
+  return a;
 }
 
-const Table<arm_command_t>& command_table() {
-  static const Table<arm_command_t> t = {
-      ARMLOG_FIELD(arm_command_t, utime),
-      ARMLOG_FIELD(arm_command_t, sender_id),
-      ARMLOG_FIELD(arm_command_t, seq),
-      ARMLOG_FIELD(arm_command_t, state_seq),
-      ARMLOG_FIELD(arm_command_t, state_sender_id),
-      ARMLOG_FIELD(arm_command_t, armed),
-      ARMLOG_FIELD(arm_command_t, mode),
-      ARMLOG_FIELD(arm_command_t, controller_name),
-      ARMLOG_FIELD(arm_command_t, law_name),
-      ARMLOG_FIELD(arm_command_t, num_joints),
-      ARMLOG_FIELD(arm_command_t, value),
-  };
-  return t;
-}
-
-const Table<controller_status_t>& status_table() {
-  static const Table<controller_status_t> t = {
-      ARMLOG_FIELD(controller_status_t, utime),
-      ARMLOG_FIELD(controller_status_t, sender_id),
-      ARMLOG_FIELD(controller_status_t, seq),
-      ARMLOG_FIELD(controller_status_t, lifecycle_state),
-      ARMLOG_FIELD(controller_status_t, active_law),
-      ARMLOG_FIELD(controller_status_t, note),
-      ARMLOG_FIELD(controller_status_t, num_params),
-      ARMLOG_FIELD(controller_status_t, param_names),
-      ARMLOG_FIELD(controller_status_t, param_values),
-      ARMLOG_FIELD(controller_status_t, num_swaps),
-      ARMLOG_FIELD(controller_status_t, num_refused),
-      ARMLOG_FIELD(controller_status_t, last_refusal_reason),
-      ARMLOG_FIELD(controller_status_t, last_request_id),
-      ARMLOG_FIELD(controller_status_t, last_request_sender_id),
-      ARMLOG_FIELD(controller_status_t, last_request_result),
-      ARMLOG_FIELD(controller_status_t, num_scheduled),
-      ARMLOG_FIELD(controller_status_t, active_trajectory_id),
-      ARMLOG_FIELD(controller_status_t, active_trajectory_version),
-      ARMLOG_FIELD(controller_status_t, active_trajectory_start_utime),
-      ARMLOG_FIELD(controller_status_t, active_objective_id),
-      ARMLOG_FIELD(controller_status_t, active_objective_version),
-      ARMLOG_FIELD(controller_status_t, num_cycles),
-      ARMLOG_FIELD(controller_status_t, num_commands_sent),
-      ARMLOG_FIELD(controller_status_t, num_states_missed),
-      ARMLOG_FIELD(controller_status_t, num_inputs_refused),
-      ARMLOG_FIELD(controller_status_t, last_state_seq),
-      ARMLOG_FIELD(controller_status_t, v),
-      ARMLOG_FIELD(controller_status_t, vdot),
-      ARMLOG_FIELD(controller_status_t, guard_state),
-      ARMLOG_FIELD(controller_status_t, guard_law),
-      ARMLOG_FIELD(controller_status_t, guard_reason),
-      ARMLOG_FIELD(controller_status_t, guard_trip_utime),
-      ARMLOG_FIELD(controller_status_t, guard_num_joints),
-      ARMLOG_FIELD(controller_status_t, guard_hold_q),
-      ARMLOG_FIELD(controller_status_t, compute_time_mean),
-      ARMLOG_FIELD(controller_status_t, compute_time_max),
-  };
-  return t;
-}
-
-const Table<lyapunov_report_t>& lyapunov_table() {
-  static const Table<lyapunov_report_t> t = {
-      ARMLOG_FIELD(lyapunov_report_t, utime),
-      ARMLOG_FIELD(lyapunov_report_t, sender_id),
-      ARMLOG_FIELD(lyapunov_report_t, seq),
-      ARMLOG_FIELD(lyapunov_report_t, law_name),
-      ARMLOG_FIELD(lyapunov_report_t, seed_reference),
-      ARMLOG_FIELD(lyapunov_report_t, state_seq),
-      ARMLOG_FIELD(lyapunov_report_t, objective_id),
-      ARMLOG_FIELD(lyapunov_report_t, trajectory_id),
-      ARMLOG_FIELD(lyapunov_report_t, v_unit),
-      ARMLOG_FIELD(lyapunov_report_t, v),
-      ARMLOG_FIELD(lyapunov_report_t, vdot_measured),
-      ARMLOG_FIELD(lyapunov_report_t, vdot_predicted),
-      ARMLOG_FIELD(lyapunov_report_t, vdot_tolerance),
-      ARMLOG_FIELD(lyapunov_report_t, error_norm),
-      ARMLOG_FIELD(lyapunov_report_t, error_bound),
-      ARMLOG_FIELD(lyapunov_report_t, decay_rate),
-      ARMLOG_FIELD(lyapunov_report_t, ultimate_bound),
-      ARMLOG_FIELD(lyapunov_report_t, num_joints),
-      ARMLOG_FIELD(lyapunov_report_t, q_desired),
-      ARMLOG_FIELD(lyapunov_report_t, qd_desired),
-      ARMLOG_FIELD(lyapunov_report_t, status),
-      ARMLOG_FIELD(lyapunov_report_t, reason),
-  };
-  return t;
-}
-
-const Table<refusal_t>& refusal_table() {
-  static const Table<refusal_t> t = {
-      ARMLOG_FIELD(refusal_t, utime),
-      ARMLOG_FIELD(refusal_t, sender_id),
-      ARMLOG_FIELD(refusal_t, seq),
-      ARMLOG_FIELD(refusal_t, node_name),
-      ARMLOG_FIELD(refusal_t, channel),
-      ARMLOG_FIELD(refusal_t, type_name),
-      ARMLOG_FIELD(refusal_t, offending_sender_id),
-      ARMLOG_FIELD(refusal_t, offending_seq),
-      ARMLOG_FIELD(refusal_t, field),
-      ARMLOG_FIELD(refusal_t, reason_code),
-      ARMLOG_FIELD(refusal_t, reason),
-      ARMLOG_FIELD(refusal_t, num_refused),
-  };
-  return t;
-}
-
-const Table<sim_control_t>& sim_table() {
-  static const Table<sim_control_t> t = {
-      ARMLOG_FIELD(sim_control_t, utime),      ARMLOG_FIELD(sim_control_t, sender_id),
-      ARMLOG_FIELD(sim_control_t, seq),        ARMLOG_FIELD(sim_control_t, request_id),
-      ARMLOG_FIELD(sim_control_t, action),     ARMLOG_FIELD(sim_control_t, step_count),
-      ARMLOG_FIELD(sim_control_t, num_joints), ARMLOG_FIELD(sim_control_t, q),
-      ARMLOG_FIELD(sim_control_t, qd),
-  };
-  return t;
-}
-
-#undef ARMLOG_FIELD
-
-template <typename T>
-class Typed final : public Accessor {
+// Every type through its messages/*.lcm definition (lcm_schema.hpp): no field list is written
+// here, so a field added or renamed in messages/ is read under its new name.
+class Generic final : public Accessor {
  public:
-  explicit Typed(const Table<T>& table) : table_(table) {}
-  [[nodiscard]] std::string_view type_name() const override { return T::getTypeName(); }
-  [[nodiscard]] const std::vector<std::string>& field_names() const override {
-    return table_.names;
+  explicit Generic(const LcmStruct& type) : type_(type) {
+    for (const LcmField& f : type.fields) names_.push_back(f.name);
   }
+  [[nodiscard]] std::string_view type_name() const override { return type_.name; }
+  [[nodiscard]] const std::vector<std::string>& field_names() const override { return names_; }
   bool decode(const std::uint8_t* data, std::size_t size) override {
-    auto m = messages::decode<T>(data, static_cast<int>(size));
-    if (!m) return false;
-    msg_ = std::move(*m);
+    try {
+      msg_ = decode_json(type_, data, size);
+    } catch (const std::exception&) {
+      return false;
+    }
     return true;
   }
-  [[nodiscard]] Value get(std::size_t index) const override { return table_.getters[index](msg_); }
+  [[nodiscard]] Value get(std::size_t index) const override {
+    const LcmField& f = type_.fields[index];
+    return to_value(f, msg_.at(f.name));
+  }
+  [[nodiscard]] const Json& message() const override { return msg_; }
+  [[nodiscard]] const LcmStruct& type() const override { return type_; }
 
  private:
-  const Table<T>& table_;
-  T msg_;
+  const LcmStruct& type_;
+  std::vector<std::string> names_;
+  Json msg_;
 };
 
 bool same_double(double a, double b) {
@@ -465,19 +322,9 @@ std::optional<std::size_t> Accessor::find(std::string_view name) const {
 }
 
 std::unique_ptr<Accessor> make_accessor(std::string_view type_name) {
-  if (type_name == arm_state_t::getTypeName())
-    return std::make_unique<Typed<arm_state_t>>(state_table());
-  if (type_name == arm_command_t::getTypeName())
-    return std::make_unique<Typed<arm_command_t>>(command_table());
-  if (type_name == controller_status_t::getTypeName())
-    return std::make_unique<Typed<controller_status_t>>(status_table());
-  if (type_name == lyapunov_report_t::getTypeName())
-    return std::make_unique<Typed<lyapunov_report_t>>(lyapunov_table());
-  if (type_name == refusal_t::getTypeName())
-    return std::make_unique<Typed<refusal_t>>(refusal_table());
-  if (type_name == sim_control_t::getTypeName())
-    return std::make_unique<Typed<sim_control_t>>(sim_table());
-  return nullptr;
+  const LcmStruct* s = lcm_struct(type_name);
+  if (s == nullptr || s->embedded || type_by_name(type_name) == nullptr) return nullptr;
+  return std::make_unique<Generic>(*s);
 }
 
 bool same_bits(const Value& a, const Value& b) {

@@ -1,6 +1,6 @@
 // The arm_msgs types armlog knows: which channel carries which type, how to check a payload
 // before trusting it, the header every standalone type starts with, and field access by name
-// for the types csv, plot and resim read.
+// for every type (csv, plot, resim), driven by the messages/*.lcm definitions.
 #pragma once
 
 #include <cstdint>
@@ -10,6 +10,8 @@
 #include <string_view>
 #include <variant>
 #include <vector>
+
+#include "lcm_schema.hpp"
 
 namespace arm::armlog {
 
@@ -65,12 +67,16 @@ class Accessor {
   virtual bool decode(const std::uint8_t* data, std::size_t size) = 0;
   /// Field `index` (into field_names()) of the message decoded last.
   [[nodiscard]] virtual Value get(std::size_t index) const = 0;
+  /// The message decoded last, as JSON (lcm_schema.hpp's decode_json).
+  [[nodiscard]] virtual const Json& message() const = 0;
+  /// Its definition in messages/*.lcm.
+  [[nodiscard]] virtual const LcmStruct& type() const = 0;
   /// Index of a field, or nullopt.
   [[nodiscard]] std::optional<std::size_t> find(std::string_view name) const;
 };
 
-/// An accessor for arm_state_t, arm_command_t, controller_status_t, lyapunov_report_t,
-/// refusal_t or sim_control_t; nullptr for other types.
+/// An accessor for any standalone type of known_types(), its fields those of its messages/*.lcm
+/// definition in order (nested ones as JSON text); nullptr for other names.
 std::unique_ptr<Accessor> make_accessor(std::string_view type_name);
 
 /// Bitwise equality (NaN equals NaN with the same bits; -0 differs from +0).
