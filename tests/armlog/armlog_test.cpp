@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <bit>
 #include <chrono>
 #include <cstdio>
@@ -13,6 +14,7 @@
 #include <fstream>
 #include <iterator>
 #include <lcm/lcm-cpp.hpp>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <random>
 #include <sstream>
@@ -707,6 +709,145 @@ TEST(ArmlogCsv, BadInputIsNamed) {
       << input_error(o);
   o.log = fixture().dir + "/no_such.lcm";
   EXPECT_NE(input_error(o).find("cannot open log file '" + o.log + "'"), std::string::npos)
+      << input_error(o);
+}
+
+// The definitions armlog reads messages/*.lcm into (lcm_schema.py, compiled in) are the ones
+// lcm-gen compiled: for every type the fingerprint computed from armlog's description (field
+// names, primitive types, dimensions, nested types) equals the generated getHash(), so no field
+// can be missing, renamed, retyped or reordered in one and not the other. Exact: an integer.
+TEST(ArmlogSchema, DefinitionsHaveLcmGensFingerprints) {
+  ASSERT_FALSE(known_types().empty());
+  for (const TypeInfo& t : known_types()) {
+    const LcmStruct* s = lcm_struct(t.name);
+    ASSERT_NE(s, nullptr) << t.name;
+    EXPECT_FALSE(s->embedded) << t.name;
+    EXPECT_EQ(lcm_fingerprint(*s), t.fingerprint) << t.name;
+    auto a = make_accessor(t.name);
+    ASSERT_NE(a, nullptr) << t.name;
+    EXPECT_EQ(a->field_names().size(), s->fields.size()) << t.name;
+  }
+  // Every standalone type of messages/ is one armlog knows (embedded ones travel inside others).
+  for (const LcmStruct& s : lcm_structs()) {
+    if (!s.embedded) {
+      EXPECT_NE(type_by_name(s.name), nullptr) << s.name << " has no channel";
+    }
+  }
+  // Units reach the JSON Schema's descriptions.
+  const Json js = json_schema(*lcm_struct("arm_state_t"));
+  EXPECT_EQ(js["title"], "arm_msgs.arm_state_t");
+  EXPECT_EQ(js["properties"]["q"]["description"].get<std::string>().substr(0, 6), "[rad] ");
+  EXPECT_EQ(js["properties"]["q"]["type"], "array");
+}
+
+std::vector<std::vector<std::string>> read_csv_file(const std::string& path) {
+  std::ifstream f(path);
+  return parse_csv(std::string(std::istreambuf_iterator<char>(f), {}));
+}
+
+// A regex over the channels of several types: one file per channel with --output-dir, each with
+// as many rows as the log has messages on that channel; without it, an error naming the types.
+TEST(ArmlogCsv, SeveralChannelsGoToOneFilePerChannel) {
+  const auto& f = fixture();
+  CsvOptions o;
+  o.log = f.run.log;
+  o.channel = "arm1/.*";
+  EXPECT_NE(input_error(o).find("matches channels of "), std::string::npos) << input_error(o);
+  EXPECT_NE(input_error(o).find("give --output-dir DIR"), std::string::npos);
+  o.output_dir = f.dir + "/csv_per_channel";
+  std::ostringstream out, err;
+  ASSERT_EQ(run_csv(o, out, err), kExitOk) << err.str();
+  std::map<std::string, std::int64_t> logged;
+  for (const auto& c : f.run.event_channels) ++logged[c];
+  std::map<std::string, std::int64_t> written;
+  std::istringstream lines(out.str());
+  for (std::string line; std::getline(lines, line);) {
+    const auto tab = line.find('\t');
+    const auto tab2 = line.rfind('\t');
+    const std::string path = line.substr(0, tab), channel = line.substr(tab2 + 1);
+    EXPECT_EQ(
+        path, o.output_dir + "/" + [&] {
+          std::string n = channel;
+          std::replace(n.begin(), n.end(), '/', '.');
+          return n + ".csv";
+        }());
+    written[channel] = static_cast<std::int64_t>(read_csv_file(path).size()) - 1;
+  }
+  // Malformed messages (the run sends some on purpose) are left out: compare with info's count.
+  InfoOptions io;
+  io.log = f.run.log;
+  io.json = true;
+  std::ostringstream iout, ierr;
+  ASSERT_EQ(run_info(io, iout, ierr), kExitOk);
+  const auto info = nlohmann::json::parse(iout.str());
+  std::size_t checked = 0;
+  for (const auto& [channel, n] : logged) {
+    if (channel.rfind("arm1/", 0) != 0) continue;
+    std::int64_t malformed = 0;
+    for (const auto& c : info["channels"]) {
+      if (c["channel"] == channel) malformed = c["malformed_messages"];
+    }
+    if (n == malformed) continue;
+    EXPECT_EQ(written[channel], n - malformed) << channel;
+    ++checked;
+  }
+  EXPECT_EQ(checked, written.size());
+  EXPECT_GE(written.size(), 6u);
+}
+
+// @sim_t is the arm's sim time: a state's own sim_utime, and for a message naming the state it
+// answers (state_seq) that state's. A lockstep run of 2 s of sim time spans 2 s in @sim_t while
+// its log time spans what the simulation took. Exact: both are the same integer microseconds.
+TEST(ArmlogCsv, SimTimeColumnIsTheStatesSimTime) {
+  const auto& f = fixture();
+  CsvOptions o;
+  o.log = f.run.log;
+  o.channel = ch("ARM_STATE");
+  o.fields = {"@sim_t", "sim_utime", "seq"};
+  std::ostringstream out, err;
+  ASSERT_EQ(run_csv(o, out, err), kExitOk) << err.str();
+  const auto states = parse_csv(out.str());
+  ASSERT_GT(states.size(), 100u);
+  std::map<std::int64_t, double> sim_of_seq;
+  for (std::size_t i = 1; i < states.size(); ++i) {
+    EXPECT_EQ(std::strtod(states[i][0].c_str(), nullptr),
+              static_cast<double>(std::stoll(states[i][1])) / 1e6);
+    sim_of_seq[std::stoll(states[i][2])] = std::strtod(states[i][0].c_str(), nullptr);
+  }
+  EXPECT_NEAR(std::strtod(states.back()[0].c_str(), nullptr), 2.0, 0.01);  // a step or two
+  o.channel = ch("ARM_COMMAND");
+  o.fields = {"@sim_t", "state_seq"};
+  std::ostringstream out2, err2;
+  ASSERT_EQ(run_csv(o, out2, err2), kExitOk) << err2.str();
+  const auto commands = parse_csv(out2.str());
+  std::size_t matched = 0;
+  for (std::size_t i = 1; i < commands.size(); ++i) {
+    const auto s = sim_of_seq.find(std::stoll(commands[i][1]));
+    if (s == sim_of_seq.end()) continue;
+    EXPECT_EQ(std::strtod(commands[i][0].c_str(), nullptr), s->second) << i;
+    ++matched;
+  }
+  EXPECT_GT(matched, commands.size() / 2);
+}
+
+// Nested structs flatten to dotted paths: the run's ARM_REFERENCE knots.
+TEST(ArmlogCsv, NestedFieldsAreDottedPaths) {
+  CsvOptions o;
+  o.log = fixture().run.log;
+  o.channel = ch("ARM_REFERENCE");
+  o.fields = {"num_knots", "knots[0].q", "knots[1].t"};
+  std::ostringstream out, err;
+  ASSERT_EQ(run_csv(o, out, err), kExitOk) << err.str();
+  const auto rows = parse_csv(out.str());
+  ASSERT_GE(rows.size(), 2u);
+  EXPECT_EQ(rows[0], (std::vector<std::string>{"num_knots", "knots[0].q[0]", "knots[0].q[1]",
+                                               "knots[1].t"}));
+  o.fields = {"knots[0].nope"};
+  EXPECT_NE(input_error(o).find("'knots[0].nope': reference_knot_t has no field 'nope'"),
+            std::string::npos)
+      << input_error(o);
+  o.fields = {"knots.t"};
+  EXPECT_NE(input_error(o).find("'knots.t': knots is an array"), std::string::npos)
       << input_error(o);
 }
 

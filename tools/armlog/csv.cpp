@@ -82,6 +82,42 @@ struct Sink {
   std::int64_t rows = 0;
 };
 
+/// A nested path ("knots[0].q[1]") must name fields of the definitions all the way down, with
+/// no more indexes than each has dimensions and every struct array indexed before a '.'.
+void check_path(const LcmStruct& top, const std::string& text) {
+  static const std::regex segment(R"(([A-Za-z_][A-Za-z0-9_]*)((\[[0-9]+\])*))");
+  const LcmStruct* s = &top;
+  std::size_t start = 0;
+  while (true) {
+    const std::size_t dot = text.find('.', start);
+    const std::string part = text.substr(start, dot == std::string::npos ? dot : dot - start);
+    std::smatch m;
+    std::regex_match(part, m, segment);
+    const std::string name = m[1].str();
+    const auto f = std::find_if(s->fields.begin(), s->fields.end(),
+                                [&](const LcmField& x) { return x.name == name; });
+    if (f == s->fields.end()) {
+      throw InputError(fmt::format("--fields: '{}': {} has no field '{}'", text, s->name, name));
+    }
+    const auto indexes = static_cast<std::size_t>(std::count(part.begin(), part.end(), '['));
+    if (indexes > f->dims.size()) {
+      throw InputError(
+          fmt::format("--fields: '{}': {} has {} dimension(s)", text, name, f->dims.size()));
+    }
+    if (dot == std::string::npos) return;
+    if (f->nested == nullptr) {
+      throw InputError(fmt::format("--fields: '{}': {} is not a struct", text, name));
+    }
+    if (indexes < f->dims.size()) {
+      throw InputError(
+          fmt::format("--fields: '{}': {} is an array; index it before the '.' ({}[0].{})", text,
+                      name, name, text.substr(dot + 1)));
+    }
+    s = f->nested;
+    start = dot + 1;
+  }
+}
+
 /// The columns a sink gets from its first message.
 std::vector<std::string> columns_for(const CsvOptions& o, const Event& e, const LcmStruct& t,
                                      const std::vector<FlatCell>& cells) {
@@ -107,6 +143,7 @@ std::vector<std::string> columns_for(const CsvOptions& o, const Event& e, const 
       throw InputError(
           fmt::format("field '{}' of {} is not an array; write it without [...]", s.base, t.name));
     }
+    check_path(t, text);
     bool any = false;
     for (const FlatCell& c : cells) {
       if (selects(text, c.path)) {
@@ -326,11 +363,11 @@ int run_csv(const CsvOptions& o, std::ostream& out, std::ostream& err) {
           } else if (col == "@log_utime") {
             line += fmt::format("{}", e.timestamp);
           } else if (col == "@t") {
-            line += to_text(static_cast<double>(e.timestamp - first_log) * 1e-6);
+            line += to_text(static_cast<double>(e.timestamp - first_log) / 1e6);
           } else if (col == "@channel") {
             line += csv_quoted(e.channel);
           } else if (col == "@sim_t") {
-            if (sim_utime) line += to_text(static_cast<double>(*sim_utime) * 1e-6);
+            if (sim_utime) line += to_text(static_cast<double>(*sim_utime) / 1e6);
           } else if (const auto it = by_path.find(col); it != by_path.end()) {
             line += csv_quoted(*it->second);
           }

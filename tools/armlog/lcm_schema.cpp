@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <cstring>
@@ -190,7 +191,62 @@ Json schema_of_value(const LcmField& f) {
   return j;
 }
 
+bool is_primitive(const std::string& t) {
+  return t == "int8_t" || t == "int16_t" || t == "int32_t" || t == "int64_t" || t == "float" ||
+         t == "double" || t == "string" || t == "boolean" || t == "byte";
+}
+
+// lcm-gen's hash steps (lcmgen.c): v = ((v << 8) ^ (v >> 55)) + c, on a signed 64-bit v with an
+// arithmetic shift and c a signed char; computed unsigned here to avoid signed overflow.
+std::uint64_t hash_update(std::uint64_t v, int c) {
+  const auto sv = static_cast<std::int64_t>(v);
+  const auto shifted = static_cast<std::uint64_t>(sv >> 55);
+  return ((v << 8) ^ shifted) + static_cast<std::uint64_t>(static_cast<std::int64_t>(c));
+}
+std::uint64_t hash_string(std::uint64_t v, const std::string& s) {
+  v = hash_update(v, static_cast<int>(s.size()));
+  for (char c : s) v = hash_update(v, static_cast<signed char>(c));
+  return v;
+}
+
+std::uint64_t base_hash(const LcmStruct& s) {
+  std::uint64_t v = 0x12345678;
+  for (const LcmField& f : s.fields) {
+    v = hash_string(v, f.name);
+    if (is_primitive(f.type)) v = hash_string(v, f.type);
+    v = hash_update(v, static_cast<int>(f.dims.size()));
+    for (const auto& d : f.dims) {
+      if (const auto* fixed = std::get_if<std::int64_t>(&d)) {
+        v = hash_update(v, 0);  // LCM_CONST
+        v = hash_string(v, std::to_string(*fixed));
+      } else {
+        v = hash_update(v, 1);  // LCM_VAR
+        v = hash_string(v, std::get<std::string>(d));
+      }
+    }
+  }
+  return v;
+}
+
+// As the generated _computeHash: the base hash plus every struct-typed member's, rotated left by
+// one; a type already on the path counts 0 (recursive definitions).
+std::uint64_t compute_hash(const LcmStruct& s, std::vector<const LcmStruct*>& path) {
+  if (std::find(path.begin(), path.end(), &s) != path.end()) return 0;
+  path.push_back(&s);
+  std::uint64_t h = base_hash(s);
+  for (const LcmField& f : s.fields) {
+    if (f.nested != nullptr) h += compute_hash(*f.nested, path);
+  }
+  path.pop_back();
+  return (h << 1) + ((h >> 63) & 1u);
+}
+
 }  // namespace
+
+std::int64_t lcm_fingerprint(const LcmStruct& type) {
+  std::vector<const LcmStruct*> path;
+  return static_cast<std::int64_t>(compute_hash(type, path));
+}
 
 const std::vector<LcmStruct>& lcm_structs() {
   static const std::vector<LcmStruct> structs = load();
@@ -206,6 +262,11 @@ const LcmStruct* lcm_struct(std::string_view name) {
 
 Json decode_json(const LcmStruct& type, const std::uint8_t* data, std::size_t size) {
   if (size < 8) throw std::runtime_error(fmt::format("{} bytes has no fingerprint", size));
+  std::uint64_t fp = 0;
+  for (int i = 0; i < 8; ++i) fp = (fp << 8) | data[i];
+  if (static_cast<std::int64_t>(fp) != lcm_fingerprint(type)) {
+    throw std::runtime_error(fmt::format("type fingerprint {:#018x} is not {}'s", fp, type.name));
+  }
   Reader r{data, size};
   Json o = decode_struct(type, r, "");
   if (r.pos != size) {

@@ -45,11 +45,16 @@ const std::vector<LcmStruct>& lcm_structs();
 /// nullptr if unknown.
 const LcmStruct* lcm_struct(std::string_view name);
 
-/// A message (with its 8-byte fingerprint, not checked here) as a JSON object, fields in wire
-/// order: integers as numbers, booleans as true/false, doubles as numbers (non-finite ones as
-/// NaN/inf values, which nlohmann writes as null), strings as strings, byte arrays as arrays
-/// of numbers, nested structs as objects. Throws std::runtime_error on a short buffer, a
-/// negative count or trailing bytes.
+/// The type fingerprint lcm-gen computes from the same definition (names, primitive types and
+/// dimensions of the fields, nested types' fingerprints): equal to the generated getHash() when
+/// this description and lcm-gen read the .lcm file alike.
+std::int64_t lcm_fingerprint(const LcmStruct& type);
+
+/// A message (with its 8-byte fingerprint, which must be lcm_fingerprint(type)) as a JSON object,
+/// fields in wire order: integers as numbers, booleans as true/false, doubles as numbers
+/// (non-finite ones as NaN/inf values, which nlohmann writes as null), strings as strings, byte
+/// arrays as arrays of numbers, nested structs as objects. Throws std::runtime_error on a short
+/// buffer, a negative count, trailing bytes or another fingerprint.
 Json decode_json(const LcmStruct& type, const std::uint8_t* data, std::size_t size);
 
 /// One CSV column of a message: its path ("q[1]", "knots[0].q[2]", "utime") and its text

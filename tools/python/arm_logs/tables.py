@@ -285,7 +285,7 @@ def read(path, skip_damaged=False, channels=None):
         t = log.tables.get(e.channel)
         if t is None:
             t = log.tables[e.channel] = Table(e.channel, cls.__name__)
-        t._add([("@log_utime", e.timestamp), ("@sim_t", None if sim is None else sim * 1e-6),
-                ("@t", (e.timestamp - first) * 1e-6), ("@event", e.number)], msg)
+        t._add([("@log_utime", e.timestamp), ("@sim_t", None if sim is None else sim / 1e6),
+                ("@t", (e.timestamp - first) / 1e6), ("@event", e.number)], msg)
     log.damage = reader.damage
     return log
