@@ -37,6 +37,34 @@ add_custom_command(
   VERBATIM)
 add_custom_target(arm_messages_python ALL DEPENDS ${ARM_LCM_PY_FILES})
 
+# A jar of the same types (lcm-gen --java, javac), for LCM's spy (tools/lcm-spy):
+# <build>/java/arm_msgs.jar, classes arm_msgs.<type>. Built by default where a JDK and LCM's
+# Java library (Debian's liblcm-java: /usr/share/java/lcm.jar) are installed; skipped otherwise.
+find_package(Java COMPONENTS Development QUIET)
+find_file(ARM_LCM_JAR lcm.jar PATHS /usr/share/java /usr/local/share/java NO_DEFAULT_PATH)
+if(Java_FOUND AND ARM_LCM_JAR)
+  set(ARM_LCM_JAVA_OUT ${CMAKE_BINARY_DIR}/java)
+  set(ARM_LCM_JAVA_FILES "")
+  foreach(lcm_file ${ARM_LCM_FILES})
+    get_filename_component(type_name ${lcm_file} NAME_WE)
+    list(APPEND ARM_LCM_JAVA_FILES ${ARM_LCM_JAVA_OUT}/src/arm_msgs/${type_name}.java)
+  endforeach()
+  add_custom_command(
+    OUTPUT ${ARM_LCM_JAVA_OUT}/arm_msgs.jar
+    COMMAND ${CMAKE_COMMAND} -E rm -rf ${ARM_LCM_JAVA_OUT}/src ${ARM_LCM_JAVA_OUT}/classes
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${ARM_LCM_JAVA_OUT}/src ${ARM_LCM_JAVA_OUT}/classes
+    COMMAND ${LCM_GEN} --java --jpath ${ARM_LCM_JAVA_OUT}/src ${ARM_LCM_FILES}
+    COMMAND ${Java_JAVAC_EXECUTABLE} -nowarn -encoding UTF-8 -cp ${ARM_LCM_JAR}
+            -d ${ARM_LCM_JAVA_OUT}/classes ${ARM_LCM_JAVA_FILES}
+    COMMAND ${Java_JAR_EXECUTABLE} cf ${ARM_LCM_JAVA_OUT}/arm_msgs.jar -C ${ARM_LCM_JAVA_OUT}/classes .
+    DEPENDS ${ARM_LCM_FILES}
+    COMMENT "lcm-gen --java, javac: ${ARM_LCM_JAVA_OUT}/arm_msgs.jar"
+    VERBATIM)
+  add_custom_target(arm_messages_java ALL DEPENDS ${ARM_LCM_JAVA_OUT}/arm_msgs.jar)
+else()
+  message(STATUS "arm_msgs.jar (for tools/lcm-spy) not built: needs a JDK and liblcm-java")
+endif()
+
 add_library(arm_messages INTERFACE)
 add_dependencies(arm_messages arm_messages_gen)
 # SYSTEM: generated code is not ours to fix warnings in.

@@ -10,6 +10,9 @@ packages=(
   clang
   # the bus: LCM runtime, headers and lcm-gen; LCM's pkg-config file needs glib's headers
   liblcm-dev liblcm-bin libglib2.0-dev
+  # LCM's spy with the project's types (tools/lcm-spy): its Java library and chart library, a
+  # JDK for the build's arm_msgs.jar, and Xvfb for its test
+  liblcm-java libjchart2d-java default-jdk-headless xvfb
   # linear algebra
   libeigen3-dev
   # physics and collision (Debian builds Bullet with BT_USE_DOUBLE_PRECISION); the extras hold

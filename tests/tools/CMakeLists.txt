@@ -24,3 +24,17 @@ arm_add_test(bus_log_test SOURCES ${_tt}/bus_log_test.cpp LIBS arm_bus_log arm_l
 add_test(NAME arm_logger_netns_test
          COMMAND ${_tt}/arm_logger_netns_test.sh $<TARGET_FILE:arm-logger> $<TARGET_FILE:relay_probe>)
 set_tests_properties(arm_logger_netns_test PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120 LABELS wallclock)
+
+# tools/lcm-spy under Xvfb against arm-plant in a namespace (needs root, Xvfb, a JDK and the
+# build's arm_msgs.jar; skips otherwise). Screenshots go to <build>/tests/tools/artefacts.
+if(TARGET arm_messages_java)
+  add_test(NAME lcm_spy_decodes_arm_state_netns_test
+           COMMAND ${_tt}/lcm_spy_netns_test.sh $<TARGET_FILE:arm-plant>
+                   ${CMAKE_BINARY_DIR}/java/arm_msgs.jar ${CMAKE_BINARY_DIR}/tests/tools/artefacts)
+  set_tests_properties(lcm_spy_decodes_arm_state_netns_test PROPERTIES SKIP_RETURN_CODE 77
+                       TIMEOUT 180 LABELS wallclock)
+else()
+  add_test(NAME lcm_spy_decodes_arm_state_netns_test
+           COMMAND sh -c "echo 'skip: no JDK or liblcm-java at configure time'; exit 77")
+  set_tests_properties(lcm_spy_decodes_arm_state_netns_test PROPERTIES SKIP_RETURN_CODE 77)
+endif()
