@@ -55,7 +55,8 @@ add_library(arm_fuzz_armlog STATIC ${PROJECT_SOURCE_DIR}/tools/armlog/log_reader
                                    ${PROJECT_SOURCE_DIR}/controller/node/controller_wire.cpp)
 target_include_directories(arm_fuzz_armlog PUBLIC ${PROJECT_SOURCE_DIR}/tools/armlog
                                                   ${PROJECT_SOURCE_DIR}/controller/node)
-target_link_libraries(arm_fuzz_armlog PUBLIC arm_messages arm_plant_gate arm_planner_io fmt::fmt)
+# arm_lcm_schema: the field access by name over the messages/*.lcm definitions.
+target_link_libraries(arm_fuzz_armlog PUBLIC arm_messages arm_lcm_schema arm_plant_gate arm_planner_io fmt::fmt)
 
 # The receive paths: arm_fuzz_paths needs no robot model; arm_fuzz_model_paths (task_objective_t,
 # planner_request_t, obstacle_t) needs the model, objective and planner-io libraries.

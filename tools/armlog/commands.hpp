@@ -32,8 +32,9 @@ int run_csv(const CsvOptions& o, std::ostream& out, std::ostream& err);
 
 struct McapOptions {
   std::string log;
-  std::string output;                    ///< the .mcap file (overwritten)
-  std::size_t chunk_size = 1024 * 1024;  ///< [bytes] a chunk is closed once its records reach this
+  std::string output;  ///< the .mcap file (overwritten)
+  std::size_t chunk_size = std::size_t{1}
+                           << 20;  ///< [bytes] a chunk is closed once its records reach this
   bool skip_damaged = false;
 };
 /// The log as MCAP (JSON messages, a JSON Schema per type); `out` gets one summary line.

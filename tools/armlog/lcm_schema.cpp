@@ -292,11 +292,11 @@ Json json_schema(const LcmStruct& type) {
   Json required = Json::array();
   for (const LcmField& f : type.fields) {
     Json p = schema_of_value(f);
-    for (auto d = f.dims.rbegin(); d != f.dims.rend(); ++d) {
+    for (std::size_t k = f.dims.size(); k-- > 0;) {  // innermost dimension first
       Json a = Json::object();
       a["type"] = "array";
       a["items"] = std::move(p);
-      if (const auto* fixed = std::get_if<std::int64_t>(&*d)) {
+      if (const auto* fixed = std::get_if<std::int64_t>(&f.dims[k])) {
         a["minItems"] = *fixed;
         a["maxItems"] = *fixed;
       }
