@@ -10,6 +10,9 @@ packages=(
   clang
   # the bus: LCM runtime, headers and lcm-gen; LCM's pkg-config file needs glib's headers
   liblcm-dev liblcm-bin libglib2.0-dev
+  # LCM's spy with the project's types (tools/lcm-spy): its Java library and chart library, a
+  # JDK for the build's arm_msgs.jar, and Xvfb for its test
+  liblcm-java libjchart2d-java default-jdk-headless xvfb
   # linear algebra
   libeigen3-dev
   # physics and collision (Debian builds Bullet with BT_USE_DOUBLE_PRECISION); the extras hold
@@ -34,6 +37,8 @@ packages=(
   stress-ng procps util-linux bsdutils
   # message-file lint and small scripts
   python3
+  # tools/python/arm_logs (log tables as numpy arrays) and its example figures
+  python3-numpy python3-matplotlib
   # armlog plot draws its PNGs with gnuplot (no X11)
   gnuplot-nox
   # arm-viewer: its web server (HTTP + WebSocket), npm for the page's libraries, and the
