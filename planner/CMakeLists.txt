@@ -1,4 +1,4 @@
-# The planner: objective functions (task encoding, seed section 4), OMPL motion planning, the
+# The planner: objective functions (task encoding, Koditschek (1987), sec. 4), OMPL motion planning, the
 # bus conversions and the arm-planner node. Libraries are pure (no LCM) except wire and node.
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/objectives/CMakeLists.txt)
   add_subdirectory(objectives)

@@ -51,6 +51,23 @@ add_test(NAME arm_model_tool_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tools/arm_m
 add_test(NAME arm_lyapunov_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tools/arm_lyapunov_cli_test.sh
                                        $<TARGET_FILE:arm-lyapunov>)
 arm_add_test(messages_decode_test SOURCES messages/decode_test.cpp LIBS arm_messages)
+# lyapunov_report_t version 1, generated from a copy of its .lcm file (messages/legacy/): the
+# fingerprint messages/include/arm/messages/legacy_fingerprints.hpp hard-codes, and the layout it
+# assumes, are checked against what lcm-gen makes of the old definition.
+set(_legacy_out ${CMAKE_CURRENT_BINARY_DIR}/legacy_messages)
+set(_legacy_lcm ${CMAKE_CURRENT_SOURCE_DIR}/messages/legacy/lyapunov_report_t_v1.lcm)
+add_custom_command(
+  OUTPUT ${_legacy_out}/arm_msgs_v1/lyapunov_report_t.hpp
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${_legacy_out}
+  COMMAND ${LCM_GEN} --cpp --cpp-std c++11 --cpp-hpath ${_legacy_out} ${_legacy_lcm}
+  DEPENDS ${_legacy_lcm}
+  COMMENT "lcm-gen: lyapunov_report_t version 1 for messages_legacy_fingerprint_test"
+  VERBATIM)
+add_custom_target(arm_legacy_messages_gen DEPENDS ${_legacy_out}/arm_msgs_v1/lyapunov_report_t.hpp)
+arm_add_test(messages_legacy_fingerprint_test SOURCES messages/legacy_fingerprint_test.cpp
+             LIBS arm_messages)
+add_dependencies(messages_legacy_fingerprint_test arm_legacy_messages_gen)
+target_include_directories(messages_legacy_fingerprint_test SYSTEM PRIVATE ${_legacy_out})
 arm_add_test(messages_auth_test SOURCES messages/message_auth_test.cpp LIBS arm_messages arm_message_auth)
 arm_add_test(messages_sender_seq_memory_test SOURCES messages/sender_seq_memory_test.cpp
              LIBS arm_sender_seq_memory)

@@ -942,7 +942,7 @@ void ControllerNode::publish_lyapunov(const Reference& reference, bool discontin
   m.sender_id = session_;
   m.seq = ++lyapunov_seq_;
   m.law_name = law->name();
-  m.seed_reference = v.equation;
+  m.citation = v.equation;
   m.state_seq = state_seq_;
   m.objective_id = objectives_->id();
   m.trajectory_id = wire_->traj_id;
@@ -1016,7 +1016,7 @@ void ControllerNode::publish_lyapunov(const Reference& reference, bool discontin
   in.rest = rest_.update(state_.time, state_.qd, eq);
   in.stepped_reference = !wire_->knots.empty() && wire_->traj_stepped;
   const CertificateJudgement judged = judge_certificate(in);
-  m.seed_reference = judged.equation;
+  m.citation = judged.equation;
   m.reason = judged.reason;
   switch (judged.status) {
     case CertificateStatus::kCertified:

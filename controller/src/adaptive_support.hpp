@@ -60,8 +60,8 @@ std::vector<std::string> inertial_parameter_units(const model::Model& model);
 std::vector<bool> gravity_parameter_mask(const model::Model& model);
 
 /// P = [K1, K2/2; K2/2, I] and Q = -(P A + A^T P)/2 = [K1 K2/2, K2^2/4; K2^2/4, K2/2] of the
-/// reference model x' = [0 I; -K1 -K2] x + [0; I] u (seed 2.3.4, 5.3.1), joint by joint with
-/// diagonal K1, K2: e^T P e and e^T Q e for e = (e1, e2) stacked per joint.
+/// reference model x' = [0 I; -K1 -K2] x + [0; I] u (Koditschek (1987), secs. 2.3.4, 5.3.1), joint
+/// by joint with diagonal K1, K2: e^T P e and e^T Q e for e = (e1, e2) stacked per joint.
 double reference_model_p(const Eigen::VectorXd& k1, const Eigen::VectorXd& k2,
                          const Eigen::VectorXd& e1, const Eigen::VectorXd& e2);
 double reference_model_q(const Eigen::VectorXd& k1, const Eigen::VectorXd& k2,

@@ -1,4 +1,4 @@
-// Computed torque in joint space, seed eq. (32) with h = I (sec. 5.2.1).
+// Computed torque in joint space, Koditschek (1987), eq. (32) with h = I (sec. 5.2.1).
 //
 //   tau = M-hat(q) v + B-hat(q, q') q' + k-hat(q),
 //   v   = q_r'' + Kd (q_r' - q') + Kp (q_r - q)              (eq. 31 with the inverse filter)

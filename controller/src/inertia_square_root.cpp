@@ -1,4 +1,4 @@
-// Computed torque in the inertia square-root coordinates, seed eq. (33), sec. 5.2.2.
+// Computed torque in the inertia square-root coordinates, Koditschek (1987), eq. (33), sec. 5.2.2.
 //
 // If M(q) = N(q) N(q)^T with N = Dh^T for some map h: J -> R^n, then z1 = h(q), z2 = N^T q',
 // v = N^-1 (u - k(q))  turns eq. 24 into the double integrator z1' = z2, z2' = v (eq. 30), and

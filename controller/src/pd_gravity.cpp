@@ -1,4 +1,4 @@
-// PD with gravity cancellation, seed eq. (20), Theorem 3.
+// PD with gravity cancellation, Koditschek (1987), eq. (20), Theorem 3.
 //
 //   tau = k-hat(q) - K2 q' - K1 (q - q_d)                                      (eq. 20)
 //

@@ -1,4 +1,4 @@
-// PD set-point control, seed eq. (3), with the energy Lyapunov function of eq. (5).
+// PD set-point control, Koditschek (1987), eq. (3), with the energy Lyapunov function of eq. (5).
 //
 //   tau = Kp (q_d - q) - Kd q'                                            (eq. 3, per joint)
 //

@@ -1,4 +1,4 @@
-// High-gain PD tracking of an unknown reference, seed eq. (27), sec. 5.1.2.
+// High-gain PD tracking of an unknown reference, Koditschek (1987), eq. (27), sec. 5.1.2.
 //
 //   tau = k-hat(q) + w^2 (q_r(t) - q) - 2 w zeta q'                             (eq. 27)
 //

@@ -1,4 +1,4 @@
-// Pole placement with known inertia, seed eq. (10), sec. 2.2.3.
+// Pole placement with known inertia, Koditschek (1987), eq. (10), sec. 2.2.3.
 //
 //   tau = -M-hat (K1 (q - q_d) + K2 q')                                         (eq. 10)
 //

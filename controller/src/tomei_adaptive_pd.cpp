@@ -40,7 +40,8 @@ class TomeiAdaptivePd final : public InertialAdaptiveLaw {
     return "adaptive PD with gravity estimation (Tomei 1991): reaches the set point";
   }
   std::string equation() const override {
-    return "Tomei 1991 (fix of seed eq. 34): p-hat' = -Gamma Y_g^T (q' + epsilon e/(1+|e|))";
+    return "Tomei 1991 (fix of Koditschek (1987), eq. 34): "
+           "p-hat' = -Gamma Y_g^T (q' + epsilon e/(1+|e|))";
   }
   std::vector<ParameterSpec> parameter_specs() const override {
     return {{"kp", "N m/rad", ParameterShape::kMatrix, 0.0, 1e6, true, 10.0,

@@ -1,5 +1,5 @@
-# adaptation watched on the bus. The Slotine-Li law (1987, after Koditschek (1987), sec. 5.3) holds the
-# 2-link arm at a set point with the right model (its estimate starts at the robot file's
+# Adaptation watched on the bus. The Slotine-Li law (1987, after Koditschek (1987), sec. 5.3)
+# holds the 2-link arm at a set point with the right model (its estimate starts at the robot file's
 # parameters, and nothing moves). At t = 2 s the plant gets a payload at runtime: 1 kg at the tool,
 # 0.26 m down link 2 (half again link 2's 2.05 kg), which the controller's model does not have.
 # On <prefix>/PARAMETER_ESTIMATE (the truth is the robot file's model plus the payload the plant
@@ -12,7 +12,7 @@
 # Plant: the rigid arm of eq. 15 (no motor layer, no friction), as the law's proof assumes.
 name: adaptive_payload_2link
 description: "2-link arm, slotine_li at a set point: 1 kg payload at t = 2 s; the parameter error on PARAMETER_ESTIMATE jumps and falls, the arm returns to the set point"
-seed: "5.3 (linearity in the parameters); Slotine & Li 1987"
+cites: "Koditschek (1987), sec. 5.3 (linearity in the parameters); Slotine & Li (1987)"
 robot: planar_2link
 clock: lockstep
 duration: 6.0

@@ -1,11 +1,11 @@
-# Seed 2.2.3 (and 3.2.2, eq. 18): the Panda with its (assumed) DC motors, armature inductance and
-# flexible transmissions, i.e. dynamics of higher order than the rigid model the PD + gravity law
-# of eq. 20 is designed on. At moderate gains the law still brings the arm to its set point.
-# flexible_joint_high_gain is the same run with the gains 20 times higher. Friction off, so that
-# the difference is the gains alone; 5 sub-steps resolve the ~33 Hz transmission mode.
+# Koditschek (1987), sec. 2.2.3 (and sec. 3.2.2, eq. 18): the Panda with its (assumed) DC motors,
+# armature inductance and flexible transmissions, i.e. dynamics of higher order than the rigid model
+# the PD + gravity law of eq. 20 is designed on. At moderate gains the law still brings the arm to
+# its set point. flexible_joint_high_gain is the same run with the gains 20 times higher. Friction
+# off, so that the difference is the gains alone; 5 sub-steps resolve the ~33 Hz transmission mode.
 name: flexible_joint_moderate_gain
 description: "Panda with motors and flexible joints, pd_gravity at moderate gains: converges"
-seed: "2.2.3 (with 3.2.2, eq. 18)"
+cites: "Koditschek (1987), sec. 2.2.3 (with sec. 3.2.2, eq. 18)"
 robot: panda
 clock: lockstep
 duration: 3.0

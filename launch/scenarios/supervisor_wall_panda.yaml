@@ -1,9 +1,9 @@
-# Seed 4.2.2's open question answered: when a task-encoding law stalls, a higher planning level
-# takes over. The Panda's tool starts on one side of a wall (a box 0.4 m wide, 0.6 m high, 4 cm
-# thick, standing on the floor in front of the arm); its goal is the mirror point on the other
-# side. At t = 0 the planner is given the task: eq. 19 (20 J/m^2) plus Khatib's FIRAS potential
-# of the wall on the tool point (influence 0.3 m). The gradient law (eqs. 21-22) lets the arm
-# descend it: the tool comes to rest in front of the wall, where the pull of the goal and the
+# The open question of Koditschek (1987), sec. 4.2.2, answered: when a task-encoding law stalls, a
+# higher planning level takes over. The Panda's tool starts on one side of a wall (a box 0.4 m wide,
+# 0.6 m high, 4 cm thick, standing on the floor in front of the arm); its goal is the mirror point
+# on the other side. At t = 0 the planner is given the task: eq. 19 (20 J/m^2) plus Khatib's FIRAS
+# potential of the wall on the tool point (influence 0.3 m). The gradient law (eqs. 21-22) lets the
+# arm descend it: the tool comes to rest in front of the wall, where the pull of the goal and the
 # push of the wall cancel (a true local minimum of the summed objective: the goal's pull keeps
 # the tool centred on the wall), and the controller reports the stall. The planner's
 # supervisor then
@@ -17,7 +17,7 @@
 # Plant: the rigid arm of eq. 15 (no motor layer, no friction), as the flagship.
 name: supervisor_wall_panda
 description: "Panda: the gradient law stalls in front of a wall; the supervisor plans around it with OMPL, tracks with computed torque, hands back at the goal"
-seed: "4.2.2 (eqs. 21-22, stall points), eq. 32 (h = I)"
+cites: "Koditschek (1987), sec. 4.2.2 (eqs. 21-22, stall points), eq. 32 (h = I)"
 robot: panda
 clock: lockstep
 duration: 12.0

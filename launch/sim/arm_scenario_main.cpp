@@ -69,7 +69,7 @@ static int run_tool(int argc, char** argv) {
           j["file"] = s.file;
           j["name"] = s.name;
           j["description"] = s.description;
-          j["seed"] = s.seed;
+          j["cites"] = s.cites;
           j["robot"] = s.robot_description.model.name;
           j["robot_file"] = s.robot_description.file.string();
           j["dof"] = s.dof();

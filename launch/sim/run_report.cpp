@@ -733,7 +733,7 @@ std::vector<CheckResult> check_expectations(const Scenario& s, const RunReport& 
 std::string format_summary(const Scenario& s, const RunReport& r) {
   std::string out;
   out += fmt::format("scenario {}{}: log {} ({} events{})\n", s.name,
-                     s.seed.empty() ? "" : " (seed " + s.seed + ")", r.log, r.events,
+                     s.cites.empty() ? "" : " (" + s.cites + ")", r.log, r.events,
                      r.undecodable > 0 ? fmt::format(", {} undecodable", r.undecodable) : "");
   for (const std::string& d : r.damage) {
     out += fmt::format("  {}; this report covers the events before it\n", d);

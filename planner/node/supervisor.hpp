@@ -1,4 +1,5 @@
-// The supervisor: the "higher planning level" that seed section 4.2.2 leaves open. A gradient
+// The supervisor: the "higher planning level" that Koditschek (1987), sec. 4.2.2, leaves
+// open. A gradient
 // law (eqs. 21-22) descends a task objective, but a summed objective can hold the arm at a
 // stall point (a local minimum, a saddle, a singularity) away from the goal. When the
 // controller reports such a stall for the objective in force, the supervisor asks the motion

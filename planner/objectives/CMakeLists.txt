@@ -1,4 +1,4 @@
-# The objective-function library (task encoding, seed section 4.1): pure, no bus.
+# The objective-function library (task encoding, Koditschek (1987), sec. 4.1): pure, no bus.
 add_library(arm_objectives
   src/obstacle.cpp
   src/control_points.cpp

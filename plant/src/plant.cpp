@@ -3,7 +3,7 @@
 // velocities with the joint-space impulses of the transmissions, friction and hard stops, Bullet
 // advances the positions, then the sensor layer measures.
 //
-// Actuator model per joint (seed 3.2):
+// Actuator model per joint (Koditschek (1987), sec. 3.2):
 //   DC motor (eq. 17):  K_tau i = torque on the rotor;  i = (v - K_b w_m) / R_a  without
 //     inductance, or  L_a di/dt + R_a i + K_b w_m = v  with it (3.2.2), integrated exactly over
 //     each step with w_m held (the electrical time constant L_a / R_a may be far below dt).

@@ -45,7 +45,7 @@ double max_abs_torque(const testing::Trace& tr) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// MRAC, seed 2.3.4
+// MRAC, Koditschek (1987), sec. 2.3.4
 
 struct MracRun {
   double early = 0.0, late = 0.0, rise = 0.0, v0 = 0.0;

@@ -1,8 +1,8 @@
 // Sec. 2.2.3's warning: "the presence of higher order dynamics than modeled in (2) will virtually
 // guarantee that gain increases past a certain magnitude ... destabilize the closed loop". The
-// 1-DOF arm with its flexible transmission switched on (seed eq. 18: the rotor is its own state,
-// joined to the link by a spring K_t and damper B_t) under PD set-point control (eq. 3) whose
-// gains are all scaled by one factor g: the rigid model of eq. 2 is stable for every g, the
+// 1-DOF arm with its flexible transmission switched on (Koditschek (1987), eq. 18: the rotor is its
+// own state, joined to the link by a spring K_t and damper B_t) under PD set-point control (eq. 3)
+// whose gains are all scaled by one factor g: the rigid model of eq. 2 is stable for every g, the
 // plant is not. The critical g is found by bisection on the plant library and compared with the
 // prediction from the linearised rigid-plus-spring model, sampled as the controller samples it.
 #include <gtest/gtest.h>

@@ -257,7 +257,7 @@ void write_messages() {
   lyapunov_report_t ly{};
   header(ly, 8);
   ly.law_name = "pd_gravity";
-  ly.seed_reference = "Theorem 2";
+  ly.citation = "Theorem 2";
   ly.state_seq = 99;
   ly.objective_id = 0;
   ly.trajectory_id = 0;

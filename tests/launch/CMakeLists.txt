@@ -37,6 +37,12 @@ set_tests_properties(armctl_swap_netns_test PROPERTIES SKIP_RETURN_CODE 77 TIMEO
 arm_add_test(run_report_watchdog_trip_test SOURCES ${_ln}/run_report_watchdog_trip_test.cpp
              LIBS arm_run_report arm_scenario arm_messages PkgConfig::LCM)
 
+# A hand-written log whose LYAPUNOV reports carry lyapunov_report_t version 1's fingerprint
+# (before seed_reference became citation) reads in armlog and the run report exactly like the
+# same log of the current version.
+arm_add_test(lyapunov_version1_log_test SOURCES ${_ln}/lyapunov_version1_log_test.cpp
+             LIBS arm_run_report armlog_lib arm_scenario arm_messages PkgConfig::LCM)
+
 # The supervisor scenario in one process (memq://): hand-overs in order, goal reached.
 # The in-process scenario tests share memq_scenario.cpp (a scenario's nodes on one memq:// bus).
 arm_add_test(supervisor_scenario_memq_test SOURCES ${_ln}/supervisor_scenario_memq_test.cpp

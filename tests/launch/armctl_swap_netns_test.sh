@@ -40,7 +40,7 @@ armctl() { ip netns exec "$ns" "$build/tools/armctl/armctl" --lcm-url "$url" "$@
 cat >"$tmp/swap.yaml" <<'YAML'
 # armctl's test: the swap comes from armctl select --at 2.0, not from an event.
 name: armctl_swap
-seed: "Theorem 3 (eq. 20), then eq. 32"
+cites: "Koditschek (1987), Theorem 3 (eq. 20), then eq. 32"
 robot: planar_2link
 clock: realtime
 duration: 4.0

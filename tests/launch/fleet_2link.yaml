@@ -1,10 +1,10 @@
 # The arm of the fleet tests (tests/launch/fleet_memq_test.cpp): the two-link vertical arm of the
-# fault tests (tests/safety/safety_2link.yaml: PD plus gravity cancellation, seed 4.2.1, Theorem
-# 3, eq. 20, gains for w ~ 9 rad/s and zeta ~ 0.9), in lockstep. Each arm of a fleet gets its own
-# set point from the test; the file's is arm 0's default.
+# fault tests (tests/safety/safety_2link.yaml: PD plus gravity cancellation, Koditschek (1987),
+# sec. 4.2.1, Theorem 3, eq. 20, gains for w ~ 9 rad/s and zeta ~ 0.9), in lockstep. Each arm of a
+# fleet gets its own set point from the test; the file's is arm 0's default.
 name: fleet_2link
 description: "2-link arm, PD + gravity (Theorem 3) in lockstep: one arm of a fleet"
-seed: "4.2.1, Theorem 3, eq. 20"
+cites: "Koditschek (1987), sec. 4.2.1, Theorem 3, eq. 20"
 robot: planar_2link
 clock: lockstep
 duration: 5.0

@@ -16,7 +16,7 @@
 # Plant: the rigid arm of eq. 15 (no motor layer, no friction).
 name: guard_payload_2link
 description: "2-link arm, computed torque at a set point: an unannounced 1 kg payload (the test gives it to the plant) sags the arm to a rest that violates its certificate; the guard swaps to PD + gravity and holds the arm"
-seed: "5.2.1, eq. 32; 4.2.1, Theorem 3, eq. 20"
+cites: "Koditschek (1987), sec. 5.2.1, eq. 32; sec. 4.2.1, Theorem 3, eq. 20"
 robot: planar_2link
 clock: lockstep
 duration: 2.5

@@ -24,8 +24,10 @@ TEST(ScenarioLoader, EveryShippedScenarioLoadsAndStatesAnOutcome) {
     if (entry.path().extension() != ".yaml") continue;
     SCOPED_TRACE(entry.path().string());
     const Scenario s = load_scenario(entry.path().string());
-    EXPECT_FALSE(s.seed.empty())
-        << "a shipped scenario names the section of Koditschek (1987) it demonstrates";
+    EXPECT_EQ(s.cites.rfind("Koditschek (1987), ", 0), 0U)
+        << "a shipped scenario's cites: names the part of Koditschek (1987) it demonstrates, "
+           "as \"Koditschek (1987), sec. ...\": '"
+        << s.cites << "'";
     EXPECT_GT(s.duration, 0.0);
     EXPECT_TRUE(s.clock.has_value());
     EXPECT_GT(s.expect.count(), 1) << "a shipped scenario states its expected outcome";
@@ -90,6 +92,11 @@ INSTANTIATE_TEST_SUITE_P(
     Cases, BadScenario,
     ::testing::Values(
         Bad{"unknown_top_key", kHead + "speed: 3\n", {"'speed'", "unknown key", "allowed here"}},
+        // The key that named the paper's section before cites: is an unknown key like any other;
+        // the list of allowed keys shows the new name.
+        Bad{"citation_under_its_old_key",
+            kHead + "seed: \"4.2.1, Theorem 3, eq. 20\"\n",
+            {"unknown key 'seed' (line 4)", "allowed here: name, description, cites,"}},
         Bad{"no_robot", "duration: 1\n", {"'robot'", "missing"}},
         Bad{"unknown_robot", "robot: r2d2\nduration: 1\n", {"'robot'", "unknown robot 'r2d2'"}},
         Bad{"bad_clock", "robot: planar_2link\nclock: fast\n", {"'clock'", "lockstep or realtime"}},

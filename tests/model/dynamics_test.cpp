@@ -31,8 +31,9 @@ TEST_P(EveryRobot, MassMatrixIsSymmetricPositiveDefinite) {
   }
 }
 
-// Seed, Corollary 3: q'^T (M'(q) - 2 B(q, q')) q' = 0, i.e. q'^T M' q' = 2 q'^T (B q').
-// M' = dM/dt along the motion, by central differences with step h in time.
+// Koditschek (1987), Corollary 3: q'^T (M'(q) - 2 B(q, q')) q' = 0, i.e.
+// q'^T M' q' = 2 q'^T (B q'). M' = dM/dt along the motion, by central differences with step h in
+// time.
 TEST_P(EveryRobot, SkewSymmetryOfCorollary3HoldsAlongTheMotion) {
   Data data(model_);
   const double h = 1e-5;

@@ -192,7 +192,7 @@ TEST(UrdfLoader, RefusesNegativeEffortAndInertiaBreakingTheTriangleInequality) {
 // the third column as (-sin a sin t, sin a cos t, cos a), which is not orthogonal to the second
 // column; the standard DH matrix (and the only rotation of this form) has (sin a sin t,
 // -sin a cos t, cos a), used here.
-Eigen::Matrix4d seed_dh_matrix(double theta, double d, double a, double alpha) {
+Eigen::Matrix4d koditschek_dh_matrix(double theta, double d, double a, double alpha) {
   const double ct = std::cos(theta), st = std::sin(theta), ca = std::cos(alpha),
                sa = std::sin(alpha);
   Eigen::Matrix4d f;
@@ -206,7 +206,7 @@ Eigen::Matrix4d seed_dh_matrix(double theta, double d, double a, double alpha) {
 const std::filesystem::path kPumaDh =
     std::filesystem::path(ARM_SHARE_DIR) / "robots" / "puma560_dh.yaml";
 
-TEST(DhLoader, FramesEqualTheProductOfTheSeedsJointMatrices) {
+TEST(DhLoader, FramesEqualTheProductOfKoditscheksJointMatrices) {
   const Model m = load_dh_file(kPumaDh);
   const YAML::Node rows = YAML::LoadFile(kPumaDh.string())["joints"];
   ASSERT_EQ(static_cast<int>(rows.size()), m.dof());
@@ -217,8 +217,8 @@ TEST(DhLoader, FramesEqualTheProductOfTheSeedsJointMatrices) {
     Eigen::Matrix4d product = Eigen::Matrix4d::Identity();
     for (int i = 0; i < m.dof(); ++i) {
       const YAML::Node r = rows[i];
-      product *= seed_dh_matrix(r["theta"].as<double>() + q[i], r["d"].as<double>(),
-                                r["a"].as<double>(), r["alpha"].as<double>());
+      product *= koditschek_dh_matrix(r["theta"].as<double>() + q[i], r["d"].as<double>(),
+                                      r["a"].as<double>(), r["alpha"].as<double>());
       const Eigen::Isometry3d frame =
           frame_pose(m, data, q, m.frame_index("dh_frame" + std::to_string(i + 1)));
       // A product of at most 6 exact rotations: round-off only.

@@ -1,4 +1,4 @@
-// The linear-in-parameters form of seed 5.3: tau = Y(q, q', q'') p.
+// The linear-in-parameters form of Koditschek (1987), sec. 5.3: tau = Y(q, q', q'') p.
 #include "arm/model/parameters.hpp"
 
 #include <gtest/gtest.h>

@@ -1,5 +1,6 @@
-// The actuator layer against closed forms: DC motor (seed eq. 17) with and without armature
-// inductance, the flexible joint's two-inertia mode (eq. 18), stick-slip friction, saturation.
+// The actuator layer against closed forms: DC motor (Koditschek (1987), eq. 17) with and without
+// armature inductance, the flexible joint's two-inertia mode (eq. 18), stick-slip friction,
+// saturation.
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>

@@ -6,7 +6,7 @@
 # planner re-sends the trajectory in force every 0.1 s.
 name: large_trajectory_panda
 description: "Panda, computed torque in realtime; arm-planner publishes ~21,000-knot trajectories"
-seed: "5.2.1, eq. 32 (h = I)"
+cites: "Koditschek (1987), sec. 5.2.1, eq. 32 (h = I)"
 robot: panda
 clock: realtime
 duration: 60.0

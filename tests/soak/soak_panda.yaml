@@ -1,12 +1,12 @@
 # The arm of the soak test (tests/soak/soak.sh, README "Soak test"): the Panda under computed
-# torque (seed 5.2.1, eq. 32 with h = I) at 1 kHz in realtime, plant and controller as separate
-# processes. The soak script overrides the duration (10 min by default) and, every --swap-every
-# seconds, moves the set point and swaps the law (computed_torque <-> pd_gravity, eq. 20) over
-# the bus with armctl, so the run exercises law construction and swaps as well as the 1 kHz loop.
-# Plant: the rigid arm (no motors, no friction), as in computed_torque_panda.yaml.
+# torque (Koditschek (1987), sec. 5.2.1, eq. 32 with h = I) at 1 kHz in realtime, plant and
+# controller as separate processes. The soak script overrides the duration (10 min by default) and,
+# every --swap-every seconds, moves the set point and swaps the law (computed_torque <-> pd_gravity,
+# eq. 20) over the bus with armctl, so the run exercises law construction and swaps as well as the 1
+# kHz loop. Plant: the rigid arm (no motors, no friction), as in computed_torque_panda.yaml.
 name: soak_panda
 description: "Panda, computed torque at 1 kHz realtime: the arm of the soak test"
-seed: "5.2.1, eq. 32 (h = I); 4.2.1, eq. 20"
+cites: "Koditschek (1987), sec. 5.2.1, eq. 32 (h = I); sec. 4.2.1, eq. 20"
 robot: panda
 clock: realtime
 duration: 600.0

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "arm/messages/legacy_fingerprints.hpp"
 #include "arm/model/loaders.hpp"
 #include "arm_geometry.hpp"
 #include "arm_msgs/lyapunov_report_t.hpp"
@@ -303,8 +304,7 @@ TEST(ViewerFeed, ATrajectoryResendIsSkippedAndANewVersionIsShown) {
 }
 
 TEST(ViewerLogIndex, SeeksByIndexToTheStateLoggedAtATime) {
-  const std::string path =
-      (arm::test::unique_temp_path("viewer_log_index_test", ".lcm")).string();
+  const std::string path = (arm::test::unique_temp_path("viewer_log_index_test", ".lcm")).string();
   {
     lcm::LogFile log(path, "w");
     ASSERT_TRUE(log.good());
@@ -334,6 +334,47 @@ TEST(ViewerLogIndex, SeeksByIndexToTheStateLoggedAtATime) {
   EXPECT_EQ(s.sim_utime, 420000);
   EXPECT_DOUBLE_EQ(s.q[0], 0.042);
   EXPECT_THROW(arm::viewer::LogIndex(path, "nobody"), arm::viewer::LogIndexError);
+  std::filesystem::remove(path);
+}
+
+// A log of lyapunov_report_t version 1 (citation was seed_reference: the same bytes under another
+// fingerprint, written here as the old fingerprint before the current body) replays as the
+// current version: the index's payload decodes, and the page gets the citation.
+TEST(ViewerLogIndex, AVersion1LyapunovReportReplaysAsTheCurrentVersion) {
+  const std::string path =
+      (arm::test::unique_temp_path("viewer_log_index_lyapunov_v1", ".lcm")).string();
+  auto report = report_with_set_point({0.1, 0.2});
+  report.citation = "Theorem 3, eq. 20";
+  const auto current = encode(report);
+  auto old = current;
+  const auto fingerprint = static_cast<std::uint64_t>(arm::messages::kLyapunovReportV1Fingerprint);
+  for (int i = 0; i < 8; ++i)
+    old[static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(fingerprint >> (56 - 8 * i));
+  ASSERT_NE(old, current);
+  {
+    lcm::LogFile log(path, "w");
+    ASSERT_TRUE(log.good());
+    const auto state = encode(two_link_state(0.0, 0.0));
+    for (int k = 0; k < 2; ++k) {
+      const auto& bytes = k == 0 ? state : old;
+      lcm::LogEvent ev{};
+      ev.eventnum = k;
+      ev.timestamp = 1000 + k;
+      ev.channel = k == 0 ? "arm1/ARM_STATE" : "arm1/LYAPUNOV";
+      ev.datalen = static_cast<std::int32_t>(bytes.size());
+      ev.data = const_cast<std::uint8_t*>(bytes.data());
+      ASSERT_EQ(log.writeEvent(&ev), 0);
+    }
+  }
+  const arm::viewer::LogIndex index(path, "");
+  const auto last = index.last_of("LYAPUNOV", index.entries().size());
+  ASSERT_TRUE(last.has_value());
+  const auto bytes = index.payload(*last);
+  EXPECT_EQ(bytes, current);
+  arm_msgs::lyapunov_report_t l{};
+  ASSERT_EQ(l.decode(bytes.data(), 0, static_cast<int>(bytes.size())),
+            static_cast<int>(bytes.size()));
+  EXPECT_EQ(arm::viewer::lyapunov_json(l)["citation"], "Theorem 3, eq. 20");
   std::filesystem::remove(path);
 }
 

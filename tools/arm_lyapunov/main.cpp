@@ -109,7 +109,7 @@ int run(const Options& o) {
     valid = b.valid;
     reason = b.reason;
     env = arm::controller::theorem2_envelope(b.bounds, o.e0);
-    out["seed"] = "sec. 2.2.2, eqs. 6-8, Theorem 2";
+    out["cites"] = "Koditschek (1987), sec. 2.2.2, eqs. 6-8, Theorem 2";
     out["M"] = m;
     out["gamma0"] = b.gamma0;
     out["nu_P"] = b.nu_P;
@@ -129,7 +129,7 @@ int run(const Options& o) {
     valid = t4.valid;
     reason = t4.reason;
     env = t4.envelope;
-    out["seed"] = "Proposition 5, eq. 26, Theorem 4";
+    out["cites"] = "Koditschek (1987), Proposition 5, eq. 26, Theorem 4";
     out["nu_M"] = ib.smallest;
     out["mu_M"] = ib.largest;
     out["mu_hat"] = mu_hat;

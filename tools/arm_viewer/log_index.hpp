@@ -50,7 +50,8 @@ class LogIndex {
   /// The last entry of `name` among the first `count` entries.
   [[nodiscard]] std::optional<std::size_t> last_of(const std::string& name,
                                                    std::size_t count) const;
-  /// The payload of entry i, read at its offset.
+  /// The payload of entry i, read at its offset (an earlier message version's fingerprint
+  /// replaced by the current one, as LogReader delivers it).
   [[nodiscard]] std::vector<std::uint8_t> payload(std::size_t i) const;
 
  private:

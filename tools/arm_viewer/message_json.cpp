@@ -185,7 +185,7 @@ json lyapunov_json(const arm_msgs::lyapunov_report_t& l) {
   return {{"type", "lyapunov"},
           {"utime", l.utime},
           {"law", l.law_name},
-          {"seed_reference", l.seed_reference},
+          {"citation", l.citation},
           {"state_seq", l.state_seq},
           {"v_unit", l.v_unit},
           {"v", l.v},

@@ -329,7 +329,7 @@ int cmd_status(Bus& bus) {
     const lyapunov_report_t& l = *bus.lyapunov;
     fmt::print(
         "{}: {} ({}), V = {:.4g} {}, V' measured {:.4g}, predicted {:.4g}, |e| = {:.4g}, {}{}\n",
-        bus.channel("LYAPUNOV"), l.law_name, l.seed_reference, l.v, l.v_unit, l.vdot_measured,
+        bus.channel("LYAPUNOV"), l.law_name, l.citation, l.v, l.v_unit, l.vdot_measured,
         l.vdot_predicted, l.error_norm,
         l.status == lyapunov_report_t::CERT_CERTIFIED  ? "certified"
         : l.status == lyapunov_report_t::CERT_VIOLATED ? "VIOLATED"

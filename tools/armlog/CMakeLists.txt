@@ -1,11 +1,12 @@
 # armlog: tools over LCM logs (info, csv, plot, play, resim, replay-controller).
-#   arm_log_reader  the checked log reader alone (fmt only): every reader of logs in the project
-#                   uses it (armlog, arm-scenario report, the log-reading tests)
+#   arm_log_reader  the checked log reader alone (fmt, and the message headers for the
+#                   fingerprints of earlier message versions): every reader of logs in the
+#                   project uses it (armlog, arm-scenario report, the viewer, the log-reading tests)
 #   armlog_lib      the subcommands as functions (tests call them in-process)
 #   armlog          the command line
 add_library(arm_log_reader STATIC log_reader.cpp)
 target_include_directories(arm_log_reader PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(arm_log_reader PUBLIC fmt::fmt)
+target_link_libraries(arm_log_reader PUBLIC fmt::fmt PRIVATE arm_messages)
 
 add_library(armlog_lib STATIC message_types.cpp common.cpp info.cpp csv.cpp plot.cpp
                               play.cpp resim.cpp replay_controller.cpp)

@@ -15,7 +15,10 @@
 //   - a channel name with bytes outside printable ASCII;
 //   - an event whose lengths do not end at the next event (or at the end of the file).
 // A payload that is not the type its channel carries is not log damage (a node may have sent it;
-// classify() in message_types.hpp reports it as a malformed message).
+// classify() in message_types.hpp reports it as a malformed message). A payload of an earlier
+// version of a message that the current one reads unchanged (a renamed field) is delivered with
+// the current fingerprint (arm/messages/legacy_fingerprints.hpp), so every reader of logs reads
+// old logs as new ones.
 // With skip_damaged it resynchronises at the next plausible event instead of stopping.
 // A changed timestamp, or a changed but still printable channel byte, cannot be detected.
 #pragma once

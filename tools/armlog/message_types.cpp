@@ -377,7 +377,7 @@ const Table<lyapunov_report_t>& lyapunov_table() {
       ARMLOG_FIELD(lyapunov_report_t, sender_id),
       ARMLOG_FIELD(lyapunov_report_t, seq),
       ARMLOG_FIELD(lyapunov_report_t, law_name),
-      ARMLOG_FIELD(lyapunov_report_t, seed_reference),
+      ARMLOG_FIELD(lyapunov_report_t, citation),
       ARMLOG_FIELD(lyapunov_report_t, state_seq),
       ARMLOG_FIELD(lyapunov_report_t, objective_id),
       ARMLOG_FIELD(lyapunov_report_t, trajectory_id),

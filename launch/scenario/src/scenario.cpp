@@ -425,7 +425,7 @@ Scenario load_scenario(const std::string& file, const std::string& robots_dir,
              "(the controller's) or 'task:' (the planner's)");
       }
     }
-    doc.only_keys({"name", "description", "seed", "robot", "prefix", "clock", "duration",
+    doc.only_keys({"name", "description", "cites", "robot", "prefix", "clock", "duration",
                    "initial_q", "plant", "controller", "planner", "events", "expect"});
     Scenario s;
     s.file = file;
@@ -433,7 +433,7 @@ Scenario load_scenario(const std::string& file, const std::string& robots_dir,
         doc.has("name") ? doc.child("name").text() : std::filesystem::path(file).stem().string();
     if (doc.has("name")) check_name(doc.child("name"), s.name);
     if (doc.has("description")) s.description = doc.child("description").text();
-    if (doc.has("seed")) s.seed = doc.child("seed").text();
+    if (doc.has("cites")) s.cites = doc.child("cites").text();
 
     // robot
     if (robot_override.empty()) {

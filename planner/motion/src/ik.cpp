@@ -54,7 +54,7 @@ Eigen::VectorXd clamp_to_limits(const model::Model& model, Eigen::VectorXd q) {
 }  // namespace
 
 IkResult solve_ik(const model::Model& model, CollisionChecker& checker, const TaskGoal& goal,
-                  const Eigen::VectorXd& seed, const IkOptions& options) {
+                  const Eigen::VectorXd& initial_guess, const IkOptions& options) {
   IkResult result;
   const int n = model.dof();
   const int frame = goal.frame < 0 ? model.end_effector : goal.frame;
@@ -72,8 +72,8 @@ IkResult solve_ik(const model::Model& model, CollisionChecker& checker, const Ta
 
   for (int attempt = 0; attempt <= options.restarts; ++attempt) {
     Eigen::VectorXd q(n);
-    if (attempt == 0 && seed.size() == n && seed.allFinite()) {
-      q = clamp_to_limits(model, seed);
+    if (attempt == 0 && initial_guess.size() == n && initial_guess.allFinite()) {
+      q = clamp_to_limits(model, initial_guess);
     } else {
       for (int i = 0; i < n; ++i) {
         const auto& joint = model.bodies[static_cast<std::size_t>(i)].joint;

@@ -260,18 +260,19 @@ PlanOutcome MotionPlanner::plan_unguarded(const PlanRequest& request) {
         }
         goal.orientation = request.goal_orientation;
       }
-      Eigen::VectorXd seed = q_start;
+      Eigen::VectorXd initial_guess = q_start;
       if (request.goal_kind == GoalKind::kJointAndTaskPosition) {
         if (request.q_goal.size() != n || !request.q_goal.allFinite()) {
-          return finish(PlanResult::kInvalidRequest,
-                        fmt::format("q_goal (the IK seed) must have {} finite values", n));
+          return finish(
+              PlanResult::kInvalidRequest,
+              fmt::format("q_goal (the IK's initial guess) must have {} finite values", n));
         }
-        seed = request.q_goal;
+        initial_guess = request.q_goal;
       }
       IkOptions ik;
       ik.restarts = static_cast<int>(ik_restarts);
       ik.seed = static_cast<std::uint32_t>(ik_seed);
-      const IkResult solution = solve_ik(model_, checker_, goal, seed, ik);
+      const IkResult solution = solve_ik(model_, checker_, goal, initial_guess, ik);
       if (solution.status == IkStatus::kAllCollide) {
         return finish(PlanResult::kGoalInCollision, "task goal: " + solution.reason);
       }

@@ -8,8 +8,9 @@
 
 namespace arm::planner::detail {
 
-// eps = weight / (|y - c|^2 + a^2), an isolated global maximum at the centroid c (seed 4.1.1);
-// D_y = -2 weight (y - c) / (|y - c|^2 + a^2)^2. a = 0 is the pure inverse square, infinite at c.
+// eps = weight / (|y - c|^2 + a^2), an isolated global maximum at the centroid c
+// (Koditschek (1987), sec. 4.1.1); D_y = -2 weight (y - c) / (|y - c|^2 + a^2)^2. a = 0 is the pure
+// inverse square, infinite at c.
 double newton(const Term& term, const Obstacle& obstacle, const Eigen::Vector3d& y,
               Eigen::Vector3d& grad) {
   const double a = term.params[1];

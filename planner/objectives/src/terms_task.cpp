@@ -64,10 +64,11 @@ void polynomial(const double* a, int m, double z, double& value, double& slope) 
 
 }  // namespace
 
-// Seed sec. 4.1.2: w = R_c^T (y - y_d) in the curve frame, the curve c(z) = (z, c2(z), c3(z))
-// with c(0) = 0 (= w_d), eps = weight [w1^2 + alpha2 (w2 - c2(w1))^2 + alpha3 (w3 - c3(w1))^2].
-// Its only critical point is w = 0 for alpha2, alpha3 > 0 (w2 = c2(w1), w3 = c3(w1), then
-// w1 = 0), and the fall lines hug c more sharply for larger alphas.
+// Koditschek (1987), sec. 4.1.2: w = R_c^T (y - y_d) in the curve frame, the curve
+// c(z) = (z, c2(z), c3(z)) with c(0) = 0 (= w_d),
+// eps = weight [w1^2 + alpha2 (w2 - c2(w1))^2 + alpha3 (w3 - c3(w1))^2]. Its only critical point is
+// w = 0 for alpha2, alpha3 > 0 (w2 = c2(w1), w3 = c3(w1), then w1 = 0), and the fall lines hug c
+// more sharply for larger alphas.
 double curve_trace(const Term& term, const Objective& objective, const Eigen::Vector3d& y,
                    Eigen::Vector3d& grad) {
   const std::vector<double>& p = term.params;

@@ -94,7 +94,8 @@ TEST_P(EveryTermKind, GradientOfWeightedSumIsSumOfWeightedGradients) {
       // term_values[t] is the term's own value: the same computation, so to round-off.
       EXPECT_NEAR(sum_data.term_values[t], d.value, 1e-12 * (1.0 + std::abs(d.value)));
     }
-    // Linearity of the gradient (seed 4.1.2: "the gradient is a linear operator"); same
+    // Linearity of the gradient (Koditschek (1987), sec. 4.1.2: "the gradient is a linear
+    // operator"); same
     // floating-point operations in another order, so ~1e-13 relative.
     EXPECT_NEAR(v, v_sum, 1e-12 * (1.0 + std::abs(v)));
     EXPECT_LT((sum_data.gradient - g_sum).norm(), 1e-12 * (1.0 + g_sum.norm()));
@@ -102,7 +103,7 @@ TEST_P(EveryTermKind, GradientOfWeightedSumIsSumOfWeightedGradients) {
 }
 
 TEST_P(EveryTermKind, TaskGradientMapsThroughTheToolJacobian) {
-  // Terms on the tool point only: D_q eps~ = Dg^T D_y eps exactly (seed 4.2.2).
+  // Terms on the tool point only: D_q eps~ = Dg^T D_y eps exactly (Koditschek (1987), sec. 4.2.2).
   Objective o = base_objective(model_);
   o.terms = {make_term(TermKind::kEndpointQuadratic, 3.0, {}),
              make_term(TermKind::kImpedance, 1.0, {200.0, 50.0, 400.0}),
@@ -196,7 +197,7 @@ TEST(Evaluate, TaskGradientIsNanWhenNoTermActsOnTheToolPoint) {
   EXPECT_GT(data.gradient.norm(), 0.0);
 }
 
-TEST(Evaluate, EndpointQuadraticIsTheSeedsEquation19) {
+TEST(Evaluate, EndpointQuadraticIsKoditscheksEquation19) {
   // eps = weight |y - y_d|^2 (no factor 1/2 in eq. 19): exact arithmetic on a known point.
   const model::Model m = model::testing::load_shipped("planar_2link").model;
   Objective o = base_objective(m);

@@ -262,7 +262,7 @@ function showStatus(c) {
 
 function showReport(l) {
   viewer.lyapunov = l;
-  $('status-certificate').textContent = `${l.certificate} (${l.law}, ${l.seed_reference}); V = ${fmt(l.v, 5)} ${l.v_unit}${l.reason ? '; ' + l.reason : ''}`;
+  $('status-certificate').textContent = `${l.certificate} (${l.law}, ${l.citation}); V = ${fmt(l.v, 5)} ${l.v_unit}${l.reason ? '; ' + l.reason : ''}`;
   $('status-certificate').className = l.certificate === 'VIOLATED' ? 'warn' : '';
   plotReport(l);
   scheduleRedraw();

@@ -104,7 +104,7 @@ inline std::optional<std::string> lyapunov_counts_problem(const void* data, int 
                                                           std::int64_t hash) {
   Reader r{static_cast<const unsigned char*>(data), size};
   if (auto bad = fingerprint(r, hash)) return bad;
-  // header (3 int64), law_name, seed_reference, state_seq, objective_id, trajectory_id, v_unit,
+  // header (3 int64), law_name, citation, state_seq, objective_id, trajectory_id, v_unit,
   // v .. ultimate_bound (8 doubles)
   if (!r.skip(3 * 8) || !r.string() || !r.string() || !r.skip(3 * 8) || !r.string() ||
       !r.skip(8 * 8))

@@ -1,5 +1,5 @@
-// Forward kinematics g(q) (seed eq. in 3.1.2: g(q) = 0F1(q1) 1F2(q2) ... n-1Fn(qn)), the
-// end-effector Jacobian and the velocity-product term J'(q,q') q'.
+// Forward kinematics g(q) (Koditschek (1987), sec. 3.1.2: g(q) = 0F1(q1) 1F2(q2) ... n-1Fn(qn)),
+// the end-effector Jacobian and the velocity-product term J'(q,q') q'.
 #pragma once
 
 #include <Eigen/Core>

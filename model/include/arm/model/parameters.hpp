@@ -1,5 +1,5 @@
-// The linear-in-parameters form of the dynamics (seed 5.3): tau = Y(q, q', q'') p, where p
-// stacks ten inertial parameters per body, in body order:
+// The linear-in-parameters form of the dynamics (Koditschek (1987), sec. 5.3):
+// tau = Y(q, q', q'') p, where p stacks ten inertial parameters per body, in body order:
 //   p_i = [m, m cx, m cy, m cz, Ixx, Ixy, Ixz, Iyy, Iyz, Izz]
 // with c the COM in the body frame and I the rotational inertia about the body-frame ORIGIN
 // (not the COM), body axes. In these coordinates the dynamics are linear in p.

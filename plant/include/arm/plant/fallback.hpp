@@ -1,6 +1,7 @@
 // The plant's own safe law, applied when the watchdog finds commands stale or a controller
 // disarms: a damped hold at the position where it engaged, with gravity held where the model
-// allows (seed eq. 20 with the hold position as goal: u = k(q) - kp (q - q_hold) - kd q').
+// allows (Koditschek (1987), eq. 20 with the hold position as goal:
+// u = k(q) - kp (q - q_hold) - kd q').
 #pragma once
 
 #include <Eigen/Core>

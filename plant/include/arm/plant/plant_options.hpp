@@ -24,12 +24,14 @@ struct FallbackOptions {
   bool gravity = true;  ///< add the model's k(q)
 };
 
+/// The actuator layers are Koditschek (1987)'s: the DC motor (eq. 17), the armature inductance
+/// (sec. 3.2.2) and the flexible transmission (eq. 18).
 struct PlantOptions {
   double dt = 1e-3;          ///< [s] step of the plant (one command per step)
   int substeps = 0;          ///< physics sub-steps per dt; 0: one (the transmissions are implicit)
-  bool motors = true;        ///< DC motor layer (seed eq. 17); off: joint torques applied directly
-  bool inductance = true;    ///< armature inductance (seed 3.2.2); off: i = (v - K_b w) / R_a
-  bool flexible = true;      ///< flexible transmissions (seed eq. 18) where the robot has one
+  bool motors = true;        ///< DC motor layer; off: joint torques applied directly
+  bool inductance = true;    ///< armature inductance; off: i = (v - K_b w) / R_a
+  bool flexible = true;      ///< flexible transmissions where the robot has one
   bool friction = true;      ///< viscous, Coulomb and stiction where the robot has them
   bool saturation = true;    ///< voltage, current and torque limits where the robot has them
   bool gravity = true;       ///< false: gravity off (passive tests)

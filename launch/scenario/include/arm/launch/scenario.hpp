@@ -188,7 +188,7 @@ struct Scenario {
   std::string file;  ///< as given
   std::string name;  ///< `name:` or the file's stem
   std::string description;
-  std::string seed;   ///< Koditschek (1987) section(s) it demonstrates, e.g. "2.2, eq. 3 and 5"
+  std::string cites;  ///< `cites:`, what it demonstrates, e.g. "Koditschek (1987), sec. 2.2, eq. 3"
   std::string robot;  ///< as written (a shipped name or a .yaml path)
   model::RobotDescription robot_description;
   std::string prefix;             ///< channel prefix; "" = the robot's name

@@ -1,5 +1,5 @@
-// Inverse kinematics for task-space goals: damped least squares from a seed, then from seeded
-// random restarts within the joint limits; solutions that collide are rejected.
+// Inverse kinematics for task-space goals: damped least squares from an initial guess, then from
+// seeded random restarts within the joint limits; solutions that collide are rejected.
 #pragma once
 
 #include <Eigen/Core>
@@ -44,10 +44,10 @@ struct IkResult {
 };
 
 /// Solves for q within the joint limits with the tool point at the goal and not in collision
-/// (checker.is_valid). Starts from `seed` (clamped into the limits), then from uniform random
-/// configurations. Deterministic given options.seed.
+/// (checker.is_valid). Starts from `initial_guess` (clamped into the limits), then from uniform
+/// random configurations. Deterministic given options.seed.
 IkResult solve_ik(const model::Model& model, CollisionChecker& checker, const TaskGoal& goal,
-                  const Eigen::VectorXd& seed, const IkOptions& options = {});
+                  const Eigen::VectorXd& initial_guess, const IkOptions& options = {});
 
 /// The position of the tool point and the Jacobian of (point velocity, frame angular velocity)
 /// with respect to q, base-frame axes (6 x n).

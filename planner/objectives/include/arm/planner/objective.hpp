@@ -1,4 +1,4 @@
-// Task encoding (seed section 4): objective functions on the arm's configuration space,
+// Task encoding (Koditschek (1987), sec. 4): objective functions on the arm's configuration space,
 // eps~(q) = eps(g(q)), with analytic gradients, for the gradient law of sec. 4.2.2.
 //
 // Style after Pinocchio and MuJoCo: `Objective` is a const description (what a
