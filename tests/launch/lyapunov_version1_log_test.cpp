@@ -16,7 +16,6 @@
 #include <vector>
 
 #include "arm/launch/scenario.hpp"
-#include "arm/messages/legacy_fingerprints.hpp"
 #include "arm_msgs/arm_state_t.hpp"
 #include "arm_msgs/lyapunov_report_t.hpp"
 #include "commands.hpp"
@@ -31,6 +30,9 @@ using arm_msgs::arm_state_t;
 using arm_msgs::lyapunov_report_t;
 
 constexpr int kStates = 20;  // 1 ms apart
+// Version 1's fingerprint as its messages start with it, written out here rather than taken from
+// legacy_fingerprints.hpp (messages_legacy_fingerprint_test derives it from the old .lcm file).
+constexpr std::uint64_t kVersion1 = 0xc410b9cecb71a3a3ULL;
 
 template <typename T>
 std::vector<std::uint8_t> encode(const T& m) {
@@ -97,9 +99,8 @@ std::string write_log(bool version1) {
     l.status = lyapunov_report_t::CERT_CERTIFIED;
     auto bytes = encode(l);
     if (version1) {  // the old fingerprint, big-endian, before the unchanged body
-      const auto old = static_cast<std::uint64_t>(messages::kLyapunovReportV1Fingerprint);
       for (int i = 0; i < 8; ++i)
-        bytes[static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(old >> (56 - 8 * i));
+        bytes[static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(kVersion1 >> (56 - 8 * i));
     }
     put(log, event++, "planar_2link/LYAPUNOV", std::move(bytes));
   }

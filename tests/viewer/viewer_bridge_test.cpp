@@ -9,7 +9,6 @@
 #include <string>
 #include <vector>
 
-#include "arm/messages/legacy_fingerprints.hpp"
 #include "arm/model/loaders.hpp"
 #include "arm_geometry.hpp"
 #include "arm_msgs/lyapunov_report_t.hpp"
@@ -347,7 +346,7 @@ TEST(ViewerLogIndex, AVersion1LyapunovReportReplaysAsTheCurrentVersion) {
   report.citation = "Theorem 3, eq. 20";
   const auto current = encode(report);
   auto old = current;
-  const auto fingerprint = static_cast<std::uint64_t>(arm::messages::kLyapunovReportV1Fingerprint);
+  const std::uint64_t fingerprint = 0xc410b9cecb71a3a3ULL;  // version 1's, big-endian first
   for (int i = 0; i < 8; ++i)
     old[static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(fingerprint >> (56 - 8 * i));
   ASSERT_NE(old, current);

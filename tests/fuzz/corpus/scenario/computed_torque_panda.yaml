@@ -1,10 +1,11 @@
-# Seed 5.2.1, eq. 32 with h = I: computed torque, tau = M (q_d'' + Kd (q_d' - q') + Kp (q_d - q))
-# + B q' + k, makes every joint's error an independent linear system e'' + Kd e' + Kp e = 0
-# (here w_n = 10 rad/s, zeta = 1), with V = 1/2 e'^T e' + 1/2 e^T Kp e. On the Panda, a step of
-# the set point at t = 0 and another at t = 2 s. Plant: the rigid arm (no motors, no friction).
+# Koditschek (1987), sec. 5.2.1, eq. 32 with h = I: computed torque,
+# tau = M (q_d'' + Kd (q_d' - q') + Kp (q_d - q)) + B q' + k, makes every joint's error an
+# independent linear system e'' + Kd e' + Kp e = 0 (here w_n = 10 rad/s, zeta = 1), with
+# V = 1/2 e'^T e' + 1/2 e^T Kp e. On the Panda, a step of the set point at t = 0 and another at
+# t = 2 s. Plant: the rigid arm (no motors, no friction).
 name: computed_torque_panda
 description: "Panda, computed torque (eq. 32) through two set-point steps"
-seed: "5.2.1, eq. 32 (h = I)"
+cites: "Koditschek (1987), sec. 5.2.1, eq. 32 (h = I)"
 robot: panda
 clock: lockstep
 duration: 4.0
@@ -25,3 +26,4 @@ expect:
   peak_torque_below: 87.0
   max_refusals: 0
   swaps: []
+  certificate: {violations_max: 0}

@@ -1,7 +1,7 @@
-# Seed 4.1-4.2: a task encoded as an objective, which the gradient law of sec. 4.2.2 (eqs. 21-22,
-# tau = k(q) - K2 q' - D eps~^T) lets the arm's own dynamics descend. The 2-link arm's tool
-# (shoulder at (0, 0, 0.6) m, reach 0.52 m) starts 0.15 m out along +y; the goal is 0.42 m out,
-# behind two spheres of 5 cm that leave a 2 cm gap on the straight way.
+# Koditschek (1987), secs. 4.1-4.2: a task encoded as an objective, which the gradient law of
+# sec. 4.2.2 (eqs. 21-22, tau = k(q) - K2 q' - D eps~^T) lets the arm's own dynamics descend. The
+# 2-link arm's tool (shoulder at (0, 0, 0.6) m, reach 0.52 m) starts 0.15 m out along +y; the goal
+# is 0.42 m out, behind two spheres of 5 cm that leave a 2 cm gap on the straight way.
 #  - t = 0: eq. 19 (10 J/m^2) plus the inverse-square potential of sec. 4.1.1 on the two spheres
 #    (2e-3 J m^2 each, on the tool point): their pushes add up in front of the gap, so the summed
 #    objective has a spurious minimum there; the arm comes to rest in it and the controller
@@ -13,7 +13,7 @@
 # Plant: the rigid arm of eq. 15 (no motor layer, no friction), as the theorems assume.
 name: gradient_stall_navigation_2link
 description: "2-link arm, gradient law: a summed objective stalls at a local minimum, a navigation function reaches the goal"
-seed: "4.1.1, 4.2.2 (eqs. 21-22), stall points; Rimon-Koditschek navigation functions"
+cites: "Koditschek (1987), secs. 4.1.1 and 4.2.2 (eqs. 21-22), stall points; Rimon-Koditschek navigation functions"
 robot: planar_2link
 clock: lockstep
 duration: 8.0
@@ -51,3 +51,4 @@ expect:
   lyapunov_non_increasing: {from: 5.25, tolerance: 1.0e-6}   # V = eps~ + 1/2 q'^T M q' after the blend
   max_refusals: 0
   swaps: []
+  certificate: {violations_max: 0}   # the stall is no violation: V stops falling, it does not rise

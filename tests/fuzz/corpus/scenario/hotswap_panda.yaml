@@ -1,15 +1,15 @@
 # The flagship: a hot swap on the Panda while it moves (the launcher's default, launch/run.sh).
-# Seed 4.2.1, Theorem 3 (eq. 20): PD plus gravity cancellation brings the arm to a set point
-# from anywhere; at t = 2 s the controller swaps (LawSwitch, bounded torque jump) to computed
-# torque, seed 5.2.1 eq. 32 with h = I, which then follows a new set point given at t = 4 s.
-# The plant is the rigid arm of eq. 15 that both theorems are about: joint torques in directly
-# (no motor layer, no friction), with the torque limits and hard stops still on. (With the Panda's
-# assumed motors, flexible joints and measured friction, both laws miss the set point: the wrist
-# sticks, and the unmodelled rotor inertia upsets computed torque; flexible_joint_high_gain
-# shows that side, seed 2.2.3.)
+# Koditschek (1987), sec. 4.2.1, Theorem 3 (eq. 20): PD plus gravity cancellation brings the arm to
+# a set point from anywhere; at t = 2 s the controller swaps (LawSwitch, bounded torque jump) to
+# computed torque, sec. 5.2.1, eq. 32 with h = I, which then follows a new set point given at
+# t = 4 s. The plant is the rigid arm of eq. 15 that both theorems are about: joint torques in
+# directly (no motor layer, no friction), with the torque limits and hard stops still on. (With the
+# Panda's assumed motors, flexible joints and measured friction, both laws miss the set point: the
+# wrist sticks, and the unmodelled rotor inertia upsets computed torque; flexible_joint_high_gain
+# shows that side, sec. 2.2.3.)
 name: hotswap_panda
 description: "Panda: pd_gravity to a set point, swap to computed_torque at t = 2 s, new set point at t = 4 s"
-seed: "Theorem 3 (eq. 20), then eq. 32 (h = I)"
+cites: "Koditschek (1987), Theorem 3 (eq. 20), then eq. 32 (h = I)"
 robot: panda
 clock: lockstep
 duration: 6.0
@@ -37,3 +37,4 @@ expect:
   swaps: [{at: 2.0, law: computed_torque}]
   max_refusals: 0
   peak_torque_below: 87.0         # [N m] no joint at its torque limit
+  certificate: {violations_max: 0}   # pd_gravity (Theorem 3) and computed_torque (eq. 32) alike

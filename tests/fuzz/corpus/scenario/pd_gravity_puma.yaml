@@ -1,10 +1,11 @@
-# Seed 4.2.1, Theorem 3 (eq. 20): tau = k(q) - K1 (q - q_d) - K2 q' brings any arm to rest at q_d
-# from anywhere, with V = 1/2 e^T K1 e + 1/2 q'^T M q' never rising (V' = -q'^T K2 q'). On the
-# PUMA 560 (Armstrong, Khatib and Burdick 1986 parameters), from the zero posture to a set point
-# that moves every joint. Plant: the rigid arm of eq. 15 (no motors, no friction), torque limits on.
+# Koditschek (1987), sec. 4.2.1, Theorem 3 (eq. 20): tau = k(q) - K1 (q - q_d) - K2 q' brings any
+# arm to rest at q_d from anywhere, with V = 1/2 e^T K1 e + 1/2 q'^T M q' never rising (V' =
+# -q'^T K2 q'). On the PUMA 560 (Armstrong, Khatib and Burdick 1986 parameters), from the zero
+# posture to a set point that moves every joint. Plant: the rigid arm of eq. 15 (no motors, no
+# friction), torque limits on.
 name: pd_gravity_puma
 description: "PUMA 560, PD + gravity cancellation (Theorem 3) to a set point; V non-increasing"
-seed: "4.2.1, Theorem 3, eq. 20"
+cites: "Koditschek (1987), sec. 4.2.1, Theorem 3, eq. 20"
 robot: puma560
 clock: lockstep
 duration: 4.0
@@ -27,3 +28,4 @@ expect:
   certified: {from: 0.002}   # the first state carries the plant's start-up fallback flag
   max_refusals: 0
   swaps: []
+  certificate: {violations_max: 0}
