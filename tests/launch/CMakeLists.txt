@@ -38,7 +38,7 @@ arm_add_test(run_report_watchdog_trip_test SOURCES ${_ln}/run_report_watchdog_tr
              LIBS arm_run_report arm_scenario arm_messages PkgConfig::LCM)
 
 # A hand-written log whose LYAPUNOV reports carry lyapunov_report_t version 1's fingerprint
-# (before seed_reference became citation) reads in armlog and the run report exactly like the
+# (before its field citation was renamed) reads in armlog and the run report exactly like the
 # same log of the current version.
 arm_add_test(lyapunov_version1_log_test SOURCES ${_ln}/lyapunov_version1_log_test.cpp
              LIBS arm_run_report armlog_lib arm_scenario arm_messages PkgConfig::LCM)

@@ -1,5 +1,5 @@
-// A log whose LYAPUNOV reports are lyapunov_report_t version 1 (the field citation was called
-// seed_reference: the same bytes under another fingerprint) reads like the same log written with
+// A log whose LYAPUNOV reports are lyapunov_report_t version 1 (the field citation had another
+// name: the same bytes under another fingerprint) reads like the same log written with
 // the current version: armlog info and csv print the same, and the run report (arm-scenario
 // report) finds the same reports, summary and expect: results. The version-1 payloads are built
 // here from the raw bytes: the old fingerprint, then the current encoding's body. Exact: the two

@@ -336,7 +336,7 @@ TEST(ViewerLogIndex, SeeksByIndexToTheStateLoggedAtATime) {
   std::filesystem::remove(path);
 }
 
-// A log of lyapunov_report_t version 1 (citation was seed_reference: the same bytes under another
+// A log of lyapunov_report_t version 1 (citation had another name: the same bytes under another
 // fingerprint, written here as the old fingerprint before the current body) replays as the
 // current version: the index's payload decodes, and the page gets the citation.
 TEST(ViewerLogIndex, AVersion1LyapunovReportReplaysAsTheCurrentVersion) {

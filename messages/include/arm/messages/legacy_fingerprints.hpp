@@ -21,9 +21,9 @@
 
 namespace arm::messages {
 
-/// lyapunov_report_t version 1, whose `citation` was called `seed_reference` (same type, same
-/// place). Obtained from lcm-gen 1.3.1's getHash() of that definition (the fingerprint its
-/// encoded messages start with); the test recomputes it.
+/// lyapunov_report_t version 1, which differs from version 2 only in the name of `citation`
+/// (same type, same place; messages/README.md, "Versions"). Obtained from lcm-gen 1.3.1's getHash()
+/// of that definition (the fingerprint its encoded messages start with); the test recomputes it.
 inline constexpr std::int64_t kLyapunovReportV1Fingerprint =
     static_cast<std::int64_t>(0xc410b9cecb71a3a3ULL);
 
