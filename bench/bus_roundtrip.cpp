@@ -53,6 +53,7 @@ using arm_msgs::arm_state_t;
 using Clock = std::chrono::steady_clock;
 
 constexpr std::int64_t kStateSession = 7001;    // the state side's sender_id
+constexpr std::int64_t kStateNonce = 7002;      // its session_nonce
 constexpr std::int64_t kCommandSession = 7002;  // lcm-echo's and udp-echo's
 constexpr int kLcmShortHeader = 8;              // LCM's short-datagram header: magic, seqno
 
@@ -114,6 +115,7 @@ Payloads make_payloads(const std::string& robot_name, const std::string& prefix)
   arm_state_t& s = p.state;
   s.utime = 0;
   s.sender_id = kStateSession;
+  s.session_nonce = kStateNonce;
   s.seq = 0;
   s.sim_utime = 0;
   s.step_count = 0;
@@ -145,6 +147,7 @@ Payloads make_payloads(const std::string& robot_name, const std::string& prefix)
   c.seq = 0;
   c.state_seq = 0;
   c.state_sender_id = kStateSession;
+  c.state_nonce = kStateNonce;
   c.armed = 1;
   c.mode = arm_command_t::MODE_TORQUE;
   c.controller_name = "arm-controller";
@@ -309,6 +312,7 @@ class LcmEcho {
     c.seq = answered_;
     c.state_seq = s->seq;
     c.state_sender_id = s->sender_id;
+    c.state_nonce = s->session_nonce;
     c.num_joints = s->num_joints;
     c.value.assign(s->q.begin(), s->q.end());  // any n numbers; the size is what matters
     const int size = c.getEncodedSize();

@@ -830,6 +830,7 @@ void ControllerNode::on_state(const lcm::ReceiveBuffer* rbuf, const std::string&
   state_utime_ = s->utime;
   state_seq_ = s->seq;
   plant_session_ = s->sender_id;
+  plant_nonce_ = s->session_nonce;
   state_flags_ = s->arm_flags;
   joint_flags_ = s->joint_flags;
   last_state_wall_ = wall();
@@ -908,6 +909,7 @@ void ControllerNode::publish_command(bool armed, const Eigen::VectorXd& tau) {
   c.seq = ++command_seq_;
   c.state_seq = state_seq_;
   c.state_sender_id = plant_session_;
+  c.state_nonce = plant_nonce_;
   c.armed = armed ? 1 : 0;
   c.mode = arm_msgs::arm_command_t::MODE_TORQUE;
   c.controller_name = options_.node_name;

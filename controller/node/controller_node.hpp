@@ -254,6 +254,7 @@ class ControllerNode {
 
   std::int64_t session_ = 0;
   std::int64_t plant_session_ = 0;  // sender of the newest state
+  std::int64_t plant_nonce_ = 0;    // its session_nonce (the plant start), echoed in commands
   std::int64_t state_seq_ = -1;     // newest state processed
   messages::LiveSequence state_stream_{messages::LiveSequenceOptions{}};  // which states to take
   std::int64_t state_utime_ = 0;

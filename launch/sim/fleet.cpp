@@ -92,7 +92,10 @@ Fleet::Fleet(lcm::LCM& lcm, const Scenario& scenario, const std::vector<FleetArm
       popt.progress_interval = i == 0 ? options.progress_interval : 0.0;
       popt = plant_node_options(s, popt);
       popt.prefix = prefix;
-      if (!a.initial_q.empty()) popt.initial_q = a.initial_q;
+      if (!a.initial_q.empty()) {
+        popt.initial_q = a.initial_q;
+        popt.initial_q_origin = "the fleet arm's initial_q";
+      }
       plants_.push_back(
           std::make_unique<plant::PlantNode>(lcm, s.robot_description, s.plant, popt));
     } catch (const std::exception& e) {

@@ -98,6 +98,7 @@ plant::PlantNodeOptions plant_node_options(const Scenario& s, plant::PlantNodeOp
   }
   if (s.duration > 0.0) opt.duration = s.duration;
   opt.initial_q = s.initial_q;
+  opt.initial_q_origin = fmt::format("{}: initial_q", s.file);
   opt.max_command_age = s.plant.max_command_age;  // the plant section's (its command gate)
   opt.payloads.clear();
   for (const auto& e : s.events) {

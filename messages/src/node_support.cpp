@@ -35,6 +35,28 @@ std::int64_t random_session_id() {
   }
 }
 
+std::int64_t random_nonce() {
+  std::random_device rd;
+  for (;;) {
+    const std::uint64_t r = (std::uint64_t{rd()} << 32) ^ std::uint64_t{rd()};
+    if (r != 0) return static_cast<std::int64_t>(r);
+  }
+}
+
+std::int64_t digest_nonce(const std::string& bytes) {
+  std::uint64_t h = 0xcbf29ce484222325ULL;  // FNV-1a 64 offset basis and prime
+  for (const char c : bytes) {
+    h ^= static_cast<unsigned char>(c);
+    h *= 0x100000001b3ULL;
+  }
+  h ^= h >> 30;  // splitmix64's finaliser: every input bit reaches every output bit
+  h *= 0xbf58476d1ce4e5b9ULL;
+  h ^= h >> 27;
+  h *= 0x94d049bb133111ebULL;
+  h ^= h >> 31;
+  return h == 0 ? 1 : static_cast<std::int64_t>(h);
+}
+
 bool valid_channel_prefix(const std::string& p) {
   if (p.empty() || p.front() == '/' || p.back() == '/') return false;
   return std::all_of(p.begin(), p.end(), [](char c) {

@@ -115,6 +115,7 @@ static int run_plant(int argc, char** argv) {
     return 2;
   }
   arm::messages::install_stop_handler(nullptr, nullptr);  // remember an early signal
+  if (app.count("--initial-q") > 0) opt.initial_q_origin = "--initial-q";
   arm::model::RobotDescription description;
   arm::plant::PlantOptions plant_options;
   try {
@@ -128,7 +129,10 @@ static int run_plant(int argc, char** argv) {
       }
       if (!given("--duration") && s->duration > 0.0) opt.duration = s->duration;
       if (!given("--max-command-age")) opt.max_command_age = s->plant.max_command_age;
-      if (!given("--initial-q")) opt.initial_q = s->initial_q;
+      if (!given("--initial-q")) {
+        opt.initial_q = s->initial_q;
+        opt.initial_q_origin = fmt::format("{}: initial_q", scenario);
+      }
       if (!given("--prefix")) prefix = s->prefix;
       for (const auto& e : s->events) {  // the plant's own timed events: payload changes
         if (e.kind != arm::launch::ScenarioEvent::Kind::kPayload) continue;

@@ -135,6 +135,14 @@ Decision CommandGate::offer(const CommandFields& cmd, const PlantView& view) {
                     "or another plant); answer this plant's arm_state_t",
                     cmd.state_sender_id, view.session));
   }
+  if (cmd.state_nonce != view.nonce) {
+    return refuse(
+        Reason::kForeignSession, "state_nonce",
+        fmt::format("state_nonce {} is not this plant start's session_nonce {} (a command for an "
+                    "earlier start of plant session {}, e.g. replayed from a log); answer this "
+                    "plant's arm_state_t",
+                    cmd.state_nonce, view.nonce, view.session));
+  }
   // 8: per-sender sequence
   if (const auto* s = senders_.find(cmd.sender_id); s != nullptr && cmd.seq <= s->seq) {
     if (cmd.seq == s->seq && cmd.state_seq == s->extra) {

@@ -14,7 +14,9 @@
 //      (an unarmed command's values are not used, so they may be NaN)
 //   5  MODE_VOLTAGE while the plant has no motor layer    REASON_NOT_ALLOWED    (10)
 //   6  start guard: the plant has published no state yet  REASON_NOT_ALLOWED    (10)
-//   7  state_sender_id is not this plant's session        REASON_FOREIGN_SESSION (8)
+//   7  state_sender_id is not this plant's session, or    REASON_FOREIGN_SESSION (8)
+//      state_nonce is not this plant start's nonce (a command for an earlier start of a plant
+//      with the same fixed sender_id, e.g. replayed from a log)
 //   8  seq not above the last seq accepted from this sender REASON_STALE        (7)
 //      (exception: the same seq answering the same state again is a lockstep re-send: ignored,
 //       neither applied nor counted as a refusal)
@@ -107,6 +109,7 @@ struct CommandFields {
   std::int64_t seq = -1;
   std::int64_t state_seq = -1;
   std::int64_t state_sender_id = 0;
+  std::int64_t state_nonce = 0;
   bool armed = false;
   int mode = 0;
   std::span<const double> values;
@@ -116,8 +119,9 @@ struct CommandFields {
 struct PlantView {
   std::int64_t session = 0;  ///< this plant's sender_id
   std::int64_t published_seq =
-      -1;            ///< seq of the newest arm_state_t published; -1 before the first
-  double now = 0.0;  ///< [s] monotonic wall clock
+      -1;                  ///< seq of the newest arm_state_t published; -1 before the first
+  double now = 0.0;        ///< [s] monotonic wall clock
+  std::int64_t nonce = 0;  ///< this plant start's arm_state_t.session_nonce (check 7)
 };
 
 enum class Verdict {

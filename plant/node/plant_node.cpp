@@ -84,6 +84,17 @@ void fill(std::vector<V>& out, const Eigen::VectorXd& v) {
 
 }  // namespace
 
+std::int64_t fixed_session_nonce(std::int64_t sender_id, const Plant& plant,
+                                 const Eigen::VectorXd& q_initial) {
+  const model::Model& m = plant.model();
+  std::string text =
+      fmt::format("arm-plant session nonce v1|{}|{}|{}|{:a}|{}|{}", sender_id, m.name, m.dof(),
+                  plant.dt(), plant.substeps(), plant.options().motors ? 1 : 0);
+  for (const auto& b : m.bodies) text += "|" + b.joint.name;
+  for (Eigen::Index i = 0; i < q_initial.size(); ++i) text += fmt::format("|{:a}", q_initial[i]);
+  return messages::digest_nonce(text);
+}
+
 std::string describe_non_finite(const Measurement& m, bool motors) {
   const std::pair<const char*, const Eigen::VectorXd*> fields[] = {
       {"q", &m.q},
@@ -198,21 +209,21 @@ PlantNode::PlantNode(lcm::LCM& lcm, const model::RobotDescription& robot,
     }
   } else {
     if (static_cast<int>(options_.initial_q.size()) != n) {
-      throw std::invalid_argument(
-          fmt::format("--initial-q has {} entries but robot '{}' has {} joints",
-                      options_.initial_q.size(), robot.model.name, n));
+      throw std::invalid_argument(fmt::format("{} has {} entries but robot '{}' has {} joints",
+                                              options_.initial_q_origin, options_.initial_q.size(),
+                                              robot.model.name, n));
     }
     for (int i = 0; i < n; ++i) {
       const model::Joint& j = robot.model.bodies[i].joint;
       const double q = options_.initial_q[static_cast<std::size_t>(i)];
       if (!std::isfinite(q)) {
-        throw std::invalid_argument(
-            fmt::format("--initial-q[{}] (joint '{}') is not finite: {}", i, j.name, q));
+        throw std::invalid_argument(fmt::format("{}[{}] (joint '{}') is not finite: {}",
+                                                options_.initial_q_origin, i, j.name, q));
       }
       if (q < j.lower || q > j.upper) {
         throw std::invalid_argument(
-            fmt::format("--initial-q[{}] = {} is outside joint '{}''s range [{}, {}]", i, q, j.name,
-                        j.lower, j.upper));
+            fmt::format("{}[{}] = {} is outside joint '{}''s range [{}, {}]",
+                        options_.initial_q_origin, i, q, j.name, j.lower, j.upper));
       }
       q_initial_[i] = q;
     }
@@ -224,6 +235,11 @@ PlantNode::PlantNode(lcm::LCM& lcm, const model::RobotDescription& robot,
   held_input_.value = Eigen::VectorXd::Zero(n);
 
   session_ = options_.sender_id > 0 ? options_.sender_id : messages::random_session_id();
+  // A fixed id in lockstep is for byte-identical runs, so its nonce is fixed too; a replay of
+  // such a run's commands is then refused by the lockstep rules only (docs/safety.md).
+  nonce_ = options_.sender_id > 0 && options_.clock == ClockMode::kLockstep
+               ? fixed_session_nonce(session_, *plant_, q_initial_)
+               : messages::random_nonce();
   max_steps_ =
       options_.duration > 0.0 ? std::max<std::int64_t>(1, std::llround(options_.duration / dt)) : 0;
   start_wall_ = messages::steady_seconds();
@@ -258,6 +274,7 @@ std::int64_t PlantNode::stamp() const {
 PlantView PlantNode::view() const {
   PlantView v;
   v.session = session_;
+  v.nonce = nonce_;
   v.published_seq = state_seq_;
   v.now = now();
   return v;
@@ -291,13 +308,17 @@ std::string PlantNode::banner() const {
   for (const auto& b : m.bodies) joints += (joints.empty() ? "" : ", ") + b.joint.name;
   return fmt::format(
              "{}: robot {} ({} joints: {}), {} clock, dt {} s x {} substeps, motors {}, session "
-             "{}; "
+             "{} (start nonce {:#018x}{}); "
              "publishes {} and {}, "
              "listens on {} and {}; watchdog {:.3f} s{}",
              options_.node_name, m.name, m.dof(), joints,
              options_.clock == ClockMode::kLockstep ? "lockstep" : "realtime", o.dt,
-             plant_->substeps(), o.motors ? "on" : "off", session_, ch_state_, ch_refusal_,
-             ch_command_, ch_sim_, options_.watchdog_timeout,
+             plant_->substeps(), o.motors ? "on" : "off", session_,
+             static_cast<std::uint64_t>(nonce_),
+             options_.sender_id > 0 && options_.clock == ClockMode::kLockstep
+                 ? ", fixed: lockstep with a fixed --sender-id"
+                 : "",
+             ch_state_, ch_refusal_, ch_command_, ch_sim_, options_.watchdog_timeout,
              options_.clock == ClockMode::kRealtime
                  ? fmt::format(", state every {} step(s) ({:.1f} Hz), {}", decimation_,
                                1.0 / (decimation_ * o.dt),
@@ -364,6 +385,7 @@ bool PlantNode::publish_state() {
   s.utime = stamp();
   s.sender_id = session_;
   s.seq = state_seq_ + 1;
+  s.session_nonce = nonce_;
   s.sim_utime = std::llround(static_cast<double>(plant_->step_count()) * plant_->dt() * 1e6);
   s.step_count = plant_->step_count();
   s.last_command_seq = applied_seq_;

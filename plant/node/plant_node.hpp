@@ -47,8 +47,12 @@ struct PlantNodeOptions {
   double duration = 0.0;          ///< [s] sim time to run; 0 = until stopped
   double resend_interval = 0.05;  ///< [s] lockstep: wall time before state k is re-sent
   std::vector<double> initial_q;  ///< [rad]; empty = each joint at 0 clamped into its range
-  std::int64_t sender_id = 0;     ///< session id; 0 = random (62 bits)
-  bool log_refusals = true;       ///< print the first refusals per channel on stderr
+  /// where initial_q came from, for error messages ("--initial-q", "x.yaml: initial_q")
+  std::string initial_q_origin = "initial_q";
+  /// session id; 0 = random (62 bits). The start's session_nonce is random too, except in
+  /// lockstep with a fixed id (see fixed_session_nonce).
+  std::int64_t sender_id = 0;
+  bool log_refusals = true;  ///< print the first refusals per channel on stderr
   /// [s] wall time between progress lines on stderr ("arm-plant: progress: t = ..."); 0 = none
   double progress_interval = 0.0;
   /// payload events in any order (applied in time order); checked at construction
@@ -80,6 +84,13 @@ struct PlantNodeSummary {
   std::int64_t payload_messages = 0;   ///< plant_payload_t published (re-sends included)
   std::int64_t realtime_overruns = 0;  ///< times the loop fell > 0.1 s behind and resynchronised
 };
+
+/// The session_nonce of a lockstep plant with a fixed `sender_id`: a digest of the id and of the
+/// start configuration (robot name and joints, dt, substeps, motors, initial q), so two equal
+/// runs publish identical states, while a start with another configuration gets another nonce.
+/// Every other start draws a random one (messages::random_nonce).
+std::int64_t fixed_session_nonce(std::int64_t sender_id, const Plant& plant,
+                                 const Eigen::VectorXd& q_initial);
 
 /// "q[1] = nan" for the first non-finite entry of a measurement the node would publish, or "" if
 /// all are finite. Without the motor layer the motor-side entries are NaN by contract and skipped.
@@ -121,6 +132,8 @@ class PlantNode {
   /// ..."
   [[nodiscard]] std::string summary_line() const;
   [[nodiscard]] std::int64_t session() const { return session_; }
+  /// This start's arm_state_t.session_nonce; commands must echo it (CommandGate check 7).
+  [[nodiscard]] std::int64_t nonce() const { return nonce_; }
   [[nodiscard]] const Plant& plant() const { return *plant_; }
   [[nodiscard]] const CommandGate& gate() const { return gate_; }
   [[nodiscard]] const std::string& state_channel() const { return ch_state_; }
@@ -175,6 +188,7 @@ class PlantNode {
   PlantNodeSummary summary_;
 
   std::int64_t session_ = 0;
+  std::int64_t nonce_ = 0;
   double start_wall_ = 0.0;
   std::int64_t max_steps_ = 0;  // 0: forever
   std::uint64_t hold_epoch_ = 0;

@@ -59,8 +59,9 @@ std::optional<std::string> check_fingerprint(const void* data, int size, std::in
 std::optional<std::string> command_counts_problem(const void* data, int size,
                                                   std::int64_t fingerprint) {
   if (auto bad = check_fingerprint(data, size, fingerprint)) return bad;
-  // fingerprint 8, utime, sender_id, seq, state_seq, state_sender_id (5 x 8), armed 1, mode 4
-  int pos = 8 + 5 * 8 + 1 + 4;
+  // fingerprint 8, utime, sender_id, seq, state_seq, state_sender_id, state_nonce (6 x 8),
+  // armed 1, mode 4
+  int pos = 8 + 6 * 8 + 1 + 4;
   if (!skip_string(data, size, pos)) return std::nullopt;  // controller_name
   if (!skip_string(data, size, pos)) return std::nullopt;  // law_name
   std::int32_t n = 0;

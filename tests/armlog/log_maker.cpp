@@ -205,6 +205,7 @@ RecordedRun record_run(const std::string& dir, double duration) {
       c.seq = tool_seq_command++;
       c.state_seq = s.seq;
       c.state_sender_id = s.sender_id;
+      c.state_nonce = s.session_nonce;
       c.armed = 1;
       c.mode = arm_msgs::arm_command_t::MODE_TORQUE;
       c.num_joints = 3;

@@ -35,6 +35,7 @@ arm_command_t rogue_command(const arm_state_t& s, std::int64_t seq) {
   c.seq = seq;
   c.state_seq = s.seq;
   c.state_sender_id = s.sender_id;
+  c.state_nonce = s.session_nonce;
   c.armed = 1;
   c.mode = arm_command_t::MODE_TORQUE;
   c.controller_name = "rogue";

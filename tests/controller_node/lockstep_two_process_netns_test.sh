@@ -99,12 +99,12 @@ while pos + header.size <= len(buf):
         count, last = count + 1, data
         seqs = globals().setdefault("seqs", {})
         seqs[struct.unpack_from(">q", data, 8 + 8 * 2)[0]] = data.hex()
-# q of the last state (arm_state_t: fingerprint, utime, sender_id, seq, sim_utime, step_count,
-# last_command_seq, last_command_sender_id, applied_mode, arm_flags, 3 counters, num_joints,
-# joint_names, then q), so the caller can check that the arm moved.
+# q of the last state (arm_state_t: fingerprint, utime, sender_id, seq, session_nonce, sim_utime,
+# step_count, last_command_seq, last_command_sender_id, applied_mode, arm_flags, 3 counters,
+# num_joints, joint_names, then q), so the caller can check that the arm moved.
 q = []
 if last is not None and channel.endswith(b"ARM_STATE"):
-    off = 8 + 8 * 7 + 4 * 2 + 8 * 3
+    off = 8 + 8 * 8 + 4 * 2 + 8 * 3
     (n,) = struct.unpack_from(">i", last, off)
     off += 4
     for _ in range(n):

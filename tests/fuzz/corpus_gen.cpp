@@ -73,6 +73,7 @@ const std::vector<std::string> kJoints = {"joint1", "joint2"};
 arm_state_t state() {
   arm_state_t s{};
   header(s, 3);
+  s.session_nonce = 0x6e6f6e6365;
   s.sim_utime = s.utime;
   s.step_count = 3;
   s.last_command_seq = 2;
@@ -102,6 +103,7 @@ arm_command_t command(bool armed, int mode) {
   c.sender_id = 77;
   c.state_seq = 3;
   c.state_sender_id = 4242;
+  c.state_nonce = 0x6e6f6e6365;
   c.armed = armed ? 1 : 0;
   c.mode = mode;
   c.controller_name = "arm-controller";

@@ -62,7 +62,8 @@ void plant_command(const std::uint8_t* data, std::size_t size) {
     plant::CommandGate gate(o);
     const plant::CommandFields f = plant::command_fields(*msg);  // the node's own copy
     plant::PlantView view;
-    view.session = msg->state_sender_id;  // as if it answered this plant
+    view.session = msg->state_sender_id;  // as if it answered this plant (this start)
+    view.nonce = msg->state_nonce;
     view.published_seq = msg->state_seq;
     view.now = 1.0;
     const plant::Decision d = gate.offer(f, view);

@@ -13,8 +13,9 @@
 //   commands (the plant's CommandGate, plant/node/command_gate.hpp), as on a signed bus (with
 //     --auth-key a forged command never reaches the gate): a genuine controller answers every
 //     state promptly; the adversary replays any command recorded so far, of this controller
-//     session or of an earlier one; sessions change (a controller restart), the plant resets,
-//     time passes without commands. Promises: a replay is never applied, and a genuine answer to
+//     session or of an earlier one; sessions change (a controller restart), the plant resets or
+//     restarts with the same session id (a new start nonce), time passes without commands.
+//     Promises: a replay is never applied, and a genuine answer to
 //     the newest state is applied whenever the rules say so (the plant is not in a fallback
 //     waiting for a later state, and no other session holds it).
 //
@@ -155,15 +156,16 @@ void commands(Script& s, bool lockstep) {
   const std::vector<double> values{0.5, -0.5};
   std::vector<CommandFields> recorded;  // every genuine command sent, replayable
   std::int64_t controller = 7, next_seq = 0, published = -1;
+  std::int64_t nonce = 1;  // the plant start's session_nonce
   double now = 1.0;
   double holder_heard = 0.0;  // [s] when the holder's last command was applied
-  PlantView view{kPlant, published, now};
+  PlantView view{kPlant, published, now, nonce};
   auto publish = [&] {  // one tick of the node's realtime loop: the watchdog, then the state
     now += kPeriod;
-    view = {kPlant, published, now};
+    view = {kPlant, published, now, nonce};
     (void)gate.watchdog(view);  // a trip now: the state published next shows the fallback
     ++published;
-    view = {kPlant, published, now};
+    view = {kPlant, published, now, nonce};
     gate.published(published, now);
   };
   auto genuine = [&] {
@@ -173,6 +175,7 @@ void commands(Script& s, bool lockstep) {
     f.seq = next_seq++;
     f.state_seq = published;
     f.state_sender_id = kPlant;
+    f.state_nonce = nonce;
     f.armed = true;
     f.mode = kModeTorque;
     f.values = values;
@@ -216,8 +219,16 @@ void commands(Script& s, bool lockstep) {
         for (int k = 0, n = static_cast<int>(kWatchdog / kPeriod) + 2 + s.byte(); k < n; ++k)
           publish();
         break;
-      default:  // a reset or set-state of the plant
-        gate.reset(view);
+      default:
+        if ((op & 0x80) != 0) {  // the plant restarts with the same fixed sender_id
+          gate = CommandGate(o);
+          ++nonce;
+          published = -1;
+          holder_heard = 0.0;
+          view = {kPlant, published, now, nonce};
+        } else {  // a reset or set-state of the plant
+          gate.reset(view);
+        }
         break;
     }
   }

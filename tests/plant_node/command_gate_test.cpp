@@ -166,6 +166,29 @@ TEST(CommandGate, RefusesCommandsForAnotherPlantSession) {
   expect_refused(f.offer(c), Reason::kForeignSession, "state_sender_id");
 }
 
+TEST(CommandGate, RefusesCommandsForAnEarlierStartOfThisPlantSession) {
+  // A plant restarted with the same fixed sender_id: commands computed for the earlier start
+  // name the right session but the earlier start's nonce. Refused in both clocks, counted, and
+  // never applied; the command echoing this start's nonce is accepted.
+  for (const ClockMode clock : {ClockMode::kRealtime, ClockMode::kLockstep}) {
+    Fixture f(clock);
+    PlantView v = f.view();
+    v.nonce = 0x1234;  // this start
+    CommandFields c = f.cmd(kCtrlA, 0, 0);
+    c.state_nonce = 0x4321;  // the earlier start's
+    expect_refused(f.gate.offer(c, v), Reason::kForeignSession, "state_nonce");
+    c.seq = 1;
+    c.state_nonce = 0;  // a command that echoes no nonce
+    expect_refused(f.gate.offer(c, v), Reason::kForeignSession, "state_nonce");
+    EXPECT_EQ(f.gate.num_refused(), 2);
+    EXPECT_EQ(f.gate.num_accepted(), 0);
+    EXPECT_FALSE(f.gate.has_command());
+    c.seq = 2;
+    c.state_nonce = v.nonce;
+    EXPECT_TRUE(f.gate.offer(c, v).accepted());
+  }
+}
+
 TEST(CommandGate, RefusesStaleAndReorderedSeqAndIgnoresAnExactReSend) {
   Fixture f(ClockMode::kRealtime);
   f.published = 10;

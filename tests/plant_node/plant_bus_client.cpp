@@ -57,6 +57,7 @@ struct Client {
     c.seq = ++seq;
     c.state_seq = s.seq;
     c.state_sender_id = s.sender_id;
+    c.state_nonce = s.session_nonce;
     c.armed = 1;
     c.mode = arm_command_t::MODE_TORQUE;
     c.controller_name = "plant_bus_client";

@@ -13,10 +13,12 @@
 #include <functional>
 #include <lcm/lcm-cpp.hpp>
 #include <limits>
+#include <map>
 #include <optional>
 #include <vector>
 
 #include "arm/messages/decode.hpp"
+#include "arm/messages/message_auth.hpp"
 #include "arm/model/dynamics.hpp"
 #include "arm/model/loaders.hpp"
 #include "arm_msgs/arm_command_t.hpp"
@@ -118,6 +120,7 @@ struct TestController {
     c.seq = ++seq;
     c.state_seq = s.seq;
     c.state_sender_id = s.sender_id;
+    c.state_nonce = s.session_nonce;
     c.armed = armed ? 1 : 0;
     c.mode = arm_command_t::MODE_TORQUE;
     c.controller_name = "test";
@@ -680,6 +683,167 @@ TEST(PlantNodeMemq, TheNonFiniteGuardNamesTheFirstBadEntry) {
   EXPECT_EQ(describe_non_finite(m, false), "qd[0] = inf");
 }
 
+std::vector<std::uint8_t> encoded(const arm_command_t& c) {
+  std::vector<std::uint8_t> bytes(static_cast<std::size_t>(c.getEncodedSize()));
+  c.encode(bytes.data(), 0, static_cast<int>(bytes.size()));
+  return bytes;
+}
+
+// The replay attack on a fixed session id: a plant restarted with the same sender_id is fed the
+// commands a dead controller sent to its previous start, each when the state it answered (same
+// seq) comes round again, so every rule but the start's nonce is satisfied. None is applied,
+// every one is refused as FOREIGN_SESSION on state_nonce and counted, and the arm stays where
+// the fallback holds it. Realtime (a random nonce per start even with a fixed id); counts are
+// exact (memq loses nothing) and nothing is timed.
+TEST(PlantNodeMemq, ARestartedPlantWithTheSameSenderIdAppliesNoneOfTheLoggedCommands) {
+  const auto robot = two_link();
+  PlantNodeOptions o;
+  o.prefix = "arm1";
+  o.clock = ClockMode::kRealtime;
+  o.duration = 0.3;  // [s] 300 steps, a state per step
+  o.sender_id = kPlantSession;
+  o.log_refusals = false;
+  o.max_command_age = 0.0;  // only the rule under test may refuse (the replay is prompt anyway)
+  const std::int64_t last_step = 300;  // the run ends on that state: its answer is never read
+  const Eigen::Vector2d goal(0.5, -0.4);
+
+  std::map<std::int64_t, std::vector<std::uint8_t>> logged;  // state seq -> its answer, encoded
+  std::int64_t first_nonce = 0;
+  {
+    lcm::LCM lcm("memq://");
+    PlantNode node(lcm, robot, plant_options(), o);
+    TestController ctrl(lcm, "arm1", robot);
+    ctrl.script = [&](const arm_state_t& s) {
+      logged[s.seq] = encoded(ctrl.command(s, ctrl.pd(s, goal)));
+      ctrl.send_raw(logged[s.seq]);
+    };
+    ASSERT_EQ(node.run(), 0);
+    deliver_rest(lcm, ctrl);
+    first_nonce = node.nonce();
+    // The logged commands control the arm: most were applied and moved it (the PD pulls joint 1
+    // 0.5 rad towards the goal; 0.05 rad in 0.3 s is far above the sensor noise of 1e-5 rad).
+    ASSERT_GT(node.summary().commands_applied, 200);
+    EXPECT_GT(std::abs(ctrl.states.back().q[0] - ctrl.states.front().q[0]), 0.05);
+  }
+
+  lcm::LCM lcm("memq://");
+  PlantNode node(lcm, robot, plant_options(), o);
+  EXPECT_EQ(node.session(), kPlantSession);
+  EXPECT_NE(node.nonce(), first_nonce);
+  EXPECT_NE(node.nonce(), 0);
+  TestController replayer(lcm, "arm1", robot);
+  std::int64_t sent = 0;
+  replayer.script = [&](const arm_state_t& s) {
+    EXPECT_EQ(s.session_nonce, node.nonce());
+    const auto it = logged.find(s.seq);
+    if (it == logged.end() || s.step_count >= last_step) return;
+    replayer.send_raw(it->second);
+    ++sent;
+  };
+  ASSERT_EQ(node.run(), 0);
+  deliver_rest(lcm, replayer);
+  ASSERT_GT(sent, 200);
+  const PlantNodeSummary sum = node.summary();
+  EXPECT_EQ(sum.commands_applied, 0);
+  EXPECT_EQ(sum.commands_refused, sent);
+  ASSERT_EQ(static_cast<std::int64_t>(replayer.refusals.size()), sent);
+  for (const refusal_t& r : replayer.refusals) {
+    EXPECT_EQ(r.reason_code, refusal_t::REASON_FOREIGN_SESSION) << r.reason;
+    EXPECT_EQ(r.field, "state_nonce") << r.reason;
+  }
+  const arm_state_t& last = replayer.states.back();
+  EXPECT_EQ(last.num_commands_applied, 0);
+  EXPECT_TRUE(last.arm_flags & arm_state_t::ARM_FLAG_NO_COMMAND);
+  // Held by the fallback at the start posture: gravity is cancelled exactly, so only the sensor
+  // noise (1e-5 rad) moves q; 1e-3 rad is far below the 0.05 rad the replay moved it before.
+  EXPECT_LT(std::abs(last.q[0] - replayer.states.front().q[0]), 1e-3);
+}
+
+// A lockstep plant with a fixed sender_id keeps a fixed nonce, so its states repeat byte for
+// byte (LockstepIsBitForBitRepeatable); the nonce is a digest of the id and the start
+// configuration, so another id or another start posture gives another one. Without a fixed id,
+// and in realtime, every start draws a new one.
+TEST(PlantNodeMemq, TheStartNonceIsFixedOnlyForLockstepWithAFixedSenderId) {
+  const auto robot = two_link();
+  auto nonce_of = [&](PlantNodeOptions o) {
+    lcm::LCM lcm("memq://");
+    return PlantNode(lcm, robot, plant_options(), o).nonce();
+  };
+  PlantNodeOptions o = lockstep_options(0.1);
+  const std::int64_t fixed = nonce_of(o);
+  EXPECT_NE(fixed, 0);
+  EXPECT_EQ(nonce_of(o), fixed);
+  PlantNodeOptions other_id = o;
+  other_id.sender_id = kPlantSession + 1;
+  EXPECT_NE(nonce_of(other_id), fixed);
+  PlantNodeOptions other_posture = o;
+  other_posture.initial_q = {0.1, 0.0};
+  EXPECT_NE(nonce_of(other_posture), fixed);
+  PlantNodeOptions random_id = o;
+  random_id.sender_id = 0;
+  EXPECT_NE(nonce_of(random_id), nonce_of(random_id));
+  PlantNodeOptions realtime = o;
+  realtime.clock = ClockMode::kRealtime;
+  EXPECT_NE(nonce_of(realtime), nonce_of(realtime));
+  EXPECT_NE(nonce_of(realtime), fixed);
+}
+
+// With authentication on, the nonce is inside the signed bytes: a command signed with the key
+// but for another start (its state_nonce) is refused as FOREIGN_SESSION on state_nonce, and a
+// signed command whose state_nonce was changed afterwards fails its tag (UNAUTHENTICATED).
+// Neither is applied; the signed loop runs on. Lockstep, memq: exact counts.
+TEST(PlantNodeMemq, SignedCommandsWithAnotherStartsNonceAreRefused) {
+  const auto robot = two_link();
+  messages::AuthKey key;
+  key.bytes.fill(0x5a);
+  PlantNodeOptions o = lockstep_options(0.05);
+  o.auth_key = key;
+  lcm::LCM lcm("memq://");
+  PlantNode node(lcm, robot, plant_options(), o);
+  TestController ctrl(lcm, "arm1", robot);
+  const std::string channel = "arm1/ARM_COMMAND";
+  std::int64_t rogue_seq = 0, wrong_nonce = 0, altered = 0;
+  ctrl.script = [&](const arm_state_t& s) {
+    const Eigen::VectorXd tau = ctrl.pd(s, Eigen::Vector2d(0.2, 0.1));
+    if (s.seq % 5 == 2) {
+      // signed by this controller's session, answering the pending state, but for another
+      // start of this plant: without the nonce rule it would be the accepted answer
+      arm_command_t other = ctrl.command(s, tau);
+      other.state_nonce = s.session_nonce ^ 1;
+      messages::sign(other, key, channel);
+      ctrl.send(other);
+      ++wrong_nonce;
+      arm_command_t changed = ctrl.command(s, tau);  // signed, then its nonce changed
+      changed.sender_id = kController + 2;
+      changed.seq = ++rogue_seq;
+      changed.state_nonce = s.session_nonce ^ 1;
+      messages::sign(changed, key, channel);
+      changed.state_nonce = s.session_nonce;
+      ctrl.send(changed);
+      ++altered;
+    }
+    arm_command_t c = ctrl.command(s, tau);
+    messages::sign(c, key, channel);
+    ctrl.send(c);
+  };
+  ASSERT_EQ(node.run(), 0);
+  deliver_rest(lcm, ctrl);
+  ASSERT_GT(wrong_nonce, 5);
+  const PlantNodeSummary sum = node.summary();
+  EXPECT_EQ(sum.commands_applied, 50);  // one signed answer per step of 0.05 s at 1 ms
+  EXPECT_EQ(sum.commands_unauthenticated, altered);
+  EXPECT_EQ(sum.commands_refused, wrong_nonce + altered);
+  std::int64_t foreign = 0, unauthenticated = 0;
+  for (const refusal_t& r : ctrl.refusals) {
+    if (r.reason_code == refusal_t::REASON_FOREIGN_SESSION && r.field == "state_nonce") ++foreign;
+    if (r.reason_code == refusal_t::REASON_UNAUTHENTICATED) ++unauthenticated;
+  }
+  EXPECT_EQ(foreign, wrong_nonce);
+  EXPECT_EQ(unauthenticated, altered);
+  // and nothing else: every genuine answer was the one applied (none found its state answered)
+  EXPECT_EQ(static_cast<std::int64_t>(ctrl.refusals.size()), foreign + unauthenticated);
+}
+
 TEST(PlantNodeMemq, RefusesBadNodeOptionsWithAMessage) {
   lcm::LCM lcm("memq://");
   const auto robot = two_link();
@@ -693,7 +857,9 @@ TEST(PlantNodeMemq, RefusesBadNodeOptionsWithAMessage) {
   };
   PlantNodeOptions o;
   o.initial_q = {0.1};
-  expect_invalid(o, "--initial-q has 1 entries");
+  expect_invalid(o, "initial_q has 1 entries");  // named by where it came from
+  o.initial_q_origin = "x.yaml: initial_q";
+  expect_invalid(o, "x.yaml: initial_q has 1 entries");
   o.initial_q = {0.1, kNaN};
   expect_invalid(o, "not finite");
   o.initial_q = {};

@@ -200,6 +200,22 @@ const TypeInfo* type_by_channel(std::string_view channel) {
   return nullptr;
 }
 
+namespace {
+
+// Fingerprints of earlier versions of types, so that a log recorded before a message change is
+// named as such, not as corrupted.
+struct OlderVersion {
+  std::string_view type;
+  std::uint64_t fingerprint;
+  std::string_view change;
+};
+constexpr OlderVersion kOlderVersions[] = {
+    {"arm_state_t", 0x56c9c463d2f25865ULL, "before session_nonce was added"},
+    {"arm_command_t", 0x9a2c70111e8c2e02ULL, "before state_nonce was added"},
+};
+
+}  // namespace
+
 Classified classify(std::string_view channel, const std::uint8_t* data, std::size_t size) {
   Classified c;
   const TypeInfo* expected = type_by_channel(channel);
@@ -213,6 +229,16 @@ Classified classify(std::string_view channel, const std::uint8_t* data, std::siz
   const auto fp = static_cast<std::int64_t>(be64(data));
   const TypeInfo* type = type_by_fingerprint(fp);
   if (expected != nullptr && type != expected) {
+    for (const OlderVersion& old : kOlderVersions) {
+      if (old.type == expected->name && old.fingerprint == static_cast<std::uint64_t>(fp)) {
+        c.problem = fmt::format(
+            "an {} of an earlier version of messages/{}.lcm (fingerprint {:#018x}, {}): the log "
+            "was recorded by an older build and this one cannot decode it; read it with the "
+            "build that recorded it, or record the run again",
+            expected->name, expected->name, old.fingerprint, old.change);
+        return c;
+      }
+    }
     c.problem = fmt::format(
         "type fingerprint {:#018x} is not {}'s ({:#018x}), which channel '{}' carries (corrupted, "
         "or logged with other messages/*.lcm)",
@@ -288,6 +314,7 @@ const Table<arm_state_t>& state_table() {
       ARMLOG_FIELD(arm_state_t, utime),
       ARMLOG_FIELD(arm_state_t, sender_id),
       ARMLOG_FIELD(arm_state_t, seq),
+      ARMLOG_FIELD(arm_state_t, session_nonce),
       ARMLOG_FIELD(arm_state_t, sim_utime),
       ARMLOG_FIELD(arm_state_t, step_count),
       ARMLOG_FIELD(arm_state_t, last_command_seq),
@@ -319,6 +346,7 @@ const Table<arm_command_t>& command_table() {
       ARMLOG_FIELD(arm_command_t, seq),
       ARMLOG_FIELD(arm_command_t, state_seq),
       ARMLOG_FIELD(arm_command_t, state_sender_id),
+      ARMLOG_FIELD(arm_command_t, state_nonce),
       ARMLOG_FIELD(arm_command_t, armed),
       ARMLOG_FIELD(arm_command_t, mode),
       ARMLOG_FIELD(arm_command_t, controller_name),

@@ -132,7 +132,7 @@ int run_replay_controller(const ReplayOptions& o, std::ostream& out, std::ostrea
 
   std::string prefix = o.prefix;
   bool have_state = false;
-  std::int64_t plant_session = 0, state_seq = -1;
+  std::int64_t plant_session = 0, plant_nonce = 0, state_seq = -1;
   std::map<std::int64_t, Eigen::VectorXd> replayed;  // state seq -> command of the law
   JointState state;
   std::int64_t compared = 0, identical = 0, unarmed = 0, other_law = 0, unmatched = 0;
@@ -173,12 +173,15 @@ int run_replay_controller(const ReplayOptions& o, std::ostream& out, std::ostrea
             const auto k = static_cast<std::size_t>(i);
             if (!std::isfinite(s->q[k]) || !std::isfinite(s->qd[k])) return true;
           }
-          if (have_state && s->sender_id == plant_session && s->seq <= state_seq) return true;
+          if (have_state && s->sender_id == plant_session && s->session_nonce == plant_nonce &&
+              s->seq <= state_seq)
+            return true;
           state.time = static_cast<double>(s->utime) * 1e-6;
           state.q = Eigen::Map<const Eigen::VectorXd>(s->q.data(), n);
           state.qd = Eigen::Map<const Eigen::VectorXd>(s->qd.data(), n);
           state_seq = s->seq;
           plant_session = s->sender_id;
+          plant_nonce = s->session_nonce;
           const Reference ref = [&] {
             if (!have_state && sampler.set_point.size() == 0) sampler.set_point = state.q;
             return sampler.at(s->utime);
@@ -207,7 +210,7 @@ int run_replay_controller(const ReplayOptions& o, std::ostream& out, std::ostrea
           }
           const auto it = replayed.find(m->state_seq);
           if (it == replayed.end() || m->state_sender_id != plant_session ||
-              static_cast<int>(m->value.size()) != n) {
+              m->state_nonce != plant_nonce || static_cast<int>(m->value.size()) != n) {
             ++unmatched;
             return true;
           }

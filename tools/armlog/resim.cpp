@@ -37,6 +37,14 @@ namespace arm::armlog {
 
 namespace {
 
+// The big-endian int64 at `pos` of a message checked to hold it (0 if it does not).
+std::int64_t be64_at(const std::vector<std::uint8_t>& d, std::size_t pos) {
+  if (d.size() < pos + 8) return 0;
+  std::uint64_t v = 0;
+  for (std::size_t k = 0; k < 8; ++k) v = (v << 8) | d[pos + k];
+  return static_cast<std::int64_t>(v);
+}
+
 using arm_msgs::arm_state_t;
 using arm_msgs::sim_control_t;
 using plant::CommandGate;
@@ -64,11 +72,12 @@ plant::CommandGateOptions gate_options(const plant::Plant& p, double watchdog_ti
 class LockstepPlant {
  public:
   LockstepPlant(const model::RobotDescription& robot, const plant::PlantOptions& options,
-                std::int64_t session, const Eigen::VectorXd& q0)
+                std::int64_t session, std::int64_t nonce, const Eigen::VectorXd& q0)
       : plant_(robot, options),
         data_(robot.model),
         gate_(gate_options(plant_, 0.1)),
         session_(session),
+        nonce_(nonce),
         q_initial_(q0) {
     const int n = plant_.dof();
     plant_.set_state(q_initial_, Eigen::VectorXd::Zero(n));
@@ -184,6 +193,7 @@ class LockstepPlant {
   [[nodiscard]] plant::PlantView view() const {
     plant::PlantView v;
     v.session = session_;
+    v.nonce = nonce_;
     v.published_seq = state_seq_;
     v.now = plant_.time();  // the node uses wall time; only the session-hold timeout reads it
     return v;
@@ -237,6 +247,7 @@ class LockstepPlant {
     s.utime = t;
     s.sender_id = session_;
     s.seq = state_seq_ + 1;
+    s.session_nonce = nonce_;
     s.sim_utime = t;
     s.step_count = plant_.step_count();
     s.last_command_seq = applied_seq_;
@@ -278,6 +289,7 @@ class LockstepPlant {
   model::Data data_;
   CommandGate gate_;
   std::int64_t session_;
+  std::int64_t nonce_;  // the logged start's session_nonce
   Eigen::VectorXd q_initial_, q_hold_;
   Input held_input_, step_input_;
   arm_state_t state_;
@@ -361,7 +373,7 @@ int run_resim(const ResimOptions& o, std::ostream& out, std::ostream& err) {
   if (!prefix.empty()) set_channels();
 
   std::optional<LockstepPlant> sim;
-  std::int64_t session = 0;
+  std::int64_t session = 0, nonce = 0;
   std::int64_t compared = 0, resends = 0, other_sessions = 0, last_logged_seq = -1;
   std::vector<std::uint8_t> last_logged;
   std::string mismatch;
@@ -441,8 +453,9 @@ int run_resim(const ResimOptions& o, std::ostream& out, std::ostream& err) {
               q0 = Eigen::Map<const Eigen::VectorXd>(s->q.data(), n);
             }
             session = s->sender_id;
+            nonce = s->session_nonce;
             try {
-              sim.emplace(robot, plant_options, session, q0);
+              sim.emplace(robot, plant_options, session, nonce, q0);
             } catch (const std::exception& ex) {
               throw InputError(fmt::format("cannot build the plant: {}", ex.what()));
             }
@@ -454,7 +467,9 @@ int run_resim(const ResimOptions& o, std::ostream& out, std::ostream& err) {
             early.clear();
             sim->start();
           }
-          if (c.header->sender_id != session) {
+          // Another plant session, or a later start of this one (same fixed id, another nonce:
+          // session_nonce follows the 3 header fields).
+          if (c.header->sender_id != session || be64_at(e.data, 8 + 3 * 8) != nonce) {
             ++other_sessions;
             return true;
           }

@@ -14,6 +14,15 @@ double steady_seconds();
 /// A random positive 62-bit id for a node's session (sender_id), so 0 and -1 stay "none".
 std::int64_t random_session_id();
 
+/// A random non-zero 64-bit value from std::random_device: a plant start's session_nonce
+/// (arm_state_t), which commands echo, so that 0 stays "none".
+std::int64_t random_nonce();
+
+/// A non-zero 64-bit digest (FNV-1a, then a splitmix64 finaliser) of `bytes`: the same bytes
+/// give the same value on every run and machine. Not a secret and not a MAC: for the fixed
+/// session_nonce of runs that must repeat byte for byte.
+std::int64_t digest_nonce(const std::string& bytes);
+
 /// `url` with recv_buf_size=`bytes` added when it is a udpm:// URL without one (others, and
 /// bytes <= 0, unchanged). LCM caps the request at net.core.rmem_max.
 std::string url_with_receive_buffer(const std::string& url, int bytes);

@@ -76,8 +76,8 @@ inline std::optional<std::string> state_counts_problem(const void* data, int siz
                                                        std::int64_t hash) {
   Reader r{static_cast<const unsigned char*>(data), size};
   if (auto bad = fingerprint(r, hash)) return bad;
-  // 7 int64 (utime .. last_command_sender_id), applied_mode, arm_flags, 3 int64 counters
-  if (!r.skip(7 * 8 + 4 + 4 + 3 * 8)) return std::nullopt;
+  // 8 int64 (utime .. last_command_sender_id), applied_mode, arm_flags, 3 int64 counters
+  if (!r.skip(8 * 8 + 4 + 4 + 3 * 8)) return std::nullopt;
   std::int32_t n = 0;
   if (!r.i32(n)) return std::nullopt;
   return fits("num_joints", n, 5 + 8 * 8 + 4, r);
