@@ -48,6 +48,31 @@ head -c $((size / 2 + 13)) "$log" >"$dir/cut.lcm"
 expect 3 "damaged log '$dir/cut.lcm': at byte offset" "$armlog" info "$dir/cut.lcm"
 grep -q "(event #[0-9]*, counting complete events from 0): truncated" "$dir/err" && ok || bad "no event number"
 expect 0 "skipped 1 damaged part" "$armlog" info "$dir/cut.lcm" --skip-damaged
+
+# a log recorded before the last change of arm_state_t and arm_command_t (session_nonce,
+# state_nonce): their earlier fingerprints are named as such, not as corruption; resim and
+# replay-controller, which need those messages, stop with that line (exit 3)
+python3 - "$log" "$dir/old.lcm" <<'PY'
+import struct, sys
+earlier = {b"ARM_STATE": bytes.fromhex("56c9c463d2f25865"), b"ARM_COMMAND": bytes.fromhex("9a2c70111e8c2e02")}
+data, out, pos = open(sys.argv[1], "rb").read(), bytearray(), 0
+while pos + 28 <= len(data):
+    clen, dlen = struct.unpack_from(">II", data, pos + 20)
+    channel = data[pos + 28:pos + 28 + clen]
+    body = bytearray(data[pos + 28 + clen:pos + 28 + clen + dlen])
+    fp = earlier.get(channel.rsplit(b"/", 1)[-1])
+    if fp is not None:
+        body[:8] = fp
+    out += data[pos:pos + 28 + clen] + body
+    pos += 28 + clen + dlen
+open(sys.argv[2], "wb").write(out)
+PY
+expect 0 "an arm_state_t of an earlier version of messages/arm_state_t.lcm" "$armlog" info "$dir/old.lcm"
+expect 3 "was recorded with earlier message versions" \
+  "$armlog" resim "$dir/old.lcm" --robot planar_2link --scenario "$dir/run/scenario.yaml"
+grep -qF "before session_nonce was added" "$dir/err" && ok || bad "resim does not say which version"
+expect 3 "was recorded with earlier message versions" \
+  "$armlog" replay-controller "$dir/old.lcm" --robot planar_2link --law pd_gravity
 expect 3 "damaged log" "$armlog" resim "$dir/cut.lcm" --robot planar_2link --scenario "$dir/run/scenario.yaml"
 
 # every subcommand on the whole log

@@ -82,12 +82,22 @@ void MalformedSeen::note(const Event& e, const Classified& c) {
   first_offset = e.offset;
   first_channel = e.channel;
   first_problem = c.problem;
+  first_earlier_version = c.earlier_version;
 }
 
 int report_damage(const ScanResult& r, bool skip_damaged, std::ostream& err,
                   const MalformedSeen& malformed) {
   const int damaged = report_damage(r, skip_damaged, err);
   if (malformed.count == 0) return damaged;
+  if (malformed.first_earlier_version) {
+    fmt::print(err,
+               "armlog: log '{}' was recorded with earlier message versions: {} messages the "
+               "command needs do not decode, the first on {} at event #{} (byte offset {}): {}{}\n",
+               r.path, malformed.count, malformed.first_channel, malformed.first_event,
+               malformed.first_offset, malformed.first_problem,
+               skip_damaged ? "; skipped (--skip-damaged)" : "");
+    return skip_damaged ? damaged : kExitDamaged;
+  }
   fmt::print(err,
              "armlog: damaged log '{}': {} malformed messages the command needs (the nodes refuse "
              "them), the first on {} at event #{} (byte offset {}): {}{}\n",

@@ -70,6 +70,7 @@ struct MalformedSeen {
   std::int64_t first_event = -1;
   std::uint64_t first_offset = 0;
   std::string first_channel, first_problem;
+  bool first_earlier_version = false;  ///< the first is of an earlier message version
   void note(const Event& e, const Classified& c);
 };
 

@@ -236,6 +236,7 @@ Classified classify(std::string_view channel, const std::uint8_t* data, std::siz
             "was recorded by an older build and this one cannot decode it; read it with the "
             "build that recorded it, or record the run again",
             expected->name, expected->name, old.fingerprint, old.change);
+        c.earlier_version = true;
         return c;
       }
     }

@@ -44,6 +44,7 @@ struct Classified {
   std::optional<Header> header;    ///< for known types
   std::string problem;  ///< message-level damage: wrong fingerprint for the channel, bad counts,
                         ///< a payload that does not decode; "" if fine
+  bool earlier_version = false;  ///< the problem: a fingerprint of an earlier version of the type
 };
 Classified classify(std::string_view channel, const std::uint8_t* data, std::size_t size);
 
