@@ -235,8 +235,9 @@ PlantNode::PlantNode(lcm::LCM& lcm, const model::RobotDescription& robot,
   held_input_.value = Eigen::VectorXd::Zero(n);
 
   session_ = options_.sender_id > 0 ? options_.sender_id : messages::random_session_id();
-  // A fixed id in lockstep is for byte-identical runs, so its nonce is fixed too; a replay of
-  // such a run's commands is then refused by the lockstep rules only (docs/safety.md).
+  // A fixed id in lockstep is for byte-identical runs, so its nonce is fixed too (a digest of
+  // the start configuration): a replay of a run with the same id and configuration then meets
+  // only the lockstep rules (docs/safety.md, the limit of the fixed-id lockstep mode).
   nonce_ = options_.sender_id > 0 && options_.clock == ClockMode::kLockstep
                ? fixed_session_nonce(session_, *plant_, q_initial_)
                : messages::random_nonce();
