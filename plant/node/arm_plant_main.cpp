@@ -88,7 +88,9 @@ static int run_plant(int argc, char** argv) {
       ->delimiter(',');
   app.add_option(
          "--sender-id", sender_id,
-         "session id of this plant (> 0); default random. Fix it for byte-identical lockstep runs")
+         "session id of this plant (> 0); default random. Fix it for byte-identical lockstep runs; "
+         "every start still draws a new session nonce that commands must echo, except in "
+         "lockstep, where a fixed id keeps a fixed nonce (docs/safety.md)")
       ->check(CLI::PositiveNumber);
   app.add_option("--progress", opt.progress_interval,
                  "[s] print a progress line (sim time, steps/s, real-time factor) on stderr every "
