@@ -32,8 +32,10 @@ foreach(t IN LISTS _safety_tests)
   set_tests_properties(safety_${t} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120
                        LABELS "safety;wallclock")
 endforeach()
-# Hostile input: a forged state far ahead, late commands (promises 6 and 7 of docs/safety.md).
-foreach(t forged_state_far_ahead_does_not_lock_out late_commands_refused_by_max_command_age)
+# Hostile input: a forged state far ahead, late commands (promises 6 and 7 of docs/safety.md), a
+# dead controller's commands replayed to a plant restarted with the same id (promise 4).
+foreach(t forged_state_far_ahead_does_not_lock_out late_commands_refused_by_max_command_age
+          plant_restarted_with_same_sender_id_refuses_logged_commands)
   add_test(NAME safety_${t} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/${t}_test.sh ${CMAKE_BINARY_DIR})
   set_tests_properties(safety_${t} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120
                                               LABELS "safety;wallclock")
