@@ -89,7 +89,9 @@ static int run_plant(int argc, char** argv) {
       ->delimiter(',');
   app.add_option(
          "--sender-id", sender_id,
-         "session id of this plant (> 0); default random. Fix it for byte-identical lockstep runs")
+         "session id of this plant (> 0); default random. Fix it for byte-identical lockstep runs; "
+         "every start still draws a new session nonce that commands must echo, except in "
+         "lockstep, where a fixed id keeps a fixed nonce (docs/safety.md)")
       ->check(CLI::PositiveNumber);
   app.add_option("--progress", opt.progress_interval,
                  "[s] print a progress line (sim time, steps/s, real-time factor) on stderr every "
@@ -115,6 +117,7 @@ static int run_plant(int argc, char** argv) {
     return 2;
   }
   arm::messages::install_stop_handler(nullptr, nullptr);  // remember an early signal
+  if (app.count("--initial-q") > 0) opt.initial_q_origin = "--initial-q";
   arm::model::RobotDescription description;
   arm::plant::PlantOptions plant_options;
   try {
@@ -128,7 +131,10 @@ static int run_plant(int argc, char** argv) {
       }
       if (!given("--duration") && s->duration > 0.0) opt.duration = s->duration;
       if (!given("--max-command-age")) opt.max_command_age = s->plant.max_command_age;
-      if (!given("--initial-q")) opt.initial_q = s->initial_q;
+      if (!given("--initial-q")) {
+        opt.initial_q = s->initial_q;
+        opt.initial_q_origin = fmt::format("{}: initial_q", scenario);
+      }
       if (!given("--prefix")) prefix = s->prefix;
       for (const auto& e : s->events) {  // the plant's own timed events: payload changes
         if (e.kind != arm::launch::ScenarioEvent::Kind::kPayload) continue;

@@ -139,11 +139,11 @@ TEST(LyapunovVersion1Log, ArmlogInfoAndCsvPrintWhatTheyPrintForTheCurrentVersion
     EXPECT_NE(out_new.str().find("lyapunov_report_t"), std::string::npos) << out_new.str();
   }
   std::ostringstream csv_new, err_new, csv_old, err_old;
-  EXPECT_EQ(armlog::run_csv({logs.current, "planar_2link/LYAPUNOV", {}, false}, csv_new, err_new),
-            0)
+  EXPECT_EQ(
+      armlog::run_csv({logs.current, "planar_2link/LYAPUNOV", {}, "", false}, csv_new, err_new), 0)
       << err_new.str();
-  EXPECT_EQ(armlog::run_csv({logs.version1, "planar_2link/LYAPUNOV", {}, false}, csv_old, err_old),
-            0)
+  EXPECT_EQ(
+      armlog::run_csv({logs.version1, "planar_2link/LYAPUNOV", {}, "", false}, csv_old, err_old), 0)
       << err_old.str();
   EXPECT_EQ(csv_old.str(), csv_new.str());
   const std::string csv = csv_new.str();
