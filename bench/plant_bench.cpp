@@ -750,7 +750,7 @@ CertificateRun certificate_run(const am::RobotDescription& robot, ap::Integrator
       if (k == 0) law->activate(state, r);
       const Eigen::VectorXd tau = law->compute(state, r);
       const ac::LyapunovReport v = law->lyapunov(state, r);
-      run.samples.push_back({state.time, v.value, v.derivative, v.certified});
+      run.samples.push_back({state.time, v.value, v.derivative, v.certified, v.half_step_rate});
       if (k < steps) plant.step({ap::InputMode::kTorque, tau});
     }
   } catch (const std::exception& e) {

@@ -54,15 +54,13 @@ expect:
   swaps: [{law: computed_torque}, {law: gradient}]
   final_goal_error_below: 0.005        # [m]
   max_refusals: 0
-  # The gradient law (eqs. 21-22) keeps its certificate. computed_torque's (eq. 32: V' =
-  # -e'^T Kd e') is violated while it tracks the planned trajectory: 1782 of 2704 reports, the
-  # first at t = 6.358 s (V' = -5.5e-5 against -7.9e-5 predicted), the longest stretch 0.48 s.
-  # The tracking error grows with the reference acceleration (|e| to 4e-3 while |qdd_d| = 8.5
-  # rad/s^2 in the bang-bang profile, and collapses when qdd_d reverses): a forcing proportional
-  # to qdd_d, about 5 % of it, that the model the law uses does not have, e.g. an inertia of the
-  # plant's links that differs from the controller's model. Halving plant.dt leaves the share of
-  # violated reports unchanged (65 %), so it is not sampling. The flagship's computed torque,
-  # which only steps set points (qdd_d = 0), stays certified. Unresolved: a budget until found.
+  # Both laws keep their certificates. computed_torque (eq. 32: V' = -e'^T Kd e') tracks the
+  # planned trapezoidal profile (|q_r''| to 8.5 rad/s^2) with |e| up to 8.2e-4 rad: the plant's
+  # q' is the mean velocity over its last 1 ms step, half a step behind q, so along the states
+  # d/dt e = e' + (dt/2) q'' (measured: 4.24e-3 rad/s = 0.5 ms x 8.49 rad/s^2), and V rises by
+  # Kp e . (dt/2) q'' where the continuous V' falls. The check allows that half-step term
+  # (controller/include/arm/controller/lyapunov_monitor.hpp); without it 1782 of 2704 reports
+  # were CERT_VIOLATED, for any plant.dt (e and V' scale with dt alike).
   certificate:
     gradient: {violations_max: 0}
-    computed_torque: {violations_max: 2000}
+    computed_torque: {violations_max: 0}
