@@ -6,6 +6,8 @@ command runs a script of this repository (.sh, .mjs, .py), or a script that one 
 uses network namespaces, arm-relay, the launcher, realtime nodes or the browser must have the
 label wallclock, so that `ctest -L wallclock` (tools/test_busy.sh) runs it. GoogleTest cases
 cannot be read this way: their executables get the label in arm_add_test (tests/CMakeLists.txt).
+A script that only names such tools (for example runs their --help) says so on a line of its
+own, "# wallclock: no (<why>)", and is not flagged.
 
   usage: check_wallclock_labels.py <build dir> <source dir>
 Prints each unlabelled one with the marker found; exit 0 when there is none, 1 otherwise, 2 when
@@ -26,6 +28,7 @@ MARKERS = [
     (re.compile(r"clock[: ]+realtime|--clock realtime|'clock: realtime'"), "a realtime node"),
     (re.compile(r"chromium"), "the browser"),
 ]
+NOT_WALLCLOCK = re.compile(r"^# wallclock: no \(.+\)$", re.M)
 SOURCED = re.compile(r'^\s*(?:\.|source)\s+"?\$\(dirname "\$0"\)/([^"\s]+)"?', re.M)
 
 
@@ -64,6 +67,8 @@ def main():
             continue
         checked += 1
         text = "".join(script_text(s, set()) for s in scripts)
+        if NOT_WALLCLOCK.search(text):
+            continue
         why = [reason for rx, reason in MARKERS if rx.search(text)]
         if why and "wallclock" not in labels:
             missing.append((t["name"], why, os.path.relpath(scripts[0], source)))

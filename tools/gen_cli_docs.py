@@ -12,6 +12,7 @@ and with --version, which must print the tool's name and version.
 Exit status: 0 written or current, 1 a page is out of date or a refusal is wrong (--check), 2
 a tool is missing or its --help failed.
 """
+# wallclock: no (it runs each tool with --help, --version and a bad option only)
 import argparse
 import os
 import re

@@ -10,12 +10,14 @@
 
 namespace arm::armlog {
 
-extern const char* const kLcmSchemaJson;  // lcm_schema_data.cpp, generated
+extern const char* const kLcmSchemaJson[];  // lcm_schema_data.cpp, generated; pieces, then null
 
 namespace {
 
 std::vector<LcmStruct> load() {
-  const Json doc = Json::parse(kLcmSchemaJson);
+  std::string text;
+  for (const char* const* p = kLcmSchemaJson; *p != nullptr; ++p) text += *p;
+  const Json doc = Json::parse(text);
   std::vector<LcmStruct> out;
   for (const Json& t : doc.at("types")) {
     LcmStruct s;
