@@ -6,7 +6,7 @@
 set(_tv ${CMAKE_CURRENT_LIST_DIR})
 # Not arm_add_test: its tests get the prefix "viewer_bridge." so that ctest -R viewer runs them.
 add_executable(viewer_bridge_test ${_tv}/viewer_bridge_test.cpp)
-target_link_libraries(viewer_bridge_test PRIVATE arm_viewer_bridge arm_model GTest::gtest
+target_link_libraries(viewer_bridge_test PRIVATE arm_viewer_bridge arm_model fmt::fmt GTest::gtest
                       GTest::gtest_main)
 target_include_directories(viewer_bridge_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 gtest_discover_tests(viewer_bridge_test TEST_PREFIX "viewer_bridge." DISCOVERY_TIMEOUT 60)

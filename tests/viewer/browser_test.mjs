@@ -4,7 +4,9 @@
 //                                   joint error against the scenario's set point is plotted; (b) a
 //                                   law selected on the page: the controller reports the swap,
 //                                   and bad input on the page gets the bridge's error; (d) a set
-//                                   point, pause, step and resume from the page's controls
+//                                   point, pause, step and resume from the page's controls; (e)
+//                                   the page's rough edges: the selector shows the active law,
+//                                   gains in their shapes, numbers near zero, plots with axes
 //   replay_seek_shows_logged_state  arm-viewer --log: a seek shows the state logged at that time
 //                                   (read independently with armlog csv), and a step the next
 // Exit 0 pass, 1 fail, 77 skip (no chromium or no node_modules). Every wait is for a condition
@@ -87,6 +89,7 @@ async function live() {
   const session = await openPage(launching, sim.url);
   await liveArmMoves(session);
   await liveJointErrorPlotted(session);
+  await liveSelectorAndNumbersShown(session);
   await liveSelectLawSwaps(session);
   await liveSetPointPauseStep(session);
 }
@@ -128,6 +131,45 @@ async function liveJointErrorPlotted({ page, errors }) {
   console.log(`(a') joint error plotted from the scenario's set point: ${shown.length} points, span ${span.toFixed(4)} rad`);
 }
 
+// (e) Before anyone picks a law, the selector shows the active one (the registry's first name
+// is another law, so Select would swap it in). The scenario's kd = 2e-5 is a per-joint gain:
+// shown as a vector of dof = 1 values in significant digits, not rounded to 0. Every plot has
+// a labelled time axis and a labelled value axis, both with tick texts, no two alike.
+async function liveSelectorAndNumbersShown({ page, errors }) {
+  await page.waitForFunction(() => window.armViewer.status && window.armViewer.status.law === 'pd_setpoint', null, { timeout: 15000 });
+  const laws = await page.evaluate(() => window.armViewer.hello.laws.map((l) => l.name));
+  const selected = await page.inputValue('#law-select');
+  if (selected !== 'pd_setpoint') fail(`the selector shows '${selected}', the active law is pd_setpoint (laws: ${laws.join(', ')})`);
+  const gainsShown = await page.textContent('#status-params');
+  if (!gainsShown.includes('kp=[0.01]') || !gainsShown.includes('kd=[2e-5]')) {
+    fail(`the gains line '${gainsShown}' does not show kp=[0.01] kd=[2e-5] (per-joint, dof 1)`);
+  }
+  // The form starts from the gains in use (String(2e-5) is JavaScript's own text for it).
+  const form = [await page.inputValue('#gains input[data-gain="kp"]'), await page.inputValue('#gains input[data-gain="kd"]')];
+  if (form[0] !== '0.01' || form[1] !== '0.00002') fail(`the gain inputs show ${form.join(', ')}, not the gains in use 0.01, 0.00002`);
+  // The page's formatting of values the live arm does not produce: exact texts.
+  const texts = await page.evaluate(() => [window.armViewer.num(1.2e-5), window.armViewer.num(-0.000123456),
+    window.armViewer.num(0), window.armViewer.num(123.456), window.armViewer.num(2.5e7),
+    window.armViewer.gainText({ name: 'kp', shape: 'diagonal', values: [1, 2, 3, 4, 5, 6, 7] })]);
+  const want = ['1.2e-5', '-1.23e-4', '0', '123', '2.5e7', 'kp=diag(1, 2, 3, 4, 5, 6, 7)'];
+  if (JSON.stringify(texts) !== JSON.stringify(want)) fail(`formatted ${JSON.stringify(texts)}, want ${JSON.stringify(want)}`);
+  await page.waitForFunction(() => {
+    const a = window.armViewer.axes();
+    return Object.keys(a).length === 5 && Object.values(a).every((ax) => ax.every((x) => x.ticks.length >= 2));
+  }, null, { timeout: 15000 });
+  const axes = await page.evaluate(() => window.armViewer.axes());
+  for (const [name, [x, y]] of Object.entries(axes)) {
+    if (x.label !== 't [s sim]') fail(`plot ${name}: time axis label '${x.label}'`);
+    if (!y.label) fail(`plot ${name}: no value axis label`);
+    for (const ax of [x, y]) {
+      if (new Set(ax.ticks).size !== ax.ticks.length) fail(`plot ${name}: axis '${ax.label}' ticks repeat: ${ax.ticks.join(', ')}`);
+    }
+  }
+  await page.screenshot({ path: path.join(opt.out, 'live_selector_and_numbers.png'), fullPage: true });
+  if (errors.length) fail(`page errors: ${errors.join('; ')}`);
+  console.log(`(e) selector shows ${selected}; gains '${gainsShown}'; ${Object.keys(axes).length} plots with labelled axes (V ticks: ${axes.v[1].ticks.join(', ')})`);
+}
+
 async function liveSelectLawSwaps({ page, errors }) {
   await page.waitForFunction(() => window.armViewer.status && window.armViewer.status.law === 'pd_setpoint', null, { timeout: 15000 });
   const before = await page.evaluate(() => window.armViewer.status.swaps);
@@ -151,6 +193,10 @@ async function liveSelectLawSwaps({ page, errors }) {
   const shown = await page.textContent('#status-law');
   const swaps = await page.textContent('#status-swaps');
   if (shown !== 'pd_gravity') fail(`the status shows law '${shown}'`);
+  // pd_gravity's gains are matrices: kp = 0.02 I is shown as its diagonal (dof = 1 value).
+  await page.waitForFunction(() => document.getElementById('status-params').textContent.includes('kp=diag(0.02)'), null, { timeout: 10000 })
+    .catch(async () => fail(`the gains line shows '${await page.textContent('#status-params')}', not kp=diag(0.02)`));
+  if ((await page.inputValue('#law-select')) !== 'pd_gravity') fail('the selector does not show the new active law');
   await page.screenshot({ path: path.join(opt.out, 'live_select_law_swaps.png') });
   if (errors.length) fail(`page errors: ${errors.join('; ')}`);
   console.log(`(b) swap reported: law ${shown}, swaps ${before} -> ${swaps}; bad inputs answered with errors`);

@@ -1,5 +1,6 @@
 // The viewer bridge without a browser: messages to the page's JSON, the page's commands to bus
 // requests, bad input answered and counted, and the replay's time index over a log.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -72,6 +73,44 @@ TEST(ViewerMessageJson, StateCarriesFieldsFlagNamesAndNonFiniteAsNull) {
   EXPECT_NO_THROW((void)arm::viewer::to_text(j));
 }
 
+TEST(ViewerMessageJson, StateCarriesTheSessionNonceAsHexText) {
+  auto s = two_link_state(1.0, 0.1);
+  s.session_nonce = -2;  // all 64 bits matter: a JavaScript number would round them
+  EXPECT_EQ(arm::viewer::state_json(s)["session_nonce"], "fffffffffffffffe");
+}
+
+// controller_status_t expands every gain ("kd[j]", "K[i,j]"); the page gets them back in the
+// law's own shapes. Exact comparisons: the values are copied, not computed.
+TEST(ViewerMessageJson, GainsComeInTheLawsShapesADiagonalAsAVector) {
+  std::vector<std::string> names{"alpha", "kd[0]", "kd[1]", "kd[2]"};
+  std::vector<double> values{0.5, 1.0, 2.0, 3.0};
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) {
+      names.push_back(fmt::format("Kp[{},{}]", i, j));
+      values.push_back(i == j ? 10.0 * (i + 1) : 0.0);
+      names.push_back(fmt::format("M[{},{}]", i, j));
+      values.push_back(i == j ? 1.0 : 1.2e-5);
+    }
+  const json g = arm::viewer::gains_json(names, values);
+  ASSERT_EQ(g.size(), 4U);
+  EXPECT_EQ(g[0], json({{"name", "alpha"}, {"shape", "scalar"}, {"values", {0.5}}}));
+  EXPECT_EQ(g[1], json({{"name", "kd"}, {"shape", "vector"}, {"values", {1.0, 2.0, 3.0}}}));
+  EXPECT_EQ(g[2], json({{"name", "Kp"}, {"shape", "diagonal"}, {"values", {10.0, 20.0, 30.0}}}));
+  EXPECT_EQ(g[3]["shape"], "matrix");
+  ASSERT_EQ(g[3]["values"].size(), 3U);
+  EXPECT_EQ(g[3]["values"][1], json({1.2e-5, 1.0, 1.2e-5}));
+}
+
+TEST(ViewerMessageJson, StatusGainsFollowTheParamCount) {
+  arm_msgs::controller_status_t c{};
+  c.num_params = 2;  // a third name on the wire beyond num_params is not shown
+  c.param_names = {"kp[0,0]", "kd", "extra"};
+  c.param_values = {4.0, 0.25, 9.0};
+  const json g = arm::viewer::status_json(c)["gains"];
+  EXPECT_EQ(g, json::parse(R"([{"name":"kp","shape":"diagonal","values":[4.0]},
+                                {"name":"kd","shape":"scalar","values":[0.25]}])"));
+}
+
 TEST(ViewerMessageJson, InvalidUtf8FromTheBusIsReplacedNotThrown) {
   arm_msgs::refusal_t r{};
   r.reason = "bad \xff byte";
@@ -104,6 +143,18 @@ TEST(ViewerPageCommands, SelectBecomesTheControllerSelectArmctlSends) {
   EXPECT_DOUBLE_EQ(m.param_values[0], 2.5);
   EXPECT_GT(m.request_id, 0);
   EXPECT_EQ(c.id, 5);
+}
+
+// A gain in its shape (a diagonal's dof values) goes out as the name repeated, in order, as
+// the controller reads a list; exact: the values are copied.
+TEST(ViewerPageCommands, AGainListBecomesTheNameRepeatedInOrder) {
+  const auto c = arm::viewer::parse_page_command(
+      R"({"cmd":"select","law":"pd_gravity","gains":{"kp":[10,20,1.2e-5],"kd":1}})",
+      ViewerMode::kLive, nullptr);
+  const auto& m =
+      std::get<arm_msgs::controller_select_t>(std::get<arm::viewer::BusRequest>(c.action).message);
+  EXPECT_EQ(m.param_names, (std::vector<std::string>{"kd", "kp", "kp", "kp"}));
+  EXPECT_EQ(m.param_values, (std::vector<double>{1.0, 10.0, 20.0, 1.2e-5}));
 }
 
 TEST(ViewerPageCommands, GoalWithObstaclesBecomesAPlannerRequest) {
@@ -156,6 +207,10 @@ TEST(ViewerPageCommands, BadInputIsAPageErrorThatSaysWhat) {
   EXPECT_NE(error_of(R"({"cmd":"select","law":"x","gains":{"kp":null}})").find("gain 'kp'"),
             std::string::npos);  // the page's NaN arrives as null
   EXPECT_NE(error_of(R"({"cmd":"select","law":"x","gains":{"kp":1e999}})"), "no error");
+  EXPECT_NE(error_of(R"({"cmd":"select","law":"x","gains":{"kp":[1,"a"]}})").find("gain 'kp'[1]"),
+            std::string::npos);
+  EXPECT_NE(error_of(R"({"cmd":"select","law":"x","gains":{"kp":[]}})").find("no values"),
+            std::string::npos);
   EXPECT_NE(error_of(R"({"cmd":"set_point","q":[0.1]})").find("2 joints"), std::string::npos);
   EXPECT_NE(error_of(R"({"cmd":"goal","position":[1,2]})").find("x,y,z"), std::string::npos);
   EXPECT_NE(error_of(R"({"cmd":"goal","position":[1,2,3],"obstacles":[{"shape":"sphere",

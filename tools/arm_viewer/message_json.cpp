@@ -1,6 +1,13 @@
 #include "message_json.hpp"
 
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cstdint>
+#include <limits>
+#include <map>
 #include <utility>
+#include <vector>
 
 #include "requests.hpp"
 
@@ -115,7 +122,91 @@ json task_common(const Msg& m, const char* source) {
           {"obstacles", std::move(obstacles)}};
 }
 
+// "kp" -> (kp, -1, -1); "kp[3]" -> (kp, 3, -1); "K[1,2]" -> (K, 1, 2). Anything else (an
+// index that is not a whole number) stays a plain name.
+struct GainKey {
+  std::string name;
+  int row = -1;
+  int col = -1;
+};
+
+GainKey gain_key(const std::string& full) {
+  const auto open = full.find('[');
+  if (open == std::string::npos || open == 0 || full.back() != ']') return {full};
+  const std::string inside = full.substr(open + 1, full.size() - open - 2);
+  const auto comma = inside.find(',');
+  const auto index = [](const std::string& t) {
+    if (t.empty() || t.size() > 6 || t.find_first_not_of("0123456789") != std::string::npos)
+      return -1;
+    return std::stoi(t);
+  };
+  const int row = index(inside.substr(0, comma));
+  const int col = comma == std::string::npos ? 0 : index(inside.substr(comma + 1));
+  if (row < 0 || col < 0) return {full};
+  return {full.substr(0, open), row, comma == std::string::npos ? -1 : col};
+}
+
 }  // namespace
+
+json gains_json(const std::vector<std::string>& names, const std::vector<double>& values) {
+  struct Gain {
+    GainKey first;
+    std::map<std::pair<int, int>, double> entries;  // (row, col) -> value
+  };
+  std::vector<Gain> order;
+  std::map<std::string, std::size_t> where;
+  const std::size_t n = std::min(names.size(), values.size());
+  for (std::size_t i = 0; i < n; ++i) {
+    GainKey k = gain_key(names[i]);
+    // A name seen with a different kind of index is its own entry, under its full name.
+    const auto it = where.find(k.name);
+    if (it != where.end() && ((order[it->second].first.row < 0) != (k.row < 0) ||
+                              (order[it->second].first.col < 0) != (k.col < 0)))
+      k = {names[i]};
+    const auto [at, fresh] = where.emplace(k.name, order.size());
+    if (fresh) order.push_back({k, {}});
+    order[at->second].entries[{k.row, k.col}] = values[i];
+  }
+  json out = json::array();
+  for (const Gain& g : order) {
+    json values_json = json::array();
+    std::string shape;
+    if (g.first.row < 0) {
+      shape = "scalar";
+      values_json.push_back(g.entries.begin()->second);
+    } else if (g.first.col < 0) {
+      shape = "vector";
+      int next = 0;
+      for (const auto& [rc, v] : g.entries) {
+        for (; next < rc.first; ++next) values_json.push_back(nullptr);  // a missing index
+        values_json.push_back(v);
+        ++next;
+      }
+    } else {
+      int dim = 0;
+      for (const auto& [rc, v] : g.entries) dim = std::max({dim, rc.first + 1, rc.second + 1});
+      const auto at = [&](int r, int c) {
+        const auto e = g.entries.find({r, c});
+        return e == g.entries.end() ? std::numeric_limits<double>::quiet_NaN() : e->second;
+      };
+      bool diagonal = g.entries.size() == static_cast<std::size_t>(dim) * dim;
+      for (int r = 0; r < dim && diagonal; ++r)
+        for (int c = 0; c < dim && diagonal; ++c) diagonal = r == c || at(r, c) == 0.0;
+      shape = diagonal ? "diagonal" : "matrix";
+      for (int r = 0; r < dim; ++r) {
+        if (diagonal) {
+          values_json.push_back(at(r, r));
+          continue;
+        }
+        json row = json::array();
+        for (int c = 0; c < dim; ++c) row.push_back(at(r, c));
+        values_json.push_back(std::move(row));
+      }
+    }
+    out.push_back({{"name", g.first.name}, {"shape", shape}, {"values", std::move(values_json)}});
+  }
+  return out;
+}
 
 std::string to_text(const json& j) {
   return j.dump(-1, ' ', false, json::error_handler_t::replace);
@@ -144,7 +235,9 @@ json state_json(const arm_msgs::arm_state_t& s) {
           {"lockstep", (s.arm_flags & S::ARM_FLAG_LOCKSTEP) != 0},
           {"watchdog_trips", s.num_watchdog_trips},
           {"commands_applied", s.num_commands_applied},
-          {"commands_refused", s.num_commands_refused}};
+          {"commands_refused", s.num_commands_refused},
+          // 64 bits do not fit a JavaScript number: the page gets the nonce as hex text.
+          {"session_nonce", fmt::format("{:016x}", static_cast<std::uint64_t>(s.session_nonce))}};
 }
 
 json status_json(const arm_msgs::controller_status_t& c) {
@@ -152,6 +245,8 @@ json status_json(const arm_msgs::controller_status_t& c) {
   const auto n = std::min({static_cast<std::size_t>(std::max(c.num_params, 0)),
                            c.param_names.size(), c.param_values.size()});
   for (std::size_t i = 0; i < n; ++i) params[c.param_names[i]] = c.param_values[i];
+  json gains = gains_json({c.param_names.begin(), c.param_names.begin() + static_cast<long>(n)},
+                          {c.param_values.begin(), c.param_values.begin() + static_cast<long>(n)});
   return {{"type", "status"},
           {"utime", c.utime},
           {"sender_id", c.sender_id},
@@ -159,6 +254,7 @@ json status_json(const arm_msgs::controller_status_t& c) {
           {"law", c.active_law},
           {"note", c.note},
           {"params", std::move(params)},
+          {"gains", std::move(gains)},
           {"swaps", c.num_swaps},
           {"refused", c.num_refused},
           {"last_refusal_reason", c.last_refusal_reason},

@@ -5,6 +5,7 @@
 
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 #include "arm_msgs/arm_state_t.hpp"
 #include "arm_msgs/controller_status_t.hpp"
@@ -24,9 +25,17 @@ std::string to_text(const nlohmann::json& j);
 /// The names of the set ARM_FLAG_* bits, e.g. ["PAUSED", "LOCKSTEP"].
 nlohmann::json arm_flag_names(int flags);
 
-/// {"type": "state", "t" [s sim], q, qd, tau_applied, tau_measured, flags, watchdog, counters}.
+/// {"type": "state", "t" [s sim], q, qd, tau_applied, tau_measured, flags, watchdog, counters,
+/// session_nonce (16 hex digits)}.
 nlohmann::json state_json(const arm_msgs::arm_state_t& s);
-/// {"type": "status", law, lifecycle (name), params {name: value}, swaps, refused, ...}.
+/// The active law's parameters in their own shapes, from controller_status_t's expanded
+/// names: [{name, shape, values}] in the order first named; shape "scalar" (values [x]),
+/// "vector" ("name[j]": values [x0, ..]), "diagonal" ("name[i,j]" zero off the diagonal: the
+/// diagonal [d0, ..]) or "matrix" (values: rows). A missing entry is null.
+nlohmann::json gains_json(const std::vector<std::string>& names, const std::vector<double>& values);
+
+/// {"type": "status", law, lifecycle (name), params {name: value} (flat, as on the bus),
+/// gains (gains_json), swaps, refused, ...}.
 nlohmann::json status_json(const arm_msgs::controller_status_t& c);
 /// {"type": "lyapunov", v, vdot_measured, vdot_predicted, error_norm, error_bound, ...}.
 nlohmann::json lyapunov_json(const arm_msgs::lyapunov_report_t& l);

@@ -67,13 +67,22 @@ BusRequest selection(const json& c) {
   std::vector<std::string> gains;
   if (c.contains("gains")) {
     const json& g = c.at("gains");
-    if (!g.is_object()) throw PageError("select: 'gains' must be an object {name: number}");
+    if (!g.is_object())
+      throw PageError("select: 'gains' must be an object {name: number or [numbers]}");
     for (const auto& [name, value] : g.items()) {
-      if (!value.is_number())
-        throw PageError(fmt::format("select: gain '{}' must be a number", name));
-      const double x = value.get<double>();
-      if (!std::isfinite(x)) throw PageError(fmt::format("select: gain '{}' is not finite", name));
-      gains.push_back(fmt::format("{}={:.17g}", name, x));
+      // A list is the law's shape: per joint, a matrix's diagonal or its rows (row major);
+      // the controller checks the count. It goes out as the name repeated, in order.
+      const json list = value.is_array() ? value : json::array({value});
+      if (list.empty()) throw PageError(fmt::format("select: gain '{}' has no values", name));
+      for (std::size_t i = 0; i < list.size(); ++i) {
+        const std::string which = value.is_array() ? fmt::format("gain '{}'[{}]", name, i)
+                                                   : fmt::format("gain '{}'", name);
+        if (!list[i].is_number())
+          throw PageError(fmt::format("select: {} must be a number", which));
+        const double x = list[i].get<double>();
+        if (!std::isfinite(x)) throw PageError(fmt::format("select: {} is not finite", which));
+        gains.push_back(fmt::format("{}={:.17g}", name, x));
+      }
     }
   }
   auto m = requests::make_selection(code, code == S::ACTION_DEACTIVATE ? "" : law, gains, 0);

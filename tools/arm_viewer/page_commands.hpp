@@ -1,7 +1,8 @@
 // What the page asks for, read from its JSON without trusting it. A command is one JSON object
 // {"cmd": NAME, "id": ANY, ...}; "id" is echoed in the reply. Live commands become the bus
 // requests armctl sends (tools/armctl/requests.hpp); replay commands move the replay clock.
-//   live:   select {law, gains: {name: number}, action: select|validate|update|deactivate}
+//   live:   select {law, gains: {name: number | [numbers]},
+//                   action: select|validate|update|deactivate}
 //           set_point {q: [rad]}   goal {position: [m] | q: [rad], obstacles: [obstacle], method}
 //           pause | resume | step {n} | reset
 //   replay: seek {t: [s sim]} | play | pause | speed {value} | step {n}

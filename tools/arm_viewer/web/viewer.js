@@ -21,7 +21,27 @@ function note(text, isError = false) {
   list.prepend(li);
   while (list.children.length > 100) list.lastChild.remove();
 }
+// Times print with fixed decimals; values with significant digits, small and large ones in
+// exponent notation (1.2e-5, not 0.0000), so that a value near zero is never shown as 0.
 const fmt = (x, d = 4) => (x === null || x === undefined || Number.isNaN(x) ? '-' : Number(x).toFixed(d));
+function num(x, digits = 3) {
+  if (x === null || x === undefined || Number.isNaN(Number(x))) return '-';
+  x = Number(x);
+  if (x === 0 || !Number.isFinite(x)) return String(x);
+  const a = Math.abs(x);
+  if (a < 1e-3 || a >= 1e5) return x.toExponential(digits - 1).replace(/\.?0+e/, 'e').replace('e+', 'e');
+  return String(Number(x.toPrecision(digits)));
+}
+// A gain from the bridge's status (gains_json): a scalar, a vector, diag(..) or [[..], ..].
+function gainText(g) {
+  const list = (v) => v.map((x) => num(x)).join(', ');
+  if (g.shape === 'scalar') return `${g.name}=${num(g.values[0])}`;
+  if (g.shape === 'vector') return `${g.name}=[${list(g.values)}]`;
+  if (g.shape === 'diagonal') return `${g.name}=diag(${list(g.values)})`;
+  return `${g.name}=[${g.values.map((row) => `[${list(row)}]`).join(', ')}]`;
+}
+viewer.num = num;            // for the browser tests
+viewer.gainText = gainText;
 
 // ---- 3D view ---------------------------------------------------------------------------------
 const scene = new THREE.Scene();
@@ -177,13 +197,20 @@ requestAnimationFrame(renderLoop);
 const WINDOW = 10;  // [s sim] shown
 const palette = ['#1565c0', '#c62828', '#2e7d32', '#6a1b9a', '#ef6c00', '#00838f', '#4e342e', '#ad1457'];
 class Plot {
-  constructor(title, names, dashed = []) {
+  constructor(title, yLabel, names, dashed = []) {
     this.el = document.createElement('div');
     this.el.className = 'plot';
     $('plots').appendChild(this.el);
     this.data = [[], ...names.map(() => [])];
     const series = [{}, ...names.map((n, i) => ({ label: n, stroke: palette[i % palette.length], dash: dashed.includes(i) ? [6, 4] : undefined, spanGaps: false }))];
-    this.plot = new uPlot({ title, width: 420, height: 150, series, scales: { x: { time: false } }, legend: { live: false } }, this.data, this.el);
+    // Both axes with ticks and labels; tick values in significant digits (see num).
+    const ticks = (u, splits) => splits.map((x) => num(x));
+    const axes = [
+      { label: 't [s sim]', labelSize: 18, size: 34, values: ticks },
+      { label: yLabel, labelSize: 18, size: 56, values: ticks },
+    ];
+    const width = Math.max(320, $('plots').clientWidth - 16);  // the column's width
+    this.plot = new uPlot({ title, width, height: 190, series, axes, scales: { x: { time: false } }, legend: { live: false } }, this.data, this.el);
   }
   clear() { this.data.forEach((a) => (a.length = 0)); }
   push(t, values) {
@@ -201,11 +228,11 @@ function makePlots(dof, names) {
   if (plots) Object.values(plots).forEach((p) => p.destroy());
   const joints = names && names.length === dof ? names : Array.from({ length: dof }, (_, i) => `q${i + 1}`);
   plots = {
-    error: new Plot('joint error q - q_d [rad]', joints),
-    torque: new Plot('torque applied [N m]', joints),
-    v: new Plot('V (Lyapunov function)', ['V']),
-    vdot: new Plot("V' [V unit/s]", ["V' measured", "V' predicted", 'tolerance'], [1, 2]),
-    envelope: new Plot('|e| and its predicted envelope', ['|e|', 'bound', 'ultimate bound'], [1, 2]),
+    error: new Plot('joint error q - q_d', 'rad', joints),
+    torque: new Plot('torque applied', 'N m', joints),
+    v: new Plot('V (Lyapunov function)', 'V', ['V']),
+    vdot: new Plot("V' (rate of V)", 'V unit/s', ["V' measured", "V' predicted", 'tolerance'], [1, 2]),
+    envelope: new Plot('|e| and its predicted envelope', 'rad', ['|e|', 'bound', 'ultimate bound'], [1, 2]),
   };
 }
 let redrawPending = false;
@@ -228,19 +255,23 @@ function plotReport(l) {
 function clearPlots() { if (plots) Object.values(plots).forEach((p) => p.clear()); }
 // What a plot holds now ([t[], series 1[], ...]), for the browser tests.
 viewer.plotted = (name) => (plots && plots[name] ? plots[name].data.map((a) => a.slice()) : null);
+// Every plot's axes as drawn last: {plot: [{label, ticks: [tick text, ..]}, ..]}.
+viewer.axes = () => Object.fromEntries(Object.entries(plots || {}).map(([name, p]) => [name,
+  p.plot.axes.map((x) => ({ label: x.label, ticks: (x._values || []).map(String) }))]));
 
 // ---- what the bridge sends -------------------------------------------------------------------
 function showState(s) {
   viewer.state = s;
   viewer.statesSeen++;
   $('state-t').textContent = fmt(s.t, 6);
-  $('state-q').textContent = `[${s.q.map((x) => fmt(x, 6)).join(', ')}] rad`;
+  $('state-q').textContent = `[${s.q.map((x) => num(x, 6)).join(', ')}] rad`;
   const drawn = applyFrames(s.frames);
   if (drawn && !viewer.fitted) fitCamera(s.frames);
   viewer.drawn = { t: s.t, q: s.q.slice(), seq: s.seq, frames: drawn ? s.frames : null };
   $('status-watchdog').textContent = `${s.watchdog ? 'FALLBACK (commands stale)' : 'ok'}; trips ${s.watchdog_trips}; commands applied ${s.commands_applied}, refused ${s.commands_refused}`;
   $('status-watchdog').className = s.watchdog ? 'warn' : '';
   $('status-flags').textContent = s.flags.length ? s.flags.join(' | ') : 'none';
+  $('status-plant').textContent = `sender ${s.sender_id}, session nonce ${s.session_nonce}`;
   plotState(s);
   scheduleRedraw();
 }
@@ -249,7 +280,8 @@ function showStatus(c) {
   viewer.status = c;
   $('status-law').textContent = c.law || 'none';
   $('status-lifecycle').textContent = c.lifecycle + (c.note ? ` (${c.note})` : '');
-  $('status-params').textContent = Object.entries(c.params).map(([k, v]) => `${k}=${fmt(v, 4)}`).join(' ') || '-';
+  $('status-params').textContent = (c.gains || []).map(gainText).join(' ') || '-';
+  followActiveLaw(c.law);
   $('status-guard').textContent = c.guard === 'TRIPPED'
     ? `TRIPPED at t = ${fmt(c.guard_trip_t, 4)} s, ${c.guard_law} holds the arm: ${c.guard_reason}`
     : (c.guard === 'watching' ? `watching (${c.guard_law} if it trips)` : c.guard || 'off');
@@ -262,7 +294,7 @@ function showStatus(c) {
 
 function showReport(l) {
   viewer.lyapunov = l;
-  $('status-certificate').textContent = `${l.certificate} (${l.law}, ${l.citation}); V = ${fmt(l.v, 5)} ${l.v_unit}${l.reason ? '; ' + l.reason : ''}`;
+  $('status-certificate').textContent = `${l.certificate} (${l.law}, ${l.citation}); V = ${num(l.v, 4)} ${l.v_unit}${l.reason ? '; ' + l.reason : ''}`;
   $('status-certificate').className = l.certificate === 'VIOLATED' ? 'warn' : '';
   plotReport(l);
   scheduleRedraw();
@@ -290,6 +322,9 @@ function showHello(h) {
   if (h.robot) makePlots(h.robot.dof, h.robot.bodies.map((b) => b.joint));
   const select = $('law-select');
   select.replaceChildren(...h.laws.map((l) => new Option(l.name, l.name)));
+  lawPicked = false;
+  followedLaw = null;
+  followActiveLaw(viewer.status && viewer.status.law);
   showGains();
 }
 
@@ -358,23 +393,51 @@ function showGains() {
   box.replaceChildren();
   $('law-equation').textContent = law ? `${law.equation}: ${law.description}` : '';
   if (!law) return;
+  // The active law's form starts from the values in use (so Update gains changes only what is
+  // edited); another law's from its defaults.
+  const inUse = viewer.status && viewer.status.law === law.name ? viewer.status.gains || [] : [];
   for (const p of law.params) {
     const label = document.createElement('label');
-    label.title = `${p.description} (${p.shape}; range ${p.lower} .. ${p.upper})`;
+    label.title = `${p.description} (${p.shape}: one value, or a comma-separated list: per joint, ` +
+      `a matrix's diagonal or its rows; range ${p.lower} .. ${p.upper})`;
     label.append(`${p.name} [${p.unit}] `);
     const input = document.createElement('input');
     input.type = 'text';
-    input.value = String(p.default);
+    const current = inUse.find((g) => g.name === p.name);
+    input.value = current ? gainInput(current) : String(p.default);
     input.dataset.gain = p.name;
     label.append(input);
     box.append(label);
   }
 }
-$('law-select').addEventListener('change', showGains);
+// The selector shows the active law, its form the gains in use: on the first status, and
+// whenever the active law changes (a swap from anywhere). A law picked on the page stays
+// picked, and typed gains stay, until then.
+let lawPicked = false;
+let followedLaw = null;
+function followActiveLaw(law) {
+  const select = $('law-select');
+  if (!law || ![...select.options].some((o) => o.value === law)) return;
+  if (lawPicked && law === followedLaw) return;
+  if (law === followedLaw && select.value === law) return;  // the inputs may be being edited
+  followedLaw = law;
+  lawPicked = false;
+  select.value = law;
+  showGains();
+}
+// A gain in use as the form's text: one value when every entry is the same (the law
+// broadcasts it), else the list (full precision: it is sent back as typed).
+function gainInput(g) {
+  const flat = g.values.flat();
+  return flat.every((x) => x === flat[0]) ? String(flat[0]) : flat.map(String).join(', ');
+}
+$('law-select').addEventListener('change', () => { lawPicked = true; showGains(); });
 function gains() {
   const out = {};
   for (const input of $('gains').querySelectorAll('input[data-gain]')) {
-    if (input.value.trim() !== '') out[input.dataset.gain] = Number(input.value);  // NaN -> null: the bridge refuses it
+    // NaN -> null: the bridge refuses it. A comma-separated list goes as a list.
+    const parts = input.value.split(',').map((x) => x.trim());
+    if (input.value.trim() !== '') out[input.dataset.gain] = parts.length > 1 ? parts.map(Number) : Number(parts[0]);
   }
   return out;
 }
