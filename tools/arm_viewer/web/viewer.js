@@ -271,7 +271,7 @@ function showState(s) {
   $('status-watchdog').textContent = `${s.watchdog ? 'FALLBACK (commands stale)' : 'ok'}; trips ${s.watchdog_trips}; commands applied ${s.commands_applied}, refused ${s.commands_refused}`;
   $('status-watchdog').className = s.watchdog ? 'warn' : '';
   $('status-flags').textContent = s.flags.length ? s.flags.join(' | ') : 'none';
-  $('status-plant').textContent = `sender ${s.sender_id}, session nonce ${s.session_nonce}`;
+  $('status-plant').textContent = `session nonce ${s.session_nonce}`;  // hex: 64 bits
   plotState(s);
   scheduleRedraw();
 }
