@@ -405,6 +405,7 @@ function showGains() {
     input.type = 'text';
     const current = inUse.find((g) => g.name === p.name);
     input.value = current ? gainInput(current) : String(p.default);
+    input.style.width = `${Math.min(40, Math.max(6, input.value.length + 1))}ch`;  // a list shows whole
     input.dataset.gain = p.name;
     label.append(input);
     box.append(label);
