@@ -868,11 +868,50 @@ TEST(ArmlogPlot, WritesNonEmptyPngs) {
     in.read(sig, 8);
     EXPECT_EQ(std::memcmp(sig, "\x89PNG\r\n\x1a\n", 8), 0) << p;
   }
+  // The same figures as SVG beside the PNGs.
+  for (const char* name : {"joint_error.svg", "torques.svg", "lyapunov.svg"}) {
+    const fs::path p = fs::path(o.out_dir) / name;
+    ASSERT_TRUE(fs::exists(p)) << p;
+    std::ifstream in(p);
+    const std::string svg((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    EXPECT_NE(svg.find("<svg"), std::string::npos) << p;
+    EXPECT_NE(svg.find("</svg>"), std::string::npos) << p << " is cut short";
+  }
+  // gnuplot's standard error is passed on to err: a clean script draws without a warning.
+  EXPECT_EQ(err.str().find("gnuplot"), std::string::npos) << err.str();
   // The swaps are marked: the initial law and computed_torque.
   std::ifstream script(fs::path(o.out_dir) / "armlog_plot_data" / "plot.gp");
   const std::string gp((std::istreambuf_iterator<char>(script)), std::istreambuf_iterator<char>());
   EXPECT_NE(gp.find("-> pd_gravity"), std::string::npos);
   EXPECT_NE(gp.find("-> computed_torque"), std::string::npos);
+  // Every panel has the same left and right margins (set once, never changed), so the panels
+  // of a figure share one time axis whatever their legends hold.
+  std::vector<std::string> margins;
+  std::size_t plots = 0;
+  std::istringstream lines(gp);
+  for (std::string line; std::getline(lines, line);) {
+    if (line.find("margin") != std::string::npos) margins.push_back(line);
+    if (line.rfind("plot ", 0) == 0) ++plots;
+  }
+  EXPECT_EQ(margins,
+            (std::vector<std::string>{"set lmargin at screen 0.08", "set rmargin at screen 0.78"}));
+  EXPECT_GE(plots, 2u * 6u) << "PNG and SVG of at least 6 panels";
+  EXPECT_LT(gp.find("set rmargin"), gp.find("set multiplot layout"))
+      << "margins set before the first figure";
+  // Per-joint series carry the log's joint names (arm_state_t.joint_names), on the error, q
+  // and torque panels.
+  for (const char* title : {"title \"joint1\"", "title \"joint2\"", "title \"joint1 q_d\""}) {
+    std::size_t uses = 0;
+    for (std::size_t at = gp.find(title); at != std::string::npos; at = gp.find(title, at + 1))
+      ++uses;
+    EXPECT_GE(uses, 2u) << title;
+  }
+  EXPECT_EQ(gp.find("joint 0"), std::string::npos) << "the fallback name, not the log's";
+  // Per-joint errors q - q_d and qd - qd_d, not only the stacked norm.
+  EXPECT_NE(gp.find("set ylabel \"q - q_d [rad]\""), std::string::npos);
+  EXPECT_NE(gp.find("set ylabel \"qd - qd_d [rad/s]\""), std::string::npos);
+  // V in each law's unit, one data block per law.
+  EXPECT_NE(gp.find("index 1 using 1:2 with lines"), std::string::npos) << "V breaks at the swap";
   // The text output counts the CERT_VIOLATED reports, here as many as the controller sent.
   EXPECT_NE(out.str().find(fmt::format("arm1: {} of {} LYAPUNOV reports CERT_VIOLATED",
                                        fixture().run.controller.lyapunov_violations,
@@ -937,7 +976,7 @@ TEST_P(ArmlogPlotViolations, MarksTheReportsWhereTheMonitorFired) {
   ASSERT_EQ(static_cast<std::int64_t>(lyap.size()), run.reports);
   std::int64_t flagged = 0;
   for (const auto& row : lyap) {
-    ASSERT_EQ(row.size(), 7u);
+    ASSERT_EQ(row.size(), 8u);
     if (row[6] == "3") ++flagged;  // lyapunov_report_t::CERT_VIOLATED
   }
   EXPECT_EQ(flagged, run.violations);
@@ -958,7 +997,14 @@ TEST_P(ArmlogPlotViolations, MarksTheReportsWhereTheMonitorFired) {
   std::size_t uses = 0;
   for (std::size_t at = gp.find(legend); at != std::string::npos; at = gp.find(legend, at + 1))
     ++uses;
-  EXPECT_EQ(uses, 2u) << "marked on the error panel and on the V' panel";
+  EXPECT_EQ(uses, 4u) << "marked on the error panel and on the V' panel, in the PNG and the SVG";
+  if (c.what == test::Violating::kWrongModel) {
+    // The V' test's excess over its bound, on a log axis, marked where the report says violated.
+    EXPECT_NE(gp.find("set ylabel \"V' measured - bound [V unit/s]\"\nset logscale y"),
+              std::string::npos);
+    EXPECT_NE(gp.find("title \"above, CERT_VIOLATED ("), std::string::npos);
+  }
+  EXPECT_EQ(err.str().find("gnuplot"), std::string::npos) << err.str();
   EXPECT_NE(gp.find(fmt::format("set arrow from first {}, graph 0", marks.front()[0])),
             std::string::npos)
       << "a line at the first violation";
