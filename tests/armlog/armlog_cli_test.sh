@@ -86,7 +86,9 @@ rows=$(wc -l <"$dir/out")
 expect 0 "" "$armlog" csv "$log" --channel 'arm1/LYAPUNOV' -o "$dir/v.csv"
 [ -s "$dir/v.csv" ] && ok || bad "csv -o wrote nothing"
 expect 0 "joint_error.png" "$armlog" plot "$log" -o "$dir/plots"
-for f in joint_error torques lyapunov; do [ -s "$dir/plots/$f.png" ] && ok || bad "no $f.png"; done
+for f in joint_error torques lyapunov; do
+  for ext in png svg; do [ -s "$dir/plots/$f.$ext" ] && ok || bad "no $f.$ext"; done
+done
 expect 0 "messages published" "$armlog" play "$log" --lcm-url memq:// --speed 50 --channel 'arm1/ARM_STATE'
 expect 0 "3 messages published" sh -c "printf nnn | '$armlog' play '$log' --lcm-url memq:// --paused"
 

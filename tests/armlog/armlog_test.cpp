@@ -894,7 +894,7 @@ TEST(ArmlogPlot, WritesNonEmptyPngs) {
     if (line.rfind("plot ", 0) == 0) ++plots;
   }
   EXPECT_EQ(margins,
-            (std::vector<std::string>{"set lmargin at screen 0.08", "set rmargin at screen 0.78"}));
+            (std::vector<std::string>{"set lmargin at screen 0.08", "set rmargin at screen 0.75"}));
   EXPECT_GE(plots, 2u * 6u) << "PNG and SVG of at least 6 panels";
   EXPECT_LT(gp.find("set rmargin"), gp.find("set multiplot layout"))
       << "margins set before the first figure";

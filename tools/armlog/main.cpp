@@ -97,9 +97,11 @@ int run(int argc, char** argv) {
                      "close a chunk once its records reach this many bytes (default 1 MiB)");
 
   arm::armlog::PlotOptions plot;
-  auto* s_plot = app.add_subcommand("plot", "PNG figures: joint error, torques, V and V', swaps");
+  auto* s_plot = app.add_subcommand(
+      "plot", "PNG and SVG figures: joint errors, torques, V and V', estimates, swaps");
   add_log(s_plot, plot.log, plot.skip_damaged);
-  s_plot->add_option("-o,--output-dir", plot.out_dir, "directory for the PNGs")->required();
+  s_plot->add_option("-o,--output-dir", plot.out_dir, "directory for the PNGs and SVGs")
+      ->required();
   s_plot->add_option("--prefix", plot.prefix, "only this channel prefix (default: every arm)");
   s_plot->add_option("--gnuplot", plot.gnuplot, "gnuplot program (default: gnuplot on PATH)");
 

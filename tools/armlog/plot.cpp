@@ -170,7 +170,7 @@ std::string violation_series(const std::vector<Violation>& v, const std::string&
 // Every panel's plot area spans the same part of the figure's width ([screen] fractions), so the
 // panels line up on one time axis whatever their tick labels and legends (outside, on the right).
 constexpr double kLeftMargin = 0.08;
-constexpr double kRightMargin = 0.78;
+constexpr double kRightMargin = 0.75;
 
 struct Figure {
   std::string name, title;
@@ -552,7 +552,7 @@ int run_plot(const PlotOptions& o, std::ostream& out, std::ostream& err) {
         clauses +=
             fmt::format("{}{} index {} using 1:2 with lines lw 1.5 lc {} title {}",
                         clauses.empty() ? "" : ", ", lyap_file, i, i + 1,
-                        gp_string(fmt::format("V of {} [{}]", d.spans[i].law, d.spans[i].unit)));
+                        gp_string(fmt::format("V, {} [{}]", d.spans[i].law, d.spans[i].unit)));
       }
       if (clauses.empty()) clauses = "NaN notitle";
       panels.push_back(v + "plot " + clauses + "\nunset logscale y\n");
