@@ -920,6 +920,39 @@ TEST(ArmlogPlot, WritesNonEmptyPngs) {
       << out.str();
 }
 
+// --robot draws the robot file's torque limits (planar_2link: 150 and 15 N m, one joint each)
+// on both torque panels, in the PNG and the SVG; a robot with another joint count is refused
+// with both counts named. Exact: the script's text.
+TEST(ArmlogPlot, DrawsTheRobotsTorqueLimits) {
+  PlotOptions o;
+  o.log = fixture().run.log;
+  o.out_dir = fixture().dir + "/plots_limits";
+  o.robot = "planar_2link";
+  std::ostringstream out, err;
+  ASSERT_EQ(run_plot(o, out, err), kExitOk) << err.str();
+  std::ifstream script(fs::path(o.out_dir) / "armlog_plot_data" / "plot.gp");
+  const std::string gp((std::istreambuf_iterator<char>(script)), std::istreambuf_iterator<char>());
+  for (const char* limit : {", 150 with lines dt 3 lw 1.5 lc rgb \"#555555\" title \"+-150 N m "
+                            "limit (joint1)\", -150 with lines",
+                            ", 15 with lines dt 3 lw 1.5 lc rgb \"#aaaaaa\" title \"+-15 N m "
+                            "limit (joint2)\", -15 with lines"}) {
+    std::size_t uses = 0;
+    for (std::size_t at = gp.find(limit); at != std::string::npos; at = gp.find(limit, at + 1))
+      ++uses;
+    EXPECT_EQ(uses, 4u) << limit << ": command and tau_applied panels, PNG and SVG";
+  }
+  EXPECT_EQ(err.str().find("gnuplot"), std::string::npos) << err.str();
+  o.robot = "panda";
+  std::string message = "(no error)";
+  try {
+    run_plot(o, out, err);
+  } catch (const InputError& e) {
+    message = e.what();
+  }
+  EXPECT_NE(message.find("--robot panda has 7 joints but arm1/ARM_STATE has 2"), std::string::npos)
+      << message;
+}
+
 // Rows of a whitespace-separated data file written by plot, comments skipped.
 std::vector<std::vector<std::string>> read_columns(const fs::path& file) {
   std::ifstream in(file);

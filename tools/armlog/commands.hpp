@@ -47,6 +47,8 @@ struct PlotOptions {
   bool skip_damaged = false;
   std::string gnuplot = "gnuplot";  ///< the program to run
   std::size_t max_points = 20000;   ///< per series; longer ones are decimated
+  std::string robot;       ///< "" = none; else its torque limits are drawn on the torque panels
+  std::string robots_dir;  ///< extra directory to search for robots
 };
 int run_plot(const PlotOptions& o, std::ostream& out, std::ostream& err);
 

@@ -104,6 +104,9 @@ int run(int argc, char** argv) {
       ->required();
   s_plot->add_option("--prefix", plot.prefix, "only this channel prefix (default: every arm)");
   s_plot->add_option("--gnuplot", plot.gnuplot, "gnuplot program (default: gnuplot on PATH)");
+  s_plot->add_option("--robot", plot.robot,
+                     "shipped robot name or robot .yaml: draw its joint torque limits");
+  s_plot->add_option("--robots-dir", plot.robots_dir, "extra directory to search for robots");
 
   arm::armlog::PlayOptions play;
   std::string clock = "log", lcm_url;

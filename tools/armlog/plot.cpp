@@ -19,6 +19,7 @@
 #include <optional>
 
 #include "arm/messages/decode.hpp"
+#include "arm/model/loaders.hpp"
 #include "arm_msgs/arm_command_t.hpp"
 #include "arm_msgs/arm_state_t.hpp"
 #include "arm_msgs/controller_status_t.hpp"
@@ -264,6 +265,23 @@ int run_program(const std::string& program, const std::string& script,
 }  // namespace
 
 int run_plot(const PlotOptions& o, std::ostream& out, std::ostream& err) {
+  // The joints' torque limits, as the plant applies them: the actuator's limit, else the
+  // joint's effort limit (infinite: none drawn).
+  std::vector<double> tau_max;
+  if (!o.robot.empty()) {
+    model::RobotDescription robot;
+    try {
+      robot = model::load_robot(o.robot, model::robot_search_path(o.robots_dir));
+    } catch (const std::exception& e) {
+      throw InputError(fmt::format("--robot {}: {}", o.robot, e.what()));
+    }
+    for (int i = 0; i < robot.model.dof(); ++i) {
+      const auto u = static_cast<std::size_t>(i);
+      const double joint = robot.model.bodies[u].joint.effort_limit;
+      tau_max.push_back(
+          u < robot.actuators.size() ? robot.actuators[u].limits.torque.value_or(joint) : joint);
+    }
+  }
   std::map<std::string, PrefixData> data;
   auto prefix_of = [](const std::string& channel) {
     const std::size_t slash = channel.rfind('/');
@@ -425,6 +443,10 @@ int run_plot(const PlotOptions& o, std::ostream& out, std::ostream& err) {
     write_violations(file("violations.dat"), d.violations);
 
     const int n = d.n;
+    if (!tau_max.empty() && static_cast<int>(tau_max.size()) != n) {
+      throw InputError(fmt::format("--robot {} has {} joints but {}ARM_STATE has {}", o.robot,
+                                   tau_max.size(), p.empty() ? "" : p + "/", n));
+    }
     std::vector<std::string> joints = d.joint_names;
     if (static_cast<int>(joints.size()) != n) {
       joints.clear();
@@ -524,13 +546,38 @@ int run_plot(const PlotOptions& o, std::ostream& out, std::ostream& err) {
     // torques: commanded and applied
     {
       std::vector<std::string> panels;
+      // +-tau_max (--robot): one dotted grey pair per distinct limit, naming its joints.
+      std::vector<std::pair<double, std::string>> distinct;
+      for (std::size_t j = 0; j < tau_max.size(); ++j) {
+        if (!std::isfinite(tau_max[j])) continue;
+        auto it = std::find_if(distinct.begin(), distinct.end(),
+                               [&](const auto& l) { return l.first == tau_max[j]; });
+        if (it == distinct.end()) {
+          distinct.emplace_back(tau_max[j], joints[j]);
+        } else {
+          it->second += ", " + joints[j];
+        }
+      }
+      std::string limits;
+      for (std::size_t i = 0; i < distinct.size(); ++i) {
+        limits += fmt::format(
+            ", {0} with lines dt 3 lw 1.5 lc rgb {1} title {2}, -{0} with lines dt 3 lw 1.5 lc rgb "
+            "{1} notitle",
+            num(distinct[i].first), i % 2 == 0 ? "\"#555555\"" : "\"#aaaaaa\"",
+            gp_string(fmt::format(
+                "+-{} N m limit ({})", num(distinct[i].first),
+                distinct[i].second.find(',') == std::string::npos
+                    ? distinct[i].second
+                    : fmt::format("{} joints", 1 + std::count(distinct[i].second.begin(),
+                                                              distinct[i].second.end(), ',')))));
+      }
       const std::string c = per_joint(d.commands, file("command.dat"), 2, "lines lw 1.2", "");
       if (!c.empty()) {
-        panels.push_back("set ylabel \"ARM_COMMAND value [N m]\"\nplot " + c + "\n");
+        panels.push_back("set ylabel \"ARM_COMMAND value [N m]\"\nplot " + c + limits + "\n");
       }
       panels.push_back("set ylabel \"ARM_STATE tau_applied [N m]\"\nplot " +
                        per_joint(d.tau_applied, file("tau_applied.dat"), 2, "lines lw 1.2", "") +
-                       "\n");
+                       limits + "\n");
       figures.push_back({"torques", title + "joint torques", std::move(panels)});
     }
 
