@@ -4,6 +4,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "arm/model/dynamics.hpp"
 #include "arm/model/parameters.hpp"
 
 namespace arm::model::testing {
@@ -60,6 +61,19 @@ Eigen::VectorXd random_parameters(const Model& model, std::mt19937& rng) {
     p.segment<kParametersPerBody>(kParametersPerBody * i) = body_parameters(in);
   }
   return p;
+}
+
+void rk4_step(const Model& m, Data& d, Eigen::VectorXd& q, Eigen::VectorXd& qd,
+              const Eigen::VectorXd& tau, double h) {
+  const Eigen::VectorXd a1 = forward_dynamics(m, d, q, qd, tau);
+  const Eigen::VectorXd v2 = qd + 0.5 * h * a1;
+  const Eigen::VectorXd a2 = forward_dynamics(m, d, q + 0.5 * h * qd, v2, tau);
+  const Eigen::VectorXd v3 = qd + 0.5 * h * a2;
+  const Eigen::VectorXd a3 = forward_dynamics(m, d, q + 0.5 * h * v2, v3, tau);
+  const Eigen::VectorXd v4 = qd + h * a3;
+  const Eigen::VectorXd a4 = forward_dynamics(m, d, q + h * v3, v4, tau);
+  q += h / 6.0 * (qd + 2.0 * v2 + 2.0 * v3 + v4);
+  qd += h / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4);
 }
 
 }  // namespace arm::model::testing

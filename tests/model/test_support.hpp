@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "arm/model/data.hpp"
 #include "arm/model/loaders.hpp"
 
 namespace arm::model::testing {
@@ -44,5 +45,10 @@ struct RobotName {
 
 /// A random physically consistent set of ten parameters for every body of the model.
 Eigen::VectorXd random_parameters(const Model& model, std::mt19937& rng);
+
+/// One classical RK4 step of h on the model library's M q'' = tau - B q' - k (tau held): the
+/// independent reference the plant's integrators are compared with.
+void rk4_step(const Model& m, Data& d, Eigen::VectorXd& q, Eigen::VectorXd& qd,
+              const Eigen::VectorXd& tau, double h);
 
 }  // namespace arm::model::testing

@@ -61,15 +61,7 @@ Eigen::VectorXd model_rk4_swing(const model::Model& m, double seconds, double h)
   const Eigen::VectorXd tau = Eigen::VectorXd::Zero(7);
   const long steps = std::lround(seconds / h);
   for (long k = 0; k < steps; ++k) {
-    const Eigen::VectorXd a1 = model::forward_dynamics(m, d, q, qd, tau);
-    const Eigen::VectorXd v2 = qd + 0.5 * h * a1;
-    const Eigen::VectorXd a2 = model::forward_dynamics(m, d, q + 0.5 * h * qd, v2, tau);
-    const Eigen::VectorXd v3 = qd + 0.5 * h * a2;
-    const Eigen::VectorXd a3 = model::forward_dynamics(m, d, q + 0.5 * h * v2, v3, tau);
-    const Eigen::VectorXd v4 = qd + h * a3;
-    const Eigen::VectorXd a4 = model::forward_dynamics(m, d, q + h * v3, v4, tau);
-    q += h / 6.0 * (qd + 2.0 * v2 + 2.0 * v3 + v4);
-    qd += h / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4);
+    model::testing::rk4_step(m, d, q, qd, tau, h);
   }
   return q;
 }

@@ -29,20 +29,6 @@ PlantOptions rigid_body_only() {
   return o;
 }
 
-// RK4 on the model library's M q'' = tau - B q' - k.
-void rk4(const model::Model& m, model::Data& d, Eigen::VectorXd& q, Eigen::VectorXd& qd,
-         const Eigen::VectorXd& tau, double h) {
-  const Eigen::VectorXd a1 = model::forward_dynamics(m, d, q, qd, tau);
-  const Eigen::VectorXd v2 = qd + 0.5 * h * a1;
-  const Eigen::VectorXd a2 = model::forward_dynamics(m, d, q + 0.5 * h * qd, v2, tau);
-  const Eigen::VectorXd v3 = qd + 0.5 * h * a2;
-  const Eigen::VectorXd a3 = model::forward_dynamics(m, d, q + 0.5 * h * v2, v3, tau);
-  const Eigen::VectorXd v4 = qd + h * a3;
-  const Eigen::VectorXd a4 = model::forward_dynamics(m, d, q + h * v3, v4, tau);
-  q += h / 6.0 * (qd + 2.0 * v2 + 2.0 * v3 + v4);
-  qd += h / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4);
-}
-
 Eigen::VectorXd mid_range(const model::Model& m) {
   Eigen::VectorXd q(m.dof());
   for (int i = 0; i < m.dof(); ++i) {
@@ -82,7 +68,7 @@ double max_deviation_from_rk4(const std::string& robot, double dt) {
         Input{InputMode::kTorque, torque_at(m, d, centre, t, plant.truth().q, plant.truth().qd)});
     // The law is held over each plant step (zero-order hold), as the plant holds a command.
     const Eigen::VectorXd tau = torque_at(m, d, centre, t, q, qd);
-    for (int s = 0; s < 10; ++s) rk4(m, d, q, qd, tau, dt / 10);
+    for (int s = 0; s < 10; ++s) model::testing::rk4_step(m, d, q, qd, tau, dt / 10);
     worst = std::max(worst, (plant.truth().q - q).cwiseAbs().maxCoeff());
   }
   return worst;

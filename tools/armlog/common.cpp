@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <regex>
+#include <stdexcept>
 
 namespace arm::armlog {
 
@@ -136,6 +137,15 @@ std::vector<std::string> state_prefixes(const std::vector<std::string>& channels
     }
   }
   return out;
+}
+
+Json decode_classified(const LcmStruct& type, const Event& e) {
+  try {
+    return decode_json(type, e.data.data(), e.data.size());
+  } catch (const std::exception& x) {
+    throw std::logic_error(fmt::format("event #{} on '{}': {} (lcm-gen's decoder accepted it)",
+                                       e.index, e.channel, x.what()));
+  }
 }
 
 }  // namespace arm::armlog

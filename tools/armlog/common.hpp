@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "lcm_schema.hpp"
 #include "log_reader.hpp"
 #include "message_types.hpp"
 
@@ -36,6 +37,11 @@ class Progress {
   bool enabled_;
   bool printed_ = false;
 };
+
+/// The event's message as JSON through its messages/*.lcm definition. The event was already
+/// classified (decoded by lcm-gen's code), so a failure here is armlog's bug: std::logic_error
+/// naming the event and channel.
+Json decode_classified(const LcmStruct& type, const Event& e);
 
 struct ScanOptions {
   bool skip_damaged = false;

@@ -323,15 +323,7 @@ int run_csv(const CsvOptions& o, std::ostream& out, std::ostream& err) {
         if (type == nullptr) {
           throw std::logic_error(fmt::format("{} has no messages/*.lcm definition", c.type->name));
         }
-        Json msg;
-        try {
-          msg = decode_json(*type, e.data.data(), e.data.size());
-        } catch (const std::exception& x) {
-          // classify decoded it with lcm-gen's code: a difference is armlog's bug.
-          throw std::logic_error(
-              fmt::format("event #{} on '{}': {} (lcm-gen's decoder accepted it)", e.index,
-                          e.channel, x.what()));
-        }
+        const Json msg = decode_classified(*type, e);
         const std::vector<FlatCell> cells = flatten(*type, msg);
         Sink& sink = sink_for(e.channel);
         if (sink.type.empty()) {

@@ -235,14 +235,7 @@ int run_mcap(const McapOptions& o, std::ostream& out, std::ostream& err) {
           ++unknown[e.channel];
           return true;
         }
-        Json msg;
-        try {
-          msg = decode_json(*type, e.data.data(), e.data.size());
-        } catch (const std::exception& x) {
-          throw std::logic_error(
-              fmt::format("event #{} on '{}': {} (lcm-gen's decoder accepted it)", e.index,
-                          e.channel, x.what()));
-        }
+        const Json msg = decode_classified(*type, e);
         auto s = schemas.find(type->name);
         if (s == schemas.end()) {
           SchemaRec rec;
