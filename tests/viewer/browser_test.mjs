@@ -97,8 +97,12 @@ async function live() {
 async function liveArmMoves({ page, errors }) {
   await page.waitForFunction(() => window.armViewer.drawn && window.armViewer.drawn.frames, null, { timeout: 15000 });
   const first = await page.evaluate(() => window.armViewer.drawn);
-  await page.waitForFunction((q0) => Math.abs(window.armViewer.drawn.q[0] - q0) > 0.05, first.q[0], { timeout: 15000 });
-  const second = await page.evaluate(() => window.armViewer.drawn);
+  // The drawing taken in the same evaluation that saw the angle move: read afterwards, a swinging
+  // arm may already be back near q0 on a loaded machine.
+  const second = await (await page.waitForFunction((q0) => {
+    const d = window.armViewer.drawn;
+    return Math.abs(d.q[0] - q0) > 0.05 ? JSON.parse(JSON.stringify(d)) : null;
+  }, first.q[0], { timeout: 15000 })).jsonValue();
   // The drawing moved with the angle: the end effector's drawn position changed.
   const ee = (d) => d.frames[d.frames.length - 1];
   const moved = Math.hypot(ee(first)[0] - ee(second)[0], ee(first)[1] - ee(second)[1], ee(first)[2] - ee(second)[2]);
