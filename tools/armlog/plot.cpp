@@ -353,8 +353,9 @@ int run_plot(const PlotOptions& o, std::ostream& out, std::ostream& err) {
             row[n + u] = m->qd_desired[u];
             if (state != d.state_by_seq.end() && u < d.q[state->second].v.size() &&
                 u < d.qd[state->second].v.size()) {
-              row[2 * n + u] = d.q[state->second].v[u] - m->q_desired[u];
-              row[3 * n + u] = d.qd[state->second].v[u] - m->qd_desired[u];
+              row[2 * static_cast<std::size_t>(n) + u] = d.q[state->second].v[u] - m->q_desired[u];
+              row[3 * static_cast<std::size_t>(n) + u] =
+                  d.qd[state->second].v[u] - m->qd_desired[u];
             }
           }
           d.desired.push_back({t, std::move(row)});
@@ -457,7 +458,10 @@ int run_plot(const PlotOptions& o, std::ostream& out, std::ostream& err) {
                                const std::string& style, const std::string& suffix) {
       std::string clauses;
       for (int j = 0; j < n; ++j) {
-        if (!has_finite(rows, static_cast<std::size_t>(first_col - 2 + j))) continue;
+        if (!has_finite(rows,
+                        static_cast<std::size_t>(first_col) - 2 + static_cast<std::size_t>(j))) {
+          continue;
+        }
         clauses += fmt::format("{}{} using 1:{} with {} lc {} title {}",
                                clauses.empty() ? "" : ", ", gp_string(f), first_col + j, style,
                                j + 1, gp_string(joints[static_cast<std::size_t>(j)] + suffix));
@@ -573,7 +577,11 @@ int run_plot(const PlotOptions& o, std::ostream& out, std::ostream& err) {
       }
       const std::string c = per_joint(d.commands, file("command.dat"), 2, "lines lw 1.2", "");
       if (!c.empty()) {
-        panels.push_back("set ylabel \"ARM_COMMAND value [N m]\"\nplot " + c + limits + "\n");
+        std::string panel = "set ylabel \"ARM_COMMAND value [N m]\"\nplot ";
+        panel += c;
+        panel += limits;
+        panel += "\n";
+        panels.push_back(panel);
       }
       panels.push_back("set ylabel \"ARM_STATE tau_applied [N m]\"\nplot " +
                        per_joint(d.tau_applied, file("tau_applied.dat"), 2, "lines lw 1.2", "") +
@@ -602,7 +610,11 @@ int run_plot(const PlotOptions& o, std::ostream& out, std::ostream& err) {
                         gp_string(fmt::format("V, {} [{}]", d.spans[i].law, d.spans[i].unit)));
       }
       if (clauses.empty()) clauses = "NaN notitle";
-      panels.push_back(v + "plot " + clauses + "\nunset logscale y\n");
+      std::string panel = v;
+      panel += "plot ";
+      panel += clauses;
+      panel += "\nunset logscale y\n";
+      panels.push_back(panel);
       std::string vd = "set ylabel \"dV/dt [V unit/s]\"\n";
       vd += fmt::format("plot {} using 1:3 with lines lw 1.5 title \"V' measured\"", lyap_file);
       if (has_finite(d.lyapunov, 2))
