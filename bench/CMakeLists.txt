@@ -34,7 +34,7 @@ target_link_libraries(bus_lockstep_memq PRIVATE arm_plant_node arm_controller_no
                       CLI11::CLI11 fmt::fmt)
 
 # The motion planner (plan + simplify + time-parameterize) against OMPL's plain SimpleSetup on the
-# same 100 seeded Panda queries (tests/planner/motion/motion_scene.hpp holds the scene).
+# same 100 reproducible random Panda queries (tests/planner/motion/motion_scene.hpp holds the scene).
 add_executable(planner_bench planner_bench.cpp)
 target_include_directories(planner_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests/planner/motion)
 target_link_libraries(planner_bench PRIVATE arm_motion arm_model benchmark::benchmark)

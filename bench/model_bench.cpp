@@ -3,8 +3,8 @@
 // the timing; a reporter wrapping the console reporter records the median CPU time of every
 // benchmark, and a side-by-side table is printed at the end. Run with bench/run.sh.
 //
-// Inputs come from a fixed pool of seeded random states, cycled through, so that nothing can be
-// constant-folded; results go through benchmark::DoNotOptimize.
+// Inputs come from a fixed pool of reproducible random states, cycled through, so that nothing can
+// be constant-folded; results go through benchmark::DoNotOptimize.
 #include <benchmark/benchmark.h>
 
 #include <Eigen/Core>

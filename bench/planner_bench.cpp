@@ -1,8 +1,8 @@
 // Planning time of the motion planner (plan + simplify + re-check + time-parameterize) against
 // OMPL's plain pipeline on the same queries: a SimpleSetup with the same state space, the same
 // collision checker and motion validator, the same planner and seed, solve() only (no
-// simplification, no time parameterization). 100 seeded queries on the Panda among the five
-// obstacles of tests/planner/motion/motion_scene.hpp, every planner, single-threaded (PRM and
+// simplification, no time parameterization). 100 reproducible random queries on the Panda among the
+// five obstacles of tests/planner/motion/motion_scene.hpp, every planner, single-threaded (PRM and
 // its variants run OMPL's solution-check thread beside the roadmap), time limit 1 s.
 //   planner_bench [--queries N] [--time-limit S] [--planners A,B,...]
 #include <ompl/base/objectives/PathLengthOptimizationObjective.h>
@@ -96,7 +96,8 @@ int main(int argc, char** argv) {
   const auto queries = arm::planner::testing::queries(model, scene, count, 20261213);
 
   std::printf(
-      "planner_bench: %d seeded queries on the Panda among %zu obstacles, margin %.3g m, "
+      "planner_bench: %d reproducible random queries on the Panda among %zu obstacles, margin %.3g "
+      "m, "
       "time limit %.3g s, single-threaded\n",
       count, scene.size(), planner.checker().margin(), time_limit);
   std::printf("machine: %s, %d CPUs available; %s\n\n", arm::bench::cpu_model().c_str(),

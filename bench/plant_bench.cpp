@@ -31,14 +31,14 @@
 // the reference table is precomputed, so the law costs ~20 flops per step.
 //
 // Energy drift: gravity on, no friction, no motors, tau = 0, 10 s at 1 ms from rest at a
-// non-equilibrium q, on the arm WITHOUT joint limits (from each of 300 seeded starts in the middle
-// half of every joint range, the falling arm reached a limit within 10 s, and a limit impact would
-// measure the limit model instead of the integrator). Two swings: "hanging", 0.5 rad from the
-// stable hanging equilibrium, a moderate motion; "falling", from above, where the arm whips through
-// and the light wrist spins fast. Reported: |E(t) - E(0)| / max_t T(t) at the end and the maximum
-// over the run. Ours: Plant::mechanical_energy(). MuJoCo: the model library's kinetic + potential
-// energy at MuJoCo's qpos/qvel (the test shows it equals MuJoCo's own mjData::energy to 1e-9;
-// MuJoCo fills that field inside mj_step before integrating, i.e. one step late).
+// non-equilibrium q, on the arm WITHOUT joint limits (from each of 300 reproducible random starts
+// in the middle half of every joint range, the falling arm reached a limit within 10 s, and a limit
+// impact would measure the limit model instead of the integrator). Two swings: "hanging", 0.5 rad
+// from the stable hanging equilibrium, a moderate motion; "falling", from above, where the arm
+// whips through and the light wrist spins fast. Reported: |E(t) - E(0)| / max_t T(t) at the end and
+// the maximum over the run. Ours: Plant::mechanical_energy(). MuJoCo: the model library's kinetic +
+// potential energy at MuJoCo's qpos/qvel (the test shows it equals MuJoCo's own mjData::energy to
+// 1e-9; MuJoCo fills that field inside mj_step before integrating, i.e. one step late).
 #include <benchmark/benchmark.h>
 #include <mujoco/mujoco.h>
 

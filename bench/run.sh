@@ -2,7 +2,7 @@
 # Builds the benchmarks in Release (in build/ at the repository root, or in the directory named
 # by ARM_BENCH_BUILD_DIR) and runs them one after the other: the model library against KDL
 # (model_bench), the plant against MuJoCo with the energy drift of both (plant_bench), the motion
-# planner against OMPL's plain SimpleSetup (planner_bench: 100 seeded Panda queries), then the
+# planner against OMPL's plain SimpleSetup (planner_bench: 100 reproducible random Panda queries), then the
 # bus benchmarks (bench/bus_bench.sh: the LCM round trip against raw UDP and the lockstep
 # closed loop across two processes against memq://, in a network namespace, as root) and the
 # multi-host / many-arm ones (bench/hosts_bench.sh: one arm across three host namespaces on a

@@ -8,15 +8,15 @@
 // curvature tensor vanishes.
 //
 // What this file does: configure() computes the Riemann curvature of the metric M(q) by
-// central finite differences (Christoffel symbols from dM/dq, then their derivatives) at seeded
-// sample configurations and refuses the law, naming the largest curvature component and where,
-// on arms whose metric is not flat. Tolerance: |R| <= 1e-5 rad^-2 (plus 1e-5 of the size of the
-// terms that make up R). Gamma and R do not change when M is scaled, so an absolute threshold
-// in rad^-2 is meaningful: nested central differences at step 1e-4 rad leave ~eps / h^2 = 1e-7
-// rad^-2 of rounding (measured 8e-8 on a constant M), while the shipped coupled arms have
-// components of 0.4 to 2.5 rad^-2. Of the flat metrics it constructs h only for constant M (then
-// N = L, the Cholesky factor of M = L L^T, and h(q) = L^T q); a flat metric that varies with q
-// needs h by integrating N along paths, which is not built yet: refused with that reason.
+// central finite differences (Christoffel symbols from dM/dq, then their derivatives) at
+// reproducible random sample configurations and refuses the law, naming the largest curvature
+// component and where, on arms whose metric is not flat. Tolerance: |R| <= 1e-5 rad^-2 (plus 1e-5
+// of the size of the terms that make up R). Gamma and R do not change when M is scaled, so an
+// absolute threshold in rad^-2 is meaningful: nested central differences at step 1e-4 rad leave
+// ~eps / h^2 = 1e-7 rad^-2 of rounding (measured 8e-8 on a constant M), while the shipped coupled
+// arms have components of 0.4 to 2.5 rad^-2. Of the flat metrics it constructs h only for constant
+// M (then N = L, the Cholesky factor of M = L L^T, and h(q) = L^T q); a flat metric that varies
+// with q needs h by integrating N along paths, which is not built yet: refused with that reason.
 // Scalar gains kp [1/s^2], kd [1/s], the same on every z coordinate.
 //
 // Signs: e = q - q_r. The scan's eq. 33 (v = N^-1 (u - k)) and u_d = Dh^T v_d + k agree with the

@@ -13,9 +13,9 @@ namespace arm::controller::detail {
 
 namespace {
 
-// Seeded configurations inside the joint limits (infinite limits clamped to [-pi, pi]), plus
-// q = 0. 16 samples: enough to see any gravity torque or configuration-dependent inertia of a
-// real arm (both are trigonometric in q and vanish only on a measure-zero set).
+// Reproducible random configurations inside the joint limits (infinite limits clamped to [-pi,
+// pi]), plus q = 0. 16 samples: enough to see any gravity torque or configuration-dependent inertia
+// of a real arm (both are trigonometric in q and vanish only on a measure-zero set).
 std::vector<Eigen::VectorXd> sample_configurations(const model::Model& model, int count = 16) {
   std::mt19937 rng(19870401);
   std::vector<Eigen::VectorXd> out{Eigen::VectorXd::Zero(model.dof())};

@@ -17,17 +17,17 @@ Eigen::VectorXd reference_acceleration(const Reference& reference, int dof);
 bool is_set_point(const Reference& reference);
 
 /// Why the model is not Koditschek (1987)'s LTI arm of 2.1 (M q'' = tau with constant M and no
-/// gravity torque), checked at seeded sample configurations inside the joint limits; nullopt if it
-/// is.
+/// gravity torque), checked at reproducible random sample configurations inside the joint limits;
+/// nullopt if it is.
 std::optional<std::string> not_lti_reason(const model::Model& model, model::Data& data);
 
 /// Why the model has a gravity torque (sampled as above); nullopt if k(q) = 0 everywhere sampled.
 std::optional<std::string> gravity_reason(const model::Model& model, model::Data& data);
 
 /// The sampled hypothesis checks below compare the law's model with the robot's at q = 0 and
-/// kHypothesisSamples seeded configurations drawn uniformly inside the joint limits (infinite
-/// limits clamped to [-pi, pi]), once at configure() and after each update_robot_model(), never
-/// per cycle. Two torques agree when they differ by at most
+/// kHypothesisSamples reproducible random configurations drawn uniformly inside the joint limits
+/// (infinite limits clamped to [-pi, pi]), once at configure() and after each update_robot_model(),
+/// never per cycle. Two torques agree when they differ by at most
 ///   kTorqueAbsolute + kTorqueRelative * (the largest |entry| of the robot's at that q)   [N m]
 /// and two inertia matrices when they differ by at most kTorqueRelative of the robot's largest
 /// entry: rounding of the RNEA and CRBA is ~1e-15 of the entries, and an error at the tolerance
@@ -43,8 +43,9 @@ inline constexpr double kTorqueRelative = 1e-9;  // [-]
 std::optional<std::string> gravity_differs_over_range(const ControlContext& context);
 
 /// Why the law's dynamics differ from the robot's: M(q), k(q) or the Coriolis term B(q, u) u
-/// (one seeded unit velocity u per sample), over the samples as above; nullopt if they agree or
-/// there is no robot model. What "exact model" means for the laws that cancel the dynamics.
+/// (one reproducible random unit velocity u per sample), over the samples as above; nullopt if they
+/// agree or there is no robot model. What "exact model" means for the laws that cancel the
+/// dynamics.
 std::optional<std::string> dynamics_differ_over_range(const ControlContext& context);
 
 /// The model whose M the theorem's V uses: the robot's when the context has one, else the law's.

@@ -213,8 +213,8 @@ std::size_t complete_events_before(const std::vector<std::uint64_t>& offsets, st
   return k;
 }
 
-// 100 cuts at seeded random offsets: each is read to the last complete event; the report names
-// the byte offset and number of the cut event and the exit status is 3, or 0 with
+// 100 cuts at reproducible random offsets: each is read to the last complete event; the report
+// names the byte offset and number of the cut event and the exit status is 3, or 0 with
 // --skip-damaged and the count of complete events. A cut on an event boundary is a shorter,
 // undamaged log.
 TEST(ArmlogDamage, LogCutAt100RandomOffsets) {
@@ -289,9 +289,9 @@ TEST(ArmlogDamage, EverySubcommandStopsAtTheCut) {
   }
 }
 
-// Corrupted header bytes (seeded: event, field, byte, XOR value): the damage is reported at the
-// corrupted event, and --skip-damaged resynchronises at the next event, losing only that one.
-// A corrupted timestamp or a printable change of a channel byte cannot be detected (no
+// Corrupted header bytes (reproducible random draws: event, field, byte, XOR value): the damage is
+// reported at the corrupted event, and --skip-damaged resynchronises at the next event, losing only
+// that one. A corrupted timestamp or a printable change of a channel byte cannot be detected (no
 // checksum in the format), so those bytes are not corrupted here.
 TEST(ArmlogDamage, CorruptedHeaderBytesAreFoundAtTheirEvent) {
   const auto& f = fixture();

@@ -1,7 +1,7 @@
 // The MJCF model written for the plant benchmark (bench/mjcf_from_model.cpp) describes the same
 // arm as the model library: for the shipped panda and puma560, MuJoCo's joint-space mass matrix
 // (mj_fullM of qM after mj_forward) and bias forces (qfrc_bias = B(q,q') q' + k(q)) equal
-// arm::model::mass_matrix and coriolis + gravity at seeded random states, with armature and
+// arm::model::mass_matrix and coriolis + gravity at reproducible random states, with armature and
 // friction off. That is what makes the benchmark's MuJoCo rows a simulation of our arm. The
 // same states also check MuJoCo's energies against ours, and the armature, damping, friction
 // loss, actuator and option mappings are checked against the robot file.

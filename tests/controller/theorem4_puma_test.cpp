@@ -1,5 +1,5 @@
 // Theorem 4 (sec. 5.1.2, with Proposition 5 and eq. 26) on the PUMA 560: the high-gain PD
-// tracking law of eq. 27 (pd_tracking) follows 20 seeded random references whose speed is
+// tracking law of eq. 27 (pd_tracking) follows 20 reproducible random references whose speed is
 // bounded by delta_0, and the error e = (q - q_r, q') stays inside the envelope
 // |e(t)| <= exp(-decay t) chi + beta of theorem4_envelope() at every step. The test also
 // measures how far inside, to show what the bound says and what it does not.
@@ -19,9 +19,9 @@
 // The envelope. The law's own envelope() samples nu_M, mu_M from the controller's model, which
 // has no rotor inertia (model::Model carries none), so it cannot describe this plant. The test
 // therefore calls theorem4_envelope() itself, the same function pd_tracking::envelope() calls,
-// with the bounds of M + J_r sampled over the joint range (2000 seeded configurations; sampling
-// estimates the extreme eigenvalues from inside, but the measured slack is at least 36, so a
-// sampling error of a few per cent cannot matter) and eq. 25's mu_hat from
+// with the bounds of M + J_r sampled over the joint range (2000 reproducible random configurations;
+// sampling estimates the extreme eigenvalues from inside, but the measured slack is at least 36, so
+// a sampling error of a few per cent cannot matter) and eq. 25's mu_hat from
 // sample_coriolis_bound() (the rotors add no Coriolis term).
 //
 // Gains. w = 10 rad/s (kp = w^2 = 100 N m/rad), kd = 100 N m s/rad (zeta = 5): natural

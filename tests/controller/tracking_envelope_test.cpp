@@ -143,13 +143,13 @@ TEST(TrackingEnvelope, PendulumTrackingStaysInsideTheTheorem4Envelope) {
 
 // The same on the planar 2-link (gravity in the plane, cancelled by the law), where M varies and
 // the Coriolis term needs the domain condition of eq. 26. nu_M, mu_M and mu_hat are sampled
-// over the joint range (seeded); delta_0 = A W sqrt(2) (both joints move together). What the
-// theorem gives here is weak, and the test records it: the inertia spread mu_M / nu_M = 25 makes
-// the envelope's rate alpha_3 / (2 alpha_2) about 0.002 /s and its limit about 2700 delta_0, so
-// it only stays inside a 1 rad domain for a reference slower than 4e-4 rad/s (A = 1 mrad here);
-// with delta_0 = 0.006 rad/s it leaves the domain and no certificate is given (checked below).
-// The first check can still fail: a wrong sign or a missing gravity term would carry the error
-// past the envelope within the 20 s.
+// over the joint range (reproducible random draws); delta_0 = A W sqrt(2) (both joints move
+// together). What the theorem gives here is weak, and the test records it: the inertia spread mu_M
+// / nu_M = 25 makes the envelope's rate alpha_3 / (2 alpha_2) about 0.002 /s and its limit about
+// 2700 delta_0, so it only stays inside a 1 rad domain for a reference slower than 4e-4 rad/s (A =
+// 1 mrad here); with delta_0 = 0.006 rad/s it leaves the domain and no certificate is given
+// (checked below). The first check can still fail: a wrong sign or a missing gravity term would
+// carry the error past the envelope within the 20 s.
 TEST(TrackingEnvelope, TwoLinkTrackingStaysInsideTheTheorem4Envelope) {
   const model::RobotDescription robot = load_shipped("planar_2link");
   const model::InertiaBounds ib = model::sample_inertia_bounds(robot.model, 2000, 3);

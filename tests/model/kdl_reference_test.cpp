@@ -1,6 +1,6 @@
 // Cross-check of the model library against Orocos KDL, an independent implementation of the
 // same recursive algorithms, on every shipped robot: forward kinematics, the end-effector
-// Jacobian, M(q), B(q, q') q', k(q) and inverse dynamics, over seeded random states.
+// Jacobian, M(q), B(q, q') q', k(q) and inverse dynamics, over reproducible random states.
 //
 // Tolerance: 1e-9 relative to the (Frobenius) norm of KDL's result, with an absolute floor of
 // 1e-12 for references that are (nearly) zero. Both sides are double-precision recursive

@@ -1,4 +1,4 @@
-// Shared helpers for the model tests: the shipped robots and seeded random states.
+// Shared helpers for the model tests: the shipped robots and reproducible random states.
 #pragma once
 
 #include <gtest/gtest.h>
@@ -28,7 +28,7 @@ Eigen::VectorXd random_vector(int n, double bound, std::mt19937& rng);
 /// |a - ref| / max(|ref|, floor) in the Frobenius norm.
 double relative_error(const Eigen::MatrixXd& a, const Eigen::MatrixXd& ref, double floor = 1e-12);
 
-/// A test run once per shipped robot, with its model and a seeded generator.
+/// A test run once per shipped robot, with its model and a reproducible random generator.
 class EveryShippedRobot : public ::testing::TestWithParam<std::string> {
  protected:
   void SetUp() override { model_ = load_shipped(GetParam()).model; }

@@ -76,7 +76,7 @@ TEST(Sensors, DelayQuantizationAndNoiseAreWhatTheOptionsSay) {
   for (int k = 0; k < 2000; ++k) {
     a.step(Input{InputMode::kTorque, Eigen::VectorXd::Zero(1)});
     b.step(Input{InputMode::kTorque, Eigen::VectorXd::Zero(1)});
-    ASSERT_EQ(a.measurement().q[0], b.measurement().q[0]);  // seeded: repeatable
+    ASSERT_EQ(a.measurement().q[0], b.measurement().q[0]);  // the same generator seed: repeatable
     const double e = a.measurement().q[0] - a.truth().q[0];
     sum_sq += e * e;
   }

@@ -53,7 +53,7 @@ PlantOptions plant_options() {
   o.fallback.kp = 30.0;  // [N m/rad]
   o.fallback.kd = 3.0;   // [N m s/rad]
   o.fallback.gravity = true;
-  o.sensors.q_noise = 1e-5;  // seeded noise: lockstep must still repeat bit for bit
+  o.sensors.q_noise = 1e-5;  // reproducible random noise: lockstep must still repeat bit for bit
   o.sensors.seed = 11;
   return o;
 }

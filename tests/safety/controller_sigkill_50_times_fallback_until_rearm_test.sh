@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Promise 2 of docs/safety.md for a stopped controller: the controller is SIGKILLed 50 times at
-# random (seeded) times during motion and restarted at once each time; the plant's watchdog must
+# random (reproducible random draws) times during motion and restarted at once each time; the plant's watchdog must
 # engage the fallback after every kill within [W - 5 ms, W + 50 ms] of the dead session's last
 # command (W = 0.1 s plus one 1 ms step is the promise; the rest is slack for scheduling on a loaded
 # 2-core machine), and the plant must never leave the fallback without a re-arm: checked on every
@@ -8,7 +8,7 @@
 # in the log, of this plant session, answering a state at or after the first state of that
 # fallback episode; no session takes over from another without a fallback in between).
 # Motion: each session drives the arm to the other of two set points 0.9 rad apart (PD plus
-# gravity, w ~ 9 rad/s), and is killed 0.2 to 0.5 s after its start (seeded bash RANDOM), so the
+# gravity, w ~ 9 rad/s), and is killed 0.2 to 0.5 s after its start (reproducible random bash RANDOM), so the
 # arm is moving at the kill; the test requires that at least 45 of the 50 killed sessions got
 # control and moved the arm (> 0.2 rad/s): a session that starts slowly on a loaded machine may
 # be killed before it controls, which is no failure of the plant (it is still checked).

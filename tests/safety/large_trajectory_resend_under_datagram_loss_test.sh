@@ -13,7 +13,7 @@
 #     (versions 0, 1, 2 of trajectory 1, 4 s apart: to the + pose, to the - pose, to the - pose
 #     again); the planner re-sends the one in force every 0.1 s. The controller's last status must
 #     name the planner's last version, a whole 2.1 s move of >= 20,000 knots; the test prints how
-#     many copies that took. The decisions are seeded (tools/arm_relay/fault_model.hpp): with
+#     many copies that took. The decisions are reproducible random (tools/arm_relay/fault_model.hpp): with
 #     seed 12 the copies that get through are numbers 4, 13, 31, 185, 194, 208, 278, ... of the
 #     channel (0-based), whatever the timing. The versions go out at about copies 0, 40 and 80
 #     (not earlier than 4 s and 8 s: the sleeps run from armctl's answers; a re-send can only
@@ -29,7 +29,7 @@
 #     so ran until ~0.6 s + 2.1 s after the request for version 2: version 2 was spliced onto it,
 #     twice as long (116 datagrams, a copy arrives with probability 0.26 %), and never arrived in
 #     the 25 s (CI, 2026-12-24). At 4 s each request comes well after the previous move's end.
-# Wall clock (labels safety, wallclock): the loss decisions are seeded per copy, not per time, and
+# Wall clock (labels safety, wallclock): the loss decisions are reproducible random per copy, not per time, and
 # the checks are on versions and bytes; only the 25 s wait is a time, a bound on a hang.
 #   usage: large_trajectory_resend_under_datagram_loss_test.sh <build dir>
 # shellcheck source=safety_lib.sh

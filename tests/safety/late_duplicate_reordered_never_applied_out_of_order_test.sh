@@ -2,7 +2,7 @@
 # Promise 3 of docs/safety.md: late, duplicated and reordered messages are never applied out of
 # order, and they are counted. Fault: one arm-relay both ways between the plant (namespace A) and
 # the controller (namespace B) with, on every channel, delay 2 ms + jitter 3 ms (jitter alone
-# reorders), 10 % duplication and 10 % held back 4 ms for reordering, seeded.
+# reorders), 10 % duplication and 10 % held back 4 ms for reordering, reproducibly random.
 # Checked from the logs written next to each node (each logger sees the datagrams in the order its
 # node does; the order checks are exact, the counts within 5 %, see below):
 #   plant side: the applied command seq (arm_state_t.last_command_seq) never decreases; every

@@ -2,7 +2,7 @@
 # Promise 5 of docs/safety.md: at 10 % loss both ways the closed loop stays stable, and the
 # Lyapunov reports say how much it degraded. The same run twice, 2 s of realtime at 1 kHz (the
 # two-link arm, PD plus gravity, Theorem 3, from q = 0 to (0.5, 0.3)): once through a plain
-# arm-relay, once with loss=0.1 on every channel both ways (seeded). Plant in namespace A,
+# arm-relay, once with loss=0.1 on every channel both ways (reproducible random draws). Plant in namespace A,
 # controller in B; the plant side's log gives the true error, the controller side's its
 # LYAPUNOV reports and status.
 # Stable, for both runs (safety_check loss): the K1-weighted error |e|_K1 = sqrt(e' K1 e) never
@@ -17,7 +17,7 @@
 # is 3.4 %, so 5 % cannot fail by chance), and the relay dropped some of every direction.
 # Wall clock (labels safety, wallclock): the bounds are on the error and V, which a node that is
 # scheduled late moves little (a late command holds the torque longer, as a lost one does); the
-# loss counts are seeded and bounded as above; nothing is timed.
+# loss counts are reproducible random and bounded as above; nothing is timed.
 #   usage: ten_percent_loss_stays_stable_test.sh <build dir>
 # shellcheck source=safety_lib.sh
 . "$(dirname "$0")/safety_lib.sh" "${1:?usage: $0 <build dir>}" loss10

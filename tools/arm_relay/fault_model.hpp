@@ -1,6 +1,7 @@
 // The fault model of arm-relay: per-channel rules (loss, delay, jitter, duplication, reordering)
-// and a seeded decision, for each message, of the times at which it is released. No LCM inside:
-// the relay node feeds it (channel, arrival time) and publishes at the times it returns.
+// and a reproducible random decision, for each message, of the times at which it is released. No
+// LCM inside: the relay node feeds it (channel, arrival time) and publishes at the times it
+// returns.
 #pragma once
 
 #include <cstdint>
@@ -84,15 +85,15 @@ struct Decision {
   bool datagram_dropped = false;  ///< dropped by datagram_loss (not by loss)
 };
 
-/// Seeded decisions. Random numbers come from one std::mt19937_64 per (stream, channel),
-/// seeded from (seed, stream, FNV-1a of the channel name) through SplitMix64, and every message
-/// on a rule consumes exactly six draws (one decides the drop, by loss and datagram_loss
-/// together: u < loss is a message loss, loss <= u < drop_probability() a datagram loss). So the
-/// decisions for the k-th message of a channel
-/// depend only on the RNG seed, the stream, the channel name and k: not on other channels' traffic
-/// (whose interleaving with this channel's changes from run to run on a real bus) nor on
-/// arrival times (which only shift release times). `stream` separates directions (A->B = 0,
-/// B->A = 1). Rules are tried in order; the first whose regex matches the whole name wins.
+/// Reproducible random decisions. Random numbers come from one std::mt19937_64 per (stream,
+/// channel), reproducible random from (seed, stream, FNV-1a of the channel name) through
+/// SplitMix64, and every message on a rule consumes exactly six draws (one decides the drop, by
+/// loss and datagram_loss together: u < loss is a message loss, loss <= u < drop_probability() a
+/// datagram loss). So the decisions for the k-th message of a channel depend only on the RNG seed,
+/// the stream, the channel name and k: not on other channels' traffic (whose interleaving with this
+/// channel's changes from run to run on a real bus) nor on arrival times (which only shift release
+/// times). `stream` separates directions (A->B = 0, B->A = 1). Rules are tried in order; the first
+/// whose regex matches the whole name wins.
 class FaultModel {
  public:
   FaultModel(std::vector<FaultRule> rules, std::uint64_t seed);

@@ -5,9 +5,9 @@
 //             [--rules FILE] [--seed N] [--progress SECONDS] [--echo-window SECONDS]
 //             [--duration SECONDS] [--queue-capacity N] [--recv-buf-size BYTES]
 // Forwards every message on a channel matching --channel from bus A to bus B (and B to A with
-// --both-ways) with the seeded faults of the first matching rule (see fault_model.hpp), and
-// prints per-channel counters at exit (SIGINT, SIGTERM or --duration). Exit codes: 0 done,
-// 2 bad usage, 3 the bus failed (or a network namespace could not be entered).
+// --both-ways) with the reproducible random faults of the first matching rule (see
+// fault_model.hpp), and prints per-channel counters at exit (SIGINT, SIGTERM or --duration). Exit
+// codes: 0 done, 2 bad usage, 3 the bus failed (or a network namespace could not be entered).
 #include <fmt/format.h>
 
 #include <CLI/CLI.hpp>
@@ -38,7 +38,8 @@ int run_relay(int argc, char** argv) {
   std::vector<std::string> rule_texts;
   std::string rules_file;
   CLI::App app{
-      "arm-relay: forwards LCM traffic between two URLs with seeded loss, delay, jitter, "
+      "arm-relay: forwards LCM traffic between two URLs with reproducible random loss, delay, "
+      "jitter, "
       "duplication and reordering per channel"};
   app.add_option("--from", opt.url_a, "LCM URL of bus A (its messages go to B)")->required();
   app.add_option("--to", opt.url_b, "LCM URL of bus B")->required();

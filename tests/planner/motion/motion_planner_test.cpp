@@ -1,11 +1,11 @@
-// The planning pipeline on the 7-DOF Panda among five obstacles: every planner solves 20 seeded
-// queries, and the time-parameterized path, sampled every 1 ms through the controller's own
-// INTERP_CUBIC sampler, is collision-free (zero margin) and within the joint limits, velocity
-// and acceleration limits. 1 ms is the plant's and controller's period (launch scenarios,
-// plant dt = 0.001 s): the controller never evaluates the reference more densely than that;
-// at the Panda's speeds no link point moves more than ~3 mm between two samples.
-// Then the result codes: start in collision, goal in collision, goal unreachable, timeout,
-// invalid requests with their reasons, task goals and determinism.
+// The planning pipeline on the 7-DOF Panda among five obstacles: every planner solves 20
+// reproducible random queries, and the time-parameterized path, sampled every 1 ms through the
+// controller's own INTERP_CUBIC sampler, is collision-free (zero margin) and within the joint
+// limits, velocity and acceleration limits. 1 ms is the plant's and controller's period (launch
+// scenarios, plant dt = 0.001 s): the controller never evaluates the reference more densely than
+// that; at the Panda's speeds no link point moves more than ~3 mm between two samples. Then the
+// result codes: start in collision, goal in collision, goal unreachable, timeout, invalid requests
+// with their reasons, task goals and determinism.
 #include "arm/planner/motion_planner.hpp"
 
 #include <gtest/gtest.h>
@@ -112,7 +112,7 @@ int audit_trajectory(const PlanOutcome& out, const Eigen::VectorXd& start,
 
 class EveryPlanner : public PandaPlanning, public ::testing::WithParamInterface<std::string> {};
 
-TEST_P(EveryPlanner, SolvesTwentySeededQueriesCollisionFreeWithinLimits) {
+TEST_P(EveryPlanner, SolvesTwentyReproducibleRandomQueriesCollisionFreeWithinLimits) {
   const auto wall = std::chrono::steady_clock::now();
   double planning = 0.0;
   int samples = 0;

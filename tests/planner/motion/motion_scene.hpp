@@ -1,6 +1,6 @@
-// The obstacle scene and seeded queries the motion-planning tests and the benchmark share: five
-// primitive obstacles around the Panda (a sphere, two boxes, a cylinder, a second sphere) and
-// start/goal pairs drawn uniformly in the joint limits among the valid configurations.
+// The obstacle scene and reproducible random queries the motion-planning tests and the benchmark
+// share: five primitive obstacles around the Panda (a sphere, two boxes, a cylinder, a second
+// sphere) and start/goal pairs drawn uniformly in the joint limits among the valid configurations.
 #pragma once
 
 #include <Eigen/Core>
@@ -48,10 +48,10 @@ inline Eigen::VectorXd random_valid(CollisionChecker& checker, std::mt19937& rng
   }
 }
 
-/// `count` start/goal pairs from a seeded generator: both ends at least `clearance` [m] from
-/// the obstacles and between links (no goal deep in a pocket, which would test the sampler's
-/// luck rather than the pipeline), and a straight segment between them that collides (so the
-/// planner has to go around something).
+/// `count` start/goal pairs from a reproducible random generator: both ends at least `clearance`
+/// [m] from the obstacles and between links (no goal deep in a pocket, which would test the
+/// sampler's luck rather than the pipeline), and a straight segment between them that collides (so
+/// the planner has to go around something).
 inline std::vector<std::pair<Eigen::VectorXd, Eigen::VectorXd>> queries(
     const model::Model& model, const std::vector<Obstacle>& obstacles, int count,
     std::uint32_t seed, double clearance = 0.03) {

@@ -39,12 +39,13 @@ Envelope theorem2_envelope(const QuadraticBounds& bounds, double x0_norm);
 
 /// eq. 25 (Lemma 2): the smallest sampled mu_hat with |k^T B(q, q') q'| <= mu_hat |k| |q'|^2,
 /// i.e. the largest |B(q, u) u| over sampled q in the joint range and unit u [kg m^2]. Sampled
-/// (seeded): an estimate from below of the supremum; `samples` configurations, 16 directions each.
+/// (reproducible random draws): an estimate from below of the supremum; `samples` configurations,
+/// 16 directions each.
 double sample_coriolis_bound(const model::Model& model, int samples, std::uint64_t seed);
 
-/// nu_M, mu_M (model::sample_inertia_bounds) and mu_hat (sample_coriolis_bound) from seeded
-/// samples inside the joint range, with a safety margin: a sample finds the extremes from inside
-/// (mu_M and mu_hat too small, nu_M too large), so the bounds Theorem 4 uses are
+/// nu_M, mu_M (model::sample_inertia_bounds) and mu_hat (sample_coriolis_bound) from reproducible
+/// random samples inside the joint range, with a safety margin: a sample finds the extremes from
+/// inside (mu_M and mu_hat too small, nu_M too large), so the bounds Theorem 4 uses are
 ///   nu_M = sampled / (1 + margin),  mu_M = sampled x (1 + margin),  mu_hat = sampled x (1 +
 ///   margin).
 /// kSampledBoundMargin = 0.5 is the default: on the shipped robots 500 samples come within 1 % of

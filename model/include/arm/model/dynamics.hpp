@@ -38,7 +38,7 @@ double potential_energy(const Model& model, Data& data, const Eigen::VectorXd& q
 
 /// Extremes of the eigenvalues of M(q) over the joint range (Koditschek (1987)'s nu_M and mu_M,
 /// used by Proposition 5 and Theorem 4), from `samples` configurations drawn uniformly inside the
-/// joint limits (infinite limits are clamped to [-pi, pi]) with a seeded generator.
+/// joint limits (infinite limits are clamped to [-pi, pi]) with a reproducible random generator.
 struct InertiaBounds {
   double smallest = 0.0;       ///< nu_M: min over samples of lambda_min(M(q)) [kg m^2]
   double largest = 0.0;        ///< mu_M: max over samples of lambda_max(M(q)) [kg m^2]

@@ -1,6 +1,7 @@
 // The simulated arm: a Bullet multibody (double precision) with an actuator layer (DC motors,
 // armature inductance, flexible or rigid transmissions, friction, saturation) and a sensor layer
-// (delay, encoder quantization, seeded noise). A pure step: no bus, no clock, no threads.
+// (delay, encoder quantization, reproducible random noise). A pure step: no bus, no clock, no
+// threads.
 #pragma once
 
 #include <Eigen/Core>

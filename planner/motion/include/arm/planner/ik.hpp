@@ -1,5 +1,5 @@
 // Inverse kinematics for task-space goals: damped least squares from an initial guess, then from
-// seeded random restarts within the joint limits; solutions that collide are rejected.
+// reproducible random restarts within the joint limits; solutions that collide are rejected.
 #pragma once
 
 #include <Eigen/Core>
