@@ -126,15 +126,7 @@ TEST_P(EveryRobot, FreeMotionConservesEnergyUnderRk4) {
   const double e0 = kinetic_energy(model, data, q, qd);
   const double dt = 1e-4;
   for (int k = 0; k < 20000; ++k) {  // 2 s
-    const Eigen::VectorXd a1 = forward_dynamics(model, data, q, qd, zero);
-    const Eigen::VectorXd v2 = qd + 0.5 * dt * a1;
-    const Eigen::VectorXd a2 = forward_dynamics(model, data, q + 0.5 * dt * qd, v2, zero);
-    const Eigen::VectorXd v3 = qd + 0.5 * dt * a2;
-    const Eigen::VectorXd a3 = forward_dynamics(model, data, q + 0.5 * dt * v2, v3, zero);
-    const Eigen::VectorXd v4 = qd + dt * a3;
-    const Eigen::VectorXd a4 = forward_dynamics(model, data, q + dt * v3, v4, zero);
-    q += dt / 6.0 * (qd + 2.0 * v2 + 2.0 * v3 + v4);
-    qd += dt / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4);
+    testing::rk4_step(model, data, q, qd, zero, dt);
   }
   EXPECT_NEAR(kinetic_energy(model, data, q, qd), e0, 1e-9 * e0);
 }
