@@ -1,4 +1,4 @@
-// many arms on one bus, in one process (memq://): a fleet of 16 two-link arms
+// Many arms on one bus, in one process (memq://): a fleet of 16 two-link arms
 // (tests/launch/fleet_2link.yaml), arm i on the channel prefix planar_2link_<i> with its own
 // plant, controller and planner nodes, all in lockstep in one thread (launch/sim/fleet.hpp).
 //  - Each arm reaches its own set point.

@@ -1,6 +1,6 @@
 // The supervisor scenario (launch/scenarios/supervisor_wall_panda.yaml) in one process: plant,
 // controller and planner nodes on memq://, built from the scenario exactly as arm-sim builds
-// them. test: the run reaches the goal, and the supervisor's decisions and the
+// them. The test checks that the run reaches the goal, and the supervisor's decisions and the
 // controller's hot-swaps come in the right order (gradient law -> stall at a local minimum ->
 // OMPL plan -> computed-torque tracking -> gradient law at the goal). The launcher's end-to-end
 // test runs the same file as separate processes and checks its expect: section from the log.

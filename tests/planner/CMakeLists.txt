@@ -9,7 +9,7 @@ arm_add_test(planner_node_memq_test SOURCES ${CMAKE_CURRENT_LIST_DIR}/planner_no
 target_include_directories(planner_node_memq_test PRIVATE ${CMAKE_CURRENT_LIST_DIR}/../controller_node)
 arm_add_test(planner_supervisor_test SOURCES ${CMAKE_CURRENT_LIST_DIR}/supervisor_test.cpp
              LIBS arm_planner_node arm_model)
-# a 20,000-knot Panda trajectory (3.6 MB) round-trips and is accepted.
+# A 20,000-knot Panda trajectory (3.6 MB) round-trips and is accepted.
 arm_add_test(large_trajectory_memq_test
              SOURCES ${CMAKE_CURRENT_LIST_DIR}/large_trajectory_memq_test.cpp
              LIBS arm_planner_node arm_controller_node arm_plant_node arm_model)

@@ -1,4 +1,4 @@
-// the planner's --knot-interval makes an executed OMPL plan for the
+// The planner's --knot-interval makes an executed OMPL plan for the
 // 7-DOF Panda a trajectory of more than 20,000 knots (~5 MB here, 77 LCM datagrams), which survives
 // encode/decode byte for byte and which the controller's trajectory input accepts (its status
 // names the version; no refusal). The plant, controller and planner nodes share one memq:// LCM

@@ -181,7 +181,7 @@ std::vector<controller::TrajectoryKnot> knots_of(const arm_msgs::reference_traje
   return out;
 }
 
-// a new request while a trajectory runs replaces it without a jump. The planner
+// A new request while a trajectory runs replaces it without a jump. The planner
 // splices the new plan in at the first knot at rest at least trajectory_lead (0.1 s) ahead and
 // publishes version 1 with the start the controller resolved for version 0 (its status says):
 // sampled every 1 ms (the controller's sampler), version 1 equals version 0 up to the splice and

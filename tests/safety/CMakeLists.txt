@@ -1,9 +1,9 @@
 # The fault tests of docs/safety.md: one per promise, each in two network namespaces it creates and
 # always removes (plant in A, controller in B, arm-relay between them), checked from lcm logs by
 # safety_check. Added from tests/CMakeLists.txt (add_subdirectory(safety)). Labels: safety
-# (ctest -L safety) and wallclock (tests/CMakeLists.txt); together they take about 55 s of wall time on a loaded 2-core machine, the
-# SIGKILL test 23 s of it (measured, docs/safety.md); the large-trajectory test (item 3:
-# arm-planner too, 3.8 MB messages) adds ~25 s.
+# (ctest -L safety) and wallclock (tests/CMakeLists.txt). The SIGKILL test and the large-trajectory
+# test (arm-planner too, 3.8 MB messages) are the longest; docs/testing-results.md records the
+# suite's times.
 add_executable(safety_check safety_check.cpp)
 target_link_libraries(safety_check PRIVATE arm_messages arm_log_reader fmt::fmt)
 # (the same GCC 12 -O3 false positive inside lcm_coretypes.h as tests/armlog's log maker)

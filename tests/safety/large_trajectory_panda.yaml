@@ -1,5 +1,5 @@
-# The arm of the large-message test (
-# tests/safety/large_trajectory_resend_under_datagram_loss_test.sh): the Panda under computed
+# The arm of the large-message test
+# (tests/safety/large_trajectory_resend_under_datagram_loss_test.sh): the Panda under computed
 # torque (eq. 32, w_n = 10 rad/s, zeta = 1) in realtime, separate processes, and arm-planner with
 # knots every 0.1 ms, so that a plan of the base joint between q1 = -0.55 and +0.55 rad (1.1 rad,
 # a triangle at 1 rad/s^2: 2 sqrt(1.1) = 2.10 s) is ~21,000 knots, 3.8 MB, 58 LCM datagrams. The
