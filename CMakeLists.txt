@@ -50,6 +50,17 @@ if(ARM_FUZZ)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+# lld links the ~200 test and tool programs two to three times faster than GNU ld (the GCC build
+# and the sanitized clang build alike); without it the default linker is used.
+option(ARM_USE_LLD "Link with lld when the compiler accepts -fuse-ld=lld" ON)
+if(ARM_USE_LLD)
+  include(CheckLinkerFlag)
+  check_linker_flag(CXX "-fuse-ld=lld" ARM_LINKER_LLD_WORKS)
+  if(ARM_LINKER_LLD_WORKS)
+    add_link_options(-fuse-ld=lld)
+  endif()
+endif()
+
 find_package(PkgConfig REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)

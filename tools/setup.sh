@@ -6,6 +6,8 @@ set -euo pipefail
 packages=(
   # toolchain
   build-essential cmake pkg-config ninja-build clang-format clang-tidy
+  # LLVM's linker: links the project's ~200 programs two to three times faster than GNU ld
+  lld
   # clang with libFuzzer and the sanitizers, for the fuzz harnesses (tools/fuzz.sh)
   clang
   # the bus: LCM runtime, headers and lcm-gen; LCM's pkg-config file needs glib's headers
