@@ -13,6 +13,9 @@ min on two cores instead of about 14; plant/src's five files: 17 s instead of 48
 lines; the header filter of .clang-tidy is widened by exactly the group's own files, so what is
 reported is what checking each file alone reports (the one check dropped for groups is
 bugprone-suspicious-include, which the #include of a .cpp file would trip).
+A declaration that one file of a group repeats from another (a factory declared by hand beside
+its definition in a sibling file) is reported as readability-redundant-declaration in a group
+but not alone: declare such functions in a header that both files include.
 
 A group that does not compile as one unit (two files define the same name in an anonymous
 namespace, or two programs' main()) is split before the file of its first error (or in halves)

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -11,6 +12,14 @@
 #include "arm/controller/control_law.hpp"
 
 namespace arm::controller::detail {
+
+/// The adaptive laws' factories (one file each), for the registry.
+std::unique_ptr<ControlLaw> make_mrac_1dof();
+std::unique_ptr<ControlLaw> make_adaptive_gravity_pd();
+std::unique_ptr<ControlLaw> make_adaptive_computed_torque();
+std::unique_ptr<ControlLaw> make_craig_hsu_sastry();
+std::unique_ptr<ControlLaw> make_slotine_li();
+std::unique_ptr<ControlLaw> make_tomei_adaptive_pd();
 
 /// k(q) = Y_g(q) p: the gravity regressor Y(q, 0, 0) [N m per parameter unit].
 Eigen::MatrixXd gravity_regressor(const model::Model& model, model::Data& data,

@@ -2,19 +2,10 @@
 
 #include <fmt/format.h>
 
+#include "adaptive_support.hpp"
 #include "law_support.hpp"
 
 namespace arm::controller {
-
-namespace detail {
-// The adaptive laws, one file each.
-std::unique_ptr<ControlLaw> make_mrac_1dof();
-std::unique_ptr<ControlLaw> make_adaptive_gravity_pd();
-std::unique_ptr<ControlLaw> make_adaptive_computed_torque();
-std::unique_ptr<ControlLaw> make_craig_hsu_sastry();
-std::unique_ptr<ControlLaw> make_slotine_li();
-std::unique_ptr<ControlLaw> make_tomei_adaptive_pd();
-}  // namespace detail
 
 void Registry::add(const std::string& name, LawFactory factory) {
   if (name.empty()) throw ControlError("a law needs a name");
