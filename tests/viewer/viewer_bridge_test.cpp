@@ -79,6 +79,15 @@ TEST(ViewerMessageJson, StateCarriesTheSessionNonceAsHexText) {
   EXPECT_EQ(arm::viewer::state_json(s)["session_nonce"], "fffffffffffffffe");
 }
 
+// Sender ids are drawn at random over 63 bits; as JSON numbers the page would round them to
+// 53 bits and take two senders for one. Exact: the text is the id's decimal digits.
+TEST(ViewerMessageJson, SenderIdsComeAsExactDecimalText) {
+  auto s = two_link_state(1.0, 0.1);
+  s.sender_id = (std::int64_t{1} << 62) + 1;  // 2^62 + 1: a double holds 2^62 only
+  EXPECT_EQ(arm::viewer::state_json(s)["sender_id"], "4611686018427387905");
+  EXPECT_EQ(arm::viewer::id_json(-1), "-1");
+}
+
 // controller_status_t expands every gain ("kd[j]", "K[i,j]"); the page gets them back in the
 // law's own shapes. Exact comparisons: the values are copied, not computed.
 TEST(ViewerMessageJson, GainsComeInTheLawsShapesADiagonalAsAVector) {

@@ -5,6 +5,7 @@
 #include <utility>
 
 #include "arm/model/kinematics.hpp"
+#include "message_json.hpp"
 
 namespace arm::viewer {
 
@@ -95,7 +96,7 @@ json ArmGeometry::trajectory_json(const arm_msgs::reference_trajectory_t& m) {
   json out = {{"type", "trajectory"},
               {"id", m.trajectory_id},
               {"version", m.version},
-              {"sender_id", m.sender_id}};
+              {"sender_id", id_json(m.sender_id)}};
   const auto knots = trajectory_knots(m);
   json knots_q = json::array();
   for (const auto& k : m.knots) knots_q.push_back(k.q);

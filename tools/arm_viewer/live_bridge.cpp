@@ -60,7 +60,7 @@ void LiveBridge::on_bus(const lcm::ReceiveBuffer* rbuf, const std::string& chann
 }
 
 void LiveBridge::on_open(ClientId client) {
-  json extra = {{"session", stamper_.session()}, {"bad_inputs", input_.bad_inputs()}};
+  json extra = {{"session", id_json(stamper_.session())}, {"bad_inputs", input_.bad_inputs()}};
   server_->send(client, to_text(hello_json(ViewerMode::kLive, options_.prefix,
                                            feed_.robot_description(), std::move(extra))));
   server_->send(client, to_text(feed_.snapshot()));
@@ -102,7 +102,7 @@ void LiveBridge::on_text(ClientId client, const std::string& text) {
   server_->send(client,
                 to_text(ok_reply(c, {{"request_id", request->request_id},
                                      {"channel", options_.prefix + "/" + request->channel_name},
-                                     {"session", stamper_.session()}})));
+                                     {"session", id_json(stamper_.session())}})));
 }
 
 void LiveBridge::sender_loop() {

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <limits>
 #include <map>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -212,6 +213,8 @@ std::string to_text(const json& j) {
   return j.dump(-1, ' ', false, json::error_handler_t::replace);
 }
 
+json id_json(std::int64_t id) { return std::to_string(id); }
+
 json arm_flag_names(int flags) { return requests::arm_flag_names(flags); }
 
 json state_json(const arm_msgs::arm_state_t& s) {
@@ -219,7 +222,7 @@ json state_json(const arm_msgs::arm_state_t& s) {
   return {{"type", "state"},
           {"t", static_cast<double>(s.sim_utime) * kMicro},
           {"utime", s.utime},
-          {"sender_id", s.sender_id},
+          {"sender_id", id_json(s.sender_id)},
           {"seq", s.seq},
           {"step", s.step_count},
           {"joint_names", s.joint_names},
@@ -249,7 +252,7 @@ json status_json(const arm_msgs::controller_status_t& c) {
                           {c.param_values.begin(), c.param_values.begin() + static_cast<long>(n)});
   return {{"type", "status"},
           {"utime", c.utime},
-          {"sender_id", c.sender_id},
+          {"sender_id", id_json(c.sender_id)},
           {"lifecycle", lifecycle_name(c.lifecycle_state)},
           {"law", c.active_law},
           {"note", c.note},
@@ -259,7 +262,7 @@ json status_json(const arm_msgs::controller_status_t& c) {
           {"refused", c.num_refused},
           {"last_refusal_reason", c.last_refusal_reason},
           {"last_request_id", c.last_request_id},
-          {"last_request_sender_id", c.last_request_sender_id},
+          {"last_request_sender_id", id_json(c.last_request_sender_id)},
           {"last_request_result", result_name(c.last_request_result)},
           {"scheduled", c.num_scheduled},
           {"trajectory_id", c.active_trajectory_id},
@@ -301,14 +304,14 @@ json refusal_json(const arm_msgs::refusal_t& r) {
   return {{"type", "refusal"},     {"node", r.node_name},
           {"channel", r.channel},  {"type_name", r.type_name},
           {"field", r.field},      {"reason_code", r.reason_code},
-          {"reason", r.reason},    {"offending_sender_id", r.offending_sender_id},
+          {"reason", r.reason},    {"offending_sender_id", id_json(r.offending_sender_id)},
           {"count", r.num_refused}};
 }
 
 json plan_status_json(const arm_msgs::plan_status_t& p) {
   return {{"type", "plan_status"},
           {"request_id", p.request_id},
-          {"request_sender_id", p.request_sender_id},
+          {"request_sender_id", id_json(p.request_sender_id)},
           {"result", plan_result_name(p.result)},
           {"method", p.method},
           {"reason", p.reason},

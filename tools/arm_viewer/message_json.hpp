@@ -3,6 +3,7 @@
 // numbers become null (nlohmann's rule), which the page draws as gaps.
 #pragma once
 
+#include <cstdint>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -21,6 +22,10 @@ namespace arm::viewer {
 /// The JSON text for the page; invalid UTF-8 from the bus (a name, a reason) is replaced, not
 /// thrown on.
 std::string to_text(const nlohmann::json& j);
+
+/// A 64-bit id (a sender id, a session) as the page reads it: a decimal string, since
+/// JavaScript's numbers hold 53 bits and would round ids the bus draws at random.
+nlohmann::json id_json(std::int64_t id);
 
 /// The names of the set ARM_FLAG_* bits, e.g. ["PAUSED", "LOCKSTEP"].
 nlohmann::json arm_flag_names(int flags);
