@@ -3,7 +3,7 @@
 // handler that time was a gap in the command stream long enough to trip the plant's 0.1 s
 // watchdog. The handler copies the bytes and submits them here; prepare_reference runs on this
 // thread; the node takes the results at its next cycle, in submission order, and applies them
-// as the handler would have (ControllerNode::apply_reference). Lockstep keeps decoding in the
+// as the handler would have (ControllerCore::apply_reference). Lockstep keeps decoding in the
 // handler, so that a run repeats bit for bit.
 #pragma once
 
