@@ -1,10 +1,7 @@
 // armlog replay-controller: feeds the logged states (and references) of a log to a control law
-// offline, through the same LawSwitch the controller node uses, and diffs its commands against
-// the logged ones.
-//
-// The state and reference handling mirrors controller/node/controller_node.cpp
-// (ControllerNode::on_state, on_reference); the sampling itself is the shared
-// controller::sample_trajectory.
+// offline, through the controller node's own core (controller::ControllerCore: the same state
+// acceptance, reference in force, scheduling and LawSwitch the node runs, in lockstep on the
+// states' time), and diffs its commands against the logged ones.
 #include <fmt/format.h>
 #include <fmt/ostream.h>
 #include <fmt/ranges.h>
@@ -12,85 +9,51 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <memory>
 #include <optional>
+#include <utility>
 
-#include "arm/controller/law_switch.hpp"
-#include "arm/controller/reference_trajectory.hpp"
 #include "arm/controller/registry.hpp"
 #include "arm/messages/decode.hpp"
 #include "arm/model/loaders.hpp"
 #include "arm_msgs/arm_command_t.hpp"
 #include "arm_msgs/arm_state_t.hpp"
-#include "arm_msgs/reference_trajectory_t.hpp"
 #include "commands.hpp"
 #include "common.hpp"
+#include "controller_core.hpp"
 
 namespace arm::armlog {
 
 namespace {
 
-using arm_msgs::reference_trajectory_t;
-using controller::JointState;
-using controller::Reference;
-
-using Knot = controller::TrajectoryKnot;
-
-// The node's reference handling: a set point without a trajectory, else the shared sampler
-// (controller::sample_trajectory, the function the node calls) from the trajectory's start.
-struct Sampler {
-  int n = 0;
-  Eigen::VectorXd set_point;
-  std::int64_t sender = 0, id = 0, start_utime = 0;
-  std::int32_t version = -1;
-  std::vector<Knot> knots;
-  controller::Interpolation interpolation = controller::Interpolation::kHold;
-
-  Reference at(std::int64_t utime) {
-    Reference ref;
-    if (knots.empty()) {
-      ref.q = set_point;
-      ref.qd = Eigen::VectorXd::Zero(n);
-      ref.qdd = Eigen::VectorXd::Zero(n);
-      return ref;
-    }
-    if (start_utime == 0) start_utime = utime;
-    const double t = static_cast<double>(utime - start_utime) * 1e-6;
-    return controller::sample_trajectory(knots, interpolation, t);
+// The core's commands by the state they answer (the last 64); every other output is dropped.
+class CommandsByState final : public controller::ControllerPublisher {
+ public:
+  struct Answer {
+    std::int64_t state_sender = 0, state_nonce = 0;
+    Eigen::VectorXd tau;  // [N m] zero when the core answered unarmed
+  };
+  void command(const arm_msgs::arm_command_t& m) override {
+    Answer& a = answers_[m.state_seq];
+    a.state_sender = m.state_sender_id;
+    a.state_nonce = m.state_nonce;
+    a.tau = Eigen::Map<const Eigen::VectorXd>(m.value.data(),
+                                              static_cast<Eigen::Index>(m.value.size()));
+    while (answers_.size() > 64) answers_.erase(answers_.begin());
+  }
+  void command_again() override {}
+  void status(const arm_msgs::controller_status_t& /*m*/) override {}
+  void lyapunov(const arm_msgs::lyapunov_report_t& /*m*/) override {}
+  void refusal(const arm_msgs::refusal_t& /*m*/) override {}
+  void stall(const arm_msgs::stall_event_t& /*m*/) override {}
+  void estimate(const arm_msgs::parameter_estimate_t& /*m*/) override {}
+  [[nodiscard]] const Answer* find(std::int64_t state_seq) const {
+    const auto it = answers_.find(state_seq);
+    return it == answers_.end() ? nullptr : &it->second;
   }
 
-  void offer(const reference_trajectory_t& m, const model::Model& model) {
-    if (m.sender_id <= 0 || m.trajectory_id <= 0 || m.version < 0 || m.num_joints != n) return;
-    for (int i = 0; i < n; ++i) {
-      if (m.joint_names[static_cast<std::size_t>(i)] != model.bodies[i].joint.name) return;
-    }
-    if (m.interpolation < reference_trajectory_t::INTERP_HOLD ||
-        m.interpolation > reference_trajectory_t::INTERP_QUINTIC || m.num_knots < 1)
-      return;
-    std::vector<Knot> ks;
-    for (const auto& src : m.knots) {
-      if (src.num_joints != n) return;
-      Knot k;
-      k.t = src.t;
-      k.q = Eigen::Map<const Eigen::VectorXd>(src.q.data(), n);
-      k.qd = Eigen::Map<const Eigen::VectorXd>(src.qd.data(), n);
-      k.qdd = Eigen::Map<const Eigen::VectorXd>(src.qdd.data(), n);
-      if (m.interpolation == reference_trajectory_t::INTERP_HOLD) {
-        k.qd.setZero();
-        k.qdd.setZero();
-      }
-      if (!std::isfinite(k.t) || !k.q.allFinite() || !k.qd.allFinite() || !k.qdd.allFinite())
-        return;
-      if (!ks.empty() && !(k.t > ks.back().t)) return;
-      ks.push_back(std::move(k));
-    }
-    if (m.sender_id == sender && m.trajectory_id == id && m.version <= version) return;
-    sender = m.sender_id;
-    id = m.trajectory_id;
-    version = m.version;
-    start_utime = m.start_utime;
-    interpolation = static_cast<controller::Interpolation>(m.interpolation);
-    knots = std::move(ks);
-  }
+ private:
+  std::map<std::int64_t, Answer> answers_;
 };
 
 }  // namespace
@@ -120,21 +83,29 @@ int run_replay_controller(const ReplayOptions& o, std::ostream& out, std::ostrea
     if (!c.ok)
       throw InputError(fmt::format("--law {} with these --gain values: {}", o.law, c.reason));
   }
-  controller::LawSwitch sw(registry, context, o.max_torque_jump);
-  Sampler sampler;
-  sampler.n = n;
-  if (!o.set_point.empty()) {
-    if (static_cast<int>(o.set_point.size()) != n)
-      throw InputError(fmt::format("--set-point has {} entries but robot '{}' has {} joints",
-                                   o.set_point.size(), robot.model.name, n));
-    sampler.set_point = Eigen::Map<const Eigen::VectorXd>(o.set_point.data(), n);
+  if (!o.set_point.empty() && static_cast<int>(o.set_point.size()) != n) {
+    throw InputError(fmt::format("--set-point has {} entries but robot '{}' has {} joints",
+                                 o.set_point.size(), robot.model.name, n));
   }
+  // The node's options for this law; lockstep, so that the core's clocks are the states' time.
+  controller::ControllerNodeOptions copt;
+  copt.clock = controller::ControllerClock::kLockstep;
+  copt.law = o.law;
+  copt.parameters = o.gains;
+  copt.dt = o.dt;
+  copt.max_torque_jump = o.max_torque_jump;
+  copt.set_point = o.set_point;
+  copt.sender_id = 1;  // the commands' own ids are not compared
+  copt.log = false;
+  copt.node_name = "replay-controller";
+  CommandsByState answers;
+  double now = 0.0;  // [s] the newest state's time: the core's steady clock (seq re-sync rule)
+  std::unique_ptr<controller::ControllerCore> core;
+  // References before the first state: the core is made once the prefix is known.
+  std::vector<std::pair<std::string, std::vector<std::uint8_t>>> early_references;
 
   std::string prefix = o.prefix;
   bool have_state = false;
-  std::int64_t plant_session = 0, plant_nonce = 0, state_seq = -1;
-  std::map<std::int64_t, Eigen::VectorXd> replayed;  // state seq -> command of the law
-  JointState state;
   std::int64_t compared = 0, identical = 0, unarmed = 0, other_law = 0, unmatched = 0;
   std::vector<double> max_diff(static_cast<std::size_t>(n), 0.0);
   std::string first_mismatch;
@@ -162,39 +133,37 @@ int run_replay_controller(const ReplayOptions& o, std::ostream& out, std::ostrea
         }
         const int size = static_cast<int>(e.data.size());
         if (c.type->name == "reference_trajectory_t") {
-          if (const auto m = messages::decode<reference_trajectory_t>(e.data.data(), size))
-            sampler.offer(*m, robot.model);
+          if (core) {
+            core->on_reference(e.channel, e.data.data(), size);
+          } else {
+            early_references.emplace_back(e.channel, e.data);
+          }
           return true;
         }
         if (c.type->name == "arm_state_t") {
           const auto s = messages::decode<arm_msgs::arm_state_t>(e.data.data(), size);
-          if (!s || s->num_joints != n) return true;
-          for (int i = 0; i < n; ++i) {
-            const auto k = static_cast<std::size_t>(i);
-            if (!std::isfinite(s->q[k]) || !std::isfinite(s->qd[k])) return true;
+          if (!s) return true;
+          if (!core) {
+            copt.prefix = prefix;
+            try {
+              core = std::make_unique<controller::ControllerCore>(
+                  robot, copt, answers, controller::ControllerClocks{[&now] { return now; }, {}});
+            } catch (const std::invalid_argument& ex) {
+              throw InputError(fmt::format("cannot run --law {}: {}", o.law, ex.what()));
+            }
+            for (const auto& [channel, bytes] : early_references)
+              core->on_reference(channel, bytes.data(), static_cast<int>(bytes.size()));
+            early_references.clear();
           }
-          if (have_state && s->sender_id == plant_session && s->session_nonce == plant_nonce &&
-              s->seq <= state_seq)
-            return true;
-          state.time = static_cast<double>(s->utime) * 1e-6;
-          state.q = Eigen::Map<const Eigen::VectorXd>(s->q.data(), n);
-          state.qd = Eigen::Map<const Eigen::VectorXd>(s->qd.data(), n);
-          state_seq = s->seq;
-          plant_session = s->sender_id;
-          plant_nonce = s->session_nonce;
-          const Reference ref = [&] {
-            if (!have_state && sampler.set_point.size() == 0) sampler.set_point = state.q;
-            return sampler.at(s->utime);
-          }();
-          if (!have_state) {
+          now = static_cast<double>(s->utime) * 1e-6;
+          core->on_state(*s, e.channel, core->wall());
+          if (!have_state && core->counters().cycles > 0) {
             have_state = true;
-            const auto accepted = sw.request(o.law, o.gains, state, ref);
-            if (!accepted.accepted)
-              throw InputError(
-                  fmt::format("--law {} refused at the first state: {}", o.law, accepted.reason));
+            const controller::LawSwitch& sw = core->law_switch();
+            if (!sw.has_active() && !sw.has_pending())
+              throw InputError(fmt::format("--law {} refused at the first state: {}", o.law,
+                                           sw.last_refusal_reason()));
           }
-          replayed[state_seq] = sw.compute(state, ref);
-          while (replayed.size() > 64) replayed.erase(replayed.begin());
           return true;
         }
         if (c.type->name == "arm_command_t") {
@@ -208,9 +177,9 @@ int run_replay_controller(const ReplayOptions& o, std::ostream& out, std::ostrea
             ++other_law;
             return true;
           }
-          const auto it = replayed.find(m->state_seq);
-          if (it == replayed.end() || m->state_sender_id != plant_session ||
-              m->state_nonce != plant_nonce || static_cast<int>(m->value.size()) != n) {
+          const CommandsByState::Answer* mine_of = answers.find(m->state_seq);
+          if (mine_of == nullptr || m->state_sender_id != mine_of->state_sender ||
+              m->state_nonce != mine_of->state_nonce || static_cast<int>(m->value.size()) != n) {
             ++unmatched;
             return true;
           }
@@ -218,7 +187,7 @@ int run_replay_controller(const ReplayOptions& o, std::ostream& out, std::ostrea
           bool same = true;
           for (int j = 0; j < n; ++j) {
             const double logged = m->value[static_cast<std::size_t>(j)];
-            const double mine = it->second[j];
+            const double mine = mine_of->tau[j];
             const double d = std::abs(logged - mine);
             same = same && logged == mine;
             auto& mx = max_diff[static_cast<std::size_t>(j)];
