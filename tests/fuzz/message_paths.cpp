@@ -86,7 +86,7 @@ void plant_sim_control(const std::uint8_t* data, std::size_t size) {
 }
 
 // arm-controller, <prefix>/ARM_STATE, CONTROLLER_SELECT, ARM_REFERENCE: count check and decode;
-// the field checks are in ControllerNode::on_state / on_select / on_reference.
+// the field checks are in ControllerCore::on_state / on_select / on_reference.
 template <typename T>
 void controller_input(const std::uint8_t* data, std::size_t size,
                       std::optional<std::string> (*counts)(const void*, int, std::int64_t)) {
