@@ -2,6 +2,8 @@
 #   arm_plant_gate  pure acceptance rules (CommandGate) and wire-format count checks: no LCM, no Bullet
 #   arm_plant_command_fields  arm_command_t -> CommandFields (the generated message header, no
 #                   LCM calls): the node, armlog's resim and the fuzz harness share it
+#   arm_plant_state_fill  arm_state_t from the plant, its gate and the node's fields: the node and
+#                   armlog's resim share it
 #   arm_plant_node  the node's loop (PlantNode) over an lcm::LCM it is given
 #   arm-plant       the command line
 add_library(arm_plant_gate command_gate.cpp wire_check.cpp)
@@ -11,9 +13,12 @@ target_link_libraries(arm_plant_gate PUBLIC arm_sender_seq_memory PRIVATE fmt::f
 add_library(arm_plant_command_fields command_fields.cpp)
 target_link_libraries(arm_plant_command_fields PUBLIC arm_plant_gate arm_messages)
 
+add_library(arm_plant_state_fill state_fill.cpp)
+target_link_libraries(arm_plant_state_fill PUBLIC arm_plant_gate arm_plant arm_messages)
+
 add_library(arm_plant_node plant_node.cpp)
 target_include_directories(arm_plant_node PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(arm_plant_node PUBLIC arm_plant_gate arm_plant_command_fields arm_plant arm_model arm_messages arm_message_auth arm_node_support PRIVATE fmt::fmt)
+target_link_libraries(arm_plant_node PUBLIC arm_plant_gate arm_plant_command_fields arm_plant_state_fill arm_plant arm_model arm_messages arm_message_auth arm_node_support PRIVATE fmt::fmt)
 
 add_executable(arm-plant arm_plant_main.cpp)
 target_link_libraries(arm-plant PRIVATE arm_node_support arm_plant_node CLI11::CLI11 fmt::fmt)

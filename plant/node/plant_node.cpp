@@ -21,6 +21,7 @@
 #include "arm_msgs/refusal_t.hpp"
 #include "arm_msgs/sim_control_t.hpp"
 #include "command_fields.hpp"
+#include "state_fill.hpp"
 #include "wire_check.hpp"
 
 namespace arm::plant {
@@ -73,13 +74,6 @@ CommandGateOptions gate_options(const model::RobotDescription& robot, const Plan
   g.clock = node.clock;
   g.max_command_age = node.clock == ClockMode::kRealtime ? node.max_command_age : 0.0;
   return g;
-}
-
-template <typename V>
-void fill(std::vector<V>& out, const Eigen::VectorXd& v) {
-  out.resize(static_cast<std::size_t>(v.size()));
-  for (Eigen::Index i = 0; i < v.size(); ++i)
-    out[static_cast<std::size_t>(i)] = static_cast<V>(v[i]);
 }
 
 }  // namespace
@@ -383,40 +377,20 @@ bool PlantNode::publish_state() {
   }
 
   arm_state_t& s = wire_->state;
-  s.utime = stamp();
-  s.sender_id = session_;
-  s.seq = state_seq_ + 1;
-  s.session_nonce = nonce_;
-  s.sim_utime = std::llround(static_cast<double>(plant_->step_count()) * plant_->dt() * 1e6);
-  s.step_count = plant_->step_count();
-  s.last_command_seq = applied_seq_;
-  s.last_command_sender_id = applied_sender_;
-  s.applied_mode = applied_mode_;
-  int flags = 0;
-  if (gate_.in_fallback()) flags |= arm_state_t::ARM_FLAG_WATCHDOG_FALLBACK;
-  if (refused_since_publish_) flags |= arm_state_t::ARM_FLAG_INVALID_COMMAND;
-  if (paused_) flags |= arm_state_t::ARM_FLAG_PAUSED;
-  if (options_.clock == ClockMode::kLockstep) flags |= arm_state_t::ARM_FLAG_LOCKSTEP;
-  if (!gate_.has_command()) flags |= arm_state_t::ARM_FLAG_NO_COMMAND;
-  if (reset_flag_) flags |= arm_state_t::ARM_FLAG_RESET;
-  if (gate_.in_fallback() && gate_.has_command() && !gate_.command_armed())
-    flags |= arm_state_t::ARM_FLAG_DISARMED;
-  s.arm_flags = flags;
-  s.num_commands_applied = gate_.num_accepted();
-  s.num_commands_refused = gate_.num_refused() + decode_refused_ + unauthenticated_;
-  s.num_watchdog_trips = gate_.num_watchdog_trips();
-  s.num_joints = plant_->dof();
-  fill(s.q, meas.q);
-  fill(s.qd, meas.qd);
-  fill(s.motor_q, meas.motor_q);
-  fill(s.motor_qd, meas.motor_qd);
-  fill(s.tau_measured, meas.tau_measured);
-  fill(s.tau_applied, meas.tau_applied);
-  fill(s.voltage_applied, meas.voltage_applied);
-  fill(s.motor_current, meas.current);
-  s.joint_flags.resize(static_cast<std::size_t>(plant_->dof()));
-  for (int i = 0; i < plant_->dof(); ++i)
-    s.joint_flags[static_cast<std::size_t>(i)] = meas.joint_flags[i];
+  StateStamp st;
+  st.utime = stamp();
+  st.sender_id = session_;
+  st.seq = state_seq_ + 1;
+  st.session_nonce = nonce_;
+  st.last_command_seq = applied_seq_;
+  st.last_command_sender_id = applied_sender_;
+  st.applied_mode = applied_mode_;
+  st.lockstep = options_.clock == ClockMode::kLockstep;
+  st.invalid_command = refused_since_publish_;
+  st.paused = paused_;
+  st.reset = reset_flag_;
+  st.refused_before_gate = decode_refused_ + unauthenticated_;
+  fill_state(s, *plant_, gate_, st);
 
   const int size = s.getEncodedSize();
   wire_->state_bytes.resize(static_cast<std::size_t>(size));

@@ -2,12 +2,12 @@
 // lockstep on the commands and sim controls of a log and compares every state it produces with
 // the logged one, byte for byte, naming the first differing field.
 //
-// The mapping from bus messages to Plant::step inputs and from the plant to arm_state_t is the
-// one in plant/node/plant_node.cpp (PlantNode::on_command, on_sim_control, step_once,
-// publish_state, apply_reset), which keeps it in private member functions; it is mirrored here
-// line for line until it moves to a shared function (see the README: "requests"). The resim test
-// (tests/armlog) fails the moment the two drift apart, because it compares against a log the
-// real node wrote.
+// The state fill is the node's own (plant::fill_state, plant/node/state_fill.hpp). The mapping
+// from bus messages to Plant::step inputs is the one in plant/node/plant_node.cpp
+// (PlantNode::on_command, on_sim_control, step_once, apply_reset), which keeps it in private
+// member functions; it is mirrored here line for line until it moves to a shared function. The
+// resim test (tests/armlog) fails the moment the two drift apart, because it compares against a
+// log the real node wrote.
 #include <fmt/format.h>
 #include <fmt/ostream.h>
 
@@ -31,6 +31,7 @@
 #include "command_gate.hpp"
 #include "commands.hpp"
 #include "common.hpp"
+#include "state_fill.hpp"
 #include "wire_check.hpp"
 
 namespace arm::armlog {
@@ -51,13 +52,6 @@ using plant::CommandGate;
 using plant::Input;
 using plant::InputMode;
 using plant::Verdict;
-
-template <typename V>
-void fill(std::vector<V>& out, const Eigen::VectorXd& v) {
-  out.resize(static_cast<std::size_t>(v.size()));
-  for (Eigen::Index i = 0; i < v.size(); ++i)
-    out[static_cast<std::size_t>(i)] = static_cast<V>(v[i]);
-}
 
 plant::CommandGateOptions gate_options(const plant::Plant& p, double watchdog_timeout) {
   plant::CommandGateOptions g;
@@ -240,43 +234,23 @@ class LockstepPlant {
     if (paused_ && step_budget_ > 0) --step_budget_;
   }
   void publish_state() {
-    const plant::Measurement& meas = plant_.measurement();
-    arm_state_t& s = state_;
     const std::int64_t t =
         std::llround(static_cast<double>(plant_.step_count()) * plant_.dt() * 1e6);
-    s.utime = t;
-    s.sender_id = session_;
-    s.seq = state_seq_ + 1;
-    s.session_nonce = nonce_;
-    s.sim_utime = t;
-    s.step_count = plant_.step_count();
-    s.last_command_seq = applied_seq_;
-    s.last_command_sender_id = applied_sender_;
-    s.applied_mode = applied_mode_;
-    int flags = arm_state_t::ARM_FLAG_LOCKSTEP;
-    if (gate_.in_fallback()) flags |= arm_state_t::ARM_FLAG_WATCHDOG_FALLBACK;
-    if (refused_since_publish_) flags |= arm_state_t::ARM_FLAG_INVALID_COMMAND;
-    if (paused_) flags |= arm_state_t::ARM_FLAG_PAUSED;
-    if (!gate_.has_command()) flags |= arm_state_t::ARM_FLAG_NO_COMMAND;
-    if (reset_flag_) flags |= arm_state_t::ARM_FLAG_RESET;
-    if (gate_.in_fallback() && gate_.has_command() && !gate_.command_armed())
-      flags |= arm_state_t::ARM_FLAG_DISARMED;
-    s.arm_flags = flags;
-    s.num_commands_applied = gate_.num_accepted();
-    s.num_commands_refused = gate_.num_refused() + decode_refused_;
-    s.num_watchdog_trips = gate_.num_watchdog_trips();
-    s.num_joints = plant_.dof();
-    fill(s.q, meas.q);
-    fill(s.qd, meas.qd);
-    fill(s.motor_q, meas.motor_q);
-    fill(s.motor_qd, meas.motor_qd);
-    fill(s.tau_measured, meas.tau_measured);
-    fill(s.tau_applied, meas.tau_applied);
-    fill(s.voltage_applied, meas.voltage_applied);
-    fill(s.motor_current, meas.current);
-    s.joint_flags.resize(static_cast<std::size_t>(plant_.dof()));
-    for (int i = 0; i < plant_.dof(); ++i)
-      s.joint_flags[static_cast<std::size_t>(i)] = meas.joint_flags[i];
+    arm_state_t& s = state_;
+    plant::StateStamp st;
+    st.utime = t;
+    st.sender_id = session_;
+    st.seq = state_seq_ + 1;
+    st.session_nonce = nonce_;
+    st.last_command_seq = applied_seq_;
+    st.last_command_sender_id = applied_sender_;
+    st.applied_mode = applied_mode_;
+    st.lockstep = true;
+    st.invalid_command = refused_since_publish_;
+    st.paused = paused_;
+    st.reset = reset_flag_;
+    st.refused_before_gate = decode_refused_;
+    plant::fill_state(s, plant_, gate_, st);
     std::vector<std::uint8_t> bytes(static_cast<std::size_t>(s.getEncodedSize()));
     s.encode(bytes.data(), 0, static_cast<int>(bytes.size()));
     produced_.push_back(std::move(bytes));
