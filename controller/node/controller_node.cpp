@@ -778,10 +778,12 @@ void ControllerNode::on_state(const lcm::ReceiveBuffer* rbuf, const std::string&
       return;
     }
   }
-  // Which states are taken (messages::LiveSequence): a new plant session at once, a state
-  // above the newest, but a seq far ahead of a live session only once a follow-up confirms it,
-  // and the genuine session again when a forged jump was taken and then fell silent.
-  const messages::SeqVerdict verdict = state_stream_.offer(s->sender_id, s->seq, wall());
+  // Which states are taken (messages::LiveSequence): a new plant session at once (another
+  // sender_id, or a new session_nonce: a plant restarted with its fixed id), a state above the
+  // newest, but a seq far ahead of a live session only once a follow-up confirms it, and the
+  // genuine session again when a forged jump was taken and then fell silent.
+  const messages::SeqVerdict verdict =
+      state_stream_.offer(s->sender_id, s->seq, wall(), s->session_nonce);
   switch (verdict) {
     case messages::SeqVerdict::kRepeat:
       // Lockstep re-send of a state already answered: the cached command, unchanged.

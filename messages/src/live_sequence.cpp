@@ -51,11 +51,13 @@ void LiveSequence::accept(std::int64_t seq, double now) {
   older_count_ = 0;
 }
 
-SeqVerdict LiveSequence::offer(std::int64_t sender, std::int64_t seq, double now) {
+SeqVerdict LiveSequence::offer(std::int64_t sender, std::int64_t seq, double now,
+                               std::int64_t nonce) {
   // 1: a new stream
-  if (!has_stream_ || sender != sender_) {
+  if (!has_stream_ || sender != sender_ || nonce != nonce_) {
     has_stream_ = true;
     sender_ = sender;
+    nonce_ = nonce;
     accept(seq, now);
     return SeqVerdict::kFirst;
   }

@@ -1,7 +1,8 @@
 // Forged states with the plant's own session id and a seq far ahead (an unsigned arm_state_t
 // anyone on the bus can send): they must not lock the controller out of its plant. The plant
 // node (lockstep) and the controller node in one process over memq://, driven poll by poll;
-// the test's Observer publishes the forged states from the plant's state handler.
+// the test's Observer publishes the forged states from the plant's state handler. And a plant
+// restarted with the same sender id (a new session_nonce), which is no forgery.
 // Before LiveSequence, the first forged state made every genuine state "older than the newest":
 // the controller stopped answering and the lockstep plant waited for good.
 #include <gtest/gtest.h>
@@ -98,6 +99,40 @@ TEST(ForgedStateMemq, ForgedStatesThatConfirmTheirJumpHoldTheLoopOffOnlyUntilARe
   // The two forged states taken were answered; the plant refused those answers (lockstep: they
   // answer no state it waits for).
   EXPECT_EQ(o.plant_refused, 2);
+}
+
+// A plant restarted with the same fixed sender_id: its states carry a new session_nonce and
+// count from seq 0 again. That is a new plant session (LiveSequence rule 1), followed at its
+// first state, not a stream of "older" states refused until the old start has been silent for
+// the state timeout. A scripted plant (states published by the test), lockstep; exact counts.
+TEST(PlantRestartMemq, ARestartedPlantWithTheSameSenderIdIsFollowedFromItsFirstState) {
+  lcm::LCM lcm("memq://");
+  const auto robot = two_link();
+  ControllerNode controller(lcm, robot, controller_opts());
+  Observer obs(lcm);
+  auto state = [&](std::int64_t seq, std::int64_t nonce) {
+    arm_state_t s = two_link_state(seq, 0.1);
+    s.session_nonce = nonce;
+    s.arm_flags = arm_state_t::ARM_FLAG_LOCKSTEP;
+    lcm.publish(std::string(kPrefix) + "/ARM_STATE", &s);
+    while (lcm.handleTimeout(0) > 0) {
+    }
+  };
+  constexpr std::int64_t kFirstStart = 0x1111, kSecondStart = 0x2222;
+  for (std::int64_t k = 0; k < 50; ++k) state(k, kFirstStart);
+  ASSERT_EQ(obs.commands.size(), 50u);
+  EXPECT_EQ(obs.commands.back().state_nonce, kFirstStart);
+  state(0, kSecondStart);  // the restart, at once (the first start's states are still live)
+  ASSERT_EQ(obs.commands.size(), 51u) << "the restarted plant's first state was not answered";
+  EXPECT_EQ(obs.commands.back().state_seq, 0);
+  EXPECT_EQ(obs.commands.back().state_sender_id, kPlantSession);
+  EXPECT_EQ(obs.commands.back().state_nonce, kSecondStart);
+  EXPECT_TRUE(obs.refusals.empty()) << obs.refusals.front().reason;
+  for (std::int64_t k = 1; k < 10; ++k) state(k, kSecondStart);
+  EXPECT_EQ(obs.commands.size(), 60u);
+  EXPECT_EQ(obs.commands.back().state_nonce, kSecondStart);
+  EXPECT_EQ(controller.counters().state_resyncs, 0);
+  EXPECT_EQ(controller.counters().state_jumps_refused, 0);
 }
 
 }  // namespace

@@ -40,6 +40,21 @@ TEST(LiveSequence, TheFirstMessageAndANewSessionStartTheStream) {
   EXPECT_EQ(s.newest(), 0);
 }
 
+// A plant restarted with its fixed sender id: the same sender, a new session_nonce, seqs from 0
+// again while the earlier start's stream is still live. A new session at once (rule 1), not a
+// stream of older seqs waiting for the timeout and a re-sync.
+TEST(LiveSequence, ANewNonceOfTheSameSenderIsANewSessionAtOnce) {
+  LiveSequence s = make();
+  const double t = stream(s, 0, 50, 0.0);  // nonce 0: stream() passes none
+  EXPECT_EQ(s.offer(kPlant, 0, t, 0x2222), SeqVerdict::kFirst);
+  EXPECT_EQ(s.nonce(), 0x2222);
+  EXPECT_EQ(s.newest(), 0);
+  EXPECT_EQ(s.offer(kPlant, 1, t + kPeriod, 0x2222), SeqVerdict::kNext);
+  EXPECT_EQ(s.offer(kPlant, 1, t + kPeriod, 0x2222), SeqVerdict::kRepeat);
+  // The same nonce again is the same session: its rules hold (an older seq is refused).
+  EXPECT_EQ(s.offer(kPlant, 0, t + 2 * kPeriod, 0x2222), SeqVerdict::kOlder);
+}
+
 TEST(LiveSequence, RepeatsAndOlderSeqsAreNotTaken) {
   LiveSequence s = make();
   stream(s, 0, 10, 0.0);

@@ -1,11 +1,13 @@
-// The sequence numbers of one live stream (the controller's ARM_STATE from its plant session),
-// judged so that one message cannot lock the receiver out. SenderSeqMemory's rule alone ("a
+// The sequence numbers of one live stream (the controller's ARM_STATE from its plant session; the
+// plant's ARM_COMMAND from each controller session, plant/node/command_gate.hpp), judged so that
+// one message cannot lock the receiver out. SenderSeqMemory's rule alone ("a
 // seq not above the newest is older") lets a single unsigned message carrying the sender's
 // session and a seq far ahead make every genuine message after it "older", for good.
 //
-// Rules, in this order, for a message (sender, seq) arriving at wall time now:
-//   1  no stream yet, or another sender (a new session)    kFirst        accepted; the stream
-//                                                                         starts here
+// Rules, in this order, for a message (sender, seq, nonce) arriving at wall time now:
+//   1  no stream yet, or another sender or nonce (a new    kFirst        accepted; the stream
+//      session: the nonce tells a restart of a sender                    starts here
+//      with a fixed id, arm_state_t.session_nonce)
 //   2  seq equal to the newest                              kRepeat       not accepted (the caller
 //                                                                         answers a re-send)
 //   3  seq below the newest                                 kOlder        refused (late, reordered
@@ -23,7 +25,12 @@
 // Accepting clears the candidate and the older track. A jump after the stream went silent for
 // `timeout` is not suspect (a cut). So one forged message costs the genuine stream nothing, and
 // two or more consecutive forged ones (or an accepted forged jump) cost it at most `timeout`
-// after the last of them. Pure (no bus, no clock): `now` is the caller's monotonic wall time.
+// after the last of them. A new nonce is a new session at once (rule 1): a plant restarted with
+// its fixed sender id is followed from its first state, not refused as "older" until the earlier
+// start has been silent for `timeout`. (Unsigned, a forged message with another nonce is taken
+// as one with another sender id always was; the genuine sender's next message is then a new
+// session again, so neither locks the stream out.) Pure (no bus, no clock): `now` is the
+// caller's monotonic wall time.
 #pragma once
 
 #include <cstdint>
@@ -59,8 +66,9 @@ class LiveSequence {
   /// Throws std::invalid_argument for max_jump < 1 or a timeout that is not a positive number.
   explicit LiveSequence(const LiveSequenceOptions& options);
 
-  /// Judges one message and, if it is accepted, makes it the newest.
-  SeqVerdict offer(std::int64_t sender, std::int64_t seq, double now);
+  /// Judges one message and, if it is accepted, makes it the newest. `nonce` tells apart two
+  /// starts of a sender with the same fixed id (the plant's session_nonce); 0 where there is none.
+  SeqVerdict offer(std::int64_t sender, std::int64_t seq, double now, std::int64_t nonce = 0);
 
   [[nodiscard]] static bool accepted(SeqVerdict v) {
     return v == SeqVerdict::kFirst || v == SeqVerdict::kNext || v == SeqVerdict::kConfirmedJump ||
@@ -69,6 +77,7 @@ class LiveSequence {
 
   [[nodiscard]] bool has_stream() const { return has_stream_; }
   [[nodiscard]] std::int64_t sender() const { return sender_; }
+  [[nodiscard]] std::int64_t nonce() const { return nonce_; }
   [[nodiscard]] std::int64_t newest() const { return newest_; }
   /// The suspect seq waiting for a follow-up; -1 if none.
   [[nodiscard]] std::int64_t candidate() const { return has_candidate_ ? candidate_ : -1; }
@@ -79,6 +88,7 @@ class LiveSequence {
 
   LiveSequenceOptions options_;
   std::int64_t sender_ = 0;
+  std::int64_t nonce_ = 0;
   std::int64_t newest_ = -1;
   double newest_time_ = 0.0;
   std::int64_t candidate_ = 0;

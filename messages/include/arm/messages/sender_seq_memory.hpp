@@ -1,17 +1,19 @@
-// The newest sequence number seen from each sender, for the replay rules of the nodes' inputs:
-// the plant's command gate (check 8, plant/node/command_gate.hpp) and the controller's
+// The newest sequence number seen from each sender, for the replay rule of the controller's
 // selections (ControllerNode::on_select). A message whose seq is not above the newest one
-// recorded from its sender is a duplicate, a reordered message or a replay.
+// recorded from its sender is a duplicate, a reordered message or a replay. (The plant's command
+// gate judges seqs by messages::LiveSequence per sender instead, check 8 of
+// plant/node/command_gate.hpp, in the same bounded memory.)
 //
-// Memory is bounded: at most `capacity` senders are remembered; recording a new sender when
-// that many are held forgets the least recently recorded one (a sender that went silent, not
-// one still sending). A forgotten sender's next message is judged as its first. Pure (no bus,
-// no clock); a linear search, as the capacities used (64) are small.
+// Memory is bounded (messages::SenderMemory): at most `capacity` senders are remembered;
+// recording a new sender when that many are held forgets the least recently recorded one (a
+// sender that went silent, not one still sending). A forgotten sender's next message is judged
+// as its first. Pure (no bus, no clock).
 #pragma once
 
 #include <cstddef>
 #include <cstdint>
-#include <vector>
+
+#include "arm/messages/sender_memory.hpp"
 
 namespace arm::messages {
 
@@ -20,8 +22,7 @@ class SenderSeqMemory {
   /// What is remembered of one sender.
   struct Newest {
     std::int64_t seq = -1;
-    std::int64_t extra = 0;  ///< one value the caller keeps with the seq (the plant's gate: the
-                             ///< state_seq that command answered, to tell a re-send)
+    std::int64_t extra = 0;  ///< one value the caller keeps with the seq
   };
 
   /// `capacity` senders at most (0 is taken as 1).
@@ -40,20 +41,11 @@ class SenderSeqMemory {
   /// check that seq is newer (the caller's rule decides what it records).
   void record(std::int64_t sender, std::int64_t seq, std::int64_t extra = 0);
 
-  [[nodiscard]] std::size_t size() const { return entries_.size(); }
-  [[nodiscard]] std::size_t capacity() const { return capacity_; }
+  [[nodiscard]] std::size_t size() const { return memory_.size(); }
+  [[nodiscard]] std::size_t capacity() const { return memory_.capacity(); }
 
  private:
-  struct Entry {
-    std::int64_t sender = 0;
-    Newest newest;
-    std::uint64_t used = 0;  // stamp of the last record(), for the LRU choice
-  };
-  std::size_t index_of(std::int64_t sender) const;  // entries_.size() if not remembered
-
-  std::vector<Entry> entries_;
-  std::size_t capacity_;
-  std::uint64_t clock_ = 0;
+  SenderMemory<Newest> memory_;
 };
 
 }  // namespace arm::messages
