@@ -69,6 +69,12 @@ static int run_plant(int argc, char** argv) {
                  "this (a late command; it does not feed the watchdog); 0 = no limit. Lockstep: "
                  "unused (default: the scenario's plant.max_command_age, else 0.02)")
       ->check(CLI::NonNegativeNumber);
+  app.add_option("--max-command-jump", opt.max_command_jump,
+                 "[commands] a command whose seq is more than this above the last one accepted "
+                 "from a live controller session is refused until the next command follows it "
+                 "(a forged seq far ahead cannot lock the controller out)")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   app.add_option("--duration", opt.duration,
                  "[s] sim time to run, then exit; 0 = until SIGINT/SIGTERM")
       ->capture_default_str()

@@ -38,17 +38,33 @@ const char* reason_name(Reason reason) {
   return "REASON_?";
 }
 
-CommandGate::CommandGate(const CommandGateOptions& options)
-    : options_(options), senders_(options.max_tracked_senders) {
-  if (options_.dof <= 0) throw std::invalid_argument("CommandGate: dof must be > 0");
-  if (!(options_.watchdog_timeout > 0.0) || !std::isfinite(options_.watchdog_timeout)) {
+namespace {
+
+// Checks the options; the seq rules of check 8 (a live sender is one heard within the watchdog
+// timeout, which also bounds how long a forged jump holds the genuine stream off).
+messages::LiveSequenceOptions checked_seq_options(const CommandGateOptions& o) {
+  if (o.dof <= 0) throw std::invalid_argument("CommandGate: dof must be > 0");
+  if (!(o.watchdog_timeout > 0.0) || !std::isfinite(o.watchdog_timeout)) {
     throw std::invalid_argument(
         "CommandGate: watchdog_timeout must be a positive number of seconds");
   }
-  if (!(options_.max_command_age >= 0.0) || !std::isfinite(options_.max_command_age)) {
+  if (!(o.max_command_age >= 0.0) || !std::isfinite(o.max_command_age)) {
     throw std::invalid_argument(
         "CommandGate: max_command_age must be a number of seconds >= 0 (0 = no limit)");
   }
+  if (o.max_seq_jump < 1) {
+    throw std::invalid_argument(fmt::format(
+        "CommandGate: max_seq_jump must be >= 1 (command seqs), got {}", o.max_seq_jump));
+  }
+  return {.max_jump = o.max_seq_jump, .timeout = o.watchdog_timeout};
+}
+
+}  // namespace
+
+CommandGate::CommandGate(const CommandGateOptions& options)
+    : options_(options),
+      fresh_(checked_seq_options(options)),
+      senders_(options.max_tracked_senders) {
   options_.max_tracked_senders = senders_.capacity();  // at least 1
 }
 
@@ -143,9 +159,17 @@ Decision CommandGate::offer(const CommandFields& cmd, const PlantView& view) {
                     "plant's arm_state_t",
                     cmd.state_nonce, view.nonce, view.session));
   }
-  // 8: per-sender sequence
-  if (const auto* s = senders_.find(cmd.sender_id); s != nullptr && cmd.seq <= s->seq) {
-    if (cmd.seq == s->seq && cmd.state_seq == s->extra) {
+  // 8: the sender's seq stream (messages::LiveSequence). Judged on a copy, which becomes the
+  // sender's stream when the command is accepted, or when it is refused here (that keeps a
+  // suspect jump's candidate and the track of older commands); a command refused by a later
+  // check leaves the stream as it was.
+  SenderStream* known = senders_.find(cmd.sender_id);
+  SenderStream trial = known != nullptr ? *known : SenderStream{fresh_, -1};
+  const messages::SeqVerdict seq_verdict = trial.seqs.offer(cmd.sender_id, cmd.seq, view.now);
+  if (!messages::LiveSequence::accepted(seq_verdict)) {
+    if (known != nullptr) *known = trial;  // (an unknown sender's first is always accepted)
+    const std::int64_t newest = trial.seqs.newest();
+    if (seq_verdict == messages::SeqVerdict::kRepeat && cmd.state_seq == trial.answered) {
       ++duplicates_;
       Decision d;
       d.verdict = Verdict::kIgnoredDuplicate;
@@ -154,11 +178,31 @@ Decision CommandGate::offer(const CommandFields& cmd, const PlantView& view) {
       d.text = fmt::format("seq {} was already accepted (a re-send); ignored", cmd.seq);
       return d;
     }
+    if (seq_verdict == messages::SeqVerdict::kSuspectJump) {
+      ++jumps_refused_;
+      return refuse(
+          Reason::kOutOfRange, "seq",
+          fmt::format("seq {} jumps more than {} above {}, the last seq accepted from sender {} "
+                      "within the last {:.3f} s; taken only if the next command follows it (a "
+                      "forged command? run with --auth-key)",
+                      cmd.seq, options_.max_seq_jump, newest, cmd.sender_id,
+                      options_.watchdog_timeout));
+    }
     return refuse(
         Reason::kStale, "seq",
         fmt::format("seq {} is not above {}, the last seq accepted from sender {} (duplicate or "
                     "reordered)",
-                    cmd.seq, s->seq, cmd.sender_id));
+                    cmd.seq, newest, cmd.sender_id));
+  }
+  // A re-sync (the newest went silent; a track of older commands) must also answer a newer state
+  // than the newest accepted command did: the genuine stream below a forged jump does, a late,
+  // reordered or replayed command does not (and is not taken, nor counted in the track).
+  if (seq_verdict == messages::SeqVerdict::kResync && cmd.state_seq <= known->answered) {
+    return refuse(
+        Reason::kStale, "seq",
+        fmt::format("seq {} is not above {}, the last seq accepted from sender {}, and answers "
+                    "state {}, not one after state {} that command answered (late or replayed)",
+                    cmd.seq, known->seqs.newest(), cmd.sender_id, cmd.state_seq, known->answered));
   }
   // 9: one controller session at a time
   if (holder_ != 0 && cmd.sender_id != holder_) {
@@ -172,7 +216,10 @@ Decision CommandGate::offer(const CommandFields& cmd, const PlantView& view) {
               holder_, silent, options_.watchdog_timeout));
     }
   }
-  if (cmd.sender_id == holder_) holder_heard_ = view.now;
+  // (A re-sync counts only once accepted: else a replay of the holder's refused commands that
+  // re-synchronises and is then refused by check 10 would keep a dead holder's hold.)
+  if (cmd.sender_id == holder_ && seq_verdict != messages::SeqVerdict::kResync)
+    holder_heard_ = view.now;
   // 10: which state it answers
   if (lockstep) {
     if (cmd.state_seq != view.published_seq) {
@@ -226,7 +273,10 @@ Decision CommandGate::offer(const CommandFields& cmd, const PlantView& view) {
   Decision d;
   d.verdict = Verdict::kAccepted;
   ++accepted_;
-  senders_.record(cmd.sender_id, cmd.seq, cmd.state_seq);
+  if (seq_verdict == messages::SeqVerdict::kResync) ++resyncs_;
+  if (cmd.sender_id == holder_) holder_heard_ = view.now;
+  trial.answered = cmd.state_seq;
+  senders_.record(cmd.sender_id, std::move(trial));
   has_command_ = true;
   held_seq_ = cmd.seq;
   held_sender_ = cmd.sender_id;

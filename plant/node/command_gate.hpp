@@ -17,9 +17,17 @@
 //   7  state_sender_id is not this plant's session, or    REASON_FOREIGN_SESSION (8)
 //      state_nonce is not this plant start's nonce (a command for an earlier start of a plant
 //      with the same fixed sender_id, e.g. replayed from a log)
-//   8  seq not above the last seq accepted from this sender REASON_STALE        (7)
+//   8  the sender's seq stream (messages::LiveSequence per controller session, timeout =
+//      watchdog_timeout, max_jump = max_seq_jump):
+//      seq not above the last seq accepted from this sender REASON_STALE        (7)
 //      (exception: the same seq answering the same state again is a lockstep re-send: ignored,
 //       neither applied nor counted as a refusal)
+//      seq more than max_seq_jump above the last accepted from a live sender (one accepted
+//      less than watchdog_timeout ago), not yet confirmed by a follow-up
+//                                                         REASON_OUT_OF_RANGE   (4)
+//      (exception: below the last accepted, after it has been silent for watchdog_timeout, the
+//       third of a track of older commands that answers a newer state than the last accepted
+//       did re-synchronises: the genuine stream below a forged jump, LiveSequence rule 3)
 //   9  another controller session holds the plant and has not been silent for the watchdog
 //      timeout                                            REASON_FOREIGN_SESSION (8)
 //  10  lockstep: state_seq is not the pending state, or that state was already answered
@@ -33,7 +41,8 @@
 //
 // Session hold: the first accepted armed command makes its sender the holder. A command from
 // any other session is refused (9) until the holder has been silent for watchdog_timeout (wall
-// time, both clocks); "silent" means it sent no command that passed checks 1-8. Then an armed
+// time, both clocks); "silent" means it sent no command that passed checks 1-8 (one that passed
+// check 8 as a re-sync counts only if it is accepted). Then an armed
 // command from the new session takes over; in realtime only through the fallback, which the
 // holder's silence has tripped, and a re-arm (11). offer() runs the watchdog before its checks,
 // so this holds also for a command that arrives in the tick the silence reaches the timeout.
@@ -46,6 +55,21 @@
 // command that is not late). The holder still counts as heard (check 9 comes first): a late
 // controller keeps its session. In lockstep the plant waits for the answer, so age does not
 // apply.
+//
+// Forged seqs (check 8): without --auth-key anyone on the bus can send a command with the
+// holder's session id. A seq not above the newest accepted was enough to lock a session out: one
+// forged command with seq + 10^9, once accepted, made every genuine command after it "older"
+// for good. Now such a jump of a live sender is refused unless the next command follows it
+// (LiveSequence rule 4), so one forged command costs the genuine stream nothing; forged commands
+// that confirm their jump are accepted (unsigned, they cannot be told from genuine ones), and
+// then the genuine stream is taken again once the forged one has been silent for
+// watchdog_timeout (rule 3: a track of kResyncTrack older commands re-synchronises), through the
+// fallback that silence trips and a re-arm. Commands older than the newest are refused as before:
+// a re-sync must also answer a newer state than the newest accepted command did, which late,
+// reordered and replayed commands do not, so they are never applied. (After an accepted forged
+// jump the genuine commands refused below it can be replayed, and one of those may be the one
+// that re-synchronises; with max_command_age it is refused if late.) A plant restart makes a new
+// gate, with no memory of seqs.
 //
 // Fallback: in force at start and after a reset/set-state (no command yet), after an accepted
 // unarmed command (disarm), and in realtime when no command was accepted for watchdog_timeout
@@ -61,7 +85,8 @@
 #include <string>
 #include <utility>
 
-#include "arm/messages/sender_seq_memory.hpp"
+#include "arm/messages/live_sequence.hpp"
+#include "arm/messages/sender_memory.hpp"
 
 namespace arm::plant {
 
@@ -95,12 +120,15 @@ struct CommandGateOptions {
   bool has_motors = false;        ///< motor layer on (voltage commands allowed)
   double watchdog_timeout = 0.1;  ///< [s] wall time; > 0
   ClockMode clock = ClockMode::kRealtime;
-  /// sessions whose last seq is remembered for check 8 (messages::SenderSeqMemory: the least
+  /// sessions whose seq stream is remembered for check 8 (messages::SenderMemory: the least
   /// recently accepted one is forgotten first)
   std::size_t max_tracked_senders = 64;
   /// [s] realtime: a command answering a state published more than this before it is offered
   /// is refused as late (check 10); 0 = no limit. Needs published() for every state.
   double max_command_age = 0.0;
+  /// [-] check 8: a seq more than this above the last accepted from a live sender waits for a
+  /// follow-up (messages::LiveSequence rule 4); >= 1
+  std::int64_t max_seq_jump = 1000;
 };
 
 /// The fields of one arm_command_t the gate looks at.
@@ -188,6 +216,10 @@ class CommandGate {
   [[nodiscard]] std::int64_t num_refused() const { return refused_; }
   [[nodiscard]] std::int64_t num_duplicates() const { return duplicates_; }
   [[nodiscard]] std::int64_t num_watchdog_trips() const { return trips_; }
+  /// Commands refused as a suspect seq jump (check 8, REASON_OUT_OF_RANGE on seq).
+  [[nodiscard]] std::int64_t num_seq_jumps_refused() const { return jumps_refused_; }
+  /// Sessions taken again below a forged jump (check 8, messages::SeqVerdict::kResync).
+  [[nodiscard]] std::int64_t num_seq_resyncs() const { return resyncs_; }
   [[nodiscard]] const CommandGateOptions& options() const { return options_; }
 
  private:
@@ -213,10 +245,17 @@ class CommandGate {
   std::deque<std::pair<std::int64_t, double>> recent_states_;
   void forget_states_before(double t);
 
-  // check 8: the newest accepted seq of each sender, with the state_seq it answered (extra)
-  messages::SenderSeqMemory senders_;
+  // check 8: each sender's seq stream, with the state_seq its newest accepted command answered
+  // (to tell a lockstep re-send)
+  struct SenderStream {
+    messages::LiveSequence seqs;
+    std::int64_t answered = -1;
+  };
+  messages::LiveSequence fresh_;  // a new sender's stream, before its first command
+  messages::SenderMemory<SenderStream> senders_;
 
   std::int64_t accepted_ = 0, refused_ = 0, duplicates_ = 0, trips_ = 0;
+  std::int64_t jumps_refused_ = 0, resyncs_ = 0;
 };
 
 }  // namespace arm::plant

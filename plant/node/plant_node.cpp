@@ -66,12 +66,17 @@ CommandGateOptions gate_options(const model::RobotDescription& robot, const Plan
         fmt::format("--max-command-age must be a number of seconds >= 0 (0 = no limit), got {}",
                     node.max_command_age));
   }
+  if (node.max_command_jump < 1) {
+    throw std::invalid_argument(fmt::format(
+        "--max-command-jump must be >= 1 (command seqs), got {}", node.max_command_jump));
+  }
   CommandGateOptions g;
   g.dof = robot.model.dof();
   g.has_motors = plant.motors;
   g.watchdog_timeout = node.watchdog_timeout;
   g.clock = node.clock;
   g.max_command_age = node.clock == ClockMode::kRealtime ? node.max_command_age : 0.0;
+  g.max_seq_jump = node.max_command_jump;
   return g;
 }
 
@@ -340,6 +345,8 @@ PlantNodeSummary PlantNode::summary() const {
   s.commands_ignored = gate_.num_duplicates();
   s.commands_unauthenticated = unauthenticated_;
   s.watchdog_trips = gate_.num_watchdog_trips();
+  s.command_jumps_refused = gate_.num_seq_jumps_refused();
+  s.command_resyncs = gate_.num_seq_resyncs();
   return s;
 }
 
@@ -354,6 +361,9 @@ std::string PlantNode::summary_line() const {
       s.sim_controls_applied, s.sim_controls_refused);
   if (s.realtime_overruns > 0)
     line += fmt::format(", fell behind real time {} times", s.realtime_overruns);
+  if (s.command_jumps_refused > 0 || s.command_resyncs > 0)
+    line += fmt::format(", command seq jumps refused {} (re-syncs {})", s.command_jumps_refused,
+                        s.command_resyncs);
   if (options_.auth_key)
     line += fmt::format(", unauthenticated commands {}", s.commands_unauthenticated);
   return line;

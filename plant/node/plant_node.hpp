@@ -44,6 +44,9 @@ struct PlantNodeOptions {
   /// [s] realtime: commands answering a state published longer ago than this are refused as
   /// late (CommandGate check 10) and do not feed the watchdog; 0 = no limit. Lockstep: unused.
   double max_command_age = 0.02;
+  /// [commands] a command whose seq is more than this above the last accepted from a live
+  /// controller session is refused until the next one follows it (CommandGate check 8); >= 1
+  std::int64_t max_command_jump = 1000;
   double duration = 0.0;          ///< [s] sim time to run; 0 = until stopped
   double resend_interval = 0.05;  ///< [s] lockstep: wall time before state k is re-sent
   std::vector<double> initial_q;  ///< [rad]; empty = each joint at 0 clamped into its range
@@ -78,6 +81,8 @@ struct PlantNodeSummary {
   std::int64_t commands_unauthenticated = 0;  ///< refused for their tag (auth_key set)
   std::int64_t commands_ignored = 0;          ///< lockstep re-sends of an accepted command
   std::int64_t watchdog_trips = 0;
+  std::int64_t command_jumps_refused = 0;  ///< refused as a suspect seq jump (gate check 8)
+  std::int64_t command_resyncs = 0;        ///< sessions taken again below a forged jump
   std::int64_t sim_controls_applied = 0;
   std::int64_t sim_controls_refused = 0;
   std::int64_t payload_changes = 0;    ///< payloads set (bus and scenario)

@@ -101,6 +101,91 @@ TEST(ForgedStateMemq, ForgedStatesThatConfirmTheirJumpHoldTheLoopOffOnlyUntilARe
   EXPECT_EQ(o.plant_refused, 2);
 }
 
+// The command-side twin: forged commands with the controller's session id and a seq far ahead
+// (unsigned copies of its newest command, as anyone on the bus can send without --auth-key),
+// answering state kForgeAt before the controller does. The Observer is constructed before the
+// controller, so its state handler (which publishes the forgeries) runs first and the plant
+// receives them ahead of the genuine answer. Before the gate's check 8 used LiveSequence, the
+// first forged command was applied and every genuine command after it was "older": the
+// lockstep plant waited for good.
+struct CommandOutcome {
+  bool done = false;
+  std::int64_t plant_steps = 0;
+  plant::PlantNodeSummary plant;
+  std::vector<refusal_t> refusals;
+};
+
+CommandOutcome run_with_forged_commands(int forged) {
+  lcm::LCM lcm("memq://");
+  const auto robot = two_link();
+  plant::PlantNodeOptions po = plant_opts(kDuration);
+  po.resend_interval = 0.01;  // [s] lockstep re-sends, so that a re-sync can happen
+  plant::PlantNode plant(lcm, robot, rigid(), po);
+  Observer obs(lcm);
+  ControllerNode controller(lcm, robot, controller_opts());
+  obs.script = [&](const arm_state_t& s) {
+    if (s.seq != kForgeAt || obs.commands.empty()) return;
+    for (int k = 0; k < forged; ++k) {
+      arm_command_t f = obs.commands.back();  // the controller's answer to the state before
+      f.seq += kJump + k;
+      f.state_seq = s.seq;
+      f.state_sender_id = s.sender_id;
+      f.state_nonce = s.session_nonce;
+      lcm.publish(std::string(kPrefix) + "/ARM_COMMAND", &f);
+    }
+  };
+  CommandOutcome out;
+  EXPECT_TRUE(plant.begin_lockstep());
+  int waits = 0;
+  while (waits < kMaxWaits) {
+    while (lcm.handleTimeout(0) > 0) {
+    }
+    const auto p = plant.poll_lockstep();
+    if (p == plant::PlantNode::LockstepPoll::kDone) {
+      out.done = true;
+      break;
+    }
+    if (p == plant::PlantNode::LockstepPoll::kFailed) break;
+    if (p == plant::PlantNode::LockstepPoll::kWaiting) {
+      ++waits;
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+  }
+  while (lcm.handleTimeout(0) > 0) {
+  }
+  out.plant = plant.summary();
+  out.plant_steps = out.plant.steps;
+  for (const refusal_t& r : obs.refusals)
+    if (r.channel == std::string(kPrefix) + "/ARM_COMMAND") out.refusals.push_back(r);
+  return out;
+}
+
+TEST(ForgedCommandMemq, OneForgedCommandFarAheadIsRefusedAndTheLoopRunsOn) {
+  const CommandOutcome o = run_with_forged_commands(1);
+  EXPECT_TRUE(o.done) << "the plant waited for an answer for good after step " << o.plant_steps;
+  EXPECT_EQ(o.plant_steps, 1000);
+  EXPECT_EQ(o.plant.command_jumps_refused, 1);
+  EXPECT_EQ(o.plant.command_resyncs, 0);
+  EXPECT_EQ(o.plant.commands_refused, 1) << "only the forged command";
+  ASSERT_EQ(o.refusals.size(), 1u);
+  EXPECT_EQ(o.refusals[0].reason_code, refusal_t::REASON_OUT_OF_RANGE);
+  EXPECT_EQ(o.refusals[0].field, "seq");
+  EXPECT_EQ(o.refusals[0].offending_sender_id, kControllerSession);
+}
+
+TEST(ForgedCommandMemq, ForgedCommandsThatConfirmTheirJumpHoldTheLoopOffOnlyUntilAResync) {
+  const CommandOutcome o = run_with_forged_commands(3);
+  EXPECT_TRUE(o.done) << "the plant waited for an answer for good after step " << o.plant_steps;
+  EXPECT_EQ(o.plant_steps, 1000);
+  EXPECT_EQ(o.plant.command_jumps_refused, 1) << "the first forged command";
+  EXPECT_EQ(o.plant.command_resyncs, 1);
+  // The second forged command (the confirmation) answered state kForgeAt and was applied; the
+  // third answered it again (refused: lockstep takes one answer per state), and so did the
+  // genuine answer; then the genuine commands were older than the forged newest until it had
+  // been silent for the watchdog timeout (0.1 s: about 10 lockstep re-sends of one state).
+  EXPECT_GE(o.plant.commands_refused, 3);
+}
+
 // A plant restarted with the same fixed sender_id: its states carry a new session_nonce and
 // count from seq 0 again. That is a new plant session (LiveSequence rule 1), followed at its
 // first state, not a stream of "older" states refused until the old start has been silent for

@@ -420,6 +420,110 @@ TEST(CommandGate, RemembersAtMostTheConfiguredNumberOfSenders) {
   EXPECT_TRUE(gate.offer(c(1, 4), view).accepted());  // forgotten: treated as a new session
 }
 
+// Forged commands (check 8 by messages::LiveSequence): an unsigned copy of the holder's command
+// with its session id and a seq far ahead, as anyone on the bus can send without --auth-key.
+// Before the rule, one such command was accepted and made every genuine command after it
+// "older" (REASON_STALE) for good. Times step by 1/1024 s (exact binary fractions).
+constexpr std::int64_t kForgedJump = 1'000'000'000;  // [-] the forger's seq: genuine + this
+constexpr double kTick = 1.0 / 1024;                 // [s] the genuine controller's period
+
+TEST(CommandGate, OneForgedCommandFarAheadIsRefusedAndCostsTheControllerNothing) {
+  for (const ClockMode clock : {ClockMode::kRealtime, ClockMode::kLockstep}) {
+    Fixture f(clock);
+    f.published = 10;
+    ASSERT_TRUE(f.offer(f.cmd(kCtrlA, 5, 10)).accepted());
+    f.published = 11;
+    f.now += kTick;
+    // The forger answers the pending state first, with A's session and seq + 10^9.
+    const Decision forged = f.offer(f.cmd(kCtrlA, 5 + kForgedJump, 11));
+    expect_refused(forged, Reason::kOutOfRange, "seq");
+    EXPECT_NE(forged.text.find("forged"), std::string::npos) << forged.text;
+    EXPECT_EQ(f.gate.command_seq(), 5) << "the forged command was applied";
+    // The genuine stream goes on as if nothing had happened: 0 commands lost.
+    for (std::int64_t k = 6; k < 12; ++k) {
+      const Decision d = f.offer(f.cmd(kCtrlA, k, f.published));
+      EXPECT_TRUE(d.accepted()) << "genuine seq " << k << ": " << reason_name(d.reason) << " "
+                                << d.text;
+      ++f.published;
+      f.now += kTick;
+    }
+    EXPECT_EQ(f.gate.num_refused(), 1);
+    EXPECT_EQ(f.gate.num_seq_jumps_refused(), 1);
+    EXPECT_EQ(f.gate.num_seq_resyncs(), 0);
+    EXPECT_EQ(f.gate.num_watchdog_trips(), 0);
+  }
+}
+
+TEST(CommandGate, ForgedCommandsThatConfirmTheirJumpHoldTheControllerOffForTheTimeoutAtMost) {
+  // Two consecutive forged commands: the second confirms the jump of the first and is taken
+  // (unsigned, it is indistinguishable from a genuine one). The genuine commands are then
+  // "older" until the forged stream has been silent for the watchdog timeout; by then the
+  // watchdog has tripped, and the first genuine answer to a state showing the fallback re-arms.
+  Fixture f(ClockMode::kRealtime);
+  f.published = 10;
+  ASSERT_TRUE(f.offer(f.cmd(kCtrlA, 5, 10)).accepted());
+  f.now += kTick;
+  expect_refused(f.offer(f.cmd(kCtrlA, 5 + kForgedJump, 10)), Reason::kOutOfRange, "seq");
+  ASSERT_TRUE(f.offer(f.cmd(kCtrlA, 6 + kForgedJump, 10)).accepted()) << "the confirmation";
+  const double forged_at = f.now;
+  double taken_at = -1.0;
+  std::int64_t seq = 6;
+  for (int k = 0; k < 1000 && taken_at < 0.0; ++k, ++seq) {
+    f.now += kTick;
+    ++f.published;
+    const Decision d = f.offer(f.cmd(kCtrlA, seq, f.published));
+    if (d.accepted()) {
+      taken_at = f.now;
+      EXPECT_TRUE(d.rearmed) << "taken again only through the fallback";
+    } else if (f.now - forged_at < kTimeout) {
+      EXPECT_EQ(d.reason, Reason::kStale) << d.text;  // older than the forged newest
+    }
+  }
+  ASSERT_GT(taken_at, 0.0) << "the genuine controller was locked out";
+  // Exact in ticks: the timeout (256 ticks), then one tick for the answer to the state that
+  // shows the fallback (the one in the tick the watchdog trips answers a state before it).
+  EXPECT_GE(taken_at - forged_at, kTimeout);
+  EXPECT_LE(taken_at - forged_at, kTimeout + 2 * kTick);
+  EXPECT_EQ(f.gate.num_watchdog_trips(), 1);
+  EXPECT_EQ(f.gate.num_seq_jumps_refused(), 1);
+  EXPECT_EQ(f.gate.num_seq_resyncs(), 1);
+  EXPECT_EQ(f.gate.command_seq(), seq - 1);
+  // ... and the stream continues from there.
+  f.now += kTick;
+  ++f.published;
+  EXPECT_TRUE(f.offer(f.cmd(kCtrlA, seq, f.published)).accepted());
+}
+
+TEST(CommandGate, ReplaysAndReorderedCommandsAreStillRefusedAroundAForgedJump) {
+  Fixture f(ClockMode::kRealtime);
+  f.published = 10;
+  ASSERT_TRUE(f.offer(f.cmd(kCtrlA, 5, 8)).accepted());
+  f.now += kTick;
+  expect_refused(f.offer(f.cmd(kCtrlA, 5 + kForgedJump, 10)), Reason::kOutOfRange, "seq");
+  expect_refused(f.offer(f.cmd(kCtrlA, 4, 9)), Reason::kStale, "seq");          // reordered
+  expect_refused(f.offer(f.cmd(kCtrlA, 5, 9)), Reason::kStale, "seq");          // reused seq
+  EXPECT_EQ(f.offer(f.cmd(kCtrlA, 5, 8)).verdict, Verdict::kIgnoredDuplicate);  // a re-send
+  // Replays do not re-synchronise a live stream, however many.
+  for (int k = 0; k < 5; ++k) expect_refused(f.offer(f.cmd(kCtrlA, 3, 9)), Reason::kStale, "seq");
+  EXPECT_EQ(f.gate.command_seq(), 5);
+  EXPECT_TRUE(f.offer(f.cmd(kCtrlA, 6, 10)).accepted());
+}
+
+TEST(CommandGate, AJumpAfterTheControllerWasSilentForTheTimeoutIsACut) {
+  // Not suspect: a controller cut off for longer than the watchdog timeout comes back with a
+  // seq far ahead (it kept counting), through the fallback and a re-arm as after any trip.
+  Fixture f(ClockMode::kRealtime);
+  f.published = 10;
+  ASSERT_TRUE(f.offer(f.cmd(kCtrlA, 5, 10)).accepted());
+  f.now += kTimeout + 0.125;
+  f.published = 500;
+  ASSERT_TRUE(f.gate.watchdog(f.view()));
+  f.published = 501;
+  const Decision d = f.offer(f.cmd(kCtrlA, 5 + kForgedJump, 501));
+  EXPECT_TRUE(d.accepted()) << reason_name(d.reason) << " " << d.text;
+  EXPECT_TRUE(d.rearmed);
+}
+
 // The late-command rule (check 10, realtime, max_command_age > 0). Times are binary fractions
 // (1/64 s steps, a 1/8 s age limit), so every comparison is exact.
 struct LateFixture : Fixture {
@@ -515,6 +619,14 @@ TEST(CommandGate, RejectsBadOptions) {
   EXPECT_THROW(
       CommandGate(CommandGateOptions{2, false, kTimeout, ClockMode::kRealtime, 64, std::nan("")}),
       std::invalid_argument);
+  for (const std::int64_t jump : {std::int64_t{0}, std::int64_t{-5}}) {
+    try {
+      CommandGate(CommandGateOptions{2, false, kTimeout, ClockMode::kRealtime, 64, 0.0, jump});
+      ADD_FAILURE() << "max_seq_jump " << jump << " was taken";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("max_seq_jump"), std::string::npos) << e.what();
+    }
+  }
 }
 
 }  // namespace

@@ -9,7 +9,8 @@ target_link_libraries(safety_check PRIVATE arm_messages arm_log_reader fmt::fmt)
 # (the same GCC 12 -O3 false positive inside lcm_coretypes.h as tests/armlog's log maker)
 target_compile_options(safety_check PRIVATE -Wno-array-bounds)
 
-# The forger of the forged-state test: unsigned arm_state_t with a plant's session and any seq.
+# The forger of the forged-state and forged-command tests: unsigned arm_state_t with a plant's
+# session and any seq; unsigned copies of a sniffed arm_command_t with the seq moved up.
 add_executable(safety_forge safety_forge.cpp)
 target_link_libraries(safety_forge PRIVATE arm_messages fmt::fmt)
 target_compile_options(safety_forge PRIVATE -Wno-array-bounds)
@@ -32,9 +33,11 @@ foreach(t IN LISTS _safety_tests)
   set_tests_properties(safety_${t} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120
                        LABELS "safety;wallclock")
 endforeach()
-# Hostile input: a forged state far ahead, late commands (promises 6 and 7 of docs/safety.md), a
-# dead controller's commands replayed to a plant restarted with the same id (promise 4).
-foreach(t forged_state_far_ahead_does_not_lock_out late_commands_refused_by_max_command_age
+# Hostile input: a forged state or command far ahead, late commands (promises 6, 8 and 7 of
+# docs/safety.md), a dead controller's commands replayed to a plant restarted with the same id
+# (promise 4).
+foreach(t forged_state_far_ahead_does_not_lock_out forged_command_far_ahead_does_not_lock_out
+          late_commands_refused_by_max_command_age
           plant_restarted_with_same_sender_id_refuses_logged_commands)
   add_test(NAME safety_${t} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/${t}_test.sh ${CMAKE_BINARY_DIR})
   set_tests_properties(safety_${t} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120

@@ -1,7 +1,7 @@
 // safety_check: reads LCM logs of a fault test (tests/safety) and checks the promises of
-// docs/safety.md from what the nodes published. Four modes:
+// docs/safety.md from what the nodes published. Five modes:
 //
-//   safety_check plant LOG --prefix P [--watchdog T --margin M]
+//   safety_check plant LOG --prefix P [--watchdog T --margin M] [--forged-from F]
 //     LOG was written next to the plant (its states, the commands as the plant received them, its
 //     refusals). Invariants (any violation: exit 1):
 //       applied-in-log: every command a state shows as applied (last_command_sender_id/seq) is a
@@ -9,7 +9,10 @@
 //         (start guard, previous plant sessions) and never a newer state than this one (a
 //         command the logger dropped is counted, states_applying_unlogged_commands, and is a
 //         violation only where it is a fallback exit: that re-arm cannot be checked);
-//       in-order: per plant session and controller session, the applied seq never decreases;
+//       in-order: per plant session and controller session, the applied seq never decreases
+//         (with --forged-from, commands with seq >= F are a test publisher's forgeries: left out
+//         of this rule, as a forged command that was taken is followed by the genuine ones below
+//         it);
 //       re-arm: whenever the fallback flag clears, the applied command is armed and answers a
 //         state at or after the first state of that fallback episode (one showing the flag);
 //       armed: outside the fallback the applied command is armed;
@@ -60,6 +63,17 @@
 //     (commands answering one), genuine_answers_after (first answers to genuine states logged after
 //     the first forged state), longest_silence_after [s] (the longest time after the first forged
 //     state without a new answer to a genuine state, up to the last genuine state logged).
+//
+//   safety_check forged-commands LOG --prefix P --from F [--below B] [--window S]
+//     LOG was written next to the plant while a test publisher sent forged commands (copies of a
+//     genuine one, unsigned) with the controller's session and seqs >= F; commands with seqs >= B
+//     (another phase's) are ignored, and so is everything logged more than S seconds after the
+//     first forged command (default: the whole log). Prints: forged_commands (logged),
+//     forged_refused (the plant's refusals of them, any reason), forged_applied (forged seqs a
+//     state shows as applied), genuine_applied_after (genuine commands newly applied by states
+//     logged after the first forged command: a seq above every genuine one applied before),
+//     longest_silence_after [s] (the longest time after the first forged command without such a
+//     state, up to the last state logged).
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -192,6 +206,7 @@ struct CommandSeen {
 int check_plant(const Args& a) {
   const std::string p = a.get("--prefix") + "/";
   const double watchdog = a.num("--watchdog", 0.0), margin = a.num("--margin", 0.05);
+  const auto forged_from = static_cast<std::int64_t>(a.num("--forged-from", 9e18));
   const auto events = read_log(a.positional.at(0));
 
   std::map<Key, CommandSeen> commands;           // (sender, seq) -> first arrival
@@ -302,12 +317,14 @@ int check_plant(const Args& a) {
             violation(fmt::format("state {} applies command {}/{} answering a later state {}",
                                   s->seq, applied.first, applied.second, cmd->state_seq));
           auto& last = applied_seq[{plant, applied.first}];
-          if (applied.second < last)
+          if (applied.second >= forged_from) {
+            // a forgery that was taken: the in-order rule is for the genuine stream
+          } else if (applied.second < last)
             violation(
                 fmt::format("state {} applies command seq {} of sender {} after seq {}: out "
                             "of order",
                             s->seq, applied.second, applied.first, last));
-          last = std::max(last, applied.second);
+          if (applied.second < forged_from) last = std::max(last, applied.second);
         }
       }
       // The logger can drop every state of a short fallback episode: one state when a waiting
@@ -779,12 +796,64 @@ int check_forged(const Args& a) {
   return forged > 0 ? 0 : 1;
 }
 
+// ---------------------------------------------------------------------------------------------
+// forged-commands
+
+int check_forged_commands(const Args& a) {
+  const std::string p = a.get("--prefix") + "/";
+  const auto from = static_cast<std::int64_t>(a.num("--from", 1e9));
+  const auto below = static_cast<std::int64_t>(a.num("--below", 9e18));
+  const double window = a.num("--window", kInf);
+  const auto events = read_log(a.positional.at(0));
+  std::int64_t forged = 0, refused = 0, genuine_after = 0, newest_genuine = -1;
+  std::set<std::int64_t> forged_applied;
+  double first_forged = kInf, last_applied = kInf, last_state = -kInf, longest = 0.0;
+  for (const Event& e : events) {
+    if (e.t > first_forged + window) break;
+    if (e.channel == p + "ARM_COMMAND") {
+      const auto c = as<arm_command_t>(e);
+      if (!c || c->seq < from || c->seq >= below) continue;
+      ++forged;
+      if (!std::isfinite(first_forged)) first_forged = last_applied = e.t;
+    } else if (e.channel == p + "ARM_STATE") {
+      const auto s = as<arm_state_t>(e);
+      if (!s) continue;
+      last_state = e.t;
+      const std::int64_t applied = s->last_command_seq;
+      if (applied >= from) {
+        if (applied < below) forged_applied.insert(applied);
+        continue;
+      }
+      if (applied <= newest_genuine) continue;  // the same command held, or none
+      newest_genuine = applied;
+      if (!std::isfinite(first_forged)) continue;
+      ++genuine_after;
+      longest = std::max(longest, e.t - last_applied);
+      last_applied = e.t;
+    } else if (e.channel == p + "REFUSAL") {
+      const auto r = as<refusal_t>(e);
+      if (r && r->node_name.rfind("arm-plant", 0) == 0 && r->channel == p + "ARM_COMMAND" &&
+          r->offending_seq >= from && r->offending_seq < below)
+        ++refused;
+    }
+  }
+  // (no new genuine command since the last one while states still came: that silence counts)
+  if (std::isfinite(first_forged)) longest = std::max(longest, last_state - last_applied);
+  fmt::print("forged_commands={}\nforged_refused={}\nforged_applied={}\n", forged, refused,
+             forged_applied.size());
+  fmt::print("genuine_applied_after={}\nlongest_silence_after={:.4f}\n", genuine_after,
+             std::isfinite(first_forged) ? longest : 0.0);
+  return forged > 0 ? 0 : 1;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   Args a;
   if (argc < 2) {
-    fmt::print(stderr, "usage: safety_check plant|controller|loss|forged ... (see the source)\n");
+    fmt::print(stderr,
+               "usage: safety_check plant|controller|loss|forged|forged-commands ... (see the "
+               "source)\n");
     return 2;
   }
   a.mode = argv[1];
@@ -801,12 +870,13 @@ int main(int argc, char** argv) {
     if (a.mode == "controller" && !a.positional.empty()) return check_controller(a);
     if (a.mode == "loss") return check_loss(a);
     if (a.mode == "forged" && !a.positional.empty()) return check_forged(a);
+    if (a.mode == "forged-commands" && !a.positional.empty()) return check_forged_commands(a);
   } catch (const std::exception& e) {
     fmt::print(stderr, "safety_check: error: {}\n", e.what());
     return 2;
   }
   fmt::print(stderr,
-             "usage: safety_check plant LOG | controller LOG | loss ... | forged LOG ... (see the "
-             "source)\n");
+             "usage: safety_check plant LOG | controller LOG | loss ... | forged LOG ... | "
+             "forged-commands LOG ... (see the source)\n");
   return 2;
 }

@@ -5,18 +5,25 @@
 // joint at q = qd = 0, no flags. And garbage, for bench/flood_bench.sh:
 //   safety_forge --lcm-url URL --channel CH --garbage BYTES --rate HZ --duration S
 // publishes BYTES random bytes (a valid LCM datagram whose payload is not a message) on CH at
-// HZ for S seconds (in bursts every millisecond) and prints how many it sent.
-// Exit 0 when all were published, 2 on bad usage, 3 if the bus failed.
+// HZ for S seconds (in bursts every millisecond) and prints how many it sent. And commands:
+//   safety_forge --lcm-url URL --channel P/ARM_COMMAND --copy-command --seq-offset N [--count K]
+// waits (up to 5 s) for the next arm_command_t on the channel, then publishes K unsigned copies
+// of it with seqs seq + N, seq + N + 1, ..., stamped with the wall time: a forger who sniffs one
+// genuine command and re-sends it with the controller's session and a seq far ahead.
+// Exit 0 when all were published, 2 on bad usage, 3 if the bus failed, 4 if no command came.
 #include <fmt/format.h>
 
+#include <arm_msgs/arm_command_t.hpp>
 #include <arm_msgs/arm_state_t.hpp>
 #include <chrono>
 #include <cstdint>
 #include <cstdlib>
 #include <lcm/lcm-cpp.hpp>
 #include <map>
+#include <optional>
 #include <random>
 #include <string>
+#include <string_view>
 #include <thread>
 #include <vector>
 
@@ -57,12 +64,73 @@ int garbage(std::map<std::string, std::string>& opt) {
   return 0;
 }
 
+// --copy-command: the first command heard, re-sent unsigned with seq + N + k.
+int copy_command(std::map<std::string, std::string>& opt) {
+  if (!opt.count("--lcm-url") || !opt.count("--channel") || !opt.count("--seq-offset")) {
+    fmt::print(stderr,
+               "usage: safety_forge --lcm-url URL --channel CH --copy-command --seq-offset N "
+               "[--count K]\n");
+    return 2;
+  }
+  const std::int64_t offset = std::stoll(opt["--seq-offset"]);
+  const long count = std::stol(opt["--count"]);
+  if (count < 1) {
+    fmt::print(stderr, "safety_forge: --count must be >= 1\n");
+    return 2;
+  }
+  lcm::LCM lcm(opt["--lcm-url"]);
+  if (!lcm.good()) {
+    fmt::print(stderr, "safety_forge: cannot open LCM at '{}'\n", opt["--lcm-url"]);
+    return 3;
+  }
+  struct Listener {
+    std::optional<arm_msgs::arm_command_t> heard;
+    void on(const lcm::ReceiveBuffer* rbuf, const std::string&) {
+      arm_msgs::arm_command_t c;
+      if (!heard && c.decode(rbuf->data, 0, static_cast<int>(rbuf->data_size)) > 0) heard = c;
+    }
+  } listener;
+  auto* sub = lcm.subscribe(opt["--channel"], &Listener::on, &listener);
+  for (int k = 0; k < 50 && !listener.heard; ++k) lcm.handleTimeout(100);
+  lcm.unsubscribe(sub);
+  const std::optional<arm_msgs::arm_command_t>& heard = listener.heard;
+  if (!heard) {
+    fmt::print(stderr, "safety_forge: no arm_command_t on {} within 5 s\n", opt["--channel"]);
+    return 4;
+  }
+  arm_msgs::arm_command_t c = *heard;
+  const std::int64_t genuine = c.seq;
+  c.mac_length = 0;  // unsigned
+  c.mac.clear();
+  for (long k = 0; k < count; ++k) {
+    c.seq = genuine + offset + k;
+    c.utime = std::chrono::duration_cast<std::chrono::microseconds>(
+                  std::chrono::system_clock::now().time_since_epoch())
+                  .count();
+    if (lcm.publish(opt["--channel"], &c) != 0) {
+      fmt::print(stderr, "safety_forge: publish on {} failed\n", opt["--channel"]);
+      return 3;
+    }
+  }
+  fmt::print("safety_forge: {} command(s) of session {} from seq {} (copied from seq {}) on {}\n",
+             count, c.sender_id, genuine + offset, genuine, opt["--channel"]);
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   std::map<std::string, std::string> opt{{"--count", "1"}, {"--joints", "2"}};
-  for (int i = 1; i + 1 < argc; i += 2) opt[argv[i]] = argv[i + 1];
+  for (int i = 1; i < argc; ++i) {
+    if (std::string_view(argv[i]) == "--copy-command") {
+      opt.try_emplace("--copy-command", "1");
+    } else if (i + 1 < argc) {
+      opt[argv[i]] = argv[i + 1];
+      ++i;
+    }
+  }
   if (opt.count("--garbage")) return garbage(opt);
+  if (opt.count("--copy-command")) return copy_command(opt);
   if (argc % 2 == 0 || !opt.count("--lcm-url") || !opt.count("--channel") ||
       !opt.count("--sender") || !opt.count("--seq")) {
     fmt::print(stderr,

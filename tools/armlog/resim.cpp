@@ -195,7 +195,8 @@ class LockstepPlant {
     v.session = session_;
     v.nonce = nonce_;
     v.published_seq = state_seq_;
-    v.now = plant_.time();  // the node uses wall time; only the session-hold timeout reads it
+    v.now = plant_.time();  // the node uses wall time; read by the session-hold timeout and
+                            // the liveness of check 8's seq rule
     return v;
   }
   void capture_hold_if_engaged() {
