@@ -44,7 +44,8 @@ LiveSequence::LiveSequence(const LiveSequenceOptions& options) : options_(option
   }
 }
 
-void LiveSequence::accept(std::int64_t seq, double now) {
+void LiveSequence::accept(std::int64_t seq, double now, std::int64_t nonce) {
+  nonce_ = nonce;
   newest_ = seq;
   newest_time_ = now;
   has_candidate_ = false;
@@ -53,12 +54,12 @@ void LiveSequence::accept(std::int64_t seq, double now) {
 
 SeqVerdict LiveSequence::offer(std::int64_t sender, std::int64_t seq, double now,
                                std::int64_t nonce) {
-  // 1: a new stream
-  if (!has_stream_ || sender != sender_ || nonce != nonce_) {
+  // 1: a new stream: another sender, or a restart of this one (another nonce, and a seq that
+  // counts again from below the newest)
+  if (!has_stream_ || sender != sender_ || (nonce != nonce_ && seq <= newest_)) {
     has_stream_ = true;
     sender_ = sender;
-    nonce_ = nonce;
-    accept(seq, now);
+    accept(seq, now, nonce);
     return SeqVerdict::kFirst;
   }
   // 2: a repeat
@@ -71,7 +72,7 @@ SeqVerdict LiveSequence::offer(std::int64_t sender, std::int64_t seq, double now
     older_count_ = continues ? older_count_ + 1 : 1;
     older_seq_ = seq;
     if (!live && older_count_ >= kResyncTrack) {
-      accept(seq, now);
+      accept(seq, now, nonce);
       return SeqVerdict::kResync;
     }
     return SeqVerdict::kOlder;
@@ -80,7 +81,7 @@ SeqVerdict LiveSequence::offer(std::int64_t sender, std::int64_t seq, double now
   if (live && !above_by_at_most(seq, newest_, options_.max_jump)) {
     if (has_candidate_ && seq > candidate_ &&
         above_by_at_most(seq, candidate_, options_.max_jump)) {
-      accept(seq, now);
+      accept(seq, now, nonce);
       return SeqVerdict::kConfirmedJump;
     }
     has_candidate_ = true;
@@ -88,7 +89,7 @@ SeqVerdict LiveSequence::offer(std::int64_t sender, std::int64_t seq, double now
     return SeqVerdict::kSuspectJump;
   }
   // 5
-  accept(seq, now);
+  accept(seq, now, nonce);
   return SeqVerdict::kNext;
 }
 

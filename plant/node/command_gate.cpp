@@ -276,7 +276,7 @@ Decision CommandGate::offer(const CommandFields& cmd, const PlantView& view) {
   if (seq_verdict == messages::SeqVerdict::kResync) ++resyncs_;
   if (cmd.sender_id == holder_) holder_heard_ = view.now;
   trial.answered = cmd.state_seq;
-  senders_.record(cmd.sender_id, std::move(trial));
+  senders_.record(cmd.sender_id, trial);
   has_command_ = true;
   held_seq_ = cmd.seq;
   held_sender_ = cmd.sender_id;

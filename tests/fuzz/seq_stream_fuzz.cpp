@@ -10,7 +10,7 @@
 //     ahead of the live stream is not taken; refused adversary messages cost the genuine stream
 //     nothing; a genuine state that arrives a timeout after the adversary's last message,
 //     kResyncTrack genuine states later, is accepted (no forged or replayed state locks the
-//     controller out for longer); and the first state of a restarted plant is a new session.
+//     controller out for longer); and the first state of a restarted plant is taken.
 //   commands (the plant's CommandGate, plant/node/command_gate.hpp): a genuine controller
 //     answers every state promptly; the adversary replays any command recorded so far, of this
 //     controller session or of an earlier one; sessions change (a controller restart), the plant
@@ -109,10 +109,11 @@ void states(Script& s) {
           seen = nonce;
           const auto v = seq.offer(kPlant, genuine, now, nonce);
           const bool ok = LiveSequence::accepted(v);
-          // Promise 3: a restarted plant (same sender id, new nonce) is a new session at once.
-          if (restarted && v != arm::messages::SeqVerdict::kFirst)
-            fail("a restarted plant's first state was not taken as a new session", genuine,
-                 static_cast<long long>(v));
+          // Promise 3: a restarted plant (same sender id, new nonce, seqs from 0 again) is
+          // followed from its first state (a new session, or above the newest), unless an
+          // adversary message was taken since the last genuine state.
+          if (restarted && !adversary_taken && !ok)
+            fail("a restarted plant's first state was refused", genuine, static_cast<long long>(v));
           restarted = false;
           // Promise 1: refused messages of the adversary (a suspect jump, a replay) cost the
           // genuine stream nothing.

@@ -55,6 +55,21 @@ TEST(LiveSequence, ANewNonceOfTheSameSenderIsANewSessionAtOnce) {
   EXPECT_EQ(s.offer(kPlant, 0, t + 2 * kPeriod, 0x2222), SeqVerdict::kOlder);
 }
 
+// A forger who does not know the nonce: another nonce with a seq far ahead is no restart (a
+// restart counts from 0 again) but a jump of the live stream, refused like any other.
+TEST(LiveSequence, AnotherNonceWithASeqFarAheadIsASuspectJumpNotARestart) {
+  LiveSequence s = make();
+  const double t = stream(s, 0, 50, 0.0);
+  EXPECT_EQ(s.offer(kPlant, 49 + 1'000'000'000, t, 0x9999), SeqVerdict::kSuspectJump);
+  EXPECT_EQ(s.nonce(), 0) << "the stream keeps its nonce";
+  EXPECT_EQ(s.offer(kPlant, 50, t + kPeriod), SeqVerdict::kNext) << "the genuine one goes on";
+  // Within max_jump it is taken (by seq), and the stream then has that nonce; the genuine next
+  // message, below it with another nonce, is a restart again: taken at once.
+  EXPECT_EQ(s.offer(kPlant, 60, t + 2 * kPeriod, 0x9999), SeqVerdict::kNext);
+  EXPECT_EQ(s.nonce(), 0x9999);
+  EXPECT_EQ(s.offer(kPlant, 51, t + 3 * kPeriod), SeqVerdict::kFirst);
+}
+
 TEST(LiveSequence, RepeatsAndOlderSeqsAreNotTaken) {
   LiveSequence s = make();
   stream(s, 0, 10, 0.0);

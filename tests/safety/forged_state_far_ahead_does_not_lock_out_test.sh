@@ -2,7 +2,8 @@
 # Forged states (docs/safety.md, promise 6): an unsigned arm_state_t that carries the plant's own
 # session id and a seq far ahead cannot lock the controller out of its plant. Before the fix one
 # such packet (seq + 10^9) made every genuine state after it "older than the newest" for good.
-# Setup: plant (namespace A, fixed --sender-id so the forger knows the session) and controller
+# Setup: plant (namespace A, fixed --sender-id so the forger knows the session; it learns the
+# start's session_nonce from one genuine state, --sniff-nonce) and controller
 # (namespace B) joined by plain arm-relays (states A -> B, commands both ways); a test publisher, safety_forge, sends
 # the forged states in namespace B, next to the controller. Two phases, 1 s apart:
 #   1  one forged state, seq 10^9: refused (REASON_OUT_OF_RANGE, a suspect jump), never answered,
@@ -33,7 +34,7 @@ start_controller ctl --state-timeout $T; ctl=$last_pid
 start_plant plant --duration 60 --sender-id $plant_id; plant=$last_pid
 forge() {  # forge <seq> <count>
   in_b "$forge_bin" --lcm-url "$url" --channel "$prefix/ARM_STATE" --sender $plant_id --seq "$1" \
-    --count "$2" >>"$tmp/forge.out" 2>&1 || bad "safety_forge failed: $(cat "$tmp/forge.out")"
+    --count "$2" --sniff-nonce >>"$tmp/forge.out" 2>&1 || bad "safety_forge failed: $(cat "$tmp/forge.out")"
 }
 sleep 1.0
 forge $f1 1

@@ -1,8 +1,11 @@
 // safety_forge: the fault tests' forger (tests/safety). Publishes unsigned arm_state_t
 // messages that claim to come from a plant session, as anyone on the bus can:
 //   safety_forge --lcm-url URL --channel P/ARM_STATE --sender S --seq N [--count K] [--joints J]
+//                [--sniff-nonce]
 // K states (default 1) back to back with seqs N, N + 1, ..., stamped with the wall time, every
-// joint at q = qd = 0, no flags. And garbage, for bench/flood_bench.sh:
+// joint at q = qd = 0, no flags; session_nonce 0, or with --sniff-nonce the nonce of the next
+// state of session S heard on the channel (up to 5 s): a forger of the plant's own session. And
+// garbage, for bench/flood_bench.sh:
 //   safety_forge --lcm-url URL --channel CH --garbage BYTES --rate HZ --duration S
 // publishes BYTES random bytes (a valid LCM datagram whose payload is not a message) on CH at
 // HZ for S seconds (in bursts every millisecond) and prints how many it sent. And commands:
@@ -64,6 +67,26 @@ int garbage(std::map<std::string, std::string>& opt) {
   return 0;
 }
 
+// The session_nonce of the next state of `sender` on `channel` (up to 5 s).
+std::optional<std::int64_t> sniff_nonce(lcm::LCM& lcm, const std::string& channel,
+                                        std::int64_t sender) {
+  struct Listener {
+    std::int64_t sender = 0;
+    std::optional<std::int64_t> nonce;
+    void on(const lcm::ReceiveBuffer* rbuf, const std::string&) {
+      arm_msgs::arm_state_t st;
+      if (!nonce && st.decode(rbuf->data, 0, static_cast<int>(rbuf->data_size)) > 0 &&
+          st.sender_id == sender)
+        nonce = st.session_nonce;
+    }
+  } listener;
+  listener.sender = sender;
+  auto* sub = lcm.subscribe(channel, &Listener::on, &listener);
+  for (int k = 0; k < 50 && !listener.nonce; ++k) lcm.handleTimeout(100);
+  lcm.unsubscribe(sub);
+  return listener.nonce;
+}
+
 // --copy-command: the first command heard, re-sent unsigned with seq + N + k.
 int copy_command(std::map<std::string, std::string>& opt) {
   if (!opt.count("--lcm-url") || !opt.count("--channel") || !opt.count("--seq-offset")) {
@@ -122,8 +145,9 @@ int copy_command(std::map<std::string, std::string>& opt) {
 int main(int argc, char** argv) {
   std::map<std::string, std::string> opt{{"--count", "1"}, {"--joints", "2"}};
   for (int i = 1; i < argc; ++i) {
-    if (std::string_view(argv[i]) == "--copy-command") {
-      opt.try_emplace("--copy-command", "1");
+    if (std::string_view(argv[i]) == "--copy-command" ||
+        std::string_view(argv[i]) == "--sniff-nonce") {
+      opt.try_emplace(argv[i], "1");
     } else if (i + 1 < argc) {
       opt[argv[i]] = argv[i + 1];
       ++i;
@@ -131,8 +155,8 @@ int main(int argc, char** argv) {
   }
   if (opt.count("--garbage")) return garbage(opt);
   if (opt.count("--copy-command")) return copy_command(opt);
-  if (argc % 2 == 0 || !opt.count("--lcm-url") || !opt.count("--channel") ||
-      !opt.count("--sender") || !opt.count("--seq")) {
+  if (!opt.count("--lcm-url") || !opt.count("--channel") || !opt.count("--sender") ||
+      !opt.count("--seq")) {
     fmt::print(stderr,
                "usage: safety_forge --lcm-url URL --channel CH --sender S --seq N [--count K] "
                "[--joints J]\n");
@@ -152,6 +176,15 @@ int main(int argc, char** argv) {
   }
   arm_msgs::arm_state_t s{};
   s.sender_id = sender;
+  if (opt.count("--sniff-nonce")) {
+    const auto nonce = sniff_nonce(lcm, opt["--channel"], sender);
+    if (!nonce) {
+      fmt::print(stderr, "safety_forge: no state of session {} on {} within 5 s\n", sender,
+                 opt["--channel"]);
+      return 4;
+    }
+    s.session_nonce = *nonce;
+  }
   s.last_command_seq = -1;
   s.num_joints = n;
   for (int i = 0; i < n; ++i) s.joint_names.push_back(fmt::format("joint{}", i + 1));

@@ -5,9 +5,10 @@
 // session and a seq far ahead make every genuine message after it "older", for good.
 //
 // Rules, in this order, for a message (sender, seq, nonce) arriving at wall time now:
-//   1  no stream yet, or another sender or nonce (a new    kFirst        accepted; the stream
-//      session: the nonce tells a restart of a sender                    starts here
-//      with a fixed id, arm_state_t.session_nonce)
+//   1  no stream yet, another sender (a new session), or   kFirst        accepted; the stream
+//      a restart of this one: another nonce (the start's                 starts here
+//      arm_state_t.session_nonce) and a seq not above the
+//      newest (a restart counts from 0 again)
 //   2  seq equal to the newest                              kRepeat       not accepted (the caller
 //                                                                         answers a re-send)
 //   3  seq below the newest                                 kOlder        refused (late, reordered
@@ -22,14 +23,17 @@
 //      ... unless it is above the candidate by at most max_jump (a follow-up confirms it: a real
 //      jump, e.g. after a cut shorter than the timeout): kConfirmedJump, accepted
 //   5  otherwise (seq above the newest)                     kNext         accepted
-// Accepting clears the candidate and the older track. A jump after the stream went silent for
-// `timeout` is not suspect (a cut). So one forged message costs the genuine stream nothing, and
-// two or more consecutive forged ones (or an accepted forged jump) cost it at most `timeout`
-// after the last of them. A new nonce is a new session at once (rule 1): a plant restarted with
-// its fixed sender id is followed from its first state, not refused as "older" until the earlier
-// start has been silent for `timeout`. (Unsigned, a forged message with another nonce is taken
-// as one with another sender id always was; the genuine sender's next message is then a new
-// session again, so neither locks the stream out.) Pure (no bus, no clock): `now` is the
+// Rules 2 to 5 judge the seq whatever the nonce (a message with another nonce and a seq above
+// the newest is no restart: a forger who does not know the nonce gains nothing by changing it);
+// accepting takes the message's nonce. Accepting clears the candidate and the older track. A jump
+// after the stream went silent for `timeout` is not suspect (a cut). So one forged message costs
+// the genuine stream nothing, and two or more consecutive forged ones (or an accepted forged jump)
+// cost it at most `timeout` after the last of them. A restart is a new session at once (rule 1): a
+// plant restarted with its fixed sender id is followed from its first state, not refused as "older"
+// until the earlier start has been silent for `timeout`. (Unsigned, a forged message with another
+// nonce and a low seq is taken as a restart, as one with another sender id always was a new
+// session; the genuine sender's next message, above it, is taken by rule 5, or by rule 4 once the
+// one after it follows, so neither locks the stream out.) Pure (no bus, no clock): `now` is the
 // caller's monotonic wall time.
 #pragma once
 
@@ -84,7 +88,7 @@ class LiveSequence {
   [[nodiscard]] const LiveSequenceOptions& options() const { return options_; }
 
  private:
-  void accept(std::int64_t seq, double now);
+  void accept(std::int64_t seq, double now, std::int64_t nonce);
 
   LiveSequenceOptions options_;
   std::int64_t sender_ = 0;
