@@ -28,6 +28,7 @@
 #include "live_bridge.hpp"
 #include "page_files.hpp"
 #include "plant_node.hpp"
+#include "provenance.hpp"
 #include "scenario_nodes.hpp"
 
 namespace {
@@ -106,7 +107,7 @@ static int run_sim(int argc, char** argv) {
   CLI::App app{
       "A scenario's plant and controller in one process over memq://, logging the bus to an LCM "
       "log file (the launcher's --memq)."};
-  std::string scenario_file, robots_dir, log_path, clock;
+  std::string scenario_file, robots_dir, log_path, clock, run_mode;
   double duration = 0.0, progress = 0.0;
   std::int64_t plant_id = 0, controller_id = 0;
   bool quiet = false;
@@ -115,7 +116,12 @@ static int run_sim(int argc, char** argv) {
   std::vector<std::string> arm_set_points;
   app.add_option("scenario", scenario_file, "scenario YAML file")->required();
   app.add_option("--robots-dir", robots_dir, "extra directory to search for robot files");
-  app.add_option("--log", log_path, "LCM log file to write (default: none)");
+  app.add_option("--log", log_path,
+                 "LCM log file to write (default: none); its first event is the run's "
+                 "provenance (<prefix>/PROVENANCE: scenario, robot, build)");
+  app.add_option("--run-mode", run_mode,
+                 "how the run was started, for the log's provenance (default: 'arm-sim, CLOCK "
+                 "clock')");
   app.add_option("--duration", duration, "[s] sim time (default: the scenario's)")
       ->check(CLI::PositiveNumber);
   app.add_option("--clock", clock, "lockstep or realtime (default: the scenario's, else lockstep)")
@@ -171,6 +177,18 @@ static int run_sim(int argc, char** argv) {
     } catch (const std::runtime_error& e) {
       fmt::print(stderr, "arm-sim: error: --log: {}\n", e.what());
       return 2;
+    }
+    // Before the bus is first dispatched: the log's first event says what ran.
+    if (run_mode.empty()) {
+      run_mode = fmt::format("arm-sim, {} clock{}",
+                             *s.clock == arm::launch::Clock::kLockstep ? "lockstep" : "realtime",
+                             arms > 0 ? fmt::format(", {} arms", arms) : "");
+    }
+    try {
+      arm::launch::write_provenance(*log, s, "arm-sim", run_mode);
+    } catch (const std::runtime_error& e) {
+      fmt::print(stderr, "arm-sim: error: --log: {}\n", e.what());
+      return 3;
     }
   }
   if (!arm_set_points.empty() && arms == 0) {

@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <fstream>
+#include <iterator>
 #include <limits>
 #include <set>
 
@@ -15,10 +17,12 @@
 #include "arm_msgs/controller_status_t.hpp"
 #include "arm_msgs/lyapunov_report_t.hpp"
 #include "arm_msgs/parameter_estimate_t.hpp"
+#include "arm_msgs/provenance_t.hpp"
 #include "arm_msgs/refusal_t.hpp"
 #include "arm_msgs/stall_event_t.hpp"
 #include "arm_msgs/supervisor_event_t.hpp"
 #include "log_reader.hpp"
+#include "provenance.hpp"
 
 namespace arm::launch {
 
@@ -155,6 +159,19 @@ RunReport read_run(const Scenario& s, const std::string& log) {
   while (file->next(event)) {
     ++r.events;
     std::int64_t sender = 0, seq = 0;
+    if (ev->channel.ends_with("/PROVENANCE")) {
+      if (const auto m = decode<arm_msgs::provenance_t>(*ev)) {
+        if (!r.provenance) {
+          r.provenance = ProvenanceSeen{m->writer,          m->run_mode,
+                                        m->project_version, m->source_revision,
+                                        m->build_type,      m->scenario_path,
+                                        m->scenario_sha256, m->robot_path,
+                                        m->robot_sha256,    m->actuators_assumed != 0};
+        }
+      } else {
+        ++r.provenance_malformed;
+      }
+    }
     if (!header(*ev, sender, seq)) continue;
     if (ev->channel.rfind(p, 0) != 0) continue;  // another arm's channel
     auto& stats = r.channels[ev->channel][sender];
@@ -730,6 +747,46 @@ std::vector<CheckResult> check_expectations(const Scenario& s, const RunReport& 
   return out;
 }
 
+std::string format_provenance(const Scenario& s, const RunReport& r) {
+  std::string out;
+  const model::RobotDescription& robot = s.robot_description;
+  if (robot.actuators_assumed) {
+    out += fmt::format(
+        "  robot {} ({}): actuator data ASSUMED (the defaults for a bare URDF, model/README.md)\n",
+        robot.model.name, robot.file.string());
+  }
+  if (!r.provenance) {
+    out += r.provenance_malformed > 0
+               ? fmt::format("  provenance: {} malformed PROVENANCE message(s), none readable\n",
+                             r.provenance_malformed)
+               : std::string("  provenance: none in the log\n");
+    return out;
+  }
+  const ProvenanceSeen& p = *r.provenance;
+  out += fmt::format("  provenance: lyapunov-arm {}, source revision {}{}; written by {}{}\n",
+                     p.project_version, p.source_revision,
+                     p.build_type.empty() ? "" : " (" + p.build_type + ")", p.writer,
+                     p.run_mode.empty() ? "" : " (" + p.run_mode + ")");
+  // The scenario read here against the one the log says ran.
+  std::string now;
+  try {
+    std::ifstream in(s.file, std::ios::binary);
+    if (in) {
+      const std::string text{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+      now = sha256_hex(text);
+    }
+  } catch (const std::exception&) {
+    now.clear();
+  }
+  if (!now.empty() && now != p.scenario_sha256) {
+    out += fmt::format(
+        "  note: {} is not the scenario file the log ran (sha256 {} now, {} in the log, then at "
+        "{}): `armlog info --texts {}` shows the one that ran\n",
+        s.file, now.substr(0, 12), p.scenario_sha256.substr(0, 12), p.scenario_path, r.log);
+  }
+  return out;
+}
+
 std::string format_summary(const Scenario& s, const RunReport& r) {
   std::string out;
   out += fmt::format("scenario {}{}: log {} ({} events{})\n", s.name,
@@ -738,6 +795,7 @@ std::string format_summary(const Scenario& s, const RunReport& r) {
   for (const std::string& d : r.damage) {
     out += fmt::format("  {}; this report covers the events before it\n", d);
   }
+  out += format_provenance(s, r);
   if (r.last_t < 0.0) {
     out += fmt::format("  no {}/ARM_STATE in the log (another --prefix?)\n", s.channel_prefix());
   } else {

@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -67,8 +68,18 @@ std::string supervisor_event_name(int code);
 /// "local_minimum", "singularity", "no_progress", "other" for a stall_event_t reason code.
 std::string stall_reason_name(int code);
 
+/// The log's provenance_t (what ran), as far as the report uses it.
+struct ProvenanceSeen {
+  std::string writer, run_mode, project_version, source_revision, build_type;
+  std::string scenario_path, scenario_sha256, robot_path, robot_sha256;
+  bool actuators_assumed = false;
+};
+
 struct RunReport {
   std::string log;
+  /// the first provenance_t of the log (any prefix: with --arms it is on the scenario's own)
+  std::optional<ProvenanceSeen> provenance;
+  std::int64_t provenance_malformed = 0;  ///< PROVENANCE events that did not decode
   std::int64_t events = 0;
   std::int64_t undecodable = 0;  ///< events on a known channel that did not decode
   /// armlog::describe() of where the log is damaged (reading stopped there); empty if it is not
@@ -138,5 +149,9 @@ std::vector<CheckResult> check_expectations(const Scenario& s, const RunReport& 
 
 /// The human summary: final error, peak torque, swaps, refusals, messages per channel, log path.
 std::string format_summary(const Scenario& s, const RunReport& r);
+/// The summary's lines on what ran: the log's provenance (build, writer, run mode; a note when
+/// the scenario file read now is not the one the log ran) and, for a bare URDF robot, that its
+/// actuator data are ASSUMED.
+std::string format_provenance(const Scenario& s, const RunReport& r);
 
 }  // namespace arm::launch

@@ -133,9 +133,11 @@ RobotDescription load_robot(const std::string& name_or_path,
         fmt::format("{}: key 'model' must have exactly one of 'urdf' and 'dh'", file.string()));
   }
   if (model.has("urdf")) {
-    out.model = load_urdf_file(base / model.child("urdf").text(), end_effector);
+    out.description_file = base / model.child("urdf").text();
+    out.model = load_urdf_file(out.description_file, end_effector);
   } else {
-    out.model = load_dh_file(base / model.child("dh").text());
+    out.description_file = base / model.child("dh").text();
+    out.model = load_dh_file(out.description_file);
     if (!end_effector.empty()) out.model.end_effector = out.model.frame_index(end_effector);
   }
   if (doc.has("name")) out.model.name = doc.child("name").text();

@@ -24,6 +24,7 @@
 #include "arm_msgs/plan_status_t.hpp"
 #include "arm_msgs/planner_request_t.hpp"
 #include "arm_msgs/plant_payload_t.hpp"
+#include "arm_msgs/provenance_t.hpp"
 #include "arm_msgs/reference_knot_t.hpp"
 #include "arm_msgs/reference_trajectory_t.hpp"
 #include "arm_msgs/refusal_t.hpp"
@@ -370,6 +371,26 @@ void write_messages() {
   pp.com[1] = 0.0;
   pp.com[2] = -0.26;
   write(pp, "payload", "PLANT_PAYLOAD");
+
+  arm_msgs::provenance_t pv{};
+  header(pv, 0);
+  pv.writer = "arm-logger";
+  pv.run_mode = "arm-launch --netns, lockstep clock";
+  pv.project_version = "0.1.0";
+  pv.source_revision = "unknown";
+  pv.build_type = "Release";
+  pv.scenario_name = "pd_setpoint_pendulum";
+  pv.scenario_path = "/launch/scenarios/pd_setpoint_pendulum.yaml";
+  pv.scenario_sha256 = std::string(64, 'a');
+  pv.scenario_text = "robot: pendulum_1dof\nduration: 1.0\n";
+  pv.robot_name = "pendulum_1dof";
+  pv.robot_path = "/launch/robots/pendulum_1dof.yaml";
+  pv.robot_sha256 = std::string(64, 'b');
+  pv.robot_text = "model: {urdf: pendulum_1dof.urdf}\n";
+  pv.actuators_assumed = 0;
+  pv.description_path = "/launch/robots/pendulum_1dof.urdf";
+  pv.description_sha256 = std::string(64, 'c');
+  write(pv, "provenance", "PROVENANCE");
 
   arm_msgs::parameter_estimate_t pe{};
   header(pe, 0);

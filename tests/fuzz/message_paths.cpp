@@ -149,6 +149,8 @@ bool receive_message(std::string_view type, const std::uint8_t* data, std::size_
     armlog_path("REFUSAL", data, size);
   } else if (type == "supervisor_event_t") {
     armlog_path("SUPERVISOR", data, size);
+  } else if (type == "provenance_t") {
+    armlog_path("PROVENANCE", data, size);
   } else if (type == "parameter_estimate_t") {
     // the run report's path: the count check, then decode
     if (!messages::wire::estimate_counts_problem(data, static_cast<int>(size),

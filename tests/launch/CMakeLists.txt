@@ -43,6 +43,19 @@ arm_add_test(run_report_watchdog_trip_test SOURCES ${_ln}/run_report_watchdog_tr
 arm_add_test(lyapunov_version1_log_test SOURCES ${_ln}/lyapunov_version1_log_test.cpp
              LIBS arm_run_report armlog_lib arm_scenario arm_messages PkgConfig::LCM)
 
+# The log's provenance (provenance_t) is its first event; armlog info and the run report print
+# it; a damaged one is a malformed message. (~1 s)
+arm_add_test(provenance_log_test SOURCES ${_ln}/provenance_log_test.cpp
+             LIBS arm_provenance arm_run_report armlog_lib arm_scenario arm_messages
+                  nlohmann_json::nlohmann_json PkgConfig::LCM)
+# A launcher run's log starts with the provenance, and armlog info, the launcher's summary and
+# tools/python/arm_logs show it: --memq (arm-sim writes the log), and --netns (arm-logger
+# --scenario) where namespaces can be made (else that half is skipped). (~5 s)
+add_test(NAME launch_log_starts_with_provenance_test
+         COMMAND ${_ln}/launch_log_starts_with_provenance_test.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+set_tests_properties(launch_log_starts_with_provenance_test PROPERTIES TIMEOUT 180
+                     RESOURCE_LOCK launcher_log LABELS wallclock)
+
 # The supervisor scenario in one process (memq://): hand-overs in order, goal reached.
 # The in-process scenario tests share memq_scenario.cpp (a scenario's nodes on one memq:// bus).
 arm_add_test(supervisor_scenario_memq_test SOURCES ${_ln}/supervisor_scenario_memq_test.cpp

@@ -43,7 +43,7 @@ PY
 }
 
 # (its one state fails the scenario's expectations: exit 1 there too, from those)
-expect 1 'short.lcmlog \(15 events\)' "the undamaged log reports every event" "$log"
+expect 1 'short.lcmlog \(16 events\)' "the undamaged log reports every event" "$log"
 grep -q "undamaged" "$tmp/out" && bad "an undamaged log got the damage check"
 patch "$tmp/huge.lcm" 'struct.pack_into(">I", d, offsets[5] + 24, 0x7FFFFFF0)'
 expect 1 "damaged log '$tmp/huge.lcm': at byte offset [0-9]+ \(event #5.*truncated" \

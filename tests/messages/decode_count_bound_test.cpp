@@ -26,6 +26,7 @@
 #include <arm_msgs/plan_status_t.hpp>
 #include <arm_msgs/planner_request_t.hpp>
 #include <arm_msgs/plant_payload_t.hpp>
+#include <arm_msgs/provenance_t.hpp>
 #include <arm_msgs/reference_knot_t.hpp>
 #include <arm_msgs/reference_trajectory_t.hpp>
 #include <arm_msgs/refusal_t.hpp>
@@ -139,6 +140,7 @@ TEST(DecodeCountBound, PlannerRequest) {
 TEST(DecodeCountBound, PlantPayload) {
   check_every_count<arm_msgs::plant_payload_t>("plant_payload_t");
 }
+TEST(DecodeCountBound, Provenance) { check_every_count<arm_msgs::provenance_t>("provenance_t"); }
 TEST(DecodeCountBound, ReferenceKnot) {
   check_every_count<arm_msgs::reference_knot_t>("reference_knot_t");
 }

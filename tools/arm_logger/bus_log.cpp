@@ -52,20 +52,25 @@ bool BusLog::flush() {
 }
 
 void BusLog::on_message(const lcm::ReceiveBuffer* rbuf, const std::string& channel) {
+  (void)write(channel, rbuf->data, rbuf->data_size);
+}
+
+bool BusLog::write(const std::string& channel, const void* data, std::size_t size) {
   lcm::LogEvent ev{};
   ev.eventnum = events_;
   ev.timestamp = std::chrono::duration_cast<std::chrono::microseconds>(
                      std::chrono::system_clock::now().time_since_epoch())
                      .count();
   ev.channel = channel;
-  ev.datalen = static_cast<std::int32_t>(rbuf->data_size);
-  ev.data = rbuf->data;
+  ev.datalen = static_cast<std::int32_t>(size);
+  ev.data = const_cast<void*>(data);  // LogFile only reads it
   if (file_.writeEvent(&ev) == 0) {
     ++events_;
-    bytes_ += rbuf->data_size;
-  } else {
-    ++failures_;
+    bytes_ += static_cast<long long>(size);
+    return true;
   }
+  ++failures_;
+  return false;
 }
 
 std::string BusLog::summary() const {

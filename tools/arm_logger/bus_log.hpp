@@ -6,6 +6,7 @@
 // nodes, which read with 1000-deep queues, lost none). The same class logs arm-sim's memq:// bus.
 #pragma once
 
+#include <cstddef>
 #include <lcm/lcm-cpp.hpp>
 #include <string>
 
@@ -31,6 +32,11 @@ class BusLog {
   [[nodiscard]] long events() const { return events_; }
   [[nodiscard]] long long bytes() const { return bytes_; }
   [[nodiscard]] long failures() const { return failures_; }
+  [[nodiscard]] const std::string& path() const { return path_; }
+  /// Writes one event that did not come from the bus (the log's provenance_t, before the bus is
+  /// first dispatched), stamped like the others; false (and counted in failures()) if the write
+  /// failed.
+  bool write(const std::string& channel, const void* data, std::size_t size);
   /// Flushes the file's buffer to the kernel; false if that failed.
   bool flush();
   /// "wrote N events (B bytes) to PATH", plus the failed writes when there were any.

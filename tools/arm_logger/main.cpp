@@ -1,6 +1,9 @@
 // arm-logger: records an LCM bus to an event log (lcm-logger's format), with a deep receive queue.
 //   arm-logger [-q] [-f] [--lcm-url URL] [--channel REGEX] [--queue-capacity N]
-//              [--recv-buf-size BYTES] [--flush-interval S] [--duration S] FILE
+//              [--recv-buf-size BYTES] [--flush-interval S] [--duration S]
+//              [--scenario FILE [--robots-dir DIR] [--run-mode TEXT]] FILE
+// With --scenario (the launcher gives it) the log's first event is the run's provenance_t
+// (scenario, robot and model files, the build), written before anything from the bus.
 // It takes lcm-logger's place in the launcher and the tests: LCM drops a message when a
 // subscription holds 30 undelivered ones and lcm-logger cannot raise that (bus_log.hpp). On
 // SIGINT or SIGTERM it writes what LCM has already received, flushes and exits 0.
@@ -10,6 +13,7 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <lcm/lcm-cpp.hpp>
+#include <optional>
 #include <regex>
 #include <stdexcept>
 #include <string>
@@ -17,6 +21,7 @@
 #include "arm/messages/command_line.hpp"
 #include "arm/messages/node_support.hpp"
 #include "bus_log.hpp"
+#include "provenance.hpp"
 
 namespace {
 
@@ -35,6 +40,7 @@ int run_logger(int argc, char** argv) {
   double flush_interval = 0.1;
   double duration = 0.0;
   bool quiet = false;
+  std::string scenario_file, robots_dir, run_mode;
   CLI::App app{"arm-logger: records an LCM bus to an event log (lcm-logger's format)"};
   app.add_option("file", path, "log file to write")->required();
   app.add_option("--lcm-url", url, "LCM URL (default: LCM_DEFAULT_URL or LCM's default)");
@@ -54,6 +60,14 @@ int run_logger(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--duration", duration, "[s] stop after this long, 0 = until SIGINT/SIGTERM")
       ->check(CLI::NonNegativeNumber);
+  app.add_option("--scenario", scenario_file,
+                 "the scenario being run: the log's first event is then its provenance "
+                 "(<prefix>/PROVENANCE: scenario, robot and model files, the build)");
+  app.add_option("--robots-dir", robots_dir,
+                 "with --scenario: extra directory to search for robot files (as the nodes got)");
+  app.add_option("--run-mode", run_mode,
+                 "with --scenario: how the run was started, for the provenance (e.g. 'arm-launch "
+                 "--netns, lockstep clock')");
   app.add_flag("-f,--force", opt.overwrite, "overwrite FILE if it exists");
   app.add_flag("-q,--quiet", quiet, "print nothing but errors");
   if (const auto rc = arm::messages::parse_command_line(app, "arm-logger", argc, argv)) return *rc;
@@ -61,6 +75,17 @@ int run_logger(int argc, char** argv) {
     const std::regex re(opt.channel);
   } catch (const std::regex_error& e) {
     return usage_error(fmt::format("--channel '{}': not a valid regex: {}", opt.channel, e.what()));
+  }
+  if (scenario_file.empty() && (!robots_dir.empty() || !run_mode.empty())) {
+    return usage_error("--robots-dir and --run-mode describe a --scenario; give it too");
+  }
+  std::optional<arm::launch::Scenario> scenario;
+  if (!scenario_file.empty()) {
+    try {
+      scenario = arm::launch::load_scenario(scenario_file, robots_dir);
+    } catch (const std::exception& e) {
+      return usage_error(fmt::format("--scenario: {}", e.what()));
+    }
   }
   // A signal during start-up is remembered and ends the loop before its first wait.
   arm::messages::install_stop_handler(nullptr, nullptr);
@@ -75,6 +100,14 @@ int run_logger(int argc, char** argv) {
     log = std::make_unique<arm::logger::BusLog>(lcm, path, opt);
   } catch (const std::runtime_error& e) {
     return usage_error(e.what());
+  }
+  if (scenario) {
+    // Before the first dispatch: nothing from the bus is written ahead of it.
+    try {
+      arm::launch::write_provenance(*log, *scenario, "arm-logger", run_mode);
+    } catch (const std::runtime_error& e) {
+      return usage_error(e.what());
+    }
   }
   if (!quiet) {
     fmt::print(stderr, "arm-logger: recording '{}' on {} to {}\n", opt.channel,

@@ -305,6 +305,22 @@ json refusal_json(const arm_msgs::refusal_t& r) {
           {"count", r.num_refused}};
 }
 
+json provenance_json(const arm_msgs::provenance_t& p) {
+  return {{"type", "provenance"},
+          {"writer", p.writer},
+          {"run_mode", p.run_mode},
+          {"version", p.project_version},
+          {"revision", p.source_revision},
+          {"build_type", p.build_type},
+          {"scenario", p.scenario_name},
+          {"scenario_path", p.scenario_path},
+          {"scenario_sha256", p.scenario_sha256},
+          {"robot", p.robot_name},
+          {"robot_path", p.robot_path},
+          {"robot_sha256", p.robot_sha256},
+          {"actuators_assumed", p.actuators_assumed != 0}};
+}
+
 json plan_status_json(const arm_msgs::plan_status_t& p) {
   return {{"type", "plan_status"},
           {"request_id", p.request_id},

@@ -13,6 +13,7 @@
 #include "arm_msgs/obstacle_t.hpp"
 #include "arm_msgs/plan_status_t.hpp"
 #include "arm_msgs/planner_request_t.hpp"
+#include "arm_msgs/provenance_t.hpp"
 #include "arm_msgs/refusal_t.hpp"
 #include "arm_msgs/task_objective_t.hpp"
 
@@ -40,6 +41,10 @@ nlohmann::json status_json(const arm_msgs::controller_status_t& c);
 /// {"type": "lyapunov", v, vdot_measured, vdot_predicted, error_norm, error_bound, ...}.
 nlohmann::json lyapunov_json(const arm_msgs::lyapunov_report_t& l);
 nlohmann::json refusal_json(const arm_msgs::refusal_t& r);
+/// {"type": "provenance", writer, run_mode, version, revision, build_type, scenario,
+/// scenario_path, scenario_sha256, robot, robot_path, robot_sha256, actuators_assumed}: what
+/// ran, from a log's first event (no file texts).
+nlohmann::json provenance_json(const arm_msgs::provenance_t& p);
 nlohmann::json plan_status_json(const arm_msgs::plan_status_t& p);
 /// {id, name, shape: "sphere"|"box"|"cylinder", position, quaternion, dims}.
 nlohmann::json obstacle_json(const arm_msgs::obstacle_t& o);

@@ -68,6 +68,18 @@ void ReplayBridge::on_open(ClientId client) {
                 {"events", index_->entries().size()},
                 {"damaged", index_->damaged_stretches()},
                 {"bad_inputs", input_.bad_inputs()}};
+  // What ran (the log's first event, provenance_t), for the page's header.
+  if (const auto& prov = index_->of("PROVENANCE"); !prov.empty()) {
+    try {
+      const std::vector<std::uint8_t> bytes = index_->payload(prov.front());
+      if (const auto m = messages::decode<arm_msgs::provenance_t>(bytes.data(),
+                                                                  static_cast<int>(bytes.size()))) {
+        extra["provenance"] = provenance_json(*m);
+      }
+    } catch (const LogIndexError&) {
+      // unreadable now: the page goes without it
+    }
+  }
   server_->send(client, to_text(hello_json(ViewerMode::kReplay, index_->prefix(),
                                            feed_.robot_description(), std::move(extra))));
   {

@@ -16,6 +16,7 @@ struct InfoOptions {
   std::string log;
   bool json = false;
   bool skip_damaged = false;
+  bool texts = false;  ///< also print the scenario and robot file texts of the provenance
 };
 int run_info(const InfoOptions& o, std::ostream& out, std::ostream& err);
 

@@ -1,4 +1,5 @@
-// armlog info: channels, counts, rates, time span, sequence gaps and lockstep re-sends.
+// armlog info: what ran (the log's provenance_t), channels, counts, rates, time span, sequence
+// gaps and lockstep re-sends.
 #include <fmt/format.h>
 #include <fmt/ostream.h>
 
@@ -7,6 +8,8 @@
 #include <map>
 #include <nlohmann/json.hpp>
 
+#include "arm/messages/decode.hpp"
+#include "arm_msgs/provenance_t.hpp"
 #include "commands.hpp"
 #include "common.hpp"
 
@@ -67,6 +70,89 @@ struct ChannelStats {
   std::vector<SenderStats> senders;  // in order of first appearance
 };
 
+// A provenance_t of the log with where it was.
+struct ProvenanceSeen {
+  std::string channel;
+  std::int64_t event = 0;
+  arm_msgs::provenance_t m;
+};
+
+std::string actuator_words(const arm_msgs::provenance_t& m) {
+  return m.actuators_assumed != 0
+             ? "actuator data ASSUMED (the defaults for a bare URDF, model/README.md)"
+             : "actuator data from the robot file";
+}
+
+nlohmann::json provenance_json(const ProvenanceSeen& p, bool texts) {
+  const arm_msgs::provenance_t& m = p.m;
+  nlohmann::json j = {{"channel", p.channel},
+                      {"event_index", p.event},
+                      {"utime", m.utime},
+                      {"writer", m.writer},
+                      {"run_mode", m.run_mode},
+                      {"project_version", m.project_version},
+                      {"source_revision", m.source_revision},
+                      {"build_type", m.build_type},
+                      {"scenario_name", m.scenario_name},
+                      {"scenario_path", m.scenario_path},
+                      {"scenario_sha256", m.scenario_sha256},
+                      {"scenario_bytes", m.scenario_text.size()},
+                      {"robot_name", m.robot_name},
+                      {"robot_path", m.robot_path},
+                      {"robot_sha256", m.robot_sha256},
+                      {"robot_bytes", m.robot_text.size()},
+                      {"actuators_assumed", m.actuators_assumed != 0},
+                      {"description_path", m.description_path},
+                      {"description_sha256", m.description_sha256}};
+  if (texts) {
+    j["scenario_text"] = m.scenario_text;
+    j["robot_text"] = m.robot_text;
+  }
+  return j;
+}
+
+void print_provenance(std::ostream& out, const std::vector<ProvenanceSeen>& seen,
+                      std::int64_t malformed, bool texts) {
+  if (seen.empty()) {
+    if (malformed > 0) {
+      fmt::print(out,
+                 "provenance: {} malformed PROVENANCE message{} (see the channel below), none "
+                 "readable\n",
+                 malformed, malformed == 1 ? "" : "s");
+    } else {
+      fmt::print(out,
+                 "provenance: none in this log (written without the launcher's --scenario, or "
+                 "by an older build)\n");
+    }
+    return;
+  }
+  for (const ProvenanceSeen& p : seen) {
+    const arm_msgs::provenance_t& m = p.m;
+    fmt::print(out, "provenance (event #{} on {}, written by {}{}):\n", p.event, p.channel,
+               m.writer, m.run_mode.empty() ? "" : "; run: " + m.run_mode);
+    fmt::print(out, "  build     lyapunov-arm {}, source revision {}{}\n", m.project_version,
+               m.source_revision, m.build_type.empty() ? "" : " (" + m.build_type + ")");
+    fmt::print(out, "  scenario  {}: {} ({} bytes, sha256 {})\n", m.scenario_name, m.scenario_path,
+               m.scenario_text.size(), m.scenario_sha256);
+    fmt::print(out, "  robot     {}: {} ({} bytes, sha256 {}); {}\n", m.robot_name, m.robot_path,
+               m.robot_text.size(), m.robot_sha256, actuator_words(m));
+    if (m.description_path != m.robot_path) {
+      fmt::print(out, "  model     {} (sha256 {})\n", m.description_path, m.description_sha256);
+    }
+    if (texts) {
+      fmt::print(out, "  ---- scenario file {} ----\n{}{}", m.scenario_path, m.scenario_text,
+                 m.scenario_text.ends_with('\n') ? "" : "\n");
+      fmt::print(out, "  ---- robot file {} ----\n{}{}", m.robot_path, m.robot_text,
+                 m.robot_text.ends_with('\n') ? "" : "\n");
+      fmt::print(out, "  ---- end of the provenance texts ----\n");
+    }
+  }
+  if (malformed > 0) {
+    fmt::print(out, "  and {} malformed PROVENANCE message{} (see the channel below)\n", malformed,
+               malformed == 1 ? "" : "s");
+  }
+}
+
 double rate(std::int64_t count, std::int64_t first_us, std::int64_t last_us) {
   if (count < 2 || last_us <= first_us) return std::numeric_limits<double>::quiet_NaN();
   return static_cast<double>(count - 1) / (static_cast<double>(last_us - first_us) * 1e-6);
@@ -83,6 +169,8 @@ int run_info(const InfoOptions& o, std::ostream& out, std::ostream& err) {
   std::map<std::string, std::size_t> index;
   std::int64_t first_log = 0, last_log = 0;
   bool any = false;
+  std::vector<ProvenanceSeen> provenance;
+  std::int64_t provenance_malformed = 0;
   const ScanResult r = scan_log(
       o.log, ScanOptions{o.skip_damaged, "info", true},
       [&](const Event& e, const Classified& c) {
@@ -101,6 +189,16 @@ int run_info(const InfoOptions& o, std::ostream& out, std::ostream& err) {
         ch.bytes += static_cast<std::int64_t>(e.data.size());
         ch.last_log = std::max(ch.last_log, e.timestamp);
         if (c.type != nullptr && ch.type.empty()) ch.type = std::string(c.type->name);
+        // A damaged one (its channel names the type, its payload does not decode) is counted.
+        const TypeInfo* t = c.type != nullptr ? c.type : type_by_channel(e.channel);
+        const bool is_provenance = t != nullptr && t->name == arm_msgs::provenance_t::getTypeName();
+        if (is_provenance && !c.problem.empty()) ++provenance_malformed;
+        if (is_provenance && c.problem.empty()) {
+          if (auto m = messages::decode<arm_msgs::provenance_t>(e.data.data(),
+                                                                static_cast<int>(e.data.size()))) {
+            provenance.push_back({e.channel, e.index, std::move(*m)});
+          }
+        }
         if (!c.problem.empty()) {
           if (ch.malformed++ == 0) {
             ch.first_malformed_event = e.index;
@@ -134,6 +232,10 @@ int run_info(const InfoOptions& o, std::ostream& out, std::ostream& err) {
     j["log_time"] = {{"first_utime", first_log},
                      {"last_utime", last_log},
                      {"span_s", static_cast<double>(last_log - first_log) * 1e-6}};
+    j["provenance"] = nlohmann::json::array();
+    for (const ProvenanceSeen& p : provenance)
+      j["provenance"].push_back(provenance_json(p, o.texts));
+    j["provenance_malformed"] = provenance_malformed;
     j["damage"] = nlohmann::json::array();
     for (const Damage& d : r.damage) {
       j["damage"].push_back({{"offset", d.offset},
@@ -176,10 +278,11 @@ int run_info(const InfoOptions& o, std::ostream& out, std::ostream& err) {
       }
       j["channels"].push_back(std::move(c));
     }
-    out << j.dump(2) << "\n";
+    out << j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
   } else {
     fmt::print(out, "log {}: {} bytes, {} events, log time span {:.3f} s\n", o.log, r.bytes,
                r.events, static_cast<double>(last_log - first_log) * 1e-6);
+    print_provenance(out, provenance, provenance_malformed, o.texts);
     fmt::print(out, "{:<32} {:<24} {:>10} {:>11} {:>8}\n", "channel", "type", "messages",
                "rate [Hz]", "senders");
     for (const ChannelStats& ch : channels) {

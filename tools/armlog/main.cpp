@@ -1,5 +1,5 @@
 // armlog: tools over LCM event logs (the lcm-logger format) of this project's bus.
-//   armlog info LOG [--json]
+//   armlog info LOG [--json] [--texts]
 //   armlog csv LOG --channel arm1/ARM_STATE --fields utime,q,tau_applied[0]
 //   armlog csv LOG --channel 'panda/.*' --output-dir DIR
 //   armlog mcap LOG -o RUN.mcap
@@ -60,10 +60,13 @@ int run(int argc, char** argv) {
 
   arm::armlog::InfoOptions info;
   auto* s_info = app.add_subcommand("info",
+                                    "what ran (the log's provenance: scenario, robot, build), "
                                     "channels, counts, rates, time span, lost messages and "
                                     "lockstep re-sends per (channel, sender)");
   add_log(s_info, info.log, info.skip_damaged);
   s_info->add_flag("--json", info.json, "print JSON");
+  s_info->add_flag("--texts", info.texts,
+                   "also print the scenario and robot files as the log's provenance holds them");
 
   arm::armlog::CsvOptions csv;
   std::string csv_out;

@@ -21,6 +21,7 @@
 #include "arm_msgs/plan_status_t.hpp"
 #include "arm_msgs/planner_request_t.hpp"
 #include "arm_msgs/plant_payload_t.hpp"
+#include "arm_msgs/provenance_t.hpp"
 #include "arm_msgs/reference_trajectory_t.hpp"
 #include "arm_msgs/refusal_t.hpp"
 #include "arm_msgs/sim_control_t.hpp"
@@ -173,6 +174,7 @@ const std::vector<TypeInfo>& known_types() {
       info<arm_msgs::supervisor_event_t>("SUPERVISOR", decodes<arm_msgs::supervisor_event_t>, true),
       info<arm_msgs::parameter_estimate_t>("PARAMETER_ESTIMATE", check_estimate, true),
       info<arm_msgs::plant_payload_t>("PLANT_PAYLOAD", decodes<arm_msgs::plant_payload_t>, true),
+      info<arm_msgs::provenance_t>("PROVENANCE", decodes<arm_msgs::provenance_t>, true),
   };
   return types;
 }

@@ -313,6 +313,12 @@ function showHello(h) {
   viewer.hello = h;
   viewer.mode = h.mode;
   $('title').textContent = h.mode === 'live' ? `live: ${h.prefix}` : `replay: ${h.log} (${h.prefix})`;
+  // What ran, from the log's provenance (a replay of a log the launcher wrote).
+  const p = h.provenance;
+  $('provenance').textContent = p
+    ? `scenario ${p.scenario}, robot ${p.robot}${p.actuators_assumed ? ' (actuator data ASSUMED)' : ''}, lyapunov-arm ${p.version} (${p.revision.slice(0, 12)})`
+    : '';
+  $('provenance').title = p ? `${p.scenario_path} (sha256 ${p.scenario_sha256})\n${p.robot_path} (sha256 ${p.robot_sha256})\n${p.run_mode}` : '';
   $('live-controls').hidden = h.mode !== 'live';
   $('replay-controls').hidden = h.mode !== 'replay';
   buildArm(h.robot);

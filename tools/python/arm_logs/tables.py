@@ -32,6 +32,7 @@ CHANNEL_TYPES = {
     "PLANNER_REQUEST": "planner_request_t", "PLAN_STATUS": "plan_status_t",
     "SIM_CONTROL": "sim_control_t", "REFUSAL": "refusal_t", "SUPERVISOR": "supervisor_event_t",
     "PARAMETER_ESTIMATE": "parameter_estimate_t", "PLANT_PAYLOAD": "plant_payload_t",
+    "PROVENANCE": "provenance_t",
 }
 
 
@@ -192,6 +193,17 @@ class Log:
     @property
     def channels(self):
         return list(self.tables)
+
+    def provenance(self):
+        """What ran, as the log's writer recorded it first: the decoded provenance_t messages
+        (scenario, robot file, build; messages/provenance_t.lcm) of every <prefix>/PROVENANCE
+        channel, in log order; [] for a log written without them (an older build, a bare
+        arm-logger)."""
+        out = []
+        for channel, table in self.tables.items():
+            if channel.rsplit("/", 1)[-1] == "PROVENANCE":
+                out.extend(table.messages)
+        return out
 
     def damage_reports(self):
         """armlog's lines for the damage, without its 'armlog: ' prefix."""

@@ -61,8 +61,12 @@ struct ActuatorSpec {
 struct RobotDescription {
   Model model;
   std::vector<ActuatorSpec> actuators;
-  std::filesystem::path file;
+  std::filesystem::path file;              ///< the robot file as found (a .yaml, or a bare .urdf)
+  std::filesystem::path description_file;  ///< the URDF or DH table the model came from
   std::string description;
+  /// True when the actuator data are not sourced but the defaults for a bare URDF
+  /// (load_robot on a .urdf); every report marks such a robot ASSUMED.
+  bool actuators_assumed = false;
 };
 
 /// Loads a robot file. `name_or_path` is a path to a .yaml file, or the name of a robot in
