@@ -67,6 +67,7 @@ static int run_tool(int argc, char** argv) {
           j["cites"] = s.cites;
           j["robot"] = s.robot_description.model.name;
           j["robot_file"] = s.robot_description.file.string();
+          j["actuators_assumed"] = s.robot_description.actuators_assumed;
           j["dof"] = s.dof();
           j["prefix"] = s.channel_prefix();
           j["clock"] = !s.clock                                    ? ""
@@ -79,8 +80,10 @@ static int run_tool(int argc, char** argv) {
           j["expectations"] = s.expect.count();
           fmt::print("{}\n", j.dump());
         } else {
-          fmt::print("{}: OK ({}, robot {}, {} s, {} events, {} expectations)\n", f, s.name,
-                     s.robot_description.model.name, s.duration, s.events.size(), s.expect.count());
+          fmt::print("{}: OK ({}, robot {}{}, {} s, {} events, {} expectations)\n", f, s.name,
+                     s.robot_description.model.name,
+                     s.robot_description.actuators_assumed ? " (actuator data ASSUMED)" : "",
+                     s.duration, s.events.size(), s.expect.count());
         }
       } catch (const std::exception& e) {
         fmt::print(stderr, "arm-scenario: error: {}\n", e.what());

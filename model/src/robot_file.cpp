@@ -2,6 +2,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
 
 #include "arm/model/loaders.hpp"
@@ -92,11 +93,35 @@ ActuatorSpec read_actuator(const YamlAt& a) {
   return spec;
 }
 
+// A bare URDF as the robot (model/README.md, "A bare URDF as a robot"): the URDF's model and,
+// for every joint, the default actuator data: an ideal joint-torque source (gear ratio 1, no
+// motor, rigid transmission, no friction) saturated at the URDF's <limit effort> (none for an
+// effort of 0 or none given). Gravity is the model's default, 9.81 m/s^2 along -z of the base
+// frame. Every report marks it ASSUMED.
+RobotDescription load_bare_urdf(const std::filesystem::path& file) {
+  RobotDescription out;
+  out.file = file;
+  out.description_file = file;
+  out.model = load_urdf_file(file);
+  out.actuators_assumed = true;
+  out.description =
+      fmt::format("bare URDF {}: actuator data ASSUMED (defaults)", file.filename().string());
+  for (const Body& b : out.model.bodies) {
+    ActuatorSpec spec;
+    spec.joint = b.joint.name;
+    spec.gear_ratio = 1.0;
+    if (std::isfinite(b.joint.effort_limit)) spec.limits.torque = b.joint.effort_limit;
+    out.actuators.push_back(spec);
+  }
+  return out;
+}
+
 }  // namespace
 
 RobotDescription load_robot(const std::string& name_or_path,
                             const std::vector<std::filesystem::path>& search_dirs) {
   std::filesystem::path file(name_or_path);
+  if (file.extension() == ".urdf") return load_bare_urdf(file);
   if (file.extension() != ".yaml" && file.extension() != ".yml") {
     std::string tried;
     bool found = false;

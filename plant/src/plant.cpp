@@ -260,11 +260,14 @@ struct Plant::Impl {
       j.gear = a.gear_ratio;
       if (options.motors) {
         if (!a.motor) {
-          throw PlantError(
-              fmt::format("{}: joint '{}' has no motor data (actuators[{}].motor), but the plant's "
-                          "motors are on; "
-                          "add the motor constants or set plant.motors: false",
-                          robot.file.string(), a.joint, i));
+          throw PlantError(fmt::format(
+              "{}: joint '{}' has no motor data ({}), but the plant's motors are on; {} or set "
+              "plant.motors: false",
+              robot.file.string(), a.joint,
+              robot.actuators_assumed ? "a bare URDF: ideal torque sources, ASSUMED"
+                                      : fmt::format("actuators[{}].motor", i),
+              robot.actuators_assumed ? "give a robot file with motor constants"
+                                      : "add the motor constants"));
         }
         j.motor = true;
         j.m = *a.motor;

@@ -56,6 +56,14 @@ add_test(NAME launch_log_starts_with_provenance_test
 set_tests_properties(launch_log_starts_with_provenance_test PROPERTIES TIMEOUT 180
                      RESOURCE_LOCK launcher_log LABELS wallclock)
 
+# A bare URDF as a robot (docs/new-robot.md's example): arm-model and arm-scenario check mark
+# it ASSUMED, its scenario passes through arm-launch --memq with ASSUMED in the summary and the
+# log's provenance; bad URDFs keep their errors. (~5 s)
+add_test(NAME bare_urdf_robot_scenario_passes_memq_test
+         COMMAND ${_ln}/bare_urdf_robot_scenario_passes_memq_test.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+set_tests_properties(bare_urdf_robot_scenario_passes_memq_test PROPERTIES TIMEOUT 180
+                     RESOURCE_LOCK launcher_log LABELS wallclock)
+
 # The supervisor scenario in one process (memq://): hand-overs in order, goal reached.
 # The in-process scenario tests share memq_scenario.cpp (a scenario's nodes on one memq:// bus).
 arm_add_test(supervisor_scenario_memq_test SOURCES ${_ln}/supervisor_scenario_memq_test.cpp

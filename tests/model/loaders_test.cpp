@@ -328,6 +328,47 @@ TEST_F(RobotFileInTempDir, ErrorsNameTheFileAndTheKey) {
   EXPECT_NE(error_of("both.yaml").find("exactly one"), std::string::npos);
 }
 
+// A bare URDF is a robot: the URDF's model and, per joint, the default actuator data (an ideal
+// torque source: gear ratio 1, no motor, transmission or friction; torque limit = <limit
+// effort>, none without a limit), marked assumed; the model is the robot-file route's, and a
+// bad URDF keeps the URDF loader's errors. Exact: copies of the URDF's numbers.
+TEST_F(RobotFileInTempDir, BareUrdfLoadsWithAssumedDefaultActuatorData) {
+  write("two.urdf", kTwoLinkWithTool);
+  const RobotDescription r = load_robot((dir_ / "two.urdf").string(), {});
+  EXPECT_TRUE(r.actuators_assumed);
+  EXPECT_EQ(r.file, dir_ / "two.urdf");
+  EXPECT_EQ(r.description_file, dir_ / "two.urdf");
+  ASSERT_EQ(r.actuators.size(), 2U);
+  for (const ActuatorSpec& a : r.actuators) {
+    EXPECT_EQ(a.gear_ratio, 1.0) << a.joint;
+    EXPECT_FALSE(a.motor) << a.joint;
+    EXPECT_FALSE(a.transmission) << a.joint;
+    EXPECT_FALSE(a.friction) << a.joint;
+    EXPECT_FALSE(a.limits.voltage || a.limits.current) << a.joint;
+  }
+  EXPECT_EQ(r.actuators[0].joint, "j1");
+  ASSERT_TRUE(r.actuators[0].limits.torque);
+  EXPECT_EQ(*r.actuators[0].limits.torque, 10.0);  // <limit effort="10">
+  EXPECT_EQ(r.actuators[1].joint, "j2");
+  EXPECT_FALSE(r.actuators[1].limits.torque);  // continuous, no <limit>
+
+  write("two.yaml", "model: {urdf: two.urdf}\n");
+  const RobotDescription y = load_robot((dir_ / "two.yaml").string(), {});
+  EXPECT_FALSE(y.actuators_assumed);
+  EXPECT_EQ(y.description_file, dir_ / "two.urdf");
+  ASSERT_EQ(y.model.dof(), r.model.dof());
+  EXPECT_EQ(y.model.name, r.model.name);
+  for (int i = 0; i < r.model.dof(); ++i) {
+    EXPECT_EQ(y.model.bodies[i].inertial.mass, r.model.bodies[i].inertial.mass);
+  }
+
+  write("broken.urdf", "<robot name=\"x\"><link name=\"a\">");
+  const std::string broken = error_of("broken.urdf");
+  EXPECT_NE(broken.find("broken.urdf: not a valid URDF"), std::string::npos) << broken;
+  const std::string missing = error_of("nowhere.urdf");
+  EXPECT_NE(missing.find("nowhere.urdf: cannot open URDF file"), std::string::npos) << missing;
+}
+
 TEST(RobotFile, UnknownRobotNameListsTheKnownOnes) {
   try {
     (void)load_robot("r2d2", {std::filesystem::path(ARM_SHARE_DIR) / "robots"});

@@ -29,7 +29,9 @@ int run(int argc, char** argv) {
   bool json = false, list = false;
   int bounds = 0;
   std::string dir;
-  app.add_option("robot", robot, "shipped robot name (see --list) or path to a robot .yaml file");
+  app.add_option("robot", robot,
+                 "shipped robot name (see --list), path to a robot .yaml file, or path to a bare "
+                 ".urdf (default actuator data, marked ASSUMED)");
   app.add_option("--q", q, "joint positions [rad or m], comma separated (default: zeros)")
       ->delimiter(',');
   app.add_option("--qd", qd, "joint velocities [rad/s or m/s] (default: zeros)")->delimiter(',');

@@ -20,6 +20,8 @@ ModelReport compute_report(const model::RobotDescription& robot, const Eigen::Ve
   ModelReport r;
   r.robot = m.name;
   r.file = robot.file.string();
+  r.actuators_assumed = robot.actuators_assumed;
+  r.actuators = robot.actuators;
   r.q = q;
   r.qd = qd;
   r.qdd = qdd;
@@ -89,6 +91,18 @@ nlohmann::json to_json(const ModelReport& r) {
   j["kinetic_energy_J"] = r.kinetic;
   j["potential_energy_J"] = r.potential;
   j["regressor"] = mat(r.regressor);
+  j["actuators_assumed"] = r.actuators_assumed;
+  nlohmann::json actuators = nlohmann::json::array();
+  for (const model::ActuatorSpec& a : r.actuators) {
+    actuators.push_back({{"joint", a.joint},
+                         {"gear_ratio", a.gear_ratio},
+                         {"motor", a.motor.has_value()},
+                         {"transmission", a.transmission.has_value()},
+                         {"friction", a.friction.has_value()},
+                         {"torque_limit_Nm", a.limits.torque ? nlohmann::json(*a.limits.torque)
+                                                             : nlohmann::json(nullptr)}});
+  }
+  j["actuators"] = actuators;
   if (r.bounds) {
     j["inertia_bounds"] = {
         {"nu_M", r.bounds->smallest}, {"mu_M", r.bounds->largest}, {"samples", r.bounds->samples}};
@@ -98,6 +112,18 @@ nlohmann::json to_json(const ModelReport& r) {
 
 std::string to_text(const ModelReport& r) {
   std::string s = fmt::format("robot {} ({})\n", r.robot, r.file);
+  if (r.actuators_assumed) {
+    s += "actuator data ASSUMED (a bare URDF: the defaults of model/README.md, \"A bare URDF as a "
+         "robot\"; a robot file gives sourced ones)\n";
+  }
+  s += fmt::format("actuators{}:\n", r.actuators_assumed ? " (ASSUMED)" : " (from the robot file)");
+  for (const model::ActuatorSpec& a : r.actuators) {
+    s += fmt::format(
+        "  {:<16} gear ratio {:g}, {}{}{}, torque limit {}\n", a.joint, a.gear_ratio,
+        a.motor ? "motor" : "no motor (ideal torque source)",
+        a.transmission ? ", elastic transmission" : "", a.friction ? ", friction" : "",
+        a.limits.torque ? fmt::format("{:g} N m", *a.limits.torque) : std::string("none"));
+  }
   s += fmt::format("q   [rad]      {}\nqd  [rad/s]    {}\nqdd [rad/s^2]  {}\n", text_vec(r.q),
                    text_vec(r.qd), text_vec(r.qdd));
   s += "\nframes in the base frame: position [m], quaternion w x y z\n";

@@ -23,6 +23,8 @@ struct ModelReport {
   double kinetic = 0.0, potential = 0.0;
   Eigen::MatrixXd regressor;
   std::optional<model::InertiaBounds> bounds;
+  bool actuators_assumed = false;  ///< a bare URDF: the default actuator data
+  std::vector<model::ActuatorSpec> actuators;
 };
 
 /// Computes every quantity of the report. Throws model::ModelError on bad input.

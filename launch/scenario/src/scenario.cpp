@@ -441,7 +441,8 @@ Scenario load_scenario(const std::string& file, const std::string& robots_dir,
       s.robot = robot.text();
       std::string robot_ref = s.robot;
       const std::filesystem::path as_path(s.robot);
-      if ((as_path.extension() == ".yaml" || as_path.extension() == ".yml") &&
+      if ((as_path.extension() == ".yaml" || as_path.extension() == ".yml" ||
+           as_path.extension() == ".urdf") &&
           as_path.is_relative()) {
         robot_ref = (std::filesystem::path(file).parent_path() / as_path).string();
       }
@@ -492,6 +493,12 @@ Scenario load_scenario(const std::string& file, const std::string& robots_dir,
       } catch (const std::exception& e) {  // ModelError or PlantError, by plant library version
         throw ScenarioError(e.what());
       }
+    }
+    // A bare URDF's joints are ideal torque sources (no motor data): the motor layer is off
+    // unless the file asks for it (then the plant refuses, naming the joint).
+    if (s.robot_description.actuators_assumed &&
+        !(doc.has("plant") && doc.child("plant").has("motors"))) {
+      s.plant.motors = false;
     }
 
     if (doc.has("controller")) {

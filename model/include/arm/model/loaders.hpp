@@ -69,8 +69,11 @@ struct RobotDescription {
   bool actuators_assumed = false;
 };
 
-/// Loads a robot file. `name_or_path` is a path to a .yaml file, or the name of a robot in
-/// one of `search_dirs` (`<dir>/<name>.yaml`). Errors name the file and the key.
+/// Loads a robot file. `name_or_path` is a path to a .yaml file, the name of a robot in one of
+/// `search_dirs` (`<dir>/<name>.yaml`), or a path to a bare .urdf: its model with default
+/// actuator data (an ideal torque source per joint, gear ratio 1, no motor, rigid, no friction,
+/// torque limit = the URDF's <limit effort>), `actuators_assumed` set. Errors name the file and
+/// the key (for a URDF, the loader's errors).
 RobotDescription load_robot(const std::string& name_or_path,
                             const std::vector<std::filesystem::path>& search_dirs);
 

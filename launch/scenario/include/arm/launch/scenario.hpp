@@ -193,7 +193,7 @@ struct Scenario {
   std::string name;  ///< `name:` or the file's stem
   std::string description;
   std::string cites;  ///< `cites:`, what it demonstrates, e.g. "Koditschek (1987), sec. 2.2, eq. 3"
-  std::string robot;  ///< as written (a shipped name or a .yaml path)
+  std::string robot;  ///< as written (a shipped name, a robot .yaml path or a bare .urdf path)
   model::RobotDescription robot_description;
   std::string prefix;             ///< channel prefix; "" = the robot's name
   std::optional<Clock> clock;     ///< absent: the program's default (the launcher: lockstep)
@@ -216,7 +216,8 @@ struct Scenario {
 };
 
 /// Loads and validates a scenario. `robots_dir` is searched first for a shipped robot name (see
-/// model::robot_search_path); a robot given as a .yaml path is relative to the scenario's folder.
+/// model::robot_search_path); a robot given as a .yaml or bare .urdf path (model::load_robot) is
+/// relative to the scenario's folder.
 /// `robot_override` (a command line's --robot) replaces the file's robot: key, which may then be
 /// absent. Laws and gains are checked against the controller library's registry and configured
 /// on the robot's model, so a scenario that loads also starts.
