@@ -2,6 +2,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
 
 #include "arm/model/loaders.hpp"
@@ -92,11 +93,35 @@ ActuatorSpec read_actuator(const YamlAt& a) {
   return spec;
 }
 
+// A bare URDF as the robot (model/README.md, "A bare URDF as a robot"): the URDF's model and,
+// for every joint, the default actuator data: an ideal joint-torque source (gear ratio 1, no
+// motor, rigid transmission, no friction) saturated at the URDF's <limit effort> (none for an
+// effort of 0 or none given). Gravity is the model's default, 9.81 m/s^2 along -z of the base
+// frame. Every report marks it ASSUMED.
+RobotDescription load_bare_urdf(const std::filesystem::path& file) {
+  RobotDescription out;
+  out.file = file;
+  out.description_file = file;
+  out.model = load_urdf_file(file);
+  out.actuators_assumed = true;
+  out.description =
+      fmt::format("bare URDF {}: actuator data ASSUMED (defaults)", file.filename().string());
+  for (const Body& b : out.model.bodies) {
+    ActuatorSpec spec;
+    spec.joint = b.joint.name;
+    spec.gear_ratio = 1.0;
+    if (std::isfinite(b.joint.effort_limit)) spec.limits.torque = b.joint.effort_limit;
+    out.actuators.push_back(spec);
+  }
+  return out;
+}
+
 }  // namespace
 
 RobotDescription load_robot(const std::string& name_or_path,
                             const std::vector<std::filesystem::path>& search_dirs) {
   std::filesystem::path file(name_or_path);
+  if (file.extension() == ".urdf") return load_bare_urdf(file);
   if (file.extension() != ".yaml" && file.extension() != ".yml") {
     std::string tried;
     bool found = false;
@@ -133,9 +158,11 @@ RobotDescription load_robot(const std::string& name_or_path,
         fmt::format("{}: key 'model' must have exactly one of 'urdf' and 'dh'", file.string()));
   }
   if (model.has("urdf")) {
-    out.model = load_urdf_file(base / model.child("urdf").text(), end_effector);
+    out.description_file = base / model.child("urdf").text();
+    out.model = load_urdf_file(out.description_file, end_effector);
   } else {
-    out.model = load_dh_file(base / model.child("dh").text());
+    out.description_file = base / model.child("dh").text();
+    out.model = load_dh_file(out.description_file);
     if (!end_effector.empty()) out.model.end_effector = out.model.frame_index(end_effector);
   }
   if (doc.has("name")) out.model.name = doc.child("name").text();

@@ -61,12 +61,19 @@ struct ActuatorSpec {
 struct RobotDescription {
   Model model;
   std::vector<ActuatorSpec> actuators;
-  std::filesystem::path file;
+  std::filesystem::path file;              ///< the robot file as found (a .yaml, or a bare .urdf)
+  std::filesystem::path description_file;  ///< the URDF or DH table the model came from
   std::string description;
+  /// True when the actuator data are not sourced but the defaults for a bare URDF
+  /// (load_robot on a .urdf); every report marks such a robot ASSUMED.
+  bool actuators_assumed = false;
 };
 
-/// Loads a robot file. `name_or_path` is a path to a .yaml file, or the name of a robot in
-/// one of `search_dirs` (`<dir>/<name>.yaml`). Errors name the file and the key.
+/// Loads a robot file. `name_or_path` is a path to a .yaml file, the name of a robot in one of
+/// `search_dirs` (`<dir>/<name>.yaml`), or a path to a bare .urdf: its model with default
+/// actuator data (an ideal torque source per joint, gear ratio 1, no motor, rigid, no friction,
+/// torque limit = the URDF's <limit effort>), `actuators_assumed` set. Errors name the file and
+/// the key (for a URDF, the loader's errors).
 RobotDescription load_robot(const std::string& name_or_path,
                             const std::vector<std::filesystem::path>& search_dirs);
 
