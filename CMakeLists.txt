@@ -125,6 +125,9 @@ install(TARGETS arm-plant arm-controller arm-planner arm-sim arm-scenario armctl
 set(ARM_PROJECT_VERSION ${PROJECT_VERSION})
 configure_file(launch/arm-launch ${PROJECT_BINARY_DIR}/install/arm-launch @ONLY)
 install(PROGRAMS ${PROJECT_BINARY_DIR}/install/arm-launch DESTINATION ${CMAKE_INSTALL_BINDIR})
+# The launcher's code (launch/arm_launch), which the installed arm-launch finds from its own place.
+install(DIRECTORY launch/arm_launch DESTINATION ${ARM_INSTALL_SHARE_DIR}/python
+        FILES_MATCHING PATTERN "*.py" PATTERN "__pycache__" EXCLUDE)
 install(DIRECTORY launch/robots/ DESTINATION ${ARM_INSTALL_SHARE_DIR}/robots
         PATTERN "*.py" EXCLUDE PATTERN "__pycache__" EXCLUDE)
 install(DIRECTORY launch/scenarios/ DESTINATION ${ARM_INSTALL_SHARE_DIR}/scenarios)
