@@ -14,6 +14,7 @@
 #include "arm/model/loaders.hpp"
 #include "arm_msgs/arm_state_t.hpp"
 #include "arm_msgs/controller_select_t.hpp"
+#include "two_link_state.hpp"
 
 namespace arm::controller {
 namespace {
@@ -59,20 +60,9 @@ ControllerNodeOptions options() {
   return o;
 }
 
-// A state of seq `seq`: utime = sim_utime = 1 ms x seq, q and q' all `value`, no flags.
+// A state of seq `seq` from kPlant (two_link_state.hpp).
 arm_state_t state(std::int64_t seq, double value = 0.0) {
-  arm_state_t s{};
-  s.utime = 1000 * seq;
-  s.sim_utime = s.utime;
-  s.sender_id = kPlant;
-  s.seq = seq;
-  s.num_joints = 2;
-  s.joint_names = {"joint1", "joint2"};
-  for (auto* v : {&s.q, &s.qd, &s.motor_q, &s.motor_qd, &s.tau_measured, &s.tau_applied,
-                  &s.voltage_applied, &s.motor_current})
-    v->assign(2, value);
-  s.joint_flags.assign(2, 0);
-  return s;
+  return test::two_link_state_from(kPlant, seq, value);
 }
 
 controller_select_t selection(std::int64_t request, const std::string& law,

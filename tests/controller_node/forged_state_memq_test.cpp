@@ -25,6 +25,31 @@ constexpr std::int64_t kJump = 1'000'000'000;  // the forged seq is the genuine 
 // can hold the controller off (LiveSequence rule 3).
 constexpr int kMaxWaits = 400;
 
+// Steps the lockstep plant until its run is done (true), it fails, or kMaxWaits waits pass;
+// then delivers what is still queued.
+bool run_lockstep(lcm::LCM& lcm, plant::PlantNode& plant) {
+  EXPECT_TRUE(plant.begin_lockstep());
+  bool done = false;
+  int waits = 0;
+  while (waits < kMaxWaits) {
+    while (lcm.handleTimeout(0) > 0) {
+    }
+    const auto p = plant.poll_lockstep();
+    if (p == plant::PlantNode::LockstepPoll::kDone) {
+      done = true;
+      break;
+    }
+    if (p == plant::PlantNode::LockstepPoll::kFailed) break;
+    if (p == plant::PlantNode::LockstepPoll::kWaiting) {
+      ++waits;
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+  }
+  while (lcm.handleTimeout(0) > 0) {
+  }
+  return done;
+}
+
 struct Outcome {
   bool done = false;
   std::int64_t plant_steps = 0;
@@ -52,24 +77,7 @@ Outcome run_with_forged_states(int forged) {
     }
   };
   Outcome out;
-  EXPECT_TRUE(plant.begin_lockstep());
-  int waits = 0;
-  while (waits < kMaxWaits) {
-    while (lcm.handleTimeout(0) > 0) {
-    }
-    const auto p = plant.poll_lockstep();
-    if (p == plant::PlantNode::LockstepPoll::kDone) {
-      out.done = true;
-      break;
-    }
-    if (p == plant::PlantNode::LockstepPoll::kFailed) break;
-    if (p == plant::PlantNode::LockstepPoll::kWaiting) {
-      ++waits;
-      std::this_thread::sleep_for(std::chrono::milliseconds(5));
-    }
-  }
-  while (lcm.handleTimeout(0) > 0) {
-  }
+  out.done = run_lockstep(lcm, plant);
   out.plant_steps = plant.summary().steps;
   out.plant_refused = plant.summary().commands_refused;
   out.counters = controller.counters();
@@ -135,24 +143,7 @@ CommandOutcome run_with_forged_commands(int forged) {
     }
   };
   CommandOutcome out;
-  EXPECT_TRUE(plant.begin_lockstep());
-  int waits = 0;
-  while (waits < kMaxWaits) {
-    while (lcm.handleTimeout(0) > 0) {
-    }
-    const auto p = plant.poll_lockstep();
-    if (p == plant::PlantNode::LockstepPoll::kDone) {
-      out.done = true;
-      break;
-    }
-    if (p == plant::PlantNode::LockstepPoll::kFailed) break;
-    if (p == plant::PlantNode::LockstepPoll::kWaiting) {
-      ++waits;
-      std::this_thread::sleep_for(std::chrono::milliseconds(5));
-    }
-  }
-  while (lcm.handleTimeout(0) > 0) {
-  }
+  out.done = run_lockstep(lcm, plant);
   out.plant = plant.summary();
   out.plant_steps = out.plant.steps;
   for (const refusal_t& r : obs.refusals)

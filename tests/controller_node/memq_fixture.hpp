@@ -33,6 +33,7 @@
 #include "arm_msgs/task_objective_t.hpp"
 #include "controller_node.hpp"
 #include "plant_node.hpp"
+#include "two_link_state.hpp"
 
 namespace arm::controller::memq_testing {
 
@@ -90,21 +91,9 @@ inline ControllerNodeOptions controller_opts() {
   return o;
 }
 
-// A state of the 2-link arm from the plant session kPlantSession: utime = sim_utime = 1 ms x
-// seq, every joint quantity `value`, no joint flags.
+// A state of the 2-link arm from the plant session kPlantSession (two_link_state.hpp).
 inline arm_state_t two_link_state(std::int64_t seq, double value = 0.0) {
-  arm_state_t s{};
-  s.utime = 1000 * seq;
-  s.sim_utime = s.utime;
-  s.sender_id = kPlantSession;
-  s.seq = seq;
-  s.num_joints = 2;
-  s.joint_names = {"joint1", "joint2"};
-  for (auto* v : {&s.q, &s.qd, &s.motor_q, &s.motor_qd, &s.tau_measured, &s.tau_applied,
-                  &s.voltage_applied, &s.motor_current})
-    v->assign(2, value);
-  s.joint_flags.assign(2, 0);
-  return s;
+  return test::two_link_state_from(kPlantSession, seq, value);
 }
 
 // A one-knot hold trajectory at q from the test's sender kTool: a set point as a reference.
