@@ -42,7 +42,7 @@ std::string sha256_hex(std::string_view bytes) {
     throw std::runtime_error("provenance: SHA-256 failed (libcrypto)");
   }
   std::string hex;
-  hex.reserve(2 * n);
+  hex.reserve(2 * static_cast<std::size_t>(n));
   for (unsigned int i = 0; i < n; ++i) hex += fmt::format("{:02x}", md[i]);
   return hex;
 }

@@ -204,7 +204,9 @@ RunReport read_run(const Scenario& s, const std::string& log) {
         r.first_t = t;
         r.watchdog_trips = 0;
         held.clear();
+        r.clock_offsets.clear();
       }
+      r.clock_offsets.emplace_back(t, static_cast<double>(m->utime) * 1e-6 - t);
       held.push_back({t, m->last_command_seq, m->num_watchdog_trips});
       r.watchdog_trips = std::max(r.watchdog_trips, m->num_watchdog_trips);
       ++r.states;
@@ -489,6 +491,18 @@ void check_certificate(const CertificateExpectation& x, const std::vector<Certif
   out.push_back(c);
 }
 
+// How much the plant's sim time fell behind the state clock between its start and sim time t:
+// the largest state-clock offset before t minus the smallest (zero in lockstep).
+double clock_lag_before(const RunReport& r, double t) {
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (const auto& [sim_t, offset] : r.clock_offsets) {
+    if (sim_t > t) break;
+    lo = std::min(lo, offset);
+    hi = std::max(hi, offset);
+  }
+  return hi > lo ? hi - lo : 0.0;
+}
+
 }  // namespace
 
 std::vector<CheckResult> check_expectations(const Scenario& s, const RunReport& r) {
@@ -597,6 +611,7 @@ std::vector<CheckResult> check_expectations(const Scenario& s, const RunReport& 
     for (const auto& g : r.swaps)
       got += fmt::format("{}{} at {:.4f} s", got.empty() ? "" : ", ", g.to, g.t);
     c.name = fmt::format("swaps [{}] (each within {} s)", want.empty() ? "none" : want, window);
+    std::string lag_note;
     c.pass = e.swaps->size() == r.swaps.size();
     for (std::size_t i = 0; c.pass && i < r.swaps.size(); ++i) {
       const auto& w = (*e.swaps)[i];
@@ -608,7 +623,12 @@ std::vector<CheckResult> check_expectations(const Scenario& s, const RunReport& 
       if (!std::isfinite(w.at)) {
         c.pass = g.to == w.law;  // no time given: the order alone
       } else if (e.swap_window > 0.0) {
-        c.pass = g.to == w.law && g.t >= w.at - early && g.t <= w.at + window + 1e-9;
+        // armctl converts `at` into the state clock (wall time) once, when it sends; a plant
+        // that fell behind real time after that reaches the wall-clock instant at a sim time
+        // earlier by what it lost, which the states' clock offsets show.
+        const double lag = clock_lag_before(r, g.t);
+        lag_note += lag > window ? fmt::format("{}{:.4f} s", lag_note.empty() ? "" : ", ", lag) : "";
+        c.pass = g.to == w.law && g.t >= w.at - early - lag && g.t <= w.at + window + 1e-9;
       } else {
         // Lockstep: the evidence must bracket the requested time (the old law last seen before
         // it, the new one first seen at or after it) and the new law must show within 50 ms:
@@ -622,8 +642,12 @@ std::vector<CheckResult> check_expectations(const Scenario& s, const RunReport& 
     for (const auto& g : r.swaps)
       brackets +=
           fmt::format("{}{} last at {:.4f} s", brackets.empty() ? "" : ", ", g.from, g.last_from);
-    c.detail = fmt::format("first seen: [{}]; old law last seen: [{}]", got.empty() ? "none" : got,
-                           brackets.empty() ? "none" : brackets);
+    c.detail = fmt::format("first seen: [{}]; old law last seen: [{}]{}",
+                           got.empty() ? "none" : got, brackets.empty() ? "none" : brackets,
+                           lag_note.empty() ? ""
+                                            : fmt::format("; the plant fell behind real time by "
+                                                          "[{}] before them (allowed for)",
+                                                          lag_note));
     out.push_back(c);
   }
   if (e.lyapunov_non_increasing) {

@@ -8,6 +8,7 @@
 #include <map>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "arm/launch/scenario.hpp"
@@ -95,6 +96,10 @@ struct RunReport {
   double peak_t = 0.0;
   std::string initial_law;  ///< law of the first armed command
   std::vector<SwapSeen> swaps;
+  /// (sim time [s], state clock minus sim time [s]) of each state of the last plant session: in
+  /// realtime how far the plant's sim time fell behind the wall clock (constant unless the loop
+  /// fell behind and skipped ahead); zero in lockstep.
+  std::vector<std::pair<double, double>> clock_offsets;
   std::int64_t refusal_messages = 0;
   /// of them, the plant's refusals of armed commands by the re-arm rule (field "armed",
   /// REASON_NOT_ALLOWED: the command answers a state from before the fallback engaged)

@@ -36,6 +36,9 @@ set_tests_properties(armctl_swap_netns_test PROPERTIES SKIP_RETURN_CODE 77 TIMEO
 # (its re-arm refusals and fallback reports not counted), more trips or none left are not.
 arm_add_test(run_report_watchdog_trip_test SOURCES ${_ln}/run_report_watchdog_trip_test.cpp
              LIBS arm_run_report arm_scenario arm_messages PkgConfig::LCM)
+# The realtime swap check allows for a plant that fell behind real time.
+arm_add_test(run_report_swap_lag_test SOURCES ${_ln}/run_report_swap_lag_test.cpp
+             LIBS arm_run_report arm_scenario arm_messages PkgConfig::LCM)
 
 # A hand-written log whose LYAPUNOV reports carry lyapunov_report_t version 1's fingerprint
 # (before its field citation was renamed) reads in armlog and the run report exactly like the
