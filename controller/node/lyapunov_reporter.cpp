@@ -14,7 +14,7 @@ namespace {
 using arm_msgs::arm_state_t;
 using arm_msgs::lyapunov_report_t;
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kNotReported = std::numeric_limits<double>::quiet_NaN();
 constexpr int kLimitFlags =
     int{arm_state_t::JOINT_FLAG_AT_LOWER_LIMIT} | int{arm_state_t::JOINT_FLAG_AT_UPPER_LIMIT};
 
@@ -60,7 +60,7 @@ CertificateStatus LyapunovReporter::report(ControlLaw& law, const JointState& st
   m.law_name = law.name();
   m.citation = v.equation;
   m.v_unit = v.unit;
-  m.v = std::isfinite(v.value) ? v.value : kNaN;
+  m.v = std::isfinite(v.value) ? v.value : kNotReported;
   // V' along the measured motion and the certificate test (LyapunovMonitor: measured slope against
   // the trapezoid mean of the predicted V', with its tolerance and persistence). Not differenced
   // across a swap, a reset, a new plant session or a change of reference.
@@ -72,8 +72,8 @@ CertificateStatus LyapunovReporter::report(ControlLaw& law, const JointState& st
   const LyapunovVerdict verdict =
       monitor_.update({sample.sim_time, m.v, v.derivative, v.certified, v.half_step_rate});
   m.vdot_measured = verdict.vdot_measured;
-  m.vdot_predicted = v.derivative && std::isfinite(*v.derivative) ? *v.derivative : kNaN;
-  m.vdot_tolerance = verdict.checked ? verdict.tolerance : kNaN;
+  m.vdot_predicted = v.derivative && std::isfinite(*v.derivative) ? *v.derivative : kNotReported;
+  m.vdot_tolerance = verdict.checked ? verdict.tolerance : kNotReported;
   const Eigen::VectorXd eq = state.q - reference.q;
   const Eigen::VectorXd eqd =
       reference.qd.size() == state.qd.size() ? Eigen::VectorXd(state.qd - reference.qd) : state.qd;
@@ -101,9 +101,9 @@ CertificateStatus LyapunovReporter::report(ControlLaw& law, const JointState& st
   }
   const bool enveloped = envelope_ && envelope_->valid;
   const double since = static_cast<double>(sample.utime - envelope_start_utime_) * 1e-6;
-  m.error_bound = enveloped ? envelope_->at(since) : kNaN;
-  m.decay_rate = enveloped ? envelope_->decay_rate : kNaN;
-  m.ultimate_bound = enveloped ? envelope_->ultimate : kNaN;
+  m.error_bound = enveloped ? envelope_->at(since) : kNotReported;
+  m.decay_rate = enveloped ? envelope_->decay_rate : kNotReported;
+  m.ultimate_bound = enveloped ? envelope_->ultimate : kNotReported;
   // The judgement (certificate.hpp): the plant's flags, a stepped reference, the monitor, the
   // envelope and a rest away from a set point, in that order.
   CertificateInputs in;
