@@ -627,7 +627,8 @@ std::vector<CheckResult> check_expectations(const Scenario& s, const RunReport& 
         // that fell behind real time after that reaches the wall-clock instant at a sim time
         // earlier by what it lost, which the states' clock offsets show.
         const double lag = clock_lag_before(r, g.t);
-        lag_note += lag > window ? fmt::format("{}{:.4f} s", lag_note.empty() ? "" : ", ", lag) : "";
+        lag_note +=
+            lag > window ? fmt::format("{}{:.4f} s", lag_note.empty() ? "" : ", ", lag) : "";
         c.pass = g.to == w.law && g.t >= w.at - early - lag && g.t <= w.at + window + 1e-9;
       } else {
         // Lockstep: the evidence must bracket the requested time (the old law last seen before
