@@ -18,6 +18,7 @@
 #include "arm/launch/scenario.hpp"
 #include "arm_msgs/arm_state_t.hpp"
 #include "arm_msgs/lyapunov_report_t.hpp"
+#include "log_event.hpp"
 #include "run_report.hpp"
 #include "temp_path.hpp"
 
@@ -30,20 +31,6 @@ using arm_msgs::lyapunov_report_t;
 
 constexpr int kStates = 40;     // 1 ms apart: 0 to 39 ms
 constexpr int kSwapState = 25;  // the first state the new law answers
-
-template <typename T>
-void write(lcm::LogFile& log, int k, const std::string& channel, T& msg) {
-  std::vector<std::uint8_t> bytes(static_cast<std::size_t>(msg.getEncodedSize()));
-  ASSERT_EQ(msg.encode(bytes.data(), 0, static_cast<int>(bytes.size())),
-            static_cast<int>(bytes.size()));
-  lcm::LogEvent ev{};
-  ev.eventnum = k;
-  ev.timestamp = 1000 + k;
-  ev.channel = channel;
-  ev.datalen = static_cast<std::int32_t>(bytes.size());
-  ev.data = bytes.data();
-  ASSERT_EQ(log.writeEvent(&ev), 0);
-}
 
 // A log whose states' wall clock runs `lag_us` ahead of sim time from state 10 on.
 std::string write_log(std::int64_t lag_us) {
@@ -64,7 +51,7 @@ std::string write_log(std::int64_t lag_us) {
                     &s.voltage_applied, &s.motor_current})
       v->assign(2, 0.0);
     s.joint_flags.assign(2, 0);
-    write(log, event++, "planar_2link/ARM_STATE", s);
+    arm::test::write_log_event(log, event++, "planar_2link/ARM_STATE", s);
     lyapunov_report_t l{};
     l.utime = s.utime;
     l.sender_id = 88;
@@ -75,7 +62,7 @@ std::string write_log(std::int64_t lag_us) {
     l.v = 1.0;
     l.vdot_measured = std::numeric_limits<double>::quiet_NaN();
     l.status = lyapunov_report_t::CERT_CERTIFIED;
-    write(log, event++, "planar_2link/LYAPUNOV", l);
+    arm::test::write_log_event(log, event++, "planar_2link/LYAPUNOV", l);
   }
   return path;
 }

@@ -20,6 +20,7 @@
 #include "arm_msgs/arm_state_t.hpp"
 #include "arm_msgs/lyapunov_report_t.hpp"
 #include "arm_msgs/refusal_t.hpp"
+#include "log_event.hpp"
 #include "run_report.hpp"
 #include "temp_path.hpp"
 
@@ -41,20 +42,6 @@ struct LogSpec {
   std::string refusal_field = "armed";
   std::string refusal_reason = "the plant is in its fallback since state 8";
 };
-
-template <typename T>
-void write(lcm::LogFile& log, int k, const std::string& channel, T& msg) {
-  std::vector<std::uint8_t> bytes(static_cast<std::size_t>(msg.getEncodedSize()));
-  ASSERT_EQ(msg.encode(bytes.data(), 0, static_cast<int>(bytes.size())),
-            static_cast<int>(bytes.size()));
-  lcm::LogEvent ev{};
-  ev.eventnum = k;
-  ev.timestamp = 1000 + k;
-  ev.channel = channel;
-  ev.datalen = static_cast<std::int32_t>(bytes.size());
-  ev.data = bytes.data();
-  ASSERT_EQ(log.writeEvent(&ev), 0);
-}
 
 std::string write_log(const LogSpec& spec) {
   const std::string path = arm::test::unique_temp_path("arm_run_report_trip_test", ".lcm").string();
@@ -80,7 +67,7 @@ std::string write_log(const LogSpec& spec) {
       v->assign(2, 0.0);
     }
     s.joint_flags.assign(2, 0);
-    write(log, event++, "planar_2link/ARM_STATE", s);
+    arm::test::write_log_event(log, event++, "planar_2link/ARM_STATE", s);
     if (k == 0) continue;
     lyapunov_report_t l{};
     l.utime = s.utime;
@@ -94,7 +81,7 @@ std::string write_log(const LogSpec& spec) {
     l.vdot_measured = -1.0;  // finite: continuous with the previous report
     l.status = lyapunov_report_t::CERT_CERTIFIED;
     if (trip || second) l.status = lyapunov_report_t::CERT_VIOLATED;
-    write(log, event++, "planar_2link/LYAPUNOV", l);
+    arm::test::write_log_event(log, event++, "planar_2link/LYAPUNOV", l);
     if (k == 9) {  // a command computed from state 7, before the fallback
       refusal_t r{};
       r.utime = s.utime;
@@ -109,7 +96,7 @@ std::string write_log(const LogSpec& spec) {
       r.reason_code = spec.refusal_code;
       r.reason = spec.refusal_reason;
       r.num_refused = 1;
-      write(log, event++, "planar_2link/REFUSAL", r);
+      arm::test::write_log_event(log, event++, "planar_2link/REFUSAL", r);
     }
   }
   return path;
