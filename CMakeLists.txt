@@ -61,6 +61,12 @@ if(ARM_USE_LLD)
   endif()
 endif()
 
+# Code whose speed nothing depends on (the test programs, tests/, and the tools' command-line
+# mains) is optimized at -O1 in a Release build: GCC spends much of its -O3 time inlining and
+# vectorizing GoogleTest's and CLI11's templates, which run once. The libraries they call keep
+# -O3. (Later -O flags win, so a target's options override CMAKE_CXX_FLAGS_RELEASE.)
+set(ARM_COLD_CODE_OPTIONS $<$<CONFIG:Release>:-O1>)
+
 find_package(PkgConfig REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)

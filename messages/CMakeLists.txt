@@ -80,7 +80,8 @@ target_include_directories(arm_node_support PUBLIC $<BUILD_INTERFACE:${CMAKE_CUR
                                                    $<INSTALL_INTERFACE:include>)
 target_link_libraries(arm_node_support PRIVATE fmt::fmt CLI11::CLI11)
 set_source_files_properties(src/command_line.cpp PROPERTIES
-                            COMPILE_DEFINITIONS ARM_PROJECT_VERSION="${PROJECT_VERSION}")
+                            COMPILE_DEFINITIONS ARM_PROJECT_VERSION="${PROJECT_VERSION}"
+                            COMPILE_OPTIONS "${ARM_COLD_CODE_OPTIONS}")
 
 # Message authentication (HMAC-SHA256 with a shared key, OpenSSL's libcrypto); no LCM inside.
 find_package(OpenSSL REQUIRED COMPONENTS Crypto)

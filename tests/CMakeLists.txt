@@ -1,4 +1,6 @@
 include(GoogleTest)
+# Every program and helper library of the tests: see ARM_COLD_CODE_OPTIONS.
+add_compile_options(${ARM_COLD_CODE_OPTIONS})
 find_package(orocos_kdl REQUIRED)
 
 # arm_add_test(<name> SOURCES ... LIBS ... [LABELS ...]): one GoogleTest executable registered

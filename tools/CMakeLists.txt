@@ -1,9 +1,11 @@
 add_executable(arm-model arm_model/main.cpp arm_model/report.cpp)
+target_compile_options(arm-model PRIVATE ${ARM_COLD_CODE_OPTIONS})
 target_link_libraries(arm-model PRIVATE arm_node_support arm_model CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)
 target_compile_definitions(arm-model PRIVATE ARM_SHARE_DIR="${ARM_SHARE_DIR}")
 add_subdirectory(armlog)
 add_subdirectory(arm_viewer)
 add_executable(arm-lyapunov arm_lyapunov/main.cpp)
+target_compile_options(arm-lyapunov PRIVATE ${ARM_COLD_CODE_OPTIONS})
 target_link_libraries(arm-lyapunov PRIVATE arm_node_support arm_controller arm_plant arm_scenario arm_model CLI11::CLI11
                       fmt::fmt nlohmann_json::nlohmann_json)
 target_compile_definitions(arm-lyapunov PRIVATE ARM_SHARE_DIR="${ARM_SHARE_DIR}")

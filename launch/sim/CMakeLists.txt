@@ -44,9 +44,11 @@ target_link_libraries(arm_run_report PUBLIC arm_scenario PRIVATE arm_log_reader 
                       fmt::fmt)
 
 add_executable(arm-sim arm_sim_main.cpp)
+target_compile_options(arm-sim PRIVATE ${ARM_COLD_CODE_OPTIONS})
 target_link_libraries(arm-sim PRIVATE arm_node_support arm_scenario_nodes arm_viewer_bridge arm_bus_log arm_provenance CLI11::CLI11 fmt::fmt
                       PkgConfig::LCM)
 
 add_executable(arm-scenario arm_scenario_main.cpp)
+target_compile_options(arm-scenario PRIVATE ${ARM_COLD_CODE_OPTIONS})
 target_link_libraries(arm-scenario PRIVATE arm_node_support arm_run_report CLI11::CLI11 fmt::fmt
                       nlohmann_json::nlohmann_json)

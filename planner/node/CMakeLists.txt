@@ -8,4 +8,5 @@ target_include_directories(arm_planner_node PUBLIC ${_pnode})
 target_link_libraries(arm_planner_node PUBLIC arm_planner_io arm_motion arm_controller arm_model arm_messages arm_message_auth
                       arm_node_support PRIVATE fmt::fmt)
 add_executable(arm-planner ${_pnode}/arm_planner_main.cpp)
+target_compile_options(arm-planner PRIVATE ${ARM_COLD_CODE_OPTIONS})
 target_link_libraries(arm-planner PRIVATE arm_node_support arm_planner_node arm_scenario_nodes CLI11::CLI11 fmt::fmt)

@@ -21,5 +21,6 @@ target_include_directories(arm_plant_node PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(arm_plant_node PUBLIC arm_plant_gate arm_plant_command_fields arm_plant_state_fill arm_plant arm_model arm_messages arm_message_auth arm_node_support PRIVATE fmt::fmt)
 
 add_executable(arm-plant arm_plant_main.cpp)
+target_compile_options(arm-plant PRIVATE ${ARM_COLD_CODE_OPTIONS})
 target_link_libraries(arm-plant PRIVATE arm_node_support arm_plant_node CLI11::CLI11 fmt::fmt)
 target_compile_definitions(arm-plant PRIVATE ARM_SHARE_DIR="${ARM_SHARE_DIR}")

@@ -38,4 +38,5 @@ target_link_libraries(armlog_lib PUBLIC arm_log_reader arm_lcm_schema arm_messag
                       arm_controller_switch arm_controller_core fmt::fmt nlohmann_json::nlohmann_json)
 
 add_executable(armlog main.cpp)
+target_compile_options(armlog PRIVATE ${ARM_COLD_CODE_OPTIONS})
 target_link_libraries(armlog PRIVATE arm_node_support armlog_lib CLI11::CLI11 fmt::fmt)
