@@ -12,10 +12,14 @@
 #                                    planning libraries under clang, which CI has no time for)
 #   tools/fuzz.sh --all --seconds 300 -j 1    the long run (README "Fuzzing")
 #   tools/fuzz.sh --seconds 60 msg_arm_command_t log_reader    named harnesses only
+#   tools/fuzz.sh --quick --seconds 2 --prebuilt build-asan   the CI run (the sanitized suite's
+#                                    ctest): the harnesses tools/sanitize.sh built, no build here
 #
 # Options: --seconds N (per harness), --all, --quick, --build DIR (default build-fuzz), -j N (build jobs,
-# default 2; fuzzing runs one harness at a time). New inputs go to DIR/corpus/<harness>/, crashes
-# to DIR/artifacts/<harness>/; the repository's seeds (tests/fuzz/corpus/<harness>/) are only read.
+# default 2; fuzzing runs one harness at a time), --prebuilt DIR (a built tree whose harnesses are
+# libFuzzer binaries: the sanitized clang tree; nothing is configured or built). New inputs go to
+# DIR/corpus/<harness>/ (--prebuilt: DIR/fuzz-work/corpus/<harness>/), crashes to
+# DIR/artifacts/<harness>/; the repository's seeds (tests/fuzz/corpus/<harness>/) are only read.
 # Exit status: 0 if no harness found anything, 1 otherwise (the crashing inputs are listed).
 set -euo pipefail
 
@@ -25,6 +29,7 @@ all=0
 quick=0
 build="$root/build-fuzz"
 jobs=2
+prebuilt=""
 names=()
 while [[ $# -gt 0 ]]; do
   case "$1" in
@@ -33,7 +38,8 @@ while [[ $# -gt 0 ]]; do
     --quick) quick=1; shift ;;
     --build) build="$2"; shift 2 ;;
     -j) jobs="$2"; shift 2 ;;
-    -h|--help) sed -n '2,21p' "$0"; exit 0 ;;
+    --prebuilt) prebuilt="$2"; shift 2 ;;
+    -h|--help) sed -n '2,/^set -euo/p' "$0" | sed '$d'; exit 0 ;;
     -*) echo "fuzz.sh: unknown option $1" >&2; exit 2 ;;
     *) names+=("$1"); shift ;;
   esac
@@ -48,8 +54,14 @@ if command -v ccache >/dev/null; then
 fi
 
 t0=$(date +%s)
+if [[ -n $prebuilt ]]; then
+  bins="$prebuilt/tests/fuzz"
+  [[ -d $bins ]] || { echo "fuzz.sh: $prebuilt has no tests/fuzz (build it first: tools/sanitize.sh --build-only)" >&2; exit 2; }
+  build="$prebuilt/fuzz-work"
+fi
+bins=${bins:-$build/tests/fuzz}
 mkdir -p "$build"
-cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release -DCMAKE_C_COMPILER=clang \
+[[ -n $prebuilt ]] || cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release -DCMAKE_C_COMPILER=clang \
   -DCMAKE_CXX_COMPILER=clang++ -DARM_FUZZ=ON -DARM_BUILD_BENCH=OFF -DARM_WERROR=ON \
   "${launcher[@]}" >"$build/configure.log" 2>&1 || { cat "$build/configure.log"; exit 2; }
 
@@ -66,7 +78,17 @@ if [[ ${#names[@]} -eq 0 ]]; then
 fi
 targets=()
 for n in "${names[@]}"; do targets+=("fuzz_$n"); done
-cmake --build "$build" -j "$jobs" --target "${targets[@]}"
+if [[ -z $prebuilt ]]; then
+  cmake --build "$build" -j "$jobs" --target "${targets[@]}"
+else
+  for t in "${targets[@]}"; do
+    [[ -x $bins/$t ]] || { echo "fuzz.sh: $bins/$t is not built" >&2; exit 2; }
+    # A harness linked with the standalone driver (a GCC tree) would run its inputs once and exit 0.
+    help=$("$bins/$t" -help=1 2>&1 || true)
+    [[ $help == *"Usage:"* ]] ||
+      { echo "fuzz.sh: $bins/$t is not a libFuzzer binary (use the sanitized clang tree)" >&2; exit 2; }
+  done
+fi
 t1=$(date +%s)
 
 failed=()
@@ -80,7 +102,7 @@ for n in "${names[@]}"; do
   # urdfdom's parseURDF leaks on some malformed documents (tests/fuzz/corpus/
   # crash-urdfdom-leak-on-malformed-urdf): not this project's code, so leaks are not findings here.
   if [[ $n == urdf ]]; then extra=(-detect_leaks=0); fi
-  if ! "$build/tests/fuzz/fuzz_$n" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 "${extra[@]}" \
+  if ! "$bins/fuzz_$n" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 "${extra[@]}" \
       -print_final_stats=1 -artifact_prefix="$artifacts" "$work" "$root/tests/fuzz/corpus/$n" \
       >"$log" 2>&1; then
     failed+=("$n")

@@ -5,17 +5,17 @@
 # runs it after the normal suite. Any sanitizer report fails the test it happens in: ASan and
 # UBSan stop at their first report (halt_on_error), LeakSanitizer reports leaks at exit. The
 # canary tests (sanitizer_canary_reports_*) fail if the sanitizers were silently off.
-# Why clang: with UBSan leaving Eigen's headers alone (tools/ubsan_ignore.txt), its build took
-# about 21 core-minutes file by file and the tests 2.3 minutes; GCC 12 took 38 and 7.7, and GCC
-# has no ignore list. Why a unity build (CMAKE_UNITY_BUILD, up to 8 files of a target per unit):
-# the headers and Eigen's instantiations are compiled once per unit instead of once per file,
-# which halves the build (10 core-minutes, tests 69 s); the normal build is not one, so it still
-# checks that every file includes what it uses, and a name two files of a target both define
-# fails this build.
+# Why clang: UBSan can leave Eigen's headers alone (tools/ubsan_ignore.txt), which halves the
+# build, and GCC has no ignore list; its sanitized tests also run faster. Why a unity build
+# (CMAKE_UNITY_BUILD, up to 8 files of a target per unit): the headers and Eigen's instantiations
+# are compiled once per unit instead of once per file, which halves the build again; the normal
+# build is not one, so it still checks that every file includes what it uses, and a name two
+# files of a target both define fails this build.
+# The fuzz harnesses in this tree are libFuzzer binaries (tests/fuzz/CMakeLists.txt), so the
+# short fuzz run (fuzz_short_run_*) runs here, with no build of its own.
 # Left out, and run by the normal build only: the tests in network namespaces and the safety
 # tests (realtime 1 kHz loops with wall-clock deadlines, which the sanitizers' slowdown would turn
-# into missed deadlines rather than findings), the lint tests (no compiled code) and the libFuzzer
-# run (its own ASan+UBSan build, tools/fuzz.sh).
+# into missed deadlines rather than findings) and the lint tests (no compiled code).
 #
 #   tools/sanitize.sh                 configure, build, run
 #   tools/sanitize.sh -R plant        only the tests matching a ctest regex
@@ -35,7 +35,7 @@ while [[ $# -gt 0 ]]; do
     -j) jobs="$2"; shift 2 ;;
     --build-only) phase=build; shift ;;
     --test-only) phase=test; shift ;;
-    -h|--help) sed -n '2,22p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,/^set -euo/p' "$0" | sed '$d'; exit 0 ;;
     *) ctest_args+=("$1"); shift ;;
   esac
 done
@@ -48,8 +48,7 @@ if [ "$phase" != test ]; then
   if command -v ccache >/dev/null; then
     launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
   fi
-  # A tree configured earlier with another compiler or generator (GCC and make, before
-  # 2026-12-24) cannot be reconfigured in place.
+  # A tree configured with another compiler or generator cannot be reconfigured in place.
   if [ -f "$build/CMakeCache.txt" ] &&
     ! grep -q '^CMAKE_CXX_COMPILER:[A-Z]*=.*clang++' "$build/CMakeCache.txt"; then
     echo "sanitize: $build was configured with another compiler; starting it afresh"
@@ -75,4 +74,4 @@ export LSAN_OPTIONS="suppressions=$root/tools/lsan.supp:${LSAN_OPTIONS:-}"
 # (not the install test, which builds a project of its own without the sanitizers, nor the CLI
 # pages, which the normal build checks)
 ctest --test-dir "$build" --output-on-failure -j"$(nproc)" --timeout 600 \
-  -E 'netns|^safety_|^lint_|^fuzz_short_run|^installed_tree|^cli_docs' "${ctest_args[@]}"
+  -E 'netns|^safety_|^lint_|^installed_tree|^cli_docs' "${ctest_args[@]}"

@@ -1,7 +1,10 @@
-# libFuzzer harnesses (README "Fuzzing"). With ARM_FUZZ=ON (clang) each harness is a libFuzzer
+# libFuzzer harnesses (docs/hardening.md). With ARM_FUZZ=ON (clang) each harness is a libFuzzer
 # binary (-fsanitize=fuzzer; the whole build is instrumented with fuzzer-no-link,address,
-# undefined by the top-level CMakeLists.txt). Otherwise the same sources link a small driver
-# (standalone_driver.cpp) that runs every corpus file once: the fuzz_corpus_* ctest tests.
+# undefined by the top-level CMakeLists.txt). In the sanitized clang tree (tools/sanitize.sh)
+# they are libFuzzer binaries as well, with coverage only in the harnesses and the receive and
+# sequence code they drive (ARM_FUZZ_COVERED below), and that tree runs the short fuzz run.
+# Otherwise (GCC) the same sources link a small driver (standalone_driver.cpp) that runs every
+# corpus file once: the fuzz_corpus_* ctest tests.
 #
 #   msg_<type>   one per messages/*.lcm: the type's receive path as the nodes run it
 #                (message_paths.cpp)
@@ -18,7 +21,11 @@ set(ARM_FUZZ_CORPUS ${CMAKE_CURRENT_SOURCE_DIR}/corpus)
 set(_fz ${CMAKE_CURRENT_SOURCE_DIR})
 add_custom_target(fuzz_messages)
 add_custom_target(fuzz_all)
-if(NOT ARM_FUZZ)
+set(ARM_LIBFUZZER ${ARM_FUZZ})
+if(CMAKE_CXX_COMPILER_ID MATCHES "Clang" AND ARM_SANITIZE MATCHES "address")
+  set(ARM_LIBFUZZER ON)
+endif()
+if(NOT ARM_LIBFUZZER)
   add_library(arm_fuzz_driver OBJECT standalone_driver.cpp)
 endif()
 
@@ -26,8 +33,9 @@ endif()
 function(arm_fuzz_harness name)
   cmake_parse_arguments(ARG "MESSAGE" "" "SOURCES;LIBS" ${ARGN})
   set(target fuzz_${name})
-  if(ARM_FUZZ)
+  if(ARM_LIBFUZZER)
     add_executable(${target} ${ARG_SOURCES})
+    target_compile_options(${target} PRIVATE -fsanitize=fuzzer)
     target_link_options(${target} PRIVATE -fsanitize=fuzzer)
     set(replay ${target} -runs=0 ${ARM_FUZZ_CORPUS}/${name})
     if(name STREQUAL "urdf")  # urdfdom leaks on malformed documents (not ours): see tools/fuzz.sh
@@ -112,19 +120,25 @@ add_executable(fuzz_corpus_gen corpus_gen.cpp)
 target_link_libraries(fuzz_corpus_gen PRIVATE arm_messages PkgConfig::LCM)
 target_compile_definitions(fuzz_corpus_gen PRIVATE ARM_SHARE_DIR="${ARM_SHARE_DIR}")
 
-if(NOT ARM_FUZZ)
-  # The short fuzz run (CI): tools/fuzz.sh --quick builds the message harnesses that need no
-  # robot model with clang in <build>-fuzz and fuzzes each for 2 s. Registered only where
-  # clang++ is installed.
-  find_program(ARM_CLANGXX clang++)
-  if(ARM_CLANGXX)
-    add_test(NAME fuzz_short_run_of_message_harnesses_finds_nothing
-             COMMAND ${PROJECT_SOURCE_DIR}/tools/fuzz.sh --quick --seconds 2
-                     --build ${CMAKE_BINARY_DIR}-fuzz)
-    set_tests_properties(fuzz_short_run_of_message_harnesses_finds_nothing
-                         PROPERTIES TIMEOUT 1500 COST 200)
-  endif()
+if(ARM_LIBFUZZER AND NOT ARM_FUZZ)
+  # Coverage for the code the quick harnesses drive, so that libFuzzer's search is guided inside
+  # it (in this tree the rest of the build has none; the sanitizers' runtime gives the coverage
+  # hooks a default for the test programs that link these libraries too).
+  set(ARM_FUZZ_COVERED arm_fuzz_paths arm_fuzz_armlog arm_plant_gate arm_plant_command_fields
+                       arm_sender_seq_memory)
+  foreach(lib ${ARM_FUZZ_COVERED})
+    target_compile_options(${lib} PRIVATE -fsanitize=fuzzer-no-link)
+  endforeach()
+  # The short fuzz run (CI, in the sanitized suite): fuzzes each message harness that needs no
+  # robot model, and seq_streams, for 2 s with this tree's binaries.
+  add_test(NAME fuzz_short_run_of_message_harnesses_finds_nothing
+           COMMAND ${PROJECT_SOURCE_DIR}/tools/fuzz.sh --quick --seconds 2
+                   --prebuilt ${CMAKE_BINARY_DIR})
+  set_tests_properties(fuzz_short_run_of_message_harnesses_finds_nothing
+                       PROPERTIES TIMEOUT 600 COST 200)
+endif()
 
+if(NOT ARM_FUZZ)
   # Packets whose length does not match the message, and the loaders' error messages.
   arm_add_test(fuzz_bad_input_test SOURCES bad_input_test.cpp
                LIBS arm_fuzz_model_paths arm_scenario arm_model)
