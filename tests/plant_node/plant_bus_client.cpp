@@ -11,6 +11,7 @@
 #include <fmt/format.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <lcm/lcm-cpp.hpp>
@@ -117,6 +118,51 @@ struct Client {
   }
 };
 
+// The watchdog's promise, on the plant's own clock (the states' utime, wall time in realtime):
+// from the first state that holds the client's last command to the first state with the fallback
+// flag, at most the timeout plus twice the longest interval between two consecutive states in
+// between. The watchdog checks once per tick, before the step whose state is then published: the
+// check that trips comes at most one tick after the deadline, and the state that shows it is
+// stamped within the tick, so the excess over the timeout is covered by the last two state
+// intervals. A plant that is not scheduled cannot step: a stall on a busy machine shows as a long
+// interval and is allowed for, a watchdog that lets a tick pass after its timeout is not. The
+// client's own scheduling does not enter; its wall-clock latency is printed for information.
+void check_watchdog_latency(Client& c, double watchdog) {
+  const auto& st = c.states;
+  std::size_t held = st.size(), fallback = st.size();
+  for (std::size_t k = 0; k < st.size(); ++k) {
+    if (held == st.size() && st[k].last_command_seq == c.seq &&
+        st[k].last_command_sender_id == 31337)
+      held = k;
+    if (held < st.size() && (st[k].arm_flags & arm_state_t::ARM_FLAG_WATCHDOG_FALLBACK)) {
+      fallback = k;
+      break;
+    }
+  }
+  if (held == st.size() || fallback == st.size())
+    return c.fail(fmt::format("no state held the last command {} before the fallback", c.seq));
+  std::vector<double> gaps;
+  for (std::size_t k = 1; k < st.size(); ++k)
+    gaps.push_back(1e-6 * static_cast<double>(st[k].utime - st[k - 1].utime));
+  std::vector<double> sorted = gaps;
+  std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+  const double period = sorted[sorted.size() / 2];
+  double longest = period;
+  for (std::size_t k = held + 1; k <= fallback; ++k) longest = std::max(longest, gaps[k - 1]);
+  const double latency = 1e-6 * static_cast<double>(st[fallback].utime - st[held].utime);
+  const double bound = watchdog + 2.0 * longest;
+  if (latency > bound) {
+    c.fail(
+        fmt::format("fallback {:.3f} s after the last command on the plant's clock, more than "
+                    "the timeout {} s + twice the longest state interval {:.3f} s",
+                    latency, watchdog, longest));
+  }
+  fmt::print(
+      "plant_bus_client: fallback flag {:.3f} s after the last command on the plant's clock "
+      "(bound {:.3f} s: timeout {} s, longest state interval {:.3f} s), {:.3f} s on the client's\n",
+      latency, bound, watchdog, longest, c.fallback_wall - c.last_command_wall);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -189,13 +235,7 @@ int main(int argc, char** argv) {
     if (c.fallback_wall == 0.0) {
       c.fail("no state with ARM_FLAG_WATCHDOG_FALLBACK after the commands stopped");
     } else {
-      const double latency = c.fallback_wall - c.last_command_wall;
-      // The watchdog checks once per step; beyond the timeout allow 0.1 s for the two processes'
-      // scheduling on a loaded machine.
-      if (latency > watchdog + 0.1)
-        c.fail(fmt::format("fallback after {:.3f} s, timeout {} s", latency, watchdog));
-      fmt::print("plant_bus_client: fallback flag {:.3f} s after the last command (timeout {} s)\n",
-                 latency, watchdog);
+      check_watchdog_latency(c, watchdog);
     }
   }
   for (const auto& f : c.failures) fmt::print(stderr, "plant_bus_client: FAIL: {}\n", f);

@@ -5,10 +5,13 @@
 #   lockstep: states arrive in order, commands are answered and applied, an unanswered state is
 #             re-sent unchanged, a NaN command is refused on REFUSAL and counted;
 #   realtime: states arrive at the step rate, and when the client stops answering the watchdog
-#             fallback flag appears within the timeout (+0.1 s for scheduling two processes).
+#             fallback flag appears within the timeout of the last command, on the plant's clock.
 # Wall clock (label wallclock): the lockstep part is exact; the realtime part is about the
-# watchdog, so its latency is strict (the flag within the timeout + 0.1 s of the last command);
-# an earlier trip while the client still answers (a stall on a busy machine) is not checked.
+# watchdog, so its latency is strict on the plant's clock: the flag within the timeout, plus
+# twice the longest interval between two states in between (the tick that trips and the state
+# that shows it; a plant that is not scheduled cannot step, so a stall on a busy machine is
+# allowed for). The client's scheduling
+# does not enter, and an earlier trip while the client still answers is not checked.
 # Then SIGTERM must end the plant with exit 0 and its one-line summary on stderr.
 # Exit 77 (ctest SKIP_RETURN_CODE) only when network namespaces are unavailable (not root, no
 # `ip`, or the kernel/container refuses `ip netns add`). The namespace is always deleted.

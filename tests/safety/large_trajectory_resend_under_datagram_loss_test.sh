@@ -10,8 +10,8 @@
 #     knots), and accepted (the controller's status names the version).
 #   lossy: datagram_loss=0.05 on ARM_REFERENCE (seed 12): each of a message's 58 datagrams is
 #     lost with probability 5 %, so a copy arrives with probability 0.95^58 = 5.1 %. Three plans
-#     (versions 0, 1, 2 of trajectory 1, 4 s apart: to the + pose, to the - pose, to the - pose
-#     again); the planner re-sends the one in force every 0.1 s. The controller's last status must
+#     (versions 0, 1, 2 of trajectory 1, 4 s apart: to the + pose, to the - pose, to the pose r);
+#     the planner re-sends the one in force every 0.1 s. The controller's last status must
 #     name the planner's last version, a whole 2.1 s move of >= 20,000 knots; the test prints how
 #     many copies that took. The decisions are reproducible random (tools/arm_relay/fault_model.hpp): with
 #     seed 12 the copies that get through are numbers 4, 13, 31, 185, 194, 208, 278, ... of the
@@ -19,16 +19,19 @@
 #     (not earlier than 4 s and 8 s: the sleeps run from armctl's answers; a re-send can only
 #     come late), so version 0 arrives with copy 4, version 1 never (no copy from 32 to 184 gets
 #     through: a lost version is superseded) and version 2 with copy 185, ~10.5 s after it was
-#     published. Version 2 asks for version 1's goal again: the arm is still at the + pose, so it
-#     is the same 2.1 s move. The wait allows 25 s (250 copies). Without the re-send (arm-planner
+#     published. Version 2 asks for r (base joint at 0, joint 3 turned by 1.1 rad): joint 3's
+#     1.1 rad is the largest move from the + pose and from the - pose alike, so version 2 is the
+#     same 2.1 s, 58-datagram move whether or not version 1 arrived (it does when a busy machine
+#     stretches the schedule: the sleeps run from armctl's answers, which can be lost and then
+#     wait out armctl's timeout, or the planner's re-sends come late). The wait allows 25 s. Without the re-send (arm-planner
 #     --resend-period 0) the run fails: the three versions are then the channel's copies 0, 1
 #     and 2, all lost, and the controller ends on none of them.
-#     Why 4 s and not 2.5 as before: the controller starts a trajectory at the first state after
-#     it receives it, and the planner splices a new plan into one still in force (planner_node.cpp,
-#     plan_motion). At 2.5 s apart, version 1 went out at about copy 25, arrived with copy 31 and
-#     so ran until ~0.6 s + 2.1 s after the request for version 2: version 2 was spliced onto it,
-#     twice as long (116 datagrams, a copy arrives with probability 0.26 %), and never arrived in
-#     the 25 s (CI, 2026-12-24). At 4 s each request comes well after the previous move's end.
+#     Why 4 s apart: the controller starts a trajectory at the first state after it receives it,
+#     and the planner splices a new plan into one still in force (planner_node.cpp, plan_motion).
+#     Requests 2.5 s apart can find version 1 still running (it can arrive as late as copy 31,
+#     then runs 2.1 s): version 2 is then spliced onto it, twice as long (116 datagrams, a copy
+#     arrives with probability 0.26 %), and may not arrive within the 25 s. At 4 s each request
+#     comes well after the previous move's end.
 # Wall clock (labels safety, wallclock): the loss decisions are reproducible random per copy, not per time, and
 # the checks are on versions and bytes; only the 25 s wait is a time, a bound on a hang.
 #   usage: large_trajectory_resend_under_datagram_loss_test.sh <build dir>
@@ -48,6 +51,7 @@ resend=0.1
 seed=12
 goal_plus=0.55,-0.785,0,-2.356,0,1.571,0.785
 goal_minus=-0.55,-0.785,0,-2.356,0,1.571,0.785
+goal_r=0,-0.785,1.1,-2.356,0,1.571,0.785
 
 start_planner() {  # in namespace A
   ip netns exec "$ns_a" "${node_prio[@]}" "$planner_bin" --scenario "$scenario" --lcm-url "$url" 2>"$tmp/planner.err" &
@@ -124,7 +128,7 @@ log_side a "$tmp/lossy.a.lcm" "$prefix/PLAN_STATUS"; la=$last_pid
 log_side b "$tmp/lossy.b.lcm" "$prefix/(ARM_REFERENCE|CONTROLLER_STATUS|REFUSAL|ARM_STATE|ARM_COMMAND)"; lb=$last_pid
 log_side b "$tmp/lossy.status.lcm" "$prefix/CONTROLLER_STATUS"; lst=$last_pid
 run_nodes lossy --rule "$prefix/ARM_REFERENCE:datagram_loss=0.05" --seed "$seed"
-for q in "$goal_plus" "$goal_minus" "$goal_minus"; do
+for q in "$goal_plus" "$goal_minus" "$goal_r"; do
   # armctl's answer is not what this phase tests, and it can be lost: every socket in namespace A
   # receives each 3.8 MB copy (58 datagrams of 64 KB, which nearly fill an 8 MiB receive buffer
   # by the kernel's accounting) and its re-sends every 0.1 s, and armctl's small PLAN_STATUS
@@ -150,8 +154,8 @@ latest=$(val latest_planned_version)
   bad "lossy: the controller ends on version $(val final_status_version), the planner's latest is ${latest:-?}"
 [ "$(val received_inconsistent)" = 0 ] && [ "$(val controller_refusals)" = 0 ] &&
   ok "lossy: every copy that arrived is whole and equal to the others of its version" || bad "lossy: a received copy is broken"
-# Every version that arrived is a whole move: a version adopted that the schedule above says is
-# lost would leave the arm at the - pose, and version 2 would be a 3-knot plan to where it rests.
+# Every version that arrived is a whole move of the base joint or joint 3 by 1.1 rad, wherever
+# the arm was when it was planned (see the schedule above).
 [ "$(val received_min_knots)" -ge 20000 ] 2>/dev/null &&
   ok "lossy: every version that arrived is a whole move ($(val received_min_knots) knots or more)" ||
   bad "lossy: a version that arrived has $(val received_min_knots) knots (< 20,000): see the schedule in this file's comment"

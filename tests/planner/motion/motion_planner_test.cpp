@@ -58,7 +58,10 @@ class PandaPlanning : public ::testing::Test {
     r.q_start = start;
     r.q_goal = goal;
     r.obstacles = testing::panda_scene();
-    r.time_limit = 10.0;
+    // A bound on a hang, not a speed requirement: a query takes well under a second on a quiet
+    // machine, but the sanitizers and a busy machine slow planning tenfold or more, and OMPL's
+    // limit is wall time (PRM grows its roadmap in a thread of its own until a path exists).
+    r.time_limit = 60.0;
     r.seed = 1;
     return r;
   }
