@@ -3,12 +3,12 @@
 #   tools/lint.sh format <source dir>              clang-format --dry-run --Werror on our C++
 #   tools/lint.sh tidy <source dir> <build dir>    clang-tidy (.clang-tidy at the root) on the
 #                                                  libraries', nodes' and tools' sources
-# The static analyzer (clang-analyzer-*) is off by default: it took 14 of clang-tidy's 37 s on
-# controller/src's files, time CI needs for the sanitized build since 2026-12-24 (the
-# sanitizers check the analyzer's kind of error, memory and undefined behaviour, on every path
-# the tests run). ARM_TIDY_ANALYZER=1 runs it in its shallow mode (it inlines fewer callees,
-# which makes the node files three times cheaper to check); ARM_TIDY_DEEP=1 in its default deep
-# mode (about 15 minutes more on two cores). Run one of them before a release.
+# The static analyzer (clang-analyzer-*) is off by default: it costs about a third of
+# clang-tidy's time, which CI spends on the sanitized build instead (the sanitizers check the
+# analyzer's kind of error, memory and undefined behaviour, on every path the tests run).
+# ARM_TIDY_ANALYZER=1 runs it in its shallow mode (it inlines fewer callees, which makes the node
+# files three times cheaper to check); ARM_TIDY_DEEP=1 in its default deep mode (much slower).
+# Run one of them before a release.
 set -euo pipefail
 mode="$1"; root=$(cd "$2" && pwd)
 cd "$root"

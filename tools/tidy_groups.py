@@ -8,10 +8,10 @@ Why: most of clang-tidy's time on a file goes to the headers it includes (Eigen,
 LCM, the standard library), whose AST every check's matchers walk again for each file. The files
 of one source directory (up to --max-group of them) are therefore checked together, with their
 include directories and definitions joined: a generated file in <build>/tidy-groups/ #includes
-them, so the headers are parsed and walked once per group (all 108 files of this project: 5.7
-min on two cores instead of about 14; plant/src's five files: 17 s instead of 48 s). Diagnostics still name the original files and
-lines; the header filter of .clang-tidy is widened by exactly the group's own files, so what is
-reported is what checking each file alone reports (the one check dropped for groups is
+them, so the headers are parsed and walked once per group (the whole project takes less than
+half the time it takes file by file). Diagnostics still name the original files and lines; the
+header filter of .clang-tidy is widened by exactly the group's own files, so what is reported is
+what checking each file alone reports (the one check dropped for groups is
 bugprone-suspicious-include, which the #include of a .cpp file would trip).
 A declaration that one file of a group repeats from another (a factory declared by hand beside
 its definition in a sibling file) is reported as readability-redundant-declaration in a group
