@@ -100,7 +100,8 @@ include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 set(ARM_INSTALL_SHARE_DIR "${CMAKE_INSTALL_DATADIR}/lyapunov-arm")
 set(ARM_INSTALL_CMAKE_DIR "${CMAKE_INSTALL_LIBDIR}/cmake/lyapunov_arm")
-install(TARGETS arm_model arm_objectives arm_controller arm_plant arm_messages arm_node_support
+install(TARGETS arm_model arm_objectives arm_controller arm_controller_plugins arm_law_conformance
+                arm_plant arm_messages arm_node_support
         EXPORT lyapunov_arm_targets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
         INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
@@ -120,7 +121,7 @@ install(FILES ${PROJECT_BINARY_DIR}/lyapunov_armConfig.cmake
               ${PROJECT_BINARY_DIR}/lyapunov_armConfigVersion.cmake
         DESTINATION ${ARM_INSTALL_CMAKE_DIR})
 install(TARGETS arm-plant arm-controller arm-planner arm-sim arm-scenario armctl armlog arm-logger
-                arm-relay arm-viewer arm-model arm-lyapunov
+                arm-relay arm-viewer arm-model arm-lyapunov arm-law-check
         RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 set(ARM_PROJECT_VERSION ${PROJECT_VERSION})
 configure_file(launch/arm-launch ${PROJECT_BINARY_DIR}/install/arm-launch @ONLY)

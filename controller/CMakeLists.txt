@@ -33,4 +33,13 @@ target_include_directories(arm_controller PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRE
                                                 $<INSTALL_INTERFACE:include> PRIVATE src)
 target_link_libraries(arm_controller PUBLIC arm_model arm_objectives PRIVATE fmt::fmt)
 set_target_properties(arm_controller PROPERTIES POSITION_INDEPENDENT_CODE ON)
+# Loading control-law plugins (plugin.hpp, plugin_loader.hpp): dlopen into a registry.
+add_library(arm_controller_plugins src/plugin_loader.cpp)
+target_link_libraries(arm_controller_plugins PUBLIC arm_controller PRIVATE fmt::fmt ${CMAKE_DL_LIBS})
+# The conformance checks every law must pass (conformance.hpp): the conformance suite and
+# arm-law-check run them. The plant library closes the loop in process.
+add_library(arm_law_conformance src/conformance.cpp src/conformance_support.cpp
+            src/conformance_checks.cpp src/conformance_closed_loop.cpp)
+target_include_directories(arm_law_conformance PRIVATE src)
+target_link_libraries(arm_law_conformance PUBLIC arm_controller arm_plant PRIVATE fmt::fmt)
 add_subdirectory(node)

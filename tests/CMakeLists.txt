@@ -147,6 +147,7 @@ include(plant_node/CMakeLists.txt)
 include(planner/CMakeLists.txt)
 include(controller/CMakeLists.txt)
 include(controller_node/CMakeLists.txt)
+include(plugin/CMakeLists.txt)
 include(bench_support/CMakeLists.txt)
 include(launch/CMakeLists.txt)
 include(armlog/CMakeLists.txt)
@@ -158,4 +159,5 @@ add_subdirectory(fuzz)
 # The installed copy (cmake --install) works without the source and build trees.
 add_test(NAME installed_tree_works_outside_the_source_tree
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/installed_tree_works_outside_the_source_tree_test.sh
-                 ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+                 ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR}
+                 $<TARGET_FILE:controller_plugin_swap_memq_test>)

@@ -37,6 +37,7 @@ TOOLS = [
     ("arm-viewer", "tools/arm_viewer/arm-viewer", "the browser view"),
     ("arm-model", "tools/arm-model", "prints a robot model"),
     ("arm-lyapunov", "tools/arm-lyapunov", "evaluates a law's Lyapunov function offline"),
+    ("arm-law-check", "tools/arm-law-check", "runs the law conformance checks on a plugin's laws"),
 ]
 SOURCE_SCRIPTS = {"arm-launch": "launch/arm-launch"}
 

@@ -27,4 +27,5 @@ target_include_directories(arm_controller_node PUBLIC ${_cnode})
 target_link_libraries(arm_controller_node PUBLIC arm_controller_core PRIVATE fmt::fmt)
 
 add_executable(arm-controller ${_cnode}/arm_controller_main.cpp)
-target_link_libraries(arm-controller PRIVATE arm_node_support arm_controller_node CLI11::CLI11 fmt::fmt)
+target_link_libraries(arm-controller PRIVATE arm_node_support arm_controller_node arm_controller_plugins
+                      CLI11::CLI11 fmt::fmt)

@@ -4,15 +4,18 @@
 #include <fmt/format.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <atomic>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <lcm/lcm-cpp.hpp>
 #include <memory>
 #include <optional>
 #include <variant>
 
+#include "arm/controller/plugin_loader.hpp"
 #include "arm/controller/registry.hpp"
 #include "arm/launch/scenario.hpp"
 #include "arm/messages/command_line.hpp"
@@ -41,11 +44,19 @@ static int run_controller(int argc, char** argv) {
   app.add_option("--robot", robot, "shipped robot name (launch/robots) or a robot .yaml file");
   app.add_option("--robots-dir", robots_dir, "extra directory to search for robot files");
   app.add_option("--scenario", scenario,
-                 "scenario YAML file: robot, clock, prefix, the controller: section (law, gains, "
-                 "...), the plant's dt and the timed events; options given here override it");
+                 "scenario YAML file: robot, clock, prefix, the controller: section (plugins, law, "
+                 "gains, ...), the plant's dt and the timed events; options given here override "
+                 "it");
   app.add_option("--lcm-url", lcm_url, "LCM URL (default: LCM_DEFAULT_URL or LCM's default)");
   app.add_option("--prefix", opt.prefix, "channel prefix (default: the robot's name)");
   app.add_option("--law", opt.law, "initial law (registry name); default: none, answer unarmed");
+  std::vector<std::string> plugins;
+  app.add_option("--plugin", plugins,
+                 "control-law plugin to load (a shared library implementing "
+                 "arm/controller/plugin.hpp); repeat it for several. Its laws are selectable by "
+                 "--law and over CONTROLLER_SELECT like the built-in ones; a library of another "
+                 "plugin interface version, or a law name already taken, is refused")
+      ->type_name("FILE");
   app.add_option("--gain", gains,
                  "parameter of the initial law, name=value; repeat it (kp=20, kd[1]=0.5; a "
                  "repeated name appends, e.g. a full matrix row by row)");
@@ -183,8 +194,16 @@ static int run_controller(int argc, char** argv) {
   app.add_flag("--quiet", quiet, "no refusal lines on stderr (still published and counted)");
   if (const auto rc = arm::messages::parse_command_line(app, "arm-controller", argc, argv))
     return *rc;
+  if (!plugins.empty()) {
+    try {
+      opt.registry = arm::controller::registry_with_plugins(plugins);
+    } catch (const arm::controller::PluginError& e) {
+      fmt::print(stderr, "arm-controller: error: --plugin: {}\n", e.what());
+      return 2;
+    }
+  }
   if (list) {
-    for (const auto& name : arm::controller::default_registry().names()) fmt::print("{}\n", name);
+    for (const auto& name : arm::controller::registry_of(opt).names()) fmt::print("{}\n", name);
     return 0;
   }
   if (robot.empty() && scenario.empty()) {
@@ -231,6 +250,23 @@ static int run_controller(int argc, char** argv) {
     if (!given("--rest-speed")) opt.rest.speed = from_file.rest.speed;
     if (!given("--rest-dwell")) opt.rest.dwell = from_file.rest.dwell;
     if (!given("--rest-tolerance")) opt.rest.tolerance = from_file.rest.tolerance;
+    if (from_file.registry) {
+      // The scenario's controller.plugins, then each --plugin it does not load already.
+      std::vector<std::string> all = loaded->controller.plugins;
+      for (const auto& p : plugins) {
+        std::error_code ec;
+        const bool loaded_already = std::any_of(all.begin(), all.end(), [&](const std::string& q) {
+          return std::filesystem::equivalent(p, q, ec);
+        });
+        if (!loaded_already) all.push_back(p);
+      }
+      try {
+        opt.registry = arm::controller::registry_with_plugins(all);
+      } catch (const arm::controller::PluginError& e) {
+        fmt::print(stderr, "arm-controller: error: --plugin: {}\n", e.what());
+        return 2;
+      }
+    }
   }
   if (!guard_spec.empty()) {
     // LAW[:name=value,name=value,...]

@@ -82,7 +82,7 @@ ControllerCore::ControllerCore(const model::RobotDescription& robot,
   context.robot_model = robot_.model;
   truth_ = robot_.model;
   context.dt = options_.dt;
-  switch_ = std::make_unique<LawSwitch>(default_registry(), context, options_.max_torque_jump);
+  switch_ = std::make_unique<LawSwitch>(registry_of(options_), context, options_.max_torque_jump);
   if (options_.guard) {
     if (auto bad = certificate_guard_problem(*options_.guard, context, "--guard")) {
       throw std::invalid_argument(*bad);

@@ -73,21 +73,25 @@ void check_controller_options(const ControllerNodeOptions& o, const model::Model
   }
 }
 
+const Registry& registry_of(const ControllerNodeOptions& o) {
+  return o.registry ? *o.registry : default_registry();
+}
+
 std::vector<TimedRequest> initial_requests(const ControllerNodeOptions& o,
                                            const ControlContext& context, const model::Model& robot,
                                            std::int64_t session) {
   const int n = robot.dof();
+  const Registry& registry = registry_of(o);
   std::vector<TimedRequest> out;
   if (!o.law.empty()) {
     // Validate now (so a bad --law fails at start with its reason); activation at the first state.
-    if (!default_registry().contains(o.law)) {
+    if (!registry.contains(o.law)) {
       std::string known;
-      for (const auto& name : default_registry().names())
-        known += (known.empty() ? "" : ", ") + name;
+      for (const auto& name : registry.names()) known += (known.empty() ? "" : ", ") + name;
       throw std::invalid_argument(
           fmt::format("unknown law '{}' (--law); known laws: {}", o.law, known));
     }
-    auto probe = default_registry().create(o.law);
+    auto probe = registry.create(o.law);
     const ConfigureResult c = probe->configure(context, o.parameters);
     if (!c.ok) throw std::invalid_argument(fmt::format("--law {}: {}", o.law, c.reason));
     TimedRequest t;
@@ -133,10 +137,10 @@ std::vector<TimedRequest> initial_requests(const ControllerNodeOptions& o,
       }
       t.objective = e.objective;
     } else {
-      if (!default_registry().contains(e.law)) {
+      if (!registry.contains(e.law)) {
         throw std::invalid_argument(fmt::format("{}: unknown law '{}'", where, e.law));
       }
-      auto probe = default_registry().create(e.law);
+      auto probe = registry.create(e.law);
       const ConfigureResult c = probe->configure(context, e.parameters);
       if (!c.ok) throw std::invalid_argument(fmt::format("{}: law {}: {}", where, e.law, c.reason));
       t.action = controller_select_t::ACTION_SELECT;

@@ -16,6 +16,7 @@
 #include "arm/controller/certificate_guard.hpp"
 #include "arm/controller/control_law.hpp"
 #include "arm/controller/lyapunov_monitor.hpp"
+#include "arm/controller/registry.hpp"
 #include "arm/controller/stall_detector.hpp"
 #include "arm/messages/message_auth.hpp"
 #include "arm/model/model.hpp"
@@ -49,6 +50,10 @@ struct ScheduledEvent {
 struct ControllerNodeOptions {
   std::string prefix;  ///< channel prefix; "" = the robot's name
   ControllerClock clock = ControllerClock::kRealtime;
+  /// The laws selectable by --law, the schedule and CONTROLLER_SELECT: null = default_registry();
+  /// arm-controller --plugin gives default_registry() plus the plugins' laws
+  /// (plugin_loader.hpp). The certificate guard's law is always a built-in one.
+  std::shared_ptr<const Registry> registry;
   std::string law;             ///< initial law ("" = none: answer with armed = false)
   ParameterValues parameters;  ///< its parameters
   double state_timeout = 0.1;  ///< [s] wall time without a state before commanding stops (realtime)
@@ -130,6 +135,9 @@ struct ControllerNodeCounters {
 /// Throws std::invalid_argument naming the option (and what to change) when `o` cannot be used
 /// on `robot`. `o.prefix` must be resolved (the robot's name when none was given).
 void check_controller_options(const ControllerNodeOptions& o, const model::Model& robot);
+
+/// The registry the options name: `o.registry`, or default_registry() when it is null.
+const Registry& registry_of(const ControllerNodeOptions& o);
 
 /// The initial --law (at the first state) and the scenario's events (at their time) as timed
 /// requests, each checked now (law known, gains valid on `context`, set point sized and finite,

@@ -6,7 +6,7 @@
 #   armctl         the command line for a running system (tools/armctl)
 add_library(arm_scenario src/scenario.cpp)
 target_include_directories(arm_scenario PUBLIC include)
-target_link_libraries(arm_scenario PUBLIC arm_controller arm_plant arm_model PRIVATE arm_planner_io arm_motion yaml-cpp fmt::fmt)
+target_link_libraries(arm_scenario PUBLIC arm_controller arm_plant arm_model PRIVATE arm_controller_plugins arm_planner_io arm_motion yaml-cpp fmt::fmt)
 
 add_subdirectory(${CMAKE_CURRENT_SOURCE_DIR}/../sim ${CMAKE_BINARY_DIR}/launch/sim)
 add_subdirectory(${PROJECT_SOURCE_DIR}/tools/armctl ${CMAKE_BINARY_DIR}/tools/armctl)

@@ -13,6 +13,7 @@ controller::ControllerNodeOptions controller_options(const Scenario& s,
                                              : controller::ControllerClock::kRealtime;
   }
   opt.dt = s.plant.dt;
+  opt.registry = s.registry;  // the scenario's plugins' laws (null: the built-in ones)
   opt.law = s.controller.law;
   opt.parameters = s.controller.gains;
   if (s.controller.state_timeout) opt.state_timeout = *s.controller.state_timeout;

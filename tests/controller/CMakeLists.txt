@@ -1,7 +1,7 @@
 # Controller tests; included from tests/CMakeLists.txt (paths relative to this file).
 arm_add_test(controller_conformance_test
              SOURCES ${CMAKE_CURRENT_LIST_DIR}/conformance_test.cpp
-             LIBS arm_test_closed_loop arm_controller arm_plant)
+             LIBS arm_law_conformance arm_controller arm_model)
 arm_add_test(controller_paper_claims_test
              SOURCES ${CMAKE_CURRENT_LIST_DIR}/paper_claims_test.cpp
              LIBS arm_test_closed_loop arm_controller arm_plant)

@@ -5,11 +5,16 @@
 # arm-model and not by the build tree's), an out-of-tree CMake project finds the package
 # (find_package(lyapunov_arm)), builds a PD-plus-gravity loop on the installed libraries and
 # headers and brings the 2-link to its set point, and the installed arm-launch runs a shipped
-# scenario to a passing summary, writing its log under the working directory.
+# scenario to a passing summary, writing its log under the working directory. examples/custom_law,
+# a control-law plugin, builds out of tree against the install and passes its own test; the
+# installed arm-controller lists its law, the installed arm-law-check passes it, and the build's
+# plugin swap test (given as the third argument) hot-swaps to it over memq:// while the arm moves.
 #   usage: installed_tree_works_outside_the_source_tree_test.sh <build dir> <source dir>
+#          [<controller_plugin_swap_memq_test>]
 set -u
 build=$(cd "${1:?usage: $0 <build dir> <source dir>}" && pwd)
 src=$(cd "${2:?usage: $0 <build dir> <source dir>}" && pwd)
+swap_test="${3:-}"
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 failures=0 passes=0
@@ -23,6 +28,7 @@ else
   bad "cmake --install failed: $(tail -5 "$tmp/install.log")"; exit 1
 fi
 for f in bin/arm-plant bin/arm-controller bin/arm-planner bin/arm-launch bin/armlog bin/arm-viewer \
+         bin/arm-law-check include/arm/controller/plugin.hpp \
          lib/cmake/lyapunov_arm/lyapunov_armConfig.cmake include/arm/controller/control_law.hpp \
          include/arm_msgs/arm_state_t.hpp share/lyapunov-arm/robots/panda.yaml \
          share/lyapunov-arm/scenarios/hotswap_panda.yaml share/lyapunov-arm/viewer/web/index.html; do
@@ -63,6 +69,45 @@ if cmake -S "$tmp/consumer" -B "$tmp/consumer/build" -G Ninja -DCMAKE_PREFIX_PAT
   fi
 else
   bad "the out-of-tree project did not build: $(tail -15 "$tmp/consumer.log")"
+fi
+
+# A control-law plugin out of tree (examples/custom_law), loaded by the installed tools.
+cp -r "$src/examples/custom_law" "$tmp/custom_law"
+if cmake -S "$tmp/custom_law" -B "$tmp/custom_law/build" -G Ninja -DCMAKE_PREFIX_PATH="$prefix" \
+     -DCMAKE_BUILD_TYPE=Release >"$tmp/custom_law.log" 2>&1 &&
+   cmake --build "$tmp/custom_law/build" >>"$tmp/custom_law.log" 2>&1; then
+  ok "examples/custom_law found the package and built its plugin and test"
+  plugin=$(find "$tmp/custom_law/build" -maxdepth 1 -name 'libbounded_spring_pd.so' | head -1)
+  if ctest --test-dir "$tmp/custom_law/build" --output-on-failure >"$tmp/custom_law_test.log" 2>&1; then
+    ok "its own test passed"
+  else
+    bad "its own test failed: $(tail -15 "$tmp/custom_law_test.log")"
+  fi
+  if [ -z "$plugin" ]; then
+    bad "no libbounded_spring_pd.so in $tmp/custom_law/build"
+  else
+    if "$prefix/bin/arm-controller" --plugin "$plugin" --list-laws 2>&1 | grep -qx bounded_spring_pd; then
+      ok "the installed arm-controller --plugin lists bounded_spring_pd"
+    else
+      bad "the installed arm-controller --plugin: $("$prefix/bin/arm-controller" --plugin "$plugin" --list-laws 2>&1 | tail -3)"
+    fi
+    if "$prefix/bin/arm-law-check" --plugin "$plugin" >"$tmp/law_check.log" 2>&1 &&
+       grep -q "PASS closed_loop" "$tmp/law_check.log"; then
+      ok "the installed arm-law-check passes it: $(tail -1 "$tmp/law_check.log")"
+    else
+      bad "the installed arm-law-check: $(cat "$tmp/law_check.log")"
+    fi
+    if [ -n "$swap_test" ]; then
+      if ARM_TEST_PLUGIN="$plugin" "$swap_test" >"$tmp/swap.log" 2>&1 &&
+         grep -q "plugin: $plugin" "$tmp/swap.log"; then
+        ok "the out-of-tree plugin's law took over a moving arm over memq:// ($(grep 'error at the swap' "$tmp/swap.log"))"
+      else
+        bad "the swap to the out-of-tree plugin's law: $(tail -15 "$tmp/swap.log")"
+      fi
+    fi
+  fi
+else
+  bad "examples/custom_law did not build: $(tail -15 "$tmp/custom_law.log")"
 fi
 
 # The installed launcher on a shipped scenario, from a directory of its own.

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdlib>
 
+#include "arm/controller/plugin_loader.hpp"
 #include "arm/controller/registry.hpp"
 #include "arm/model/yaml_reading.hpp"
 #include "arm/planner/objective_file.hpp"
@@ -95,9 +96,10 @@ std::optional<std::pair<std::string, long>> split_name(const std::string& key) {
 }
 
 // gains: {kp: 20, kd: [3, 0.5], K1: [[..], [..]], "kd[1]": 0.5}
-controller::ParameterValues read_gains(const YamlAt& at, const std::string& law, int dof) {
+controller::ParameterValues read_gains(const controller::Registry& registry, const YamlAt& at,
+                                       const std::string& law, int dof) {
   if (!at.node.IsMap()) fail(at, "must be a mapping of parameter names to values");
-  const auto created = controller::default_registry().create(law);
+  const auto created = registry.create(law);
   const auto specs = created->parameter_specs();
   std::vector<std::string> known;
   known.reserve(specs.size());
@@ -138,10 +140,9 @@ controller::ParameterValues read_gains(const YamlAt& at, const std::string& law,
 
 // The law exists, its gains configure on this robot (the controller node checks the same at
 // start; here the error can name the key).
-void check_law(const YamlAt& law_at, const YamlAt& gains_at, const std::string& law,
-               const controller::ParameterValues& gains, const model::RobotDescription& robot,
-               double dt) {
-  const auto& registry = controller::default_registry();
+void check_law(const controller::Registry& registry, const YamlAt& law_at, const YamlAt& gains_at,
+               const std::string& law, const controller::ParameterValues& gains,
+               const model::RobotDescription& robot, double dt) {
   if (!registry.contains(law)) {
     fail(law_at, fmt::format("unknown law '{}'; known laws: {}", law, join(registry.names())));
   }
@@ -152,6 +153,27 @@ void check_law(const YamlAt& law_at, const YamlAt& gains_at, const std::string& 
   context.dt = dt;
   const auto r = probe->configure(context, gains);
   if (!r.ok) fail(gains_at, fmt::format("law '{}' refuses: {}", law, r.reason));
+}
+
+// controller.plugins: [libmylaw.so, /abs/libother.so]: loaded now, relative paths from the
+// scenario's folder, so that the law names and gains after them are checked with their laws.
+void read_plugins(const YamlAt& at, Scenario& s) {
+  if (!at.node.IsSequence() || at.node.size() == 0) {
+    fail(at, "must be a list of control-law plugin files (shared libraries)");
+  }
+  const std::filesystem::path folder = std::filesystem::path(s.file).parent_path();
+  std::vector<std::string> paths;
+  paths.reserve(at.node.size());
+  for (std::size_t i = 0; i < at.node.size(); ++i) {
+    const std::filesystem::path p(at.at(i).text());
+    paths.push_back(p.is_relative() ? (folder / p).string() : p.string());
+  }
+  try {
+    s.registry = controller::registry_with_plugins(paths);
+  } catch (const controller::PluginError& e) {
+    fail(at, e.what());
+  }
+  s.controller.plugins = paths;
 }
 
 // controller.guard: {law: pd_gravity, gains: {...}, violations: 10, envelope: true,
@@ -170,7 +192,9 @@ controller::CertificateGuardOptions read_guard(const YamlAt& at, const Scenario&
     fail(law_at, fmt::format("unknown law '{}'; known laws: {}", g.law,
                              join(controller::default_registry().names())));
   }
-  if (at.has("gains")) g.gains = read_gains(at.child("gains"), g.law, s.dof());
+  if (at.has("gains")) {
+    g.gains = read_gains(controller::default_registry(), at.child("gains"), g.law, s.dof());
+  }
   if (at.has("violations")) {
     const YamlAt v = at.child("violations");
     const double count = v.number();
@@ -330,13 +354,13 @@ CertificateRule read_certificate_rule(const YamlAt& at, double duration) {
 }
 
 // expect.certificate: the rule keys for every law, and law names with a rule of their own.
-CertificateExpectation read_certificate(const YamlAt& at, double duration) {
+CertificateExpectation read_certificate(const YamlAt& at, double duration,
+                                        const controller::Registry& registry) {
   if (!at.node.IsMap() || at.node.size() == 0) {
     fail(at,
          "must be a mapping: {violations_max: N}, {expect_violation: {after: T}}, or a law "
          "name with such a rule ({computed_torque: {violations_max: 0}})");
   }
-  const auto& registry = controller::default_registry();
   CertificateExpectation out;
   YAML::Node rest;  // the rule keys, read as one rule for every law
   for (const auto& kv : at.node) {
@@ -368,6 +392,10 @@ int Expectations::count() const {
          (certificate ? (certificate->every ? 1 : 0) + static_cast<int>(certificate->laws.size())
                       : 0) +
          1;
+}
+
+const controller::Registry& Scenario::laws() const {
+  return registry ? *registry : controller::default_registry();
 }
 
 const std::string& Scenario::channel_prefix() const {
@@ -503,21 +531,22 @@ Scenario load_scenario(const std::string& file, const std::string& robots_dir,
 
     if (doc.has("controller")) {
       const YamlAt c = doc.child("controller");
-      c.only_keys({"law", "gains", "state_timeout", "max_torque_jump", "status_period", "set_point",
-                   "stall", "rest", "model_error", "lyapunov_floor", "guard"});
+      c.only_keys({"plugins", "law", "gains", "state_timeout", "max_torque_jump", "status_period",
+                   "set_point", "stall", "rest", "model_error", "lyapunov_floor", "guard"});
+      if (c.has("plugins")) read_plugins(c.child("plugins"), s);
       if (c.has("law")) s.controller.law = c.child("law").text();
       if (c.has("gains") && s.controller.law.empty()) {
         fail(c.child("gains"), "gains need a law (controller.law)");
       }
       if (!s.controller.law.empty()) {
         const YamlAt law = c.child("law");
-        if (!controller::default_registry().contains(s.controller.law)) {
+        if (!s.laws().contains(s.controller.law)) {
           fail(law, fmt::format("unknown law '{}'; known laws: {}", s.controller.law,
-                                join(controller::default_registry().names())));
+                                join(s.laws().names())));
         }
         const YamlAt gains = c.has("gains") ? c.child("gains") : law;
-        if (c.has("gains")) s.controller.gains = read_gains(gains, s.controller.law, dof);
-        check_law(law, gains, s.controller.law, s.controller.gains, s.robot_description,
+        if (c.has("gains")) s.controller.gains = read_gains(s.laws(), gains, s.controller.law, dof);
+        check_law(s.laws(), law, gains, s.controller.law, s.controller.gains, s.robot_description,
                   s.plant.dt);
       }
       if (c.has("state_timeout")) s.controller.state_timeout = positive(c.child("state_timeout"));
@@ -576,15 +605,16 @@ Scenario load_scenario(const std::string& file, const std::string& robots_dir,
                     "resend_period", "knot_interval", "supervisor"});
       if (pl.has("law")) s.planner.law = pl.child("law").text();
       const YamlAt law = pl.has("law") ? pl.child("law") : pl;
-      if (pl.has("gains")) s.planner.gains = read_gains(pl.child("gains"), s.planner.law, dof);
-      check_law(law, pl.has("gains") ? pl.child("gains") : law, s.planner.law, s.planner.gains,
-                s.robot_description, s.plant.dt);
+      if (pl.has("gains"))
+        s.planner.gains = read_gains(s.laws(), pl.child("gains"), s.planner.law, dof);
+      check_law(s.laws(), law, pl.has("gains") ? pl.child("gains") : law, s.planner.law,
+                s.planner.gains, s.robot_description, s.plant.dt);
       if (pl.has("tracking_law")) s.planner.tracking_law = pl.child("tracking_law").text();
       const YamlAt tlaw = pl.has("tracking_law") ? pl.child("tracking_law") : pl;
       if (pl.has("tracking_gains"))
         s.planner.tracking_gains =
-            read_gains(pl.child("tracking_gains"), s.planner.tracking_law, dof);
-      check_law(tlaw, pl.has("tracking_gains") ? pl.child("tracking_gains") : tlaw,
+            read_gains(s.laws(), pl.child("tracking_gains"), s.planner.tracking_law, dof);
+      check_law(s.laws(), tlaw, pl.has("tracking_gains") ? pl.child("tracking_gains") : tlaw,
                 s.planner.tracking_law, s.planner.tracking_gains, s.robot_description, s.plant.dt);
       if (pl.has("acceleration_limit"))
         s.planner.acceleration_limit = positive(pl.child("acceleration_limit"));
@@ -626,13 +656,13 @@ Scenario load_scenario(const std::string& file, const std::string& robots_dir,
           ev.kind = ScenarioEvent::Kind::kSelect;
           const YamlAt law = sel.child("law");
           ev.law = law.text();
-          if (!controller::default_registry().contains(ev.law)) {
-            fail(law, fmt::format("unknown law '{}'; known laws: {}", ev.law,
-                                  join(controller::default_registry().names())));
+          if (!s.laws().contains(ev.law)) {
+            fail(law,
+                 fmt::format("unknown law '{}'; known laws: {}", ev.law, join(s.laws().names())));
           }
           const YamlAt gains = sel.has("gains") ? sel.child("gains") : law;
-          if (sel.has("gains")) ev.gains = read_gains(gains, ev.law, dof);
-          check_law(law, gains, ev.law, ev.gains, s.robot_description, s.plant.dt);
+          if (sel.has("gains")) ev.gains = read_gains(s.laws(), gains, ev.law, dof);
+          check_law(s.laws(), law, gains, ev.law, ev.gains, s.robot_description, s.plant.dt);
         } else if (e.has("objective") || e.has("task")) {
           const bool task = e.has("task");
           ev.kind = task ? ScenarioEvent::Kind::kTask : ScenarioEvent::Kind::kObjective;
@@ -700,9 +730,9 @@ Scenario load_scenario(const std::string& file, const std::string& robots_dir,
           }
           const YamlAt law = one.child("law");
           es.law = law.text();
-          if (!controller::default_registry().contains(es.law)) {
-            fail(law, fmt::format("unknown law '{}'; known laws: {}", es.law,
-                                  join(controller::default_registry().names())));
+          if (!s.laws().contains(es.law)) {
+            fail(law,
+                 fmt::format("unknown law '{}'; known laws: {}", es.law, join(s.laws().names())));
           }
           swaps.push_back(es);
         }
@@ -761,7 +791,7 @@ Scenario load_scenario(const std::string& file, const std::string& robots_dir,
         e.supervisor = names;
       }
       if (x.has("certificate"))
-        e.certificate = read_certificate(x.child("certificate"), s.duration);
+        e.certificate = read_certificate(x.child("certificate"), s.duration, s.laws());
     }
     return s;
   } catch (const model::ModelError& e) {

@@ -67,6 +67,10 @@ struct ModelErrorSection {
 
 /// The `controller:` section. Absent values keep the controller's defaults.
 struct ControllerSection {
+  /// `plugins:` control-law plugins to load (arm/controller/plugin.hpp), resolved against the
+  /// scenario's folder when relative. Loading a scenario loads them (their laws are checked like
+  /// the built-in ones), so a scenario with plugins runs their code.
+  std::vector<std::string> plugins;
   std::string law;  ///< "" = none (answer unarmed)
   controller::ParameterValues gains;
   std::optional<double> state_timeout;            ///< [s]
@@ -202,11 +206,15 @@ struct Scenario {
   bool has_plant_section = false;
   plant::PlantOptions plant;
   ControllerSection controller;
+  /// The laws the scenario may name: default_registry() plus controller.plugins' laws; null when
+  /// it has no plugins (laws() gives the registry either way).
+  std::shared_ptr<const controller::Registry> registry;
   PlannerSection planner;
   std::vector<ScenarioEvent> events;  ///< in time order (stable)
   Expectations expect;
 
   [[nodiscard]] int dof() const { return robot_description.model.dof(); }
+  [[nodiscard]] const controller::Registry& laws() const;
   [[nodiscard]] const std::string& channel_prefix() const;
   /// The set point in force at the end: the last set_point event, else controller.set_point,
   /// else initial_q (empty if none of them is given).

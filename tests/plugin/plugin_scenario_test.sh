@@ -1,0 +1,72 @@
+#!/usr/bin/env bash
+# A scenario's controller.plugins: arm-sim (plant and controller in one process over memq://,
+# lockstep) runs pd_gravity on the 2-link arm and, at t = 0.4 s while the arm moves, the
+# scenario's select event swaps to the plugin's bounded_spring_pd; arm-scenario report then
+# checks the run from its log: the swap at 0.4 s to that law, no certificate violation, the
+# final error below 1e-3 rad (3.6 s at decay rates of ~4/s and ~14/s near the set point leave
+# ~1e-6 rad of a 1 rad start), no refusal. A relative plugin path is taken from the scenario's
+# folder; a missing plugin or one of another interface version is refused by arm-scenario check
+# naming the key and the file (exit 2).
+#   usage: plugin_scenario_test.sh <arm-sim> <arm-scenario> <good plugin> <wrong-version plugin>
+set -u
+sim="$1" scen="$2" good="$3" wrong="$4"
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+passes=0 failures=0
+ok() { passes=$((passes + 1)); echo "ok: $*"; }
+bad() { failures=$((failures + 1)); echo "FAIL: $*"; }
+
+cp "$good" "$tmp/libbounded_spring_pd.so"
+scenario() {  # scenario <file> <plugin entry>
+  cat >"$1" <<YAML
+name: plugin_swap_2link
+description: "planar 2-link: pd_gravity, then a plugin's bounded_spring_pd from t = 0.4 s"
+cites: "Koditschek (1987), Theorem 3 (eq. 20), then sec. 4.2.2 with a log cosh potential"
+robot: planar_2link
+clock: lockstep
+duration: 4.0
+plant:
+  motors: false
+  friction: false
+controller:
+  plugins: [$2]
+  law: pd_gravity
+  gains: {kp: [20, 10], kd: [3, 0.5]}
+  set_point: [1.0, -0.5]
+events:
+  - at: 0.4
+    select:
+      law: bounded_spring_pd
+      gains: {kp: [20, 10], kd: [3, 0.5], width: 0.5}
+expect:
+  final_error_below: 1.0e-3
+  swaps: [{at: 0.4, law: bounded_spring_pd}]
+  max_refusals: 0
+  certificate: {violations_max: 0}
+YAML
+}
+scenario "$tmp/plugin_swap.yaml" libbounded_spring_pd.so   # relative: from the scenario's folder
+mkdir -p "$tmp/elsewhere"  # the working directory is not the scenario's folder
+if (cd "$tmp/elsewhere" && "$sim" "$tmp/plugin_swap.yaml" --log "$tmp/run.lcm" --quiet >"$tmp/sim.log" 2>&1); then
+  ok "arm-sim ran the scenario with its plugin"
+else
+  bad "arm-sim: $(tail -8 "$tmp/sim.log")"
+fi
+if "$scen" report "$tmp/plugin_swap.yaml" "$tmp/run.lcm" >"$tmp/report.log" 2>&1; then
+  ok "arm-scenario report: every expectation held ($(grep -i swap "$tmp/report.log" | head -1))"
+else
+  bad "arm-scenario report: $(cat "$tmp/report.log")"
+fi
+
+refused() {  # refused <description> <expected text> <plugin entry>
+  scenario "$tmp/bad.yaml" "$3"
+  local out rc
+  out=$("$scen" check "$tmp/bad.yaml" 2>&1); rc=$?
+  if [ $rc -eq 2 ] && [[ "$out" == *"plugins"* && "$out" == *"$2"* ]]; then ok "$1 refused"; else
+    bad "$1: exit $rc: $out"; fi
+}
+refused "a missing plugin" "no/such/lib.so': no such file" no/such/lib.so
+refused "a plugin of another interface version" "interface version 2" "$wrong"
+
+echo "$passes passed, $failures failed"
+[ "$failures" -eq 0 ]
