@@ -35,6 +35,7 @@ class UnitlessPd final : public ControlLaw {
 
 ARM_CONTROLLER_PLUGIN_INTERFACE()
 
-extern "C" ARM_CONTROLLER_PLUGIN_EXPORT void arm_controller_plugin_register(Registry* registry) {
+extern "C" ARM_CONTROLLER_PLUGIN_EXPORT void arm_controller_plugin_register(
+    arm::controller::Registry* registry) {
   registry->add("unitless_pd", [] { return std::make_unique<UnitlessPd>(); });
 }

@@ -22,6 +22,7 @@
 #include "arm/controller/certificate.hpp"
 #include "arm/controller/certificate_guard.hpp"
 #include "arm/controller/control_law.hpp"
+#include "arm/controller/registry.hpp"
 #include "arm/controller/stall_detector.hpp"
 #include "arm/model/loaders.hpp"
 #include "arm/planner/objective.hpp"
