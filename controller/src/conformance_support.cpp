@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 namespace arm::controller::conformance {
 
@@ -39,7 +40,7 @@ std::optional<Accepted> accepting_robot(ControlLaw& law, const ConformanceOption
     model::RobotDescription robot = model::load_robot(name, options.robot_dirs);
     ControlContext c = context_for(robot);
     const ConfigureResult r = law.configure(c, {});
-    if (r.ok) return Accepted{robot, c};
+    if (r.ok) return Accepted{std::move(robot), c};
     why += fmt::format(" {}: {};", name, r.reason);
   }
   rec.expect(false, fmt::format("'{}' runs on neither planar_2link nor pendulum_1dof with its "
