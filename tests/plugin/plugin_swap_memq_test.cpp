@@ -83,7 +83,7 @@ TEST(PluginSwapMemq, PluginLawTakesOverAMovingArmAndReportsItsOwnCertificate) {
     ASSERT_EQ(r.status, lyapunov_report_t::CERT_CERTIFIED) << r.reason;
     ASSERT_TRUE(std::isfinite(r.v) && r.v >= 0.0) << r.v;
   }
-  EXPECT_GT(from_plugin, 3000);
+  EXPECT_GT(from_plugin, 3000);  // one per cycle from state 401 to 4000 (lyapunov_every = 1)
 
   // The status says the request was accepted and the plugin's law is active.
   ASSERT_FALSE(obs.statuses.empty());
