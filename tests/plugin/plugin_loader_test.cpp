@@ -4,9 +4,11 @@
 #include "arm/controller/plugin_loader.hpp"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <string>
 
@@ -58,8 +60,12 @@ TEST(PluginLoader, MissingFileAndNonLibraryAreRefusedNamingTheFile) {
   const std::string missing = "no/such/libplugin.so";
   EXPECT_TRUE(contains(refusal_of(missing), "'" + missing + "': no such file"))
       << refusal_of(missing);
-  // A file that is not a shared library (this test's own source).
-  const std::string why = refusal_of(__FILE__);
+  // A file that is not a shared library (text named like one).
+  const auto text = std::filesystem::temp_directory_path() /
+                    ("not_a_library_" + std::to_string(getpid()) + ".so");
+  std::ofstream(text) << "not a shared library\n";
+  const std::string why = refusal_of(text.string());
+  std::filesystem::remove(text);
   EXPECT_TRUE(contains(why, "cannot be loaded as a shared library")) << why;
 }
 
