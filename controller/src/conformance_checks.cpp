@@ -108,11 +108,12 @@ CheckResult refuses_bad_parameters(const Registry& registry, const std::string& 
     }
     if (s.shape == ParameterShape::kMatrix && n >= 2) {
       // Symmetric, eigenvalues d - 2d and d + 2d: indefinite.
-      std::vector<double> m(static_cast<std::size_t>(n * n), 0.0);
-      for (int i = 0; i < n; ++i) m[static_cast<std::size_t>(i * n + i)] = s.default_value;
-      m[1] = m[static_cast<std::size_t>(n)] = 2.0 * s.default_value;
+      const auto dim = static_cast<std::size_t>(n);
+      std::vector<double> m(dim * dim, 0.0);
+      for (std::size_t i = 0; i < dim; ++i) m[i * dim + i] = s.default_value;
+      m[1] = m[dim] = 2.0 * s.default_value;
       expect_refused({{s.name, m}}, s.name, "indefinite matrix");
-      m[static_cast<std::size_t>(n)] = 0.0;
+      m[dim] = 0.0;
       expect_refused({{s.name, m}}, s.name, "asymmetric matrix");
     }
     if (s.shape == ParameterShape::kPerJoint) {
