@@ -28,4 +28,5 @@ target_link_libraries(arm_controller_node PUBLIC arm_controller_core PRIVATE fmt
 
 add_executable(arm-controller ${_cnode}/arm_controller_main.cpp)
 target_compile_options(arm-controller PRIVATE ${ARM_COLD_CODE_OPTIONS})
-target_link_libraries(arm-controller PRIVATE arm_node_support arm_controller_node CLI11::CLI11 fmt::fmt)
+target_link_libraries(arm-controller PRIVATE arm_node_support arm_controller_node arm_controller_plugins
+                      CLI11::CLI11 fmt::fmt)
