@@ -11,6 +11,7 @@ target_link_libraries(arm-lyapunov PRIVATE arm_node_support arm_controller arm_p
 target_compile_definitions(arm-lyapunov PRIVATE ARM_SHARE_DIR="${ARM_SHARE_DIR}")
 # arm-law-check: the law conformance checks on a plugin's laws.
 add_executable(arm-law-check arm_law_check/main.cpp)
+target_compile_options(arm-law-check PRIVATE ${ARM_COLD_CODE_OPTIONS})
 target_link_libraries(arm-law-check PRIVATE arm_node_support arm_law_conformance arm_controller_plugins
                       arm_model CLI11::CLI11 fmt::fmt)
 add_subdirectory(arm_relay)
