@@ -120,7 +120,7 @@ install(FILES ${PROJECT_BINARY_DIR}/lyapunov_armConfig.cmake
               ${PROJECT_BINARY_DIR}/lyapunov_armConfigVersion.cmake
         DESTINATION ${ARM_INSTALL_CMAKE_DIR})
 install(TARGETS arm-plant arm-controller arm-planner arm-sim arm-scenario armctl armlog arm-logger
-                arm-relay arm-viewer arm-model arm-lyapunov
+                arm-relay arm-viewer arm-model arm-lyapunov arm-directory
         RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 set(ARM_PROJECT_VERSION ${PROJECT_VERSION})
 configure_file(launch/arm-launch ${PROJECT_BINARY_DIR}/install/arm-launch @ONLY)

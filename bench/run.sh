@@ -8,7 +8,8 @@
 # multi-host / many-arm ones (bench/hosts_bench.sh: one arm across three host namespaces on a
 # bridge against one namespace, and aggregate lockstep cycles/s of 1, 4, 16, 64 arms on one bus,
 # as root), then the in-process fleet (bench/fleet_bench.sh: 1, 4, 16, 64 arms on one memq://
-# bus in one thread). Each prints its side-by-side table last; all output also goes to
+# bus in one thread), then the launcher's arms on one shared group against one URL per arm
+# (bench/arms_bench.sh: arm-launch --arms 1, 4, 16, 64 --bus shared|per-arm, as root). Each prints its side-by-side table last; all output also goes to
 # bench/RESULTS.md (ARM_BENCH_RESULTS names another file), headed by the date and the machine.
 #   bench/run.sh                                   everything
 #   bench/run.sh --benchmark_filter=panda          model_bench and plant_bench only, filtered
@@ -22,6 +23,8 @@
 #   bench/run.sh --only fleet                      only bench/fleet_bench.sh (N arms in one
 #                                                  process over memq://; needs no root)
 #   bench/run.sh --only hosts --arms 1,4           (other arguments go to hosts_bench.sh, see its --help)
+#   bench/run.sh --only arms                       only bench/arms_bench.sh (the launcher's
+#                                                  arms, shared group vs one URL per arm; root)
 # Arguments starting with --benchmark_ go to model_bench and plant_bench (Google Benchmark
 # flags); every other argument goes to bus_bench.sh, or to hosts_bench.sh when the bus group is
 # not selected (--only hosts).
@@ -30,16 +33,16 @@ cd "$(dirname "$0")/.."
 only="" gbench=() bus=()
 while [ $# -gt 0 ]; do
   case "$1" in
-    --only) only="${2:-}"; shift 2 || { echo "run.sh: error: --only needs model, plant, planner, bus, hosts, fleet or a comma list" >&2; exit 2; } ;;
+    --only) only="${2:-}"; shift 2 || { echo "run.sh: error: --only needs model, plant, planner, bus, hosts, fleet, arms or a comma list" >&2; exit 2; } ;;
     --only=*) only="${1#*=}"; shift ;;
     --benchmark_*) gbench+=("$1"); shift ;;
     *) bus+=("$1"); shift ;;
   esac
 done
 want_model=1 want_plant=1 want_planner=1 want_bus=1 explicit_bus=0 want_hosts=1 explicit_hosts=0
-want_fleet=1
+want_fleet=1 want_arms=1 explicit_arms=0
 if [ -n "$only" ]; then
-  want_model=0 want_plant=0 want_planner=0 want_bus=0 want_hosts=0 want_fleet=0
+  want_model=0 want_plant=0 want_planner=0 want_bus=0 want_hosts=0 want_fleet=0 want_arms=0
   IFS=',' read -ra parts <<<"$only"
   for p in "${parts[@]}"; do
     case "$p" in
@@ -49,11 +52,12 @@ if [ -n "$only" ]; then
       bus) want_bus=1 explicit_bus=1 ;;
       hosts) want_hosts=1 explicit_hosts=1 ;;
       fleet) want_fleet=1 ;;
-      *) echo "run.sh: error: --only takes model, plant, planner, bus, hosts, fleet or a comma list of them, got '$p'" >&2; exit 2 ;;
+      arms) want_arms=1 explicit_arms=1 ;;
+      *) echo "run.sh: error: --only takes model, plant, planner, bus, hosts, fleet, arms or a comma list of them, got '$p'" >&2; exit 2 ;;
     esac
   done
 elif [ ${#gbench[@]} -gt 0 ]; then
-  want_bus=0 want_planner=0 want_hosts=0 want_fleet=0  # a Google Benchmark filter selects model_bench and plant_bench names
+  want_bus=0 want_planner=0 want_hosts=0 want_fleet=0 want_arms=0  # a Google Benchmark filter selects model_bench and plant_bench names
 fi
 if [ $want_hosts -eq 1 ] && [ "$(id -u)" -ne 0 ]; then
   if [ $explicit_hosts -eq 1 ]; then
@@ -61,6 +65,13 @@ if [ $want_hosts -eq 1 ] && [ "$(id -u)" -ne 0 ]; then
     exit 2
   fi
   want_hosts=0  # the note below covers both groups
+fi
+if [ $want_arms -eq 1 ] && [ "$(id -u)" -ne 0 ]; then
+  if [ $explicit_arms -eq 1 ]; then
+    echo "run.sh: error: the arms benchmark needs root (the launcher makes network namespaces); run as root" >&2
+    exit 2
+  fi
+  want_arms=0
 fi
 if [ $want_bus -eq 1 ] && [ "$(id -u)" -ne 0 ]; then
   if [ $explicit_bus -eq 1 ]; then
@@ -80,6 +91,7 @@ targets=()
 [ $want_bus -eq 0 ] || targets+=(bus_roundtrip bus_lockstep_memq arm-plant arm-controller)
 [ $want_hosts -eq 0 ] || targets+=(arm-plant arm-controller arm-planner)
 [ $want_fleet -eq 0 ] || targets+=(arm-sim)
+[ $want_arms -eq 0 ] || targets+=(arm-plant arm-controller arm-planner arm-logger arm-directory arm-scenario)
 cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release >/dev/null
 cmake --build "$build" --target "${targets[@]}" -j2
 # Everything the benchmarks print from here on also goes to bench/RESULTS.md (or the file named by
@@ -122,3 +134,4 @@ if [ $want_hosts -eq 1 ]; then
   if [ $want_bus -eq 1 ]; then bench/hosts_bench.sh --build "$build"; else bench/hosts_bench.sh --build "$build" "${bus[@]}"; fi
 fi
 [ $want_fleet -eq 0 ] || bench/fleet_bench.sh --build "$build"
+[ $want_arms -eq 0 ] || bench/arms_bench.sh --build "$build"

@@ -1,6 +1,7 @@
 add_executable(arm-model arm_model/main.cpp arm_model/report.cpp)
 target_link_libraries(arm-model PRIVATE arm_node_support arm_model CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)
 target_compile_definitions(arm-model PRIVATE ARM_SHARE_DIR="${ARM_SHARE_DIR}")
+add_subdirectory(arm_directory)
 add_subdirectory(armlog)
 add_subdirectory(arm_viewer)
 add_executable(arm-lyapunov arm_lyapunov/main.cpp)

@@ -36,6 +36,11 @@ def parser():
     ap.add_argument("--arms", type=int, metavar="N",
                     help="N arms on one bus, arm i on prefix <scenario prefix>_<i>, each with its "
                          "own plant, controller and planner; one logger (implies --netns)")
+    ap.add_argument("--bus", choices=["per-arm", "shared"],
+                    help="with --arms: per-arm (the default) = every arm on an LCM URL of its own "
+                         "(multicast group and port), found by prefix in the arm directory; "
+                         "shared = every arm on one URL (every process reads every arm's "
+                         "datagrams; the default with --relay, which forwards one URL)")
     ap.add_argument("--arm-set-point", action="append", metavar="I:Q1,Q2,...",
                     help="arm I's own set point [rad] (its controller's --set-point); repeatable")
     ap.add_argument("--auth-key", metavar="FILE",
@@ -60,6 +65,9 @@ def parser():
     ap.add_argument("--robots-dir", help="extra directory to search for robot files")
     ap.add_argument("--ignore-expect", action="store_true",
                     help="exit 0 even if an expectation of the scenario is not met")
+    ap.add_argument("--no-report", action="store_true",
+                    help="skip arm-scenario report on the log at the end (benchmarks; the "
+                         "expectations are then not checked)")
     ap.add_argument("--start-timeout", type=float, default=10.0,
                     help="[s] how long to wait for the controller to start (default 10)")
     return ap
@@ -97,6 +105,15 @@ def parse(argv=None):
         if args.memq:
             ap.error("--arms runs every arm's nodes as separate processes; it cannot be used with --memq")
         args.netns = True
+    if args.bus is not None and args.arms is None:
+        ap.error("--bus %s is for --arms N (one arm is on the launcher's URL)" % args.bus)
+    if args.arms is not None and args.relay is not None:
+        if args.bus == "per-arm":
+            ap.error("--bus per-arm cannot be used with --relay: arm-relay forwards one URL; "
+                     "use --bus shared (the default with --relay)")
+        args.bus = "shared"
+    elif args.arms is not None and args.bus is None:
+        args.bus = "per-arm"
     arm_set_points = parse_arm_set_points(ap, args)
     args.arm_set_points = arm_set_points
     if arm_set_points and args.memq:

@@ -2,9 +2,15 @@
 process over udpm:// inside network namespaces this launcher makes and always deletes.
 
 The order: the namespaces (one; two joined by arm-relay; or the --hosts bridge), the relay, the
-logger (waited for: it must record from the first message), the viewer, every controller and
-planner (waited for), then the plants; the run ends when the plants have; everything is stopped in
-order (processes.stop_in_order) and the namespaces are deleted, on success, error and Ctrl-C."""
+arm directory (--arms), the logger (waited for: it must record from the first message), the
+viewer, every controller and planner (waited for), then the plants; the run ends when the plants
+have; everything is stopped in order (processes.stop_in_order) and the namespaces are deleted, on
+success, error and Ctrl-C.
+
+With --arms and --bus per-arm (the default) every arm's nodes use an LCM URL of their own
+(arms.arm_url), so that a process reads its own arm's datagrams only; the well-known URL
+(self.url) carries the arm directory, which arm-directory publishes, and the logger records it and
+every arm's URL into one log."""
 import os
 import signal
 import time
@@ -52,7 +58,10 @@ class NetnsRun:
         self.name = args.netns_name or "arm-launch-%d" % os.getpid()
         self.prefixes = arms.arm_prefixes(args, info)
         self.many = args.arms is not None
-        self.url = bus_url(args)
+        self.url = bus_url(args)  # the well-known URL: the one arm's, the directory's
+        self.urls = arms.arm_urls(args, self.url)  # every arm's
+        self.directory_bin = program(build, "tools/arm_directory/arm-directory") if self.many else None
+        self.where = {}  # arm-plant / arm-controller / arm-planner -> its namespace's name
         self.clock = clock
         self.children = {}
 
@@ -75,10 +84,14 @@ class NetnsRun:
                 controller_ns = planner_ns = ctl_ns or ns  # where the controller and the planner run
                 say("network namespace %s, %s (armctl: ip netns exec %s armctl --lcm-url '%s' status)"
                     % (controller_ns.name, self.url, controller_ns.name, self.url))
+            self.where = {"arm-plant": ns.name, "arm-controller": controller_ns.name,
+                          "arm-planner": planner_ns.name}
             if self.many:
-                arms.say_arms(self.prefixes)
+                arms.say_arms(self.prefixes, self.urls, self.url, controller_ns.name)
             if self.relay_bin and not start_relay(children, self.relay_bin, self.url, ns, ctl_ns,
                                                   arms.channel_regex(args, self.info), args, self.tty):
+                return 3
+            if self.many and not self.start_directory(ns):
                 return 3
             if not self.start_logger(ns):
                 return 3
@@ -87,7 +100,9 @@ class NetnsRun:
                 return 3
             if not self.start_nodes(controller_ns, planner_ns):
                 return 3
+            t_plants = time.monotonic()
             failed = self.watch(self.start_plants(ns))
+            self.say_aggregate(time.monotonic() - t_plants)
             time.sleep(0.3)  # the plant's last datagrams reach the logger
         except Stop as e:
             say("interrupted (%s): stopping plant, controller, planner, logger" % e)
@@ -119,6 +134,27 @@ class NetnsRun:
             return 130
         return 3 if failed else 0
 
+    def start_directory(self, ns):
+        """arm-directory on the well-known URL, in the plant's namespace (reachable from every
+        host); False if it did not start."""
+        def nodes(i):
+            return ["%s@%s" % (node, self.where[node])
+                    for node in ("arm-plant", "arm-controller", "arm-planner")]
+        argv = [self.directory_bin, "--lcm-url", self.url] + arms.directory_entries(
+            self.prefixes, self.urls, self.info["robot"], nodes)
+        self.children["arm-directory"] = Child("arm-directory", ns.exec(argv), self.tty, echo=False)
+        return wait_started(self.children["arm-directory"], self.args.start_timeout)
+
+    def say_aggregate(self, wall):
+        """The plants' aggregate rate: sim seconds of every arm per wall second, from starting the
+        plants to the last one's end (start-up of the plants included)."""
+        duration = self.args.duration or self.info["duration"]
+        n = len(self.prefixes)
+        if wall > 0 and duration:
+            say("plants: %d arm%s x %g s of sim time in %.3f s of wall time (from the plants' "
+                "start to the last one's end): %.3f sim s per wall s in all"
+                % (n, "" if n == 1 else "s", duration, wall, n * duration / wall))
+
     def start_logger(self, ns):
         """arm-logger next to the plant(s); False if it did not start."""
         args = self.args
@@ -128,8 +164,14 @@ class NetnsRun:
         # --scenario: its first event is the run's provenance (scenario, robot, build), which it
         # writes into the file itself, before anything from the bus.
         robots = ["--robots-dir", args.robots_dir] if args.robots_dir else []
+        # --arms: the well-known URL (the directory) and every arm's URL, into the one file.
+        urls = []
+        for u in [self.url] + (self.urls if self.many else []):
+            if u not in urls:
+                urls += [u]
+        url_opts = [a for u in urls for a in ("--lcm-url", u)]
         self.children["arm-logger"] = Child("arm-logger", ns.exec(
-            [self.logger_bin, "-f", "--lcm-url", self.url, "--channel", arms.channel_regex(args, self.info),
+            [self.logger_bin, "-f"] + url_opts + ["--channel", arms.logger_channel_regex(args, self.info),
              "--scenario", args.scenario, "--run-mode", args.run_mode] + robots + [self.log]),
             self.tty, echo=False)
         return wait_started(self.children["arm-logger"], args.start_timeout)
@@ -158,7 +200,7 @@ class NetnsRun:
         # 127.0.0.1, where the browser is (in the namespace, 127.0.0.1 is its own loopback).
         robots = ["--robots-dir", args.robots_dir] if args.robots_dir else []
         self.children["arm-viewer"] = Child("arm-viewer", [
-            self.viewer_bin, "--netns", ns.name, "--lcm-url", self.url, "--prefix", self.prefixes[0],
+            self.viewer_bin, "--netns", ns.name, "--lcm-url", self.urls[0], "--prefix", self.prefixes[0],
             "--robot", self.info["robot"], "--port", str(args.viewer)] + robots + self.auth, self.tty)
         return viewer_started(self.children["arm-viewer"], args, self.log)
 
@@ -174,12 +216,12 @@ class NetnsRun:
             name = arms.key(many, "arm-controller", i)
             children[name] = Child(name, controller_ns.exec(
                 self.pin_controller + self.nice + [self.controller_bin, "--scenario", args.scenario,
-                                                   "--lcm-url", self.url]
+                                                   "--lcm-url", self.urls[i]]
                 + arm_opts + set_point + common_controller(self.common) + self.auth), self.tty,
                 tag=arms.tag(many, i))
             name = arms.key(many, "arm-planner", i)
             children[name] = Child(name, planner_ns.exec(
-                self.nice + [self.planner_bin, "--scenario", args.scenario, "--lcm-url", self.url]
+                self.nice + [self.planner_bin, "--scenario", args.scenario, "--lcm-url", self.urls[i]]
                 + arm_opts + self.auth), self.tty, tag=arms.tag(many, i))
         waiting = [c for n, c in children.items() if n.startswith(("arm-controller", "arm-planner"))]
         deadline = time.monotonic() + args.start_timeout
@@ -207,7 +249,7 @@ class NetnsRun:
         for i, p in enumerate(self.prefixes):
             arm_opts = ["--prefix", p] if many else []
             progress = args.progress if i == 0 else 0  # many arms: progress from arm 0 only
-            plant_argv = [self.plant_bin, "--scenario", args.scenario, "--lcm-url", self.url,
+            plant_argv = [self.plant_bin, "--scenario", args.scenario, "--lcm-url", self.urls[i],
                           "--progress", repr(progress)] + arm_opts + self.common + self.auth
             name = arms.key(many, "arm-plant", i)
             self.children[name] = Child(name, ns.exec(self.pin_plant + self.nice + plant_argv),

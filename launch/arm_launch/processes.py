@@ -124,13 +124,13 @@ def viewer_started(child, args, log):
 
 def stop_in_order(children):
     """Stops every child, the plant(s) first (their last state reaches the log), then the
-    controllers, the planners, the relay, the viewer and the logger last; returns each one's exit
+    controllers, the planners, the relay, the viewer, the arm directory and the logger last; returns each one's exit
     status by name. Prints the logger's closing lines."""
     results = {}
     order = [n for n in children if n.startswith("arm-plant")] + \
             [n for n in children if n.startswith("arm-controller")] + \
             [n for n in children if n.startswith("arm-planner")] + \
-            ["arm-relay", "arm-viewer", "arm-logger"]
+            ["arm-relay", "arm-viewer", "arm-directory", "arm-logger"]
     # Signal a whole group at once, then wait for each: with many arms one by one would take long.
     for group in ("arm-plant", "arm-controller", "arm-planner"):
         for nm in order:
@@ -143,7 +143,7 @@ def stop_in_order(children):
             if nm.startswith(group):
                 results[nm] = children[nm].stop(signal.SIGTERM)
     for nm, sig in (("arm-relay", signal.SIGTERM), ("arm-viewer", signal.SIGTERM),
-                    ("arm-logger", signal.SIGINT)):
+                    ("arm-directory", signal.SIGTERM), ("arm-logger", signal.SIGINT)):
         if nm in children:
             results[nm] = children[nm].stop(sig)
     if "arm-logger" in children:

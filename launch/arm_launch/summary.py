@@ -17,6 +17,9 @@ def summarize(rc, wall, scenario_tool, extra, args, info, duration, log):
     if not os.path.exists(log):
         say("error: no log was written to %s" % log)
         return 3
+    if args.no_report:
+        say("log %s (--no-report: the expectations were not checked)" % log)
+        return 130 if rc == 130 else 0
     if args.arms is not None:
         code = report_arms(scenario_tool, extra, args, info, duration, log)
         if rc == 130:
@@ -46,7 +49,7 @@ def describe_mode(args, clock):
     if args.relay is not None:
         mode += " --relay '%s'" % ";".join(args.relay_rules)
     if args.arms is not None:
-        mode += " --arms %d" % args.arms
+        mode += " --arms %d --bus %s" % (args.arms, args.bus)
     if args.auth_key:
         mode += " --auth-key"
     return "arm-launch %s, %s clock" % (mode, clock)

@@ -23,7 +23,7 @@ SUFFIX = {
     "planner_request_t": "PLANNER_REQUEST", "plan_status_t": "PLAN_STATUS",
     "sim_control_t": "SIM_CONTROL", "refusal_t": "REFUSAL", "supervisor_event_t": "SUPERVISOR",
     "parameter_estimate_t": "PARAMETER_ESTIMATE", "plant_payload_t": "PLANT_PAYLOAD",
-    "provenance_t": "PROVENANCE",
+    "provenance_t": "PROVENANCE", "arm_directory_t": "ARM_DIRECTORY",
 }
 
 DOUBLES = [0.1, -2.5, float("nan"), float("inf"), -0.0, 5e-324, 1.0 / 3.0, -float("inf"),

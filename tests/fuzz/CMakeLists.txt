@@ -61,7 +61,9 @@ target_link_libraries(arm_fuzz_armlog PUBLIC arm_messages arm_lcm_schema arm_pla
 # The receive paths: arm_fuzz_paths needs no robot model; arm_fuzz_model_paths (task_objective_t,
 # planner_request_t, obstacle_t) needs the model, objective and planner-io libraries.
 add_library(arm_fuzz_paths STATIC message_paths.cpp)
-target_link_libraries(arm_fuzz_paths PUBLIC arm_fuzz_armlog arm_plant_command_fields Eigen3::Eigen)
+# arm_directory_reader: the directory entry checks of armctl, arm-viewer and arm-logger --arm.
+target_link_libraries(arm_fuzz_paths PUBLIC arm_fuzz_armlog arm_plant_command_fields arm_directory_reader
+                                            Eigen3::Eigen)
 add_library(arm_fuzz_model_paths STATIC message_paths_model.cpp
                                         ${PROJECT_SOURCE_DIR}/controller/node/objective_input.cpp)
 target_link_libraries(arm_fuzz_model_paths PUBLIC arm_fuzz_paths arm_planner_io arm_model)

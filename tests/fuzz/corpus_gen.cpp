@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "arm_msgs/arm_command_t.hpp"
+#include "arm_msgs/arm_directory_t.hpp"
 #include "arm_msgs/arm_state_t.hpp"
 #include "arm_msgs/controller_select_t.hpp"
 #include "arm_msgs/controller_status_t.hpp"
@@ -391,6 +392,17 @@ void write_messages() {
   pv.description_path = "/launch/robots/pendulum_1dof.urdf";
   pv.description_sha256 = std::string(64, 'c');
   write(pv, "provenance", "PROVENANCE");
+
+  arm_msgs::arm_directory_t dir{};
+  header(dir, 0);
+  dir.round = 0;
+  dir.num_arms = 2;
+  dir.index = 1;
+  dir.prefix = "pendulum_1dof_1";
+  dir.lcm_url = "udpm://239.255.77.2:7669?ttl=0";
+  dir.robot = "pendulum_1dof";
+  dir.nodes = "arm-plant@demo,arm-controller@demo,arm-planner@demo";
+  write(dir, "entry", "ARM_DIRECTORY");
 
   arm_msgs::parameter_estimate_t pe{};
   header(pe, 0);

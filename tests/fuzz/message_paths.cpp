@@ -6,7 +6,9 @@
 
 #include "arm/messages/decode.hpp"
 #include "arm/messages/wire_reader.hpp"
+#include "arm_directory.hpp"
 #include "arm_msgs/arm_command_t.hpp"
+#include "arm_msgs/arm_directory_t.hpp"
 #include "arm_msgs/arm_state_t.hpp"
 #include "arm_msgs/controller_select_t.hpp"
 #include "arm_msgs/controller_status_t.hpp"
@@ -34,6 +36,12 @@ namespace arm::fuzz {
 namespace {
 
 int as_int(std::size_t size) { return static_cast<int>(size); }
+
+// The directory readers' path (tools/arm_directory): decode, then the checks of one entry.
+void directory_entry(const std::uint8_t* data, std::size_t size) {
+  const auto msg = messages::decode<arm_msgs::arm_directory_t>(data, as_int(size));
+  if (msg) (void)directory::entry_problem(*msg);
+}
 
 // armlog's check of a payload on the channel that carries its type (armlog info/csv/plot run it
 // on every logged event before decoding), and the field accessor csv and plot read it with.
@@ -151,6 +159,10 @@ bool receive_message(std::string_view type, const std::uint8_t* data, std::size_
     armlog_path("SUPERVISOR", data, size);
   } else if (type == "provenance_t") {
     armlog_path("PROVENANCE", data, size);
+  } else if (type == "arm_directory_t") {
+    // armctl, arm-viewer and arm-logger --arm (tools/arm_directory): decode, then the entry checks
+    directory_entry(data, size);
+    armlog_path("ARM_DIRECTORY", data, size);
   } else if (type == "parameter_estimate_t") {
     // the run report's path: the count check, then decode
     if (!messages::wire::estimate_counts_problem(data, static_cast<int>(size),

@@ -101,6 +101,14 @@ add_test(NAME launch_arms_netns_own_goals_no_crosstalk
 set_tests_properties(launch_arms_netns_own_goals_no_crosstalk PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120
                      RESOURCE_LOCK launcher_log LABELS wallclock)
 
+# arm-launch --arms 2, one LCM URL per arm: armctl --arm finds arm 1 from the arm directory and
+# reads it alone; arm 1 is not heard on arm 0's URL; the launcher's log and an arm-logger
+# --all-arms log hold both arms' channels and the directory, read back by armlog. (~15 s)
+add_test(NAME launch_arms_own_urls_directory_netns
+         COMMAND ${_ln}/launch_arms_own_urls_directory_netns_test.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+set_tests_properties(launch_arms_own_urls_directory_netns PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 180
+                     RESOURCE_LOCK launcher_log LABELS wallclock)
+
 # arm-launch --pin split: the plant's and the controller's processes run on the CPUs the launcher
 # names (read from /proc while they run) and the scenario still meets its expect:; the refusals
 # with --memq and on one CPU. (~3 s)

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
-# arm-launch --arms 4: four arms on one udpm:// bus in one network namespace, as separate
-# processes (4 arm-plants, 4 arm-controllers, 4 arm-planners, one arm-logger), each on its own
-# channel prefix (pendulum_1dof_0 .. _3). Arms 0-2 get their own set points
+# arm-launch --arms 4: four arms in one network namespace, as separate processes (4 arm-plants,
+# 4 arm-controllers, 4 arm-planners, one arm-logger), each on its own channel prefix
+# (pendulum_1dof_0 .. _3) and, with the default --bus per-arm, its own LCM URL. Arms 0-2 get their own set points
 # (--arm-set-point I:q), arm 3 keeps the scenario's (0 rad). Checked from the log, not from the
 # launcher's word:
 #   - each arm ends at its own goal: |q - q_set| < 1e-3 rad at the last state (the scenario's own
@@ -12,10 +12,9 @@
 #     the four sessions are distinct; each arm's ARM_COMMAND channel has exactly one sender;
 #   - the launcher exits 0 (every arm meets the scenario's expect:, arms 0-2 with final_error_below
 #     against their own set points) and prints a summary per arm; its namespace is gone afterwards.
-# 4 arms and not 16: 16 x 3 processes on one multicast group are slow on 2 shared cores (every
-# process receives every datagram of the group): measured here, the launcher took 30 s of wall
-# time for this scenario's 3 s with --arms 16, against 3 s with --arms 3 and about 6 s for this
-# whole test. The in-process 16-arm test is memq://.
+# 4 arms and not 16: 16 x 3 processes are slow on 2 shared cores (and were much slower on one
+# shared group, where every process receives every datagram; bench/RESULTS.md). The in-process
+# 16-arm test is memq://.
 # Wall clock (label wallclock): the arms run in lockstep, so the goals and the cross-talk checks
 # do not depend on scheduling; only the run's length does.
 # Exit 77 (skip) without root, ip or network namespaces.

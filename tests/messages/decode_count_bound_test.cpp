@@ -16,6 +16,7 @@
 
 #include <algorithm>
 #include <arm_msgs/arm_command_t.hpp>
+#include <arm_msgs/arm_directory_t.hpp>
 #include <arm_msgs/arm_state_t.hpp>
 #include <arm_msgs/controller_select_t.hpp>
 #include <arm_msgs/controller_status_t.hpp>
@@ -139,6 +140,9 @@ TEST(DecodeCountBound, PlannerRequest) {
 }
 TEST(DecodeCountBound, PlantPayload) {
   check_every_count<arm_msgs::plant_payload_t>("plant_payload_t");
+}
+TEST(DecodeCountBound, ArmDirectory) {
+  check_every_count<arm_msgs::arm_directory_t>("arm_directory_t");
 }
 TEST(DecodeCountBound, Provenance) { check_every_count<arm_msgs::provenance_t>("provenance_t"); }
 TEST(DecodeCountBound, ReferenceKnot) {

@@ -29,20 +29,25 @@ const std::string& checked_path(const std::string& path, const BusLogOptions& op
 }  // namespace
 
 BusLog::BusLog(lcm::LCM& lcm, const std::string& path, const BusLogOptions& options)
-    : lcm_(lcm), path_(path), file_(checked_path(path, options), "w") {
+    : path_(path), options_(options), file_(checked_path(path, options), "w") {
   if (!file_.good()) {
     throw std::runtime_error(fmt::format("cannot open '{}' for writing", path));
   }
-  subscription_ = lcm_.subscribe(options.channel, &BusLog::on_message, this);
-  if (subscription_ == nullptr) {
+  add_bus(lcm);
+}
+
+void BusLog::add_bus(lcm::LCM& lcm) {
+  lcm::Subscription* sub = lcm.subscribe(options_.channel, &BusLog::on_message, this);
+  if (sub == nullptr) {
     throw std::runtime_error(
-        fmt::format("cannot subscribe to channel regex '{}'", options.channel));
+        fmt::format("cannot subscribe to channel regex '{}'", options_.channel));
   }
-  subscription_->setQueueCapacity(options.queue_capacity);
+  sub->setQueueCapacity(options_.queue_capacity);
+  subscriptions_.emplace_back(&lcm, sub);
 }
 
 BusLog::~BusLog() {
-  if (subscription_ != nullptr) lcm_.unsubscribe(subscription_);
+  for (auto& [lcm, sub] : subscriptions_) lcm->unsubscribe(sub);
   flush();
 }
 

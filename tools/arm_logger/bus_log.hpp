@@ -9,6 +9,8 @@
 #include <cstddef>
 #include <lcm/lcm-cpp.hpp>
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace arm::logger {
 
@@ -19,7 +21,8 @@ struct BusLogOptions {
 };
 
 /// Subscribes on construction; every dispatched message becomes one event. Not copyable: LCM
-/// holds a pointer to it.
+/// holds a pointer to it. add_bus() records further buses (one LCM URL per arm) into the same
+/// file; the caller dispatches every bus from one thread (the writes are not locked).
 class BusLog {
  public:
   /// Throws std::runtime_error naming the file when it exists (without overwrite) or cannot be
@@ -33,6 +36,9 @@ class BusLog {
   [[nodiscard]] long long bytes() const { return bytes_; }
   [[nodiscard]] long failures() const { return failures_; }
   [[nodiscard]] const std::string& path() const { return path_; }
+  /// Subscribes to the same channels on another bus (kept by reference; it must outlive this).
+  /// Throws std::runtime_error if the subscription fails.
+  void add_bus(lcm::LCM& lcm);
   /// Writes one event that did not come from the bus (the log's provenance_t, before the bus is
   /// first dispatched), stamped like the others; false (and counted in failures()) if the write
   /// failed.
@@ -45,10 +51,10 @@ class BusLog {
  private:
   void on_message(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
 
-  lcm::LCM& lcm_;
   std::string path_;
+  BusLogOptions options_;
   lcm::LogFile file_;
-  lcm::Subscription* subscription_ = nullptr;
+  std::vector<std::pair<lcm::LCM*, lcm::Subscription*>> subscriptions_;
   long events_ = 0;
   long long bytes_ = 0;
   long failures_ = 0;

@@ -1,12 +1,14 @@
 // arm-viewer: the browser's view of a running system or of a log.
 //   arm-viewer --prefix panda [--port 8080] [--lcm-url URL] [--netns NS]     live
 //   arm-viewer --log run.lcm [--port 8080]                                  replay with seek
+//   arm-viewer --arm PREFIX [--netns NS]     live, an arm of arm-launch --arms (the arm directory)
 // Serves the page and its WebSocket on 127.0.0.1 only. --netns opens the bus inside a network
 // namespace (the launcher's) and still serves on the host's loopback, where a browser is.
 // Exit codes: 0 stopped by a signal, 2 bad usage or input, 3 the bus or the server failed.
 #include <fmt/format.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cstdio>
@@ -21,6 +23,7 @@
 #include "arm/messages/network_namespace.hpp"
 #include "arm/messages/node_support.hpp"
 #include "arm/model/loaders.hpp"
+#include "arm_directory.hpp"
 #include "live_bridge.hpp"
 #include "page_files.hpp"
 #include "replay_bridge.hpp"
@@ -82,6 +85,10 @@ static int run_viewer(int argc, char** argv) {
   double timeout = 10.0;
   app.add_option("--lcm-url", url, "LCM URL (default: LCM_DEFAULT_URL)");
   app.add_option("--prefix", prefix, "the arm's channel prefix (default: the first arm heard)");
+  std::string arm_prefix;
+  app.add_option("--arm", arm_prefix,
+                 "find the arm with this prefix in the directory of running arms (ARM_DIRECTORY "
+                 "on --lcm-url, which arm-launch --arms publishes) and show it from its own URL");
   app.add_option("--robot", robot, "robot for the geometry (default: the prefix)");
   app.add_option("--robots-dir", robots_dir, "extra directory to search for robot files");
   app.add_option("--port", port, "port on 127.0.0.1 (0: any free port)")
@@ -126,6 +133,29 @@ static int run_viewer(int argc, char** argv) {
     return 0;
   }
 
+  if (!arm_prefix.empty()) {
+    if (!prefix.empty()) {
+      fmt::print(stderr, "arm-viewer: error: --arm and --prefix exclude each other\n");
+      return kUsage;
+    }
+    std::string problem;
+    arm::messages::in_network_namespace(netns, [&] {
+      try {
+        const auto entry = arm::directory::find_arm(
+            arm::directory::read_directory(url, std::max(timeout, 1.0)), arm_prefix);
+        url = entry.lcm_url;
+        prefix = entry.prefix;
+        if (robot.empty()) robot = entry.robot;
+      } catch (const std::runtime_error& e) {
+        problem = e.what();
+      }
+    });
+    if (!problem.empty()) {
+      fmt::print(stderr, "arm-viewer: error: --arm {}: {}\n", arm_prefix, problem);
+      return kFailed;
+    }
+    fmt::print(stderr, "arm-viewer: arm {} is on {} (the arm directory)\n", prefix, url);
+  }
   arm::viewer::LiveBridgeOptions options;
   options.server = server;
   if (!key_file.empty()) {

@@ -8,6 +8,8 @@
 //   armctl goal 0.5,0.2,0.4 --obstacle sphere:0.45,0,0.45,0.1 [--method navigation]
 //                                                  a planning request to arm-planner
 //   armctl objective task.yaml                     a task objective straight to the controller
+//   armctl --arm PREFIX status                     an arm of arm-launch --arms, found in the
+//                                                  directory of running arms (its own URL)
 // Every request waits for its answer (the controller's status, the plant's next states, or a
 // refusal) and says, naming the channel, when nothing answers within --timeout. Exit codes: 0
 // done, 1 refused, 2 bad usage, 3 nothing answered (or the bus failed).
@@ -37,6 +39,7 @@
 #include "arm/model/loaders.hpp"
 #include "arm/planner/objective_file.hpp"
 #include "arm/planner/objective_wire.hpp"
+#include "arm_directory.hpp"
 #include "arm_msgs/arm_state_t.hpp"
 #include "arm_msgs/controller_select_t.hpp"
 #include "arm_msgs/controller_status_t.hpp"
@@ -676,6 +679,10 @@ static int run_armctl(int argc, char** argv) {
                  "LCM URL (default: LCM_DEFAULT_URL); inside a launcher namespace: ip netns exec "
                  "NS armctl --lcm-url 'udpm://239.255.76.67:7667?ttl=0' ...");
   app.add_option("--prefix", prefix, "channel prefix of the arm (default: the first arm heard)");
+  std::string arm_prefix;
+  app.add_option("--arm", arm_prefix,
+                 "find the arm with this prefix in the directory of running arms (ARM_DIRECTORY "
+                 "on --lcm-url, which arm-launch --arms publishes) and talk to it on its own URL");
   app.add_option("--timeout", timeout, "[s] how long to wait for an answer")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
@@ -758,6 +765,17 @@ static int run_armctl(int argc, char** argv) {
   if (laws->parsed()) return cmd_laws(law_filter);
   if (validate && update)
     throw Failure(kUsage, "select: --validate and --update exclude each other");
+  if (!arm_prefix.empty()) {
+    if (!prefix.empty()) throw Failure(kUsage, "--arm and --prefix exclude each other");
+    try {
+      const auto entry =
+          arm::directory::find_arm(arm::directory::read_directory(url, timeout), arm_prefix);
+      url = entry.lcm_url;
+      prefix = entry.prefix;
+    } catch (const std::runtime_error& e) {
+      throw Failure(kSilent, fmt::format("--arm {}: {}", arm_prefix, e.what()));
+    }
+  }
   Bus bus(url, prefix, timeout);
   if (!auth_key_file.empty()) {
     auto key = arm::messages::load_auth_key(auth_key_file);

@@ -13,6 +13,7 @@
 #include "arm/messages/wire_reader.hpp"
 #include "arm/planner/objective_wire.hpp"
 #include "arm_msgs/arm_command_t.hpp"
+#include "arm_msgs/arm_directory_t.hpp"
 #include "arm_msgs/arm_state_t.hpp"
 #include "arm_msgs/controller_select_t.hpp"
 #include "arm_msgs/controller_status_t.hpp"
@@ -175,6 +176,7 @@ const std::vector<TypeInfo>& known_types() {
       info<arm_msgs::parameter_estimate_t>("PARAMETER_ESTIMATE", check_estimate, true),
       info<arm_msgs::plant_payload_t>("PLANT_PAYLOAD", decodes<arm_msgs::plant_payload_t>, true),
       info<arm_msgs::provenance_t>("PROVENANCE", decodes<arm_msgs::provenance_t>, true),
+      info<arm_msgs::arm_directory_t>("ARM_DIRECTORY", decodes<arm_msgs::arm_directory_t>, true),
   };
   return types;
 }

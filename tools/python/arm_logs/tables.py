@@ -32,7 +32,7 @@ CHANNEL_TYPES = {
     "PLANNER_REQUEST": "planner_request_t", "PLAN_STATUS": "plan_status_t",
     "SIM_CONTROL": "sim_control_t", "REFUSAL": "refusal_t", "SUPERVISOR": "supervisor_event_t",
     "PARAMETER_ESTIMATE": "parameter_estimate_t", "PLANT_PAYLOAD": "plant_payload_t",
-    "PROVENANCE": "provenance_t",
+    "PROVENANCE": "provenance_t", "ARM_DIRECTORY": "arm_directory_t",
 }
 
 
