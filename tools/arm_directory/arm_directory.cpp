@@ -45,7 +45,7 @@ struct Collector {
     sizes[key] = m->num_arms;
     rounds[key][m->index] = Entry{m->prefix, m->lcm_url, m->robot, m->nodes};
     if (whole.empty() && static_cast<int>(rounds[key].size()) == m->num_arms) {
-      for (auto& [i, e] : rounds[key]) whole.push_back(e);
+      for (const auto& kv : rounds[key]) whole.push_back(kv.second);
     }
   }
 };

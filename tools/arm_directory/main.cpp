@@ -12,6 +12,7 @@
 #include <lcm/lcm-cpp.hpp>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "arm/messages/command_line.hpp"
@@ -93,14 +94,14 @@ int run_directory(int argc, char** argv) {
                entries.size(), arm::directory::kChannel, arm::directory::describe_url(url), period);
     std::fflush(stderr);
   }
-  std::int64_t seq = 0, round = 0;
+  std::int64_t seq = 0, rounds = 0;
   int rc = 0;
   while (!arm::messages::stop_signalled()) {
     for (auto& m : entries) {
       m.utime = wall_utime();
       m.sender_id = sender;
       m.seq = seq++;
-      m.round = round;
+      m.round = rounds;
       if (lcm.publish(arm::directory::kChannel, &m) != 0) {
         fmt::print(stderr, "arm-directory: error: publishing on {} failed\n",
                    arm::directory::describe_url(url));
@@ -109,17 +110,16 @@ int run_directory(int argc, char** argv) {
       }
     }
     if (rc != 0) break;
-    ++round;
+    ++rounds;
     const double until = arm::messages::steady_seconds() + period;
     while (!arm::messages::stop_signalled()) {
       const double left = until - arm::messages::steady_seconds();
       if (left <= 0.0) break;
-      // Nothing is subscribed: this only sleeps, and returns early on a signal (no SA_RESTART).
-      (void)lcm.handleTimeout(std::max(1, static_cast<int>(left * 1000.0)));
+      std::this_thread::sleep_for(std::chrono::duration<double>(std::min(left, 0.05)));
     }
   }
   arm::messages::remove_stop_handler();
-  if (!quiet) fmt::print(stderr, "arm-directory: {} round(s), {} message(s)\n", round, seq);
+  if (!quiet) fmt::print(stderr, "arm-directory: {} round(s), {} message(s)\n", rounds, seq);
   return rc;
 }
 

@@ -19,6 +19,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <lcm/lcm-cpp.hpp>
+#include <memory>
 #include <optional>
 #include <regex>
 #include <stdexcept>
