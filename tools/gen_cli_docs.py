@@ -33,6 +33,7 @@ TOOLS = [
     ("armctl", "tools/armctl/armctl", "commands to a running system"),
     ("armlog", "tools/armlog/armlog", "tools over logs"),
     ("arm-logger", "tools/arm_logger/arm-logger", "records the bus"),
+    ("arm-directory", "tools/arm_directory/arm-directory", "publishes the directory of running arms"),
     ("arm-relay", "tools/arm_relay/arm-relay", "forwards traffic between namespaces, with faults"),
     ("arm-viewer", "tools/arm_viewer/arm-viewer", "the browser view"),
     ("arm-model", "tools/arm-model", "prints a robot model"),

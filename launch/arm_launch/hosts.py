@@ -66,6 +66,23 @@ class Hosts:
         h.made = False  # closed by Hosts.close(), not by the handle
         return h
 
+    def link_down(self):
+        """{host name: why} for every host whose link to the switch is down now: its eth0 or the
+        switch's port to it not up, or without carrier (a cable pulled, a port shut)."""
+        down = {}
+        for i, h in enumerate(self.names, start=1):
+            for ns, dev, side in ((h, "eth0", "its eth0"), (self.switch, "h%d" % i, "the switch's port h%d" % i)):
+                r = subprocess.run(["ip", "-n", ns, "-o", "link", "show", dev], capture_output=True,
+                                   text=True)
+                if r.returncode != 0:
+                    down[h] = "%s is gone" % side
+                    break
+                flags = r.stdout.split("<", 1)[-1].split(">", 1)[0].split(",")
+                if "UP" not in flags or "NO-CARRIER" in flags or "LOWER_UP" not in flags:
+                    down[h] = "%s is down (%s)" % (side, ",".join(flags))
+                    break
+        return down
+
     def close(self):
         """Deletes every namespace made; returns the names that could not be deleted."""
         left = []

@@ -64,6 +64,8 @@ class NetnsRun:
         self.where = {}  # arm-plant / arm-controller / arm-planner -> its namespace's name
         self.clock = clock
         self.children = {}
+        self.hosts = None  # --hosts: watched for a link that goes down (watch)
+        self.links_down = {}
 
     def run(self):
         args, children = self.args, self.children
@@ -101,6 +103,7 @@ class NetnsRun:
             if not self.start_nodes(controller_ns, planner_ns):
                 return 3
             t_plants = time.monotonic()
+            self.hosts = hosts
             failed = self.watch(self.start_plants(ns))
             self.say_aggregate(time.monotonic() - t_plants)
             time.sleep(0.3)  # the plant's last datagrams reach the logger
@@ -257,11 +260,32 @@ class NetnsRun:
             plants.append(self.children[name])
         return plants
 
+    def check_links(self):
+        """--hosts: says when a host's link to the switch goes down (and when it is back), naming
+        the host and what runs there; the run goes on (the plant holds on its watchdog)."""
+        down = self.hosts.link_down()
+        roles = {}
+        for node, nm in self.where.items():
+            roles.setdefault(nm, []).append(node + ("s" if self.many else ""))
+        roles.setdefault(self.hosts.names[0], []).append("arm-logger")
+        for h, why in sorted(down.items()):
+            if h not in self.links_down:
+                say("host %s (%s) went away: %s; the nodes there are cut off from the others"
+                    % (h, ", ".join(roles.get(h, [])) or "nothing", why))
+        for h in sorted(self.links_down):
+            if h not in down:
+                say("host %s is back: its link is up again" % h)
+        self.links_down = down
+
     def watch(self, plants):
         """Waits for the plants to end; True (having said which) if one failed or another
-        process died before."""
+        process died before. With --hosts, also says when a host's link goes down."""
         failed = False
+        next_link_check = time.monotonic()
         while any(pl.running() for pl in plants):
+            if self.hosts is not None and time.monotonic() >= next_link_check:
+                self.check_links()
+                next_link_check = time.monotonic() + 0.5
             for c in self.children.values():
                 if c in plants:
                     if not c.running() and c.proc.returncode != 0:

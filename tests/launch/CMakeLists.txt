@@ -109,6 +109,13 @@ add_test(NAME launch_arms_own_urls_directory_netns
 set_tests_properties(launch_arms_own_urls_directory_netns PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 180
                      RESOURCE_LOCK launcher_log LABELS wallclock)
 
+# arm-launch --hosts 3, the controller's host's link cut mid-run and restored: the launcher names
+# the host that went away, the controller reports STALE, the plant holds on its fallback. (~20 s)
+add_test(NAME launch_hosts_link_down_netns
+         COMMAND ${_ln}/launch_hosts_link_down_netns_test.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+set_tests_properties(launch_hosts_link_down_netns PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 180
+                     RESOURCE_LOCK launcher_log LABELS wallclock)
+
 # arm-launch --pin split: the plant's and the controller's processes run on the CPUs the launcher
 # names (read from /proc while they run) and the scenario still meets its expect:; the refusals
 # with --memq and on one CPU. (~3 s)
