@@ -60,7 +60,9 @@ sleep 1  # the arm settles near its set point before the cut
 ip -n "${name}-sw" link set h2 down && ok "host 2's switch port is down" || bad "could not take h2 down"
 stale=0
 for _ in $(seq 100); do
-  if armctl2 --timeout 0.5 status >"$tmp/stale.out" 2>&1 && grep -q ", STALE law" "$tmp/stale.out"; then
+  # exit 3 while cut (no plant state reaches host 2), but the controller's status is printed
+  armctl2 --timeout 0.5 status >"$tmp/stale.out" 2>&1
+  if grep -q ", STALE law" "$tmp/stale.out"; then
     stale=1; break
   fi
   sleep 0.1
