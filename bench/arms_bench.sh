@@ -44,12 +44,57 @@ trap 'rm -rf "$tmp"' EXIT
 load() { cut -d' ' -f1-3 /proc/loadavg; }
 echo "== arms: arm-launch --arms N --bus shared|per-arm on $scenario (lockstep; plant, controller, planner per arm; one logger), load average $(load), $(nproc) CPUs" >&2
 
-# run <arms> <bus> <duration per arm>: prints "<wall s> <re-sent>" from the launcher's output
+# Where the CPU time goes: samples /proc every 0.2 s while a run goes and keeps, per process of
+# the run's programs, its newest user + system time and context switches; prints one line per
+# program at the end (what a process spent in its last 0.2 s is missed).
+sampler() {
+  python3 - "$1" <<'PY'
+import os, sys, time
+stop = sys.argv[1]
+progs = ("arm-plant", "arm-controller", "arm-planner", "arm-logger", "arm-directory")
+seen = {}
+tick = os.sysconf("SC_CLK_TCK")
+while not os.path.exists(stop):
+    for pid in os.listdir("/proc"):
+        if not pid.isdigit():
+            continue
+        try:
+            with open("/proc/%s/stat" % pid) as f:
+                st = f.read()
+            comm = st[st.index("(") + 1:st.rindex(")")]
+            if comm not in progs:
+                continue
+            fields = st[st.rindex(")") + 2:].split()
+            cpu = (int(fields[11]) + int(fields[12])) / tick
+            ctx = 0
+            with open("/proc/%s/status" % pid) as f:
+                for line in f:
+                    if "ctxt_switches" in line:  # voluntary and nonvoluntary
+                        ctx += int(line.split()[-1])
+            seen[pid] = (comm, cpu, ctx)
+        except (OSError, ValueError, IndexError):
+            pass
+    time.sleep(0.2)
+tot = {}
+for comm, cpu, ctx in seen.values():
+    c = tot.setdefault(comm, [0, 0.0, 0])
+    c[0] += 1; c[1] += cpu; c[2] += ctx
+print("cpu " + "; ".join("%s x%d %.2f s, %d switches" % (k, v[0], v[1], v[2])
+                         for k, v in sorted(tot.items())))
+PY
+}
+
+# run <arms> <bus> <duration per arm> [profile]: prints "<wall s> <re-sent>" from the launcher's
+# output; with profile, the sampler's line goes to $tmp/cpu.txt
 run() {
-  local n="$1" bus="$2" d="$3" out="$tmp/run.err"
+  local n="$1" bus="$2" d="$3" profile="${4:-}" out="$tmp/run.err" spid=""
+  rm -f "$tmp/stop"
+  if [ -n "$profile" ]; then sampler "$tmp/stop" >"$tmp/cpu.txt" & spid=$!; fi
   "$root/launch/arm-launch" --build-dir "$build" --arms "$n" --bus "$bus" --duration "$d" \
     --progress 0 --no-report --start-timeout $((30 + n)) --log "$tmp/run.lcm" "$scenario" \
-    >/dev/null 2>"$out" || { tail -n 20 "$out" >&2; die "arm-launch --arms $n --bus $bus failed"; }
+    >/dev/null 2>"$out" || { touch "$tmp/stop"; tail -n 20 "$out" >&2; die "arm-launch --arms $n --bus $bus failed"; }
+  touch "$tmp/stop"
+  [ -z "$spid" ] || wait "$spid"
   local wall resent
   wall=$(sed -n 's/.* sim time in \([0-9.]*\) s of wall time (from the plants.*/\1/p' "$out" | tail -n 1)
   [ -n "$wall" ] || { tail -n 20 "$out" >&2; die "no 'plants:' line from arm-launch --arms $n --bus $bus"; }
@@ -57,18 +102,20 @@ run() {
   echo "$wall $resent"
 }
 
-declare -A rate resends
+declare -A rate resends cpu
 for n in $arms; do
   long=$(awk -v t="$total" -v n="$n" -v m="$min_duration" \
     'BEGIN { d = t / n; if (d > 3) d = 3; if (d < m) d = m; printf "%.3f", d }')
   short=$(awk -v d="$long" 'BEGIN { printf "%.3f", d / 4 }')
   for bus in $buses; do
     read -r w1 x1 < <(run "$n" "$bus" "$short")
-    read -r w2 x2 < <(run "$n" "$bus" "$long")
+    read -r w2 x2 < <(run "$n" "$bus" "$long" profile)
     r=$(awk -v n="$n" -v a="$short" -v b="$long" -v w1="$w1" -v w2="$w2" \
       'BEGIN { dw = w2 - w1; if (dw <= 0) dw = w2; printf "%.3f", n * (b - a) / dw }')
     rate[$n,$bus]=$r resends[$n,$bus]=$((x1 + x2))
     echo "   $n arms, --bus $bus: ${short} s per arm in $w1 s, ${long} s per arm in $w2 s of wall time: $r sim s per wall s; $((x1 + x2)) states re-sent" >&2
+    cpu[$n,$bus]="$(cat "$tmp/cpu.txt")"
+    echo "     long run, $(cat "$tmp/cpu.txt") (whole run: start-up included)" >&2
   done
 done
 
@@ -90,3 +137,7 @@ for n in $arms; do
   fi
   echo
 done
+last=${arms##* }
+echo
+echo "where the CPU goes at $last arms (the long run, sampled from /proc; 2 x its wall time is what two CPUs give):"
+for bus in $buses; do echo "  --bus $bus: ${cpu[$last,$bus]}"; done
