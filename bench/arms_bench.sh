@@ -48,13 +48,20 @@ echo "== arms: arm-launch --arms N --bus shared|per-arm on $scenario (lockstep; 
 # the run's programs, its newest user + system time and context switches; prints one line per
 # program at the end (what a process spent in its last 0.2 s is missed).
 sampler() {
-  python3 - "$1" <<'PY'
+  python3 - "$1" "$2" <<'PY'
 import os, sys, time
-stop = sys.argv[1]
+stop, netns = sys.argv[1], "/run/netns/" + sys.argv[2]
+ns_ino = None
 progs = ("arm-plant", "arm-controller", "arm-planner", "arm-logger", "arm-directory")
 seen = {}
 tick = os.sysconf("SC_CLK_TCK")
 while not os.path.exists(stop):
+    if ns_ino is None:
+        try:
+            ns_ino = os.stat(netns).st_ino  # only the run's own processes (other runs may be about)
+        except OSError:
+            time.sleep(0.05)
+            continue
     for pid in os.listdir("/proc"):
         if not pid.isdigit():
             continue
@@ -62,7 +69,7 @@ while not os.path.exists(stop):
             with open("/proc/%s/stat" % pid) as f:
                 st = f.read()
             comm = st[st.index("(") + 1:st.rindex(")")]
-            if comm not in progs:
+            if comm not in progs or os.stat("/proc/%s/ns/net" % pid).st_ino != ns_ino:
                 continue
             fields = st[st.rindex(")") + 2:].split()
             cpu = (int(fields[11]) + int(fields[12])) / tick
@@ -87,10 +94,10 @@ PY
 # run <arms> <bus> <duration per arm> [profile]: prints "<wall s> <re-sent>" from the launcher's
 # output; with profile, the sampler's line goes to $tmp/cpu.txt
 run() {
-  local n="$1" bus="$2" d="$3" profile="${4:-}" out="$tmp/run.err" spid=""
+  local n="$1" bus="$2" d="$3" profile="${4:-}" out="$tmp/run.err" spid="" name="armbench$$_$n"
   rm -f "$tmp/stop"
-  if [ -n "$profile" ]; then sampler "$tmp/stop" >"$tmp/cpu.txt" & spid=$!; fi
-  "$root/launch/arm-launch" --build-dir "$build" --arms "$n" --bus "$bus" --duration "$d" \
+  if [ -n "$profile" ]; then sampler "$tmp/stop" "$name" >"$tmp/cpu.txt" & spid=$!; fi
+  "$root/launch/arm-launch" --build-dir "$build" --arms "$n" --bus "$bus" --duration "$d" --netns-name "$name" \
     --progress 0 --no-report --start-timeout $((30 + n)) --log "$tmp/run.lcm" "$scenario" \
     >/dev/null 2>"$out" || { touch "$tmp/stop"; tail -n 20 "$out" >&2; die "arm-launch --arms $n --bus $bus failed"; }
   touch "$tmp/stop"
