@@ -42,11 +42,12 @@ scenario="$root/launch/scenarios/pd_setpoint_pendulum.yaml"
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 load() { cut -d' ' -f1-3 /proc/loadavg; }
-echo "== arms: arm-launch --arms N --bus shared|per-arm on $scenario (lockstep; plant, controller, planner per arm; one logger), load average $(load), $(nproc) CPUs" >&2
+echo "== arms: arm-launch --arms N --bus shared|per-arm on ${scenario#"$root"/} (lockstep; plant, controller, planner per arm; one logger), load average $(load), $(nproc) CPUs" >&2
 
-# Where the CPU time goes: samples /proc every 0.2 s while a run goes and keeps, per process of
+# Where the CPU time goes: samples /proc every 0.1 s while a run goes and keeps, per process of
 # the run's programs, its newest user + system time and context switches; prints one line per
-# program at the end (what a process spent in its last 0.2 s is missed).
+# program at the end (what a process spent in its last 0.1 s is missed, and a process that lived
+# less than that may be missed altogether: the plants of short runs).
 sampler() {
   python3 - "$1" "$2" <<'PY'
 import os, sys, time
@@ -81,7 +82,7 @@ while not os.path.exists(stop):
             seen[pid] = (comm, cpu, ctx)
         except (OSError, ValueError, IndexError):
             pass
-    time.sleep(0.2)
+    time.sleep(0.1)
 tot = {}
 for comm, cpu, ctx in seen.values():
     c = tot.setdefault(comm, [0, 0.0, 0])
@@ -94,7 +95,7 @@ PY
 # run <arms> <bus> <duration per arm> [profile]: prints "<wall s> <re-sent>" from the launcher's
 # output; with profile, the sampler's line goes to $tmp/cpu.txt
 run() {
-  local n="$1" bus="$2" d="$3" profile="${4:-}" out="$tmp/run.err" spid="" name="armbench$$_$n"
+  local n="$1" bus="$2" d="$3" profile="${4:-}" out="$tmp/run.err" spid="" name="armbench$$_${n}_${profile:-s}"
   rm -f "$tmp/stop"
   if [ -n "$profile" ]; then sampler "$tmp/stop" "$name" >"$tmp/cpu.txt" & spid=$!; fi
   "$root/launch/arm-launch" --build-dir "$build" --arms "$n" --bus "$bus" --duration "$d" --netns-name "$name" \
