@@ -1,13 +1,10 @@
-// armlog resim: re-runs the plant (arm::plant::Plant and the node's CommandGate, no bus) in
-// lockstep on the commands and sim controls of a log and compares every state it produces with
-// the logged one, byte for byte, naming the first differing field.
-//
-// The state fill is the node's own (plant::fill_state, plant/node/state_fill.hpp). The mapping
-// from bus messages to Plant::step inputs is the one in plant/node/plant_node.cpp
-// (PlantNode::on_command, on_sim_control, step_once, apply_reset), which keeps it in private
-// member functions; it is mirrored here line for line until it moves to a shared function. The
-// resim test (tests/armlog) fails the moment the two drift apart, because it compares against a
-// log the real node wrote.
+// armlog resim: re-runs the plant node's core (arm::plant::PlantCore, plant/node/plant_core.hpp:
+// the Plant, the CommandGate, sim controls and the state fill, no bus) in lockstep on the
+// commands and sim controls of a log and compares every state it produces with the logged one,
+// byte for byte, naming the first differing field. The core is the node's own, so a resim's
+// states are the node's by construction; the node's byte checks and decoding are repeated here
+// (the shared wire_check functions and messages::decode), and sim time stands for the node's
+// wall clock (lockstep reads it only for the session-hold timeout and check 8's liveness).
 #include <fmt/format.h>
 #include <fmt/ostream.h>
 
@@ -16,22 +13,19 @@
 #include <cmath>
 #include <cstring>
 #include <deque>
+#include <memory>
 #include <optional>
 
 #include "arm/messages/decode.hpp"
-#include "arm/model/data.hpp"
 #include "arm/model/loaders.hpp"
-#include "arm/plant/fallback.hpp"
 #include "arm/plant/plant.hpp"
 #include "arm/plant/plant_options.hpp"
 #include "arm_msgs/arm_command_t.hpp"
 #include "arm_msgs/arm_state_t.hpp"
 #include "arm_msgs/sim_control_t.hpp"
-#include "command_fields.hpp"
-#include "command_gate.hpp"
 #include "commands.hpp"
 #include "common.hpp"
-#include "state_fill.hpp"
+#include "plant_core.hpp"
 #include "wire_check.hpp"
 
 namespace arm::armlog {
@@ -48,239 +42,96 @@ std::int64_t be64_at(const std::vector<std::uint8_t>& d, std::size_t pos) {
 
 using arm_msgs::arm_state_t;
 using arm_msgs::sim_control_t;
-using plant::CommandGate;
-using plant::Input;
-using plant::InputMode;
-using plant::Verdict;
-
-plant::CommandGateOptions gate_options(const plant::Plant& p, double watchdog_timeout) {
-  plant::CommandGateOptions g;
-  g.dof = p.dof();
-  g.has_motors = p.options().motors;
-  g.watchdog_timeout = watchdog_timeout;
-  g.clock = plant::ClockMode::kLockstep;
-  return g;
-}
 
 // PlantNode's lockstep behaviour without the bus: messages in, encoded states out.
-class LockstepPlant {
+class LockstepPlant final : public plant::PlantPublisher {
  public:
   LockstepPlant(const model::RobotDescription& robot, const plant::PlantOptions& options,
-                std::int64_t session, std::int64_t nonce, const Eigen::VectorXd& q0)
-      : plant_(robot, options),
-        data_(robot.model),
-        gate_(gate_options(plant_, 0.1)),
-        session_(session),
-        nonce_(nonce),
-        q_initial_(q0) {
-    const int n = plant_.dof();
-    plant_.set_state(q_initial_, Eigen::VectorXd::Zero(n));
-    q_hold_ = plant_.measurement().q;
-    hold_epoch_ = gate_.fallback_epoch();
-    held_input_.mode = InputMode::kTorque;
-    held_input_.value = Eigen::VectorXd::Zero(n);
-    state_.num_joints = n;
-    for (int i = 0; i < n; ++i) state_.joint_names.push_back(robot.model.bodies[i].joint.name);
+                const std::string& prefix, std::int64_t session, std::int64_t nonce,
+                const Eigen::VectorXd& q0, const std::string& q0_origin) {
+    plant::PlantCoreOptions o;
+    o.clock = plant::ClockMode::kLockstep;
+    o.sender_id = session;
+    o.initial_q.assign(q0.data(), q0.data() + q0.size());
+    o.initial_q_origin = q0_origin;
+    o.log = nullptr;  // a failure is reported from core().error()
+    plant::PlantClocks clocks;
+    clocks.steady = [this] { return core_->plant().time(); };
+    clocks.utime = [this] {
+      return std::llround(static_cast<double>(core_->plant().step_count()) * core_->plant().dt() *
+                          1e6);
+    };
+    core_ = std::make_unique<plant::PlantCore>(
+        robot, options, o,
+        plant::PlantCoreChannels{prefix + "/ARM_COMMAND", prefix + "/SIM_CONTROL"},
+        std::move(clocks), *this, nonce);
   }
 
-  /// The first state (PlantNode::run_lockstep publishes it after draining the queue).
-  void start() { publish_state(); }
-  [[nodiscard]] bool started() const { return state_seq_ >= 0; }
+  LockstepPlant(const LockstepPlant&) = delete;  // the clocks hold `this`
+  LockstepPlant& operator=(const LockstepPlant&) = delete;
+
+  /// The first state (PlantNode::begin_lockstep publishes it after draining the queue).
+  void start() {
+    started_ = true;
+    (void)core_->publish_state();  // a failure is in failed()
+  }
 
   void on_command(const std::uint8_t* data, int size) {
-    if (plant::command_counts_problem(data, size, arm_msgs::arm_command_t::getHash())) {
-      ++decode_refused_;
-      refused_since_publish_ = true;
-      return;
-    }
-    const auto msg = messages::decode<arm_msgs::arm_command_t>(data, size);
-    if (!msg) {
-      ++decode_refused_;
-      refused_since_publish_ = true;
-      return;
-    }
-    const plant::CommandFields f = plant::command_fields(*msg);
-    const plant::Decision d = gate_.offer(f, view());
-    switch (d.verdict) {
-      case Verdict::kAccepted:
-        if (f.armed) {
-          held_input_.mode =
-              f.mode == plant::kModeVoltage ? InputMode::kVoltage : InputMode::kTorque;
-          held_input_.value = Eigen::Map<const Eigen::VectorXd>(msg->value.data(), plant_.dof());
-        }
-        capture_hold_if_engaged();
-        answer_ready_ = true;
-        break;
-      case Verdict::kIgnoredDuplicate:
-        break;
-      case Verdict::kRefused:
-        refused_since_publish_ = true;
-        last_refusal_ = d.text;
-        break;
+    if (auto bad = plant::command_counts_problem(data, size, arm_msgs::arm_command_t::getHash())) {
+      core_->command_undecodable(*bad);
+    } else {
+      std::string why;
+      const auto msg = messages::decode<arm_msgs::arm_command_t>(data, size, &why);
+      if (msg) {
+        core_->command(*msg);
+      } else {
+        core_->command_undecodable(why);
+      }
     }
     advance();
   }
 
   void on_sim_control(const std::uint8_t* data, int size) {
-    if (plant::sim_control_counts_problem(data, size, sim_control_t::getHash())) return;
-    const auto msg = messages::decode<sim_control_t>(data, size);
-    if (!msg) return;
-    const sim_control_t& m = *msg;
-    if (m.sender_id <= 0 || m.seq < 0 || m.request_id <= 0) return;
-    auto known = std::find_if(sim_senders_.begin(), sim_senders_.end(),
-                              [&](const auto& p) { return p.first == m.sender_id; });
-    if (known != sim_senders_.end() && m.seq <= known->second) return;
-    const int n = plant_.dof();
-    switch (m.action) {
-      case sim_control_t::ACTION_PAUSE:
-        paused_ = true;
-        step_budget_ = 0;
-        break;
-      case sim_control_t::ACTION_RESUME:
-        paused_ = false;
-        step_budget_ = 0;
-        break;
-      case sim_control_t::ACTION_STEP:
-        if (m.step_count < 1 || !paused_) return;
-        step_budget_ += m.step_count;
-        break;
-      case sim_control_t::ACTION_RESET:
-        apply_reset(q_initial_, Eigen::VectorXd::Zero(n));
-        break;
-      case sim_control_t::ACTION_SET_STATE: {
-        if (m.num_joints != n) return;
-        const model::Model& model = plant_.model();
-        for (int i = 0; i < n; ++i) {
-          const model::Joint& j = model.bodies[i].joint;
-          const double q = m.q[static_cast<std::size_t>(i)];
-          const double qd = m.qd[static_cast<std::size_t>(i)];
-          if (!std::isfinite(q) || !std::isfinite(qd) || q < j.lower || q > j.upper ||
-              std::abs(qd) > j.velocity_limit)
-            return;
-        }
-        apply_reset(Eigen::Map<const Eigen::VectorXd>(m.q.data(), n),
-                    Eigen::Map<const Eigen::VectorXd>(m.qd.data(), n));
-        break;
-      }
-      default:
-        return;
-    }
-    if (known != sim_senders_.end()) {
-      known->second = m.seq;
+    if (auto bad = plant::sim_control_counts_problem(data, size, sim_control_t::getHash())) {
+      core_->sim_control_undecodable(*bad);
     } else {
-      if (sim_senders_.size() >= 64) sim_senders_.erase(sim_senders_.begin());
-      sim_senders_.emplace_back(m.sender_id, m.seq);
+      std::string why;
+      const auto msg = messages::decode<sim_control_t>(data, size, &why);
+      if (msg) {
+        core_->sim_control(*msg);
+      } else {
+        core_->sim_control_undecodable(why);
+      }
     }
     advance();
   }
 
   /// States produced and not yet taken, oldest first.
   std::deque<std::vector<std::uint8_t>>& produced() { return produced_; }
-  [[nodiscard]] const CommandGate& gate() const { return gate_; }
-  [[nodiscard]] double time() const { return plant_.time(); }
-  [[nodiscard]] std::int64_t state_seq() const { return state_seq_; }
-  [[nodiscard]] bool waiting_for_answer() const { return !answer_ready_; }
-  [[nodiscard]] const std::string& last_refusal() const { return last_refusal_; }
-  [[nodiscard]] std::int64_t decode_refused() const { return decode_refused_; }
+  [[nodiscard]] const plant::PlantCore& core() const { return *core_; }
+  [[nodiscard]] double time() const { return core_->plant().time(); }
+
+  // PlantPublisher: keep the encoded states; refusals and payloads are not compared.
+  bool state(const arm_state_t& s) override {
+    std::vector<std::uint8_t> bytes(static_cast<std::size_t>(s.getEncodedSize()));
+    if (s.encode(bytes.data(), 0, static_cast<int>(bytes.size())) != static_cast<int>(bytes.size()))
+      return false;
+    produced_.push_back(std::move(bytes));
+    return true;
+  }
+  void state_again() override {}
+  void payload(const arm_msgs::plant_payload_t& /*m*/) override {}
+  void refusal(const arm_msgs::refusal_t& /*m*/) override {}
 
  private:
-  [[nodiscard]] plant::PlantView view() const {
-    plant::PlantView v;
-    v.session = session_;
-    v.nonce = nonce_;
-    v.published_seq = state_seq_;
-    v.now = plant_.time();  // the node uses wall time; read by the session-hold timeout and
-                            // the liveness of check 8's seq rule
-    return v;
-  }
-  void capture_hold_if_engaged() {
-    if (gate_.fallback_epoch() != hold_epoch_) {
-      hold_epoch_ = gate_.fallback_epoch();
-      q_hold_ = plant_.measurement().q;
-    }
-  }
-  [[nodiscard]] bool can_step() const { return !paused_ || step_budget_ > 0; }
+  // What PlantNode::poll_lockstep does after each message it handles.
   void advance() {
-    if (answer_ready_ && can_step() && started()) {
-      answer_ready_ = false;
-      step_once();
-      publish_state();
-    }
-  }
-  void apply_reset(const Eigen::VectorXd& q, const Eigen::VectorXd& qd) {
-    plant_.set_state(q, qd);
-    gate_.reset(view());
-    capture_hold_if_engaged();
-    applied_seq_ = -1;
-    applied_sender_ = 0;
-    applied_mode_ = 0;
-    reset_flag_ = true;
-    answer_ready_ = false;
-    if (started()) publish_state();
-  }
-  void step_once() {
-    const bool fallback = gate_.in_fallback();
-    const Input* input = &held_input_;
-    if (fallback) {
-      const plant::Measurement& meas = plant_.measurement();
-      step_input_.mode = InputMode::kTorque;
-      step_input_.value = plant::fallback_torque(plant_.model(), data_, plant_.options().fallback,
-                                                 q_hold_, meas.q, meas.qd);
-      input = &step_input_;
-    }
-    plant_.step(*input);
-    applied_seq_ = gate_.command_seq();
-    applied_sender_ = gate_.command_sender();
-    applied_mode_ = fallback ? plant::kModeTorque : static_cast<int>(held_input_.mode);
-    if (paused_ && step_budget_ > 0) --step_budget_;
-  }
-  void publish_state() {
-    const std::int64_t t =
-        std::llround(static_cast<double>(plant_.step_count()) * plant_.dt() * 1e6);
-    arm_state_t& s = state_;
-    plant::StateStamp st;
-    st.utime = t;
-    st.sender_id = session_;
-    st.seq = state_seq_ + 1;
-    st.session_nonce = nonce_;
-    st.last_command_seq = applied_seq_;
-    st.last_command_sender_id = applied_sender_;
-    st.applied_mode = applied_mode_;
-    st.lockstep = true;
-    st.invalid_command = refused_since_publish_;
-    st.paused = paused_;
-    st.reset = reset_flag_;
-    st.refused_before_gate = decode_refused_;
-    plant::fill_state(s, plant_, gate_, st);
-    std::vector<std::uint8_t> bytes(static_cast<std::size_t>(s.getEncodedSize()));
-    s.encode(bytes.data(), 0, static_cast<int>(bytes.size()));
-    produced_.push_back(std::move(bytes));
-    state_seq_ = s.seq;
-    refused_since_publish_ = false;
-    reset_flag_ = false;
+    if (started_) (void)core_->step_if_answered();  // a failure is in failed()
   }
 
-  plant::Plant plant_;
-  model::Data data_;
-  CommandGate gate_;
-  std::int64_t session_;
-  std::int64_t nonce_;  // the logged start's session_nonce
-  Eigen::VectorXd q_initial_, q_hold_;
-  Input held_input_, step_input_;
-  arm_state_t state_;
+  std::unique_ptr<plant::PlantCore> core_;
   std::deque<std::vector<std::uint8_t>> produced_;
-  std::vector<std::pair<std::int64_t, std::int64_t>> sim_senders_;
-  std::string last_refusal_;
-  std::uint64_t hold_epoch_ = 0;
-  std::int64_t state_seq_ = -1;
-  std::int64_t applied_seq_ = -1, applied_sender_ = 0;
-  std::int64_t decode_refused_ = 0;
-  std::int64_t step_budget_ = 0;
-  int applied_mode_ = 0;
-  bool answer_ready_ = false;
-  bool paused_ = false;
-  bool reset_flag_ = false;
-  bool refused_since_publish_ = false;
+  bool started_ = false;
 };
 
 std::string bits(double x) {
@@ -418,6 +269,7 @@ int run_resim(const ResimOptions& o, std::ostream& out, std::ostream& err) {
                                 robot.model.bodies[i].joint.name));
             }
             Eigen::VectorXd q0;
+            std::string q0_origin = "--initial-q";
             if (!o.initial_q.empty()) {
               if (static_cast<int>(o.initial_q.size()) != n)
                 throw InputError(
@@ -426,11 +278,12 @@ int run_resim(const ResimOptions& o, std::ostream& out, std::ostream& err) {
               q0 = Eigen::Map<const Eigen::VectorXd>(o.initial_q.data(), n);
             } else {
               q0 = Eigen::Map<const Eigen::VectorXd>(s->q.data(), n);
+              q0_origin = "the log's first state: q";
             }
             session = s->sender_id;
             nonce = s->session_nonce;
             try {
-              sim.emplace(robot, plant_options, session, nonce, q0);
+              sim.emplace(robot, plant_options, prefix, session, nonce, q0, q0_origin);
             } catch (const std::exception& ex) {
               throw InputError(fmt::format("cannot build the plant: {}", ex.what()));
             }
@@ -465,14 +318,20 @@ int run_resim(const ResimOptions& o, std::ostream& out, std::ostream& err) {
             }
             break;
           }
+          if (queue.empty() && sim->core().failed()) {
+            return fail(
+                e, seq,
+                fmt::format("resim has no state seq {}: its plant stopped after state {}: {}", seq,
+                            sim->core().state_seq(), sim->core().error()));
+          }
           if (queue.empty()) {
             return fail(e, seq,
                         fmt::format("resim has no state seq {}: it is still waiting for an "
                                     "accepted answer to state {}{}",
-                                    seq, sim->state_seq(),
-                                    sim->last_refusal().empty()
+                                    seq, sim->core().state_seq(),
+                                    sim->core().last_refusal().empty()
                                         ? " (the log holds no command answering it)"
-                                        : " (it refused: " + sim->last_refusal() + ")"));
+                                        : " (it refused: " + sim->core().last_refusal() + ")"));
           }
           const std::vector<std::uint8_t> produced = std::move(queue.front());
           queue.pop_front();
@@ -510,14 +369,16 @@ int run_resim(const ResimOptions& o, std::ostream& out, std::ostream& err) {
   fmt::print(
       out,
       "resim: {} states of plant session {} on {} reproduced bit for bit ({} re-sends "
-      "identical; commands applied {}, refused {}){}{}\n",
-      compared, session, ch_state, resends, sim->gate().num_accepted(),
-      sim->gate().num_refused() + sim->decode_refused(),
+      "identical; commands applied {}, refused {}){}{}{}\n",
+      compared, session, ch_state, resends, sim->core().summary().commands_applied,
+      sim->core().summary().commands_refused,
       extra > 0 ? fmt::format("; {} state(s) produced past the end of the log, not compared", extra)
                 : "",
       other_sessions > 0
           ? fmt::format("; {} states of other plant sessions ignored", other_sessions)
-          : "");
+          : "",
+      sim->core().failed() ? "; then the plant stopped as the node does: " + sim->core().error()
+                           : "");
   return report_damage(r, o.skip_damaged, err, malformed);
 }
 
