@@ -2,6 +2,8 @@
 # so paths are given from this file's directory.
 set(_pn ${CMAKE_CURRENT_LIST_DIR})
 arm_add_test(plant_command_gate_test SOURCES ${_pn}/command_gate_test.cpp LIBS arm_plant_gate)
+# The node's decisions without a bus (PlantCore on an injected clock: no wall time).
+arm_add_test(plant_core_test SOURCES ${_pn}/plant_core_test.cpp LIBS arm_plant_core arm_model)
 # (its realtime watchdog case runs on the wall clock: label wallclock, tests/CMakeLists.txt)
 arm_add_test(plant_node_memq_test SOURCES ${_pn}/plant_node_memq_test.cpp LIBS arm_plant_node arm_model
              LABELS wallclock)

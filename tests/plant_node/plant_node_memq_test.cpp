@@ -2,7 +2,8 @@
 // lcm::LCM: the node's run() dispatches the controller's state callbacks, the controller answers
 // by publishing on the same bus. Uses the real arm_plant library (Bullet) and the shipped
 // planar_2link robot with its full actuator layer (motors, inductance, flexible transmissions,
-// friction, saturation).
+// friction, saturation). The decisions alone (sim control, command rules, the watchdog on an
+// injected clock) are plant_core_test's; these cases are about the loop and the bus.
 // Wall clock (label wallclock): the cases run in lockstep but one, the realtime watchdog, which
 // is about the watchdog's time: its latency bound (the timeout + 1 ms + 25 ms) is strict.
 #include <gtest/gtest.h>
@@ -377,88 +378,6 @@ TEST(PlantNodeMemq, BadCommandsAreRefusedCountedAnnouncedAndThePlantKeepsSteppin
   // Every state answered by a good command was applied.
   EXPECT_EQ(ctrl.states.back().num_commands_applied, 30);
   EXPECT_EQ(node.summary().commands_refused, n_expected);
-}
-
-TEST(PlantNodeMemq, SimControlPausesStepsResetsAndSetsTheStateAndRefusesBadRequests) {
-  lcm::LCM lcm("memq://");
-  const auto robot = two_link();
-  PlantNode node(lcm, robot, plant_options(), lockstep_options(0.025));
-  TestController ctrl(lcm, "arm1", robot);
-  const Eigen::Vector2d goal(0.3, 0.2);
-  std::int64_t request = 0;
-  ctrl.script = [&](const arm_state_t& s) {
-    const arm_command_t answer = ctrl.command(s, ctrl.pd(s, goal));
-    switch (s.seq) {
-      case 2:
-        ctrl.sim(sim_control_t::ACTION_STEP, ++request, 1);  // refused: not paused
-        ctrl.sim(sim_control_t::ACTION_PAUSE, ++request);
-        ctrl.sim(sim_control_t::ACTION_STEP, ++request, 0);  // refused: step_count < 1
-        ctrl.send(answer);                                   // held: paused
-        ctrl.sim(sim_control_t::ACTION_STEP, ++request, 3);  // three steps: states 3, 4, 5
-        return;
-      case 5:
-        EXPECT_TRUE(s.arm_flags & arm_state_t::ARM_FLAG_PAUSED);
-        ctrl.sim(sim_control_t::ACTION_RESUME, ++request);
-        break;
-      case 8:  // reset instead of answering: the plant publishes the reset state 9 at once
-        ctrl.sim(sim_control_t::ACTION_RESET, ++request);
-        return;
-      case 12:
-        ctrl.sim(sim_control_t::ACTION_SET_STATE, ++request, 0, {0.1, kNaN}, {0.0, 0.0});  // NaN
-        ctrl.sim(sim_control_t::ACTION_SET_STATE, ++request, 0, {0.1}, {0.0});             // count
-        ctrl.sim(sim_control_t::ACTION_SET_STATE, ++request, 0, {0.1, 4.0}, {0.0, 0.0});  // q2 > pi
-        ctrl.sim(42, ++request);                                                          // action
-        ctrl.sim(sim_control_t::ACTION_SET_STATE, ++request, 0, {0.25, -0.5},
-                 {0.0, 0.0});  // good: state 13
-        return;
-      default:
-        break;
-    }
-    ctrl.send(answer);
-  };
-  ASSERT_EQ(node.run(), 0);
-  deliver_rest(lcm, ctrl);
-
-  const auto& st = ctrl.states;
-  // Steps: 0->1->2, then paused with 3 single steps: 3, 4, 5 all flagged PAUSED.
-  for (int k : {3, 4, 5})
-    EXPECT_TRUE(st[static_cast<std::size_t>(k)].arm_flags & arm_state_t::ARM_FLAG_PAUSED);
-  EXPECT_FALSE(st[6].arm_flags & arm_state_t::ARM_FLAG_PAUSED);
-  EXPECT_EQ(st[5].step_count, 5);
-  // Reset: state 9 has the same step count as 8 (no step), the initial q, the RESET and
-  // NO_COMMAND flags and no last command.
-  ASSERT_GT(st.size(), 13u);
-  EXPECT_EQ(st[9].step_count, st[8].step_count);
-  EXPECT_EQ(st[9].sim_utime, st[8].sim_utime);  // sim time does not go back
-  EXPECT_TRUE(st[9].arm_flags & arm_state_t::ARM_FLAG_RESET);
-  EXPECT_TRUE(st[9].arm_flags & arm_state_t::ARM_FLAG_NO_COMMAND);
-  EXPECT_TRUE(st[9].arm_flags & arm_state_t::ARM_FLAG_WATCHDOG_FALLBACK);
-  EXPECT_EQ(st[9].last_command_seq, -1);
-  // The shipped arm's initial state is q = 0 (inside both ranges); q_noise is 1e-5 rad, so 1e-4
-  // (ten sigma) separates "reset to 0" from anything else.
-  EXPECT_NEAR(st[9].q[0], 0.0, 1e-4);
-  EXPECT_NEAR(st[9].q[1], 0.0, 1e-4);
-  EXPECT_FALSE(st[10].arm_flags & arm_state_t::ARM_FLAG_RESET);
-  EXPECT_FALSE(st[10].arm_flags & arm_state_t::ARM_FLAG_WATCHDOG_FALLBACK);  // re-armed on state 9
-  // Set state: state 13 at (0.25, -0.5).
-  EXPECT_TRUE(st[13].arm_flags & arm_state_t::ARM_FLAG_RESET);
-  EXPECT_NEAR(st[13].q[0], 0.25, 1e-4);
-  EXPECT_NEAR(st[13].q[1], -0.5, 1e-4);
-  EXPECT_EQ(st[13].step_count, st[12].step_count);
-
-  std::vector<int> reasons;
-  for (const auto& r : ctrl.refusals) {
-    EXPECT_EQ(r.channel, "arm1/SIM_CONTROL");
-    EXPECT_EQ(r.type_name, "sim_control_t");
-    reasons.push_back(r.reason_code);
-  }
-  EXPECT_EQ(reasons,
-            (std::vector<int>{refusal_t::REASON_NOT_ALLOWED, refusal_t::REASON_OUT_OF_RANGE,
-                              refusal_t::REASON_NOT_FINITE, refusal_t::REASON_SIZE_MISMATCH,
-                              refusal_t::REASON_OUT_OF_RANGE, refusal_t::REASON_UNKNOWN_CODE}));
-  EXPECT_EQ(node.summary().sim_controls_refused, 6);
-  EXPECT_EQ(node.summary().sim_controls_applied, 5);  // pause, step 3, resume, reset, set state
-  EXPECT_EQ(st.back().num_commands_refused, 0);  // sim-control refusals are not command refusals
 }
 
 struct PayloadRecorder {
