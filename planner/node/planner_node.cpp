@@ -2,28 +2,19 @@
 
 #include <fmt/format.h>
 
-#include <chrono>
-#include <cmath>
 #include <lcm/lcm-cpp.hpp>
-#include <limits>
+#include <optional>
 #include <stdexcept>
-#include <utility>
-#include <variant>
 
 #include "arm/messages/decode.hpp"
-#include "arm/messages/node_support.hpp"
-#include "arm/messages/refusal_fill.hpp"
 #include "arm/messages/wire_reader.hpp"
-#include "arm/planner/motion_planner.hpp"
 #include "arm/planner/objective_wire.hpp"
 #include "arm/planner/planner_registry.hpp"
-#include "arm/planner/request_objective.hpp"
 #include "arm_msgs/arm_state_t.hpp"
 #include "arm_msgs/controller_select_t.hpp"
 #include "arm_msgs/controller_status_t.hpp"
 #include "arm_msgs/plan_status_t.hpp"
 #include "arm_msgs/planner_request_t.hpp"
-#include "arm_msgs/reference_knot_t.hpp"
 #include "arm_msgs/reference_trajectory_t.hpp"
 #include "arm_msgs/refusal_t.hpp"
 #include "arm_msgs/stall_event_t.hpp"
@@ -34,576 +25,8 @@ namespace arm::planner {
 
 namespace {
 
-using arm_msgs::plan_status_t;
-using arm_msgs::planner_request_t;
-using arm_msgs::refusal_t;
-
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-constexpr int kRefusalsLogged = 5;
 constexpr double kMaxWaitSlice = 0.02;  // [s]
 
-}  // namespace
-
-struct PlannerNode::Wire {
-  plan_status_t status;
-  arm_msgs::task_objective_t objective;
-  arm_msgs::controller_select_t select{};
-  arm_msgs::reference_trajectory_t trajectory;
-  refusal_t refusal;
-  arm_msgs::supervisor_event_t supervisor;
-};
-
-PlannerNode::PlannerNode(lcm::LCM& lcm, const model::RobotDescription& robot,
-                         const PlannerNodeOptions& options)
-    : lcm_(lcm), options_(options), robot_(robot), wire_(std::make_unique<Wire>()) {
-  if (!lcm_.good()) throw std::invalid_argument("the LCM instance is not usable");
-  if (!(options_.resend_period >= 0.0) || !std::isfinite(options_.resend_period)) {
-    throw std::invalid_argument(fmt::format(
-        "--resend-period must be a number of seconds >= 0, got {}", options_.resend_period));
-  }
-  if (options_.prefix.empty()) options_.prefix = robot_.model.name;
-  if (!messages::valid_channel_prefix(options_.prefix)) {
-    throw std::invalid_argument(fmt::format(
-        "channel prefix '{}' may hold only letters, digits, '_', '-' and inner '/'; pass --prefix",
-        options_.prefix));
-  }
-  if (!(options_.trajectory_lead >= 0.0) || !std::isfinite(options_.trajectory_lead)) {
-    throw std::invalid_argument(
-        fmt::format("--trajectory-lead must be >= 0 s, got {}", options_.trajectory_lead));
-  }
-  if (!(options_.acceleration_limit >= 0.0) || !std::isfinite(options_.acceleration_limit)) {
-    throw std::invalid_argument(
-        fmt::format("--acceleration-limit must be >= 0 rad/s^2 (0 = default), got {}",
-                    options_.acceleration_limit));
-  }
-  if (!(options_.knot_interval >= 0.0) || !std::isfinite(options_.knot_interval)) {
-    throw std::invalid_argument(
-        fmt::format("--knot-interval must be >= 0 s (0 = off), got {}", options_.knot_interval));
-  }
-  MotionPlannerOptions motion;
-  motion.knot_interval = options_.knot_interval;
-  if (options_.acceleration_limit > 0.0) {
-    motion.acceleration_limits =
-        Eigen::VectorXd::Constant(robot_.model.dof(), options_.acceleration_limit);
-  }
-  motion_ = std::make_unique<MotionPlanner>(robot_.model, motion);
-  session_ = options_.sender_id > 0 ? options_.sender_id : messages::random_session_id();
-  objective_id_ = 1;
-  const std::string& p = options_.prefix;
-  ch_request_ = p + "/PLANNER_REQUEST";
-  ch_status_in_ = p + "/CONTROLLER_STATUS";
-  ch_state_ = p + "/ARM_STATE";
-  ch_plan_status_ = p + "/PLAN_STATUS";
-  ch_objective_ = p + "/ARM_OBJECTIVE";
-  ch_select_ = p + "/CONTROLLER_SELECT";
-  ch_refusal_ = p + "/REFUSAL";
-  ch_stall_ = p + "/ARM_STALL";
-  ch_supervisor_ = p + "/SUPERVISOR";
-  ch_reference_ = p + "/ARM_REFERENCE";
-  if (options_.supervisor.enabled) {
-    supervisor_ = std::make_unique<Supervisor>(robot_.model, options_.supervisor);
-    subscriptions_.push_back(lcm_.subscribe(ch_stall_, &PlannerNode::on_stall, this));
-  }
-  subscriptions_.push_back(lcm_.subscribe(ch_request_, &PlannerNode::on_request, this));
-  subscriptions_.push_back(lcm_.subscribe(ch_state_, &PlannerNode::on_state, this));
-  subscriptions_.push_back(lcm_.subscribe(ch_status_in_, &PlannerNode::on_status, this));
-}
-
-PlannerNode::~PlannerNode() {
-  for (lcm::Subscription* s : subscriptions_) {
-    if (s != nullptr) lcm_.unsubscribe(s);
-  }
-}
-
-std::string PlannerNode::banner() const {
-  return fmt::format(
-      "{}: robot {} ({} joints), session {}; listens on {}, {}, {}; publishes {}, {}, {}, "
-      "{}, {}; methods: objective, navigation, {}{}",
-      options_.node_name, robot_.model.name, robot_.model.dof(), session_, ch_request_, ch_state_,
-      ch_status_in_, ch_plan_status_, ch_objective_, ch_reference_, ch_select_, ch_refusal_,
-      known_planner_list(),
-      supervisor_
-          ? fmt::format("; supervisor on ({} on {}, {} within {} s, hand back within {})",
-                        ch_supervisor_, ch_stall_, options_.supervisor.planner,
-                        options_.supervisor.time_limit, options_.supervisor.handback_distance)
-          : "");
-}
-
-std::string PlannerNode::summary_line() const {
-  const auto& c = counters_;
-  return fmt::format(
-      "{}: requests {} ({} failed), objectives published {} (re-sent {}), trajectories "
-      "published {} (re-sent {}), selections sent {}, inputs refused {}{}",
-      options_.node_name, c.requests, c.requests_refused, c.objectives_published,
-      c.objective_resends, c.trajectories_published, c.trajectory_resends, c.selects_sent,
-      c.inputs_refused,
-      supervisor_ ? fmt::format(", stalls received {} (re-sends ignored {}), supervisor plans {}, "
-                                "supervisor events {} (re-sent {}), re-selections {}",
-                                c.stalls_received, c.stall_resends, c.supervisor_plans,
-                                c.supervisor_events, c.supervisor_resends, c.supervisor_reselects)
-                  : "");
-}
-
-std::int64_t PlannerNode::stamp() const {
-  if (lockstep_) return state_utime_;
-  return std::chrono::duration_cast<std::chrono::microseconds>(
-             std::chrono::system_clock::now().time_since_epoch())
-      .count();
-}
-
-void PlannerNode::refuse(const std::string& channel, const char* type, std::int64_t sender,
-                         std::int64_t seq, int reason, const std::string& field,
-                         const std::string& text) {
-  ++counters_.inputs_refused;
-  messages::fill_refusal(wire_->refusal, stamp(), session_, ++refusal_seq_, options_.node_name,
-                         counters_.inputs_refused,
-                         {channel, type, sender, seq, reason, field, text},
-                         options_.log ? kRefusalsLogged : 0);
-  lcm_.publish(ch_refusal_, &wire_->refusal);
-}
-
-void PlannerNode::on_state(const lcm::ReceiveBuffer* rbuf, const std::string& /*channel*/) {
-  // Only the start configuration and the clock are needed; a malformed state is the
-  // controller's to refuse (it is subscribed too), so it is skipped here without a refusal. The
-  // count check first: decode() would allocate what a short packet's num_joints claims.
-  if (messages::wire::state_counts_problem(rbuf->data, static_cast<int>(rbuf->data_size),
-                                           arm_msgs::arm_state_t::getHash())) {
-    return;
-  }
-  const auto s =
-      messages::decode<arm_msgs::arm_state_t>(rbuf->data, static_cast<int>(rbuf->data_size));
-  if (!s || s->num_joints != robot_.model.dof()) return;
-  Eigen::VectorXd q = Eigen::Map<const Eigen::VectorXd>(s->q.data(), s->num_joints);
-  if (!q.allFinite()) return;
-  q_now_ = std::move(q);
-  state_utime_ = s->utime;
-  state_seq_ = s->seq;
-  const double sim_t = static_cast<double>(s->sim_utime) * 1e-6;
-  while (next_task_ < options_.tasks.size() && options_.tasks[next_task_].at <= sim_t + 1e-9) {
-    const ScheduledTask& task = options_.tasks[next_task_++];
-    if (options_.log) {
-      fmt::print(stderr, "{}: t = {:.3f} s: task of {}\n", options_.node_name, sim_t, task.origin);
-    }
-    execute_objective(task.objective);
-  }
-  lockstep_ = (s->arm_flags & arm_msgs::arm_state_t::ARM_FLAG_LOCKSTEP) != 0;
-  if (objective_ && options_.resend_period > 0.0 &&
-      static_cast<double>(state_utime_ - last_resend_utime_) * 1e-6 >= options_.resend_period) {
-    publish_objective(true);
-  }
-  // The last decision again (same seq), like the objective: a logger or viewer that lost the
-  // datagram still gets it.
-  if (supervisor_ && supervisor_seq_ >= 0 && options_.resend_period > 0.0 &&
-      static_cast<double>(state_utime_ - last_supervisor_utime_) * 1e-6 >= options_.resend_period) {
-    lcm_.publish(ch_supervisor_, &wire_->supervisor);
-    last_supervisor_utime_ = state_utime_;
-    ++counters_.supervisor_resends;
-  }
-  // The trajectory in force again (same version: a controller that holds it ignores it).
-  if (!knots_.empty() && options_.resend_period > 0.0 &&
-      static_cast<double>(state_utime_ - last_trajectory_utime_) * 1e-6 >= options_.resend_period) {
-    lcm_.publish(ch_reference_, &wire_->trajectory);
-    last_trajectory_utime_ = state_utime_;
-    ++counters_.trajectory_resends;
-  }
-  if (supervisor_ && supervisor_->mode() == SupervisorMode::kTracking && !knots_.empty()) {
-    // Time along the trajectory counts only once the controller's status shows it follows it
-    // (a lost datagram or a refused selection must not end the tracking phase by the clock).
-    const double time_left =
-        trajectory_confirmed_
-            ? knots_.back().t - static_cast<double>(state_utime_ - trajectory_start_utime_) * 1e-6
-            : std::numeric_limits<double>::infinity();
-    if (auto d = supervisor_->on_state(q_now_, time_left)) {
-      knots_.clear();  // the task-encoding path again: nothing to splice into
-      supervise(*d, 0, -1, kNaN);
-    }
-  }
-}
-
-void PlannerNode::on_status(const lcm::ReceiveBuffer* rbuf, const std::string& /*channel*/) {
-  const auto s = messages::decode<arm_msgs::controller_status_t>(rbuf->data,
-                                                                 static_cast<int>(rbuf->data_size));
-  if (!s) return;
-  active_law_ = s->active_law;
-  if (!pending_law_.empty()) ensure_law(std::string(pending_law_), pending_gains_);
-  active_trajectory_id_ = s->active_trajectory_id;
-  active_trajectory_sender_ = s->sender_id;
-  // The controller resolves a start_utime of 0 at the first state after receipt; its status
-  // says when, which is what splicing and the supervisor's end-of-trajectory test measure from.
-  if (s->active_trajectory_id == 1 && s->active_trajectory_version == trajectory_version_ &&
-      s->active_trajectory_start_utime != 0 && !knots_.empty()) {
-    trajectory_start_utime_ = s->active_trajectory_start_utime;
-    trajectory_confirmed_ = true;
-  }
-  reassert_supervisor_law();
-}
-
-void PlannerNode::reassert_supervisor_law() {
-  // Called on each controller status. To tracking: the law is selected only once the status
-  // shows the controller holds the supervisor's trajectory (which rests at its start for
-  // tracking_hold after receipt, so computed torque's first torque holds the arm where it is:
-  // selected without the trajectory, it would pull towards the old set point and the
-  // LawSwitch would refuse the jump). A trajectory or a selection that does not show in the
-  // status within reselect_period of state time is sent again (the trajectory as its next
-  // version, resting anew), at most `reselects` times per hand-over (SupervisorOptions).
-  if (!supervisor_ || supervisor_->mode() == SupervisorMode::kIdle || active_law_.empty()) return;
-  const bool tracking = supervisor_->mode() == SupervisorMode::kTracking;
-  const std::string& want = tracking ? options_.tracking_law : options_.gradient_law;
-  const auto& gains = tracking ? options_.tracking_gains : options_.gradient_gains;
-  const auto since = [&](std::int64_t utime) {
-    return static_cast<double>(state_utime_ - utime) * 1e-6;
-  };
-  if (tracking && !trajectory_confirmed_) {
-    if (!knots_.empty() && reselects_left_ > 0 &&
-        since(last_trajectory_utime_) >= options_.supervisor.reselect_period) {
-      publish_trajectory(knots_, 0, 0);
-      --reselects_left_;
-      ++counters_.supervisor_reselects;
-      tracking_select_pending_ = true;
-    }
-    return;
-  }
-  if (active_law_ == want) {
-    tracking_select_pending_ = false;
-    return;
-  }
-  if (tracking && tracking_select_pending_) {
-    tracking_select_pending_ = false;
-    const std::int64_t id = select(want, gains);
-    if (options_.log) {
-      fmt::print(stderr,
-                 "{}: supervisor: the controller holds trajectory 1 v{}: selects {} "
-                 "(request {})\n",
-                 options_.node_name, trajectory_version_, want, id);
-    }
-    return;
-  }
-  if (reselects_left_ <= 0 || since(last_select_utime_) < options_.supervisor.reselect_period)
-    return;
-  --reselects_left_;
-  ++counters_.supervisor_reselects;
-  if (tracking && !knots_.empty()) {  // again from rest, then the law once it shows
-    publish_trajectory(knots_, 0, 0);
-    tracking_select_pending_ = true;
-  } else {
-    select(want, gains);
-  }
-  if (options_.log) {
-    fmt::print(stderr, "{}: supervisor: the controller runs {}, not {}: the hand-over again\n",
-               options_.node_name, active_law_, want);
-  }
-}
-
-void PlannerNode::publish_objective(bool resend) {
-  auto& m = wire_->objective;
-  m.utime = stamp();
-  m.sender_id = session_;
-  m.seq = ++objective_seq_;
-  objective_->id = objective_id_;
-  objective_->version = objective_version_;
-  // The message names the tool point by a frame and an offset in it (frame_point inverts
-  // tool_point exactly).
-  const FramePoint tool = frame_point(robot_.model, objective_->tool);
-  wire::objective_to_message(*objective_, tool.frame, tool.offset, m);
-  lcm_.publish(ch_objective_, &m);
-  last_resend_utime_ = state_utime_;
-  if (resend) {
-    ++counters_.objective_resends;
-  } else {
-    ++counters_.objectives_published;
-  }
-}
-
-void PlannerNode::on_request(const lcm::ReceiveBuffer* rbuf, const std::string& channel) {
-  const char* type = "planner_request_t";
-  const int size = static_cast<int>(rbuf->data_size);
-  if (auto bad = wire::request_counts_problem(rbuf->data, size)) {
-    refuse(channel, type, 0, -1, refusal_t::REASON_DECODE_FAILED, "", *bad);
-    return;
-  }
-  std::string why;
-  const auto m = messages::decode<planner_request_t>(rbuf->data, size, &why);
-  if (!m) {
-    refuse(channel, type, 0, -1, refusal_t::REASON_DECODE_FAILED, "", why);
-    return;
-  }
-  const double t0 = messages::steady_seconds();
-  // Every path below ends with answer(); a trajectory the request made goes out after it.
-  stage_trajectory_ = true;
-  struct PublishStagedAtEnd {
-    PlannerNode& node;
-    explicit PublishStagedAtEnd(PlannerNode& n) : node(n) {}
-    PublishStagedAtEnd(const PublishStagedAtEnd&) = delete;
-    PublishStagedAtEnd& operator=(const PublishStagedAtEnd&) = delete;
-    ~PublishStagedAtEnd() {
-      node.stage_trajectory_ = false;
-      node.publish_staged_trajectory();
-    }
-  } publish_staged_at_end(*this);
-  plan_status_t& st = wire_->status;
-  st.request_id = m->request_id;
-  st.request_sender_id = m->sender_id;
-  st.method = m->method;
-  st.reason.clear();
-  st.time_spent = 0.0;
-  st.path_length = kNaN;
-  st.trajectory_duration = kNaN;
-  st.num_waypoints = 0;
-  st.executed = false;
-  st.trajectory_id = 0;
-  st.trajectory_version = -1;
-  st.objective_id = 0;
-  st.objective_version = -1;
-  st.result = plan_status_t::RESULT_INVALID_REQUEST;
-  auto answer = [&] {
-    st.utime = stamp();
-    st.sender_id = session_;
-    st.seq = ++plan_status_seq_;
-    st.time_spent = messages::steady_seconds() - t0;
-    lcm_.publish(ch_plan_status_, &st);
-    ++counters_.requests;
-    if (st.result != plan_status_t::RESULT_SUCCESS) ++counters_.requests_refused;
-    if (options_.log) {
-      fmt::print(stderr, "{}: request {} ({}): {}{}\n", options_.node_name, m->request_id,
-                 m->method, st.result == plan_status_t::RESULT_SUCCESS ? "success" : "failed",
-                 st.reason.empty() ? "" : ": " + st.reason);
-    }
-  };
-  if (m->sender_id <= 0 || m->request_id <= 0) {
-    st.reason = "sender_id and request_id must be > 0";
-    answer();
-    return;
-  }
-  if (!is_objective_method(m->method) && find_planner(m->method) == nullptr) {
-    st.reason = fmt::format("unknown method '{}'; methods: objective, navigation, {}", m->method,
-                            known_planner_list());
-    answer();
-    return;
-  }
-  if (m->num_start_joints != 0 && m->num_start_joints != robot_.model.dof()) {
-    st.reason = fmt::format("num_start_joints is {}: 0 (start from the newest state) or {}",
-                            m->num_start_joints, robot_.model.dof());
-    answer();
-    return;
-  }
-  Eigen::VectorXd start = q_now_;
-  if (m->num_start_joints > 0)
-    start = Eigen::Map<const Eigen::VectorXd>(m->q_start.data(), m->num_start_joints);
-  if (!is_objective_method(m->method)) {
-    plan_motion(*m, start, st);
-    answer();
-    return;
-  }
-  RequestObjective built = objective_for_request(*m, robot_.model, start);
-  if (!built.objective) {
-    st.reason = fmt::format("{}: {}", built.error.field, built.error.text);
-    if (built.error.field == "obstacles" &&
-        built.error.reason_code == refusal_t::REASON_INCONSISTENT) {
-      st.result = plan_status_t::RESULT_START_IN_COLLISION;
-    }
-    answer();
-    return;
-  }
-  st.result = plan_status_t::RESULT_SUCCESS;
-  st.reason = built.note;
-  if (m->execute) {
-    execute_objective(std::move(*built.objective));
-    st.executed = true;
-    st.objective_id = objective_id_;
-    st.objective_version = objective_version_;
-  }
-  answer();
-}
-
-void PlannerNode::execute_objective(Objective objective) {
-  objective_ = std::move(objective);
-  knots_.clear();  // the task-encoding path now: no trajectory to splice into
-  ++objective_version_;
-  publish_objective(false);  // sets the id and version in objective_
-  if (supervisor_) {
-    supervise(supervisor_->on_task(*objective_, q_now_), 0, -1, kNaN);
-  } else {
-    ensure_law(options_.gradient_law, options_.gradient_gains);
-  }
-}
-
-std::int64_t PlannerNode::ensure_law(const std::string& law,
-                                     const controller::ParameterValues& gains) {
-  if (active_law_.empty()) {  // no status yet: select once one says which law runs
-    pending_law_ = law;
-    pending_gains_ = gains;
-    return 0;
-  }
-  pending_law_.clear();
-  return active_law_ != law ? select(law, gains) : 0;
-}
-
-std::int64_t PlannerNode::select(const std::string& law, const controller::ParameterValues& gains) {
-  auto& sel = wire_->select;
-  sel.utime = stamp();
-  sel.sender_id = session_;
-  sel.seq = ++select_seq_;
-  sel.request_id = ++select_request_id_;
-  sel.action = arm_msgs::controller_select_t::ACTION_SELECT;
-  sel.law_name = law;
-  sel.param_names.clear();
-  sel.param_values.clear();
-  for (const auto& [name, values] : gains) {
-    for (double v : values) {
-      sel.param_names.push_back(name);
-      sel.param_values.push_back(v);
-    }
-  }
-  sel.num_params = static_cast<std::int32_t>(sel.param_names.size());
-  sel.extra_config = "";
-  sel.apply_at_utime = 0;
-  if (options_.auth_key) {
-    messages::sign(sel, *options_.auth_key, ch_select_);
-  } else {
-    sel.mac_length = 0;
-    sel.mac.clear();
-  }
-  lcm_.publish(ch_select_, &sel);
-  last_select_utime_ = state_utime_;
-  ++counters_.selects_sent;
-  return sel.request_id;
-}
-
-void PlannerNode::plan_motion(const planner_request_t& m, const Eigen::VectorXd& start,
-                              plan_status_t& st) {
-  const int n = robot_.model.dof();
-  if (start.size() != n) {
-    st.result = plan_status_t::RESULT_INVALID_REQUEST;
-    st.reason = "no state to start from yet (give q_start, or wait for ARM_STATE)";
-    return;
-  }
-  // A trajectory of ours is in force and moving: splice the new plan in at the first knot at
-  // rest (every waypoint is one) at least trajectory_lead ahead of the present, so the reference
-  // stays continuous in q and q'. Without one, plan from `start`.
-  const double now = static_cast<double>(state_utime_ - trajectory_start_utime_) * 1e-6;
-  std::size_t splice = knots_.size();  // knots_.size(): no splice
-  if (m.num_start_joints == 0 && !knots_.empty() && active_trajectory_id_ == 1 &&
-      now < knots_.back().t) {
-    for (std::size_t k = 0; k < knots_.size(); ++k) {
-      if (knots_[k].t >= now + options_.trajectory_lead && knots_[k].qd.isZero(1e-12)) {
-        splice = k;
-        break;
-      }
-    }
-    if (splice == knots_.size()) splice = knots_.size() - 1;  // the end, at rest
-  }
-  const bool spliced = splice < knots_.size();
-  PlanRequest r;
-  r.planner = m.method;
-  r.q_start = spliced ? knots_[splice].q : start;
-  r.goal_kind = static_cast<GoalKind>(m.goal_kind);
-  r.q_goal = Eigen::Map<const Eigen::VectorXd>(m.q_goal.data(), m.num_joints);
-  r.goal_position = Eigen::Vector3d(m.goal_position[0], m.goal_position[1], m.goal_position[2]);
-  r.goal_orientation = Eigen::Quaterniond(m.goal_quaternion[0], m.goal_quaternion[1],
-                                          m.goal_quaternion[2], m.goal_quaternion[3]);
-  r.tool_link = m.tool_link;
-  r.tool_point = Eigen::Vector3d(m.tool_point[0], m.tool_point[1], m.tool_point[2]);
-  if (auto bad = wire::obstacles_from_messages(m.obstacles, m.num_obstacles, r.obstacles)) {
-    st.result = plan_status_t::RESULT_INVALID_REQUEST;
-    st.reason = fmt::format("{}: {}", bad->field, bad->text);
-    return;
-  }
-  for (int i = 0; i < m.num_params; ++i) {
-    r.params.emplace_back(m.param_names[static_cast<std::size_t>(i)],
-                          m.param_values[static_cast<std::size_t>(i)]);
-  }
-  r.time_limit = m.time_limit;
-  // A seed from the request, so that the same request plans the same path (OMPL's generator
-  // is process-wide; this node plans one request at a time).
-  r.seed = static_cast<std::uint32_t>(m.request_id % 4294967291LL) + 1U;
-  const PlanOutcome out = motion_->plan(r);
-  st.result = static_cast<std::int32_t>(out.result);
-  st.reason = out.reason;
-  st.path_length = out.path_length;
-  st.trajectory_duration = out.trajectory_duration;
-  st.num_waypoints = out.raw_waypoints;
-  if (out.result != PlanResult::kSuccess || !m.execute) return;
-  std::vector<TrajectoryKnot> knots;
-  double offset = 0.0;
-  std::int64_t start_utime = 0;  // a fresh trajectory: "on receipt"
-  if (spliced) {
-    knots.assign(knots_.begin(), knots_.begin() + static_cast<long>(splice) + 1);
-    offset = knots_[splice].t;
-    start_utime = trajectory_start_utime_;  // explicit: the version revises, timing continues
-    st.reason = fmt::format("spliced into trajectory 1 v{} at t = {:.3f} s (a knot at rest)",
-                            trajectory_version_, offset);
-  }
-  if (spliced && !out.trajectory.empty()) knots.back().qdd = out.trajectory.front().qdd;
-  for (std::size_t k = spliced ? 1 : 0; k < out.trajectory.size(); ++k) {
-    TrajectoryKnot knot = out.trajectory[k];
-    knot.t += offset;
-    knots.push_back(std::move(knot));
-  }
-  st.executed = true;
-  st.trajectory_id = 1;
-  st.trajectory_version = publish_trajectory(std::move(knots), m.request_id, start_utime);
-  objective_.reset();  // the servo path now: no objective re-sends
-  if (supervisor_ && supervisor_->mode() != SupervisorMode::kIdle) {
-    supervisor_->on_manual_override();
-    if (options_.log) {
-      fmt::print(stderr, "{}: supervisor: request {} ({}) takes over; supervisor idle\n",
-                 options_.node_name, m.request_id, m.method);
-    }
-  }
-  ensure_law(options_.tracking_law, options_.tracking_gains);
-}
-
-void PlannerNode::publish_staged_trajectory() {
-  if (!trajectory_staged_) return;
-  trajectory_staged_ = false;
-  lcm_.publish(ch_reference_, &wire_->trajectory);
-}
-
-int PlannerNode::publish_trajectory(std::vector<TrajectoryKnot> knots, std::int64_t plan_request_id,
-                                    std::int64_t start_utime) {
-  publish_staged_trajectory();  // a second one in the same handler: the first goes out, in order
-  const int n = robot_.model.dof();
-  if (start_utime == 0) {
-    trajectory_start_utime_ = state_utime_;  // until a status says
-    trajectory_confirmed_ = false;
-  }
-  knots_ = std::move(knots);
-  auto& t = wire_->trajectory;
-  t.utime = stamp();
-  t.sender_id = session_;
-  t.seq = counters_.trajectories_published++;
-  t.trajectory_id = 1;
-  t.version = ++trajectory_version_;
-  t.plan_request_id = plan_request_id;
-  t.start_utime = start_utime;
-  t.interpolation = arm_msgs::reference_trajectory_t::INTERP_CUBIC;
-  // The exact bound for the planner's knots (quadratic within each span; time_parameterization):
-  // the controller would otherwise derive it by sampling every span.
-  t.qd_norm_bound = velocity_norm_bound(knots_);
-  t.num_joints = n;
-  t.joint_names.clear();
-  for (const auto& b : robot_.model.bodies) t.joint_names.push_back(b.joint.name);
-  t.knots.clear();
-  for (const auto& k : knots_) {
-    arm_msgs::reference_knot_t knot;
-    knot.t = k.t;
-    knot.num_joints = n;
-    knot.q.assign(k.q.data(), k.q.data() + n);
-    knot.qd.assign(k.qd.data(), k.qd.data() + n);
-    knot.qdd.assign(k.qdd.data(), k.qdd.data() + n);
-    t.knots.push_back(std::move(knot));
-  }
-  t.num_knots = static_cast<std::int32_t>(t.knots.size());
-  if (stage_trajectory_) {
-    trajectory_staged_ = true;  // on_request publishes it after its answer
-  } else {
-    lcm_.publish(ch_reference_, &t);
-  }
-  last_trajectory_utime_ = state_utime_;
-  return t.version;
-}
-
-namespace {
 // The stall's joint count against the packet, before decode() allocates for it (wire_reader.hpp).
 std::optional<std::string> stall_counts_problem(const void* data, int size) {
   messages::wire::Reader r{static_cast<const unsigned char*>(data), size};
@@ -616,102 +39,138 @@ std::optional<std::string> stall_counts_problem(const void* data, int size) {
 }
 }  // namespace
 
-void PlannerNode::on_stall(const lcm::ReceiveBuffer* rbuf, const std::string& channel) {
+// The core's outputs onto the bus, each on its channel.
+class PlannerNode::Publisher final : public PlannerPublisher {
+ public:
+  explicit Publisher(lcm::LCM& lcm) : lcm_(lcm) {}
+  void set_channels(const PlannerChannels& channels) { channels_ = channels; }
+  void plan_status(const arm_msgs::plan_status_t& m) override {
+    lcm_.publish(channels_.plan_status, &m);
+  }
+  void objective(const arm_msgs::task_objective_t& m) override {
+    lcm_.publish(channels_.objective, &m);
+  }
+  void select(const arm_msgs::controller_select_t& m) override {
+    lcm_.publish(channels_.select, &m);
+  }
+  void trajectory(const arm_msgs::reference_trajectory_t& m) override {
+    lcm_.publish(channels_.reference, &m);
+  }
+  void refusal(const arm_msgs::refusal_t& m) override { lcm_.publish(channels_.refusal, &m); }
+  void supervisor(const arm_msgs::supervisor_event_t& m) override {
+    lcm_.publish(channels_.supervisor, &m);
+  }
+
+ private:
+  lcm::LCM& lcm_;
+  PlannerChannels channels_;
+};
+
+PlannerNode::PlannerNode(lcm::LCM& lcm, const model::RobotDescription& robot,
+                         const PlannerNodeOptions& options)
+    : lcm_(lcm) {
+  if (!lcm_.good()) throw std::invalid_argument("the LCM instance is not usable");
+  publisher_ = std::make_unique<Publisher>(lcm_);
+  core_ = std::make_unique<PlannerCore>(robot, options, *publisher_);
+  const PlannerChannels& ch = core_->channels();
+  publisher_->set_channels(ch);
+  if (core_->supervised()) {
+    subscriptions_.push_back(lcm_.subscribe(ch.stall, &PlannerNode::on_stall, this));
+  }
+  subscriptions_.push_back(lcm_.subscribe(ch.request, &PlannerNode::on_request, this));
+  subscriptions_.push_back(lcm_.subscribe(ch.state, &PlannerNode::on_state, this));
+  subscriptions_.push_back(lcm_.subscribe(ch.status_in, &PlannerNode::on_status, this));
+}
+
+PlannerNode::~PlannerNode() {
+  for (lcm::Subscription* s : subscriptions_) {
+    if (s != nullptr) lcm_.unsubscribe(s);
+  }
+}
+
+std::string PlannerNode::banner() const {
+  const PlannerChannels& ch = core_->channels();
+  const PlannerNodeOptions& options_ = core_->options();
+  const model::RobotDescription& robot_ = core_->robot();
+  return fmt::format(
+      "{}: robot {} ({} joints), session {}; listens on {}, {}, {}; publishes {}, {}, {}, "
+      "{}, {}; methods: objective, navigation, {}{}",
+      options_.node_name, robot_.model.name, robot_.model.dof(), core_->session(), ch.request,
+      ch.state, ch.status_in, ch.plan_status, ch.objective, ch.reference, ch.select, ch.refusal,
+      known_planner_list(),
+      core_->supervised()
+          ? fmt::format("; supervisor on ({} on {}, {} within {} s, hand back within {})",
+                        ch.supervisor, ch.stall, options_.supervisor.planner,
+                        options_.supervisor.time_limit, options_.supervisor.handback_distance)
+          : "");
+}
+
+std::string PlannerNode::summary_line() const {
+  const auto& c = core_->counters();
+  return fmt::format(
+      "{}: requests {} ({} failed), objectives published {} (re-sent {}), trajectories "
+      "published {} (re-sent {}), selections sent {}, inputs refused {}{}",
+      core_->options().node_name, c.requests, c.requests_refused, c.objectives_published,
+      c.objective_resends, c.trajectories_published, c.trajectory_resends, c.selects_sent,
+      c.inputs_refused,
+      core_->supervised()
+          ? fmt::format(", stalls received {} (re-sends ignored {}), supervisor plans {}, "
+                        "supervisor events {} (re-sent {}), re-selections {}",
+                        c.stalls_received, c.stall_resends, c.supervisor_plans, c.supervisor_events,
+                        c.supervisor_resends, c.supervisor_reselects)
+          : "");
+}
+
+// ---------------------------------------------------------------------------------------------
+// Handlers: check the counts, decode, hand to the core
+
+void PlannerNode::on_state(const lcm::ReceiveBuffer* rbuf, const std::string& /*channel*/) {
+  // A malformed state is the controller's to refuse (it is subscribed too), so it is skipped
+  // here without a refusal. The count check first: decode() would allocate what a short
+  // packet's num_joints claims.
+  if (messages::wire::state_counts_problem(rbuf->data, static_cast<int>(rbuf->data_size),
+                                           arm_msgs::arm_state_t::getHash())) {
+    return;
+  }
+  const auto s =
+      messages::decode<arm_msgs::arm_state_t>(rbuf->data, static_cast<int>(rbuf->data_size));
+  if (s) core_->state(*s);
+}
+
+void PlannerNode::on_status(const lcm::ReceiveBuffer* rbuf, const std::string& /*channel*/) {
+  const auto s = messages::decode<arm_msgs::controller_status_t>(rbuf->data,
+                                                                 static_cast<int>(rbuf->data_size));
+  if (s) core_->status(*s);
+}
+
+void PlannerNode::on_request(const lcm::ReceiveBuffer* rbuf, const std::string& /*channel*/) {
+  const int size = static_cast<int>(rbuf->data_size);
+  if (auto bad = wire::request_counts_problem(rbuf->data, size)) {
+    core_->request_undecodable(*bad);
+    return;
+  }
+  std::string why;
+  const auto m = messages::decode<arm_msgs::planner_request_t>(rbuf->data, size, &why);
+  if (!m) {
+    core_->request_undecodable(why);
+    return;
+  }
+  core_->request(*m);
+}
+
+void PlannerNode::on_stall(const lcm::ReceiveBuffer* rbuf, const std::string& /*channel*/) {
   if (auto bad = stall_counts_problem(rbuf->data, static_cast<int>(rbuf->data_size))) {
-    refuse(channel, "stall_event_t", 0, -1, refusal_t::REASON_DECODE_FAILED, "", *bad);
+    core_->stall_undecodable(*bad);
     return;
   }
   std::string why;
   const auto m = messages::decode<arm_msgs::stall_event_t>(rbuf->data,
                                                            static_cast<int>(rbuf->data_size), &why);
   if (!m) {
-    refuse(channel, "stall_event_t", 0, -1, refusal_t::REASON_DECODE_FAILED, "", why);
+    core_->stall_undecodable(why);
     return;
   }
-  if (m->num_joints != robot_.model.dof()) {
-    refuse(channel, "stall_event_t", m->sender_id, m->seq, refusal_t::REASON_SIZE_MISMATCH,
-           "num_joints",
-           fmt::format("{} joints; robot {} has {}", m->num_joints, robot_.model.name,
-                       robot_.model.dof()));
-    return;
-  }
-  if (m->sender_id == last_stall_sender_ && m->seq == last_stall_seq_) {
-    ++counters_.stall_resends;  // the controller re-sends a stall while it lasts
-    return;
-  }
-  last_stall_sender_ = m->sender_id;
-  last_stall_seq_ = m->seq;
-  ++counters_.stalls_received;
-  StallReport report;
-  report.objective_id = m->objective_id;
-  report.objective_version = m->objective_version;
-  report.q = Eigen::Map<const Eigen::VectorXd>(m->q.data(), m->num_joints);
-  report.reason = m->reason;
-  auto asked = supervisor_->on_stall(report);
-  if (auto* d = std::get_if<SupervisorDecision>(&asked)) {
-    supervise(*d, m->sender_id, m->seq, kNaN);
-    return;
-  }
-  const PlanRequest& r = std::get<PlanRequest>(asked);
-  ++counters_.supervisor_plans;
-  const double t0 = messages::steady_seconds();
-  const PlanOutcome out = motion_->plan(r);
-  const double planning_time = messages::steady_seconds() - t0;
-  const SupervisorDecision d = supervisor_->on_plan(out, report.q);
-  if (d.event == SupervisorEvent::kStallPlanned) {
-    // The trajectory rests at its start for tracking_hold after receipt: the tracking law is
-    // selected once a status shows the controller holds it, while the reference still rests
-    // where the arm does (reassert_supervisor_law).
-    publish_trajectory(rest_then_follow(out.trajectory, options_.supervisor.tracking_hold), 0, 0);
-  }
-  supervise(d, m->sender_id, m->seq, planning_time);
-}
-
-void PlannerNode::supervise(const SupervisorDecision& d, std::int64_t stall_sender,
-                            std::int64_t stall_seq, double planning_time) {
-  std::int64_t select_id = 0;
-  std::string law;
-  if (d.hands_over()) {
-    reselects_left_ = options_.supervisor.reselects;
-    const bool tracking = d.to == SupervisorMode::kTracking;
-    law = tracking ? options_.tracking_law : options_.gradient_law;
-    // A hand-over is a hot-swap with the configuration's gains (none if the law is active).
-    // To tracking: at the status that shows the trajectory held (reassert_supervisor_law).
-    tracking_select_pending_ = tracking;
-    if (!tracking) select_id = ensure_law(law, options_.gradient_gains);
-  }
-  auto& e = wire_->supervisor;
-  e.utime = stamp();
-  e.sender_id = session_;
-  e.seq = ++supervisor_seq_;
-  e.event = static_cast<std::int32_t>(d.event);
-  e.from_mode = static_cast<std::int32_t>(d.from);
-  e.to_mode = static_cast<std::int32_t>(d.to);
-  e.reason = d.reason;
-  e.law_name = law;
-  e.select_request_id = select_id;
-  const auto& objective = supervisor_->objective();
-  e.objective_id = objective ? objective->id : 0;
-  e.objective_version = objective ? objective->version : -1;
-  const bool tracking = d.to == SupervisorMode::kTracking;
-  e.trajectory_id = tracking ? 1 : 0;
-  e.trajectory_version = tracking ? trajectory_version_ : -1;
-  e.stall_sender_id = stall_sender;
-  e.stall_seq = stall_seq;
-  e.state_seq = state_seq_;
-  e.goal_error = d.goal_error;
-  e.planning_time = planning_time;
-  lcm_.publish(ch_supervisor_, &e);
-  last_supervisor_utime_ = state_utime_;
-  ++counters_.supervisor_events;
-  if (options_.log) {
-    const std::string what =
-        law.empty()      ? std::string()
-        : select_id != 0 ? fmt::format(", selects {} (request {})", law, select_id)
-                         : fmt::format(", {} (active, or selected at the first status)", law);
-    fmt::print(stderr, "{}: supervisor: {} ({} -> {}){}: {}\n", options_.node_name,
-               to_string(d.event), to_string(d.from), to_string(d.to), what, d.reason);
-  }
+  core_->stall(*m);
 }
 
 int PlannerNode::run() {
@@ -719,7 +178,8 @@ int PlannerNode::run() {
     const int r = lcm_.handleTimeout(static_cast<int>(kMaxWaitSlice * 1000));
     if (r < 0) {
       if (stop_.load()) break;
-      fmt::print(stderr, "{}: error: LCM handle failed; check --lcm-url\n", options_.node_name);
+      fmt::print(stderr, "{}: error: LCM handle failed; check --lcm-url\n",
+                 core_->options().node_name);
       return 3;
     }
   }
