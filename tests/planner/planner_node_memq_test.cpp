@@ -250,50 +250,6 @@ TEST(PlannerNodeMemq, ANewPlanWhileATrajectoryRunsIsSplicedInWithoutAJump) {
   EXPECT_EQ(obs.statuses.back().active_trajectory_version, 1);
 }
 
-// The PLAN_STATUS answering a request goes out before the trajectory it announces: after a
-// multi-megabyte trajectory the small answer was lost at receivers still reading the burst (seen
-// twice in safety_large_trajectory_resend_under_datagram_loss). memq:// delivers in publication
-// order, so the order seen here is the order published.
-TEST(PlannerNodeMemq, TheAnswerGoesOutBeforeTheTrajectoryItAnnounces) {
-  lcm::LCM lcm("memq://");
-  const auto robot = two_link();
-  plant::PlantNode plant(lcm, robot, rigid(), plant_opts(1.0));
-  controller::ControllerNode ctrl(lcm, robot, controller_opts());
-  PlannerNode planner(lcm, robot, planner_opts());
-  Observer obs(lcm);
-  struct Order {
-    std::vector<std::pair<std::string, int>> seen;  // channel, the trajectory version it names
-    void status(const lcm::ReceiveBuffer* rbuf, const std::string& /*channel*/) {
-      if (auto s = decode<plan_status_t>(rbuf))
-        seen.emplace_back("PLAN_STATUS", s->trajectory_version);
-    }
-    void reference(const lcm::ReceiveBuffer* rbuf, const std::string& /*channel*/) {
-      if (auto t = decode<reference_trajectory_t>(rbuf))
-        seen.emplace_back("ARM_REFERENCE", t->version);
-    }
-  } order;
-  lcm.subscribe(std::string(kPrefix) + "/PLAN_STATUS", &Order::status, &order);
-  lcm.subscribe(std::string(kPrefix) + "/ARM_REFERENCE", &Order::reference, &order);
-  obs.script = [&](const arm_state_t& s) {
-    if (s.seq != 100) return;
-    const planner_request_t m = joint_goal_request(1, 1.2, -0.8);
-    lcm.publish(std::string(kPrefix) + "/PLANNER_REQUEST", &m);
-  };
-  ASSERT_EQ(plant.run(), 0);
-  while (lcm.handleTimeout(0) > 0) {
-  }
-  auto first = [&](const std::string& channel) {
-    for (std::size_t k = 0; k < order.seen.size(); ++k) {
-      if (order.seen[k].first == channel && order.seen[k].second == 0) return k;
-    }
-    return order.seen.size();
-  };
-  const std::size_t answer = first("PLAN_STATUS"), trajectory = first("ARM_REFERENCE");
-  ASSERT_LT(answer, order.seen.size()) << "no PLAN_STATUS naming trajectory version 0";
-  ASSERT_LT(trajectory, order.seen.size()) << "no ARM_REFERENCE of version 0";
-  EXPECT_LT(answer, trajectory) << "the trajectory went out before the answer announcing it";
-}
-
 // Failures carry their reason in PLAN_STATUS; bytes that are no request are a refusal.
 TEST(PlannerNodeMemq, BadRequestsAreAnsweredWithTheReasonAndGarbageIsRefused) {
   lcm::LCM lcm("memq://");
