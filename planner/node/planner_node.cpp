@@ -90,18 +90,18 @@ PlannerNode::~PlannerNode() {
 
 std::string PlannerNode::banner() const {
   const PlannerChannels& ch = core_->channels();
-  const PlannerNodeOptions& options_ = core_->options();
-  const model::RobotDescription& robot_ = core_->robot();
+  const PlannerNodeOptions& o = core_->options();
+  const model::RobotDescription& robot = core_->robot();
   return fmt::format(
       "{}: robot {} ({} joints), session {}; listens on {}, {}, {}; publishes {}, {}, {}, "
       "{}, {}; methods: objective, navigation, {}{}",
-      options_.node_name, robot_.model.name, robot_.model.dof(), core_->session(), ch.request,
-      ch.state, ch.status_in, ch.plan_status, ch.objective, ch.reference, ch.select, ch.refusal,
+      o.node_name, robot.model.name, robot.model.dof(), core_->session(), ch.request, ch.state,
+      ch.status_in, ch.plan_status, ch.objective, ch.reference, ch.select, ch.refusal,
       known_planner_list(),
       core_->supervised()
           ? fmt::format("; supervisor on ({} on {}, {} within {} s, hand back within {})",
-                        ch.supervisor, ch.stall, options_.supervisor.planner,
-                        options_.supervisor.time_limit, options_.supervisor.handback_distance)
+                        ch.supervisor, ch.stall, o.supervisor.planner, o.supervisor.time_limit,
+                        o.supervisor.handback_distance)
           : "");
 }
 
