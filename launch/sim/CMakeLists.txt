@@ -38,7 +38,7 @@ target_compile_definitions(arm_provenance PRIVATE ARM_PROJECT_VERSION="${PROJECT
                            ARM_SOURCE_REVISION="${ARM_SOURCE_REVISION}"
                            ARM_BUILD_TYPE="${CMAKE_BUILD_TYPE}")
 
-add_library(arm_run_report run_report.cpp)
+add_library(arm_run_report run_report.cpp run_report_checks.cpp)
 target_include_directories(arm_run_report PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(arm_run_report PUBLIC arm_scenario PRIVATE arm_log_reader arm_messages arm_provenance
                       fmt::fmt)
