@@ -1,3 +1,4 @@
+// Kept whole: the step's stages are members of one Plant::Impl and share its per-step state.
 // The plant's step: the actuator layer turns the held input into motor torques, Bullet's
 // InverseDynamics tree gives the links' M(q) and bias forces, the plant solves the links' new
 // velocities with the joint-space impulses of the transmissions, friction and hard stops, Bullet
