@@ -1,3 +1,4 @@
+// Kept whole: run_plot reads the log once and writes one gnuplot script from what it read.
 // armlog plot: PNG and SVG figures after a run, drawn by gnuplot (Debian's gnuplot-nox) from data
 // files and a script that armlog writes next to the figures (so a person can re-run or edit them).
 // Every panel of every figure shares the time axis of the run and the same left and right margins,
