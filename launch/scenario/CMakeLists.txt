@@ -4,7 +4,7 @@
 #   arm-sim        plant and controller nodes in one process over memq://, logging the bus
 #   arm-scenario   check a scenario (--json for the launcher) and report a run from its log
 #   armctl         the command line for a running system (tools/armctl)
-add_library(arm_scenario src/scenario.cpp)
+add_library(arm_scenario src/scenario.cpp src/scenario_sections.cpp)
 target_include_directories(arm_scenario PUBLIC include)
 target_link_libraries(arm_scenario PUBLIC arm_controller arm_plant arm_model PRIVATE arm_planner_io arm_motion yaml-cpp fmt::fmt)
 

@@ -1,0 +1,39 @@
+// The readers of a scenario file's values and sections that load_scenario uses (internal to
+// arm_scenario): each reads one YAML node and throws ScenarioError naming file and key.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "arm/controller/certificate_guard.hpp"
+#include "arm/controller/control_law.hpp"
+#include "arm/launch/scenario.hpp"
+#include "arm/model/yaml_reading.hpp"
+
+namespace arm::launch::detail {
+
+using model::detail::YamlAt;
+
+inline constexpr double kMaxDuration = 86400.0;  // [s] a day of sim time: a typo guard, not a limit
+
+[[noreturn]] void fail(const YamlAt& at, const std::string& reason);
+double positive(const YamlAt& at);
+double non_negative(const YamlAt& at);
+std::vector<double> joint_vector(const YamlAt& at, int dof, const std::string& robot);
+std::vector<double> payload_point(const YamlAt& at);
+double payload_mass(const YamlAt& at, const model::Model& m);
+std::string join(const std::vector<std::string>& names);
+controller::ParameterValues read_gains(const YamlAt& at, const std::string& law, int dof);
+void check_law(const YamlAt& law_at, const YamlAt& gains_at, const std::string& law,
+               const controller::ParameterValues& gains, const model::RobotDescription& robot,
+               double dt);
+controller::CertificateGuardOptions read_guard(const YamlAt& at, const Scenario& s);
+std::optional<Window> read_window(const YamlAt& at, double duration, bool with_tolerance);
+SupervisorSection read_supervisor(const YamlAt& at);
+void check_name(const YamlAt& at, const std::string& name);
+void check_in_range(const YamlAt& at, const std::vector<double>& q, const model::Model& m);
+void check_time(const YamlAt& at, double t, double duration);
+CertificateExpectation read_certificate(const YamlAt& at, double duration);
+
+}  // namespace arm::launch::detail
