@@ -6,6 +6,6 @@ add_library(arm_bus_requests requests.cpp)
 target_include_directories(arm_bus_requests PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(arm_bus_requests PUBLIC arm_messages arm_message_auth
                       PRIVATE arm_scenario arm_controller arm_node_support fmt::fmt)
-add_executable(armctl armctl.cpp)
+add_executable(armctl armctl.cpp commands.cpp)
 target_link_libraries(armctl PRIVATE arm_bus_requests arm_scenario arm_controller arm_planner_io arm_messages arm_message_auth arm_node_support CLI11::CLI11
                       fmt::fmt)
