@@ -24,7 +24,7 @@
 #     --resend-period 0) the run fails: the three versions are then the channel's copies 0, 1
 #     and 2, all lost, and the controller ends on none of them.
 #     Why 4 s and not 2.5 as before: the controller starts a trajectory at the first state after
-#     it receives it, and the planner splices a new plan into one still in force (planner_node.cpp,
+#     it receives it, and the planner splices a new plan into one still in force (planner_core.cpp,
 #     plan_motion). At 2.5 s apart, version 1 went out at about copy 25, arrived with copy 31 and
 #     so ran until ~0.6 s + 2.1 s after the request for version 2: version 2 was spliced onto it,
 #     twice as long (116 datagrams, a copy arrives with probability 0.26 %), and never arrived in
