@@ -27,7 +27,7 @@
 #     --resend-period 0) the run fails: the three versions are then the channel's copies 0, 1
 #     and 2, all lost, and the controller ends on none of them.
 #     Why 4 s apart: the controller starts a trajectory at the first state after it receives it,
-#     and the planner splices a new plan into one still in force (planner_node.cpp, plan_motion).
+#     and the planner splices a new plan into one still in force (planner_core.cpp, plan_motion).
 #     Requests 2.5 s apart can find version 1 still running (it can arrive as late as copy 31,
 #     then runs 2.1 s): version 2 is then spliced onto it, twice as long (116 datagrams, a copy
 #     arrives with probability 0.26 %), and may not arrive within the 25 s. At 4 s each request
