@@ -9,8 +9,9 @@
 # bridge against one namespace, and aggregate lockstep cycles/s of 1, 4, 16, 64 arms on one bus,
 # as root), then the in-process fleet (bench/fleet_bench.sh: 1, 4, 16, 64 arms on one memq://
 # bus in one thread), then the launcher's arms on one shared group against one URL per arm
-# (bench/arms_bench.sh: arm-launch --arms 1, 4, 16, 64 --bus shared|per-arm, as root). Each prints its side-by-side table last; all output also goes to
-# bench/RESULTS.md (ARM_BENCH_RESULTS names another file), headed by the date and the machine.
+# (bench/arms_bench.sh: arm-launch --arms 1, 4, 16, 64 --bus shared|per-arm, as root). Each prints its side-by-side table last; each group's output also goes to
+# its section of bench/RESULTS.md (ARM_BENCH_RESULTS names another file), headed by the date and
+# the machine; a run of some groups keeps the other groups' sections.
 #   bench/run.sh                                   everything
 #   bench/run.sh --benchmark_filter=panda          model_bench and plant_bench only, filtered
 #                                                  (a filter matches each program's own names,
@@ -94,44 +95,46 @@ targets=()
 [ $want_arms -eq 0 ] || targets+=(arm-plant arm-controller arm-planner arm-logger arm-directory arm-scenario)
 cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release >/dev/null
 cmake --build "$build" --target "${targets[@]}" -j2
-# Everything the benchmarks print from here on also goes to bench/RESULTS.md (or the file named by
-# ARM_BENCH_RESULTS), headed by the date, the machine and what was selected: the one place the
-# latest figures are kept. A run that selected only some groups replaces the file all the same,
-# and its header says which groups it holds.
+# What each group prints also goes to its section of bench/RESULTS.md (or the file named by
+# ARM_BENCH_RESULTS), headed by the date, the machine and the load average: the one place the
+# latest figures are kept. A run that selected some groups replaces their sections and keeps the
+# others' (bench/merge_results.py).
 results="${ARM_BENCH_RESULTS:-bench/RESULTS.md}"
-results_tmp=$(mktemp)
+outputs=$(mktemp -d)
+ran=() failed=0
+run_group() {  # run_group <group> <command...>: runs it, its output to the screen and a file
+  local group=$1 rc=0; shift
+  echo "== $group: $(date -u '+%Y-%m-%dT%H:%M:%SZ'), load average $(cut -d' ' -f1-3 /proc/loadavg)" |
+    tee "$outputs/$group.out"
+  "$@" 2>&1 | tee -a "$outputs/$group.out" || rc=$?  # (pipefail: the benchmark's status)
+  ran+=("$group=$outputs/$group.out:$rc")
+  [ "$rc" -eq 0 ] || failed=1
+}
 finish_results() {
   local rc=$?
-  exec 1>&3 2>&4   # close the pipe to tee and wait for it, so the file has every line
-  wait "$tee_pid" 2>/dev/null || true
+  [ "$rc" -ne 0 ] || rc=$failed
   {
-    echo "# Benchmark results"
-    echo
-    echo "Written by \`bench/run.sh\` on $(date -u '+%Y-%m-%d %H:%M UTC'); exit status $rc."
+    echo "Run on $(date -u '+%Y-%m-%d %H:%M UTC') by \`bench/run.sh${only:+ --only $only}\`."
     echo
     echo "- machine: $(nproc) cores, $(sed -n 's/^model name[[:space:]]*: //p' /proc/cpuinfo | head -n 1),"
     echo "  $(free -g | awk '/^Mem:/ {print $2}') GiB, $(. /etc/os-release && echo "$PRETTY_NAME"), $(uname -r)"
-    echo "- compiler: $(c++ --version | head -n 1); build: Release in \`$build\`"
-    echo "- selected: ${only:-all groups}${gbench:+ (${gbench[*]})}"
+    echo "- compiler: $(c++ --version | head -n 1); build: Release in \`$build\`${gbench:+; filter: ${gbench[*]}}"
     echo "- load average at the end: $(cut -d' ' -f1-3 /proc/loadavg)"
-    echo
-    echo '```'
-    cat "$results_tmp"
-    echo '```'
-  } >"$results"
-  rm -f "$results_tmp"
-  echo "run.sh: figures written to $results"
+  } >"$outputs/meta"
+  if [ ${#ran[@]} -gt 0 ]; then
+    python3 bench/merge_results.py "$results" "$outputs/meta" "${ran[@]}" &&
+      echo "run.sh: figures of ${#ran[@]} group(s) written to $results"
+  fi
+  rm -rf "$outputs"
+  exit "$rc"
 }
 trap finish_results EXIT
-exec 3>&1 4>&2
-exec > >(tee "$results_tmp") 2>&1
-tee_pid=$!
-[ $want_model -eq 0 ] || "$build"/bench/model_bench "${gbench[@]}"
-[ $want_plant -eq 0 ] || "$build"/bench/plant_bench "${gbench[@]}"
-[ $want_planner -eq 0 ] || "$build"/bench/planner_bench
-[ $want_bus -eq 0 ] || bench/bus_bench.sh --build "$build" "${bus[@]}"
+[ $want_model -eq 0 ] || run_group model "$build"/bench/model_bench "${gbench[@]}"
+[ $want_plant -eq 0 ] || run_group plant "$build"/bench/plant_bench "${gbench[@]}"
+[ $want_planner -eq 0 ] || run_group planner "$build"/bench/planner_bench
+[ $want_bus -eq 0 ] || run_group bus bench/bus_bench.sh --build "$build" "${bus[@]}"
 if [ $want_hosts -eq 1 ]; then
-  if [ $want_bus -eq 1 ]; then bench/hosts_bench.sh --build "$build"; else bench/hosts_bench.sh --build "$build" "${bus[@]}"; fi
+  if [ $want_bus -eq 1 ]; then run_group hosts bench/hosts_bench.sh --build "$build"; else run_group hosts bench/hosts_bench.sh --build "$build" "${bus[@]}"; fi
 fi
-[ $want_fleet -eq 0 ] || bench/fleet_bench.sh --build "$build"
-[ $want_arms -eq 0 ] || bench/arms_bench.sh --build "$build"
+[ $want_fleet -eq 0 ] || run_group fleet bench/fleet_bench.sh --build "$build"
+[ $want_arms -eq 0 ] || run_group arms bench/arms_bench.sh --build "$build"

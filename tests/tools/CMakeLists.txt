@@ -38,3 +38,8 @@ else()
            COMMAND sh -c "echo 'skip: no JDK or liblcm-java at configure time'; exit 77")
   set_tests_properties(lcm_spy_decodes_arm_state_netns_test PROPERTIES SKIP_RETURN_CODE 77)
 endif()
+
+# bench/merge_results.py: a benchmark run of some groups keeps the other groups' latest figures.
+add_test(NAME bench_results_merge_keeps_other_groups
+         COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/bench/merge_results_test.py
+                 ${PROJECT_SOURCE_DIR})
