@@ -58,6 +58,15 @@ with tempfile.TemporaryDirectory() as d:
             failures.append(f"missing after the second merge: {want!r}")
     if text.count("## arms\n") != 1:
         failures.append("more than one arms section")
+    # A section that held several groups (an old run of model,plant) is superseded by a run of
+    # one of them: its figures are older than the new ones.
+    with open(results, "w") as f:
+        f.write("# Benchmark results\n\nWritten on day 1.\n\n- selected: model,plant\n\n"
+                "```\nmodel and plant figures of day 1\n```\n")
+    merge(results, meta, f"plant={outputs['model']}:0")
+    text = open(results).read()
+    if "figures of day 1" in text or "## plant\n" not in text:
+        failures.append("a run of plant did not supersede the section of model,plant")
     if merge(results, meta, f"nosuchgroup={outputs['arms']}:0").returncode != 2:
         failures.append("an unknown group was not refused with exit 2")
 
