@@ -43,3 +43,11 @@ endif()
 add_test(NAME bench_results_merge_keeps_other_groups
          COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/bench/merge_results_test.py
                  ${PROJECT_SOURCE_DIR})
+
+# Dependencies point one way (tools/check_dependencies.py: its parts, their order and the uses
+# that still break it, each with its reason); the second test checks the checker on a copy.
+add_test(NAME lint_dependency_direction
+         COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tools/check_dependencies.py
+                 ${PROJECT_SOURCE_DIR})
+add_test(NAME check_dependencies_reports_upward_includes_and_stale_exceptions
+         COMMAND ${_tt}/check_dependencies_test.sh ${PROJECT_SOURCE_DIR})
