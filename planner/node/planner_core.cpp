@@ -1,3 +1,4 @@
+// Kept whole: its handlers share the plan in force, the supervisor and the publication order.
 // PlannerCore: requests answered and executed, states and statuses followed, the supervisor's
 // decisions carried out, every output handed to the PlannerPublisher in publication order.
 #include "planner_core.hpp"
