@@ -46,6 +46,7 @@ int usage_error(const std::string& what) {
 int dispatch(std::vector<std::unique_ptr<lcm::LCM>>& buses, int wait_ms) {
   if (buses.size() == 1) return buses.front()->handleTimeout(wait_ms);
   std::vector<pollfd> fds;
+  fds.reserve(buses.size());
   for (auto& b : buses) fds.push_back(pollfd{b->getFileno(), static_cast<short>(POLLIN), 0});
   const int n = ::poll(fds.data(), fds.size(), wait_ms);
   if (n <= 0) return 0;  // timeout, or EINTR from a signal: the loop checks it
@@ -139,6 +140,7 @@ int run_logger(int argc, char** argv) {
       arms = arm::directory::read_directory(urls.front(), directory_timeout);
       if (!all_arms) {
         std::vector<arm::directory::Entry> chosen;
+        chosen.reserve(arm_prefixes.size());
         for (const std::string& p : arm_prefixes)
           chosen.push_back(arm::directory::find_arm(arms, p));
         arms = chosen;
