@@ -43,7 +43,18 @@ PY
 }
 
 # (its one state fails the scenario's expectations: exit 1 there too, from those)
-expect 1 'short.lcmlog \(16 events\)' "the undamaged log reports every event" "$log"
+# (the corpus log grows by one event with each new message type: count its events here)
+events=$(python3 - "$log" <<'PY'
+import struct, sys
+d, o, n = open(sys.argv[1], "rb").read(), 0, 0
+while o + 28 <= len(d):
+    _, _, _, cl, dl = struct.unpack(">IqqII", d[o:o + 28])
+    o += 28 + cl + dl
+    n += 1
+print(n)
+PY
+)
+expect 1 "short.lcmlog \\($events events\\)" "the undamaged log reports every event ($events)" "$log"
 grep -q "undamaged" "$tmp/out" && bad "an undamaged log got the damage check"
 patch "$tmp/huge.lcm" 'struct.pack_into(">I", d, offsets[5] + 24, 0x7FFFFFF0)'
 expect 1 "damaged log '$tmp/huge.lcm': at byte offset [0-9]+ \(event #5.*truncated" \
