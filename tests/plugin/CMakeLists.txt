@@ -46,4 +46,5 @@ add_test(NAME arm_law_check_plugin_cli
 # checks it from the log; bad plugins refused by arm-scenario check.
 add_test(NAME plugin_scenario_swap_runs_and_reports
          COMMAND ${_pl}/plugin_scenario_test.sh $<TARGET_FILE:arm-sim> $<TARGET_FILE:arm-scenario>
-                 $<TARGET_FILE:arm_custom_law_plugin> $<TARGET_FILE:arm_test_plugin_wrong_version>)
+                 $<TARGET_FILE:arm_custom_law_plugin> $<TARGET_FILE:arm_test_plugin_wrong_version>
+                 $<TARGET_FILE:armlog>)

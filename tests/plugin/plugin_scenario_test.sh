@@ -6,10 +6,14 @@
 # final error below 1e-3 rad (3.6 s at decay rates of ~4/s and ~14/s near the set point leave
 # ~1e-6 rad of a 1 rad start), no refusal. A relative plugin path is taken from the scenario's
 # folder; a missing plugin or one of another interface version is refused by arm-scenario check
-# naming the key and the file (exit 2).
+# naming the key and the file (exit 2). armlog replay-controller --plugin re-runs the plugin's
+# law on the logged states and must give the logged commands bit for bit (tolerance 0: the
+# same law code on the same states in lockstep; the commands before the swap are another law's
+# and are not compared), and refuses a missing plugin naming --plugin (exit 2).
 #   usage: plugin_scenario_test.sh <arm-sim> <arm-scenario> <good plugin> <wrong-version plugin>
+#          <armlog>
 set -u
-sim="$1" scen="$2" good="$3" wrong="$4"
+sim="$1" scen="$2" good="$3" wrong="$4" armlog="$5"
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 passes=0 failures=0
@@ -56,6 +60,22 @@ if "$scen" report "$tmp/plugin_swap.yaml" "$tmp/run.lcm" >"$tmp/report.log" 2>&1
   ok "arm-scenario report: every expectation held ($(grep -i swap "$tmp/report.log" | head -1))"
 else
   bad "arm-scenario report: $(cat "$tmp/report.log")"
+fi
+
+replay=("$armlog" replay-controller "$tmp/run.lcm" --robot planar_2link --law bounded_spring_pd
+        --gain 'kp[0]=20' --gain 'kp[1]=10' --gain 'kd[0]=3' --gain 'kd[1]=0.5' --gain width=0.5 --set-point 1.0,-0.5)
+out=$("${replay[@]}" --plugin "$tmp/libbounded_spring_pd.so" 2>&1); rc=$?
+if [ $rc -eq 0 ] && [[ "$out" =~ ([0-9]+)\ commands\ compared,\ ([0-9]+)\ bit-identical ]] &&
+  [ "${BASH_REMATCH[1]}" -gt 3000 ] && [ "${BASH_REMATCH[1]}" = "${BASH_REMATCH[2]}" ]; then
+  ok "armlog replay-controller --plugin: ${BASH_REMATCH[1]} of the plugin law's commands bit-identical"
+else
+  bad "armlog replay-controller --plugin: exit $rc: $out"
+fi
+out=$("${replay[@]}" --plugin "$tmp/no_such_lib.so" 2>&1); rc=$?
+if [ $rc -eq 2 ] && [[ "$out" == *"--plugin"*"no_such_lib.so"* ]]; then
+  ok "armlog replay-controller refuses a missing plugin naming --plugin"
+else
+  bad "armlog replay-controller, missing plugin: exit $rc: $out"
 fi
 
 refused() {  # refused <description> <expected text> <plugin entry>

@@ -87,6 +87,7 @@ struct ReplayOptions {
   std::string robots_dir;
   std::string prefix;
   std::string law;
+  std::vector<std::string> plugins;  ///< control-law plugins whose laws --law may name
   std::map<std::string, std::vector<double>> gains;
   std::vector<double> set_point;  ///< reference when the log has none; empty = first q
   double dt = 1e-3;

@@ -152,6 +152,9 @@ int run(int argc, char** argv) {
   s_replay->add_option("--prefix", replay.prefix,
                        "channel prefix (default: the first ARM_STATE's)");
   s_replay->add_option("--law", replay.law, "registry name of the law")->required();
+  s_replay->add_option("--plugin", replay.plugins,
+                       "control-law plugin (shared library) whose laws --law may name, as "
+                       "arm-controller --plugin; repeatable");
   s_replay->add_option("--gain", gains, "name=value, repeatable (as arm-controller --gain)");
   s_replay
       ->add_option("--set-point", replay.set_point,

@@ -13,6 +13,7 @@
 #include <optional>
 #include <utility>
 
+#include "arm/controller/plugin_loader.hpp"
 #include "arm/controller/registry.hpp"
 #include "arm/messages/decode.hpp"
 #include "arm/model/loaders.hpp"
@@ -66,7 +67,15 @@ int run_replay_controller(const ReplayOptions& o, std::ostream& out, std::ostrea
     throw InputError(fmt::format("--robot {}: {}", o.robot, e.what()));
   }
   const int n = robot.model.dof();
-  const auto& registry = controller::default_registry();
+  std::shared_ptr<const controller::Registry> with_plugins;
+  if (!o.plugins.empty()) {
+    try {
+      with_plugins = controller::registry_with_plugins(o.plugins);
+    } catch (const controller::PluginError& e) {
+      throw InputError(fmt::format("--plugin: {}", e.what()));
+    }
+  }
+  const auto& registry = with_plugins ? *with_plugins : controller::default_registry();
   if (!registry.contains(o.law)) {
     std::string known;
     known = fmt::format("{}", fmt::join(registry.names(), ", "));
@@ -91,6 +100,7 @@ int run_replay_controller(const ReplayOptions& o, std::ostream& out, std::ostrea
   controller::ControllerNodeOptions copt;
   copt.clock = controller::ControllerClock::kLockstep;
   copt.law = o.law;
+  copt.registry = with_plugins;
   copt.parameters = o.gains;
   copt.dt = o.dt;
   copt.max_torque_jump = o.max_torque_jump;
