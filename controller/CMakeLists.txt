@@ -38,7 +38,7 @@ add_library(arm_controller_plugins src/plugin_loader.cpp)
 target_link_libraries(arm_controller_plugins PUBLIC arm_controller PRIVATE fmt::fmt ${CMAKE_DL_LIBS})
 # The conformance checks every law must pass (conformance.hpp): the conformance suite and
 # arm-law-check run them. The plant library closes the loop in process.
-add_library(arm_law_conformance src/conformance.cpp src/conformance_support.cpp
+add_library(arm_law_conformance src/closed_loop.cpp src/conformance.cpp src/conformance_support.cpp
             src/conformance_checks.cpp src/conformance_closed_loop.cpp)
 target_include_directories(arm_law_conformance PRIVATE src)
 target_link_libraries(arm_law_conformance PUBLIC arm_controller arm_plant PRIVATE fmt::fmt)

@@ -30,7 +30,7 @@ add_library(arm_test_support STATIC model/test_support.cpp)
 target_link_libraries(arm_test_support PUBLIC arm_model GTest::gtest)
 target_compile_definitions(arm_test_support PRIVATE ARM_SHARE_DIR="${ARM_SHARE_DIR}")
 add_library(arm_test_closed_loop STATIC controller/closed_loop.cpp)
-target_link_libraries(arm_test_closed_loop PUBLIC arm_test_support arm_controller arm_plant)
+target_link_libraries(arm_test_closed_loop PUBLIC arm_test_support arm_law_conformance arm_controller arm_plant)
 
 arm_add_test(model_dynamics_test SOURCES model/dynamics_test.cpp LIBS arm_test_support arm_model)
 arm_add_test(model_kinematics_test SOURCES model/kinematics_test.cpp LIBS arm_test_support arm_model)

@@ -51,8 +51,8 @@ PARTS = [
 EXCEPTIONS = {
     ("controller/src/conformance_checks.cpp", "plant"):
         "the conformance library runs each law in closed loop with the plant",
-    ("controller/src/conformance_support.hpp", "plant"):
-        "the conformance library runs each law in closed loop with the plant",
+    ("controller/include/arm/controller/closed_loop.hpp", "plant"):
+        "the closed loop of a law and the plant, which the conformance checks and the tests run",
     ("plant/node/arm_plant_main.cpp", "launch/scenario"):
         "arm-plant --scenario reads its options from a scenario file",
     ("controller/node/arm_controller_main.cpp", "launch/scenario"):

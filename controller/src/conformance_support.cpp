@@ -16,15 +16,6 @@ bool Recorder::expect(bool ok, const std::string& what) {
   return ok;
 }
 
-plant::PlantOptions rigid_plant_options() {
-  plant::PlantOptions o;
-  o.motors = false;
-  o.friction = false;
-  o.saturation = false;
-  o.joint_limits = false;
-  return o;
-}
-
 ControlContext context_for(const model::RobotDescription& robot) {
   ControlContext c;
   c.model = robot.model;
@@ -47,49 +38,6 @@ std::optional<Accepted> accepting_robot(ControlLaw& law, const ConformanceOption
                                 "defaults:{}",
                                 law.name(), why));
   return std::nullopt;
-}
-
-double Trace::max_error_after(double from) const {
-  double m = 0.0;
-  for (std::size_t i = 0; i < t.size(); ++i) {
-    if (t[i] >= from) m = std::max(m, error[i].cwiseAbs().maxCoeff());
-  }
-  return m;
-}
-
-double Trace::max_speed_after(double from) const {
-  double m = 0.0;
-  for (std::size_t i = 0; i < t.size(); ++i) {
-    if (t[i] >= from) m = std::max(m, qd[i].cwiseAbs().maxCoeff());
-  }
-  return m;
-}
-
-Trace run_closed_loop(plant::Plant& plant, ControlLaw& law, const ReferenceAt& reference,
-                      double duration) {
-  Trace trace;
-  const double t0 = plant.time();
-  const auto steps = static_cast<long>(std::llround(duration / plant.dt()));
-  for (long k = 0; k <= steps; ++k) {
-    const plant::Measurement& y = plant.measurement();
-    const double t = plant.time() - t0;
-    const JointState state{t, y.q, y.qd};
-    const Reference r = reference(t);
-    if (k == 0) law.activate(state, r);
-    const Eigen::VectorXd tau = law.compute(state, r);
-    trace.t.push_back(t);
-    trace.qd.push_back(y.qd);
-    trace.error.push_back(y.q - r.q);
-    trace.lyapunov.push_back(law.lyapunov(state, r));
-    if (k < steps) plant.step({plant::InputMode::kTorque, tau});
-  }
-  return trace;
-}
-
-ReferenceAt set_point(const Eigen::VectorXd& q) {
-  return [q](double) {
-    return Reference{q, Eigen::VectorXd::Zero(q.size()), Eigen::VectorXd::Zero(q.size()), {}, {}};
-  };
 }
 
 }  // namespace arm::controller::conformance

@@ -1,5 +1,5 @@
 // What the conformance checks share (internal to arm_law_conformance): a recorder of one check's
-// failures, the robot a law runs on, and the closed loop on the plant library.
+// failures and the robot a law runs on (the closed loop is arm/controller/closed_loop.hpp).
 #pragma once
 
 #include <Eigen/Core>
@@ -8,9 +8,9 @@
 #include <string>
 #include <vector>
 
+#include "arm/controller/closed_loop.hpp"
 #include "arm/controller/conformance.hpp"
 #include "arm/model/loaders.hpp"
-#include "arm/plant/plant.hpp"
 
 namespace arm::controller::conformance {
 
@@ -27,10 +27,6 @@ class Recorder {
   CheckResult result_;
 };
 
-/// The rigid-body plant of Koditschek (1987)'s eq. 15: motors, friction, saturation and hard
-/// stops off (the laws' Lyapunov functions are statements about eq. 15).
-plant::PlantOptions rigid_plant_options();
-
 /// The law's context on `robot`: its model is the robot's, the robot model too, dt the plant's.
 ControlContext context_for(const model::RobotDescription& robot);
 
@@ -43,26 +39,6 @@ struct Accepted {
 };
 std::optional<Accepted> accepting_robot(ControlLaw& law, const ConformanceOptions& options,
                                         Recorder& rec);
-
-using ReferenceAt = std::function<Reference(double t)>;
-
-/// One run: every sample's time, state, error q - q_r and the law's report.
-struct Trace {
-  std::vector<double> t;               ///< [s]
-  std::vector<Eigen::VectorXd> qd;     ///< [rad/s]
-  std::vector<Eigen::VectorXd> error;  ///< [rad]
-  std::vector<LyapunovReport> lyapunov;
-  [[nodiscard]] double max_error_after(double from) const;  ///< [rad], max over joints
-  [[nodiscard]] double max_speed_after(double from) const;  ///< [rad/s], max over joints
-};
-
-/// Activates `law` (configured) at the plant's measurement and runs it for `duration` [s], one
-/// command per plant step from the measurement, the reference sampled at each command's time.
-Trace run_closed_loop(plant::Plant& plant, ControlLaw& law, const ReferenceAt& reference,
-                      double duration);
-
-/// A constant set point.
-ReferenceAt set_point(const Eigen::VectorXd& q);
 
 // The checks (conformance.hpp says what each checks).
 CheckResult describes_itself(const Registry& registry, const std::string& law,
