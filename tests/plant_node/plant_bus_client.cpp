@@ -119,9 +119,9 @@ struct Client {
 };
 
 // The watchdog's promise, on the plant's own clock (the states' utime, wall time in realtime):
-// from the first state that holds the client's last command to the first state with the fallback
-// flag, at most the timeout plus twice the longest interval between two consecutive states in
-// between. The watchdog checks once per tick, before the step whose state is then published: the
+// from the first state that holds the newest command the plant applied to the first state with the
+// fallback flag, at most the timeout plus twice the longest interval between two consecutive states
+// in between. The watchdog checks once per tick, before the step whose state is then published: the
 // check that trips comes at most one tick after the deadline, and the state that shows it is
 // stamped within the tick, so the excess over the timeout is covered by the last two state
 // intervals. A plant that is not scheduled cannot step: a stall on a busy machine shows as a long
@@ -129,18 +129,33 @@ struct Client {
 // client's own scheduling does not enter; its wall-clock latency is printed for information.
 void check_watchdog_latency(Client& c, double watchdog) {
   const auto& st = c.states;
+  const auto in_fallback = [](const arm_state_t& x) {
+    return (x.arm_flags & arm_state_t::ARM_FLAG_WATCHDOG_FALLBACK) != 0;
+  };
+  // The newest command the plant held (the client's last ones can be refused as stale when it
+  // answers late on a busy machine), the first state that holds it, and the first fallback
+  // state after that one.
+  std::int64_t newest = -1;
+  for (const auto& x : st) {
+    if (!in_fallback(x) && x.last_command_sender_id == 31337)
+      newest = std::max(newest, x.last_command_seq);
+  }
   std::size_t held = st.size(), fallback = st.size();
   for (std::size_t k = 0; k < st.size(); ++k) {
-    if (held == st.size() && st[k].last_command_seq == c.seq &&
-        st[k].last_command_sender_id == 31337)
+    if (held == st.size() && !in_fallback(st[k]) && st[k].last_command_sender_id == 31337 &&
+        st[k].last_command_seq == newest)
       held = k;
-    if (held < st.size() && (st[k].arm_flags & arm_state_t::ARM_FLAG_WATCHDOG_FALLBACK)) {
+    if (held < st.size() && in_fallback(st[k])) {
       fallback = k;
       break;
     }
   }
-  if (held == st.size() || fallback == st.size())
-    return c.fail(fmt::format("no state held the last command {} before the fallback", c.seq));
+  if (held == st.size() || fallback == st.size()) {
+    return c.fail(
+        fmt::format("no fallback state after the state that holds the newest applied "
+                    "command {} (the client sent up to {})",
+                    newest, c.seq));
+  }
   std::vector<double> gaps;
   for (std::size_t k = 1; k < st.size(); ++k)
     gaps.push_back(1e-6 * static_cast<double>(st[k].utime - st[k - 1].utime));

@@ -639,14 +639,16 @@ int check_controller(const Args& a) {
                *std::min_element(stale_latency.begin(), stale_latency.end()),
                *std::max_element(stale_latency.begin(), stale_latency.end()));
   }
-  // After the last gap ends: does the controller command again and leave STATE_STALE?
+  // After the last gap ends: does the controller command again and leave STATE_STALE? The
+  // status is the last one while states still arrived: once the plant stops at the end of the
+  // run, STATE_STALE is the right answer again (end_silence says how long that lasted).
   if (!gaps.empty()) {
     const double t1 = gaps.back().t1;
     std::int64_t after = 0;
     for (const Cmd& c : cmds) after += c.t >= t1 ? 1 : 0;
     int last_state = 0;
     for (const Status& st : statuses)
-      if (st.t >= t1) last_state = st.state;
+      if (st.t >= t1 && st.t <= last_state_t) last_state = st.state;
     fmt::print("commands_after_resume={}\nstatus_after_resume={}\n", after, last_state);
   }
   fmt::print(
