@@ -80,8 +80,7 @@ struct Rig {
 
   explicit Rig(const PlantCoreOptions& o)
       : core(robot, plant_options(), o, PlantCoreChannels{"arm1/ARM_COMMAND", "arm1/SIM_CONTROL"},
-             PlantClocks{[this] { return now; }, [this] { return std::int64_t{1'000'000}; }}, out) {
-  }
+             PlantClocks{[this] { return now; }, [] { return std::int64_t{1'000'000}; }}, out) {}
 
   // An armed gravity-holding command answering state `s`.
   arm_command_t command(const arm_state_t& s, bool armed = true) {
