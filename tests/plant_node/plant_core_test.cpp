@@ -20,6 +20,7 @@
 #include "arm_msgs/plant_payload_t.hpp"
 #include "arm_msgs/refusal_t.hpp"
 #include "arm_msgs/sim_control_t.hpp"
+#include "torque_command.hpp"
 
 namespace arm::plant {
 namespace {
@@ -86,20 +87,7 @@ struct Rig {
   arm_command_t command(const arm_state_t& s, bool armed = true) {
     const Eigen::Map<const Eigen::VectorXd> q(s.q.data(), s.num_joints);
     const Eigen::VectorXd tau = model::gravity(robot.model, data, q);
-    arm_command_t c{};
-    c.utime = s.utime;
-    c.sender_id = kController;
-    c.seq = ++command_seq;
-    c.state_seq = s.seq;
-    c.state_sender_id = s.sender_id;
-    c.state_nonce = s.session_nonce;
-    c.armed = armed ? 1 : 0;
-    c.mode = arm_command_t::MODE_TORQUE;
-    c.controller_name = "test";
-    c.law_name = armed ? "hold" : "";
-    c.num_joints = static_cast<std::int32_t>(tau.size());
-    c.value.assign(tau.data(), tau.data() + tau.size());
-    return c;
+    return testing::torque_command(s, tau, kController, ++command_seq, armed, "hold");
   }
   // Answers the newest state, then does what the node's lockstep poll does.
   void answer() {

@@ -28,6 +28,7 @@
 #include "arm_msgs/refusal_t.hpp"
 #include "arm_msgs/sim_control_t.hpp"
 #include "plant_node.hpp"
+#include "torque_command.hpp"
 
 namespace arm::plant {
 namespace {
@@ -115,20 +116,7 @@ struct TestController {
   }
 
   arm_command_t command(const arm_state_t& s, const Eigen::VectorXd& tau, bool armed = true) {
-    arm_command_t c{};
-    c.utime = s.utime;
-    c.sender_id = kController;
-    c.seq = ++seq;
-    c.state_seq = s.seq;
-    c.state_sender_id = s.sender_id;
-    c.state_nonce = s.session_nonce;
-    c.armed = armed ? 1 : 0;
-    c.mode = arm_command_t::MODE_TORQUE;
-    c.controller_name = "test";
-    c.law_name = armed ? "pd" : "";
-    c.num_joints = static_cast<std::int32_t>(tau.size());
-    c.value.assign(tau.data(), tau.data() + tau.size());
-    return c;
+    return testing::torque_command(s, tau, kController, ++seq, armed, "pd");
   }
 
   void send(const arm_command_t& c) {
