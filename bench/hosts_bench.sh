@@ -6,8 +6,10 @@
 #   1. hosts: one arm, with the plant, the controller and the planner each in its own "host"
 #      namespace joined by veths to a bridge (tests/support/hosts_netns.sh, ttl=1; the layout of
 #      arm-launch --hosts), against the same three processes in one namespace (lo only, ttl=0);
-#   2. arms: aggregate cycles/s of N arms on one bus in one namespace (N arm-plants and N
-#      arm-controllers, every arm on its own prefix; no planner, no logger), for N = 1, 4, 16, 64.
+#   2. arms: aggregate cycles/s of N arms in one namespace (N arm-plants and N arm-controllers,
+#      every arm on its own prefix; no planner, no logger), for N = 1, 4, 16, 64, side by side:
+#      every arm on one shared group, and every arm on a group and port of its own (the URLs of
+#      arm-launch --bus per-arm: launch/arm_launch/arms.py).
 # Cycles/s = (states of a long run - states of a run of a tenth of its cycles) / (difference of
 # their wall times, from starting the plants to the last plant's exit), so start-up cancels (as
 # far as it takes the same time in both runs). Each repetition runs every variant; the tables
@@ -122,13 +124,25 @@ wait_banner() {  # wait_banner <seconds> <log...>: until every log has the node'
   done
 }
 
+# Arm i's URL: <url> itself, or with <url> = per-arm, the group and port of its own that
+# arm-launch --bus per-arm gives it (launch/arm_launch/arms.py arm_url, ttl=0).
+arm_url() {  # arm_url <url|per-arm> <i>
+  if [ "$1" = per-arm ]; then
+    echo "udpm://239.255.$((77 + $2 / 250)).$((1 + $2 % 250)):$((7668 + $2))?ttl=0"
+  else
+    echo "$1"
+  fi
+}
+
 # One lockstep run: N arms (prefix bench_<i>), each arm-plant with <steps> cycles; the
-# controllers in <ctl ns>, the plants in <plant ns>, a planner per arm in <planner ns> if given.
+# controllers in <ctl ns>, the plants in <plant ns>, a planner per arm in <planner ns> if given;
+# <url> per-arm: every arm on its own (arm_url).
 # Prints "<total states> <re-sends> <wall seconds>" (from starting the plants to the last exit).
 lockstep_run() {
-  local n="$1" steps="$2" tag="$3" plant_ns="$4" ctl_ns="$5" planner_ns="$6" url="$7"
-  local i logs=() node_pids=() plant_pids=()
+  local n="$1" steps="$2" tag="$3" plant_ns="$4" ctl_ns="$5" planner_ns="$6" bus="$7"
+  local i url logs=() node_pids=() plant_pids=()
   for i in $(seq 0 $((n - 1))); do
+    url=$(arm_url "$bus" "$i")
     start_bg "$ctl_ns" "$tmp/$tag.ctrl.$i.log" "$controller" --robot panda --lcm-url "$url" --prefix "bench_$i" \
       --clock lockstep "${gains[@]}" --set-point "$ready"
     node_pids+=("$bg"); logs+=("$tmp/$tag.ctrl.$i.log")
@@ -143,6 +157,7 @@ lockstep_run() {
   duration=$(awk -v n="$steps" 'BEGIN { printf "%.3f", n * 0.001 }')  # plant.dt = 1 ms
   t0=$(date +%s%N)
   for i in $(seq 0 $((n - 1))); do
+    url=$(arm_url "$bus" "$i")
     ip netns exec "$plant_ns" "$plant" --robot panda --lcm-url "$url" --prefix "bench_$i" --clock lockstep \
       --duration "$duration" --scenario "$tmp/rigid.yaml" --quiet 2>"$tmp/$tag.plant.$i.log" &
     plant_pids+=($!); pids+=($!)
@@ -195,8 +210,10 @@ for r in $(seq 1 "$reps"); do
   fi
   if [ "$only" != hosts ]; then
     for n in "${arm_counts[@]}"; do
-      say "== [$r/$reps] $n arms on one bus (one namespace): $n arm-plants + $n arm-controllers"
-      measure "arms_$n" "$n" auto "$one" "$one" "" "$lcm_netns_url"
+      say "== [$r/$reps] $n arms on one shared group (one namespace): $n arm-plants + $n arm-controllers"
+      measure "arms_shared_$n" "$n" auto "$one" "$one" "" "$lcm_netns_url"
+      say "== [$r/$reps] $n arms, each on a group and port of its own (one namespace)"
+      measure "arms_perarm_$n" "$n" auto "$one" "$one" "" per-arm
     done
   fi
 done
@@ -224,14 +241,27 @@ if "one_ns" in rows and "three_hosts" in rows:
     print("| one namespace, lo, ttl=0 | %s | %.0f | 1 | %d |" % (sa, 1e6 / a, sum(x for *_, x in rows["one_ns"])))
     print("| three host namespaces, veth + bridge, ttl=1 | %s | %.0f | %.2f | %d |"
           % (sb, 1e6 / b, b / a, sum(x for *_, x in rows["three_hosts"])))
-arms = sorted((rows[k][0][0], k) for k in rows if k.startswith("arms_"))
-if arms:
-    base = fmt(arms[0][1])[0]
+counts = sorted({rows[k][0][0] for k in rows if k.startswith("arms_")})
+if counts:
+    def cell(kind, n):
+        k = "arms_%s_%d" % (kind, n)
+        return (fmt(k), sum(x for *_, x in rows[k])) if k in rows else (None, None)
+    base = {kind: cell(kind, counts[0])[0] for kind in ("shared", "perarm")}
+    one = "%d arm%s" % (counts[0], "" if counts[0] == 1 else "s")
     print()
-    print("| arms on one bus (plant + controller each) | aggregate cycles/s | per arm | aggregate / %d arm%s | re-sent states |"
-          % (arms[0][0], "" if arms[0][0] == 1 else "s"))
-    print("|---:|---:|---:|---:|---:|")
-    for n, k in arms:
-        med, s = fmt(k)
-        print("| %d | %s | %.0f | %.2f | %d |" % (n, s, med / n, med / base, sum(x for *_, x in rows[k])))
+    print("| arms (plant + controller each) | shared group: aggregate cycles/s | / %s | re-sent "
+          "| own group per arm: aggregate cycles/s | / %s | re-sent | own / shared |" % (one, one))
+    print("|---:|---:|---:|---:|---:|---:|---:|---:|")
+    for n in counts:
+        line = "| %d" % n
+        meds = {}
+        for kind in ("shared", "perarm"):
+            f, x = cell(kind, n)
+            if f is None or base[kind] is None:
+                line += " | - | - | -"
+                continue
+            meds[kind] = f[0]
+            line += " | %s | %.2f | %d" % (f[1], f[0] / base[kind][0], x)
+        line += " | %s |" % ("%.2f" % (meds["perarm"] / meds["shared"]) if len(meds) == 2 else "-")
+        print(line)
 EOF

@@ -34,13 +34,13 @@ def parser():
                          "logger / controller / planner; 2 = plant and logger / controller and "
                          "planner; see the top of this file")
     ap.add_argument("--arms", type=int, metavar="N",
-                    help="N arms on one bus, arm i on prefix <scenario prefix>_<i>, each with its "
-                         "own plant, controller and planner; one logger (implies --netns)")
+                    help="N arms, arm i on prefix <scenario prefix>_<i>, each with its own "
+                         "plant, controller and planner (--bus); one logger (implies --netns)")
     ap.add_argument("--bus", choices=["per-arm", "shared"],
                     help="with --arms: per-arm (the default) = every arm on an LCM URL of its own "
                          "(multicast group and port), found by prefix in the arm directory; "
                          "shared = every arm on one URL (every process reads every arm's "
-                         "datagrams; the default with --relay, which forwards one URL)")
+                         "datagrams); with --relay, one arm-relay per URL")
     ap.add_argument("--arm-set-point", action="append", metavar="I:Q1,Q2,...",
                     help="arm I's own set point [rad] (its controller's --set-point); repeatable")
     ap.add_argument("--auth-key", metavar="FILE",
@@ -107,12 +107,7 @@ def parse(argv=None):
         args.netns = True
     if args.bus is not None and args.arms is None:
         ap.error("--bus %s is for --arms N (one arm is on the launcher's URL)" % args.bus)
-    if args.arms is not None and args.relay is not None:
-        if args.bus == "per-arm":
-            ap.error("--bus per-arm cannot be used with --relay: arm-relay forwards one URL; "
-                     "use --bus shared (the default with --relay)")
-        args.bus = "shared"
-    elif args.arms is not None and args.bus is None:
+    if args.arms is not None and args.bus is None:
         args.bus = "per-arm"
     arm_set_points = parse_arm_set_points(ap, args)
     args.arm_set_points = arm_set_points

@@ -21,7 +21,7 @@ from .layout import program
 from .netns import Netns
 from .processes import (Child, Stop, catch_signals, describe, say, stop_in_order, viewer_started,
                         wait_started)
-from .relay import say_counts, start_relay
+from .relay import relay_routes, say_counts, start_relays
 
 
 def common_controller(common):
@@ -90,9 +90,12 @@ class NetnsRun:
                           "arm-planner": planner_ns.name}
             if self.many:
                 arms.say_arms(self.prefixes, self.urls, self.url, controller_ns.name)
-            if self.relay_bin and not start_relay(children, self.relay_bin, self.url, ns, ctl_ns,
-                                                  arms.channel_regex(args, self.info), args, self.tty):
-                return 3
+            if self.relay_bin:
+                routes = relay_routes(self.many, self.url, self.urls, self.prefixes,
+                                      arms.channel_regex(args, self.info),
+                                      arms.logger_channel_regex(args, self.info))
+                if not start_relays(children, self.relay_bin, routes, ns, ctl_ns, args, self.tty):
+                    return 3
             if self.many and not self.start_directory(ns):
                 return 3
             if not self.start_logger(ns):
@@ -115,8 +118,7 @@ class NetnsRun:
             signal.signal(signal.SIGINT, signal.SIG_IGN)
             signal.signal(signal.SIGTERM, signal.SIG_IGN)
             results = stop_in_order(children)
-            if "arm-relay" in children:
-                say_counts(children["arm-relay"])
+            say_counts(children)
             left = []
             if hosts is not None:
                 left = hosts.close()

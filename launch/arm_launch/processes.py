@@ -124,13 +124,13 @@ def viewer_started(child, args, log):
 
 def stop_in_order(children):
     """Stops every child, the plant(s) first (their last state reaches the log), then the
-    controllers, the planners, the relay, the viewer, the arm directory and the logger last; returns each one's exit
-    status by name. Prints the logger's closing lines."""
+    controllers, the planners, the relays, the viewer, the arm directory and the logger last;
+    returns each one's exit status by name. Prints the logger's closing lines."""
     results = {}
     order = [n for n in children if n.startswith("arm-plant")] + \
             [n for n in children if n.startswith("arm-controller")] + \
-            [n for n in children if n.startswith("arm-planner")] + \
-            ["arm-relay", "arm-viewer", "arm-directory", "arm-logger"]
+            [n for n in children if n.startswith("arm-planner")]
+    relays = [n for n in children if n.startswith("arm-relay")]
     # Signal a whole group at once, then wait for each: with many arms one by one would take long.
     for group in ("arm-plant", "arm-controller", "arm-planner"):
         for nm in order:
@@ -142,8 +142,9 @@ def stop_in_order(children):
         for nm in order:
             if nm.startswith(group):
                 results[nm] = children[nm].stop(signal.SIGTERM)
-    for nm, sig in (("arm-relay", signal.SIGTERM), ("arm-viewer", signal.SIGTERM),
-                    ("arm-directory", signal.SIGTERM), ("arm-logger", signal.SIGINT)):
+    for nm, sig in ([(r, signal.SIGTERM) for r in relays] +
+                    [("arm-viewer", signal.SIGTERM), ("arm-directory", signal.SIGTERM),
+                     ("arm-logger", signal.SIGINT)]):
         if nm in children:
             results[nm] = children[nm].stop(sig)
     if "arm-logger" in children:

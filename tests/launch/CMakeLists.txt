@@ -103,11 +103,21 @@ set_tests_properties(launch_arms_netns_own_goals_no_crosstalk PROPERTIES SKIP_RE
 
 # arm-launch --arms 2, one LCM URL per arm: armctl --arm finds arm 1 from the arm directory and
 # reads it alone; arm 1 is not heard on arm 0's URL; the launcher's log and an arm-logger
-# --all-arms log hold both arms' channels and the directory, read back by armlog. (~15 s)
-add_test(NAME launch_arms_own_urls_directory_netns
-         COMMAND ${_ln}/launch_arms_own_urls_directory_netns_test.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
-set_tests_properties(launch_arms_own_urls_directory_netns PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 180
-                     RESOURCE_LOCK launcher_log LABELS wallclock)
+# --all-arms log hold both arms' channels and the directory, read back by armlog. In one
+# namespace, across --hosts 3 (armctl on the controllers' host) and behind --relay (one relay
+# per URL; armctl on the controllers' side). (~15 s each)
+foreach(_layout one hosts relay)
+  if(_layout STREQUAL "one")
+    set(_name launch_arms_own_urls_directory_netns)
+  else()
+    set(_name launch_arms_own_urls_directory_${_layout}_netns)
+  endif()
+  add_test(NAME ${_name}
+           COMMAND ${_ln}/launch_arms_own_urls_directory_netns_test.sh ${PROJECT_SOURCE_DIR}
+                   ${CMAKE_BINARY_DIR} ${_layout})
+  set_tests_properties(${_name} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 180
+                       RESOURCE_LOCK launcher_log LABELS wallclock)
+endforeach()
 
 # arm-launch --hosts 3, the controller's host's link cut mid-run and restored: the launcher names
 # the host that went away, the controller reports STALE, the plant holds on its fallback. (~20 s)

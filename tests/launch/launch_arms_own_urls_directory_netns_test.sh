@@ -11,11 +11,20 @@
 # After the run: the launcher's log and the --all-arms log, read back by armlog, hold both arms'
 # ARM_STATE and ARM_COMMAND and the ARM_DIRECTORY entries, whose two URLs differ; the launcher
 # exits 0 (every arm meets the scenario's expect:) and its namespace is gone.
+# The same checks in three layouts (the third argument):
+#   one    every process in one namespace;
+#   hosts  --hosts 3: plants, directory and logger on host 1, controllers on host 2, planners on
+#          host 3, joined by a bridge (ttl=1); armctl and the second logger run on host 2;
+#   relay  --relay '': controllers and planners behind arm-relay, one relay per URL (the
+#          directory's and each arm's); armctl and the second logger run on the controllers' side,
+#          so the directory must have crossed the relay.
 # Wall clock (label wallclock): lockstep, so what is checked does not depend on scheduling; only
 # when armctl gets its answers does (it retries while the run goes; no timing is asserted).
 # Exit 77 (skip) without root, ip or network namespaces.
-#   usage: launch_arms_own_urls_directory_netns_test.sh <source dir> <build dir>
-. "$(dirname "$0")/launch_test_lib.sh" "$@" "armdir_t$$"
+#   usage: launch_arms_own_urls_directory_netns_test.sh <source dir> <build dir> [one|hosts|relay]
+mode=${3:-one}
+case "$mode" in one|hosts|relay) ;; *) echo "FAIL: unknown layout '$mode' (one, hosts, relay)"; exit 2 ;; esac
+. "$(dirname "$0")/launch_test_lib.sh" "${1:-}" "${2:-}" "armdir_${mode:0:1}$$"
 armlog="$build/tools/armlog/armlog"
 armctl_bin="$build/tools/armctl/armctl"
 logger="$build/tools/arm_logger/arm-logger"
@@ -25,10 +34,15 @@ done
 pend="$src/launch/scenarios/pd_setpoint_pendulum.yaml"
 ns="${base}_ns"
 url="udpm://239.255.76.67:7667?ttl=0"  # the launcher's well-known URL: the directory's
-armctl() { ip netns exec "$ns" "$armctl_bin" "$@"; }
+layout=() client_ns="$ns"  # where armctl and the second logger run: beside the controllers
+case "$mode" in
+  hosts) layout=(--hosts 3); client_ns="${ns}-h2"; url="udpm://239.255.76.67:7667?ttl=1" ;;
+  relay) layout=(--relay ''); client_ns="${ns}-ctl" ;;
+esac
+armctl() { ip netns exec "$client_ns" "$armctl_bin" "$@"; }
 
-"$launcher" --build-dir "$build" --netns-name "$ns" --log "$tmp/arms.lcm" --progress 0 --arms 2 \
-  --duration 20 --start-timeout 60 "$pend" >"$tmp/launch.out" 2>"$tmp/launch.err" &
+"$launcher" --build-dir "$build" --netns-name "$ns" "${layout[@]}" --log "$tmp/arms.lcm" \
+  --progress 0 --arms 2 --duration 20 --start-timeout 60 "$pend" >"$tmp/launch.out" 2>"$tmp/launch.err" &
 launch_pid=$!
 
 # armctl --arm: retried while the run goes (the namespace, the directory and the nodes come up
@@ -62,7 +76,7 @@ if [ $up -eq 1 ]; then
   [ $rc -eq 3 ] && grep -q "has no arm 'no_such_arm'; its 2 arm(s): pendulum_1dof_0, pendulum_1dof_1" "$tmp/nosuch.out" &&
     ok "armctl --arm no_such_arm: exit 3, naming the arms the directory has" ||
     { bad "armctl --arm no_such_arm: exit $rc"; cat "$tmp/nosuch.out"; }
-  ip netns exec "$ns" "$logger" -q --lcm-url "$url" --all-arms --duration 1.5 "$tmp/all.lcm" 2>"$tmp/all.err" &&
+  ip netns exec "$client_ns" "$logger" -q --lcm-url "$url" --all-arms --duration 1.5 "$tmp/all.lcm" 2>"$tmp/all.err" &&
     ok "arm-logger --all-arms recorded for 1.5 s" || { bad "arm-logger --all-arms failed"; cat "$tmp/all.err"; }
 else
   bad "armctl --arm pendulum_1dof_1 status never answered"; cat "$tmp/status.out" "$tmp/launch.err"
@@ -72,7 +86,12 @@ wait "$launch_pid"
 rc=$?
 launch_pid=""
 [ $rc -eq 0 ] && ok "launcher exit 0" || { bad "launcher exit $rc"; cat "$tmp/launch.out" "$tmp/launch.err"; }
-ns_gone "$ns" && ok "namespace $ns removed" || bad "namespace $ns left behind"
+[ -z "$(ours)" ] && ok "the launcher's namespaces are removed" || bad "namespaces left behind: $(ours | tr '\n' ' ')"
+if [ "$mode" = relay ]; then
+  grep -q "3 arm-relays (one per LCM URL)" "$tmp/launch.err" &&
+    ok "behind --relay: one arm-relay per URL (the directory's and the two arms')" ||
+    { bad "the launcher did not start 3 relays"; cat "$tmp/launch.err"; }
+fi
 grep -q "plants: 2 arms x 20 s of sim time in .* sim s per wall s in all" "$tmp/launch.err" &&
   ok "the launcher says the plants' aggregate rate" || bad "no aggregate line from the launcher"
 
