@@ -1,27 +1,14 @@
 #include "arm/planner/ompl_support.hpp"
 
-#include <fmt/format.h>
 #include <ompl/base/spaces/RealVectorStateSpace.h>
-#include <ompl/geometric/planners/informedtrees/BITstar.h>
-#include <ompl/geometric/planners/kpiece/KPIECE1.h>
-#include <ompl/geometric/planners/prm/LazyPRMstar.h>
-#include <ompl/geometric/planners/prm/PRM.h>
-#include <ompl/geometric/planners/prm/PRMstar.h>
-#include <ompl/geometric/planners/rrt/RRT.h>
-#include <ompl/geometric/planners/rrt/RRTConnect.h>
-#include <ompl/geometric/planners/rrt/RRTstar.h>
 #include <ompl/util/Console.h>
 #include <ompl/util/RandomNumbers.h>
 
 #include <cmath>
-#include <stdexcept>
-
-#include "arm/planner/planner_registry.hpp"
 
 namespace arm::planner {
 
 namespace ob = ompl::base;
-namespace og = ompl::geometric;
 
 void seed_ompl(std::uint32_t seed) {
   const auto level = ompl::msg::getLogLevel();
@@ -100,20 +87,6 @@ ob::SpaceInformationPtr make_space_information(CollisionChecker& checker) {
   si->setMotionValidator(std::make_shared<ArmMotionValidator>(si, checker));
   si->setup();
   return si;
-}
-
-ob::PlannerPtr make_planner(const std::string& name, const ob::SpaceInformationPtr& si) {
-  if (name == "RRTConnect") return std::make_shared<og::RRTConnect>(si);
-  if (name == "RRT") return std::make_shared<og::RRT>(si);
-  if (name == "RRTstar") return std::make_shared<og::RRTstar>(si);
-  if (name == "PRM") return std::make_shared<og::PRM>(si);
-  if (name == "PRMstar") return std::make_shared<og::PRMstar>(si);
-  if (name == "LazyPRMstar") return std::make_shared<og::LazyPRMstar>(si);
-  // OMPL 1.5's BIT* defaults to k-nearest and then insists on the name "kBITstar".
-  if (name == "BITstar") return std::make_shared<og::BITstar>(si, "kBITstar");
-  if (name == "KPIECE1") return std::make_shared<og::KPIECE1>(si);
-  throw std::invalid_argument(
-      fmt::format("unknown planner '{}'; known planners: {}", name, known_planner_list()));
 }
 
 std::vector<std::string> planner_parameter_names(const ob::Planner& planner) {

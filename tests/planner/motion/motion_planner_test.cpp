@@ -143,9 +143,14 @@ TEST_P(EveryPlanner, SolvesTwentyReproducibleRandomQueriesCollisionFreeWithinLim
             << " s\n";
 }
 
-INSTANTIATE_TEST_SUITE_P(Planners, EveryPlanner,
-                         ::testing::Values("RRTConnect", "RRT", "RRTstar", "PRM", "PRMstar",
-                                           "LazyPRMstar", "BITstar", "KPIECE1"),
+// Every planner of the registry's table: a planner added there runs here with the others.
+std::vector<std::string> registry_planner_names() {
+  std::vector<std::string> names;
+  for (const auto& info : known_planners()) names.push_back(info.name);
+  return names;
+}
+
+INSTANTIATE_TEST_SUITE_P(Planners, EveryPlanner, ::testing::ValuesIn(registry_planner_names()),
                          [](const auto& p) { return std::string(p.param); });
 
 TEST_F(PandaPlanning, StartInCollision) {
