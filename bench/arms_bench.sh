@@ -12,7 +12,10 @@
 # D_short is a quarter of it. "vs 1 arm" divides by the 1-arm rate of the same bus mode (the
 # goal: >= 1.0 at 16 arms, >= 0.8 at 64 with per-arm URLs); "per-arm / shared" is the ratio of
 # the two columns. "re-sent" counts the states the plants sent again because no command came
-# within their re-send timeout (a datagram lost, e.g. to a full socket buffer), both runs. Needs
+# within their re-send timeout (a datagram lost, or a controller not scheduled in time), both
+# runs; "overflow" the datagrams the kernel dropped for a full socket receive buffer in the
+# run's namespace (the launcher's "UDP in namespace" line), both runs: re-sent states with no
+# overflow were late answers, not lost ones. Needs
 # root (the launcher's network namespaces) and the launcher's programs in <build dir>.
 #   usage: bench/arms_bench.sh [--build DIR] [--arms "1 4 16 64"] [--sim-total S]
 #                              [--min-duration S] [--buses "shared per-arm"]
@@ -27,7 +30,7 @@ while [ $# -gt 0 ]; do
     --sim-total) total="${2:?--sim-total needs seconds}"; shift 2 ;;
     --min-duration) min_duration="${2:?--min-duration needs seconds}"; shift 2 ;;
     --buses) buses="${2:?--buses needs a list}"; shift 2 ;;
-    -h|--help) sed -n '2,21p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h|--help) sed -n '2,/^set -euo/p' "$0" | sed '$d' | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) die "unknown argument '$1' (see --help)" ;;
   esac
 done
@@ -92,7 +95,7 @@ print("cpu " + "; ".join("%s x%d %.2f s, %d switches" % (k, v[0], v[1], v[2])
 PY
 }
 
-# run <arms> <bus> <duration per arm> [profile]: prints "<wall s> <re-sent>" from the launcher's
+# run <arms> <bus> <duration per arm> [profile]: prints "<wall s> <re-sent> <overflow>" from the launcher's
 # output; with profile, the sampler's line goes to $tmp/cpu.txt
 run() {
   local n="$1" bus="$2" d="$3" profile="${4:-}" out="$tmp/run.err" spid="" name="armbench$$_${n}_${profile:-s}"
@@ -103,25 +106,27 @@ run() {
     >/dev/null 2>"$out" || { touch "$tmp/stop"; tail -n 20 "$out" >&2; die "arm-launch --arms $n --bus $bus failed"; }
   touch "$tmp/stop"
   [ -z "$spid" ] || wait "$spid"
-  local wall resent
+  local wall resent overflow
   wall=$(sed -n 's/.* sim time in \([0-9.]*\) s of wall time (from the plants.*/\1/p' "$out" | tail -n 1)
   [ -n "$wall" ] || { tail -n 20 "$out" >&2; die "no 'plants:' line from arm-launch --arms $n --bus $bus"; }
   resent=$(sed -n 's/.* states (\([0-9]*\) re-sent).*/\1/p' "$out" | awk '{ s += $1 } END { print s + 0 }')
-  echo "$wall $resent"
+  overflow=$(sed -n 's/.* datagrams received, \([0-9]*\) dropped for a full receive buffer.*/\1/p' "$out" |
+    awk '{ s += $1 } END { print s + 0 }')
+  echo "$wall $resent $overflow"
 }
 
-declare -A rate resends cpu
+declare -A rate resends overflows cpu
 for n in $arms; do
   long=$(awk -v t="$total" -v n="$n" -v m="$min_duration" \
     'BEGIN { d = t / n; if (d > 3) d = 3; if (d < m) d = m; printf "%.3f", d }')
   short=$(awk -v d="$long" 'BEGIN { printf "%.3f", d / 4 }')
   for bus in $buses; do
-    read -r w1 x1 < <(run "$n" "$bus" "$short")
-    read -r w2 x2 < <(run "$n" "$bus" "$long" profile)
+    read -r w1 x1 o1 < <(run "$n" "$bus" "$short")
+    read -r w2 x2 o2 < <(run "$n" "$bus" "$long" profile)
     r=$(awk -v n="$n" -v a="$short" -v b="$long" -v w1="$w1" -v w2="$w2" \
       'BEGIN { dw = w2 - w1; if (dw <= 0) dw = w2; printf "%.3f", n * (b - a) / dw }')
-    rate[$n,$bus]=$r resends[$n,$bus]=$((x1 + x2))
-    echo "   $n arms, --bus $bus: ${short} s per arm in $w1 s, ${long} s per arm in $w2 s of wall time: $r sim s per wall s; $((x1 + x2)) states re-sent" >&2
+    rate[$n,$bus]=$r resends[$n,$bus]=$((x1 + x2)) overflows[$n,$bus]=$((o1 + o2))
+    echo "   $n arms, --bus $bus: ${short} s per arm in $w1 s, ${long} s per arm in $w2 s of wall time: $r sim s per wall s; $((x1 + x2)) states re-sent; $((o1 + o2)) datagrams dropped for a full receive buffer" >&2
     cpu[$n,$bus]="$(cat "$tmp/cpu.txt")"
     echo "     long run, $(cat "$tmp/cpu.txt") (whole run: start-up included)" >&2
   done
@@ -130,7 +135,7 @@ done
 echo
 echo "arms: aggregate sim s per wall s (arm-launch --arms N, pendulum, lockstep, logger on); load average $(load) at the end"
 printf '%-5s' arms
-for bus in $buses; do printf ' %14s %9s %8s' "$bus" "vs 1 arm" re-sent; done
+for bus in $buses; do printf ' %14s %9s %8s %9s' "$bus" "vs 1 arm" re-sent overflow; done
 [ "$(wc -w <<<"$buses")" -eq 2 ] && printf ' %17s' "per-arm / shared"
 echo
 first=${arms%% *}
@@ -138,7 +143,7 @@ for n in $arms; do
   printf '%-5d' "$n"
   for bus in $buses; do
     awk -v r="${rate[$n,$bus]}" -v b="${rate[$first,$bus]}" -v x="${resends[$n,$bus]}" \
-      'BEGIN { printf " %14.3f %9.2f %8d", r, r / b, x }'
+      -v o="${overflows[$n,$bus]}" 'BEGIN { printf " %14.3f %9.2f %8d %9d", r, r / b, x, o }'
   done
   if [ "$(wc -w <<<"$buses")" -eq 2 ]; then
     awk -v a="${rate[$n,per-arm]}" -v s="${rate[$n,shared]}" 'BEGIN { printf " %17.2f", a / s }'

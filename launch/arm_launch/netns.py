@@ -37,6 +37,30 @@ class Netns:
             self.made = False
 
 
+def udp_counters(ns):
+    """The UDP counters of namespace ns (/proc/net/snmp is per network namespace) as a dict
+    (InDatagrams, InErrors, RcvbufErrors, ...); {} if they cannot be read."""
+    r = subprocess.run(["ip", "netns", "exec", ns, "cat", "/proc/net/snmp"], capture_output=True,
+                       text=True)
+    rows = [line.split()[1:] for line in r.stdout.splitlines() if line.startswith("Udp:")]
+    if r.returncode != 0 or len(rows) != 2 or len(rows[0]) != len(rows[1]):
+        return {}
+    try:
+        return {k: int(v) for k, v in zip(rows[0], rows[1])}
+    except ValueError:
+        return {}
+
+
+def say_udp(say, names):
+    """One line per namespace: the datagrams its sockets received and those the kernel dropped
+    for a full socket receive buffer (a reader that fell behind: what LCM cannot see)."""
+    for nm in names:
+        c = udp_counters(nm)
+        if c:
+            say("UDP in namespace %s: %d datagrams received, %d dropped for a full receive buffer"
+                % (nm, c.get("InDatagrams", 0), c.get("RcvbufErrors", 0)))
+
+
 def ip(ns, *cmd):
     """ip -n NS CMD...; a RuntimeError naming the command if it fails."""
     r = subprocess.run(["ip", "-n", ns] + list(cmd), capture_output=True, text=True)

@@ -15,7 +15,7 @@ import os
 import signal
 import time
 
-from . import arms
+from . import arms, netns
 from .hosts import Hosts, bus_url, place_on_hosts
 from .layout import program
 from .netns import Netns
@@ -119,6 +119,10 @@ class NetnsRun:
             signal.signal(signal.SIGTERM, signal.SIG_IGN)
             results = stop_in_order(children)
             say_counts(children)
+            if hosts is not None:
+                netns.say_udp(say, [nm for nm in hosts.made if nm != hosts.switch])
+            else:
+                netns.say_udp(say, [n.name for n in (ns, ctl_ns) if n is not None and n.made])
             left = []
             if hosts is not None:
                 left = hosts.close()

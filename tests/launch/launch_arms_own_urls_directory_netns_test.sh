@@ -92,6 +92,12 @@ if [ "$mode" = relay ]; then
     ok "behind --relay: one arm-relay per URL (the directory's and the two arms')" ||
     { bad "the launcher did not start 3 relays"; cat "$tmp/launch.err"; }
 fi
+# the kernel's UDP counters of the plants' namespace: it received the run's datagrams
+recv=$(sed -n "s/.*UDP in namespace ${ns}[^:]*: \([0-9]*\) datagrams received, [0-9]* dropped for a full receive buffer.*/\1/p" \
+  "$tmp/launch.err" | head -n 1)
+[ -n "$recv" ] && [ "$recv" -gt 1000 ] &&
+  ok "the launcher says its namespace's UDP counts ($recv datagrams received)" ||
+  { bad "no 'UDP in namespace' line with more than 1000 datagrams received"; grep UDP "$tmp/launch.err"; }
 grep -q "plants: 2 arms x 20 s of sim time in .* sim s per wall s in all" "$tmp/launch.err" &&
   ok "the launcher says the plants' aggregate rate" || bad "no aggregate line from the launcher"
 
