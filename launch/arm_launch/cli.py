@@ -6,6 +6,7 @@ import shutil
 
 from . import layout
 from .arms import parse_arm_set_points
+from .host_list import HostListError, parse_host_list
 
 
 def parser():
@@ -33,6 +34,10 @@ def parser():
                          "as separate machines (implies --netns): 3 (the default) = plant and "
                          "logger / controller / planner; 2 = plant and logger / controller and "
                          "planner; see the top of this file")
+    ap.add_argument("--host-list", metavar="FILE",
+                    help="start each role's processes on the host a host list names, through its "
+                         "command (ssh, ip netns exec, or local); see launch/arm_launch/host_list.py "
+                         "for the format (implies --netns)")
     ap.add_argument("--arms", type=int, metavar="N",
                     help="N arms, arm i on prefix <scenario prefix>_<i>, each with its own "
                          "plant, controller and planner (--bus); one logger (implies --netns)")
@@ -98,6 +103,25 @@ def parse(argv=None):
         if args.relay is not None:
             ap.error("--relay cannot be used with --hosts: the relay joins two namespaces itself; "
                      "use one or the other")
+        args.netns = True
+    args.host_list_parsed = None
+    if args.host_list is not None:
+        for flag, given in (("--memq", args.memq), ("--hosts", args.hosts is not None),
+                            ("--relay", args.relay is not None), ("--viewer", args.viewer is not None)):
+            if given:
+                ap.error("--host-list cannot be used with %s (the host list says where every "
+                         "process runs; start arm-viewer on the plant's host yourself)" % flag
+                         if flag == "--viewer" else
+                         "--host-list cannot be used with %s: the host list says where every "
+                         "process runs" % flag)
+        try:
+            args.host_list_parsed = parse_host_list(args.host_list)
+        except HostListError as e:
+            ap.error(str(e))
+        # The programs on the other hosts may start in another directory (ssh: the home).
+        args.scenario = os.path.abspath(args.scenario)
+        if args.log:
+            args.log = os.path.abspath(args.log)
         args.netns = True
     if args.arms is not None:
         if not 1 <= args.arms <= 1000:

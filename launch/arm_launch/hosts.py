@@ -25,6 +25,7 @@ class Hosts:
         self.switch = base + "-sw"
         self.names = ["%s-h%d" % (base, i + 1) for i in range(n)]
         self.made = []  # namespaces that exist, in the order made
+        self.link_check_period = 0.5  # [s] between two looks at the links (ip -o link show)
 
     def setup(self):
         if shutil.which("ip") is None:
@@ -96,7 +97,10 @@ class Hosts:
 
 
 def bus_url(args):
-    """The bus URL of a run: ttl=1 across --hosts' bridge, else ttl=0."""
+    """The bus URL of a run: the host list's (ttl=1 unless it says otherwise), ttl=1 across
+    --hosts' bridge, else ttl=0."""
+    if getattr(args, "host_list_parsed", None):
+        return args.host_list_parsed[0]
     return HOSTS_URL if args.hosts else netns.URL
 
 

@@ -16,6 +16,7 @@ import signal
 import time
 
 from . import arms, netns
+from .host_list import HostList
 from .hosts import Hosts, bus_url, place_on_hosts
 from .layout import program
 from .netns import Netns
@@ -79,6 +80,14 @@ class NetnsRun:
             if args.hosts:
                 hosts = Hosts(self.name, args.hosts)
                 ns, controller_ns, planner_ns = place_on_hosts(hosts, self.url)
+            elif args.host_list_parsed:
+                hosts = HostList(*args.host_list_parsed)
+                unreachable = hosts.check_reachable()
+                for h, why in sorted(unreachable.items()):
+                    say("error: host %s of %s: %s" % (h, args.host_list, why))
+                if unreachable:
+                    return 3
+                ns, controller_ns, planner_ns = hosts.place()
             else:
                 ns = Netns(self.name)
                 if self.relay_bin:
@@ -120,7 +129,7 @@ class NetnsRun:
             results = stop_in_order(children)
             say_counts(children)
             if hosts is not None:
-                netns.say_udp(say, [nm for nm in hosts.made if nm != hosts.switch])
+                netns.say_udp(say, [nm for nm in hosts.made if nm != getattr(hosts, "switch", None)])
             else:
                 netns.say_udp(say, [n.name for n in (ns, ctl_ns) if n is not None and n.made])
             left = []
@@ -291,7 +300,7 @@ class NetnsRun:
         while any(pl.running() for pl in plants):
             if self.hosts is not None and time.monotonic() >= next_link_check:
                 self.check_links()
-                next_link_check = time.monotonic() + 0.5
+                next_link_check = time.monotonic() + self.hosts.link_check_period
             for c in self.children.values():
                 if c in plants:
                     if not c.running() and c.proc.returncode != 0:

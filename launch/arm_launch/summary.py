@@ -44,6 +44,8 @@ def describe_mode(args, clock):
         mode = "--memq"
     elif args.hosts:
         mode = "--hosts %d" % args.hosts
+    elif args.host_list:
+        mode = "--host-list %s" % args.host_list
     else:
         mode = "--netns"
     if args.relay is not None:

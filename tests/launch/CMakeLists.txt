@@ -119,6 +119,14 @@ foreach(_layout one hosts relay)
                        RESOURCE_LOCK launcher_log LABELS wallclock)
 endforeach()
 
+# arm-launch --host-list: three namespaces on a bridge stand in for machines, each started through
+# its host-list command (ip netns exec): every process runs where the list says, the run passes
+# across the bridge; bad host lists and an unreachable host are refused naming them. (~15 s)
+add_test(NAME launch_host_list_netns
+         COMMAND ${_ln}/launch_host_list_netns_test.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+set_tests_properties(launch_host_list_netns PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 180
+                     RESOURCE_LOCK launcher_log LABELS wallclock)
+
 # arm-launch --hosts 3, the controller's host's link cut mid-run and restored: the launcher names
 # the host that went away, the controller reports STALE, the plant holds on its fallback. (~20 s)
 add_test(NAME launch_hosts_link_down_netns
