@@ -83,6 +83,7 @@ set(ARM_SHARE_DIR "${CMAKE_CURRENT_SOURCE_DIR}/launch")
 
 add_subdirectory(messages)
 add_subdirectory(model)
+add_subdirectory(config)
 add_subdirectory(plant)
 add_subdirectory(planner)
 add_subdirectory(controller)

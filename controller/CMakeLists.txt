@@ -36,6 +36,10 @@ set_target_properties(arm_controller PROPERTIES POSITION_INDEPENDENT_CODE ON)
 # Loading control-law plugins (plugin.hpp, plugin_loader.hpp): dlopen into a registry.
 add_library(arm_controller_plugins src/plugin_loader.cpp)
 target_link_libraries(arm_controller_plugins PUBLIC arm_controller PRIVATE fmt::fmt ${CMAKE_DL_LIBS})
+# A law's name and gains, and the certificate guard, read from YAML (gains_reading.hpp): the
+# controller's and the planner's configuration readers share it.
+add_library(arm_controller_yaml src/gains_reading.cpp)
+target_link_libraries(arm_controller_yaml PUBLIC arm_controller arm_model yaml-cpp fmt::fmt)
 # The conformance checks every law must pass (conformance.hpp): the conformance suite and
 # arm-law-check run them. The plant library closes the loop in process.
 add_library(arm_law_conformance src/closed_loop.cpp src/conformance.cpp src/conformance_support.cpp

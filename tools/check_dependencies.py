@@ -6,7 +6,9 @@ parts below it.
 
 The parts, lowest first (a part may use every part on a lower line):
   messages            the bus contract and the pure plumbing beside it
-  model               the robot model library
+  model               the robot model library (and the YAML reading every configuration shares)
+  config              the scenario file's common part (robot, prefix, clock, events), which every
+                      node's --scenario and launch/scenario read
   planner/objectives  the objectives (sec. 4) that the laws and the planner both evaluate
   plant | controller  the simulated arm; the control laws (siblings: neither uses the other)
   planner             motion planning and the planner's message forms (planner/motion, planner/io)
@@ -32,6 +34,7 @@ import sys
 PARTS = [
     ("messages/", "messages", 0),
     ("model/", "model", 1),
+    ("config/", "config", 1.5),
     ("planner/objectives/", "planner/objectives", 2),
     ("plant/node/", "plant/node", 6),
     ("plant/", "plant", 3),
@@ -55,8 +58,6 @@ EXCEPTIONS = {
         "the closed loop of a law and the plant, which the conformance checks and the tests run",
     ("plant/node/arm_plant_main.cpp", "launch/scenario"):
         "arm-plant --scenario reads its options from a scenario file",
-    ("controller/node/arm_controller_main.cpp", "launch/scenario"):
-        "arm-controller --scenario reads its options from a scenario file",
     ("planner/node/arm_planner_main.cpp", "launch/scenario"):
         "arm-planner --scenario reads its options from a scenario file",
 }
@@ -69,7 +70,7 @@ for _f, _why in [
         ("launch/sim/run_report.cpp", "the run report reads the log with armlog's reader")]:
     EXCEPTIONS[(_f, "tools")] = _why
 EXCEPTIONS[("tools/arm_logger/main.cpp", "launch")] = "arm-logger writes the provenance event"
-for _f in ["controller/node/arm_controller_main.cpp", "planner/node/arm_planner_main.cpp"]:
+for _f in ["planner/node/arm_planner_main.cpp"]:
     EXCEPTIONS[(_f, "launch")] = ("--scenario maps the scenario's sections to the node's options "
                                   "with launch/sim/scenario_nodes")
 

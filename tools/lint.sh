@@ -27,13 +27,13 @@ sources() {
 }
 case "$mode" in
   format)
-    mapfile -t files < <(sources 'model/*.[ch]pp' 'plant/*.[ch]pp' 'controller/*.[ch]pp' 'planner/*.[ch]pp' 'launch/*.[ch]pp' 'tools/*.[ch]pp' 'tests/*.[ch]pp' 'bench/*.[ch]pp' 'messages/*.[ch]pp')
+    mapfile -t files < <(sources 'model/*.[ch]pp' 'config/*.[ch]pp' 'plant/*.[ch]pp' 'controller/*.[ch]pp' 'planner/*.[ch]pp' 'launch/*.[ch]pp' 'tools/*.[ch]pp' 'tests/*.[ch]pp' 'bench/*.[ch]pp' 'messages/*.[ch]pp')
     clang-format --dry-run --Werror "${files[@]}"
     echo "clang-format: ${#files[@]} files clean"
     ;;
   tidy)
     build="$3"
-    mapfile -t files < <(sources 'model/src/*.cpp' 'plant/src/*.cpp' 'plant/node/*.cpp' 'controller/src/*.cpp' 'controller/node/*.cpp' 'planner/*/src/*.cpp' 'planner/node/*.cpp' 'launch/*.cpp' 'messages/src/*.cpp' 'tools/*.cpp')
+    mapfile -t files < <(sources 'model/src/*.cpp' 'config/src/*.cpp' 'plant/src/*.cpp' 'plant/node/*.cpp' 'controller/src/*.cpp' 'controller/node/*.cpp' 'planner/*/src/*.cpp' 'planner/node/*.cpp' 'launch/*.cpp' 'messages/src/*.cpp' 'tools/*.cpp')
     # clang-tidy is slow on Eigen-heavy files; skip files whose text and flags are unchanged since
     # they last passed (a cache in the build directory), so only a fresh build checks them all.
     cache="$build/clang-tidy-passed"; mkdir -p "$cache"

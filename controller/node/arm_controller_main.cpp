@@ -10,24 +10,39 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <functional>
 #include <lcm/lcm-cpp.hpp>
 #include <memory>
 #include <optional>
+#include <string>
+#include <utility>
 #include <variant>
+#include <vector>
 
+#include "arm/config/scenario_file.hpp"
+#include "arm/controller/gains_reading.hpp"
 #include "arm/controller/plugin_loader.hpp"
 #include "arm/controller/registry.hpp"
-#include "arm/launch/scenario.hpp"
 #include "arm/messages/command_line.hpp"
 #include "arm/messages/message_auth.hpp"
 #include "arm/messages/node_support.hpp"
 #include "arm/model/loaders.hpp"
+#include "arm/plant/plant_options.hpp"
 #include "controller_node.hpp"
-#include "scenario_nodes.hpp"
+#include "controller_scenario.hpp"
 
 namespace {
 
-using arm::launch::parse_gain;
+using arm::controller::ControllerNodeOptions;
+using arm::controller::parse_gain;
+
+// The flag of a configuration key: "rest.speed" is --rest-speed (controller_config.hpp).
+std::string flag_of(const std::string& key) {
+  std::string flag = "--" + key;
+  std::replace(flag.begin(), flag.end(), '.', '-');
+  std::replace(flag.begin(), flag.end(), '_', '-');
+  return flag;
+}
 
 }  // namespace
 
@@ -39,8 +54,18 @@ static int run_controller(int argc, char** argv) {
       "<prefix>/CONTROLLER_STATUS, <prefix>/LYAPUNOV and <prefix>/REFUSAL."};
   std::string robot, robots_dir, lcm_url, scenario, clock = "realtime";
   std::vector<std::string> gains;
-  arm::controller::ControllerNodeOptions opt;
   bool list = false, quiet = false;
+  // What the flags say: each flag that sets one field of the options is bound to `cli` (so the
+  // help shows the defaults) and, when given, copied onto the options after the scenario's
+  // values (a flag given wins over its key).
+  ControllerNodeOptions cli;
+  std::vector<std::pair<CLI::Option*, std::function<void(ControllerNodeOptions&)>>> fields;
+  const auto field = [&](CLI::App* where, const std::string& flag, auto access,
+                         const std::string& help) {
+    CLI::Option* o = where->add_option(flag, access(cli), help);
+    fields.emplace_back(o, [access, &cli](ControllerNodeOptions& to) { access(to) = access(cli); });
+    return o;
+  };
   app.add_option("--robot", robot, "shipped robot name (launch/robots) or a robot .yaml file");
   app.add_option("--robots-dir", robots_dir, "extra directory to search for robot files");
   app.add_option("--scenario", scenario,
@@ -48,8 +73,10 @@ static int run_controller(int argc, char** argv) {
                  "gains, ...), the plant's dt and the timed events; options given here override "
                  "it");
   app.add_option("--lcm-url", lcm_url, "LCM URL (default: LCM_DEFAULT_URL or LCM's default)");
-  app.add_option("--prefix", opt.prefix, "channel prefix (default: the robot's name)");
-  app.add_option("--law", opt.law, "initial law (registry name); default: none, answer unarmed");
+  field(
+      &app, "--prefix", [](auto& o) -> auto& { return o.prefix; },
+      "channel prefix (default: the robot's name)");
+  app.add_option("--law", cli.law, "initial law (registry name); default: none, answer unarmed");
   std::vector<std::string> plugins;
   app.add_option("--plugin", plugins,
                  "control-law plugin to load (a shared library implementing "
@@ -62,102 +89,118 @@ static int run_controller(int argc, char** argv) {
                  "repeated name appends, e.g. a full matrix row by row)");
   app.add_option("--clock", clock, "lockstep or realtime (default realtime)")
       ->check(CLI::IsMember({"realtime", "lockstep"}));
-  app.add_option("--state-timeout", opt.state_timeout,
-                 "[s] realtime: wall time without a state after which the controller stops "
-                 "commanding and says so in its status")
+  field(
+      &app, "--state-timeout", [](auto& o) -> auto& { return o.state_timeout; },
+      "[s] realtime: wall time without a state after which the controller stops "
+      "commanding and says so in its status")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
-  app.add_option("--queue-capacity", opt.state_queue_capacity,
-                 "[messages] LCM's receive queue for ARM_STATE (LCM's own default is 30)")
+  field(
+      &app, "--queue-capacity", [](auto& o) -> auto& { return o.state_queue_capacity; },
+      "[messages] LCM's receive queue for ARM_STATE (LCM's own default is 30)")
       ->capture_default_str()
       ->check(CLI::Range(1, 1000000));
-  app.add_option("--async-reference-bytes", opt.async_reference_bytes,
-                 "[bytes] realtime: an ARM_REFERENCE larger than this is decoded on a thread of "
-                 "its own and takes effect at the first state after it is ready, so that commands "
-                 "do not pause for it; 0 = decode every one in the control loop")
+  field(
+      &app, "--async-reference-bytes", [](auto& o) -> auto& { return o.async_reference_bytes; },
+      "[bytes] realtime: an ARM_REFERENCE larger than this is decoded on a thread of "
+      "its own and takes effect at the first state after it is ready, so that commands "
+      "do not pause for it; 0 = decode every one in the control loop")
       ->capture_default_str();
-  app.add_option("--max-state-jump", opt.max_state_jump,
-                 "[states] a state whose seq is more than this above the newest of a live plant "
-                 "session is refused until the next state follows it (a forged seq far ahead "
-                 "cannot lock the controller out)")
+  field(
+      &app, "--max-state-jump", [](auto& o) -> auto& { return o.max_state_jump; },
+      "[states] a state whose seq is more than this above the newest of a live plant "
+      "session is refused until the next state follows it (a forged seq far ahead "
+      "cannot lock the controller out)")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
-  app.add_option("--max-torque-jump", opt.max_torque_jump,
-                 "[N m] largest per-joint change of command a swap may cause; larger swaps are "
-                 "refused")
+  field(
+      &app, "--max-torque-jump", [](auto& o) -> auto& { return o.max_torque_jump; },
+      "[N m] largest per-joint change of command a swap may cause; larger swaps are "
+      "refused")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
-  app.add_option("--lyapunov-every", opt.lyapunov_every,
-                 "[cycles] publish <prefix>/LYAPUNOV on every N-th cycle only (V' is then "
-                 "differenced over N cycles); fewer datagrams per cycle on a loaded bus")
+  field(
+      &app, "--lyapunov-every", [](auto& o) -> auto& { return o.lyapunov_every; },
+      "[cycles] publish <prefix>/LYAPUNOV on every N-th cycle only (V' is then "
+      "differenced over N cycles); fewer datagrams per cycle on a loaded bus")
       ->check(CLI::PositiveNumber);
-  app.add_option("--lyapunov-floor", opt.lyapunov_monitor.absolute_floor,
-                 "[V's unit: J, or rad^2/s^2 for laws normalised by M] V below this is not "
-                 "checked for CERT_VIOLATED (rounding noise of an arm at rest at its set point)")
+  field(
+      &app, "--lyapunov-floor", [](auto& o) -> auto& { return o.lyapunov_monitor.absolute_floor; },
+      "[V's unit: J, or rad^2/s^2 for laws normalised by M] V below this is not "
+      "checked for CERT_VIOLATED (rounding noise of an arm at rest at its set point)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
-  app.add_option("--rest-speed", opt.rest.speed,
-                 "[rad/s] a set-point law's arm is at rest while every |q'_j| is below this "
-                 "(with --rest-dwell and --rest-tolerance: a rest away from the set point is "
-                 "CERT_VIOLATED)")
+  field(
+      &app, "--rest-speed", [](auto& o) -> auto& { return o.rest.speed; },
+      "[rad/s] a set-point law's arm is at rest while every |q'_j| is below this "
+      "(with --rest-dwell and --rest-tolerance: a rest away from the set point is "
+      "CERT_VIOLATED)")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
-  app.add_option("--rest-dwell", opt.rest.dwell,
-                 "[s] how long |q'| must stay below --rest-speed before it is a rest")
+  field(
+      &app, "--rest-dwell", [](auto& o) -> auto& { return o.rest.dwell; },
+      "[s] how long |q'| must stay below --rest-speed before it is a rest")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
-  app.add_option("--rest-tolerance", opt.rest.tolerance,
-                 "[rad] |q - q_d| beyond which a rest contradicts a set-point certificate")
+  field(
+      &app, "--rest-tolerance", [](auto& o) -> auto& { return o.rest.tolerance; },
+      "[rad] |q - q_d| beyond which a rest contradicts a set-point certificate")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
-  app.add_option("--envelope-domain", opt.envelope_domain,
-                 "[rad, rad/s stacked] radius of the domain the laws' error envelopes are proven "
-                 "on (Theorem 4's eq. 26)")
+  field(
+      &app, "--envelope-domain", [](auto& o) -> auto& { return o.envelope_domain; },
+      "[rad, rad/s stacked] radius of the domain the laws' error envelopes are proven "
+      "on (Theorem 4's eq. 26)")
       ->check(CLI::PositiveNumber);
-  app.add_option("--disturbance-bound", opt.disturbance_bound,
-                 "[rad/s^2] bound on the disturbance |d| that sec. 2.2.2's envelope assumes")
+  field(
+      &app, "--disturbance-bound", [](auto& o) -> auto& { return o.disturbance_bound; },
+      "[rad/s^2] bound on the disturbance |d| that sec. 2.2.2's envelope assumes")
       ->check(CLI::NonNegativeNumber);
-  app.add_option("--status-period", opt.status_period,
-                 "[s] status period (lockstep: sim time, realtime: wall time)")
+  field(
+      &app, "--status-period", [](auto& o) -> auto& { return o.status_period; },
+      "[s] status period (lockstep: sim time, realtime: wall time)")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
-  app.add_option("--dt", opt.dt, "[s] control period the laws are told (the plant's dt)")
+  field(
+      &app, "--dt", [](auto& o) -> auto& { return o.dt; },
+      "[s] control period the laws are told (the plant's dt)")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
-  app.add_option("--set-point", opt.set_point,
-                 "[rad] reference while no ARM_REFERENCE was received (default: the first "
-                 "state's q)")
+  field(
+      &app, "--set-point", [](auto& o) -> auto& { return o.set_point; },
+      "[rad] reference while no ARM_REFERENCE was received (default: the first "
+      "state's q)")
       ->delimiter(',');
   auto* stall = app.add_option_group("stall detection (sec. 4.2.2, task-encoding laws)");
-  stall
-      ->add_option("--stall-velocity", opt.stall.velocity_threshold,
-                   "[rad/s] |q'| below this counts as at rest")
+  field(
+      stall, "--stall-velocity", [](auto& o) -> auto& { return o.stall.velocity_threshold; },
+      "[rad/s] |q'| below this counts as at rest")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
-  stall
-      ->add_option("--stall-gradient", opt.stall.gradient_threshold,
-                   "[N m] |D_q eps~| below this is a critical point of the objective")
+  field(
+      stall, "--stall-gradient", [](auto& o) -> auto& { return o.stall.gradient_threshold; },
+      "[N m] |D_q eps~| below this is a critical point of the objective")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
-  stall
-      ->add_option("--stall-sigma", opt.stall.sigma_threshold,
-                   "[m/rad] sigma_min(Dg) below this is a kinematic singularity")
+  field(
+      stall, "--stall-sigma", [](auto& o) -> auto& { return o.stall.sigma_threshold; },
+      "[m/rad] sigma_min(Dg) below this is a kinematic singularity")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
-  stall
-      ->add_option("--stall-goal-tolerance", opt.stall.goal_tolerance,
-                   "[m or rad] goal error below this is at the goal (no stall)")
+  field(
+      stall, "--stall-goal-tolerance", [](auto& o) -> auto& { return o.stall.goal_tolerance; },
+      "[m or rad] goal error below this is at the goal (no stall)")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
-  stall
-      ->add_option("--stall-dwell", opt.stall.dwell_time,
-                   "[s] how long the conditions must hold before a stall event")
+  field(
+      stall, "--stall-dwell", [](auto& o) -> auto& { return o.stall.dwell_time; },
+      "[s] how long the conditions must hold before a stall event")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
-  stall
-      ->add_option("--stall-resend-period", opt.stall_resend_period,
-                   "[s] re-send the stall event (same seq) this often while the arm stays at "
-                   "the stall (0 = once)")
+  field(
+      stall, "--stall-resend-period", [](auto& o) -> auto& { return o.stall_resend_period; },
+      "[s] re-send the stall event (same seq) this often while the arm stays at "
+      "the stall (0 = once)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
   auto* guard = app.add_option_group("certificate guard (off unless --guard is given)");
@@ -184,7 +227,9 @@ static int run_controller(int argc, char** argv) {
                    "[N m] largest per-joint change of command the guard's swap may cause "
                    "(default: unbounded; a refused swap is asked again at every report)")
       ->check(CLI::PositiveNumber);
-  app.add_option("--sender-id", opt.sender_id, "session id (> 0); default random")
+  field(
+      &app, "--sender-id", [](auto& o) -> auto& { return o.sender_id; },
+      "session id (> 0); default random")
       ->check(CLI::PositiveNumber);
   app.add_flag("--list-laws", list, "print the registered laws and exit");
   std::string auth_key_file;
@@ -194,16 +239,20 @@ static int run_controller(int argc, char** argv) {
   app.add_flag("--quiet", quiet, "no refusal lines on stderr (still published and counted)");
   if (const auto rc = arm::messages::parse_command_line(app, "arm-controller", argc, argv))
     return *rc;
+  const auto given = [&](const char* name) { return app.count(name) > 0; };
+  std::shared_ptr<const arm::controller::Registry> plugin_registry;
   if (!plugins.empty()) {
     try {
-      opt.registry = arm::controller::registry_with_plugins(plugins);
+      plugin_registry = arm::controller::registry_with_plugins(plugins);
     } catch (const arm::controller::PluginError& e) {
       fmt::print(stderr, "arm-controller: error: --plugin: {}\n", e.what());
       return 2;
     }
   }
   if (list) {
-    for (const auto& name : arm::controller::registry_of(opt).names()) fmt::print("{}\n", name);
+    const arm::controller::Registry& laws =
+        plugin_registry ? *plugin_registry : arm::controller::default_registry();
+    for (const auto& name : laws.names()) fmt::print("{}\n", name);
     return 0;
   }
   if (robot.empty() && scenario.empty()) {
@@ -211,62 +260,50 @@ static int run_controller(int argc, char** argv) {
                "arm-controller: error: --robot is required (or a --scenario with a robot: key)\n");
     return 2;
   }
-  arm::controller::ControllerNodeOptions from_file;
-  std::optional<arm::launch::Scenario> loaded;
+  // The options: the scenario's (its common part, the plant's dt, the controller: section and
+  // the controller's events) or the defaults; then each flag given.
+  ControllerNodeOptions opt;
+  std::optional<arm::config::ScenarioFile> loaded;
   if (!scenario.empty()) {
     try {
-      loaded = arm::launch::load_scenario(scenario, robots_dir, robot);
+      loaded = arm::config::open_scenario_file(scenario, robots_dir, robot);
+      const double dt = loaded->has("plant") ? arm::plant::load_plant_options(scenario, "plant").dt
+                                             : arm::plant::PlantOptions{}.dt;
+      opt = arm::controller::controller_options_from(*loaded, dt);
     } catch (const std::exception& e) {
       fmt::print(stderr, "arm-controller: error: {}\n", e.what());
       return 2;
     }
-    from_file = arm::launch::controller_options(*loaded);
-    // Options given on the command line win; the rest come from the file.
-    const auto given = [&](const char* name) { return app.count(name) > 0; };
-    if (!given("--prefix")) opt.prefix = from_file.prefix;
-    if (!given("--law") && !given("--gain")) {
-      opt.law = from_file.law;
-      opt.parameters = from_file.parameters;
-    } else if (!given("--law")) {
-      opt.law = from_file.law;  // --gain alone: new gains for the scenario's law
-    }
-    if (!given("--state-timeout")) opt.state_timeout = from_file.state_timeout;
-    if (!given("--max-torque-jump")) opt.max_torque_jump = from_file.max_torque_jump;
-    if (!given("--status-period")) opt.status_period = from_file.status_period;
-    if (!given("--dt")) opt.dt = from_file.dt;
-    if (!given("--set-point")) opt.set_point = from_file.set_point;
-    if (!given("--lyapunov-floor")) opt.lyapunov_monitor = from_file.lyapunov_monitor;
     if (!given("--clock") && loaded->clock) {
-      clock =
-          from_file.clock == arm::controller::ControllerClock::kLockstep ? "lockstep" : "realtime";
+      clock = *loaded->clock == arm::config::Clock::kLockstep ? "lockstep" : "realtime";
     }
-    opt.schedule = from_file.schedule;
-    const bool stall_given = given("--stall-velocity") || given("--stall-gradient") ||
-                             given("--stall-sigma") || given("--stall-goal-tolerance") ||
-                             given("--stall-dwell");
-    if (!stall_given && loaded->controller.stall) opt.stall = from_file.stall;
-    if (!given("--guard")) opt.guard = from_file.guard;
-    // Each rest threshold on the command line wins; the others come from the file.
-    if (!given("--rest-speed")) opt.rest.speed = from_file.rest.speed;
-    if (!given("--rest-dwell")) opt.rest.dwell = from_file.rest.dwell;
-    if (!given("--rest-tolerance")) opt.rest.tolerance = from_file.rest.tolerance;
-    if (from_file.registry) {
-      // The scenario's controller.plugins, then each --plugin it does not load already.
-      std::vector<std::string> all = loaded->controller.plugins;
-      for (const auto& p : plugins) {
-        std::error_code ec;
-        const bool loaded_already = std::any_of(all.begin(), all.end(), [&](const std::string& q) {
-          return std::filesystem::equivalent(p, q, ec);
-        });
-        if (!loaded_already) all.push_back(p);
-      }
-      try {
-        opt.registry = arm::controller::registry_with_plugins(all);
-      } catch (const arm::controller::PluginError& e) {
-        fmt::print(stderr, "arm-controller: error: --plugin: {}\n", e.what());
-        return 2;
-      }
+  }
+  for (const auto& [option, copy] : fields) {
+    if (option->count() > 0) copy(opt);
+  }
+  if (given("--law")) opt.law = cli.law;
+  // --law or --gain: the command line's gains (--gain alone: new gains for the scenario's law)
+  if (given("--law") || given("--gain")) opt.parameters.clear();
+  if (opt.registry && !plugins.empty()) {
+    // The scenario's controller.plugins, then each --plugin it does not load already.
+    std::vector<std::string> all = opt.plugins;
+    for (const auto& p : plugins) {
+      std::error_code ec;
+      const bool loaded_already = std::any_of(all.begin(), all.end(), [&](const std::string& q) {
+        return std::filesystem::equivalent(p, q, ec);
+      });
+      if (!loaded_already) all.push_back(p);
     }
+    try {
+      opt.registry = arm::controller::registry_with_plugins(all);
+    } catch (const arm::controller::PluginError& e) {
+      fmt::print(stderr, "arm-controller: error: --plugin: {}\n", e.what());
+      return 2;
+    }
+    opt.plugins = all;
+  } else if (!opt.registry) {
+    opt.registry = plugin_registry;
+    opt.plugins = plugins;
   }
   if (!guard_spec.empty()) {
     // LAW[:name=value,name=value,...]
@@ -296,9 +333,8 @@ static int run_controller(int argc, char** argv) {
     }
     opt.guard = guard_options;
   }
-  const bool guard_tuned = app.count("--guard-violations") > 0 ||
-                           app.count("--guard-no-envelope") > 0 ||
-                           app.count("--guard-max-torque-jump") > 0;
+  const bool guard_tuned = given("--guard-violations") || given("--guard-no-envelope") ||
+                           given("--guard-max-torque-jump");
   if (guard_tuned && !opt.guard) {
     fmt::print(stderr,
                "arm-controller: error: --guard-violations, --guard-no-envelope and "
@@ -307,9 +343,9 @@ static int run_controller(int argc, char** argv) {
     return 2;
   }
   if (opt.guard) {
-    if (app.count("--guard-violations") > 0) opt.guard->violations = guard_options.violations;
+    if (given("--guard-violations")) opt.guard->violations = guard_options.violations;
     if (guard_no_envelope) opt.guard->envelope = false;
-    if (app.count("--guard-max-torque-jump") > 0)
+    if (given("--guard-max-torque-jump"))
       opt.guard->max_torque_jump = guard_options.max_torque_jump;
   }
   for (const auto& g : gains) {
@@ -337,11 +373,18 @@ static int run_controller(int argc, char** argv) {
   arm::messages::install_stop_handler(nullptr, nullptr);  // remember an early signal
   arm::model::RobotDescription description;
   try {
-    if (loaded && robot.empty()) {
-      description = loaded->robot_description;
+    if (loaded) {
+      description = loaded->robot_description;  // the file's robot, or --robot's
     } else {
       description = arm::model::load_robot(robot, arm::model::robot_search_path(robots_dir));
     }
+    // Each value is named where it came from: the flag given, else the scenario's key.
+    opt.validate(description.model, [&](const std::string& key) {
+      const std::string flag = flag_of(key);
+      const CLI::Option* o = app.get_option_no_throw(flag);
+      if ((o != nullptr && o->count() > 0) || !loaded) return flag;
+      return fmt::format("{}: key 'controller.{}'", scenario, key);
+    });
   } catch (const std::exception& e) {
     fmt::print(stderr, "arm-controller: error: {}\n", e.what());
     return 2;

@@ -16,65 +16,15 @@ namespace arm::controller {
 using arm_msgs::controller_select_t;
 
 void check_controller_options(const ControllerNodeOptions& o, const model::Model& robot) {
-  const int n = robot.dof();
-  if (!(o.state_timeout > 0.0) || !std::isfinite(o.state_timeout)) {
-    throw std::invalid_argument(fmt::format(
-        "--state-timeout must be a positive number of seconds, got {}", o.state_timeout));
-  }
-  if (o.max_state_jump < 1) {
-    throw std::invalid_argument(
-        fmt::format("--max-state-jump must be >= 1 (state seqs), got {}", o.max_state_jump));
-  }
-  if (!(o.status_period > 0.0) || !std::isfinite(o.status_period)) {
-    throw std::invalid_argument(fmt::format(
-        "--status-period must be a positive number of seconds, got {}", o.status_period));
-  }
+  o.validate(robot);
   if (!(o.dt > 0.0) || !std::isfinite(o.dt)) {
     throw std::invalid_argument(fmt::format("--dt must be > 0 s, got {}", o.dt));
-  }
-  if (o.lyapunov_every < 1) {
-    throw std::invalid_argument(
-        fmt::format("--lyapunov-every must be >= 1 (cycles), got {}", o.lyapunov_every));
-  }
-  if (!(o.envelope_domain > 0.0) || !(o.disturbance_bound >= 0.0)) {
-    throw std::invalid_argument(
-        fmt::format("--envelope-domain must be > 0 and --disturbance-bound >= 0, got {} and {}",
-                    o.envelope_domain, o.disturbance_bound));
-  }
-  if (!(o.max_torque_jump > 0.0)) {
-    throw std::invalid_argument(
-        fmt::format("--max-torque-jump must be > 0 N m, got {}", o.max_torque_jump));
-  }
-  if (auto bad = stall_options_problem(o.stall)) throw std::invalid_argument(*bad);
-  if (auto bad = rest_options_problem(o.rest)) throw std::invalid_argument(*bad);
-  if (!(o.lyapunov_monitor.absolute_floor >= 0.0) ||
-      !std::isfinite(o.lyapunov_monitor.absolute_floor)) {
-    throw std::invalid_argument(fmt::format("--lyapunov-floor must be >= 0 (V's unit), got {}",
-                                            o.lyapunov_monitor.absolute_floor));
-  }
-  if (!(o.stall_resend_period >= 0.0) || !std::isfinite(o.stall_resend_period)) {
-    throw std::invalid_argument(
-        fmt::format("--stall-resend-period must be >= 0 s, got {}", o.stall_resend_period));
   }
   if (!messages::valid_channel_prefix(o.prefix)) {
     throw std::invalid_argument(fmt::format(
         "channel prefix '{}' may hold only letters, digits, '_', '-' and inner '/'; pass --prefix",
         o.prefix));
   }
-  if (!o.set_point.empty()) {
-    if (static_cast<int>(o.set_point.size()) != n) {
-      throw std::invalid_argument(
-          fmt::format("--set-point has {} entries but robot '{}' has {} joints", o.set_point.size(),
-                      robot.name, n));
-    }
-    for (double x : o.set_point) {
-      if (!std::isfinite(x)) throw std::invalid_argument("--set-point has a non-finite entry");
-    }
-  }
-}
-
-const Registry& registry_of(const ControllerNodeOptions& o) {
-  return o.registry ? *o.registry : default_registry();
 }
 
 std::vector<TimedRequest> initial_requests(const ControllerNodeOptions& o,

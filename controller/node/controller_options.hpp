@@ -1,7 +1,8 @@
-// What the arm-controller is told (ControllerNodeOptions: the laws, the certificate check, the
-// schedule, and the node's transport settings) and what it counts (ControllerNodeCounters). The
-// core (controller_core.hpp) reads the options' decisions; the node (controller_node.hpp) reads
-// the channel prefix, the queue capacity and the reference thread's settings.
+// What the arm-controller is told (ControllerNodeOptions: its configuration, ControllerConfig in
+// controller_config.hpp, plus the schedule and the node's transport settings) and what it counts
+// (ControllerNodeCounters). The core (controller_core.hpp) reads the options' decisions; the
+// node (controller_node.hpp) reads the channel prefix, the queue capacity and the reference
+// thread's settings.
 #pragma once
 
 #include <cstddef>
@@ -21,6 +22,7 @@
 #include "arm/messages/message_auth.hpp"
 #include "arm/model/model.hpp"
 #include "arm/planner/objective.hpp"
+#include "controller_config.hpp"
 #include "parameter_estimate_wire.hpp"
 #include "selection_schedule.hpp"
 
@@ -47,45 +49,13 @@ struct ScheduledEvent {
   std::string origin;  ///< where it came from, for messages ("scenario.yaml: events[2]")
 };
 
-struct ControllerNodeOptions {
-  std::string prefix;  ///< channel prefix; "" = the robot's name
-  ControllerClock clock = ControllerClock::kRealtime;
-  /// The laws selectable by --law, the schedule and CONTROLLER_SELECT: null = default_registry();
-  /// arm-controller --plugin gives default_registry() plus the plugins' laws
-  /// (plugin_loader.hpp). The certificate guard's law is always a built-in one.
-  std::shared_ptr<const Registry> registry;
-  std::string law;             ///< initial law ("" = none: answer with armed = false)
-  ParameterValues parameters;  ///< its parameters
-  double state_timeout = 0.1;  ///< [s] wall time without a state before commanding stops (realtime)
-  /// [-] a state seq more than this above the newest of a live plant session waits for a
-  /// follow-up before it is taken (messages::LiveSequence, rule 4); >= 1
-  std::int64_t max_state_jump = 1000;
-  double max_torque_jump = 10.0;   ///< [N m] per joint, on a swap
-  double status_period = 0.1;      ///< [s] status every this much state time (lockstep: sim time)
-  int lyapunov_every = 1;          ///< publish LYAPUNOV on every this many-th cycle (>= 1)
-  double envelope_domain = 1.0;    ///< [rad, rad/s] radius of the domain a law's envelope needs
-  double disturbance_bound = 0.0;  ///< [rad/s^2] |d| assumed by sec. 2.2.2's envelope
-  double dt = 1e-3;                ///< [s] the control period laws are told
-  std::vector<double> set_point;   ///< [rad] reference when none was received; empty = first q
+/// The controller's configuration (controller_config.hpp: the scenario's `controller:` section,
+/// the flags) and what the node is told at start besides.
+struct ControllerNodeOptions : ControllerConfig {
+  std::string prefix;  ///< channel prefix; "" = the robot's name (the scenario's `prefix`)
+  ControllerClock clock = ControllerClock::kRealtime;  ///< the scenario's `clock`
+  double dt = 1e-3;  ///< [s] the control period laws are told (the scenario's `plant.dt`)
   std::vector<ScheduledEvent> schedule;  ///< timed events (any order; applied in time order)
-  StallOptions stall;  ///< when a task-encoding law's rest is a stall (sec. 4.2.2)
-  /// the certificate check's tolerances and floors (--lyapunov-floor, the scenario's
-  /// controller.lyapunov_floor)
-  LyapunovMonitorOptions lyapunov_monitor;
-  /// when a set-point law's arm is at rest away from its set point (CERT_VIOLATED): the
-  /// thresholds and why the defaults are right are in certificate.hpp (--rest-speed,
-  /// --rest-dwell, --rest-tolerance)
-  RestDetectorOptions rest;
-  /// [s] state time between re-sends of a stall event (same seq) while the arm stays at the
-  /// stall, so that a receiver that lost the datagram still gets it; 0 = send once
-  double stall_resend_period = 1.0;
-  /// the controller's model is the robot file's with this error (controller_belief); the truth
-  /// on PARAMETER_ESTIMATE stays the robot file's plus the plant's announced payload
-  ModelError model_error;
-  /// The certificate guard (off when empty; --guard, the scenario's controller.guard): when the
-  /// active law's LYAPUNOV reports trip it (certificate_guard.hpp), the node holds the arm at the
-  /// state's q with the guard law, swapped in through the LawSwitch, and says why in its status.
-  std::optional<CertificateGuardOptions> guard;
   /// Authentication (off when empty): commands are signed with this key, and selections must
   /// carry its tag (arm/messages/message_auth.hpp); unsigned or forged selections are refused
   /// with REASON_UNAUTHENTICATED.
@@ -133,11 +103,9 @@ struct ControllerNodeCounters {
 };
 
 /// Throws std::invalid_argument naming the option (and what to change) when `o` cannot be used
-/// on `robot`. `o.prefix` must be resolved (the robot's name when none was given).
+/// on `robot`: ControllerConfig::validate (naming the scenario key), the control period and the
+/// channel prefix. `o.prefix` must be resolved (the robot's name when none was given).
 void check_controller_options(const ControllerNodeOptions& o, const model::Model& robot);
-
-/// The registry the options name: `o.registry`, or default_registry() when it is null.
-const Registry& registry_of(const ControllerNodeOptions& o);
 
 /// The initial --law (at the first state) and the scenario's events (at their time) as timed
 /// requests, each checked now (law known, gains valid on `context`, set point sized and finite,

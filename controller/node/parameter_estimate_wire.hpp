@@ -14,18 +14,9 @@
 #include "arm/controller/control_law.hpp"
 #include "arm/model/model.hpp"
 #include "arm_msgs/parameter_estimate_t.hpp"
+#include "controller_config.hpp"  // ModelError
 
 namespace arm::controller {
-
-/// A wrong model for the controller (a scenario's controller.model_error): the robot file's
-/// inertial parameters times `scale` (all ten of every body), then a point mass `payload_mass`
-/// at `payload_com` (the last body's frame) added to the last body. The default is no error.
-struct ModelError {
-  Eigen::Vector3d payload_com = Eigen::Vector3d::Zero();  ///< [m]
-  double payload_mass = 0.0;                              ///< [kg], >= 0
-  double scale = 1.0;                                     ///< [-], > 0
-  [[nodiscard]] bool none() const { return payload_mass == 0.0 && scale == 1.0; }
-};
 
 /// The controller's model: `robot` with the error applied. Throws std::invalid_argument naming
 /// the field for a non-finite or out-of-range value (scale <= 0, mass < 0).

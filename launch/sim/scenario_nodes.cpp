@@ -13,25 +13,8 @@ controller::ControllerNodeOptions controller_options(const Scenario& s,
                                              : controller::ControllerClock::kRealtime;
   }
   opt.dt = s.plant.dt;
-  opt.registry = s.registry;  // the scenario's plugins' laws (null: the built-in ones)
-  opt.law = s.controller.law;
-  opt.parameters = s.controller.gains;
-  if (s.controller.state_timeout) opt.state_timeout = *s.controller.state_timeout;
-  if (s.controller.max_torque_jump) opt.max_torque_jump = *s.controller.max_torque_jump;
-  if (s.controller.status_period) opt.status_period = *s.controller.status_period;
-  if (s.controller.lyapunov_floor)
-    opt.lyapunov_monitor.absolute_floor = *s.controller.lyapunov_floor;
-  opt.set_point = s.controller.set_point;
-  if (s.controller.stall) opt.stall = *s.controller.stall;
-  if (s.controller.rest) opt.rest = *s.controller.rest;
-  opt.guard = s.controller.guard;
-  if (s.controller.model_error) {
-    const ModelErrorSection& e = *s.controller.model_error;
-    opt.model_error.payload_mass = e.payload_mass;
-    opt.model_error.payload_com =
-        Eigen::Vector3d(e.payload_com[0], e.payload_com[1], e.payload_com[2]);
-    opt.model_error.scale = e.scale;
-  }
+  // The controller: section is the controller's configuration (its defaults where absent).
+  static_cast<controller::ControllerConfig&>(opt) = s.controller;
   opt.schedule.clear();
   for (const auto& e : s.events) {
     controller::ScheduledEvent ev;

@@ -9,9 +9,9 @@
 
 namespace arm::launch {
 
-/// prefix, clock, dt (the plant's, the control period), law, gains, state timeout, torque-jump
-/// bound, status period, Lyapunov floor, set point and the timed events (origin "file:
-/// events[i]").
+/// `base` with the scenario's prefix, clock, dt (the plant's, the control period), its
+/// controller: section (the whole ControllerConfig, defaults where a key is absent) and the
+/// timed events (origin "file: events[i]").
 controller::ControllerNodeOptions controller_options(const Scenario& s,
                                                      controller::ControllerNodeOptions base = {});
 /// prefix, the planner section's law, gains and re-send period.

@@ -51,6 +51,8 @@ void refuse_duplicate_keys(const YAML::Node& node, const std::string& file, cons
 
 }  // namespace
 
+}  // namespace detail
+
 YamlAt load_yaml_file(const std::string& file) {
   std::error_code ec;
   if (std::filesystem::is_directory(file, ec)) {
@@ -59,7 +61,7 @@ YamlAt load_yaml_file(const std::string& file) {
   try {
     YamlAt doc{YAML::LoadFile(file), file, ""};
     std::set<std::pair<int, int>> walked;
-    refuse_duplicate_keys(doc.node, file, "", walked);
+    detail::refuse_duplicate_keys(doc.node, file, "", walked);
     return doc;
   } catch (const YAML::BadFile&) {
     throw ModelError(fmt::format("{}: cannot open file", file));
@@ -68,8 +70,6 @@ YamlAt load_yaml_file(const std::string& file) {
         fmt::format("{}: YAML syntax error at line {}: {}", file, e.mark.line + 1, e.msg));
   }
 }
-
-}  // namespace detail
 
 namespace {
 

@@ -28,6 +28,9 @@ arm_add_test(controller_reference_decoding_thread_memq_test
              LIBS arm_controller_node arm_plant_node arm_planner_io arm_model LABELS wallclock)
 arm_add_test(controller_forged_state_memq_test SOURCES ${_cn}/forged_state_memq_test.cpp
              LIBS arm_controller_node arm_plant_node arm_planner_io arm_model)
+# The controller's configuration and its YAML reader (the scenario's controller: section).
+arm_add_test(controller_config_test SOURCES ${_cn}/controller_config_test.cpp
+             LIBS arm_controller_config arm_model)
 # The controller core and its parts without a bus (decoded messages in, a recording publisher out).
 arm_add_test(controller_core_test SOURCES ${_cn}/controller_core_test.cpp
              LIBS arm_controller_core arm_model)

@@ -57,7 +57,7 @@ TEST(AdaptivePayloadScenario, TheErrorNormOnTheBusRisesWithThePayloadAndFallsAga
   ASSERT_EQ(run.run(), 0);
 
   // At the status rate (every 0.05 s of sim time, plus one at the first state), for the whole run.
-  const double period = *s.controller.status_period;
+  const double period = s.controller.status_period;
   ASSERT_GE(estimates.all.size(), static_cast<std::size_t>(s.duration / period));
   const model::Model& robot = s.robot_description.model;
   const model::Model loaded =

@@ -47,7 +47,7 @@ TEST(ScenarioLoader, FlagshipReadsEverySection) {
   EXPECT_FALSE(s.plant.motors);
   EXPECT_DOUBLE_EQ(s.plant.fallback.kp, 50.0);
   EXPECT_EQ(s.controller.law, "pd_gravity");
-  ASSERT_EQ(s.controller.gains.at("kp").size(), 7U);
+  ASSERT_EQ(s.controller.parameters.at("kp").size(), 7U);
   ASSERT_EQ(s.events.size(), 2U);
   EXPECT_EQ(s.events[0].kind, ScenarioEvent::Kind::kSelect);
   EXPECT_EQ(s.events[0].law, "computed_torque");
@@ -421,10 +421,9 @@ TEST(ScenarioLoader, ModelErrorIsRead) {
   }
   const Scenario s = load_scenario(file.string());
   fs::remove(file);
-  ASSERT_TRUE(s.controller.model_error.has_value());
-  EXPECT_DOUBLE_EQ(s.controller.model_error->scale, 1.5);
-  EXPECT_DOUBLE_EQ(s.controller.model_error->payload_mass, 0.5);
-  EXPECT_EQ(s.controller.model_error->payload_com, (std::vector<double>{0.0, 0.0, -0.1}));
+  EXPECT_DOUBLE_EQ(s.controller.model_error.scale, 1.5);
+  EXPECT_DOUBLE_EQ(s.controller.model_error.payload_mass, 0.5);
+  EXPECT_EQ(s.controller.model_error.payload_com, Eigen::Vector3d(0.0, 0.0, -0.1));
 }
 
 TEST(ScenarioLoader, LyapunovFloorIsRead) {
@@ -435,8 +434,7 @@ TEST(ScenarioLoader, LyapunovFloorIsRead) {
   }
   const Scenario s = load_scenario(file.string());
   fs::remove(file);
-  ASSERT_TRUE(s.controller.lyapunov_floor.has_value());
-  EXPECT_EQ(*s.controller.lyapunov_floor, 1.0e-15);  // read as written: exact
+  EXPECT_EQ(s.controller.lyapunov_monitor.absolute_floor, 1.0e-15);  // read as written: exact
 }
 
 // controller.rest: the keys given are read exactly, the absent one keeps the default of
@@ -449,10 +447,9 @@ TEST(ScenarioLoader, RestThresholdsAreReadAndAbsentOnesKeepTheirDefaults) {
   }
   const Scenario s = load_scenario(file.string());
   fs::remove(file);
-  ASSERT_TRUE(s.controller.rest.has_value());
-  EXPECT_EQ(s.controller.rest->speed, 2.0e-3);
-  EXPECT_EQ(s.controller.rest->tolerance, 0.05);
-  EXPECT_EQ(s.controller.rest->dwell, controller::RestDetectorOptions{}.dwell);
+  EXPECT_EQ(s.controller.rest.speed, 2.0e-3);
+  EXPECT_EQ(s.controller.rest.tolerance, 0.05);
+  EXPECT_EQ(s.controller.rest.dwell, controller::RestDetectorOptions{}.dwell);
 }
 
 TEST(ScenarioLoader, CertificateRulesAreReadForEveryLawAndByLaw) {

@@ -393,7 +393,7 @@ int cmd_objective(Bus& bus, const std::string& file, const std::string& robot) {
   arm::planner::Objective o;
   arm::planner::ToolSpec tool;
   try {
-    const auto doc = arm::model::detail::load_yaml_file(file);
+    const auto doc = arm::model::load_yaml_file(file);
     o = arm::planner::read_objective(doc, description.model,
                                      1 + arm::messages::random_session_id() % 1000000000);
     tool = arm::planner::read_tool(doc);

@@ -7,7 +7,8 @@
 #include <cmath>
 #include <cstdlib>
 
-#include "arm/controller/plugin_loader.hpp"
+#include "arm/config/scenario_file.hpp"
+#include "arm/controller/gains_reading.hpp"
 #include "arm/controller/registry.hpp"
 #include "arm/model/yaml_reading.hpp"
 #include "arm/planner/objective_file.hpp"
@@ -17,49 +18,22 @@
 
 namespace arm::launch {
 
+using controller::check_law;
+using controller::read_gains;
 using detail::check_in_range;
-using detail::check_law;
 using detail::check_name;
 using detail::check_time;
 using detail::fail;
 using detail::join;
 using detail::joint_vector;
-using detail::kMaxDuration;
 using detail::non_negative;
 using detail::payload_mass;
 using detail::payload_point;
 using detail::positive;
 using detail::read_certificate;
-using detail::read_gains;
-using detail::read_guard;
 using detail::read_supervisor;
 using detail::read_window;
 using detail::YamlAt;
-
-namespace {
-
-// controller.plugins: [libmylaw.so, /abs/libother.so]: loaded now, relative paths from the
-// scenario's folder, so that the law names and gains after them are checked with their laws.
-void read_plugins(const YamlAt& at, Scenario& s) {
-  if (!at.node.IsSequence() || at.node.size() == 0) {
-    fail(at, "must be a list of control-law plugin files (shared libraries)");
-  }
-  const std::filesystem::path folder = std::filesystem::path(s.file).parent_path();
-  std::vector<std::string> paths;
-  paths.reserve(at.node.size());
-  for (std::size_t i = 0; i < at.node.size(); ++i) {
-    const std::filesystem::path p(at.at(i).text());
-    paths.push_back(p.is_relative() ? (folder / p).string() : p.string());
-  }
-  try {
-    s.registry = controller::registry_with_plugins(paths);
-  } catch (const controller::PluginError& e) {
-    fail(at, e.what());
-  }
-  s.controller.plugins = paths;
-}
-
-}  // namespace
 
 int Expectations::count() const {
   return (final_error_below ? 1 : 0) + (final_speed_below ? 1 : 0) + (peak_torque_below ? 1 : 0) +
@@ -73,9 +47,7 @@ int Expectations::count() const {
          1;
 }
 
-const controller::Registry& Scenario::laws() const {
-  return registry ? *registry : controller::default_registry();
-}
+const controller::Registry& Scenario::laws() const { return controller::registry_of(controller); }
 
 const std::string& Scenario::channel_prefix() const {
   return prefix.empty() ? robot_description.model.name : prefix;
@@ -98,42 +70,13 @@ std::vector<double> Scenario::final_set_point() const {
   return initial_q;
 }
 
-std::string parse_gain(const std::string& text, controller::ParameterValues& values) {
-  const auto eq = text.find('=');
-  if (eq == std::string::npos || eq == 0 || eq + 1 == text.size()) {
-    return fmt::format("gain '{}' is not name=value (e.g. kp=20 or kd[1]=0.5)", text);
-  }
-  const std::string name = text.substr(0, eq);
-  const std::string value = text.substr(eq + 1);
-  char* end = nullptr;
-  const double v = std::strtod(value.c_str(), &end);
-  if (end == value.c_str() || *end != '\0') {
-    return fmt::format("gain '{}': '{}' is not a number", text, value);
-  }
-  if (!std::isfinite(v)) {  // strtod takes "nan" and "inf", and overflows to inf
-    return fmt::format("gain '{}': '{}' is not a finite number", text, value);
-  }
-  values[name].push_back(v);
-  return "";
-}
-
 Scenario load_scenario(const std::string& file, const std::string& robots_dir,
                        const std::string& robot_override) {
   try {
-    const YamlAt doc = model::detail::load_yaml_file(file);
-    if (!doc.node.IsMap()) {
-      throw ScenarioError(
-          fmt::format("{}: the file must be a YAML mapping (robot:, clock:, ...)", file));
-    }
-    for (const char* k : {"obstacles", "goal"}) {
-      if (doc.has(k)) {
-        fail(doc.child(k),
-             "goals and obstacles belong to an objective: put them in an event's 'objective:' "
-             "(the controller's) or 'task:' (the planner's)");
-      }
-    }
-    doc.only_keys({"name", "description", "cites", "robot", "prefix", "clock", "duration",
-                   "initial_q", "plant", "controller", "planner", "events", "expect"});
+    // The common part (robot, prefix, clock, duration, the events' times and kinds), as every
+    // node's --scenario reads it.
+    const config::ScenarioFile f = config::open_scenario_file(file, robots_dir, robot_override);
+    const YamlAt& doc = f.doc;
     Scenario s;
     s.file = file;
     s.name =
@@ -141,50 +84,14 @@ Scenario load_scenario(const std::string& file, const std::string& robots_dir,
     if (doc.has("name")) check_name(doc.child("name"), s.name);
     if (doc.has("description")) s.description = doc.child("description").text();
     if (doc.has("cites")) s.cites = doc.child("cites").text();
-
-    // robot
-    if (robot_override.empty()) {
-      const YamlAt robot = doc.child("robot");
-      s.robot = robot.text();
-      std::string robot_ref = s.robot;
-      const std::filesystem::path as_path(s.robot);
-      if ((as_path.extension() == ".yaml" || as_path.extension() == ".yml" ||
-           as_path.extension() == ".urdf") &&
-          as_path.is_relative()) {
-        robot_ref = (std::filesystem::path(file).parent_path() / as_path).string();
-      }
-      try {
-        s.robot_description = model::load_robot(robot_ref, model::robot_search_path(robots_dir));
-      } catch (const model::ModelError& e) {
-        fail(robot, e.what());
-      }
-    } else {
-      if (doc.has("robot")) (void)doc.child("robot").text();  // still a string
-      s.robot = robot_override;
-      s.robot_description = model::load_robot(robot_override, model::robot_search_path(robots_dir));
-    }
+    s.robot = f.robot;
+    s.robot_description = f.robot_description;
+    s.prefix = f.prefix;
+    s.clock = f.clock;
+    s.duration = f.duration;
     const int dof = s.dof();
     const std::string& robot_name = s.robot_description.model.name;
 
-    if (doc.has("prefix")) s.prefix = doc.child("prefix").text();
-    if (doc.has("clock")) {
-      const YamlAt c = doc.child("clock");
-      const std::string clock = c.text();
-      if (clock == "lockstep") {
-        s.clock = Clock::kLockstep;
-      } else if (clock == "realtime") {
-        s.clock = Clock::kRealtime;
-      } else {
-        fail(c, fmt::format("must be lockstep or realtime, got '{}'", clock));
-      }
-    }
-    if (doc.has("duration")) {
-      const YamlAt duration = doc.child("duration");
-      s.duration = positive(duration);
-      if (s.duration > kMaxDuration) {
-        fail(duration, fmt::format("must be at most {} s, got {}", kMaxDuration, s.duration));
-      }
-    }
     if (doc.has("initial_q")) {
       const YamlAt q = doc.child("initial_q");
       s.initial_q = joint_vector(q, dof, robot_name);
@@ -209,73 +116,9 @@ Scenario load_scenario(const std::string& file, const std::string& robots_dir,
     }
 
     if (doc.has("controller")) {
-      const YamlAt c = doc.child("controller");
-      c.only_keys({"plugins", "law", "gains", "state_timeout", "max_torque_jump", "status_period",
-                   "set_point", "stall", "rest", "model_error", "lyapunov_floor", "guard"});
-      if (c.has("plugins")) read_plugins(c.child("plugins"), s);
-      if (c.has("law")) s.controller.law = c.child("law").text();
-      if (c.has("gains") && s.controller.law.empty()) {
-        fail(c.child("gains"), "gains need a law (controller.law)");
-      }
-      if (!s.controller.law.empty()) {
-        const YamlAt law = c.child("law");
-        if (!s.laws().contains(s.controller.law)) {
-          fail(law, fmt::format("unknown law '{}'; known laws: {}", s.controller.law,
-                                join(s.laws().names())));
-        }
-        const YamlAt gains = c.has("gains") ? c.child("gains") : law;
-        if (c.has("gains")) s.controller.gains = read_gains(s.laws(), gains, s.controller.law, dof);
-        check_law(s.laws(), law, gains, s.controller.law, s.controller.gains, s.robot_description,
-                  s.plant.dt);
-      }
-      if (c.has("state_timeout")) s.controller.state_timeout = positive(c.child("state_timeout"));
-      if (c.has("max_torque_jump"))
-        s.controller.max_torque_jump = positive(c.child("max_torque_jump"));
-      if (c.has("status_period")) s.controller.status_period = positive(c.child("status_period"));
-      if (c.has("lyapunov_floor"))
-        s.controller.lyapunov_floor = non_negative(c.child("lyapunov_floor"));
-      if (c.has("set_point"))
-        s.controller.set_point = joint_vector(c.child("set_point"), dof, robot_name);
-      if (c.has("stall")) {
-        const YamlAt st = c.child("stall");
-        st.only_keys({"velocity", "gradient", "task_gradient", "sigma", "goal_tolerance", "dwell"});
-        controller::StallOptions o;
-        o.velocity_threshold =
-            st.has("velocity") ? positive(st.child("velocity")) : o.velocity_threshold;
-        o.gradient_threshold =
-            st.has("gradient") ? positive(st.child("gradient")) : o.gradient_threshold;
-        o.task_gradient_threshold = st.has("task_gradient") ? positive(st.child("task_gradient"))
-                                                            : o.task_gradient_threshold;
-        o.sigma_threshold = st.has("sigma") ? positive(st.child("sigma")) : o.sigma_threshold;
-        o.goal_tolerance =
-            st.has("goal_tolerance") ? positive(st.child("goal_tolerance")) : o.goal_tolerance;
-        o.dwell_time = st.has("dwell") ? positive(st.child("dwell")) : o.dwell_time;
-        s.controller.stall = o;
-      }
-      if (c.has("rest")) {
-        const YamlAt r = c.child("rest");
-        r.only_keys({"speed", "dwell", "tolerance"});
-        controller::RestDetectorOptions o;  // certificate.hpp: what each means, and the defaults
-        if (r.has("speed")) o.speed = positive(r.child("speed"));              // [rad/s]
-        if (r.has("dwell")) o.dwell = positive(r.child("dwell"));              // [s]
-        if (r.has("tolerance")) o.tolerance = positive(r.child("tolerance"));  // [rad]
-        s.controller.rest = o;
-      }
-      if (c.has("model_error")) {
-        const YamlAt me = c.child("model_error");
-        me.only_keys({"payload_mass", "payload_com", "scale"});
-        ModelErrorSection e;
-        if (me.has("payload_mass"))
-          e.payload_mass = payload_mass(me.child("payload_mass"), s.robot_description.model);
-        if (me.has("payload_com")) e.payload_com = payload_point(me.child("payload_com"));
-        if (me.has("scale")) {
-          e.scale = positive(me.child("scale"));
-          if (!std::isfinite(e.scale) || e.scale > 100.0)
-            fail(me.child("scale"), fmt::format("must be in (0, 100], got {}", e.scale));
-        }
-        s.controller.model_error = e;
-      }
-      if (c.has("guard")) s.controller.guard = read_guard(c.child("guard"), s);
+      // the controller's own reader: its errors name file and key, as the other sections' do
+      s.controller = controller::read_controller_config(doc.child("controller"),
+                                                        s.robot_description.model, s.plant.dt);
     }
 
     if (doc.has("planner")) {
@@ -287,14 +130,15 @@ Scenario load_scenario(const std::string& file, const std::string& robots_dir,
       if (pl.has("gains"))
         s.planner.gains = read_gains(s.laws(), pl.child("gains"), s.planner.law, dof);
       check_law(s.laws(), law, pl.has("gains") ? pl.child("gains") : law, s.planner.law,
-                s.planner.gains, s.robot_description, s.plant.dt);
+                s.planner.gains, s.robot_description.model, s.plant.dt);
       if (pl.has("tracking_law")) s.planner.tracking_law = pl.child("tracking_law").text();
       const YamlAt tlaw = pl.has("tracking_law") ? pl.child("tracking_law") : pl;
       if (pl.has("tracking_gains"))
         s.planner.tracking_gains =
             read_gains(s.laws(), pl.child("tracking_gains"), s.planner.tracking_law, dof);
       check_law(s.laws(), tlaw, pl.has("tracking_gains") ? pl.child("tracking_gains") : tlaw,
-                s.planner.tracking_law, s.planner.tracking_gains, s.robot_description, s.plant.dt);
+                s.planner.tracking_law, s.planner.tracking_gains, s.robot_description.model,
+                s.plant.dt);
       if (pl.has("acceleration_limit"))
         s.planner.acceleration_limit = positive(pl.child("acceleration_limit"));
       if (pl.has("resend_period"))
@@ -304,61 +148,37 @@ Scenario load_scenario(const std::string& file, const std::string& robots_dir,
       if (pl.has("supervisor")) s.planner.supervisor = read_supervisor(pl.child("supervisor"));
     }
 
-    if (doc.has("events")) {
-      const YamlAt events = doc.child("events");
-      const std::size_t n = events.sequence_size();
-      for (std::size_t i = 0; i < n; ++i) {
-        const YamlAt e = events.at(i);
-        e.only_keys({"at", "select", "set_point", "objective", "task", "payload"});
-        ScenarioEvent ev;
-        ev.key = e.key;
-        const YamlAt at = e.child("at");
-        ev.at = non_negative(at);
-        check_time(at, ev.at, s.duration);
-        if (int{e.has("select")} + int{e.has("set_point")} + int{e.has("objective")} +
-                int{e.has("task")} + int{e.has("payload")} !=
-            1) {
-          fail(e,
-               "an event has exactly one of 'select', 'set_point', 'objective', 'task' and "
-               "'payload'");
-        }
-        if (e.has("payload")) {
-          const YamlAt pl = e.child("payload");
-          pl.only_keys({"mass", "com"});
-          ev.kind = ScenarioEvent::Kind::kPayload;
-          ev.payload_mass = payload_mass(pl.child("mass"), s.robot_description.model);
-          ev.payload_com =
-              pl.has("com") ? payload_point(pl.child("com")) : std::vector<double>{0.0, 0.0, 0.0};
-        } else if (e.has("select")) {
-          const YamlAt sel = e.child("select");
-          sel.only_keys({"law", "gains"});
-          ev.kind = ScenarioEvent::Kind::kSelect;
-          const YamlAt law = sel.child("law");
-          ev.law = law.text();
-          if (!s.laws().contains(ev.law)) {
-            fail(law,
-                 fmt::format("unknown law '{}'; known laws: {}", ev.law, join(s.laws().names())));
-          }
-          const YamlAt gains = sel.has("gains") ? sel.child("gains") : law;
-          if (sel.has("gains")) ev.gains = read_gains(s.laws(), gains, ev.law, dof);
-          check_law(s.laws(), law, gains, ev.law, ev.gains, s.robot_description, s.plant.dt);
-        } else if (e.has("objective") || e.has("task")) {
-          const bool task = e.has("task");
-          ev.kind = task ? ScenarioEvent::Kind::kTask : ScenarioEvent::Kind::kObjective;
-          // ids 1, 2, ... by position in the file: unique within the controller's session (a
-          // task's objective goes out under the planner's own id, versions counting up)
-          ev.objective = std::make_shared<const planner::Objective>(
-              planner::read_objective(e.child(task ? "task" : "objective"),
-                                      s.robot_description.model, static_cast<std::int64_t>(i) + 1));
-        } else {
-          ev.kind = ScenarioEvent::Kind::kSetPoint;
-          ev.set_point = joint_vector(e.child("set_point"), dof, robot_name);
-        }
-        s.events.push_back(std::move(ev));
+    for (const config::TimedEntry& t : f.events) {
+      ScenarioEvent ev;
+      ev.key = t.key;
+      ev.at = t.at;
+      if (t.kind == "payload") {
+        const YamlAt& pl = t.value;
+        pl.only_keys({"mass", "com"});
+        ev.kind = ScenarioEvent::Kind::kPayload;
+        ev.payload_mass = payload_mass(pl.child("mass"), s.robot_description.model);
+        ev.payload_com =
+            pl.has("com") ? payload_point(pl.child("com")) : std::vector<double>{0.0, 0.0, 0.0};
+      } else if (t.kind == "select") {
+        ev.kind = ScenarioEvent::Kind::kSelect;
+        const controller::SelectEvent sel =
+            controller::read_select_event(t.value, s.laws(), s.robot_description.model, s.plant.dt);
+        ev.law = sel.law;
+        ev.gains = sel.gains;
+      } else if (t.kind == "objective" || t.kind == "task") {
+        ev.kind = t.kind == "task" ? ScenarioEvent::Kind::kTask : ScenarioEvent::Kind::kObjective;
+        // ids 1, 2, ... by position in the file: unique within the controller's session (a
+        // task's objective goes out under the planner's own id, versions counting up)
+        ev.objective = std::make_shared<const planner::Objective>(planner::read_objective(
+            t.value, s.robot_description.model, static_cast<std::int64_t>(t.index) + 1));
+      } else {
+        ev.kind = ScenarioEvent::Kind::kSetPoint;
+        ev.set_point = joint_vector(t.value, dof, robot_name);
       }
-      std::stable_sort(s.events.begin(), s.events.end(),
-                       [](const ScenarioEvent& a, const ScenarioEvent& b) { return a.at < b.at; });
+      s.events.push_back(std::move(ev));
     }
+    std::stable_sort(s.events.begin(), s.events.end(),
+                     [](const ScenarioEvent& a, const ScenarioEvent& b) { return a.at < b.at; });
 
     if (doc.has("expect")) {
       const YamlAt x = doc.child("expect");

@@ -6,17 +6,13 @@
 #include <string>
 #include <vector>
 
-#include "arm/controller/certificate_guard.hpp"
-#include "arm/controller/control_law.hpp"
 #include "arm/controller/registry.hpp"
 #include "arm/launch/scenario.hpp"
 #include "arm/model/yaml_reading.hpp"
 
 namespace arm::launch::detail {
 
-using model::detail::YamlAt;
-
-inline constexpr double kMaxDuration = 86400.0;  // [s] a day of sim time: a typo guard, not a limit
+using model::YamlAt;
 
 [[noreturn]] void fail(const YamlAt& at, const std::string& reason);
 double positive(const YamlAt& at);
@@ -25,12 +21,6 @@ std::vector<double> joint_vector(const YamlAt& at, int dof, const std::string& r
 std::vector<double> payload_point(const YamlAt& at);
 double payload_mass(const YamlAt& at, const model::Model& m);
 std::string join(const std::vector<std::string>& names);
-controller::ParameterValues read_gains(const controller::Registry& registry, const YamlAt& at,
-                                       const std::string& law, int dof);
-void check_law(const controller::Registry& registry, const YamlAt& law_at, const YamlAt& gains_at,
-               const std::string& law, const controller::ParameterValues& gains,
-               const model::RobotDescription& robot, double dt);
-controller::CertificateGuardOptions read_guard(const YamlAt& at, const Scenario& s);
 std::optional<Window> read_window(const YamlAt& at, double duration, bool with_tolerance);
 SupervisorSection read_supervisor(const YamlAt& at);
 void check_name(const YamlAt& at, const std::string& name);

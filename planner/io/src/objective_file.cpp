@@ -8,7 +8,7 @@ namespace arm::planner {
 namespace {
 
 using model::ModelError;
-using model::detail::YamlAt;
+using model::YamlAt;
 
 [[noreturn]] void fail(const YamlAt& at, const std::string& reason) {
   throw ModelError(
@@ -194,7 +194,7 @@ Objective read_objective(const YamlAt& at, const model::Model& model, std::int64
 }
 
 Objective load_objective_file(const std::string& file, const model::Model& model, std::int64_t id) {
-  return read_objective(model::detail::load_yaml_file(file), model, id);
+  return read_objective(model::load_yaml_file(file), model, id);
 }
 
 }  // namespace arm::planner

@@ -1,5 +1,8 @@
-// Reading YAML values with errors that name the file and the key. Shared by the model's
-// loaders and the other libraries' configuration readers.
+// Reading YAML values with errors that name the file and the key path. Shared by the model's
+// loaders and every configuration reader above them (the nodes' sections of a scenario, the
+// plant's options, objective files): each error is a ModelError whose text is
+//   <file>: key '<path>': <reason>        e.g. x.yaml: key 'controller.gains.kp': must be > 0, got
+//   -1
 #pragma once
 
 #include <fmt/format.h>
@@ -8,10 +11,11 @@
 #include <cmath>
 #include <initializer_list>
 #include <string>
+#include <vector>
 
 #include "arm/model/model.hpp"
 
-namespace arm::model::detail {
+namespace arm::model {
 
 /// A YAML node together with where it came from, for error messages.
 // YAML::Node's assignment may throw; YamlAt is a value type used only while loading files.
@@ -112,9 +116,57 @@ struct YamlAt {  // NOLINT(bugprone-exception-escape)
     }
     return node.size();
   }
+
+  /// Throws ModelError "<file>: key '<key>': <reason>".
+  [[noreturn]] void fail(const std::string& reason) const {
+    throw ModelError(fmt::format("{}: key '{}': {}", file, key.empty() ? "(top)" : key, reason));
+  }
+
+  /// A finite number > 0.
+  [[nodiscard]] double positive() const {
+    const double v = number();
+    if (!(v > 0.0)) fail(fmt::format("must be > 0, got {}", v));
+    return v;
+  }
+
+  /// A finite number >= 0.
+  [[nodiscard]] double non_negative() const {
+    const double v = number();
+    if (v < 0.0) fail(fmt::format("must be >= 0, got {}", v));
+    return v;
+  }
+
+  /// A whole number in [lo, hi] (`what` names the unit: "cycles", "states").
+  [[nodiscard]] long whole(long lo, long hi, const std::string& what) const {
+    const double v = number();
+    if (v != std::floor(v) || v < static_cast<double>(lo) || v > static_cast<double>(hi)) {
+      fail(fmt::format("must be a whole number of {} in [{}, {}], got {}", what, lo, hi, v));
+    }
+    return static_cast<long>(v);
+  }
+
+  /// A list of `dof` finite numbers, one per joint of robot `robot` (its name, for the message).
+  [[nodiscard]] std::vector<double> joint_vector(int dof, const std::string& robot) const {
+    if (!node.IsSequence()) fail(fmt::format("must be a list of {} numbers [rad]", dof));
+    if (static_cast<int>(node.size()) != dof) {
+      fail(fmt::format("has {} entries but robot '{}' has {} joints", node.size(), robot, dof));
+    }
+    std::vector<double> out;
+    out.reserve(node.size());
+    for (std::size_t i = 0; i < node.size(); ++i) out.push_back(at(i).number());
+    return out;
+  }
 };
 
-/// Parses a YAML file; syntax errors become ModelError naming file and line.
+/// Parses a YAML file; syntax errors become ModelError naming file and line, and a key given
+/// twice in one mapping is an error naming both lines.
 YamlAt load_yaml_file(const std::string& file);
 
-}  // namespace arm::model::detail
+// The names these had while they were the model's own (plant/src/plant_options.cpp and the
+// model's loaders still use them).
+namespace detail {
+using model::load_yaml_file;
+using model::YamlAt;
+}  // namespace detail
+
+}  // namespace arm::model

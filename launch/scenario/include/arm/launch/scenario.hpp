@@ -19,14 +19,17 @@
 #include <utility>
 #include <vector>
 
+#include "arm/config/scenario_file.hpp"
 #include "arm/controller/certificate.hpp"
 #include "arm/controller/certificate_guard.hpp"
 #include "arm/controller/control_law.hpp"
+#include "arm/controller/gains_reading.hpp"
 #include "arm/controller/registry.hpp"
 #include "arm/controller/stall_detector.hpp"
 #include "arm/model/loaders.hpp"
 #include "arm/planner/objective.hpp"
 #include "arm/plant/plant_options.hpp"
+#include "controller_config.hpp"
 
 namespace arm::launch {
 
@@ -35,7 +38,7 @@ class ScenarioError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-enum class Clock { kLockstep, kRealtime };
+using Clock = config::Clock;  // arm/config/scenario_file.hpp
 
 /// A timed event of the script: at `at` seconds of state time, select a law, change the set
 /// point, or give the task-encoding laws a new objective (planner/io/objective_file.hpp has the
@@ -57,36 +60,10 @@ struct ScenarioEvent {
   double payload_mass = 0.0;                            ///< kPayload: [kg]
 };
 
-/// `controller.model_error`: the controller's model is the robot file's with every inertial
-/// parameter times `scale`, then a point mass `payload_mass` at `payload_com` on the last body
-/// (controller::controller_belief). The plant keeps the robot file's model.
-struct ModelErrorSection {
-  std::vector<double> payload_com = {0.0, 0.0, 0.0};  ///< [m] in the last body's frame
-  double payload_mass = 0.0;                          ///< [kg]
-  double scale = 1.0;                                 ///< [-]
-};
-
-/// The `controller:` section. Absent values keep the controller's defaults.
-struct ControllerSection {
-  /// `plugins:` control-law plugins to load (arm/controller/plugin.hpp), resolved against the
-  /// scenario's folder when relative. Loading a scenario loads them (their laws are checked like
-  /// the built-in ones), so a scenario with plugins runs their code.
-  std::vector<std::string> plugins;
-  std::string law;  ///< "" = none (answer unarmed)
-  controller::ParameterValues gains;
-  std::optional<double> state_timeout;            ///< [s]
-  std::optional<double> max_torque_jump;          ///< [N m]
-  std::optional<double> status_period;            ///< [s]
-  std::optional<double> lyapunov_floor;           ///< [V's unit] LyapunovMonitorOptions
-  std::vector<double> set_point;                  ///< [rad]; empty = the first state's q
-  std::optional<controller::StallOptions> stall;  ///< `stall:` thresholds (sec. 4.2.2)
-  /// `rest:` when a set-point law's arm is at rest away from q_d (speed [rad/s], dwell [s],
-  /// tolerance [rad]; absent keys keep RestDetectorOptions' defaults)
-  std::optional<controller::RestDetectorOptions> rest;
-  std::optional<ModelErrorSection> model_error;  ///< a wrong model for the controller
-  /// `guard:` the certificate guard (law, gains, violations, envelope, max_torque_jump)
-  std::optional<controller::CertificateGuardOptions> guard;
-};
+/// The `controller:` section: the controller's own configuration, read by the controller's
+/// reader (controller/node/controller_config.hpp: read_controller_config, every key and its
+/// range). Absent keys keep the controller's defaults.
+using ControllerSection = controller::ControllerConfig;
 
 /// The `planner.supervisor:` section (planner/node/supervisor.hpp has the meaning of each).
 struct SupervisorSection {
@@ -206,10 +183,9 @@ struct Scenario {
   std::vector<double> initial_q;  ///< [rad]; empty = 0 clamped into the joint ranges
   bool has_plant_section = false;
   plant::PlantOptions plant;
+  /// The laws the scenario may name are controller.registry's: default_registry() plus
+  /// controller.plugins' laws (laws() gives them).
   ControllerSection controller;
-  /// The laws the scenario may name: default_registry() plus controller.plugins' laws; null when
-  /// it has no plugins (laws() gives the registry either way).
-  std::shared_ptr<const controller::Registry> registry;
   PlannerSection planner;
   std::vector<ScenarioEvent> events;  ///< in time order (stable)
   Expectations expect;
@@ -233,8 +209,8 @@ struct Scenario {
 Scenario load_scenario(const std::string& file, const std::string& robots_dir = "",
                        const std::string& robot_override = "");
 
-/// Parses "name=value" / "name[j]=value" gains as the command lines take them; appends to
-/// `values`. Returns "" or an error text.
-std::string parse_gain(const std::string& text, controller::ParameterValues& values);
+/// Parses "name=value" / "name[j]=value" gains as the command lines take them
+/// (arm/controller/gains_reading.hpp).
+using controller::parse_gain;
 
 }  // namespace arm::launch

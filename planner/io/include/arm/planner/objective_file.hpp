@@ -30,8 +30,7 @@
 namespace arm::planner {
 
 /// The objective a YAML mapping describes, with the given id and version 0.
-Objective read_objective(const model::detail::YamlAt& at, const model::Model& model,
-                         std::int64_t id);
+Objective read_objective(const model::YamlAt& at, const model::Model& model, std::int64_t id);
 
 /// A file holding one such mapping (at the top level).
 Objective load_objective_file(const std::string& file, const model::Model& model,
@@ -43,6 +42,6 @@ struct ToolSpec {
   std::string link;
   Eigen::Vector3d point = Eigen::Vector3d::Zero();
 };
-ToolSpec read_tool(const model::detail::YamlAt& at);
+ToolSpec read_tool(const model::YamlAt& at);
 
 }  // namespace arm::planner

@@ -1,0 +1,43 @@
+// Reading a law's name and gains from YAML (a scenario's controller and planner sections, its
+// select events), each error naming the file and the key path (arm/model/yaml_reading.hpp):
+//   x.yaml: key 'controller.gains.kq': law 'pd_gravity' has no parameter 'kq'; its parameters: kp,
+//   kd
+// Library arm_controller_yaml; no bus.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "arm/controller/certificate_guard.hpp"
+#include "arm/controller/control_law.hpp"
+#include "arm/controller/registry.hpp"
+#include "arm/model/model.hpp"
+#include "arm/model/yaml_reading.hpp"
+
+namespace arm::controller {
+
+/// "a, b, c".
+std::string join_names(const std::vector<std::string>& names);
+
+/// `gains: {kp: 20, kd: [3, 0.5], K1: [[..], [..]], "kd[1]": 0.5}` of law `law` (which
+/// `registry` must know): each name one of the law's parameters, a joint index below `dof`, a
+/// value a number, a list (per joint) or a list of rows (a matrix).
+ParameterValues read_gains(const Registry& registry, const model::YamlAt& at,
+                           const std::string& law, int dof);
+
+/// The law exists in `registry` (else the error names `law_at`) and its gains configure on
+/// `robot` with control period `dt` [s] (else the error names `gains_at`).
+void check_law(const Registry& registry, const model::YamlAt& law_at, const model::YamlAt& gains_at,
+               const std::string& law, const ParameterValues& gains, const model::Model& robot,
+               double dt);
+
+/// `guard: {law: pd_gravity, gains: {...}, violations: 10, envelope: true, max_torque_jump: 50}`
+/// (every key optional; {} is the defaults), checked on `robot` with `dt` as
+/// certificate_guard_problem() checks it. The guard's law is a built-in one.
+CertificateGuardOptions read_guard(const model::YamlAt& at, const model::Model& robot, double dt);
+
+/// Parses "name=value" / "name[j]=value" (a command line's --gain) and appends the value to
+/// `values[name]`. Returns "" or an error text naming the gain ("gain 'kp': 'x' is not a number").
+std::string parse_gain(const std::string& text, ParameterValues& values);
+
+}  // namespace arm::controller

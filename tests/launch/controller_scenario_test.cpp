@@ -1,0 +1,97 @@
+// arm-controller --scenario reads the controller's part of a scenario file itself
+// (controller/node/controller_scenario.hpp: the common part, the controller: section and the
+// controller's events) without the scenario library; arm-sim and the launcher map a loaded
+// Scenario onto the same options (launch/sim/scenario_nodes.hpp). For every shipped scenario
+// the two give the same options, field by field (exact: the same numbers read from the same
+// text), so a lockstep run of the two-process system and of arm-sim stays the same.
+#include "controller_scenario.hpp"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <string>
+
+#include "arm/config/scenario_file.hpp"
+#include "arm/launch/scenario.hpp"
+#include "scenario_nodes.hpp"
+
+namespace arm::launch {
+namespace {
+
+namespace fs = std::filesystem;
+
+void expect_same(const controller::ControllerNodeOptions& a,
+                 const controller::ControllerNodeOptions& b) {
+  EXPECT_EQ(a.prefix, b.prefix);
+  EXPECT_EQ(a.clock, b.clock);
+  EXPECT_EQ(a.dt, b.dt);
+  EXPECT_EQ(a.plugins, b.plugins);
+  EXPECT_EQ(a.law, b.law);
+  EXPECT_EQ(a.parameters, b.parameters);
+  EXPECT_EQ(a.state_timeout, b.state_timeout);
+  EXPECT_EQ(a.max_state_jump, b.max_state_jump);
+  EXPECT_EQ(a.max_torque_jump, b.max_torque_jump);
+  EXPECT_EQ(a.status_period, b.status_period);
+  EXPECT_EQ(a.lyapunov_every, b.lyapunov_every);
+  EXPECT_EQ(a.envelope_domain, b.envelope_domain);
+  EXPECT_EQ(a.disturbance_bound, b.disturbance_bound);
+  EXPECT_EQ(a.set_point, b.set_point);
+  EXPECT_EQ(a.stall.velocity_threshold, b.stall.velocity_threshold);
+  EXPECT_EQ(a.stall.gradient_threshold, b.stall.gradient_threshold);
+  EXPECT_EQ(a.stall.task_gradient_threshold, b.stall.task_gradient_threshold);
+  EXPECT_EQ(a.stall.sigma_threshold, b.stall.sigma_threshold);
+  EXPECT_EQ(a.stall.goal_tolerance, b.stall.goal_tolerance);
+  EXPECT_EQ(a.stall.dwell_time, b.stall.dwell_time);
+  EXPECT_EQ(a.stall_resend_period, b.stall_resend_period);
+  EXPECT_EQ(a.lyapunov_monitor.absolute_floor, b.lyapunov_monitor.absolute_floor);
+  EXPECT_EQ(a.rest.speed, b.rest.speed);
+  EXPECT_EQ(a.rest.dwell, b.rest.dwell);
+  EXPECT_EQ(a.rest.tolerance, b.rest.tolerance);
+  EXPECT_EQ(a.model_error.scale, b.model_error.scale);
+  EXPECT_EQ(a.model_error.payload_mass, b.model_error.payload_mass);
+  EXPECT_EQ(a.model_error.payload_com, b.model_error.payload_com);
+  ASSERT_EQ(a.guard.has_value(), b.guard.has_value());
+  if (a.guard) {
+    EXPECT_EQ(a.guard->law, b.guard->law);
+    EXPECT_EQ(a.guard->gains, b.guard->gains);
+    EXPECT_EQ(a.guard->violations, b.guard->violations);
+    EXPECT_EQ(a.guard->envelope, b.guard->envelope);
+    EXPECT_EQ(a.guard->max_torque_jump, b.guard->max_torque_jump);
+  }
+  ASSERT_EQ(a.schedule.size(), b.schedule.size());
+  for (std::size_t i = 0; i < a.schedule.size(); ++i) {
+    SCOPED_TRACE(a.schedule[i].origin);
+    EXPECT_EQ(a.schedule[i].kind, b.schedule[i].kind);
+    EXPECT_EQ(a.schedule[i].at, b.schedule[i].at);
+    EXPECT_EQ(a.schedule[i].law, b.schedule[i].law);
+    EXPECT_EQ(a.schedule[i].parameters, b.schedule[i].parameters);
+    EXPECT_EQ(a.schedule[i].set_point, b.schedule[i].set_point);
+    EXPECT_EQ(a.schedule[i].origin, b.schedule[i].origin);
+    ASSERT_EQ(a.schedule[i].objective == nullptr, b.schedule[i].objective == nullptr);
+    if (a.schedule[i].objective) {
+      EXPECT_EQ(a.schedule[i].objective->id, b.schedule[i].objective->id);
+      EXPECT_EQ(a.schedule[i].objective->goal_kind, b.schedule[i].objective->goal_kind);
+    }
+  }
+}
+
+TEST(ControllerScenario, TheControllerReadsEveryShippedScenarioAsTheScenarioLibraryDoes) {
+  int n = 0, events = 0;
+  for (const auto& entry : fs::directory_iterator(fs::path(ARM_SHARE_DIR) / "scenarios")) {
+    if (entry.path().extension() != ".yaml") continue;
+    SCOPED_TRACE(entry.path().string());
+    const std::string file = entry.path().string();
+    const Scenario s = load_scenario(file);
+    const controller::ControllerNodeOptions by_launch = controller_options(s);
+    const controller::ControllerNodeOptions by_node =
+        controller::controller_options_from(config::open_scenario_file(file), s.plant.dt);
+    expect_same(by_node, by_launch);
+    events += static_cast<int>(by_node.schedule.size());
+    ++n;
+  }
+  EXPECT_GE(n, 5);
+  EXPECT_GE(events, 2) << "the shipped scenarios have controller events to compare";
+}
+
+}  // namespace
+}  // namespace arm::launch
