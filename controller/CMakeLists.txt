@@ -39,7 +39,8 @@ target_link_libraries(arm_controller_plugins PUBLIC arm_controller PRIVATE fmt::
 # A law's name and gains, and the certificate guard, read from YAML (gains_reading.hpp): the
 # controller's and the planner's configuration readers share it.
 add_library(arm_controller_yaml src/gains_reading.cpp)
-target_link_libraries(arm_controller_yaml PUBLIC arm_controller arm_model yaml-cpp fmt::fmt)
+target_link_libraries(arm_controller_yaml PUBLIC arm_controller arm_model yaml-cpp fmt::fmt
+                      PRIVATE arm_controller_plugins)
 # The conformance checks every law must pass (conformance.hpp): the conformance suite and
 # arm-law-check run them. The plant library closes the loop in process.
 add_library(arm_law_conformance src/closed_loop.cpp src/conformance.cpp src/conformance_support.cpp

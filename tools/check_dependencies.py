@@ -58,8 +58,6 @@ EXCEPTIONS = {
         "the closed loop of a law and the plant, which the conformance checks and the tests run",
     ("plant/node/arm_plant_main.cpp", "launch/scenario"):
         "arm-plant --scenario reads its options from a scenario file",
-    ("planner/node/arm_planner_main.cpp", "launch/scenario"):
-        "arm-planner --scenario reads its options from a scenario file",
 }
 # arm-sim runs the logger's and the viewer's libraries in its own process, the run report reads
 # logs with armlog's reader, and arm-logger writes the run's provenance event as arm-sim does:
@@ -70,9 +68,6 @@ for _f, _why in [
         ("launch/sim/run_report.cpp", "the run report reads the log with armlog's reader")]:
     EXCEPTIONS[(_f, "tools")] = _why
 EXCEPTIONS[("tools/arm_logger/main.cpp", "launch")] = "arm-logger writes the provenance event"
-for _f in ["planner/node/arm_planner_main.cpp"]:
-    EXCEPTIONS[(_f, "launch")] = ("--scenario maps the scenario's sections to the node's options "
-                                  "with launch/sim/scenario_nodes")
 
 LEAVES = {"tests", "bench", "examples"}
 INCLUDE = re.compile(r'^\s*#\s*include\s+"([^"]+)"')

@@ -3,11 +3,10 @@
 #include <fmt/format.h>
 
 #include <cmath>
-#include <filesystem>
 #include <stdexcept>
+#include <utility>
 
 #include "arm/controller/gains_reading.hpp"
-#include "arm/controller/plugin_loader.hpp"
 
 namespace arm::controller {
 
@@ -86,26 +85,6 @@ const Registry& registry_of(const ControllerConfig& c) {
 
 namespace {
 
-// plugins: [libmylaw.so, /abs/libother.so]: loaded now, relative paths from the file's folder.
-void read_plugins(const YamlAt& at, ControllerConfig& c) {
-  if (!at.node.IsSequence() || at.node.size() == 0) {
-    at.fail("must be a list of control-law plugin files (shared libraries)");
-  }
-  const std::filesystem::path folder = std::filesystem::path(at.file).parent_path();
-  std::vector<std::string> paths;
-  paths.reserve(at.node.size());
-  for (std::size_t i = 0; i < at.node.size(); ++i) {
-    const std::filesystem::path p(at.at(i).text());
-    paths.push_back(p.is_relative() ? (folder / p).string() : p.string());
-  }
-  try {
-    c.registry = registry_with_plugins(paths);
-  } catch (const PluginError& e) {
-    at.fail(e.what());
-  }
-  c.plugins = paths;
-}
-
 // A payload mass [kg]: finite, >= 0, at most 10 times the robot's total link mass (the plant's
 // own bound, Plant::max_payload_mass).
 double payload_mass(const YamlAt& at, const model::Model& m) {
@@ -140,7 +119,11 @@ ControllerConfig read_controller_config(const YamlAt& at, const model::Model& ro
                 "set_point", "stall", "rest", "model_error", "lyapunov_floor", "guard"});
   const int dof = robot.dof();
   ControllerConfig c;
-  if (at.has("plugins")) read_plugins(at.child("plugins"), c);
+  if (at.has("plugins")) {
+    Plugins plugins = read_plugins(at.child("plugins"));
+    c.plugins = std::move(plugins.paths);
+    c.registry = std::move(plugins.registry);
+  }
   const Registry& laws = registry_of(c);
   if (at.has("law")) c.law = at.child("law").text();
   if (at.has("gains") && c.law.empty()) {

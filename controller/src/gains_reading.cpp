@@ -5,8 +5,11 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <optional>
 #include <utility>
+
+#include "arm/controller/plugin_loader.hpp"
 
 namespace arm::controller {
 
@@ -125,6 +128,25 @@ CertificateGuardOptions read_guard(const YamlAt& at, const model::Model& robot, 
     (at.has("gains") ? at.child("gains") : law_at).fail(*bad);
   }
   return g;
+}
+
+Plugins read_plugins(const YamlAt& at) {
+  if (!at.node.IsSequence() || at.node.size() == 0) {
+    at.fail("must be a list of control-law plugin files (shared libraries)");
+  }
+  const std::filesystem::path folder = std::filesystem::path(at.file).parent_path();
+  Plugins out;
+  out.paths.reserve(at.node.size());
+  for (std::size_t i = 0; i < at.node.size(); ++i) {
+    const std::filesystem::path p(at.at(i).text());
+    out.paths.push_back(p.is_relative() ? (folder / p).string() : p.string());
+  }
+  try {
+    out.registry = registry_with_plugins(out.paths);
+  } catch (const PluginError& e) {
+    at.fail(e.what());
+  }
+  return out;
 }
 
 std::string parse_gain(const std::string& text, ParameterValues& values) {

@@ -46,26 +46,8 @@ controller::ControllerNodeOptions controller_options(const Scenario& s,
 planner::PlannerNodeOptions planner_options(const Scenario& s, planner::PlannerNodeOptions base) {
   planner::PlannerNodeOptions opt = std::move(base);
   opt.prefix = s.prefix;
-  opt.gradient_law = s.planner.law;
-  opt.gradient_gains = s.planner.gains;
-  opt.tracking_law = s.planner.tracking_law;
-  opt.tracking_gains = s.planner.tracking_gains;
-  if (s.planner.acceleration_limit) opt.acceleration_limit = *s.planner.acceleration_limit;
-  if (s.planner.resend_period) opt.resend_period = *s.planner.resend_period;
-  if (s.planner.knot_interval) opt.knot_interval = *s.planner.knot_interval;
-  if (s.planner.supervisor) {
-    const SupervisorSection& sv = *s.planner.supervisor;
-    opt.supervisor.enabled = true;
-    opt.supervisor.planner = sv.planner;
-    opt.supervisor.params = sv.params;
-    opt.supervisor.time_limit = sv.time_limit;
-    opt.supervisor.handback_distance = sv.handback_distance;
-    opt.supervisor.settle_time = sv.settle_time;
-    opt.supervisor.max_attempts = sv.max_attempts;
-    opt.supervisor.tracking_hold = sv.tracking_hold;
-    opt.supervisor.reselect_period = sv.reselect_period;
-    opt.supervisor.reselects = sv.reselects;
-  }
+  // The planner: section is the planner's configuration (its defaults where absent).
+  static_cast<planner::PlannerConfig&>(opt) = s.planner;
   opt.tasks.clear();
   for (const auto& e : s.events) {
     if (e.kind != ScenarioEvent::Kind::kTask) continue;

@@ -14,7 +14,8 @@ namespace arm::launch {
 /// timed events (origin "file: events[i]").
 controller::ControllerNodeOptions controller_options(const Scenario& s,
                                                      controller::ControllerNodeOptions base = {});
-/// prefix, the planner section's law, gains and re-send period.
+/// `base` with the scenario's prefix, its planner: section (the whole PlannerConfig, defaults
+/// where a key is absent) and the task events.
 planner::PlannerNodeOptions planner_options(const Scenario& s,
                                             planner::PlannerNodeOptions base = {});
 /// prefix, clock, duration, initial_q, plant.max_command_age and the payload events (the rest of

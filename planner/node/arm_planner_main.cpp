@@ -5,18 +5,56 @@
 
 #include <CLI/CLI.hpp>
 #include <cstdio>
+#include <functional>
 #include <lcm/lcm-cpp.hpp>
+#include <map>
 #include <memory>
 #include <optional>
+#include <string>
+#include <utility>
 #include <variant>
+#include <vector>
 
-#include "arm/launch/scenario.hpp"
+#include "arm/config/scenario_file.hpp"
+#include "arm/controller/gains_reading.hpp"
+#include "arm/controller/registry.hpp"
 #include "arm/messages/command_line.hpp"
 #include "arm/messages/message_auth.hpp"
 #include "arm/messages/node_support.hpp"
 #include "arm/model/loaders.hpp"
+#include "arm/plant/plant_options.hpp"
 #include "planner_node.hpp"
-#include "scenario_nodes.hpp"
+#include "planner_scenario.hpp"
+
+namespace {
+
+using arm::planner::PlannerNodeOptions;
+
+// The flag of a configuration key (planner_config.hpp).
+std::string flag_of(const std::string& key) {
+  static const std::map<std::string, std::string> flags = {
+      {"law", "--gradient-law"},
+      {"gains", "--gain"},
+      {"tracking_law", "--tracking-law"},
+      {"tracking_gains", "--tracking-gain"},
+      {"acceleration_limit", "--acceleration-limit"},
+      {"knot_interval", "--knot-interval"},
+      {"resend_period", "--resend-period"},
+      {"trajectory_lead", "--trajectory-lead"},
+      {"supervisor.planner", "--supervisor-planner"},
+      {"supervisor.params", "--supervisor-param"},
+      {"supervisor.time_limit", "--supervisor-time-limit"},
+      {"supervisor.handback_distance", "--handback-distance"},
+      {"supervisor.settle_time", "--settle-time"},
+      {"supervisor.max_attempts", "--max-attempts"},
+      {"supervisor.tracking_hold", "--tracking-hold"},
+      {"supervisor.reselect_period", "--reselect-period"},
+      {"supervisor.reselects", "--reselects"}};
+  const auto it = flags.find(key);
+  return it == flags.end() ? key : it->second;
+}
+
+}  // namespace
 
 static int run_planner(int argc, char** argv) {
   CLI::App app{
@@ -27,72 +65,105 @@ static int run_planner(int argc, char** argv) {
       "<prefix>/SUPERVISOR."};
   std::string robot, robots_dir, lcm_url, scenario;
   std::vector<std::string> gains, tracking_gains, supervisor_params;
-  arm::planner::PlannerNodeOptions opt;
   bool quiet = false;
+  // What the flags say: each flag that sets one field of the options is bound to `cli` (so the
+  // help shows the defaults) and, when given, copied onto the options after the scenario's
+  // values (a flag given wins over its key).
+  PlannerNodeOptions cli;
+  std::vector<std::pair<CLI::Option*, std::function<void(PlannerNodeOptions&)>>> fields;
+  const auto field = [&](const std::string& flag, auto access, const std::string& help) {
+    CLI::Option* o = app.add_option(flag, access(cli), help);
+    fields.emplace_back(o, [access, &cli](PlannerNodeOptions& to) { access(to) = access(cli); });
+    return o;
+  };
   app.add_option("--robot", robot, "shipped robot name (launch/robots) or a robot .yaml file");
   app.add_option("--scenario", scenario,
                  "scenario file: robot, prefix and the planner: section (law, gains, re-send "
                  "period); options given here win");
   app.add_option("--robots-dir", robots_dir, "extra directory to search for robot files");
   app.add_option("--lcm-url", lcm_url, "LCM URL (default: LCM_DEFAULT_URL or LCM's default)");
-  app.add_option("--prefix", opt.prefix, "channel prefix (default: the robot's name)");
-  app.add_option("--gradient-law", opt.gradient_law, "law selected for an executed objective")
+  field(
+      "--prefix", [](auto& o) -> auto& { return o.prefix; },
+      "channel prefix (default: the robot's name)");
+  field(
+      "--gradient-law", [](auto& o) -> auto& { return o.gradient_law; },
+      "law selected for an executed objective")
       ->capture_default_str();
   app.add_option("--gain", gains, "its gains, name=value, repeatable (kd=5, kd[6]=1)");
-  app.add_option("--tracking-law", opt.tracking_law, "law selected for an executed OMPL plan")
+  field(
+      "--tracking-law", [](auto& o) -> auto& { return o.tracking_law; },
+      "law selected for an executed OMPL plan")
       ->capture_default_str();
   app.add_option("--tracking-gain", tracking_gains, "its gains, name=value, repeatable");
-  app.add_option("--acceleration-limit", opt.acceleration_limit,
-                 "[rad/s^2] joint acceleration limit of OMPL trajectories (0 = 5, assumed)")
+  field(
+      "--acceleration-limit", [](auto& o) -> auto& { return o.acceleration_limit; },
+      "[rad/s^2] joint acceleration limit of OMPL trajectories (0 = 5, assumed)")
       ->check(CLI::NonNegativeNumber);
-  app.add_option("--knot-interval", opt.knot_interval,
-                 "[s] a knot every this long along an executed OMPL plan (0 = only at phase "
-                 "boundaries); the same profile in a larger ARM_REFERENCE")
+  field(
+      "--knot-interval", [](auto& o) -> auto& { return o.knot_interval; },
+      "[s] a knot every this long along an executed OMPL plan (0 = only at phase "
+      "boundaries); the same profile in a larger ARM_REFERENCE")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
-  app.add_option("--trajectory-lead", opt.trajectory_lead,
-                 "[s] a new plan is spliced into a running trajectory at its first rest knot at "
-                 "least this far ahead (a fresh trajectory starts when the controller receives it)")
+  field(
+      "--trajectory-lead", [](auto& o) -> auto& { return o.trajectory_lead; },
+      "[s] a new plan is spliced into a running trajectory at its first rest knot at "
+      "least this far ahead (a fresh trajectory starts when the controller receives it)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
-  app.add_option("--resend-period", opt.resend_period,
-                 "[s] state time between re-sends of the objective in force (0 = never)")
+  field(
+      "--resend-period", [](auto& o) -> auto& { return o.resend_period; },
+      "[s] state time between re-sends of the objective in force (0 = never)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
-  auto& sv = opt.supervisor;
-  app.add_flag("--supervise", sv.enabled,
+  bool supervise = false;
+  app.add_flag("--supervise", supervise,
                "supervise the objective in force: plan around its stalls (ARM_STALL) with OMPL, "
                "track the plan, hand back to the gradient law near the goal (SUPERVISOR)");
-  app.add_option("--supervisor-planner", sv.planner, "OMPL planner for stalls")
+  field(
+      "--supervisor-planner", [](auto& o) -> auto& { return o.supervisor.planner; },
+      "OMPL planner for stalls")
       ->capture_default_str();
   app.add_option("--supervisor-param", supervisor_params,
                  "its parameters, name=value, repeatable (range=0.5)");
-  app.add_option("--supervisor-time-limit", sv.time_limit, "[s] wall-time budget of each plan")
+  field(
+      "--supervisor-time-limit", [](auto& o) -> auto& { return o.supervisor.time_limit; },
+      "[s] wall-time budget of each plan")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
-  app.add_option("--handback-distance", sv.handback_distance,
-                 "[m | rad] goal error below which tracking hands back to the gradient law")
+  field(
+      "--handback-distance", [](auto& o) -> auto& { return o.supervisor.handback_distance; },
+      "[m | rad] goal error below which tracking hands back to the gradient law")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
-  app.add_option("--settle-time", sv.settle_time,
-                 "[s] after the trajectory's end, hand back whatever the goal error")
+  field(
+      "--settle-time", [](auto& o) -> auto& { return o.supervisor.settle_time; },
+      "[s] after the trajectory's end, hand back whatever the goal error")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
-  app.add_option("--max-attempts", sv.max_attempts, "plans per objective version")
+  field(
+      "--max-attempts", [](auto& o) -> auto& { return o.supervisor.max_attempts; },
+      "plans per objective version")
       ->capture_default_str()
       ->check(CLI::Range(1, 1000));
-  app.add_option("--tracking-hold", sv.tracking_hold,
-                 "[s] a planned trajectory rests at its start this long after receipt")
+  field(
+      "--tracking-hold", [](auto& o) -> auto& { return o.supervisor.tracking_hold; },
+      "[s] a planned trajectory rests at its start this long after receipt")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
-  app.add_option("--reselect-period", sv.reselect_period,
-                 "[s] of state time before a hand-over not shown in the status is sent again")
+  field(
+      "--reselect-period", [](auto& o) -> auto& { return o.supervisor.reselect_period; },
+      "[s] of state time before a hand-over not shown in the status is sent again")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
-  app.add_option("--reselects", sv.reselects, "repetitions per hand-over")
+  field(
+      "--reselects", [](auto& o) -> auto& { return o.supervisor.reselects; },
+      "repetitions per hand-over")
       ->capture_default_str()
       ->check(CLI::Range(0, 1000));
-  app.add_option("--sender-id", opt.sender_id, "session id (> 0); default random")
+  field(
+      "--sender-id", [](auto& o) -> auto& { return o.sender_id; },
+      "session id (> 0); default random")
       ->check(CLI::PositiveNumber);
   std::string auth_key_file;
   app.add_option("--auth-key", auth_key_file,
@@ -105,40 +176,31 @@ static int run_planner(int argc, char** argv) {
                "arm-planner: error: --robot is required (or a --scenario with a robot: key)\n");
     return 2;
   }
-  std::optional<arm::launch::Scenario> loaded;
+  // The options: the scenario's (its common part, the planner: section and the task events) or
+  // the defaults; then each flag given.
+  const auto given = [&](const char* name) { return app.count(name) > 0; };
+  PlannerNodeOptions opt;
+  std::optional<arm::config::ScenarioFile> loaded;
   if (!scenario.empty()) {
     try {
-      loaded = arm::launch::load_scenario(scenario, robots_dir, robot);
+      loaded = arm::config::open_scenario_file(scenario, robots_dir, robot);
+      const double dt = loaded->has("plant") ? arm::plant::load_plant_options(scenario, "plant").dt
+                                             : arm::plant::PlantOptions{}.dt;
+      const auto laws = arm::planner::scenario_laws(*loaded);
+      opt = arm::planner::planner_options_from(
+          *loaded, laws ? *laws : arm::controller::default_registry(), dt);
     } catch (const std::exception& e) {
       fmt::print(stderr, "arm-planner: error: {}\n", e.what());
       return 2;
     }
-    const auto given = [&](const char* name) { return app.count(name) > 0; };
-    const arm::planner::PlannerNodeOptions from_file = arm::launch::planner_options(*loaded);
-    if (!given("--prefix")) opt.prefix = from_file.prefix;
-    if (!given("--gradient-law")) opt.gradient_law = from_file.gradient_law;
-    if (!given("--gain")) opt.gradient_gains = from_file.gradient_gains;
-    if (!given("--resend-period")) opt.resend_period = from_file.resend_period;
-    if (!given("--tracking-law")) opt.tracking_law = from_file.tracking_law;
-    if (!given("--tracking-gain")) opt.tracking_gains = from_file.tracking_gains;
-    if (!given("--acceleration-limit")) opt.acceleration_limit = from_file.acceleration_limit;
-    if (!given("--knot-interval")) opt.knot_interval = from_file.knot_interval;
-    opt.tasks = from_file.tasks;
-    if (from_file.supervisor.enabled) {
-      // The file's supervisor section, with the options given here on top.
-      const arm::planner::SupervisorOptions f = from_file.supervisor;
-      sv.enabled = true;
-      if (!given("--supervisor-planner")) sv.planner = f.planner;
-      if (!given("--supervisor-param")) sv.params = f.params;
-      if (!given("--supervisor-time-limit")) sv.time_limit = f.time_limit;
-      if (!given("--handback-distance")) sv.handback_distance = f.handback_distance;
-      if (!given("--settle-time")) sv.settle_time = f.settle_time;
-      if (!given("--max-attempts")) sv.max_attempts = f.max_attempts;
-      if (!given("--tracking-hold")) sv.tracking_hold = f.tracking_hold;
-      if (!given("--reselect-period")) sv.reselect_period = f.reselect_period;
-      if (!given("--reselects")) sv.reselects = f.reselects;
-    }
   }
+  for (const auto& [option, copy] : fields) {
+    if (option->count() > 0) copy(opt);
+  }
+  if (supervise) opt.supervisor.enabled = true;
+  if (given("--gain")) opt.gradient_gains.clear();
+  if (given("--tracking-gain")) opt.tracking_gains.clear();
+  if (given("--supervisor-param")) opt.supervisor.params.clear();
   if (!auth_key_file.empty()) {
     auto key = arm::messages::load_auth_key(auth_key_file);
     if (auto* error = std::get_if<std::string>(&key)) {
@@ -149,31 +211,43 @@ static int run_planner(int argc, char** argv) {
   }
   for (const auto& p : supervisor_params) {
     arm::controller::ParameterValues parsed;
-    if (const std::string bad = arm::launch::parse_gain(p, parsed); !bad.empty()) {
+    if (const std::string bad = arm::controller::parse_gain(p, parsed); !bad.empty()) {
       fmt::print(stderr, "arm-planner: error: --supervisor-param: {}\n", bad);
       return 2;
     }
-    for (const auto& [name, values] : parsed) sv.params.emplace_back(name, values.front());
+    for (const auto& [name, values] : parsed)
+      opt.supervisor.params.emplace_back(name, values.front());
   }
   for (const auto& g : gains) {
-    if (const std::string bad = arm::launch::parse_gain(g, opt.gradient_gains); !bad.empty()) {
+    if (const std::string bad = arm::controller::parse_gain(g, opt.gradient_gains); !bad.empty()) {
       fmt::print(stderr, "arm-planner: error: --{}\n", bad);
       return 2;
     }
   }
   for (const auto& g : tracking_gains) {
-    if (const std::string bad = arm::launch::parse_gain(g, opt.tracking_gains); !bad.empty()) {
+    if (const std::string bad = arm::controller::parse_gain(g, opt.tracking_gains); !bad.empty()) {
       fmt::print(stderr, "arm-planner: error: --tracking-{}\n", bad);
       return 2;
     }
+  }
+  // Each value is named where it came from: the flag given, else the scenario's key.
+  try {
+    opt.validate([&](const std::string& key) {
+      const std::string flag = flag_of(key);
+      const CLI::Option* o = app.get_option_no_throw(flag);
+      if ((o != nullptr && o->count() > 0) || !loaded) return flag;
+      return fmt::format("{}: key 'planner.{}'", scenario, key);
+    });
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "arm-planner: error: {}\n", e.what());
+    return 2;
   }
   opt.log = !quiet;
   arm::messages::install_stop_handler(nullptr, nullptr);
   arm::model::RobotDescription description;
   try {
-    description = loaded && robot.empty()
-                      ? loaded->robot_description
-                      : arm::model::load_robot(robot, arm::model::robot_search_path(robots_dir));
+    description = loaded ? loaded->robot_description  // the file's robot, or --robot's
+                         : arm::model::load_robot(robot, arm::model::robot_search_path(robots_dir));
   } catch (const std::exception& e) {
     fmt::print(stderr, "arm-planner: error: {}\n", e.what());
     return 2;

@@ -79,28 +79,12 @@ PlannerCore::PlannerCore(const model::RobotDescription& robot, const PlannerNode
           .count();
     };
   }
-  if (!(options_.resend_period >= 0.0) || !std::isfinite(options_.resend_period)) {
-    throw std::invalid_argument(fmt::format(
-        "--resend-period must be a number of seconds >= 0, got {}", options_.resend_period));
-  }
+  options_.validate();  // naming the scenario's keys (arm-planner checks its flags itself)
   if (options_.prefix.empty()) options_.prefix = robot_.model.name;
   if (!messages::valid_channel_prefix(options_.prefix)) {
     throw std::invalid_argument(fmt::format(
         "channel prefix '{}' may hold only letters, digits, '_', '-' and inner '/'; pass --prefix",
         options_.prefix));
-  }
-  if (!(options_.trajectory_lead >= 0.0) || !std::isfinite(options_.trajectory_lead)) {
-    throw std::invalid_argument(
-        fmt::format("--trajectory-lead must be >= 0 s, got {}", options_.trajectory_lead));
-  }
-  if (!(options_.acceleration_limit >= 0.0) || !std::isfinite(options_.acceleration_limit)) {
-    throw std::invalid_argument(
-        fmt::format("--acceleration-limit must be >= 0 rad/s^2 (0 = default), got {}",
-                    options_.acceleration_limit));
-  }
-  if (!(options_.knot_interval >= 0.0) || !std::isfinite(options_.knot_interval)) {
-    throw std::invalid_argument(
-        fmt::format("--knot-interval must be >= 0 s (0 = off), got {}", options_.knot_interval));
   }
   MotionPlannerOptions motion;
   motion.knot_interval = options_.knot_interval;

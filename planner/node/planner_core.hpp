@@ -28,6 +28,7 @@
 #include "arm/model/loaders.hpp"
 #include "arm/planner/objective.hpp"
 #include "arm/planner/time_parameterization.hpp"
+#include "planner_config.hpp"
 #include "supervisor.hpp"
 
 namespace arm_msgs {
@@ -56,29 +57,11 @@ struct ScheduledTask {
   std::string origin;  ///< "file.yaml: events[0]", for the log
 };
 
-struct PlannerNodeOptions {
-  std::string prefix;  ///< channel prefix; "" = the robot's name
-  /// The law selected for an executed objective, and its gains (configuration: scenario or
-  /// command line).
-  std::string gradient_law = "gradient";
-  controller::ParameterValues gradient_gains;
-  /// The law selected for an executed OMPL plan, and its gains.
-  std::string tracking_law = "computed_torque";
-  controller::ParameterValues tracking_gains;
-  /// [rad/s^2] joint acceleration limit of OMPL trajectories (robot files carry none); 0 = the
-  /// motion library's default (5 rad/s^2, assumed)
-  double acceleration_limit = 0.0;
-  /// [s] a knot every knot_interval along an executed OMPL plan (MotionPlannerOptions::
-  /// knot_interval, densify()); 0 = knots only at the phase boundaries. The same profile, a
-  /// larger ARM_REFERENCE (180 bytes a knot for 7 joints).
-  double knot_interval = 0.0;
-  double resend_period = 1.0;  ///< [s] state time between re-sends of the objective; 0 = never
-  /// [s] how far ahead of the present a new plan is spliced into a running trajectory (a fresh
-  /// trajectory starts when the controller receives it: start_utime 0, since planning takes
-  /// wall time while a lockstep simulation in other processes runs on).
-  double trajectory_lead = 0.1;
-  SupervisorOptions supervisor;      ///< off by default
-  std::vector<ScheduledTask> tasks;  ///< in time order
+/// The planner's configuration (planner_config.hpp: the scenario's `planner:` section, the
+/// flags) and what the node is told at start besides.
+struct PlannerNodeOptions : PlannerConfig {
+  std::string prefix;  ///< channel prefix; "" = the robot's name (the scenario's `prefix`)
+  std::vector<ScheduledTask> tasks;  ///< the scenario's task events, in time order
   std::int64_t sender_id = 0;        ///< session id; 0 = random
   bool log = true;
   /// Authentication (off when empty): selections are signed with this key (the controller

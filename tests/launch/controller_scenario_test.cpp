@@ -1,9 +1,9 @@
-// arm-controller --scenario reads the controller's part of a scenario file itself
-// (controller/node/controller_scenario.hpp: the common part, the controller: section and the
-// controller's events) without the scenario library; arm-sim and the launcher map a loaded
-// Scenario onto the same options (launch/sim/scenario_nodes.hpp). For every shipped scenario
-// the two give the same options, field by field (exact: the same numbers read from the same
-// text), so a lockstep run of the two-process system and of arm-sim stays the same.
+// arm-controller and arm-planner --scenario read their part of a scenario file themselves
+// (controller/node/controller_scenario.hpp, planner/node/planner_scenario.hpp: the common part,
+// the node's section and its events) without the scenario library; arm-sim and the launcher
+// map a loaded Scenario onto the same options (launch/sim/scenario_nodes.hpp). For every
+// shipped scenario the two give the same options, field by field (exact: the same numbers read
+// from the same text), so a lockstep run of the nodes in processes and of arm-sim stays the same.
 #include "controller_scenario.hpp"
 
 #include <gtest/gtest.h>
@@ -13,6 +13,7 @@
 
 #include "arm/config/scenario_file.hpp"
 #include "arm/launch/scenario.hpp"
+#include "planner_scenario.hpp"
 #include "scenario_nodes.hpp"
 
 namespace arm::launch {
@@ -91,6 +92,58 @@ TEST(ControllerScenario, TheControllerReadsEveryShippedScenarioAsTheScenarioLibr
   }
   EXPECT_GE(n, 5);
   EXPECT_GE(events, 2) << "the shipped scenarios have controller events to compare";
+}
+
+void expect_same(const planner::PlannerNodeOptions& a, const planner::PlannerNodeOptions& b) {
+  EXPECT_EQ(a.prefix, b.prefix);
+  EXPECT_EQ(a.gradient_law, b.gradient_law);
+  EXPECT_EQ(a.gradient_gains, b.gradient_gains);
+  EXPECT_EQ(a.tracking_law, b.tracking_law);
+  EXPECT_EQ(a.tracking_gains, b.tracking_gains);
+  EXPECT_EQ(a.acceleration_limit, b.acceleration_limit);
+  EXPECT_EQ(a.knot_interval, b.knot_interval);
+  EXPECT_EQ(a.resend_period, b.resend_period);
+  EXPECT_EQ(a.trajectory_lead, b.trajectory_lead);
+  const auto &sa = a.supervisor, &sb = b.supervisor;
+  EXPECT_EQ(sa.enabled, sb.enabled);
+  EXPECT_EQ(sa.planner, sb.planner);
+  EXPECT_EQ(sa.params, sb.params);
+  EXPECT_EQ(sa.time_limit, sb.time_limit);
+  EXPECT_EQ(sa.handback_distance, sb.handback_distance);
+  EXPECT_EQ(sa.settle_time, sb.settle_time);
+  EXPECT_EQ(sa.tracking_hold, sb.tracking_hold);
+  EXPECT_EQ(sa.reselect_period, sb.reselect_period);
+  EXPECT_EQ(sa.max_attempts, sb.max_attempts);
+  EXPECT_EQ(sa.reselects, sb.reselects);
+  ASSERT_EQ(a.tasks.size(), b.tasks.size());
+  for (std::size_t i = 0; i < a.tasks.size(); ++i) {
+    EXPECT_EQ(a.tasks[i].at, b.tasks[i].at);
+    EXPECT_EQ(a.tasks[i].origin, b.tasks[i].origin);
+    EXPECT_EQ(a.tasks[i].objective.id, b.tasks[i].objective.id);
+    EXPECT_EQ(a.tasks[i].objective.goal_kind, b.tasks[i].objective.goal_kind);
+    EXPECT_EQ(a.tasks[i].objective.obstacles.size(), b.tasks[i].objective.obstacles.size());
+  }
+}
+
+TEST(PlannerScenario, ThePlannerReadsEveryShippedScenarioAsTheScenarioLibraryDoes) {
+  int n = 0, tasks = 0, supervised = 0;
+  for (const auto& entry : fs::directory_iterator(fs::path(ARM_SHARE_DIR) / "scenarios")) {
+    if (entry.path().extension() != ".yaml") continue;
+    SCOPED_TRACE(entry.path().string());
+    const std::string file = entry.path().string();
+    const Scenario s = load_scenario(file);
+    const config::ScenarioFile f = config::open_scenario_file(file);
+    const auto laws = planner::scenario_laws(f);
+    const planner::PlannerNodeOptions by_node =
+        planner::planner_options_from(f, laws ? *laws : controller::default_registry(), s.plant.dt);
+    expect_same(by_node, planner_options(s));
+    tasks += static_cast<int>(by_node.tasks.size());
+    supervised += by_node.supervisor.enabled ? 1 : 0;
+    ++n;
+  }
+  EXPECT_GE(n, 5);
+  EXPECT_GE(tasks, 1) << "the shipped scenarios have a task to compare";
+  EXPECT_GE(supervised, 1) << "and a supervisor";
 }
 
 }  // namespace

@@ -369,12 +369,12 @@ TEST(ScenarioLoader, APlainNameAndAnInRangeInitialQAreKept) {
 
 TEST(ScenarioLoader, TheSupervisorScenarioGivesThePlannerItsTaskAndSupervisor) {
   const Scenario s = load_scenario((kScenarios / "supervisor_wall_panda.yaml").string());
-  ASSERT_TRUE(s.planner.supervisor.has_value());
-  EXPECT_EQ(s.planner.supervisor->planner, "RRTConnect");
-  EXPECT_DOUBLE_EQ(s.planner.supervisor->handback_distance, 0.02);
-  EXPECT_EQ(s.planner.supervisor->max_attempts, 3) << "the default";
-  EXPECT_DOUBLE_EQ(s.planner.supervisor->tracking_hold, 0.3) << "the default";
-  EXPECT_EQ(s.planner.supervisor->reselects, 5) << "the default";
+  ASSERT_TRUE(s.planner.supervisor.enabled);
+  EXPECT_EQ(s.planner.supervisor.planner, "RRTConnect");
+  EXPECT_DOUBLE_EQ(s.planner.supervisor.handback_distance, 0.02);
+  EXPECT_EQ(s.planner.supervisor.max_attempts, 3) << "the default";
+  EXPECT_DOUBLE_EQ(s.planner.supervisor.tracking_hold, 0.3) << "the default";
+  EXPECT_EQ(s.planner.supervisor.reselects, 5) << "the default";
   ASSERT_EQ(s.events.size(), 1U);
   EXPECT_EQ(s.events[0].kind, ScenarioEvent::Kind::kTask);
   ASSERT_NE(s.final_objective(), nullptr) << "a task's objective is the one the goal error uses";
@@ -391,9 +391,8 @@ TEST(ScenarioLoader, KnotIntervalIsRead) {
   const Scenario s = load_scenario(
       (fs::path(ARM_SHARE_DIR).parent_path() / "tests/safety/large_trajectory_panda.yaml")
           .string());
-  ASSERT_TRUE(s.planner.knot_interval.has_value());
-  EXPECT_DOUBLE_EQ(*s.planner.knot_interval, 1.0e-4);
-  EXPECT_DOUBLE_EQ(s.planner.resend_period.value_or(-1.0), 0.1);
+  EXPECT_DOUBLE_EQ(s.planner.knot_interval, 1.0e-4);
+  EXPECT_DOUBLE_EQ(s.planner.resend_period, 0.1);
 }
 
 TEST(ScenarioLoader, TheAdaptivePayloadScenarioGivesThePlantItsPayloadEvent) {

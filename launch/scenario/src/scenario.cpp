@@ -31,7 +31,6 @@ using detail::payload_mass;
 using detail::payload_point;
 using detail::positive;
 using detail::read_certificate;
-using detail::read_supervisor;
 using detail::read_window;
 using detail::YamlAt;
 
@@ -122,30 +121,8 @@ Scenario load_scenario(const std::string& file, const std::string& robots_dir,
     }
 
     if (doc.has("planner")) {
-      const YamlAt pl = doc.child("planner");
-      pl.only_keys({"law", "gains", "tracking_law", "tracking_gains", "acceleration_limit",
-                    "resend_period", "knot_interval", "supervisor"});
-      if (pl.has("law")) s.planner.law = pl.child("law").text();
-      const YamlAt law = pl.has("law") ? pl.child("law") : pl;
-      if (pl.has("gains"))
-        s.planner.gains = read_gains(s.laws(), pl.child("gains"), s.planner.law, dof);
-      check_law(s.laws(), law, pl.has("gains") ? pl.child("gains") : law, s.planner.law,
-                s.planner.gains, s.robot_description.model, s.plant.dt);
-      if (pl.has("tracking_law")) s.planner.tracking_law = pl.child("tracking_law").text();
-      const YamlAt tlaw = pl.has("tracking_law") ? pl.child("tracking_law") : pl;
-      if (pl.has("tracking_gains"))
-        s.planner.tracking_gains =
-            read_gains(s.laws(), pl.child("tracking_gains"), s.planner.tracking_law, dof);
-      check_law(s.laws(), tlaw, pl.has("tracking_gains") ? pl.child("tracking_gains") : tlaw,
-                s.planner.tracking_law, s.planner.tracking_gains, s.robot_description.model,
-                s.plant.dt);
-      if (pl.has("acceleration_limit"))
-        s.planner.acceleration_limit = positive(pl.child("acceleration_limit"));
-      if (pl.has("resend_period"))
-        s.planner.resend_period = non_negative(pl.child("resend_period"));
-      if (pl.has("knot_interval"))
-        s.planner.knot_interval = non_negative(pl.child("knot_interval"));
-      if (pl.has("supervisor")) s.planner.supervisor = read_supervisor(pl.child("supervisor"));
+      s.planner = planner::read_planner_config(doc.child("planner"), s.laws(),
+                                               s.robot_description.model, s.plant.dt);
     }
 
     for (const config::TimedEntry& t : f.events) {
@@ -285,7 +262,7 @@ Scenario load_scenario(const std::string& file, const std::string& robots_dir,
                                        r));
           names.push_back(r);
         }
-        if (!s.planner.supervisor)
+        if (!s.planner.supervisor.enabled)
           fail(sv, "needs a planner.supervisor section (the supervisor is off without one)");
         e.supervisor = names;
       }

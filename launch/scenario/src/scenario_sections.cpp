@@ -10,7 +10,6 @@
 #include <cstdlib>
 
 #include "arm/controller/registry.hpp"
-#include "arm/planner/planner_registry.hpp"
 #include "arm/plant/plant.hpp"
 
 namespace arm::launch::detail {
@@ -97,50 +96,6 @@ std::optional<Window> read_window(const YamlAt& at, double duration, bool with_t
   }
   if (with_tolerance && at.has("tolerance")) w.tolerance = non_negative(at.child("tolerance"));
   return w;
-}
-
-SupervisorSection read_supervisor(const YamlAt& at) {
-  at.only_keys({"planner", "params", "time_limit", "handback_distance", "settle_time",
-                "max_attempts", "tracking_hold", "reselect_period", "reselects"});
-  SupervisorSection sv;
-  if (at.has("planner")) {
-    const YamlAt p = at.child("planner");
-    sv.planner = p.text();
-    if (planner::find_planner(sv.planner) == nullptr) {
-      fail(p, fmt::format("unknown planner '{}'; planners: {}", sv.planner,
-                          planner::known_planner_list()));
-    }
-  }
-  if (at.has("params")) {
-    const YamlAt ps = at.child("params");
-    if (!ps.node.IsMap()) fail(ps, "must be a mapping of parameter names to numbers");
-    for (const auto& kv : ps.node) {
-      const std::string name = ps.key_text(kv.first);
-      const double v = ps.child(name).number();
-      if (!std::isfinite(v)) fail(ps.child(name), "must be a finite number");
-      sv.params.emplace_back(name, v);
-    }
-  }
-  if (at.has("time_limit")) sv.time_limit = positive(at.child("time_limit"));
-  if (at.has("handback_distance")) sv.handback_distance = positive(at.child("handback_distance"));
-  if (at.has("settle_time")) sv.settle_time = non_negative(at.child("settle_time"));
-  if (at.has("max_attempts")) {
-    const YamlAt m = at.child("max_attempts");
-    const double v = positive(m);
-    if (v != std::floor(v) || v > 1000)
-      fail(m, fmt::format("must be a whole number 1..1000, got {}", v));
-    sv.max_attempts = static_cast<int>(v);
-  }
-  if (at.has("tracking_hold")) sv.tracking_hold = non_negative(at.child("tracking_hold"));
-  if (at.has("reselect_period")) sv.reselect_period = positive(at.child("reselect_period"));
-  if (at.has("reselects")) {
-    const YamlAt m = at.child("reselects");
-    const double v = non_negative(m);
-    if (v != std::floor(v) || v > 1000)
-      fail(m, fmt::format("must be a whole number 0..1000, got {}", v));
-    sv.reselects = static_cast<int>(v);
-  }
-  return sv;
 }
 
 // The name becomes the default log file (<build>/runs/<name>.lcm) and a namespace prefix: a plain

@@ -5,6 +5,7 @@
 // Library arm_controller_yaml; no bus.
 #pragma once
 
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -35,6 +36,15 @@ void check_law(const Registry& registry, const model::YamlAt& law_at, const mode
 /// (every key optional; {} is the defaults), checked on `robot` with `dt` as
 /// certificate_guard_problem() checks it. The guard's law is a built-in one.
 CertificateGuardOptions read_guard(const model::YamlAt& at, const model::Model& robot, double dt);
+
+/// `plugins: [libmylaw.so, /abs/libother.so]`: control-law plugin files, relative ones resolved
+/// against the folder of the YAML file `at.file`, loaded now (plugin_loader.hpp). `registry` is
+/// default_registry() plus their laws; a plugin that does not load is an error naming the key.
+struct Plugins {
+  std::vector<std::string> paths;
+  std::shared_ptr<const Registry> registry;
+};
+Plugins read_plugins(const model::YamlAt& at);
 
 /// Parses "name=value" / "name[j]=value" (a command line's --gain) and appends the value to
 /// `values[name]`. Returns "" or an error text naming the gain ("gain 'kp': 'x' is not a number").

@@ -30,6 +30,7 @@
 #include "arm/planner/objective.hpp"
 #include "arm/plant/plant_options.hpp"
 #include "controller_config.hpp"
+#include "planner_config.hpp"
 
 namespace arm::launch {
 
@@ -65,32 +66,10 @@ struct ScenarioEvent {
 /// range). Absent keys keep the controller's defaults.
 using ControllerSection = controller::ControllerConfig;
 
-/// The `planner.supervisor:` section (planner/node/supervisor.hpp has the meaning of each).
-struct SupervisorSection {
-  std::string planner = "RRTConnect";                  ///< OMPL planner for stalls
-  std::vector<std::pair<std::string, double>> params;  ///< its named parameters
-  double time_limit = 1.0;                             ///< [s] per plan
-  double handback_distance = 0.02;                     ///< [m | rad] goal error to hand back at
-  double settle_time = 0.5;                            ///< [s] after the trajectory's end
-  double tracking_hold = 0.3;    ///< [s] a planned trajectory rests at its start
-  double reselect_period = 0.5;  ///< [s] of state time before a hand-over is sent again
-  int max_attempts = 3;          ///< plans per objective version
-  int reselects = 5;             ///< repetitions per hand-over
-};
-
-/// The `planner:` section (arm-planner): the law an executed objective request selects and its
-/// gains, the law and gains for an executed OMPL plan, its trajectories' acceleration limit, the
-/// objective's re-send period, the supervisor. Absent values keep the planner's defaults.
-struct PlannerSection {
-  std::string law = "gradient";
-  controller::ParameterValues gains;
-  std::string tracking_law = "computed_torque";  ///< selected for an executed OMPL plan
-  controller::ParameterValues tracking_gains;
-  std::optional<double> acceleration_limit;     ///< [rad/s^2] of OMPL trajectories
-  std::optional<double> resend_period;          ///< [s]
-  std::optional<double> knot_interval;          ///< [s] densify executed OMPL plans; 0 = off
-  std::optional<SupervisorSection> supervisor;  ///< present: the supervisor is on
-};
+/// The `planner:` section (arm-planner): the planner's own configuration, read by the planner's
+/// reader (planner/node/planner_config.hpp: read_planner_config, every key and its range). Absent
+/// keys keep the planner's defaults; `supervisor:` present turns the supervisor on.
+using PlannerSection = planner::PlannerConfig;
 
 /// One expected law change, seen in the commands: the first command of `law` answers a state
 /// whose sim time is in [at, at + window]; without `at` (NaN), at any time (a supervisor's
