@@ -56,8 +56,6 @@ EXCEPTIONS = {
         "the conformance library runs each law in closed loop with the plant",
     ("controller/include/arm/controller/closed_loop.hpp", "plant"):
         "the closed loop of a law and the plant, which the conformance checks and the tests run",
-    ("plant/node/arm_plant_main.cpp", "launch/scenario"):
-        "arm-plant --scenario reads its options from a scenario file",
 }
 # arm-sim runs the logger's and the viewer's libraries in its own process, the run report reads
 # logs with armlog's reader, and arm-logger writes the run's provenance event as arm-sim does:

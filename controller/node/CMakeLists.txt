@@ -18,8 +18,8 @@ target_link_libraries(arm_controller_switch PUBLIC arm_controller PRIVATE fmt::f
 
 add_library(arm_controller_config ${_cnode}/controller_config.cpp)
 target_include_directories(arm_controller_config PUBLIC ${_cnode})
-target_link_libraries(arm_controller_config PUBLIC arm_controller arm_controller_yaml arm_model
-                      PRIVATE fmt::fmt)
+target_link_libraries(arm_controller_config PUBLIC arm_controller arm_model
+                      PRIVATE arm_controller_yaml fmt::fmt)
 
 add_library(arm_controller_core ${_cnode}/controller_core.cpp ${_cnode}/controller_core_inputs.cpp
             ${_cnode}/controller_core_reports.cpp ${_cnode}/controller_options.cpp

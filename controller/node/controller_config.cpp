@@ -7,6 +7,7 @@
 #include <utility>
 
 #include "arm/controller/gains_reading.hpp"
+#include "arm/model/yaml_reading.hpp"
 
 namespace arm::controller {
 

@@ -26,7 +26,10 @@
 #include "arm/controller/registry.hpp"
 #include "arm/controller/stall_detector.hpp"
 #include "arm/model/model.hpp"
-#include "arm/model/yaml_reading.hpp"
+
+namespace arm::model {
+struct YamlAt;  // arm/model/yaml_reading.hpp
+}  // namespace arm::model
 
 namespace arm::controller {
 

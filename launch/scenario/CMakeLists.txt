@@ -7,12 +7,10 @@
 add_library(arm_scenario src/scenario.cpp src/scenario_sections.cpp)
 target_include_directories(arm_scenario PUBLIC include)
 target_link_libraries(arm_scenario PUBLIC arm_config arm_controller arm_controller_config
-                      arm_controller_yaml arm_planner_config arm_plant arm_model PRIVATE arm_planner_io arm_motion yaml-cpp fmt::fmt)
+                      arm_controller_yaml arm_planner_config arm_plant arm_plant_scenario arm_model
+                      PRIVATE arm_planner_io arm_motion yaml-cpp fmt::fmt)
 
 add_subdirectory(${CMAKE_CURRENT_SOURCE_DIR}/../sim ${CMAKE_BINARY_DIR}/launch/sim)
 add_subdirectory(${PROJECT_SOURCE_DIR}/tools/armctl ${CMAKE_BINARY_DIR}/tools/armctl)
 
-# The nodes read scenarios through this library too (their CMake files belong to their folders;
-# linking from here keeps the edit in one place).
-target_link_libraries(arm-plant PRIVATE arm_scenario_nodes)
 add_subdirectory(${PROJECT_SOURCE_DIR}/planner/node ${CMAKE_BINARY_DIR}/planner/node)

@@ -11,8 +11,8 @@
 set(_pnode ${CMAKE_CURRENT_LIST_DIR})
 add_library(arm_planner_config ${_pnode}/planner_config.cpp)
 target_include_directories(arm_planner_config PUBLIC ${_pnode})
-target_link_libraries(arm_planner_config PUBLIC arm_controller arm_controller_yaml arm_model arm_motion
-                      PRIVATE fmt::fmt)
+target_link_libraries(arm_planner_config PUBLIC arm_controller arm_model arm_motion
+                      PRIVATE arm_controller_yaml fmt::fmt)
 add_library(arm_planner_core ${_pnode}/planner_core.cpp ${_pnode}/supervisor.cpp)
 target_include_directories(arm_planner_core PUBLIC ${_pnode})
 target_link_libraries(arm_planner_core PUBLIC arm_planner_config arm_planner_io arm_motion arm_controller arm_model arm_messages arm_message_auth

@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "arm/controller/gains_reading.hpp"
+#include "arm/model/yaml_reading.hpp"
 #include "arm/planner/planner_registry.hpp"
 
 namespace arm::planner {

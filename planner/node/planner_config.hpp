@@ -13,8 +13,11 @@
 #include "arm/controller/control_law.hpp"
 #include "arm/controller/registry.hpp"
 #include "arm/model/model.hpp"
-#include "arm/model/yaml_reading.hpp"
 #include "supervisor.hpp"
+
+namespace arm::model {
+struct YamlAt;  // arm/model/yaml_reading.hpp
+}  // namespace arm::model
 
 namespace arm::planner {
 

@@ -8,6 +8,8 @@
 #                   stepping in both clocks, the states to publish) with no LCM instance, bus
 #                   messages only as data: the node and armlog's resim run it
 #   arm_plant_node  the node's loop (PlantNode): PlantCore over an lcm::LCM it is given
+#   arm_plant_scenario  the plant's part of a scenario file (plant_scenario.hpp), for arm-plant
+#                   --scenario and the scenario library: no LCM instance
 #   arm-plant       the command line
 add_library(arm_plant_gate command_gate.cpp wire_check.cpp)
 target_include_directories(arm_plant_gate PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
@@ -27,7 +29,12 @@ add_library(arm_plant_node plant_node.cpp)
 target_include_directories(arm_plant_node PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(arm_plant_node PUBLIC arm_plant_core PRIVATE fmt::fmt)
 
+add_library(arm_plant_scenario plant_scenario.cpp)
+target_include_directories(arm_plant_scenario PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(arm_plant_scenario PUBLIC arm_plant_core arm_plant arm_config PRIVATE fmt::fmt)
+
 add_executable(arm-plant arm_plant_main.cpp)
 target_compile_options(arm-plant PRIVATE ${ARM_COLD_CODE_OPTIONS})
-target_link_libraries(arm-plant PRIVATE arm_node_support arm_plant_node CLI11::CLI11 fmt::fmt)
+target_link_libraries(arm-plant PRIVATE arm_node_support arm_plant_node arm_plant_scenario CLI11::CLI11
+                      fmt::fmt)
 target_compile_definitions(arm-plant PRIVATE ARM_SHARE_DIR="${ARM_SHARE_DIR}")

@@ -18,7 +18,7 @@
 #include <optional>
 #include <variant>
 
-#include "arm/launch/scenario.hpp"
+#include "arm/config/scenario_file.hpp"
 #include "arm/messages/command_line.hpp"
 #include "arm/messages/message_auth.hpp"
 #include "arm/messages/node_support.hpp"
@@ -26,6 +26,7 @@
 #include "arm/plant/plant.hpp"
 #include "arm/plant/plant_options.hpp"
 #include "plant_node.hpp"
+#include "plant_scenario.hpp"
 
 static int run_plant(int argc, char** argv) {
   CLI::App app{
@@ -127,31 +128,28 @@ static int run_plant(int argc, char** argv) {
   arm::model::RobotDescription description;
   arm::plant::PlantOptions plant_options;
   try {
-    std::optional<arm::launch::Scenario> s;
-    if (!scenario.empty()) s = arm::launch::load_scenario(scenario, robots_dir, robot);
+    // The plant's part of the scenario (plant_scenario.hpp), then each option given.
+    std::optional<arm::config::ScenarioFile> s;
+    if (!scenario.empty()) s = arm::config::open_scenario_file(scenario, robots_dir, robot);
     const auto given = [&](const char* name) { return app.count(name) > 0; };
     if (s) {
-      plant_options = s->plant;
+      plant_options = arm::plant::read_plant_section(*s);
+      const arm::plant::PlantNodeOptions f = arm::plant::plant_node_options_from(*s, plant_options);
       if (!given("--clock") && s->clock) {
-        clock = *s->clock == arm::launch::Clock::kLockstep ? "lockstep" : "realtime";
+        clock = *s->clock == arm::config::Clock::kLockstep ? "lockstep" : "realtime";
       }
-      if (!given("--duration") && s->duration > 0.0) opt.duration = s->duration;
-      if (!given("--max-command-age")) opt.max_command_age = s->plant.max_command_age;
+      if (!given("--duration") && s->duration > 0.0) opt.duration = f.duration;
+      if (!given("--max-command-age")) opt.max_command_age = f.max_command_age;
       if (!given("--initial-q")) {
-        opt.initial_q = s->initial_q;
-        opt.initial_q_origin = fmt::format("{}: initial_q", scenario);
+        opt.initial_q = f.initial_q;
+        opt.initial_q_origin = f.initial_q_origin;
       }
-      if (!given("--prefix")) prefix = s->prefix;
-      for (const auto& e : s->events) {  // the plant's own timed events: payload changes
-        if (e.kind != arm::launch::ScenarioEvent::Kind::kPayload) continue;
-        opt.payloads.push_back(
-            {Eigen::Vector3d(e.payload_com[0], e.payload_com[1], e.payload_com[2]), e.at,
-             e.payload_mass, fmt::format("{}: {}", scenario, e.key)});
-      }
+      if (!given("--prefix")) prefix = f.prefix;
+      opt.payloads = f.payloads;  // the plant's own timed events: payload changes
     }
     if (!integrator.empty()) plant_options.integrator = *arm::plant::parse_integrator(integrator);
-    if (s && robot.empty()) {
-      description = s->robot_description;
+    if (s) {
+      description = s->robot_description;  // the file's robot, or --robot's
     } else {
       description = arm::model::load_robot(robot, arm::model::robot_search_path(robots_dir));
     }

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "arm/model/loaders.hpp"
+#include "arm/model/yaml_reading.hpp"
 
 namespace arm::controller {
 namespace {

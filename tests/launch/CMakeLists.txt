@@ -6,9 +6,9 @@
 # launcher_log); other tests still run beside.
 set(_ln ${CMAKE_CURRENT_LIST_DIR})
 arm_add_test(scenario_loader_test SOURCES ${_ln}/scenario_loader_test.cpp LIBS arm_scenario)
-# arm-controller's and arm-planner's own reading of a scenario file give arm-sim's options.
-arm_add_test(controller_scenario_test SOURCES ${_ln}/controller_scenario_test.cpp
-             LIBS arm_scenario_nodes arm_controller_scenario arm_planner_scenario)
+# Each node's own reading of a scenario file (its --scenario) gives arm-sim's options.
+arm_add_test(node_scenario_test SOURCES ${_ln}/node_scenario_test.cpp
+             LIBS arm_scenario_nodes arm_controller_scenario arm_planner_scenario arm_plant_scenario)
 # The report's certificate summary and expect.certificate checks on an in-process log (~1 s).
 arm_add_test(run_report_certificate_test SOURCES ${_ln}/run_report_certificate_test.cpp
              LIBS arm_run_report armlog_log_maker arm_messages fmt::fmt PkgConfig::LCM)

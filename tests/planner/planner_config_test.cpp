@@ -14,6 +14,7 @@
 
 #include "arm/controller/registry.hpp"
 #include "arm/model/loaders.hpp"
+#include "arm/model/yaml_reading.hpp"
 
 namespace arm::planner {
 namespace {

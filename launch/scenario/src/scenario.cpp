@@ -8,27 +8,20 @@
 #include <cstdlib>
 
 #include "arm/config/scenario_file.hpp"
-#include "arm/controller/gains_reading.hpp"
 #include "arm/controller/registry.hpp"
 #include "arm/model/yaml_reading.hpp"
 #include "arm/planner/objective_file.hpp"
-#include "arm/planner/planner_registry.hpp"
-#include "arm/plant/plant.hpp"
+#include "plant_scenario.hpp"
 #include "scenario_sections.hpp"
 
 namespace arm::launch {
 
-using controller::check_law;
-using controller::read_gains;
-using detail::check_in_range;
 using detail::check_name;
 using detail::check_time;
 using detail::fail;
 using detail::join;
 using detail::joint_vector;
 using detail::non_negative;
-using detail::payload_mass;
-using detail::payload_point;
 using detail::positive;
 using detail::read_certificate;
 using detail::read_window;
@@ -91,27 +84,17 @@ Scenario load_scenario(const std::string& file, const std::string& robots_dir,
     const int dof = s.dof();
     const std::string& robot_name = s.robot_description.model.name;
 
+    // The plant's keys, with the plant node's readers (plant/node/plant_scenario.hpp).
     if (doc.has("initial_q")) {
-      const YamlAt q = doc.child("initial_q");
-      s.initial_q = joint_vector(q, dof, robot_name);
-      check_in_range(q, s.initial_q, s.robot_description.model);
+      s.initial_q = plant::read_initial_q(doc.child("initial_q"), s.robot_description.model);
     }
-
-    if (doc.has("plant")) {
-      s.has_plant_section = true;
-      try {
-        s.plant = plant::load_plant_options(file, "plant");  // its errors name file and key
-      } catch (const ScenarioError&) {
-        throw;
-      } catch (const std::exception& e) {  // ModelError or PlantError, by plant library version
-        throw ScenarioError(e.what());
-      }
-    }
-    // A bare URDF's joints are ideal torque sources (no motor data): the motor layer is off
-    // unless the file asks for it (then the plant refuses, naming the joint).
-    if (s.robot_description.actuators_assumed &&
-        !(doc.has("plant") && doc.child("plant").has("motors"))) {
-      s.plant.motors = false;
+    s.has_plant_section = doc.has("plant");
+    try {
+      s.plant = plant::read_plant_section(f);
+    } catch (const ScenarioError&) {
+      throw;
+    } catch (const std::exception& e) {  // ModelError or PlantError, by plant library version
+      throw ScenarioError(e.what());
     }
 
     if (doc.has("controller")) {
@@ -130,12 +113,10 @@ Scenario load_scenario(const std::string& file, const std::string& robots_dir,
       ev.key = t.key;
       ev.at = t.at;
       if (t.kind == "payload") {
-        const YamlAt& pl = t.value;
-        pl.only_keys({"mass", "com"});
+        const plant::PayloadEvent p = plant::read_payload_event(f, t);
         ev.kind = ScenarioEvent::Kind::kPayload;
-        ev.payload_mass = payload_mass(pl.child("mass"), s.robot_description.model);
-        ev.payload_com =
-            pl.has("com") ? payload_point(pl.child("com")) : std::vector<double>{0.0, 0.0, 0.0};
+        ev.payload_mass = p.mass;
+        ev.payload_com = {p.com.x(), p.com.y(), p.com.z()};
       } else if (t.kind == "select") {
         ev.kind = ScenarioEvent::Kind::kSelect;
         const controller::SelectEvent sel =

@@ -10,7 +10,6 @@
 #include <cstdlib>
 
 #include "arm/controller/registry.hpp"
-#include "arm/plant/plant.hpp"
 
 namespace arm::launch::detail {
 
@@ -39,34 +38,6 @@ std::vector<double> joint_vector(const YamlAt& at, int dof, const std::string& r
   std::vector<double> out;
   for (std::size_t i = 0; i < at.node.size(); ++i) out.push_back(at.at(i).number());
   return out;
-}
-
-// A point [m] as [x, y, z], finite, at most kMaxPayloadOffset from the body origin.
-std::vector<double> payload_point(const YamlAt& at) {
-  if (!at.node.IsSequence() || at.node.size() != 3) {
-    fail(at, "must be a list of 3 numbers [m] (x, y, z in the last body's frame)");
-  }
-  std::vector<double> out;
-  for (std::size_t i = 0; i < 3; ++i) out.push_back(at.at(i).number());
-  const double r = std::sqrt(out[0] * out[0] + out[1] * out[1] + out[2] * out[2]);
-  if (!std::isfinite(r) || r > plant::kMaxPayloadOffset) {
-    fail(at, fmt::format("is {} m from the last body's origin; at most {} m", r,
-                         plant::kMaxPayloadOffset));
-  }
-  return out;
-}
-
-// A payload mass [kg]: finite, >= 0, at most 10 times the robot's total link mass (the plant's
-// own bound, Plant::max_payload_mass).
-double payload_mass(const YamlAt& at, const model::Model& m) {
-  const double v = non_negative(at);
-  double total = 0.0;
-  for (const model::Body& b : m.bodies) total += b.inertial.mass;
-  if (!std::isfinite(v) || v > 10.0 * total) {
-    fail(at, fmt::format("{} kg is more than 10 times robot '{}''s total mass ({} kg)", v, m.name,
-                         10.0 * total));
-  }
-  return v;
 }
 
 std::string join(const std::vector<std::string>& names) {
@@ -110,18 +81,6 @@ void check_name(const YamlAt& at, const std::string& name) {
     fail(at, fmt::format("'{}' is not a plain file name: use letters, digits, '_', '-' and '.' "
                          "(it names the run's log file)",
                          name));
-  }
-}
-
-// Joint positions the plant accepts at start: each within its joint's range.
-void check_in_range(const YamlAt& at, const std::vector<double>& q, const model::Model& m) {
-  for (std::size_t i = 0; i < q.size(); ++i) {
-    const model::Joint& j = m.bodies[i].joint;
-    if (q[i] < j.lower || q[i] > j.upper) {
-      fail(at.at(i), fmt::format("{} {} is outside joint '{}''s range [{}, {}]", q[i],
-                                 j.type == model::JointType::kPrismatic ? "m" : "rad", j.name,
-                                 j.lower, j.upper));
-    }
   }
 }
 

@@ -18,12 +18,9 @@ using model::YamlAt;
 double positive(const YamlAt& at);
 double non_negative(const YamlAt& at);
 std::vector<double> joint_vector(const YamlAt& at, int dof, const std::string& robot);
-std::vector<double> payload_point(const YamlAt& at);
-double payload_mass(const YamlAt& at, const model::Model& m);
 std::string join(const std::vector<std::string>& names);
 std::optional<Window> read_window(const YamlAt& at, double duration, bool with_tolerance);
 void check_name(const YamlAt& at, const std::string& name);
-void check_in_range(const YamlAt& at, const std::vector<double>& q, const model::Model& m);
 void check_time(const YamlAt& at, double t, double duration);
 CertificateExpectation read_certificate(const YamlAt& at, double duration,
                                         const controller::Registry& registry);

@@ -1,11 +1,10 @@
-// arm-controller and arm-planner --scenario read their part of a scenario file themselves
-// (controller/node/controller_scenario.hpp, planner/node/planner_scenario.hpp: the common part,
-// the node's section and its events) without the scenario library; arm-sim and the launcher
-// map a loaded Scenario onto the same options (launch/sim/scenario_nodes.hpp). For every
-// shipped scenario the two give the same options, field by field (exact: the same numbers read
-// from the same text), so a lockstep run of the nodes in processes and of arm-sim stays the same.
-#include "controller_scenario.hpp"
-
+// arm-controller, arm-planner and arm-plant --scenario read their part of a scenario file
+// themselves (controller/node/controller_scenario.hpp, planner/node/planner_scenario.hpp,
+// plant/node/plant_scenario.hpp: the common part, the node's keys and its events) without the
+// scenario library; arm-sim and the launcher map a loaded Scenario onto the same options
+// (launch/sim/scenario_nodes.hpp). For every shipped scenario the two give the same options, field
+// by field (exact: the same numbers read from the same text), so a lockstep run of the nodes in
+// processes and of arm-sim stays the same.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -13,7 +12,9 @@
 
 #include "arm/config/scenario_file.hpp"
 #include "arm/launch/scenario.hpp"
+#include "controller_scenario.hpp"
 #include "planner_scenario.hpp"
+#include "plant_scenario.hpp"
 #include "scenario_nodes.hpp"
 
 namespace arm::launch {
@@ -144,6 +145,40 @@ TEST(PlannerScenario, ThePlannerReadsEveryShippedScenarioAsTheScenarioLibraryDoe
   EXPECT_GE(n, 5);
   EXPECT_GE(tasks, 1) << "the shipped scenarios have a task to compare";
   EXPECT_GE(supervised, 1) << "and a supervisor";
+}
+
+TEST(PlantScenario, ThePlantReadsEveryShippedScenarioAsTheScenarioLibraryDoes) {
+  int n = 0, payloads = 0;
+  for (const auto& entry : fs::directory_iterator(fs::path(ARM_SHARE_DIR) / "scenarios")) {
+    if (entry.path().extension() != ".yaml") continue;
+    SCOPED_TRACE(entry.path().string());
+    const std::string file = entry.path().string();
+    const Scenario s = load_scenario(file);
+    const config::ScenarioFile f = config::open_scenario_file(file);
+    const plant::PlantOptions plant = plant::read_plant_section(f);
+    EXPECT_EQ(plant.dt, s.plant.dt);
+    EXPECT_EQ(plant.motors, s.plant.motors);
+    EXPECT_EQ(plant.max_command_age, s.plant.max_command_age);
+    const plant::PlantNodeOptions a = plant::plant_node_options_from(f, plant);
+    const plant::PlantNodeOptions b = plant_node_options(s);
+    EXPECT_EQ(a.prefix, b.prefix);
+    EXPECT_EQ(a.clock, b.clock);
+    EXPECT_EQ(a.duration, b.duration);
+    EXPECT_EQ(a.initial_q, b.initial_q);
+    EXPECT_EQ(a.initial_q_origin, b.initial_q_origin);
+    EXPECT_EQ(a.max_command_age, b.max_command_age);
+    ASSERT_EQ(a.payloads.size(), b.payloads.size());
+    for (std::size_t i = 0; i < a.payloads.size(); ++i) {
+      EXPECT_EQ(a.payloads[i].at, b.payloads[i].at);
+      EXPECT_EQ(a.payloads[i].mass, b.payloads[i].mass);
+      EXPECT_EQ(a.payloads[i].com, b.payloads[i].com);
+      EXPECT_EQ(a.payloads[i].origin, b.payloads[i].origin);
+    }
+    payloads += static_cast<int>(a.payloads.size());
+    ++n;
+  }
+  EXPECT_GE(n, 5);
+  EXPECT_GE(payloads, 1) << "the shipped scenarios have a payload event to compare";
 }
 
 }  // namespace

@@ -1,0 +1,38 @@
+// The plant's part of a scenario file, read by the plant node itself (arm-plant --scenario): the
+// common part (arm/config/scenario_file.hpp), the `plant:` section (the plant library's
+// load_plant_options), `initial_q` and the payload events. launch/sim's
+// plant_node_options(Scenario) gives the same options from a loaded Scenario, whose loader reads
+// these keys with the functions below.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "arm/config/scenario_file.hpp"
+#include "arm/plant/plant_options.hpp"
+#include "plant_core.hpp"
+#include "plant_node.hpp"
+
+namespace arm::plant {
+
+/// The `plant:` section (load_plant_options; the defaults without one). A bare URDF's joints
+/// are ideal torque sources (no motor data): the motor layer is off unless the section asks for
+/// it (then the plant refuses, naming the joint).
+PlantOptions read_plant_section(const config::ScenarioFile& f);
+
+/// `initial_q`: one number per joint of `robot` [rad or m], each within its joint's range.
+/// Throws model::ModelError naming file and key ("x.yaml: key 'initial_q[1]': 4 rad is outside
+/// joint 'joint2''s range [-3.14, 3.14]").
+std::vector<double> read_initial_q(const model::YamlAt& at, const model::Model& robot);
+
+/// A `payload:` event (`{mass: KG, com: [x, y, z]}`, com default 0): mass in [0, 10 x the
+/// robot's total link mass] (Plant::max_payload_mass), com finite and within kMaxPayloadOffset of
+/// the last body's origin. Throws model::ModelError naming file and key.
+PayloadEvent read_payload_event(const config::ScenarioFile& f, const config::TimedEntry& e);
+
+/// `base` with the file's prefix, clock and duration (when given), initial_q (origin
+/// "<file>: initial_q"), plant.max_command_age and the payload events in time order (stable).
+PlantNodeOptions plant_node_options_from(const config::ScenarioFile& f, const PlantOptions& plant,
+                                         PlantNodeOptions base = {});
+
+}  // namespace arm::plant
