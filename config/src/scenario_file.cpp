@@ -73,6 +73,7 @@ ScenarioFile open_scenario_file(const std::string& file, const std::string& robo
   if (doc.has("events")) {
     const YamlAt events = doc.child("events");
     const std::size_t n = events.sequence_size();
+    f.events.reserve(n);
     for (std::size_t i = 0; i < n; ++i) {
       const YamlAt e = events.at(i);
       e.only_keys({"at", "select", "set_point", "objective", "task", "payload"});

@@ -31,7 +31,8 @@ inline constexpr double kMaxDuration = 86400.0;  // [s] a day of sim time: a typ
 /// One entry of `events:`: at `at` seconds of state time (sim time), the one kind the entry has
 /// and that kind's value, which the node that owns the kind reads: select, set_point, objective
 /// (the controller), task (the planner), payload (the plant).
-struct TimedEntry {
+// Holds YamlAt (whose YAML::Node may throw on assignment): a value type used while reading files.
+struct TimedEntry {       // NOLINT(bugprone-exception-escape)
   std::size_t index = 0;  ///< position in the file's list (objective ids count from it)
   double at = 0.0;        ///< [s] >= 0, at most the duration when one is given
   std::string kind;       ///< "select", "set_point", "objective", "task" or "payload"
@@ -39,10 +40,10 @@ struct TimedEntry {
   std::string key;        ///< "events[i]", for messages
 };
 
-struct ScenarioFile {
-  std::string file;   ///< as given
-  model::YamlAt doc;  ///< the whole document (a mapping of the known top-level keys)
-  std::string robot;  ///< as written (a shipped name, a robot .yaml path or a bare .urdf path)
+struct ScenarioFile {  // NOLINT(bugprone-exception-escape)
+  std::string file;    ///< as given
+  model::YamlAt doc;   ///< the whole document (a mapping of the known top-level keys)
+  std::string robot;   ///< as written (a shipped name, a robot .yaml path or a bare .urdf path)
   model::RobotDescription robot_description;
   std::string prefix;              ///< `prefix`; "" = the robot's name
   std::optional<Clock> clock;      ///< `clock`; absent: the program's default
