@@ -41,13 +41,20 @@ void ControllerConfig::validate(const model::Model& robot, const KeyName& name) 
   positive("state_timeout", state_timeout, "s");
   if (max_state_jump < 1)
     refuse("max_state_jump", fmt::format("must be >= 1 (state seqs), got {}", max_state_jump));
-  positive("max_torque_jump", max_torque_jump, "N m");
+  // +inf is a bound too (none) for these three
+  if (!(max_torque_jump > 0.0)) {
+    refuse("max_torque_jump", fmt::format("must be > 0 N m, got {}", max_torque_jump));
+  }
   positive("status_period", status_period, "s");
   if (lyapunov_every < 1) {
     refuse("lyapunov_every", fmt::format("must be >= 1 (cycles), got {}", lyapunov_every));
   }
-  positive("envelope_domain", envelope_domain, "(rad, rad/s)");
-  non_negative("disturbance_bound", disturbance_bound, "rad/s^2");
+  if (!(envelope_domain > 0.0)) {
+    refuse("envelope_domain", fmt::format("must be > 0 (rad, rad/s), got {}", envelope_domain));
+  }
+  if (!(disturbance_bound >= 0.0)) {
+    refuse("disturbance_bound", fmt::format("must be >= 0 rad/s^2, got {}", disturbance_bound));
+  }
   if (!set_point.empty()) {
     if (static_cast<int>(set_point.size()) != robot.dof()) {
       refuse("set_point", fmt::format("has {} entries but robot '{}' has {} joints",
