@@ -59,12 +59,12 @@ struct ControllerConfig {
   /// [states] `max_state_jump`: a state seq more than this above the newest of a live plant
   /// session waits for a follow-up before it is taken (messages::LiveSequence, rule 4); >= 1
   std::int64_t max_state_jump = 1000;
-  double max_torque_jump =
-      10.0;                      ///< [N m] `max_torque_jump`: per joint, on a swap; > 0 (inf: none)
-  double status_period = 0.1;    ///< [s] `status_period`: of state time (lockstep: sim); > 0
-  int lyapunov_every = 1;        ///< [cycles] `lyapunov_every`: LYAPUNOV every N-th; >= 1
-  double envelope_domain = 1.0;  ///< [rad, rad/s] `envelope_domain`: radius of the domain a
-                                 ///< law's envelope needs; > 0
+  /// [N m] `max_torque_jump`: per joint, on a swap; > 0 (inf: no bound)
+  double max_torque_jump = 10.0;
+  double status_period = 0.1;      ///< [s] `status_period`: of state time (lockstep: sim); > 0
+  int lyapunov_every = 1;          ///< [cycles] `lyapunov_every`: LYAPUNOV every N-th; >= 1
+  double envelope_domain = 1.0;    ///< [rad, rad/s] `envelope_domain`: radius of the domain a
+                                   ///< law's envelope needs; > 0
   double disturbance_bound = 0.0;  ///< [rad/s^2] `disturbance_bound`: |d| assumed by sec.
                                    ///< 2.2.2's envelope; >= 0
   /// [rad] `set_point`: reference when none was received, one per joint; empty = first q
