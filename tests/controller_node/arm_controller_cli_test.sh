@@ -33,6 +33,14 @@ refuses "guard without a law" "no law before ':'" --robot planar_2link --guard :
 refuses "guard law ignores q_d" "does not follow a joint set point" --robot planar_2link --law pd_gravity --guard gradient
 refuses "guard tuning without a guard" "need --guard" --robot planar_2link --law pd_gravity --guard-violations 3
 refuses "zero guard violations" "--guard-violations" --robot planar_2link --law pd_gravity --guard pd_gravity --guard-violations 0
+# An error names where the value came from: the scenario's key, or the flag.
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+printf 'robot: planar_2link\ncontroller: {law: pd_gravity, rest: {speed: 0}}\n' >"$tmp/rest.yaml"
+refuses "scenario value out of range" "key 'controller.rest.speed': must be > 0" --scenario "$tmp/rest.yaml"
+printf 'robot: planar_2link\ncontroller: {set_point: [0.1, 0.2]}\n' >"$tmp/set_point.yaml"
+refuses "scenario set point for another robot" "key 'controller.set_point': has 2 entries but robot 'pendulum_1dof' has 1 joints" --scenario "$tmp/set_point.yaml" --robot pendulum_1dof
+refuses "flag set point of the wrong size" "--set-point: has 3 entries but robot 'planar_2link' has 2 joints" --robot planar_2link --set-point 0.1,0.2,0.3
 
 log=$(mktemp)
 # memq:// has no other process: the node waits for states until SIGTERM, then says what it did.
