@@ -142,7 +142,7 @@ INSTANTIATE_TEST_SUITE_P(
             "{model_error: {payload_com: [0, 0, 3]}}",
             {"'controller.model_error.payload_com'", "at most 2 m"}},
         Bad{"unknown_law", "{law: magic}", {"'controller.law'", "unknown law 'magic'"}}),
-    [](const auto& info) { return std::string(info.param.name); });
+    [](const ::testing::TestParamInfo<Bad>& p) { return std::string(p.param.name); });
 
 TEST(ControllerConfig, ValidateNamesTheKeyByDefaultAndTheCallersNameOtherwise) {
   ControllerConfig c;

@@ -95,7 +95,7 @@ INSTANTIATE_TEST_SUITE_P(
         Bad{"gain_refused",
             "{law: gradient, gains: {kq: 1}}",
             {"'planner.gains.kq'", "no parameter 'kq'"}}),
-    [](const auto& info) { return std::string(info.param.name); });
+    [](const ::testing::TestParamInfo<Bad>& p) { return std::string(p.param.name); });
 
 TEST(PlannerConfig, ValidateNamesTheKeyByDefaultAndTheCallersNameOtherwise) {
   PlannerConfig c;

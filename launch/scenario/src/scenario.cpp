@@ -67,8 +67,9 @@ Scenario load_scenario(const std::string& file, const std::string& robots_dir,
   try {
     // The common part (robot, prefix, clock, duration, the events' times and kinds), as every
     // node's --scenario reads it.
-    const config::ScenarioFile f = config::open_scenario_file(file, robots_dir, robot_override);
-    const YamlAt& doc = f.doc;
+    const config::ScenarioFile common =
+        config::open_scenario_file(file, robots_dir, robot_override);
+    const YamlAt& doc = common.doc;
     Scenario s;
     s.file = file;
     s.name =
@@ -76,11 +77,11 @@ Scenario load_scenario(const std::string& file, const std::string& robots_dir,
     if (doc.has("name")) check_name(doc.child("name"), s.name);
     if (doc.has("description")) s.description = doc.child("description").text();
     if (doc.has("cites")) s.cites = doc.child("cites").text();
-    s.robot = f.robot;
-    s.robot_description = f.robot_description;
-    s.prefix = f.prefix;
-    s.clock = f.clock;
-    s.duration = f.duration;
+    s.robot = common.robot;
+    s.robot_description = common.robot_description;
+    s.prefix = common.prefix;
+    s.clock = common.clock;
+    s.duration = common.duration;
     const int dof = s.dof();
     const std::string& robot_name = s.robot_description.model.name;
 
@@ -90,7 +91,7 @@ Scenario load_scenario(const std::string& file, const std::string& robots_dir,
     }
     s.has_plant_section = doc.has("plant");
     try {
-      s.plant = plant::read_plant_section(f);
+      s.plant = plant::read_plant_section(common);
     } catch (const ScenarioError&) {
       throw;
     } catch (const std::exception& e) {  // ModelError or PlantError, by plant library version
@@ -108,12 +109,12 @@ Scenario load_scenario(const std::string& file, const std::string& robots_dir,
                                                s.robot_description.model, s.plant.dt);
     }
 
-    for (const config::TimedEntry& t : f.events) {
+    for (const config::TimedEntry& t : common.events) {
       ScenarioEvent ev;
       ev.key = t.key;
       ev.at = t.at;
       if (t.kind == "payload") {
-        const plant::PayloadEvent p = plant::read_payload_event(f, t);
+        const plant::PayloadEvent p = plant::read_payload_event(common, t);
         ev.kind = ScenarioEvent::Kind::kPayload;
         ev.payload_mass = p.mass;
         ev.payload_com = {p.com.x(), p.com.y(), p.com.z()};
