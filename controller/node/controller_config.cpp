@@ -111,7 +111,7 @@ Eigen::Vector3d payload_point(const YamlAt& at) {
   if (!at.node.IsSequence() || at.node.size() != 3) {
     at.fail("must be a list of 3 numbers [m] (x, y, z in the last body's frame)");
   }
-  const Eigen::Vector3d p(at.at(0).number(), at.at(1).number(), at.at(2).number());
+  Eigen::Vector3d p(at.at(0).number(), at.at(1).number(), at.at(2).number());
   if (!p.allFinite() || p.norm() > kMaxPayloadOffset) {
     at.fail(fmt::format("is {} m from the last body's origin; at most {} m", p.norm(),
                         kMaxPayloadOffset));

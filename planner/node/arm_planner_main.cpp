@@ -233,7 +233,7 @@ static int run_planner(int argc, char** argv) {
   // Each value is named where it came from: the flag given, else the scenario's key.
   try {
     opt.validate([&](const std::string& key) {
-      const std::string flag = flag_of(key);
+      std::string flag = flag_of(key);
       const CLI::Option* o = app.get_option_no_throw(flag);
       if ((o != nullptr && o->count() > 0) || !loaded) return flag;
       return fmt::format("{}: key 'planner.{}'", scenario, key);
