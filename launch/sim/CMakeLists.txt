@@ -1,5 +1,5 @@
 # Programs built on the scenario library. Added from launch/scenario/CMakeLists.txt.
-#   arm_scenario_nodes  a scenario as the nodes' options (arm-plant, arm-controller, arm-sim)
+#   arm_scenario_nodes  a loaded scenario as the nodes' options (arm-sim, the tests)
 #                       and the fleet: N arms of a scenario on one bus in one thread (--arms)
 #   arm_run_report      a run read back from its LCM log, and the scenario's expect: checks
 #   arm-sim             plant + controller in one process over memq://, writing the log itself
