@@ -21,8 +21,8 @@ else
   echo "FAIL: the upward include was not reported:"; cat "$tmp.out"; fail=1
 fi
 rm "$tmp/model/src/dependency_probe.cpp"
-sed -i '/#include "arm\/launch\/scenario.hpp"/d' "$tmp/plant/node/arm_plant_main.cpp"
-if [ "$(check)" = 1 ] && grep -q '^plant/node/arm_plant_main.cpp: listed as an exception' "$tmp.out"; then
+sed -i '/#include "arm\/plant\/plant.hpp"/d' "$tmp/controller/src/conformance_checks.cpp"
+if [ "$(check)" = 1 ] && grep -q '^controller/src/conformance_checks.cpp: listed as an exception' "$tmp.out"; then
   echo "ok: an exception that no longer occurs is reported"
 else
   echo "FAIL: the stale exception was not reported:"; cat "$tmp.out"; fail=1
