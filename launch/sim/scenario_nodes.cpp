@@ -13,25 +13,8 @@ controller::ControllerNodeOptions controller_options(const Scenario& s,
                                              : controller::ControllerClock::kRealtime;
   }
   opt.dt = s.plant.dt;
-  opt.registry = s.registry;  // the scenario's plugins' laws (null: the built-in ones)
-  opt.law = s.controller.law;
-  opt.parameters = s.controller.gains;
-  if (s.controller.state_timeout) opt.state_timeout = *s.controller.state_timeout;
-  if (s.controller.max_torque_jump) opt.max_torque_jump = *s.controller.max_torque_jump;
-  if (s.controller.status_period) opt.status_period = *s.controller.status_period;
-  if (s.controller.lyapunov_floor)
-    opt.lyapunov_monitor.absolute_floor = *s.controller.lyapunov_floor;
-  opt.set_point = s.controller.set_point;
-  if (s.controller.stall) opt.stall = *s.controller.stall;
-  if (s.controller.rest) opt.rest = *s.controller.rest;
-  opt.guard = s.controller.guard;
-  if (s.controller.model_error) {
-    const ModelErrorSection& e = *s.controller.model_error;
-    opt.model_error.payload_mass = e.payload_mass;
-    opt.model_error.payload_com =
-        Eigen::Vector3d(e.payload_com[0], e.payload_com[1], e.payload_com[2]);
-    opt.model_error.scale = e.scale;
-  }
+  // The controller: section is the controller's configuration (its defaults where absent).
+  static_cast<controller::ControllerConfig&>(opt) = s.controller;
   opt.schedule.clear();
   for (const auto& e : s.events) {
     controller::ScheduledEvent ev;
@@ -63,26 +46,8 @@ controller::ControllerNodeOptions controller_options(const Scenario& s,
 planner::PlannerNodeOptions planner_options(const Scenario& s, planner::PlannerNodeOptions base) {
   planner::PlannerNodeOptions opt = std::move(base);
   opt.prefix = s.prefix;
-  opt.gradient_law = s.planner.law;
-  opt.gradient_gains = s.planner.gains;
-  opt.tracking_law = s.planner.tracking_law;
-  opt.tracking_gains = s.planner.tracking_gains;
-  if (s.planner.acceleration_limit) opt.acceleration_limit = *s.planner.acceleration_limit;
-  if (s.planner.resend_period) opt.resend_period = *s.planner.resend_period;
-  if (s.planner.knot_interval) opt.knot_interval = *s.planner.knot_interval;
-  if (s.planner.supervisor) {
-    const SupervisorSection& sv = *s.planner.supervisor;
-    opt.supervisor.enabled = true;
-    opt.supervisor.planner = sv.planner;
-    opt.supervisor.params = sv.params;
-    opt.supervisor.time_limit = sv.time_limit;
-    opt.supervisor.handback_distance = sv.handback_distance;
-    opt.supervisor.settle_time = sv.settle_time;
-    opt.supervisor.max_attempts = sv.max_attempts;
-    opt.supervisor.tracking_hold = sv.tracking_hold;
-    opt.supervisor.reselect_period = sv.reselect_period;
-    opt.supervisor.reselects = sv.reselects;
-  }
+  // The planner: section is the planner's configuration (its defaults where absent).
+  static_cast<planner::PlannerConfig&>(opt) = s.planner;
   opt.tasks.clear();
   for (const auto& e : s.events) {
     if (e.kind != ScenarioEvent::Kind::kTask) continue;

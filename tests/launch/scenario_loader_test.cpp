@@ -47,7 +47,7 @@ TEST(ScenarioLoader, FlagshipReadsEverySection) {
   EXPECT_FALSE(s.plant.motors);
   EXPECT_DOUBLE_EQ(s.plant.fallback.kp, 50.0);
   EXPECT_EQ(s.controller.law, "pd_gravity");
-  ASSERT_EQ(s.controller.gains.at("kp").size(), 7U);
+  ASSERT_EQ(s.controller.parameters.at("kp").size(), 7U);
   ASSERT_EQ(s.events.size(), 2U);
   EXPECT_EQ(s.events[0].kind, ScenarioEvent::Kind::kSelect);
   EXPECT_EQ(s.events[0].law, "computed_torque");
@@ -369,12 +369,12 @@ TEST(ScenarioLoader, APlainNameAndAnInRangeInitialQAreKept) {
 
 TEST(ScenarioLoader, TheSupervisorScenarioGivesThePlannerItsTaskAndSupervisor) {
   const Scenario s = load_scenario((kScenarios / "supervisor_wall_panda.yaml").string());
-  ASSERT_TRUE(s.planner.supervisor.has_value());
-  EXPECT_EQ(s.planner.supervisor->planner, "RRTConnect");
-  EXPECT_DOUBLE_EQ(s.planner.supervisor->handback_distance, 0.02);
-  EXPECT_EQ(s.planner.supervisor->max_attempts, 3) << "the default";
-  EXPECT_DOUBLE_EQ(s.planner.supervisor->tracking_hold, 0.3) << "the default";
-  EXPECT_EQ(s.planner.supervisor->reselects, 5) << "the default";
+  ASSERT_TRUE(s.planner.supervisor.enabled);
+  EXPECT_EQ(s.planner.supervisor.planner, "RRTConnect");
+  EXPECT_DOUBLE_EQ(s.planner.supervisor.handback_distance, 0.02);
+  EXPECT_EQ(s.planner.supervisor.max_attempts, 3) << "the default";
+  EXPECT_DOUBLE_EQ(s.planner.supervisor.tracking_hold, 0.3) << "the default";
+  EXPECT_EQ(s.planner.supervisor.reselects, 5) << "the default";
   ASSERT_EQ(s.events.size(), 1U);
   EXPECT_EQ(s.events[0].kind, ScenarioEvent::Kind::kTask);
   ASSERT_NE(s.final_objective(), nullptr) << "a task's objective is the one the goal error uses";
@@ -391,9 +391,8 @@ TEST(ScenarioLoader, KnotIntervalIsRead) {
   const Scenario s = load_scenario(
       (fs::path(ARM_SHARE_DIR).parent_path() / "tests/safety/large_trajectory_panda.yaml")
           .string());
-  ASSERT_TRUE(s.planner.knot_interval.has_value());
-  EXPECT_DOUBLE_EQ(*s.planner.knot_interval, 1.0e-4);
-  EXPECT_DOUBLE_EQ(s.planner.resend_period.value_or(-1.0), 0.1);
+  EXPECT_DOUBLE_EQ(s.planner.knot_interval, 1.0e-4);
+  EXPECT_DOUBLE_EQ(s.planner.resend_period, 0.1);
 }
 
 TEST(ScenarioLoader, TheAdaptivePayloadScenarioGivesThePlantItsPayloadEvent) {
@@ -421,10 +420,9 @@ TEST(ScenarioLoader, ModelErrorIsRead) {
   }
   const Scenario s = load_scenario(file.string());
   fs::remove(file);
-  ASSERT_TRUE(s.controller.model_error.has_value());
-  EXPECT_DOUBLE_EQ(s.controller.model_error->scale, 1.5);
-  EXPECT_DOUBLE_EQ(s.controller.model_error->payload_mass, 0.5);
-  EXPECT_EQ(s.controller.model_error->payload_com, (std::vector<double>{0.0, 0.0, -0.1}));
+  EXPECT_DOUBLE_EQ(s.controller.model_error.scale, 1.5);
+  EXPECT_DOUBLE_EQ(s.controller.model_error.payload_mass, 0.5);
+  EXPECT_EQ(s.controller.model_error.payload_com, Eigen::Vector3d(0.0, 0.0, -0.1));
 }
 
 TEST(ScenarioLoader, LyapunovFloorIsRead) {
@@ -435,8 +433,7 @@ TEST(ScenarioLoader, LyapunovFloorIsRead) {
   }
   const Scenario s = load_scenario(file.string());
   fs::remove(file);
-  ASSERT_TRUE(s.controller.lyapunov_floor.has_value());
-  EXPECT_EQ(*s.controller.lyapunov_floor, 1.0e-15);  // read as written: exact
+  EXPECT_EQ(s.controller.lyapunov_monitor.absolute_floor, 1.0e-15);  // read as written: exact
 }
 
 // controller.rest: the keys given are read exactly, the absent one keeps the default of
@@ -449,10 +446,9 @@ TEST(ScenarioLoader, RestThresholdsAreReadAndAbsentOnesKeepTheirDefaults) {
   }
   const Scenario s = load_scenario(file.string());
   fs::remove(file);
-  ASSERT_TRUE(s.controller.rest.has_value());
-  EXPECT_EQ(s.controller.rest->speed, 2.0e-3);
-  EXPECT_EQ(s.controller.rest->tolerance, 0.05);
-  EXPECT_EQ(s.controller.rest->dwell, controller::RestDetectorOptions{}.dwell);
+  EXPECT_EQ(s.controller.rest.speed, 2.0e-3);
+  EXPECT_EQ(s.controller.rest.tolerance, 0.05);
+  EXPECT_EQ(s.controller.rest.dwell, controller::RestDetectorOptions{}.dwell);
 }
 
 TEST(ScenarioLoader, CertificateRulesAreReadForEveryLawAndByLaw) {

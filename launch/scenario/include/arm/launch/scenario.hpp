@@ -19,14 +19,18 @@
 #include <utility>
 #include <vector>
 
+#include "arm/config/scenario_file.hpp"
 #include "arm/controller/certificate.hpp"
 #include "arm/controller/certificate_guard.hpp"
 #include "arm/controller/control_law.hpp"
+#include "arm/controller/gains_reading.hpp"
 #include "arm/controller/registry.hpp"
 #include "arm/controller/stall_detector.hpp"
 #include "arm/model/loaders.hpp"
 #include "arm/planner/objective.hpp"
 #include "arm/plant/plant_options.hpp"
+#include "controller_config.hpp"
+#include "planner_config.hpp"
 
 namespace arm::launch {
 
@@ -35,7 +39,7 @@ class ScenarioError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-enum class Clock { kLockstep, kRealtime };
+using Clock = config::Clock;  // arm/config/scenario_file.hpp
 
 /// A timed event of the script: at `at` seconds of state time, select a law, change the set
 /// point, or give the task-encoding laws a new objective (planner/io/objective_file.hpp has the
@@ -57,63 +61,15 @@ struct ScenarioEvent {
   double payload_mass = 0.0;                            ///< kPayload: [kg]
 };
 
-/// `controller.model_error`: the controller's model is the robot file's with every inertial
-/// parameter times `scale`, then a point mass `payload_mass` at `payload_com` on the last body
-/// (controller::controller_belief). The plant keeps the robot file's model.
-struct ModelErrorSection {
-  std::vector<double> payload_com = {0.0, 0.0, 0.0};  ///< [m] in the last body's frame
-  double payload_mass = 0.0;                          ///< [kg]
-  double scale = 1.0;                                 ///< [-]
-};
+/// The `controller:` section: the controller's own configuration, read by the controller's
+/// reader (controller/node/controller_config.hpp: read_controller_config, every key and its
+/// range). Absent keys keep the controller's defaults.
+using ControllerSection = controller::ControllerConfig;
 
-/// The `controller:` section. Absent values keep the controller's defaults.
-struct ControllerSection {
-  /// `plugins:` control-law plugins to load (arm/controller/plugin.hpp), resolved against the
-  /// scenario's folder when relative. Loading a scenario loads them (their laws are checked like
-  /// the built-in ones), so a scenario with plugins runs their code.
-  std::vector<std::string> plugins;
-  std::string law;  ///< "" = none (answer unarmed)
-  controller::ParameterValues gains;
-  std::optional<double> state_timeout;            ///< [s]
-  std::optional<double> max_torque_jump;          ///< [N m]
-  std::optional<double> status_period;            ///< [s]
-  std::optional<double> lyapunov_floor;           ///< [V's unit] LyapunovMonitorOptions
-  std::vector<double> set_point;                  ///< [rad]; empty = the first state's q
-  std::optional<controller::StallOptions> stall;  ///< `stall:` thresholds (sec. 4.2.2)
-  /// `rest:` when a set-point law's arm is at rest away from q_d (speed [rad/s], dwell [s],
-  /// tolerance [rad]; absent keys keep RestDetectorOptions' defaults)
-  std::optional<controller::RestDetectorOptions> rest;
-  std::optional<ModelErrorSection> model_error;  ///< a wrong model for the controller
-  /// `guard:` the certificate guard (law, gains, violations, envelope, max_torque_jump)
-  std::optional<controller::CertificateGuardOptions> guard;
-};
-
-/// The `planner.supervisor:` section (planner/node/supervisor.hpp has the meaning of each).
-struct SupervisorSection {
-  std::string planner = "RRTConnect";                  ///< OMPL planner for stalls
-  std::vector<std::pair<std::string, double>> params;  ///< its named parameters
-  double time_limit = 1.0;                             ///< [s] per plan
-  double handback_distance = 0.02;                     ///< [m | rad] goal error to hand back at
-  double settle_time = 0.5;                            ///< [s] after the trajectory's end
-  double tracking_hold = 0.3;    ///< [s] a planned trajectory rests at its start
-  double reselect_period = 0.5;  ///< [s] of state time before a hand-over is sent again
-  int max_attempts = 3;          ///< plans per objective version
-  int reselects = 5;             ///< repetitions per hand-over
-};
-
-/// The `planner:` section (arm-planner): the law an executed objective request selects and its
-/// gains, the law and gains for an executed OMPL plan, its trajectories' acceleration limit, the
-/// objective's re-send period, the supervisor. Absent values keep the planner's defaults.
-struct PlannerSection {
-  std::string law = "gradient";
-  controller::ParameterValues gains;
-  std::string tracking_law = "computed_torque";  ///< selected for an executed OMPL plan
-  controller::ParameterValues tracking_gains;
-  std::optional<double> acceleration_limit;     ///< [rad/s^2] of OMPL trajectories
-  std::optional<double> resend_period;          ///< [s]
-  std::optional<double> knot_interval;          ///< [s] densify executed OMPL plans; 0 = off
-  std::optional<SupervisorSection> supervisor;  ///< present: the supervisor is on
-};
+/// The `planner:` section (arm-planner): the planner's own configuration, read by the planner's
+/// reader (planner/node/planner_config.hpp: read_planner_config, every key and its range). Absent
+/// keys keep the planner's defaults; `supervisor:` present turns the supervisor on.
+using PlannerSection = planner::PlannerConfig;
 
 /// One expected law change, seen in the commands: the first command of `law` answers a state
 /// whose sim time is in [at, at + window]; without `at` (NaN), at any time (a supervisor's
@@ -206,10 +162,9 @@ struct Scenario {
   std::vector<double> initial_q;  ///< [rad]; empty = 0 clamped into the joint ranges
   bool has_plant_section = false;
   plant::PlantOptions plant;
+  /// The laws the scenario may name are controller.registry's: default_registry() plus
+  /// controller.plugins' laws (laws() gives them).
   ControllerSection controller;
-  /// The laws the scenario may name: default_registry() plus controller.plugins' laws; null when
-  /// it has no plugins (laws() gives the registry either way).
-  std::shared_ptr<const controller::Registry> registry;
   PlannerSection planner;
   std::vector<ScenarioEvent> events;  ///< in time order (stable)
   Expectations expect;
@@ -233,8 +188,8 @@ struct Scenario {
 Scenario load_scenario(const std::string& file, const std::string& robots_dir = "",
                        const std::string& robot_override = "");
 
-/// Parses "name=value" / "name[j]=value" gains as the command lines take them; appends to
-/// `values`. Returns "" or an error text.
-std::string parse_gain(const std::string& text, controller::ParameterValues& values);
+/// Parses "name=value" / "name[j]=value" gains as the command lines take them
+/// (arm/controller/gains_reading.hpp).
+using controller::parse_gain;
 
 }  // namespace arm::launch
