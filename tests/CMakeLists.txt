@@ -36,6 +36,7 @@ arm_add_test(model_dynamics_test SOURCES model/dynamics_test.cpp LIBS arm_test_s
 arm_add_test(model_kinematics_test SOURCES model/kinematics_test.cpp LIBS arm_test_support arm_model)
 arm_add_test(model_parameters_test SOURCES model/parameters_test.cpp LIBS arm_test_support arm_model)
 arm_add_test(model_loaders_test SOURCES model/loaders_test.cpp LIBS arm_test_support arm_model yaml-cpp)
+arm_add_test(model_mesh_test SOURCES model/mesh_test.cpp LIBS arm_model)
 arm_add_test(model_kdl_reference_test SOURCES model/kdl_reference_test.cpp
              LIBS arm_test_support arm_model orocos-kdl)
 

@@ -26,6 +26,8 @@ packages=(
   # robot descriptions; tinyxml is the XML parser urdfdom uses (the URDF loader reads the inertial
   # numbers with it, as urdfdom zeroes those it cannot parse)
   liburdfdom-dev liburdfdom-headers-dev libtinyxml-dev
+  # URDF <mesh> files (STL, OBJ, COLLADA) for visual and collision shapes
+  libassimp-dev
   # configuration, command lines, formatting, JSON
   libyaml-cpp-dev libcli11-dev libfmt-dev nlohmann-json3-dev
   # tests and benchmarks: GoogleTest, Google Benchmark, and KDL as the independent reference

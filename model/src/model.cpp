@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
 
 namespace arm::model {
@@ -19,6 +20,23 @@ int Model::joint_index(const std::string& joint_name) const {
     if (bodies[i].joint.name == joint_name) return static_cast<int>(i);
   }
   throw ModelError(fmt::format("robot '{}' has no moving joint named '{}'", name, joint_name));
+}
+
+double bounding_radius(const Shape& shape) {
+  switch (shape.kind) {
+    case Shape::Kind::kSphere:
+      return shape.size.x();
+    case Shape::Kind::kBox:
+      return 0.5 * shape.size.norm();
+    case Shape::Kind::kCylinder:
+      return std::hypot(shape.size.x(), shape.size.y() / 2);
+    case Shape::Kind::kMesh: {
+      double r = 0.0;
+      for (const auto& v : shape.vertices) r = std::max(r, v.norm());
+      return r;
+    }
+  }
+  return 0.0;
 }
 
 namespace {

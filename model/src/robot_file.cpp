@@ -149,7 +149,7 @@ RobotDescription load_robot(const std::string& name_or_path,
   out.file = file;
   out.description = doc.has("description") ? doc.child("description").text() : "";
   const YamlAt model = doc.child("model");
-  model.only_keys({"urdf", "dh", "end_effector"});
+  model.only_keys({"urdf", "dh", "end_effector", "package_path"});
   const std::string end_effector =
       model.has("end_effector") ? model.child("end_effector").text() : "";
   const auto base = file.parent_path();
@@ -157,9 +157,22 @@ RobotDescription load_robot(const std::string& name_or_path,
     throw ModelError(
         fmt::format("{}: key 'model' must have exactly one of 'urdf' and 'dh'", file.string()));
   }
+  if (model.has("package_path") && !model.has("urdf")) {
+    throw ModelError(
+        fmt::format("{}: key 'model.package_path' is for a URDF's meshes; this "
+                    "robot has no 'model.urdf'",
+                    file.string()));
+  }
   if (model.has("urdf")) {
     out.description_file = base / model.child("urdf").text();
-    out.model = load_urdf_file(out.description_file, end_effector);
+    MeshSearch meshes;  // package:// directories, relative to the robot file's folder
+    if (model.has("package_path")) {
+      const YamlAt list = model.child("package_path");
+      for (std::size_t i = 0; i < list.sequence_size(); ++i) {
+        meshes.package_path.push_back(base / list.at(i).text());
+      }
+    }
+    out.model = load_urdf_file(out.description_file, end_effector, meshes);
   } else {
     out.description_file = base / model.child("dh").text();
     out.model = load_dh_file(out.description_file);

@@ -1,7 +1,8 @@
 // URDF -> Model with urdfdom. Fixed joints are merged into the moving body they hang from.
 // urdfdom logs an unparsable inertial value and goes on with a zero inertia, so the numbers of
 // each <inertial> are first read here with tinyxml (the parser urdfdom uses); a tree walk
-// refuses kinematic loops, which urdfdom builds into its link graph without a word.
+// refuses kinematic loops, which urdfdom builds into its link graph without a word. <mesh>
+// geometry is read with assimp (mesh.cpp); a collision mesh becomes its convex hull.
 #include <console_bridge/console.h>
 #include <fmt/format.h>
 #include <tinyxml.h>
@@ -16,6 +17,7 @@
 #include <sstream>
 
 #include "arm/model/loaders.hpp"
+#include "arm/model/mesh.hpp"
 
 namespace arm::model {
 
@@ -141,44 +143,85 @@ Inertial combine(const Inertial& a, const Inertial& b) {
   return out;
 }
 
+// A URDF <mesh>: the file its URI names, read; for a collision shape its convex hull.
+void read_mesh(const urdf::Mesh& m, bool collision, const std::string& link,
+               const std::string& source, const MeshSearch& search, Shape& s) {
+  const char* element = collision ? "collision" : "visual";
+  std::filesystem::path file;
+  try {
+    file = resolve_mesh_uri(m.filename, search.base_dir, mesh_package_path(search.package_path));
+  } catch (const ModelError& e) {
+    throw ModelError(fmt::format("{}: link '{}': <{}> mesh {}", source, link, element, e.what()));
+  }
+  s.kind = Shape::Kind::kMesh;
+  s.size = Eigen::Vector3d(m.scale.x, m.scale.y, m.scale.z);
+  s.mesh_file = file.string();
+  try {
+    TriangleMesh mesh = read_mesh_file(file);
+    for (auto& v : mesh.vertices) v = v.cwiseProduct(s.size);
+    if (collision) mesh = convex_hull(mesh.vertices);
+    s.vertices = std::move(mesh.vertices);
+    s.triangles = std::move(mesh.triangles);
+  } catch (const ModelError& e) {
+    throw ModelError(fmt::format("{}: link '{}': <{}> mesh '{}': {}{}", source, link, element,
+                                 m.filename, e.what(),
+                                 collision ? " (a collision mesh becomes its convex hull)" : ""));
+  }
+}
+
+// One URDF <geometry> as a Shape at `origin` (body frame).
+Shape make_shape(const urdf::Geometry& g, const Eigen::Isometry3d& origin, bool collision,
+                 const std::string& link, const std::string& source, const MeshSearch& search) {
+  Shape s;
+  s.origin = origin;
+  switch (g.type) {
+    case urdf::Geometry::BOX: {
+      const auto& b = dynamic_cast<const urdf::Box&>(g);
+      s.kind = Shape::Kind::kBox;
+      s.size = Eigen::Vector3d(b.dim.x, b.dim.y, b.dim.z);
+      break;
+    }
+    case urdf::Geometry::CYLINDER: {
+      const auto& y = dynamic_cast<const urdf::Cylinder&>(g);
+      s.kind = Shape::Kind::kCylinder;
+      s.size = Eigen::Vector3d(y.radius, y.length, 0.0);
+      break;
+    }
+    case urdf::Geometry::SPHERE: {
+      const auto& y = dynamic_cast<const urdf::Sphere&>(g);
+      s.kind = Shape::Kind::kSphere;
+      s.size = Eigen::Vector3d(y.radius, 0.0, 0.0);
+      break;
+    }
+    case urdf::Geometry::MESH:
+      read_mesh(dynamic_cast<const urdf::Mesh&>(g), collision, link, source, search, s);
+      break;
+    default:
+      throw ModelError(fmt::format("{}: link '{}' has a <{}> geometry of unknown type", source,
+                                   link, collision ? "collision" : "visual"));
+  }
+  return s;
+}
+
 void add_shapes(const urdf::Link& link, const Eigen::Isometry3d& body_T_link,
-                const std::string& source, std::vector<Shape>& out) {
+                const std::string& source, const MeshSearch& search, std::vector<Shape>& collision,
+                std::vector<Shape>& visual) {
   for (const auto& c : link.collision_array) {
     if (!c || !c->geometry) continue;
-    Shape s;
-    s.origin = body_T_link * to_isometry(c->origin);
-    switch (c->geometry->type) {
-      case urdf::Geometry::BOX: {
-        const auto& b = dynamic_cast<const urdf::Box&>(*c->geometry);
-        s.kind = Shape::Kind::kBox;
-        s.size = Eigen::Vector3d(b.dim.x, b.dim.y, b.dim.z);
-        break;
-      }
-      case urdf::Geometry::CYLINDER: {
-        const auto& y = dynamic_cast<const urdf::Cylinder&>(*c->geometry);
-        s.kind = Shape::Kind::kCylinder;
-        s.size = Eigen::Vector3d(y.radius, y.length, 0.0);
-        break;
-      }
-      case urdf::Geometry::SPHERE: {
-        const auto& y = dynamic_cast<const urdf::Sphere&>(*c->geometry);
-        s.kind = Shape::Kind::kSphere;
-        s.size = Eigen::Vector3d(y.radius, 0.0, 0.0);
-        break;
-      }
-      default:
-        throw ModelError(
-            fmt::format("{}: link '{}' has a mesh collision shape; only box, "
-                        "cylinder and sphere are supported",
-                        source, link.name));
-    }
-    out.push_back(s);
+    collision.push_back(make_shape(*c->geometry, body_T_link * to_isometry(c->origin), true,
+                                   link.name, source, search));
+  }
+  for (const auto& v : link.visual_array) {
+    if (!v || !v->geometry) continue;
+    visual.push_back(make_shape(*v->geometry, body_T_link * to_isometry(v->origin), false,
+                                link.name, source, search));
   }
 }
 
 struct Builder {
   Model& model;
   const std::string& source;
+  const MeshSearch& search;
   std::map<std::string, std::string> reached;  // link name -> the joint it was reached by
 
   // Visits `link`, rigidly attached to body `body` (-1 = base) at `body_T_link`.
@@ -187,9 +230,9 @@ struct Builder {
     if (body >= 0) {
       Body& b = model.bodies[body];
       b.inertial = combine(b.inertial, link_inertial(link, body_T_link));
-      add_shapes(link, body_T_link, source, b.collision);
+      add_shapes(link, body_T_link, source, search, b.collision, b.visual);
     } else {
-      add_shapes(link, body_T_link, source, model.base_collision);
+      add_shapes(link, body_T_link, source, search, model.base_collision, model.base_visual);
     }
     for (const auto& joint : link.child_joints) {
       const urdf::Joint& j = *joint;
@@ -263,7 +306,7 @@ struct Builder {
 }  // namespace
 
 Model load_urdf_string(const std::string& xml, const std::string& end_effector,
-                       const std::string& source) {
+                       const std::string& source, const MeshSearch& meshes) {
   check_inertial_numbers(xml, source);
   static std::mutex console_mutex;  // console_bridge's handler is process-global
   urdf::ModelInterfaceSharedPtr urdf;
@@ -303,7 +346,7 @@ Model load_urdf_string(const std::string& xml, const std::string& end_effector,
   if (!errors.empty()) throw ModelError(fmt::format("{}: not a valid URDF ({})", source, errors));
   Model model;
   model.name = urdf->getName();
-  Builder builder{model, source, {}};
+  Builder builder{model, source, meshes, {}};
   builder.reached.emplace(urdf->getRoot()->name, "");
   builder.visit(*urdf->getRoot(), -1, Eigen::Isometry3d::Identity());
   if (model.bodies.empty()) {
@@ -319,12 +362,15 @@ Model load_urdf_string(const std::string& xml, const std::string& end_effector,
   return model;
 }
 
-Model load_urdf_file(const std::filesystem::path& path, const std::string& end_effector) {
+Model load_urdf_file(const std::filesystem::path& path, const std::string& end_effector,
+                     const MeshSearch& meshes) {
   std::ifstream in(path);
   if (!in) throw ModelError(fmt::format("{}: cannot open URDF file", path.string()));
   std::stringstream buffer;
   buffer << in.rdbuf();
-  return load_urdf_string(buffer.str(), end_effector, path.string());
+  MeshSearch search = meshes;
+  if (search.base_dir.empty()) search.base_dir = path.parent_path();
+  return load_urdf_string(buffer.str(), end_effector, path.string(), search);
 }
 
 }  // namespace arm::model

@@ -20,10 +20,11 @@ target_include_directories(arm_motion PUBLIC include PRIVATE src)
 target_include_directories(arm_motion SYSTEM PUBLIC ${OMPL_INCLUDE_DIR})
 # Debian ships Bullet twice; the -float64 libraries are the double-precision build, and every
 # file that includes a Bullet header must define BT_USE_DOUBLE_PRECISION to match them. Bullet
-# stays inside (collision_checker.cpp); no Bullet type is in a public header.
+# stays inside (collision_checker.cpp); no Bullet type is in a public header. The link shapes
+# (primitives and mesh hulls) are built by arm_bullet_shape (model/bullet).
 target_include_directories(arm_motion SYSTEM PRIVATE /usr/include/bullet)
 target_compile_definitions(arm_motion PRIVATE BT_USE_DOUBLE_PRECISION)
 target_link_libraries(arm_motion PUBLIC arm_model arm_objectives ${OMPL_LIBRARIES} Boost::serialization
                       Boost::filesystem Boost::system
-                      PRIVATE fmt::fmt BulletCollision-float64 LinearMath-float64)
+                      PRIVATE fmt::fmt arm_bullet_shape BulletCollision-float64 LinearMath-float64)
 set_target_properties(arm_motion PROPERTIES POSITION_INDEPENDENT_CODE ON)

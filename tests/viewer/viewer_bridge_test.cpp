@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <lcm/lcm-cpp.hpp>
@@ -16,6 +17,7 @@
 #include "arm_msgs/reference_trajectory_t.hpp"
 #include "feed.hpp"
 #include "log_index.hpp"
+#include "mesh_arm.hpp"
 #include "message_json.hpp"
 #include "page_commands.hpp"
 #include "temp_path.hpp"
@@ -136,6 +138,53 @@ TEST(ViewerGeometry, FramesAreTheModelsForwardKinematicsAndNullForBadQ) {
   EXPECT_TRUE(g->frames({0.3}).is_null());
   EXPECT_TRUE(g->frames({0.3, std::numeric_limits<double>::infinity()}).is_null());
   EXPECT_EQ(g->description()["bodies"].size(), 2U);
+}
+
+// The meshed arm (tests/support/mesh_arm.hpp): the description carries link 1's visual mesh
+// (the COLLADA box of 4800 triangles, under the cap: sent whole, its coordinates the model's,
+// exact) and each collision hull as a "mesh" shape (8 vertices, 12 triangles); planar_2link's
+// primitives stay boxes. A mesh above the cap is decimated to at most the cap, keeps vertices of
+// its own and more than half its extent (the cap 100 of 4800 triangles needs a coarse grid).
+TEST(ViewerGeometry, TheDescriptionCarriesVisualMeshesAndCollisionHulls) {
+  const auto root = arm::test::unique_temp_path("viewer_mesh_arm");
+  std::filesystem::remove_all(root);
+  const auto robot = arm::model::load_robot(arm::test::write_mesh_arm(root).string(), {});
+  std::filesystem::remove_all(root);
+  const arm::viewer::ArmGeometry g(robot.model);
+  const json d = g.description();
+  const json& link1 = d["bodies"][0];
+  ASSERT_EQ(link1["visual_meshes"].size(), 1U);
+  const json& visual = link1["visual_meshes"][0];
+  const auto& mesh = robot.model.bodies[0].visual[0];
+  EXPECT_EQ(visual["kind"], "mesh");
+  ASSERT_EQ(visual["triangles"].size(), 3 * mesh.triangles.size());
+  ASSERT_EQ(visual["vertices"].size(), 3 * mesh.vertices.size());
+  EXPECT_EQ(visual["source_triangles"], mesh.triangles.size());
+  EXPECT_EQ(visual["vertices"][3].get<double>(), mesh.vertices[1].x());
+  EXPECT_EQ(visual["triangles"][5].get<int>(), mesh.triangles[1][2]);
+  for (const json& body : d["bodies"]) {
+    ASSERT_EQ(body["shapes"].size(), 1U);
+    EXPECT_EQ(body["shapes"][0]["kind"], "mesh");
+    EXPECT_EQ(body["shapes"][0]["vertices"].size(), 3U * 8);
+    EXPECT_EQ(body["shapes"][0]["triangles"].size(), 3U * 12);
+  }
+  EXPECT_EQ(d["base_shapes"][0]["kind"], "mesh");
+  EXPECT_TRUE(d["bodies"][1]["visual_meshes"].empty());
+  EXPECT_EQ(two_link()->description()["bodies"][0]["shapes"][0]["kind"], "box");
+
+  const auto small = arm::viewer::decimated_mesh(mesh, 100);
+  EXPECT_LE(small.triangles.size(), 100U);
+  EXPECT_GT(small.triangles.size(), 0U);
+  Eigen::Vector3d lo = small.vertices.front(), hi = lo;
+  for (const auto& v : small.vertices) {
+    lo = lo.cwiseMin(v);
+    hi = hi.cwiseMax(v);
+  }
+  const arm::test::MeshArmBoxes b;
+  EXPECT_GT((hi - lo).minCoeff(), 0.5 * (b.link1_hi - b.link1_lo).minCoeff());
+  for (const auto& v : small.vertices) {  // each kept vertex is one of the mesh's (exact)
+    EXPECT_NE(std::find(mesh.vertices.begin(), mesh.vertices.end(), v), mesh.vertices.end());
+  }
 }
 
 TEST(ViewerPageCommands, SelectBecomesTheControllerSelectArmctlSends) {

@@ -1,7 +1,10 @@
 #include "arm_geometry.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstdint>
+#include <map>
 #include <utility>
 
 #include "arm/model/kinematics.hpp"
@@ -19,13 +22,43 @@ json pose_json(const Eigen::Isometry3d& T) {
   return json::array({p.x(), p.y(), p.z(), r.w(), r.x(), r.y(), r.z()});
 }
 
+// A mesh as flat arrays for three.js: vertices x y z ..., triangles i j k ...; at most
+// max_triangles triangles (decimated_mesh).
+void add_mesh_arrays(const model::Shape& s, std::size_t max_triangles, json& out) {
+  const model::TriangleMesh mesh = decimated_mesh(s, max_triangles);
+  std::vector<double> vertices;
+  vertices.reserve(3 * mesh.vertices.size());
+  for (const auto& v : mesh.vertices) vertices.insert(vertices.end(), {v.x(), v.y(), v.z()});
+  std::vector<int> triangles;
+  triangles.reserve(3 * mesh.triangles.size());
+  for (const auto& t : mesh.triangles) triangles.insert(triangles.end(), {t[0], t[1], t[2]});
+  out["vertices"] = std::move(vertices);
+  out["triangles"] = std::move(triangles);
+  out["source_triangles"] = s.triangles.size();
+}
+
 json shape_json(const model::Shape& s) {
   const char* kind = s.kind == model::Shape::Kind::kBox        ? "box"
                      : s.kind == model::Shape::Kind::kCylinder ? "cylinder"
+                     : s.kind == model::Shape::Kind::kMesh     ? "mesh"
                                                                : "sphere";
-  return {{"kind", kind},
-          {"size", {s.size.x(), s.size.y(), s.size.z()}},
-          {"pose", pose_json(s.origin)}};
+  json out = {{"kind", kind},
+              {"size", {s.size.x(), s.size.y(), s.size.z()}},
+              {"pose", pose_json(s.origin)}};
+  if (s.kind == model::Shape::Kind::kMesh) add_mesh_arrays(s, kMaxMeshTriangles, out);
+  return out;
+}
+
+// The visual meshes of a body (visual primitives are not sent: the collision shapes are drawn).
+json visual_meshes_json(const std::vector<model::Shape>& visual) {
+  json out = json::array();
+  for (const auto& s : visual) {
+    if (s.kind != model::Shape::Kind::kMesh) continue;
+    json m = {{"kind", "mesh"}, {"pose", pose_json(s.origin)}};
+    add_mesh_arrays(s, kMaxMeshTriangles, m);
+    out.push_back(std::move(m));
+  }
+  return out;
 }
 
 bool finite_of_size(const std::vector<double>& q, int n) {
@@ -34,6 +67,42 @@ bool finite_of_size(const std::vector<double>& q, int n) {
 }
 
 }  // namespace
+
+model::TriangleMesh decimated_mesh(const model::Shape& s, std::size_t max_triangles) {
+  model::TriangleMesh mesh{s.vertices, s.triangles};
+  if (mesh.triangles.size() <= max_triangles || mesh.vertices.empty()) return mesh;
+  Eigen::Vector3d lo = mesh.vertices.front(), hi = lo;
+  for (const auto& v : mesh.vertices) {
+    lo = lo.cwiseMin(v);
+    hi = hi.cwiseMax(v);
+  }
+  const double diagonal = std::max((hi - lo).norm(), 1e-12);
+  // Vertex clustering (Rossignac and Borrel (1993), "Multi-resolution 3D approximations for
+  // rendering complex scenes"): vertices on a grid of cell size h merge into the first of their
+  // cell, triangles that lose a corner go; h doubles until few enough remain.
+  for (double cell = diagonal / 4096; mesh.triangles.size() > max_triangles; cell *= 2) {
+    std::map<std::array<std::int64_t, 3>, int> index;
+    std::vector<int> remap(s.vertices.size());
+    model::TriangleMesh coarse;
+    for (std::size_t i = 0; i < s.vertices.size(); ++i) {
+      const Eigen::Vector3d g = ((s.vertices[i] - lo) / cell).array().floor();
+      const std::array<std::int64_t, 3> key{static_cast<std::int64_t>(g.x()),
+                                            static_cast<std::int64_t>(g.y()),
+                                            static_cast<std::int64_t>(g.z())};
+      const auto [it, added] = index.emplace(key, static_cast<int>(coarse.vertices.size()));
+      if (added) coarse.vertices.push_back(s.vertices[i]);
+      remap[i] = it->second;
+    }
+    for (const auto& t : s.triangles) {
+      const Eigen::Vector3i r(remap[static_cast<std::size_t>(t[0])],
+                              remap[static_cast<std::size_t>(t[1])],
+                              remap[static_cast<std::size_t>(t[2])]);
+      if (r[0] != r[1] && r[1] != r[2] && r[0] != r[2]) coarse.triangles.push_back(r);
+    }
+    mesh = std::move(coarse);
+  }
+  return mesh;
+}
 
 ArmGeometry::ArmGeometry(model::Model model) : model_(std::move(model)), data_(model_) {}
 
@@ -47,7 +116,8 @@ json ArmGeometry::description() const {
                       {"joint", b.joint.name},
                       {"lower", b.joint.lower},
                       {"upper", b.joint.upper},
-                      {"shapes", std::move(shapes)}});
+                      {"shapes", std::move(shapes)},
+                      {"visual_meshes", visual_meshes_json(b.visual)}});
   }
   json base = json::array();
   for (const auto& s : model_.base_collision) base.push_back(shape_json(s));
@@ -57,6 +127,7 @@ json ArmGeometry::description() const {
       {"dof", model_.dof()},
       {"bodies", std::move(bodies)},
       {"base_shapes", std::move(base)},
+      {"base_visual_meshes", visual_meshes_json(model_.base_visual)},
       {"end_effector", {{"name", ee.name}, {"body", ee.body}, {"offset", pose_json(ee.offset)}}}};
 }
 

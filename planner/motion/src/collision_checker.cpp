@@ -1,7 +1,9 @@
 // Bullet collision world of the arm's link shapes and the obstacles. Every shape is inflated by
 // half the margin (a Minkowski sum with a sphere, through Bullet's own convex margin), so two
 // inflated shapes intersect exactly when the real shapes are closer than the margin; this holds
-// for link-obstacle and for link-link pairs alike.
+// for link-obstacle and for link-link pairs alike. A mesh link shape is the convex hull the
+// loader made of it (btConvexHullShape over the hull's vertices) and is inflated the same way.
+// The Bullet shapes come from model::make_bullet_shape (model/bullet), which the plant shares.
 #include "arm/planner/collision_checker.hpp"
 
 #include <BulletCollision/btBulletCollisionCommon.h>
@@ -12,16 +14,14 @@
 #include <random>
 #include <stdexcept>
 
+#include "arm/model/bullet_shape.hpp"
 #include "arm/model/data.hpp"
 #include "arm/model/kinematics.hpp"
 
 namespace arm::planner {
 namespace {
 
-// Bullet's convex margin may not be 0 for boxes and cylinders (their implicit dimensions are
-// the extents minus the margin); with no inflation the shapes keep this tiny rounding.
-constexpr double kMinBulletMargin = 1e-4;  // [m]
-constexpr double kUnguardedStep = 0.005;   // [m] motion step when the margin is 0
+constexpr double kUnguardedStep = 0.005;  // [m] motion step when the margin is 0
 
 btTransform to_bullet(const Eigen::Isometry3d& pose) {
   const Eigen::Matrix3d& r = pose.linear();
@@ -31,46 +31,10 @@ btTransform to_bullet(const Eigen::Isometry3d& pose) {
       btVector3(p.x(), p.y(), p.z()));
 }
 
-// A convex Bullet shape holding the primitive inflated by `inflate` [m] (exactly, for inflate
-// >= kMinBulletMargin). Box: full sides; cylinder: radius, full length along z; sphere: radius.
-std::unique_ptr<btCollisionShape> make_shape(model::Shape::Kind kind, const Eigen::Vector3d& size,
-                                             double inflate) {
-  const double bullet_margin = std::max(inflate, kMinBulletMargin);
-  switch (kind) {
-    case model::Shape::Kind::kSphere:
-      return std::make_unique<btSphereShape>(size.x() + inflate);
-    case model::Shape::Kind::kBox: {
-      auto box = std::make_unique<btBoxShape>(
-          btVector3(size.x() / 2 + inflate, size.y() / 2 + inflate, size.z() / 2 + inflate));
-      box->setMargin(bullet_margin);
-      return box;
-    }
-    case model::Shape::Kind::kCylinder: {
-      auto cylinder = std::make_unique<btCylinderShapeZ>(
-          btVector3(size.x() + inflate, size.x() + inflate, size.y() / 2 + inflate));
-      cylinder->setMargin(bullet_margin);
-      return cylinder;
-    }
-  }
-  throw std::logic_error("unknown shape kind");
-}
-
 // Index of the (a, b) cell of a groups x groups matrix stored row by row.
 std::size_t cell(int a, int b, int groups) {
   return static_cast<std::size_t>(a) * static_cast<std::size_t>(groups) +
          static_cast<std::size_t>(b);
-}
-
-double bounding_radius_of(model::Shape::Kind kind, const Eigen::Vector3d& size) {
-  switch (kind) {
-    case model::Shape::Kind::kSphere:
-      return size.x();
-    case model::Shape::Kind::kBox:
-      return 0.5 * size.norm();
-    case model::Shape::Kind::kCylinder:
-      return std::hypot(size.x(), size.y() / 2);
-  }
-  return 0.0;
 }
 
 }  // namespace
@@ -129,10 +93,10 @@ struct CollisionChecker::Impl {
     pairs.clear();
   }
 
-  static Item make_item(model::Shape::Kind kind, const Eigen::Vector3d& size, double inflate,
-                        int group, int body, const Eigen::Isometry3d& offset) {
+  static Item make_item(const model::Shape& shape, double inflate, int group, int body,
+                        const Eigen::Isometry3d& offset) {
     Item item;
-    item.shape = make_shape(kind, size, inflate);
+    item.shape = model::make_bullet_shape(shape, inflate);
     item.object = std::make_unique<btCollisionObject>();
     item.object->setCollisionShape(item.shape.get());
     item.object->setUserIndex(group);
@@ -141,7 +105,7 @@ struct CollisionChecker::Impl {
     item.body = body;
     item.offset = offset;
     item.centre = offset.translation();
-    item.radius = bounding_radius_of(kind, size) + inflate;
+    item.radius = model::bullet_bounding_radius(shape, inflate);
     return item;
   }
 
@@ -251,12 +215,11 @@ CollisionChecker::CollisionChecker(const model::Model& model, CollisionCheckerOp
     impl.release(impl.obstacle_pairs);
     impl.links.clear();
     for (const auto& shape : model_.base_collision) {
-      impl.links.push_back(Impl::make_item(shape.kind, shape.size, inflation, 0, -1, shape.origin));
+      impl.links.push_back(Impl::make_item(shape, inflation, 0, -1, shape.origin));
     }
     for (int b = 0; b < n; ++b) {
       for (const auto& shape : model_.bodies[static_cast<std::size_t>(b)].collision) {
-        impl.links.push_back(
-            Impl::make_item(shape.kind, shape.size, inflation, b + 1, b, shape.origin));
+        impl.links.push_back(Impl::make_item(shape, inflation, b + 1, b, shape.origin));
       }
     }
   };
@@ -317,8 +280,8 @@ CollisionChecker::CollisionChecker(const model::Model& model, CollisionCheckerOp
     const auto& body_j = model_.bodies[static_cast<std::size_t>(j)];
     double reach = 0.0;
     for (const auto& shape : body_j.collision) {
-      reach = std::max(reach, shape.origin.translation().norm() +
-                                  bounding_radius_of(shape.kind, shape.size) + inflate);
+      reach = std::max(
+          reach, shape.origin.translation().norm() + model::bullet_bounding_radius(shape, inflate));
     }
     if (body_j.collision.empty()) continue;
     double chain = 0.0;
@@ -362,11 +325,13 @@ void CollisionChecker::set_obstacles(const std::vector<Obstacle>& obstacles) {
   const double inflate = options_.margin / 2;
   for (std::size_t j = 0; j < obstacles.size(); ++j) {
     const auto& obstacle = obstacles[j];
-    model::Shape::Kind kind = model::Shape::Kind::kSphere;
-    if (obstacle.shape == Obstacle::Shape::kBox) kind = model::Shape::Kind::kBox;
-    if (obstacle.shape == Obstacle::Shape::kCylinder) kind = model::Shape::Kind::kCylinder;
+    model::Shape shape;
+    shape.kind = model::Shape::Kind::kSphere;
+    if (obstacle.shape == Obstacle::Shape::kBox) shape.kind = model::Shape::Kind::kBox;
+    if (obstacle.shape == Obstacle::Shape::kCylinder) shape.kind = model::Shape::Kind::kCylinder;
+    shape.size = obstacle.dims;
     impl.obstacle_items.push_back(
-        Impl::make_item(kind, obstacle.dims, inflate, -static_cast<int>(j) - 1, -1, obstacle.pose));
+        Impl::make_item(shape, inflate, -static_cast<int>(j) - 1, -1, obstacle.pose));
   }
   impl.build_obstacle_pairs();
 }

@@ -1,7 +1,8 @@
 // Control points: spheres fixed to the arm's bodies that cover their collision shapes, so that
 // an obstacle potential evaluated at these spheres keeps the whole arm, not only the tool, away
 // from obstacles (Khatib 1986, IJRR 5(1), applies the potential to points on the links, his
-// "points subjected to the potential"; here a fixed sphere cover of each link's shapes).
+// "points subjected to the potential"; here a fixed sphere cover of each link's shapes). A mesh
+// (its convex hull) is covered as the box that bounds its vertices in its own frame.
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -30,6 +31,18 @@ void cover_prism(const model::Shape& shape, int axis, double length, double cros
     p.label = fmt::format("{}[{}]", label, k);
     out.push_back(std::move(p));
   }
+}
+
+// A box of full extents `size` centred on `shape`'s frame: spheres along its longest axis.
+void cover_box(const model::Shape& shape, const Eigen::Vector3d& size, double spacing, int body,
+               const std::string& label, std::vector<ArmPoint>& out) {
+  int axis = 0;
+  for (int i = 1; i < 3; ++i) {
+    if (size[i] > size[axis]) axis = i;
+  }
+  const double a = size[(axis + 1) % 3];
+  const double c = size[(axis + 2) % 3];
+  cover_prism(shape, axis, size[axis], 0.5 * std::hypot(a, c), spacing, body, label, out);
 }
 
 }  // namespace
@@ -65,15 +78,20 @@ std::vector<ArmPoint> control_points(const model::Model& model, double spacing) 
         case model::Shape::Kind::kCylinder:
           cover_prism(shape, 2, shape.size[1], shape.size[0], spacing, b, label, out);
           break;
-        case model::Shape::Kind::kBox: {
-          int axis = 0;
-          for (int i = 1; i < 3; ++i) {
-            if (shape.size[i] > shape.size[axis]) axis = i;
+        case model::Shape::Kind::kBox:
+          cover_box(shape, shape.size, spacing, b, label, out);
+          break;
+        case model::Shape::Kind::kMesh: {
+          // The hull's bounding box in the shape frame, covered as a box: it holds the hull.
+          if (shape.vertices.empty()) break;
+          Eigen::Vector3d lo = shape.vertices.front(), hi = lo;
+          for (const auto& v : shape.vertices) {
+            lo = lo.cwiseMin(v);
+            hi = hi.cwiseMax(v);
           }
-          const double a = shape.size[(axis + 1) % 3];
-          const double c = shape.size[(axis + 2) % 3];
-          cover_prism(shape, axis, shape.size[axis], 0.5 * std::hypot(a, c), spacing, b, label,
-                      out);
+          model::Shape box;
+          box.origin = shape.origin * Eigen::Translation3d(0.5 * (lo + hi));
+          cover_box(box, hi - lo, spacing, b, label, out);
           break;
         }
       }

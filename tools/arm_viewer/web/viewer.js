@@ -81,6 +81,7 @@ resize();
 const linkMaterial = new THREE.MeshStandardMaterial({ color: 0x546e7a, metalness: 0.2, roughness: 0.6 });
 const jointMaterial = new THREE.MeshStandardMaterial({ color: 0xff8f00 });
 const shapeMaterial = new THREE.MeshStandardMaterial({ color: 0x90a4ae, transparent: true, opacity: 0.35 });
+const visualMaterial = new THREE.MeshStandardMaterial({ color: 0xb0bec5, metalness: 0.1, roughness: 0.7 });
 const obstacleMaterial = new THREE.MeshStandardMaterial({ color: 0xc62828, transparent: true, opacity: 0.5 });
 const goalMaterial = new THREE.MeshStandardMaterial({ color: 0x2e7d32 });
 const arm = { root: new THREE.Group(), bodies: [], links: [], joints: [], ee: null, parents: [] };
@@ -95,6 +96,12 @@ function shapeMesh(s, material) {
   else if (s.kind === 'cylinder') {
     g = new THREE.CylinderGeometry(s.size[0], s.size[0], s.size[1], 20);
     g.rotateX(Math.PI / 2);  // three's cylinders run along y; the model's along z
+  } else if (s.kind === 'mesh') {
+    // A collision hull or a visual mesh: the bridge's vertices (body frame units, m) and triangles.
+    g = new THREE.BufferGeometry();
+    g.setAttribute('position', new THREE.Float32BufferAttribute(s.vertices, 3));
+    g.setIndex(s.triangles);
+    g.computeVertexNormals();
   } else g = new THREE.SphereGeometry(s.size[0], 20, 12);
   const m = new THREE.Mesh(g, material);
   if (s.pose) {
@@ -109,11 +116,13 @@ function buildArm(robot) {
   arm.bodies = []; arm.links = []; arm.joints = []; arm.parents = [];
   if (!robot) return;
   for (const s of robot.base_shapes) arm.root.add(shapeMesh(s, shapeMaterial));
+  for (const s of robot.base_visual_meshes || []) arm.root.add(shapeMesh(s, visualMaterial));
   const linkGeometry = new THREE.CylinderGeometry(0.02, 0.02, 1, 12);
   const jointGeometry = new THREE.SphereGeometry(0.035, 16, 10);
   for (const b of robot.bodies) {
     const group = new THREE.Group();
     for (const s of b.shapes) group.add(shapeMesh(s, shapeMaterial));
+    for (const s of b.visual_meshes || []) group.add(shapeMesh(s, visualMaterial));
     group.add(new THREE.Mesh(jointGeometry, jointMaterial));
     arm.root.add(group);
     arm.bodies.push(group);

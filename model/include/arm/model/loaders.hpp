@@ -11,13 +11,26 @@
 
 namespace arm::model {
 
+/// Where the URDF loader finds the files of <mesh filename> (model/README.md, "Meshes").
+struct MeshSearch {
+  /// Relative mesh paths start here; empty: load_urdf_file uses the URDF's folder,
+  /// load_urdf_string the current directory.
+  std::filesystem::path base_dir;
+  /// Directories for package://NAME/... (each the package folder NAME or a parent of it),
+  /// searched before those of ROS_PACKAGE_PATH.
+  std::vector<std::filesystem::path> package_path;
+};
+
 /// A URDF document (urdfdom). Fixed joints are merged into their parent body (inertia lumped,
 /// shapes and frames carried over); continuous joints become revolute joints without limits;
-/// floating and planar joints are refused. `end_effector` names a URDF link; empty means the
-/// last link of the tree. `source` names the document in error messages.
+/// floating and planar joints are refused. <collision> and <visual> geometry become
+/// Body::collision and Body::visual; a <mesh> is read from its file (mesh.hpp) and, for a
+/// collision shape, replaced by its convex hull. `end_effector` names a URDF link; empty means
+/// the last link of the tree. `source` names the document in error messages.
 Model load_urdf_string(const std::string& xml, const std::string& end_effector,
-                       const std::string& source);
-Model load_urdf_file(const std::filesystem::path& path, const std::string& end_effector = "");
+                       const std::string& source, const MeshSearch& meshes = {});
+Model load_urdf_file(const std::filesystem::path& path, const std::string& end_effector = "",
+                     const MeshSearch& meshes = {});
 
 /// A standard Denavit-Hartenberg table (Koditschek (1987)'s 3.1.2 convention:
 /// i-1 F_i = Rz(theta_i) Tz(d_i) Tx(a_i) Rx(alpha_i)), YAML, see launch/robots/puma560_dh.yaml.

@@ -30,15 +30,28 @@ struct Inertial {
   Eigen::Matrix3d inertia_com = Eigen::Matrix3d::Zero();  ///< [kg m^2] about the COM, body axes
 };
 
-/// A primitive collision shape fixed to a body (URDF <collision>; meshes are not supported).
+/// A shape fixed to a body: a primitive (URDF <box>, <cylinder>, <sphere>) or a mesh (URDF
+/// <mesh>, read by the loader; model/README.md, "Meshes"). In Body::collision a mesh is the
+/// convex hull of its vertices (a convex Bullet shape can only hold a convex set); in
+/// Body::visual it is the triangles as read.
 struct Shape {
-  enum class Kind { kBox, kCylinder, kSphere };
+  enum class Kind { kBox, kCylinder, kSphere, kMesh };
   Kind kind = Kind::kSphere;
   /// Box: full extents x, y, z [m]. Cylinder: radius, length along local z, 0 [m].
-  /// Sphere: radius, 0, 0 [m].
+  /// Sphere: radius, 0, 0 [m]. Mesh: the URDF <mesh scale> [-], already applied to `vertices`.
   Eigen::Vector3d size = Eigen::Vector3d::Zero();
   Eigen::Isometry3d origin = Eigen::Isometry3d::Identity();  ///< shape frame in body frame
+  /// Mesh only: vertices in the shape frame [m] (scaled). A collision mesh holds the vertices
+  /// of its convex hull; a visual mesh, the file's vertices.
+  std::vector<Eigen::Vector3d> vertices;
+  /// Mesh only: triangles as indices into `vertices` (a hull's faces counter-clockwise seen
+  /// from outside; a visual mesh's in the file's order).
+  std::vector<Eigen::Vector3i> triangles;
+  std::string mesh_file;  ///< Mesh only: the file it was read from (the URI resolved)
 };
+
+/// Radius [m] of a sphere about the shape frame's origin that holds the shape.
+[[nodiscard]] double bounding_radius(const Shape& shape);
 
 /// The joint that moves a body relative to its parent. At q = 0 the body frame equals the
 /// joint frame `origin` (given in the parent body frame); q rotates about or slides along
@@ -61,6 +74,7 @@ struct Body {
   Joint joint;
   Inertial inertial;
   std::vector<Shape> collision;  ///< in this body's frame
+  std::vector<Shape> visual;     ///< URDF <visual> shapes, this body's frame (drawing only)
 };
 
 /// A named frame rigidly attached to a body (every URDF link, including links merged away
@@ -78,6 +92,7 @@ struct Model {
   std::vector<Body> bodies;
   std::vector<Frame> frames;
   std::vector<Shape> base_collision;         ///< shapes fixed to the base, base frame
+  std::vector<Shape> base_visual;            ///< visual shapes fixed to the base, base frame
   Eigen::Vector3d gravity{0.0, 0.0, -9.81};  ///< [m/s^2] base frame
   int end_effector = 0;                      ///< index into frames
 

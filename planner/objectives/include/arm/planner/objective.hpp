@@ -44,7 +44,8 @@ struct ArmPoint {
 };
 
 /// Spheres that cover every body's collision shapes (spheres: one; cylinders and boxes: spheres
-/// spaced at most `spacing` apart along the longest axis, radius covering the cross-section),
+/// spaced at most `spacing` apart along the longest axis, radius covering the cross-section;
+/// a mesh's convex hull: as the box bounding its vertices in the shape frame),
 /// so that a clearance from these spheres is a clearance from the link shapes. Bodies without
 /// shapes get one point of radius 0 at their origin. The base's shapes are not covered (they do
 /// not move, so no potential on them changes with q). Throws ObjectiveError unless spacing > 0.
