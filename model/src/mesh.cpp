@@ -51,7 +51,8 @@ fs::path resolve_mesh_uri(const std::string& uri, const fs::path& base_dir,
     if (name.empty() || inside.empty()) {
       throw ModelError(fmt::format("'{}' is not package://NAME/PATH", uri));
     }
-    for (const auto& dir : package_path) {
+    for (fs::path dir : package_path) {
+      if (dir.filename().empty()) dir = dir.parent_path();  // "a/pkg/" is "a/pkg"
       for (const fs::path& candidate :
            {dir.filename() == name ? dir / inside : fs::path(), dir / name / inside}) {
         if (candidate.empty()) continue;
@@ -217,7 +218,7 @@ class Quickhull {
     const Eigen::Vector3d& pa = p_[static_cast<std::size_t>(a)];
     f.normal = (p_[static_cast<std::size_t>(b)] - pa).cross(p_[static_cast<std::size_t>(c)] - pa);
     const double norm = f.normal.norm();
-    f.normal = norm > 0.0 ? Eigen::Vector3d(f.normal / norm) : Eigen::Vector3d::UnitZ();
+    f.normal = norm > 0.0 ? Eigen::Vector3d(f.normal / norm) : Eigen::Vector3d(0.0, 0.0, 1.0);
     f.offset = f.normal.dot(pa);
     const int index = static_cast<int>(faces_.size());
     for (int k = 0; k < 3; ++k) edges_[key(f.v[k], f.v[(k + 1) % 3])] = index;

@@ -85,7 +85,7 @@ model::TriangleMesh decimated_mesh(const model::Shape& s, std::size_t max_triang
     std::vector<int> remap(s.vertices.size());
     model::TriangleMesh coarse;
     for (std::size_t i = 0; i < s.vertices.size(); ++i) {
-      const Eigen::Vector3d g = ((s.vertices[i] - lo) / cell).array().floor();
+      const Eigen::Vector3d g = ((s.vertices[i] - lo) / cell).array().floor().matrix();
       const std::array<std::int64_t, 3> key{static_cast<std::int64_t>(g.x()),
                                             static_cast<std::int64_t>(g.y()),
                                             static_cast<std::int64_t>(g.z())};

@@ -49,9 +49,8 @@ std::unique_ptr<btCollisionShape> make_bullet_shape(const Shape& shape, double i
   throw std::logic_error("make_bullet_shape: unknown shape kind");
 }
 
-double bullet_bounding_radius(const Shape& shape, double inflate) {
-  return bounding_radius(shape) +
-         (shape.kind == Shape::Kind::kMesh ? std::max(inflate, kMinBulletMargin) : inflate);
+double bullet_inflation(const Shape& shape, double inflate) {
+  return shape.kind == Shape::Kind::kMesh ? std::max(inflate, kMinBulletMargin) : inflate;
 }
 
 }  // namespace arm::model

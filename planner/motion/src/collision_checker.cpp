@@ -105,7 +105,7 @@ struct CollisionChecker::Impl {
     item.body = body;
     item.offset = offset;
     item.centre = offset.translation();
-    item.radius = model::bullet_bounding_radius(shape, inflate);
+    item.radius = model::bounding_radius(shape) + model::bullet_inflation(shape, inflate);
     return item;
   }
 
@@ -280,8 +280,8 @@ CollisionChecker::CollisionChecker(const model::Model& model, CollisionCheckerOp
     const auto& body_j = model_.bodies[static_cast<std::size_t>(j)];
     double reach = 0.0;
     for (const auto& shape : body_j.collision) {
-      reach = std::max(
-          reach, shape.origin.translation().norm() + model::bullet_bounding_radius(shape, inflate));
+      reach = std::max(reach, shape.origin.translation().norm() + model::bounding_radius(shape) +
+                                  model::bullet_inflation(shape, inflate));
     }
     if (body_j.collision.empty()) continue;
     double chain = 0.0;

@@ -27,8 +27,8 @@ inline constexpr double kMinBulletMargin = 1e-4;
 /// Throws std::invalid_argument for a mesh without vertices or a negative or non-finite inflate.
 std::unique_ptr<btCollisionShape> make_bullet_shape(const Shape& shape, double inflate);
 
-/// Radius [m] of a sphere about the shape frame's origin that holds make_bullet_shape(shape,
-/// inflate): bounding_radius(shape) plus the inflation Bullet really adds.
-double bullet_bounding_radius(const Shape& shape, double inflate);
+/// How far make_bullet_shape(shape, inflate) reaches beyond `shape` [m]: `inflate`, and for a
+/// mesh max(inflate, kMinBulletMargin). bounding_radius(shape) + this bounds the Bullet shape.
+double bullet_inflation(const Shape& shape, double inflate);
 
 }  // namespace arm::model
