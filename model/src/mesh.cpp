@@ -51,8 +51,9 @@ fs::path resolve_mesh_uri(const std::string& uri, const fs::path& base_dir,
     if (name.empty() || inside.empty()) {
       throw ModelError(fmt::format("'{}' is not package://NAME/PATH", uri));
     }
-    for (fs::path dir : package_path) {
-      if (dir.filename().empty()) dir = dir.parent_path();  // "a/pkg/" is "a/pkg"
+    for (const fs::path& entry : package_path) {
+      // "a/pkg/" is "a/pkg"
+      const fs::path dir = entry.filename().empty() ? entry.parent_path() : entry;
       for (const fs::path& candidate :
            {dir.filename() == name ? dir / inside : fs::path(), dir / name / inside}) {
         if (candidate.empty()) continue;
