@@ -101,9 +101,9 @@ TEST_F(MeshArm, ColladaUnitIsAppliedAndItsUpAxisIsNot) {
 // is on the inner side of every face plane (a face's plane from its three vertices), every face
 // has the other hull vertices behind it (convexity), every edge is shared by exactly two faces
 // and V - E + F = 2 (a closed surface), and the support in 500 random directions is the points'
-// own. Clouds: a cube's lattice (many coplanar and collinear points), points on and in a
-// sphere, and a thin slab. Tolerance 1e-9 of the cloud's size: the hull's own round-off
-// allowance (mesh.hpp), far below any geometric effect.
+// own. Clouds: a cube's lattice (many coplanar and collinear points), 1000 points on a sphere
+// (every one a hull vertex) and 1000 inside it, and a thin slab. Tolerance 1e-9 of the cloud's
+// size: the hull's own round-off allowance (mesh.hpp), far below any geometric effect.
 TEST(ConvexHull, HoldsEveryPointAndIsAClosedConvexSurface) {
   std::mt19937 rng(20261225);
   std::normal_distribution<double> normal;
@@ -116,7 +116,9 @@ TEST(ConvexHull, HoldsEveryPointAndIsAClosedConvexSurface) {
   }
   for (int i = 0; i < 2000; ++i) {
     Eigen::Vector3d p(normal(rng), normal(rng), normal(rng));
-    clouds[1].push_back(i % 2 == 0 ? Eigen::Vector3d(p.normalized()) : Eigen::Vector3d(0.5 * p));
+    const double inside = 0.99 * std::abs(unit(rng));  // strictly inside the unit sphere
+    clouds[1].push_back(i % 2 == 0 ? Eigen::Vector3d(p.normalized())
+                                   : Eigen::Vector3d(inside * p.normalized()));
     clouds[2].emplace_back(unit(rng), unit(rng), 1e-3 * unit(rng));
   }
   for (std::size_t c = 0; c < clouds.size(); ++c) {
@@ -155,6 +157,9 @@ TEST(ConvexHull, HoldsEveryPointAndIsAClosedConvexSurface) {
       for (const auto& p : points) of_points = std::max(of_points, dir.dot(p));
       for (const auto& v : hull.vertices) of_hull = std::max(of_hull, dir.dot(v));
       EXPECT_NEAR(of_hull, of_points, tol) << "cloud " << c << ", direction " << dir.transpose();
+    }
+    if (c == 1) {
+      EXPECT_EQ(hull.vertices.size(), 1000U);  // exactly the points on the sphere
     }
     std::cout << "cloud " << c << ": " << points.size() << " points, hull of "
               << hull.vertices.size() << " vertices and " << hull.triangles.size() << " faces\n";

@@ -124,11 +124,16 @@ TEST_F(MeshArmPlanning, TheHullOfABoxMeshIsAsFarFromASphereAsTheBox) {
   }
 }
 
-// 3000 random configurations among random obstacles near the arm: whatever planar_2link's
-// checker (the same boxes as primitives) says at margin m + delta (free) or m - delta
-// (collision), the meshed arm's checker says the same at margin m. delta = 2e-4 m: Bullet's
-// minimum margin (1e-4 m, below which a hull grows and a box's edges round) and GJK/EPA's
-// precision (well below 1e-5 m). Both outcomes occur often, so the check is not vacuous.
+// 3000 random configurations among random spheres and cylinders near the arm: whatever
+// planar_2link's checker (the same boxes as primitives) says at margin m + delta (free) or
+// m - delta (collision), the meshed arm's checker says the same at margin m. delta = 2e-4 m:
+// Bullet's minimum margin (1e-4 m, below which a hull grows and a box's edges round) and
+// GJK/EPA's precision (well below 1e-5 m). Both outcomes occur often, so the check is not
+// vacuous. No box obstacles: for a box against a box Bullet's dispatcher picks its box-box
+// detector, which takes the inflated boxes with sharp corners (up to (sqrt(3) - 1) x the
+// inflation larger than the Minkowski sum at a corner), so the primitive arm there reports
+// collisions at clearances down to about 8.6 mm of a 1 cm margin that the hull (exact, as the
+// test above shows) does not.
 TEST_F(MeshArmPlanning, CollisionCheckerAgreesWithThePrimitiveArmWithinTheMarginTolerance) {
   const model::RobotDescription boxes = model::testing::load_shipped("planar_2link");
   constexpr double kMargin = 0.01, kDelta = 2e-4;
@@ -148,11 +153,10 @@ TEST_F(MeshArmPlanning, CollisionCheckerAgreesWithThePrimitiveArmWithinTheMargin
       Obstacle o;
       o.id = j + 1;
       o.name = "o" + std::to_string(j);
-      o.shape = j == 0 ? Obstacle::Shape::kSphere : Obstacle::Shape::kBox;
+      o.shape = j == 0 ? Obstacle::Shape::kSphere : Obstacle::Shape::kCylinder;
       o.dims = j == 0 ? Eigen::Vector3d(0.03 + 0.03 * std::abs(unit(rng)), 0, 0)
-                      : Eigen::Vector3d(0.05 + 0.05 * std::abs(unit(rng)),
-                                        0.05 + 0.05 * std::abs(unit(rng)),
-                                        0.05 + 0.05 * std::abs(unit(rng)));
+                      : Eigen::Vector3d(0.03 + 0.03 * std::abs(unit(rng)),
+                                        0.05 + 0.1 * std::abs(unit(rng)), 0);
       o.pose.translation() =
           Eigen::Vector3d(0.05 * unit(rng), 0.5 * unit(rng), 0.6 + 0.5 * unit(rng));
       o.pose.linear() =
@@ -165,8 +169,12 @@ TEST_F(MeshArmPlanning, CollisionCheckerAgreesWithThePrimitiveArmWithinTheMargin
     for (int k = 0; k < 100; ++k) {
       const Eigen::VectorXd q = M_PI * Eigen::VectorXd::NullaryExpr(2, [&] { return unit(rng); });
       const bool hit = mesh.in_collision(q);
-      if (!loose.in_collision(q)) EXPECT_FALSE(hit) << "q " << q.transpose() << ", scene " << scene;
-      if (tight.in_collision(q)) EXPECT_TRUE(hit) << "q " << q.transpose() << ", scene " << scene;
+      if (!loose.in_collision(q)) {
+        EXPECT_FALSE(hit) << "q " << q.transpose() << ", scene " << scene;
+      }
+      if (tight.in_collision(q)) {
+        EXPECT_TRUE(hit) << "q " << q.transpose() << ", scene " << scene;
+      }
       (hit ? collisions : free) += 1;
     }
   }
