@@ -61,6 +61,12 @@ fs::path resolve_mesh_uri(const std::string& uri, const fs::path& base_dir,
         if (regular_file(candidate)) return candidate;
       }
     }
+    if (tried.empty()) {
+      throw ModelError(fmt::format(
+          "'{}' not found: the package path is empty (set ROS_PACKAGE_PATH, or list the "
+          "directories in a robot file's model.package_path)",
+          uri));
+    }
     throw ModelError(
         fmt::format("'{}' not found (searched: {}; the package path is the robot file's "
                     "model.package_path, then ROS_PACKAGE_PATH)",

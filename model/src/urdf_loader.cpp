@@ -156,8 +156,10 @@ void read_mesh(const urdf::Mesh& m, bool collision, const std::string& link,
   s.kind = Shape::Kind::kMesh;
   s.size = Eigen::Vector3d(m.scale.x, m.scale.y, m.scale.z);
   s.mesh_file = file.string();
+  bool read = false;
   try {
     TriangleMesh mesh = read_mesh_file(file);
+    read = true;
     for (auto& v : mesh.vertices) v = v.cwiseProduct(s.size);
     if (collision) mesh = convex_hull(mesh.vertices);
     s.vertices = std::move(mesh.vertices);
@@ -165,7 +167,7 @@ void read_mesh(const urdf::Mesh& m, bool collision, const std::string& link,
   } catch (const ModelError& e) {
     throw ModelError(fmt::format("{}: link '{}': <{}> mesh '{}': {}{}", source, link, element,
                                  m.filename, e.what(),
-                                 collision ? " (a collision mesh becomes its convex hull)" : ""));
+                                 read ? " (a collision mesh becomes its convex hull)" : ""));
   }
 }
 

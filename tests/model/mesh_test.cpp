@@ -202,7 +202,9 @@ TEST_F(MeshArm, AMissingMeshNamesTheLinkTheUriAndEveryPathSearched) {
   const std::string saved_value = saved != nullptr ? saved : "";
   ::unsetenv("ROS_PACKAGE_PATH");
   const std::string bare = error_of([&] { (void)load_urdf_file(urdf()); });
-  EXPECT_NE(bare.find("' not found (searched: nowhere;"), std::string::npos) << bare;
+  EXPECT_NE(bare.find("' not found: the package path is empty (set ROS_PACKAGE_PATH"),
+            std::string::npos)
+      << bare;
   // ROS_PACKAGE_PATH with the package directory itself finds it (the other mesh names fixed).
   edit(urdf(), "package://mesh_arm/meshes/gone.stl", "package://mesh_arm/meshes/link1.stl");
   ::setenv("ROS_PACKAGE_PATH", ("/nonexistent:" + (root_ / "mesh_arm").string()).c_str(), 1);
