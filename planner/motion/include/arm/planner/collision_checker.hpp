@@ -1,7 +1,8 @@
 // Collision checking of the arm's link shapes (the model's collision shapes: primitives and the
-// convex hulls of mesh links, the same ones the plant's model carries) against obstacles and against themselves, with Bullet's
-// collision detection, plus joint-limit checks and a certified check of straight joint-space
-// motions. No Bullet type appears here (Bullet is built in double precision inside).
+// convex hulls of mesh links, the same ones the plant's model carries) against obstacles and
+// against themselves, with Bullet's collision detection, plus joint-limit checks and a certified
+// check of straight joint-space motions. No Bullet type appears here (Bullet is built in double
+// precision inside).
 #pragma once
 
 #include <Eigen/Core>
