@@ -67,6 +67,14 @@ add_test(NAME bare_urdf_robot_scenario_passes_memq_test
 set_tests_properties(bare_urdf_robot_scenario_passes_memq_test PROPERTIES TIMEOUT 180
                      RESOURCE_LOCK launcher_log LABELS wallclock)
 
+# A robot with mesh links (binary STL behind package://, OBJ relative to the URDF): arm-model
+# and the PD + gravity scenario through arm-launch --memq, with the robot file's
+# model.package_path and with ROS_PACKAGE_PATH; without either it is refused naming the URI. (~3 s)
+add_test(NAME mesh_robot_scenario_passes_memq_test
+         COMMAND ${_ln}/mesh_robot_scenario_passes_memq_test.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+set_tests_properties(mesh_robot_scenario_passes_memq_test PROPERTIES TIMEOUT 180
+                     RESOURCE_LOCK launcher_log LABELS wallclock)
+
 # The supervisor scenario in one process (memq://): hand-overs in order, goal reached.
 # The in-process scenario tests share memq_scenario.cpp (a scenario's nodes on one memq:// bus).
 arm_add_test(supervisor_scenario_memq_test SOURCES ${_ln}/supervisor_scenario_memq_test.cpp
