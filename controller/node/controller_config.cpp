@@ -198,7 +198,7 @@ ControllerConfig read_controller_config(const YamlAt& at, const model::Model& ro
       }
     }
   }
-  if (at.has("guard")) c.guard = read_guard(at.child("guard"), robot, dt);
+  if (at.has("guard")) c.guard = read_guard(at.child("guard"), robot, dt, laws);
   // The same rules as for any other source (a new field's range is checked here too).
   try {
     c.validate(robot, [&](const std::string& key) {

@@ -49,8 +49,8 @@ struct ControllerConfig {
   /// against the scenario's folder; `registry` holds their laws
   std::vector<std::string> plugins;
   /// The laws `law`, the schedule and CONTROLLER_SELECT may name: null = default_registry();
-  /// with plugins, default_registry() plus their laws (plugin_loader.hpp). The certificate
-  /// guard's law is always a built-in one.
+  /// with plugins, default_registry() plus their laws (plugin_loader.hpp); the certificate
+  /// guard's law too.
   std::shared_ptr<const Registry> registry;
   std::string law;             ///< `law`: the initial law ("" = none: answer with armed = false)
   ParameterValues parameters;  ///< `gains`: its parameters

@@ -84,7 +84,8 @@ ControllerCore::ControllerCore(const model::RobotDescription& robot,
   context.dt = options_.dt;
   switch_ = std::make_unique<LawSwitch>(registry_of(options_), context, options_.max_torque_jump);
   if (options_.guard) {
-    if (auto bad = certificate_guard_problem(*options_.guard, context, "--guard")) {
+    if (auto bad =
+            certificate_guard_problem(*options_.guard, context, "--guard", registry_of(options_))) {
       throw std::invalid_argument(*bad);
     }
     guard_.emplace(*options_.guard);

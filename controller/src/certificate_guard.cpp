@@ -33,9 +33,10 @@ std::optional<std::string> counts_problem(const CertificateGuardOptions& o,
 
 // The law's command at `state` for set point `q_d` (a fresh, configured instance each time, so
 // that a law with memory starts from the same state).
-Eigen::VectorXd command_for(const CertificateGuardOptions& o, const ControlContext& context,
-                            const JointState& state, const Eigen::VectorXd& q_d) {
-  auto law = default_registry().create(o.law);
+Eigen::VectorXd command_for(const CertificateGuardOptions& o, const Registry& registry,
+                            const ControlContext& context, const JointState& state,
+                            const Eigen::VectorXd& q_d) {
+  auto law = registry.create(o.law);
   const ConfigureResult c = law->configure(context, o.gains);
   if (!c.ok) throw ControlError(c.reason);
   Reference ref;
@@ -48,9 +49,9 @@ Eigen::VectorXd command_for(const CertificateGuardOptions& o, const ControlConte
 
 std::optional<std::string> certificate_guard_problem(const CertificateGuardOptions& o,
                                                      const ControlContext& context,
-                                                     const std::string& what) {
+                                                     const std::string& what,
+                                                     const Registry& registry) {
   if (auto bad = counts_problem(o, what)) return bad;
-  const Registry& registry = default_registry();
   if (!registry.contains(o.law)) {
     std::string known;
     for (const auto& name : registry.names()) known += (known.empty() ? "" : ", ") + name;
@@ -64,9 +65,9 @@ std::optional<std::string> certificate_guard_problem(const CertificateGuardOptio
   rest.q = Eigen::VectorXd::Zero(n);
   rest.qd = Eigen::VectorXd::Zero(n);
   try {
-    const Eigen::VectorXd here = command_for(o, context, rest, rest.q);
+    const Eigen::VectorXd here = command_for(o, registry, context, rest, rest.q);
     const Eigen::VectorXd there =
-        command_for(o, context, rest, Eigen::VectorXd::Constant(n, 0.1));  // [rad] away
+        command_for(o, registry, context, rest, Eigen::VectorXd::Constant(n, 0.1));  // [rad] away
     if (!((here - there).cwiseAbs().maxCoeff() > 0.0)) {
       return said(
           what,

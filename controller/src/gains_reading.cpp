@@ -94,7 +94,8 @@ void check_law(const Registry& registry, const YamlAt& law_at, const YamlAt& gai
   if (!r.ok) gains_at.fail(fmt::format("law '{}' refuses: {}", law, r.reason));
 }
 
-CertificateGuardOptions read_guard(const YamlAt& at, const model::Model& robot, double dt) {
+CertificateGuardOptions read_guard(const YamlAt& at, const model::Model& robot, double dt,
+                                   const Registry& registry) {
   if (!at.node.IsMap()) {
     at.fail(
         "must be a mapping (law, gains, violations, envelope, max_torque_jump); {} for the "
@@ -104,12 +105,11 @@ CertificateGuardOptions read_guard(const YamlAt& at, const model::Model& robot, 
   CertificateGuardOptions g;
   if (at.has("law")) g.law = at.child("law").text();
   const YamlAt law_at = at.has("law") ? at.child("law") : at;
-  if (!default_registry().contains(g.law)) {
-    law_at.fail(fmt::format("unknown law '{}'; known laws: {}", g.law,
-                            join_names(default_registry().names())));
+  if (!registry.contains(g.law)) {
+    law_at.fail(
+        fmt::format("unknown law '{}'; known laws: {}", g.law, join_names(registry.names())));
   }
-  if (at.has("gains"))
-    g.gains = read_gains(default_registry(), at.child("gains"), g.law, robot.dof());
+  if (at.has("gains")) g.gains = read_gains(registry, at.child("gains"), g.law, robot.dof());
   if (at.has("violations")) {
     const YamlAt v = at.child("violations");
     const double count = v.number();
@@ -124,7 +124,7 @@ CertificateGuardOptions read_guard(const YamlAt& at, const model::Model& robot, 
   context.model = robot;
   context.robot_model = robot;
   context.dt = dt;
-  if (auto bad = certificate_guard_problem(g, context, "")) {
+  if (auto bad = certificate_guard_problem(g, context, "", registry)) {
     (at.has("gains") ? at.child("gains") : law_at).fail(*bad);
   }
   return g;

@@ -12,6 +12,7 @@
 #include <iostream>
 #include <string>
 
+#include "arm/controller/certificate_guard.hpp"
 #include "arm/controller/conformance.hpp"
 #include "arm/controller/plugin.hpp"
 #include "arm/model/loaders.hpp"
@@ -158,6 +159,30 @@ TEST(PluginLoader, GoodPluginLawPassesEveryConformanceCheck) {
   EXPECT_EQ(c.certificate.robot, "planar_2link");
   ASSERT_TRUE(c.certificate.certified_from.has_value());
   EXPECT_EQ(*c.certificate.certified_from, 0.0);
+}
+
+// A plugin's set-point law can be the certificate guard's law: accepted against the registry
+// with the plugin (it follows the joint set point), refused against the built-in registry naming
+// the unknown law, as arm-controller --guard and controller.guard.law check it.
+TEST(PluginLoader, PluginLawCanBeTheCertificateGuardsLaw) {
+  const auto registry = registry_with_plugins({ARM_CUSTOM_LAW_PLUGIN});
+  const model::RobotDescription robot =
+      model::load_robot("planar_2link", {std::filesystem::path(ARM_SHARE_DIR) / "robots"});
+  ControlContext context;
+  context.model = robot.model;
+  context.robot_model = robot.model;
+  context.dt = 0.001;
+  CertificateGuardOptions guard;
+  guard.law = "bounded_spring_pd";
+  guard.gains = {{"kp", {20.0, 10.0}}, {"kd", {3.0, 0.5}}, {"width", {0.3}}};
+  EXPECT_FALSE(certificate_guard_problem(guard, context, "--guard", *registry).has_value());
+  const auto built_in = certificate_guard_problem(guard, context, "--guard");
+  ASSERT_TRUE(built_in.has_value());
+  EXPECT_TRUE(contains(*built_in, "unknown guard law 'bounded_spring_pd'")) << *built_in;
+  guard.gains["width"] = {-1.0};  // its own parameter check still applies
+  const auto refused = certificate_guard_problem(guard, context, "--guard", *registry);
+  ASSERT_TRUE(refused.has_value());
+  EXPECT_TRUE(contains(*refused, "guard law 'bounded_spring_pd' refuses its gains")) << *refused;
 }
 
 }  // namespace

@@ -25,6 +25,7 @@
 
 #include "arm/controller/certificate.hpp"  // CertificateStatus
 #include "arm/controller/control_law.hpp"
+#include "arm/controller/registry.hpp"
 
 namespace arm::controller {
 
@@ -38,12 +39,14 @@ struct CertificateGuardOptions {
   double max_torque_jump = std::numeric_limits<double>::infinity();
 };
 
-/// Why `options` cannot guard a law of the robot in `context` (the law is unknown, its gains are
-/// refused, it ignores the joint set point, a count or bound is out of range), or nullopt. The
-/// text names the option (`what`, e.g. "--guard" or "controller.guard") and the known laws.
+/// Why `options` cannot guard a law of the robot in `context` (the law is not in `registry`, its
+/// gains are refused, it ignores the joint set point, a count or bound is out of range), or
+/// nullopt. The text names the option (`what`, e.g. "--guard" or "controller.guard") and the
+/// known laws. `registry`: the laws the controller may swap to (with plugins, theirs too).
 std::optional<std::string> certificate_guard_problem(const CertificateGuardOptions& options,
                                                      const ControlContext& context,
-                                                     const std::string& what = "guard");
+                                                     const std::string& what = "guard",
+                                                     const Registry& registry = default_registry());
 
 /// One report as the guard reads it.
 struct GuardSample {

@@ -34,8 +34,10 @@ void check_law(const Registry& registry, const model::YamlAt& law_at, const mode
 
 /// `guard: {law: pd_gravity, gains: {...}, violations: 10, envelope: true, max_torque_jump: 50}`
 /// (every key optional; {} is the defaults), checked on `robot` with `dt` as
-/// certificate_guard_problem() checks it. The guard's law is a built-in one.
-CertificateGuardOptions read_guard(const model::YamlAt& at, const model::Model& robot, double dt);
+/// certificate_guard_problem() checks it. The guard's law is one of `registry` (the built-in
+/// ones, and with controller.plugins theirs too).
+CertificateGuardOptions read_guard(const model::YamlAt& at, const model::Model& robot, double dt,
+                                   const Registry& registry = default_registry());
 
 /// `plugins: [libmylaw.so, /abs/libother.so]`: control-law plugin files, relative ones resolved
 /// against the folder of the YAML file `at.file`, loaded now (plugin_loader.hpp). `registry` is
