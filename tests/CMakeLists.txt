@@ -65,16 +65,19 @@ arm_add_test(messages_decode_test SOURCES messages/decode_test.cpp LIBS arm_mess
 # lyapunov_report_t version 1, generated from a copy of its .lcm file (messages/legacy/): the
 # fingerprint messages/include/arm/messages/legacy_fingerprints.hpp hard-codes, and the layout it
 # assumes, are checked against what lcm-gen makes of the old definition.
+# arm_state_t version 1 likewise (before the contacts were appended).
 set(_legacy_out ${CMAKE_CURRENT_BINARY_DIR}/legacy_messages)
-set(_legacy_lcm ${CMAKE_CURRENT_SOURCE_DIR}/messages/legacy/lyapunov_report_t_v1.lcm)
+set(_legacy_lcm ${CMAKE_CURRENT_SOURCE_DIR}/messages/legacy/lyapunov_report_t_v1.lcm
+                ${CMAKE_CURRENT_SOURCE_DIR}/messages/legacy/arm_state_t_v1.lcm)
 add_custom_command(
-  OUTPUT ${_legacy_out}/arm_msgs_v1/lyapunov_report_t.hpp
+  OUTPUT ${_legacy_out}/arm_msgs_v1/lyapunov_report_t.hpp ${_legacy_out}/arm_msgs_v1/arm_state_t.hpp
   COMMAND ${CMAKE_COMMAND} -E make_directory ${_legacy_out}
   COMMAND ${LCM_GEN} --cpp --cpp-std c++11 --cpp-hpath ${_legacy_out} ${_legacy_lcm}
   DEPENDS ${_legacy_lcm}
-  COMMENT "lcm-gen: lyapunov_report_t version 1 for messages_legacy_fingerprint_test"
+  COMMENT "lcm-gen: lyapunov_report_t and arm_state_t version 1 for messages_legacy_fingerprint_test"
   VERBATIM)
-add_custom_target(arm_legacy_messages_gen DEPENDS ${_legacy_out}/arm_msgs_v1/lyapunov_report_t.hpp)
+add_custom_target(arm_legacy_messages_gen DEPENDS ${_legacy_out}/arm_msgs_v1/lyapunov_report_t.hpp
+                                                  ${_legacy_out}/arm_msgs_v1/arm_state_t.hpp)
 arm_add_test(messages_legacy_fingerprint_test SOURCES messages/legacy_fingerprint_test.cpp
              LIBS arm_messages)
 add_dependencies(messages_legacy_fingerprint_test arm_legacy_messages_gen)
@@ -91,6 +94,7 @@ add_test(NAME puma560_urdf_is_generated_from_its_dh_table
 arm_add_test(plant_dynamics_test SOURCES plant/plant_dynamics_test.cpp LIBS arm_test_support arm_plant)
 arm_add_test(plant_actuator_test SOURCES plant/actuator_test.cpp LIBS arm_test_support arm_plant)
 arm_add_test(plant_io_test SOURCES plant/plant_io_test.cpp LIBS arm_test_support arm_plant)
+arm_add_test(plant_contact_test SOURCES plant/contact_test.cpp LIBS arm_test_support arm_plant)
 arm_add_test(plant_integrator_test SOURCES plant/integrator_test.cpp
              LIBS arm_test_support arm_plant)
 # It interposes malloc to count allocations, which the sanitizers' own allocator replaces (the

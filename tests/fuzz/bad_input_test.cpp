@@ -16,6 +16,7 @@
 #include "arm_msgs/arm_command_t.hpp"
 #include "arm_msgs/arm_directory_t.hpp"
 #include "arm_msgs/arm_state_t.hpp"
+#include "arm_msgs/contact_t.hpp"
 #include "arm_msgs/controller_select_t.hpp"
 #include "arm_msgs/controller_status_t.hpp"
 #include "arm_msgs/lyapunov_report_t.hpp"
@@ -49,14 +50,13 @@ std::vector<char> encode(const T& m) {
 
 template <typename T>
 class PacketLength : public ::testing::Test {};
-using AllTypes =
-    ::testing::Types<arm_msgs::arm_command_t, arm_msgs::arm_directory_t, arm_msgs::arm_state_t,
-                     arm_msgs::controller_select_t, arm_msgs::controller_status_t,
-                     arm_msgs::lyapunov_report_t, arm_msgs::objective_term_t, arm_msgs::obstacle_t,
-                     arm_msgs::plan_status_t, arm_msgs::planner_request_t, arm_msgs::provenance_t,
-                     arm_msgs::reference_knot_t, arm_msgs::reference_trajectory_t,
-                     arm_msgs::refusal_t, arm_msgs::sim_control_t, arm_msgs::stall_event_t,
-                     arm_msgs::supervisor_event_t, arm_msgs::task_objective_t>;
+using AllTypes = ::testing::Types<
+    arm_msgs::arm_command_t, arm_msgs::arm_directory_t, arm_msgs::arm_state_t, arm_msgs::contact_t,
+    arm_msgs::controller_select_t, arm_msgs::controller_status_t, arm_msgs::lyapunov_report_t,
+    arm_msgs::objective_term_t, arm_msgs::obstacle_t, arm_msgs::plan_status_t,
+    arm_msgs::planner_request_t, arm_msgs::provenance_t, arm_msgs::reference_knot_t,
+    arm_msgs::reference_trajectory_t, arm_msgs::refusal_t, arm_msgs::sim_control_t,
+    arm_msgs::stall_event_t, arm_msgs::supervisor_event_t, arm_msgs::task_objective_t>;
 TYPED_TEST_SUITE(PacketLength, AllTypes);
 
 // messages::decode, which every node and armlog decode with, accepts exactly the encoded length:

@@ -16,6 +16,7 @@
 #include "arm_msgs/arm_command_t.hpp"
 #include "arm_msgs/arm_directory_t.hpp"
 #include "arm_msgs/arm_state_t.hpp"
+#include "arm_msgs/contact_t.hpp"
 #include "arm_msgs/controller_select_t.hpp"
 #include "arm_msgs/controller_status_t.hpp"
 #include "arm_msgs/lyapunov_report_t.hpp"
@@ -72,6 +73,19 @@ void header(auto& m, std::int64_t seq) {
 
 const std::vector<std::string> kJoints = {"joint1", "joint2"};
 
+// A link resting on an obstacle (a point of arm_state_t.contacts).
+contact_t contact() {
+  contact_t c{};
+  c.link = 1;
+  c.other_kind = contact_t::OTHER_OBSTACLE;
+  c.other = 1;
+  const double p[3] = {0.5, 0.0, 0.3}, n[3] = {-1.0, 0.0, 0.0}, f[3] = {-12.5, 0.0, 1.0};
+  for (int i = 0; i < 3; ++i) c.position[i] = p[i], c.normal[i] = n[i], c.force[i] = f[i];
+  c.depth = 1e-4;
+  c.normal_force = 12.5;
+  return c;
+}
+
 arm_state_t state() {
   arm_state_t s{};
   header(s, 3);
@@ -96,6 +110,8 @@ arm_state_t state() {
   s.voltage_applied = {0.5, 0.25};
   s.motor_current = {0.1, 0.2};
   s.joint_flags = {0, arm_state_t::JOINT_FLAG_TORQUE_SATURATED};
+  s.num_contacts = 1;
+  s.contacts = {contact()};
   return s;
 }
 
@@ -281,6 +297,7 @@ void write_messages() {
   ly.reason = "";
   write(ly, "report", "LYAPUNOV");
 
+  write(contact(), "contact");
   write(sphere(), "sphere");
   obstacle_t box = sphere();
   box.shape = obstacle_t::SHAPE_BOX;

@@ -10,6 +10,7 @@
 #include "arm_msgs/arm_command_t.hpp"
 #include "arm_msgs/arm_directory_t.hpp"
 #include "arm_msgs/arm_state_t.hpp"
+#include "arm_msgs/contact_t.hpp"
 #include "arm_msgs/controller_select_t.hpp"
 #include "arm_msgs/controller_status_t.hpp"
 #include "arm_msgs/lyapunov_report_t.hpp"
@@ -175,6 +176,9 @@ bool receive_message(std::string_view type, const std::uint8_t* data, std::size_
     embedded_knot(data, size);
   } else if (type == "obstacle_t") {
     // message_paths_model.cpp
+  } else if (type == "contact_t") {
+    // embedded in arm_state_t only: decoded alone, as a receiver of its parent would
+    (void)messages::decode<arm_msgs::contact_t>(data, as_int(size));
   } else {
     return false;
   }

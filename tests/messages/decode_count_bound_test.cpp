@@ -9,7 +9,7 @@
 // may exceed 256 x the packet size + 64 KiB (the string and vector growth of a valid decode).
 // Requests above 256 MiB are refused with std::bad_alloc without allocating, so the test also
 // cannot exhaust the machine when the bound is missing. Against the unpatched headers the test
-// fails for each of the 13 types with an array (a state: 64 GiB asked); the 5 without arrays are
+// fails for each of the 13 types with an array (a state: 64 GiB asked); the 6 without arrays are
 // listed so that an array added to them is covered. (Not in the sanitized build: the sanitizers
 // replace operator new themselves.)
 #include <gtest/gtest.h>
@@ -18,6 +18,7 @@
 #include <arm_msgs/arm_command_t.hpp>
 #include <arm_msgs/arm_directory_t.hpp>
 #include <arm_msgs/arm_state_t.hpp>
+#include <arm_msgs/contact_t.hpp>
 #include <arm_msgs/controller_select_t.hpp>
 #include <arm_msgs/controller_status_t.hpp>
 #include <arm_msgs/lyapunov_report_t.hpp>
@@ -75,7 +76,8 @@ namespace {
 
 static_assert(sizeof(arm_msgs::reference_knot_t) <= 256 &&
                   sizeof(arm_msgs::objective_term_t) <= 256 &&
-                  sizeof(arm_msgs::obstacle_t) <= 256 && sizeof(std::string) <= 256,
+                  sizeof(arm_msgs::obstacle_t) <= 256 && sizeof(arm_msgs::contact_t) <= 256 &&
+                  sizeof(std::string) <= 256,
               "an element type grew past the test's bound: raise it");
 
 std::vector<std::vector<char>> corpus(const std::string& type) {
@@ -118,6 +120,7 @@ void check_every_count(const std::string& type) {
 
 TEST(DecodeCountBound, ArmCommand) { check_every_count<arm_msgs::arm_command_t>("arm_command_t"); }
 TEST(DecodeCountBound, ArmState) { check_every_count<arm_msgs::arm_state_t>("arm_state_t"); }
+TEST(DecodeCountBound, Contact) { check_every_count<arm_msgs::contact_t>("contact_t"); }
 TEST(DecodeCountBound, ControllerSelect) {
   check_every_count<arm_msgs::controller_select_t>("controller_select_t");
 }

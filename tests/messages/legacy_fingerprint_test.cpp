@@ -19,12 +19,15 @@
 #include "arm/messages/legacy_fingerprints.hpp"
 #include "arm_msgs/arm_state_t.hpp"
 #include "arm_msgs/lyapunov_report_t.hpp"
+#include "arm_msgs_v1/arm_state_t.hpp"
 #include "arm_msgs_v1/lyapunov_report_t.hpp"
 
 namespace {
 
+using arm::messages::kArmStateV1Fingerprint;
 using arm::messages::kLyapunovReportV1Fingerprint;
 using arm::messages::upgrade_legacy_fingerprint;
+using arm::messages::upgrade_legacy_message;
 
 template <typename T>
 std::vector<std::uint8_t> encode(const T& m) {
@@ -138,6 +141,88 @@ TEST(LyapunovReportVersion1, UpgradeLeavesCurrentShortAndOtherPayloadsAlone) {
   EXPECT_EQ(upgrade_legacy_fingerprint(short_one.data(), short_one.size()), nullptr);
   EXPECT_EQ(short_one, short_copy);
   EXPECT_EQ(upgrade_legacy_fingerprint(nullptr, 0), nullptr);
+}
+
+// The same state in either arm_state_t version (version 2's contacts left empty).
+template <typename T>
+void fill_state(T& m) {
+  m.utime = 1'700'000'000'123'456;
+  m.sender_id = 4242;
+  m.seq = 17;
+  m.session_nonce = -5;
+  m.sim_utime = 1000;
+  m.step_count = 1;
+  m.last_command_seq = 3;
+  m.last_command_sender_id = 77;
+  m.applied_mode = 1;
+  m.arm_flags = 8;
+  m.num_commands_applied = 2;
+  m.num_commands_refused = 1;
+  m.num_watchdog_trips = 0;
+  m.num_joints = 2;
+  m.joint_names = {"joint1", "joint2"};
+  m.q = {0.25, -0.5};
+  m.qd = {1.0, -0.0};
+  m.motor_q = {std::numeric_limits<double>::quiet_NaN(), 2.0};
+  m.motor_qd = {0.0, 0.0};
+  m.tau_measured = {1.5, -2.5};
+  m.tau_applied = {1.5, -2.5};
+  m.voltage_applied = {0.0, 0.0};
+  m.motor_current = {0.0, 0.0};
+  m.joint_flags = {8, 0};
+}
+
+TEST(ArmStateVersion1, HardCodedFingerprintIsTheHashOfItsLcmFile) {
+  EXPECT_EQ(arm_msgs_v1::arm_state_t::getHash(), kArmStateV1Fingerprint);
+  EXPECT_NE(arm_msgs::arm_state_t::getHash(), kArmStateV1Fingerprint)
+      << "appending the contacts changed the fingerprint";
+}
+
+// Version 2 appended num_contacts and contacts[]: a version 1 payload, its fingerprint replaced
+// and num_contacts = 0 (4 zero bytes) appended, is byte for byte the version 2 payload of the
+// same state, and decodes with every field as written. Fails if the fields were inserted
+// anywhere but at the end.
+TEST(ArmStateVersion1, UpgradedPayloadIsTheCurrentOneWithoutContacts) {
+  arm_msgs_v1::arm_state_t v1{};
+  fill_state(v1);
+  arm_msgs::arm_state_t v2{};
+  fill_state(v2);
+  v2.num_contacts = 0;
+  auto bytes = encode(v1);
+  const auto want = encode(v2);
+  ASSERT_EQ(bytes.size() + 4, want.size());
+  EXPECT_TRUE(std::equal(bytes.begin() + 8, bytes.end(), want.begin() + 8))
+      << "the layouts differ before the appended fields";
+  EXPECT_FALSE(
+      arm::messages::decode<arm_msgs::arm_state_t>(bytes.data(), static_cast<int>(bytes.size())));
+  auto in_place = bytes;
+  EXPECT_EQ(upgrade_legacy_fingerprint(in_place.data(), in_place.size()), nullptr)
+      << "an appending upgrade cannot be done in place";
+  EXPECT_EQ(in_place, bytes);
+  const auto* upgraded = upgrade_legacy_message(bytes);
+  ASSERT_NE(upgraded, nullptr);
+  EXPECT_STREQ(upgraded->type_name, "arm_state_t");
+  EXPECT_EQ(bytes, want);
+  const auto m =
+      arm::messages::decode<arm_msgs::arm_state_t>(bytes.data(), static_cast<int>(bytes.size()));
+  ASSERT_TRUE(m.has_value());
+  EXPECT_EQ(m->q, v2.q);
+  EXPECT_EQ(m->joint_names, v2.joint_names);
+  EXPECT_EQ(m->joint_flags, v2.joint_flags);
+  EXPECT_EQ(m->num_contacts, 0);
+  EXPECT_TRUE(m->contacts.empty());
+}
+
+TEST(ArmStateVersion1, MessageUpgradeLeavesCurrentPayloadsAlone) {
+  arm_msgs::arm_state_t s{};
+  fill_state(s);
+  auto bytes = encode(s);
+  const auto copy = bytes;
+  EXPECT_EQ(upgrade_legacy_message(bytes), nullptr);
+  EXPECT_EQ(bytes, copy);
+  auto old_report = encode(version1());
+  EXPECT_NE(upgrade_legacy_message(old_report), nullptr);
+  EXPECT_EQ(old_report, encode(version2())) << "a rename appends nothing";
 }
 
 }  // namespace

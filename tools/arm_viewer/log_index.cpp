@@ -105,7 +105,7 @@ std::vector<std::uint8_t> LogIndex::payload(std::size_t i) const {
   if (data_length > 0 &&
       pread(fd_, data.data(), data.size(), at) != static_cast<ssize_t>(data.size()))
     throw LogIndexError(fmt::format("{}: cannot read the event at byte {}", path_, e.offset));
-  (void)messages::upgrade_legacy_fingerprint(data.data(), data.size());  // as LogReader does
+  (void)messages::upgrade_legacy_message(data);  // as LogReader does
   return data;
 }
 

@@ -231,7 +231,7 @@ bool LogReader::next(Event& event) {
       if (h.data_length > 0 && !read_at(data_at, event.data.data(), event.data.size())) {
         bad = "read error in the data";
       } else {
-        (void)messages::upgrade_legacy_fingerprint(event.data.data(), event.data.size());
+        (void)messages::upgrade_legacy_message(event.data);
         event.index = delivered_++;
         pos_ = data_at + static_cast<std::uint64_t>(h.data_length);
         last_number_ = h.number;

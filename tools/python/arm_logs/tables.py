@@ -242,6 +242,24 @@ def _decode(cls, data):
     return msg
 
 
+# Earlier message versions the current types read (messages/include/arm/messages/
+# legacy_fingerprints.hpp, which armlog's reader applies): old fingerprint -> (current type,
+# zero bytes to append: the counts of empty arrays appended at the end).
+LEGACY = {
+    bytes.fromhex("c410b9cecb71a3a3"): ("lyapunov_report_t", 0),  # seed_reference -> citation
+    bytes.fromhex("ab5886543cbc681a"): ("arm_state_t", 4),        # num_contacts, contacts[]
+}
+
+
+def _upgrade(data, types):
+    """The payload with an earlier version's fingerprint as the current version's bytes."""
+    old = LEGACY.get(bytes(data[:8])) if len(data) >= 8 else None
+    if old is None or old[0] not in types:
+        return data
+    name, zeros = old
+    return types[name]._get_packed_fingerprint() + bytes(data[8:]) + bytes(zeros)
+
+
 def read(path, skip_damaged=False, channels=None):
     """Reads a whole log into per-channel tables. channels: a regex (whole name) or None."""
     import re
@@ -259,6 +277,7 @@ def read(path, skip_damaged=False, channels=None):
         suffix = e.channel.rsplit("/", 1)[-1]
         prefix = e.channel.rsplit("/", 1)[0] if "/" in e.channel else ""
         expected = CHANNEL_TYPES.get(suffix)
+        e.data = _upgrade(e.data, types)
         cls = by_fp.get(bytes(e.data[:8])) if len(e.data) >= 8 else None
         problem = ""
         msg = None

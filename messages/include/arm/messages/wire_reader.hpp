@@ -69,7 +69,8 @@ inline std::optional<std::string> fits(const std::string& field, std::int32_t co
 }
 
 /// For an arm_state_t buffer (`hash` = arm_state_t::getHash()): why its num_joints cannot fit the
-/// buffer (each joint needs a name of >= 5 bytes, 8 doubles and one int32 flag word), or nullopt.
+/// buffer (each joint needs a name of >= 5 bytes, 8 doubles and one int32 flag word), or its
+/// num_contacts the rest (each contact_t is 3 int32 and 11 doubles, 100 bytes), or nullopt.
 /// Every receiver of states checks this before decoding (a 100-byte state claiming 10^8 joints
 /// otherwise makes decode() allocate gigabytes).
 inline std::optional<std::string> state_counts_problem(const void* data, int size,
@@ -80,7 +81,14 @@ inline std::optional<std::string> state_counts_problem(const void* data, int siz
   if (!r.skip(8 * 8 + 4 + 4 + 3 * 8)) return std::nullopt;
   std::int32_t n = 0;
   if (!r.i32(n)) return std::nullopt;
-  return fits("num_joints", n, 5 + 8 * 8 + 4, r);
+  if (auto bad = fits("num_joints", n, 5 + 8 * 8 + 4, r)) return bad;
+  for (std::int32_t i = 0; i < n; ++i) {
+    if (!r.string()) return std::nullopt;  // short or malformed: decode() says so
+  }
+  if (!r.skip(n * (8 * 8 + 4))) return std::nullopt;
+  std::int32_t c = 0;
+  if (!r.i32(c)) return std::nullopt;
+  return fits("num_contacts", c, 3 * 4 + 11 * 8, r);
 }
 
 /// For a parameter_estimate_t buffer: why its num_entries cannot fit the buffer (each entry
