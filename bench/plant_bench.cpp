@@ -204,6 +204,8 @@ std::vector<Config> configs() {
     k.mj.friction = false;
     c.push_back(k);
   }
+  // MuJoCo's model has contact disabled (mjcf_from_model.cpp): ours too, like for like.
+  for (Config& k : c) k.plant.contact.enabled = false;
   return c;
 }
 
@@ -366,6 +368,7 @@ Drift swing_ours(const am::RobotDescription& robot, const Swing& swing, ap::Inte
     o.friction = false;
     o.dt = kDt;
     o.integrator = integrator;
+    o.contact.enabled = false;  // as MuJoCo's model (contact disabled)
     ap::Plant plant(robot, o);
     const am::Model& model = robot.model;
     am::Data data(model);
@@ -620,6 +623,7 @@ SwingEnd accuracy_ours(const am::RobotDescription& robot, ap::Integrator integra
   o.saturation = false;
   o.dt = dt;
   o.integrator = integrator;
+  o.contact.enabled = false;  // as MuJoCo's model (contact disabled)
   ap::Plant plant(robot, o);
   const am::Model& model = robot.model;
   am::Data data(model);
@@ -723,6 +727,7 @@ CertificateRun certificate_run(const am::RobotDescription& robot, ap::Integrator
     o.dt = kDt;
     o.integrator = integrator;
     o.substeps = substeps;
+    o.contact.enabled = false;  // as MuJoCo's model (contact disabled)
     ap::Plant plant(robot, o);
     const Eigen::VectorXd goal = to_vector(kQHold);
     Eigen::VectorXd q0 = goal;

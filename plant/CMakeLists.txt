@@ -3,6 +3,7 @@ add_library(arm_plant
   src/plant.cpp
   src/bullet_arm.cpp
   src/bullet_tree_dynamics.cpp
+  src/contact_world.cpp
   src/plant_options.cpp
   src/fallback.cpp
 )

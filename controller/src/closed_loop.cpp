@@ -13,6 +13,7 @@ plant::PlantOptions rigid_plant_options() {
   o.friction = false;
   o.saturation = false;
   o.joint_limits = false;
+  o.contact.enabled = false;  // contact forces are outside forces too
   return o;
 }
 

@@ -1,6 +1,7 @@
 #include "state_fill.hpp"
 
 #include <cmath>
+#include <cstdint>
 #include <vector>
 
 namespace arm::plant {
@@ -8,6 +9,10 @@ namespace arm::plant {
 namespace {
 
 using arm_msgs::arm_state_t;
+
+static_assert(static_cast<int>(Contact::Other::kObstacle) == arm_msgs::contact_t::OTHER_OBSTACLE);
+static_assert(static_cast<int>(Contact::Other::kLink) == arm_msgs::contact_t::OTHER_LINK);
+static_assert(static_cast<int>(Contact::Other::kBase) == arm_msgs::contact_t::OTHER_BASE);
 
 template <typename V>
 void fill(std::vector<V>& out, const Eigen::VectorXd& v) {
@@ -55,6 +60,23 @@ void fill_state(arm_state_t& s, const Plant& plant, const CommandGate& gate,
   s.joint_flags.resize(static_cast<std::size_t>(plant.dof()));
   for (int i = 0; i < plant.dof(); ++i)
     s.joint_flags[static_cast<std::size_t>(i)] = meas.joint_flags[i];
+  const std::vector<Contact>& contacts = plant.contacts();
+  s.num_contacts = static_cast<std::int32_t>(contacts.size());
+  s.contacts.resize(contacts.size());
+  for (std::size_t k = 0; k < contacts.size(); ++k) {
+    const Contact& c = contacts[k];
+    arm_msgs::contact_t& m = s.contacts[k];
+    m.link = c.link;
+    m.other_kind = static_cast<std::int32_t>(c.other);  // Contact::Other's codes are OTHER_*'s
+    m.other = c.other_index;
+    for (int a = 0; a < 3; ++a) {
+      m.position[a] = c.position[a];
+      m.normal[a] = c.normal[a];
+      m.force[a] = c.force[a];
+    }
+    m.depth = c.depth;
+    m.normal_force = c.normal_force;
+  }
 }
 
 }  // namespace arm::plant

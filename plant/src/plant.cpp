@@ -91,8 +91,10 @@
 #include <numbers>
 #include <random>
 
+#include "arm/model/kinematics.hpp"
 #include "arm/model/parameters.hpp"
 #include "bullet_arm.hpp"
+#include "contact_world.hpp"
 
 namespace arm::plant {
 
@@ -148,6 +150,31 @@ struct Row {
 // Rounds of the exact re-solve after projected Gauss-Seidel (see Impl::polish_rows).
 constexpr int kPolishRounds = 4;
 
+// A contact row of the joint-space solve: J u >= target for a normal row (impulse >= 0), J u =
+// 0 within |impulse| <= mu * (its normal row's impulse) for a friction row. J is the row's
+// column of contact_jt, W J^T its column of contact_wj, `mass` = J W J^T (the inverse of the
+// effective mass the contact sees) [1 / kg]; 0 marks a row that cannot move (J W J^T ~ 0).
+struct ContactRow {
+  double target = 0.0, lo = 0.0, hi = 0.0, impulse = 0.0, mass = 0.0;
+  int normal = -1;  // friction row: the index of its normal row; -1: a normal row
+};
+
+// A contact row whose J W J^T is below this [1 / kg] is dropped (a point on a joint axis, or a
+// contact between two links that no joint moves apart): about 1e-12 of a 1 kg link's.
+constexpr double kContactMassFloor = 1e-12;
+// A contact whose normal speed per joint speed, |n^T J|, is at most this fraction of the
+// point's whole speed per joint speed, |J| (Frobenius), is grazing and gets no rows: the joints
+// can hardly move the point along its normal (within 3 degrees of every motion's plane), so its
+// impulse, -J_n u / (J_n W J_n^T), grows as 1 / |J_n| and would be set by the round-off in
+// Bullet's normal (1e-2 of it on a face tangent to a sphere), and Coulomb friction bounded by it
+// would hold the arm where nothing pushes.
+constexpr double kGrazing = 0.05;
+// Relative diagonal added to the contact rows of the exact re-solve: several contact points can
+// hold the same motion (four on a face, more rows than joints), so their block of the matrix is
+// singular; this picks one of the impulse sets that solve it, and changes each row's speed by
+// about 1e-9 of the correction.
+constexpr double kContactRegularization = 1e-9;
+
 // Dense Cholesky factorisation S = L L^T in place (lower triangle of the leading n x n block),
 // and its solves: plain loops, because the n of an arm (<= ~10) is far below where Eigen's
 // blocked kernels pay off.
@@ -163,6 +190,23 @@ void cholesky(Eigen::MatrixXd& s, Eigen::Index n) {
       s(i, j) = v / d;
     }
   }
+}
+
+// The same, returning false (the factor unusable) when a pivot is not positive.
+bool cholesky_checked(Eigen::MatrixXd& s, Eigen::Index n) {
+  for (Eigen::Index j = 0; j < n; ++j) {
+    double d = s(j, j);
+    for (Eigen::Index k = 0; k < j; ++k) d -= s(j, k) * s(j, k);
+    if (!(d > 0.0) || !std::isfinite(d)) return false;
+    d = std::sqrt(d);
+    s(j, j) = d;
+    for (Eigen::Index i = j + 1; i < n; ++i) {
+      double v = s(i, j);
+      for (Eigen::Index k = 0; k < j; ++k) v -= s(i, k) * s(j, k);
+      s(i, j) = v / d;
+    }
+  }
+  return true;
 }
 
 template <class Vector>
@@ -238,6 +282,20 @@ struct Plant::Impl {
   std::vector<int> free_rows;
   Eigen::VectorXi joint_taken;
   std::vector<Row> rows;
+  // Contact (see "Contact" in plant/README.md): the collision world (null with contact off), the
+  // step's contact points, their frames (normal, two tangents) and rows: per contact its normal
+  // row, then with friction its two tangent rows. contact_jt: the rows' J^T (n x rows);
+  // contact_wj: W J^T. contact_active: a contact row carried an impulse this step.
+  std::unique_ptr<detail::ContactWorld> contact_world;
+  std::vector<ContactObstacle> obstacles;
+  std::vector<detail::ContactPoint> contact_points;
+  std::vector<Eigen::Matrix3d> contact_frames;  // columns: normal, tangent 1, tangent 2
+  std::vector<int> contact_first_row;
+  std::vector<ContactRow> contact_rows;
+  std::vector<int> free_contact_rows;
+  Eigen::MatrixXd contact_jt, contact_wj, jac_link, jac_other;
+  bool contact_active = false;
+  std::vector<Contact> contacts;
   Measurement truth, measured;
   std::vector<Measurement> delay_ring;  // the last delay_steps + 1 true states
   int ring_newest = 0, ring_count = 0;
@@ -330,12 +388,51 @@ struct Plant::Impl {
       *a = Eigen::MatrixXd::Zero(dof, dof);
     }
     g_rhs = Eigen::VectorXd::Zero(dof);
+    if (options.contact.enabled) {
+      contact_world = std::make_unique<detail::ContactWorld>(m, options.contact);
+      const int cap = detail::ContactWorld::kMaxContacts;
+      const int row_cap = 3 * cap;
+      contact_points.reserve(cap);
+      contact_frames.reserve(cap);
+      contact_first_row.reserve(cap);
+      contacts.reserve(cap);
+      contact_rows.reserve(row_cap);
+      free_contact_rows.reserve(row_cap);
+      contact_jt = Eigen::MatrixXd::Zero(dof, row_cap);
+      contact_wj = Eigen::MatrixXd::Zero(dof, row_cap);
+      jac_link = Eigen::MatrixXd::Zero(3, dof);
+      jac_other = Eigen::MatrixXd::Zero(3, dof);
+      g_chol = Eigen::MatrixXd::Zero(dof + row_cap, dof + row_cap);
+      g_rhs = Eigen::VectorXd::Zero(dof + row_cap);
+    }
+    set_obstacles(options.contact.obstacles);
     joint_taken = Eigen::VectorXi::Zero(dof);
     free_rows.reserve(static_cast<std::size_t>(dof));
     rows.reserve(3 * static_cast<std::size_t>(dof));
     truth = sized(dof);
     measured = sized(dof);
     delay_ring.assign(options.sensors.delay_steps + 1, sized(dof));
+  }
+
+  void set_obstacles(const std::vector<ContactObstacle>& list) {
+    for (const ContactObstacle& o : list) {
+      const Eigen::Vector3d& d = o.shape.size;
+      bool positive = d.x() > 0.0;
+      if (o.shape.kind == model::Shape::Kind::kBox)
+        positive = positive && d.y() > 0.0 && d.z() > 0.0;
+      if (o.shape.kind == model::Shape::Kind::kCylinder) positive = positive && d.y() > 0.0;
+      if (!d.allFinite() || !positive || !o.shape.origin.matrix().allFinite()) {
+        throw PlantError(fmt::format(
+            "obstacle {} '{}': sizes must be finite and > 0 and the pose finite", o.id, o.name));
+      }
+    }
+    obstacles = list;
+    if (contact_world) contact_world->set_obstacles(obstacles);
+  }
+
+  [[nodiscard]] std::vector<std::string> excluded_contact_pairs() const {
+    if (!contact_world) return {};
+    return contact_world->excluded_pairs();
   }
 
   void check(const Eigen::VectorXd& v, const char* what) const {
@@ -360,6 +457,8 @@ struct Plant::Impl {
     transmitted.setZero();
     voltage.setConstant(options.motors ? 0.0 : kNaN);
     flags.setZero();
+    contacts.clear();
+    contact_active = false;
     update_truth();
     ring_count = 0;
     sense();
@@ -477,22 +576,25 @@ struct Plant::Impl {
         friction_impulse[i] = 0.0;
       }
     }
+    setup_contacts(h);  // the contact rows at the step's start (none with contact off)
     // Stops join where the step would end at or past a limit; after a solve, a joint that the
     // friction impulses pushed towards a limit may join too (at most once per joint).
     u = v_row;
     bool w_ready = false;
     for (int pass = 0; pass <= dof; ++pass) {
       if (!add_stop_rows(h) && pass > 0) break;
-      if (rows.empty()) break;
+      if (rows.empty() && contact_rows.empty()) break;
       if (!w_ready) {
         w_ready = true;
         cholesky_inverse(k_chol, dof, y_mat, w_mat);  // W = K^-1
+        prepare_contact_rows();
       }
       solve_rows();
     }
     for (int i = 0; i < dof; ++i) {
       if (!stop_active[i]) lower_impulse[i] = upper_impulse[i] = 0.0;
     }
+    finish_contacts(h);
     // u now holds the final link velocities (v_row without rows, the solve's result with them);
     // Bullet's position half-step follows.
     if (options.integrator == Integrator::kRk4) {
@@ -589,7 +691,7 @@ struct Plant::Impl {
     const double cap = arm->max_velocity();
     for (int i = 0; i < dof; ++i) {
       const double ui = std::clamp(u[i], -cap, cap);
-      const bool held_here = stop_active[i] != 0 || stuck[i] != 0;
+      const bool held_here = stop_active[i] != 0 || stuck[i] != 0 || contact_active;
       const double q_new =
           held_here ? q_start[i] + h * ui : q_start[i] + dq[i] + h * (ui - v_row[i]);
       u[i] = ui;
@@ -646,6 +748,13 @@ struct Plant::Impl {
     }
     u = v_row;
     u.noalias() += w_mat * impulse;
+    for (std::size_t k = 0; k < contact_rows.size(); ++k) {  // within their bounds as they stand
+      ContactRow& r = contact_rows[k];
+      contact_bounds(r);
+      const double start = std::clamp(r.impulse, r.lo, r.hi);
+      r.impulse = 0.0;
+      if (start != 0.0) move_contact(k, start);
+    }
     sweep_rows(options.solver_iterations);
     for (int round = 0; round < kPolishRounds; ++round) {
       if (polish_rows() && complementary()) break;
@@ -664,6 +773,17 @@ struct Plant::Impl {
         move(r, delta);
         largest = std::max(largest, std::abs(delta) * wjj);
       }
+      for (std::size_t k = 0; k < contact_rows.size(); ++k) {
+        ContactRow& r = contact_rows[k];
+        if (r.mass == 0.0) continue;
+        contact_bounds(r);
+        const double next =
+            std::clamp(r.impulse + (r.target - contact_speed(k)) / r.mass, r.lo, r.hi);
+        const double delta = next - r.impulse;
+        if (delta == 0.0) continue;
+        move_contact(k, delta);
+        largest = std::max(largest, std::abs(delta) * r.mass);
+      }
       if (largest <= kSolverTolerance) break;
     }
   }
@@ -672,6 +792,148 @@ struct Plant::Impl {
     *r.impulse += delta;
     impulse[r.joint] += delta;
     u += w_mat.col(r.joint) * delta;
+  }
+
+  // ---- contact rows ----
+
+  // The step's contact points at its start (q_start) and their rows: per point a normal row
+  // J_n u >= target (impulse >= 0), with friction two tangent rows J_t u = 0 within +-mu times
+  // the normal impulse. J = n^T (J_link - J_other) with the points' position Jacobians from the
+  // model library's kinematics (J_other = 0 for an obstacle or the base). The normal row's
+  // target: -phi / h for a gap phi >= 0 (the step may close the gap, not pass it: Stewart and
+  // Trinkle's linearised non-penetration, a speculative contact), recovery * (overlap - slop) / h
+  // for an overlap beyond the slop (Baumgarte stabilisation), 0 in between.
+  void setup_contacts(double h) {
+    contact_rows.clear();
+    contact_points.clear();
+    contact_frames.clear();
+    contact_first_row.clear();
+    contacts.clear();
+    contact_active = false;
+    if (!contact_world || contact_world->empty()) return;
+    const std::vector<detail::ContactPoint>& found = contact_world->detect(robot.model, q_start);
+    const model::Data& data = contact_world->data();
+    const ContactOptions& c = options.contact;
+    const bool friction = c.friction > 0.0;
+    const int dof = n();
+    for (const detail::ContactPoint& pt : found) {
+      const Eigen::Vector3d& nrm = pt.normal;
+      const Eigen::Vector3d axis =
+          std::abs(nrm.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+      const Eigen::Vector3d t1 = nrm.cross(axis).normalized();
+      const Eigen::Vector3d t2 = nrm.cross(t1);
+      const Eigen::Vector3d on_link =
+          data.world_T_body[static_cast<std::size_t>(pt.link)].inverse() * pt.on_link;
+      model::point_jacobian(robot.model, data, pt.link, on_link, jac_link);
+      if (pt.other_link >= 0) {
+        const Eigen::Vector3d on_other =
+            data.world_T_body[static_cast<std::size_t>(pt.other_link)].inverse() * pt.on_other;
+        model::point_jacobian(robot.model, data, pt.other_link, on_other, jac_other);
+        jac_link -= jac_other;
+      }
+      // A grazing contact, whose normal no joint moves the point along (a planar arm beside an
+      // obstacle's face parallel to its plane): no row (see kGrazing).
+      double normal_rate = 0.0;
+      for (int i = 0; i < dof; ++i) normal_rate += std::pow(jac_link.col(i).dot(nrm), 2);
+      if (normal_rate <= kGrazing * kGrazing * jac_link.squaredNorm()) continue;
+      const int first = static_cast<int>(contact_rows.size());
+      Eigen::Matrix3d frame;
+      frame.col(0) = nrm;
+      frame.col(1) = t1;
+      frame.col(2) = t2;
+      const double phi = pt.distance;
+      ContactRow normal;
+      normal.target = phi >= 0.0 ? -phi / h : c.recovery * std::max(0.0, -phi - c.slop) / h;
+      normal.lo = 0.0;
+      normal.hi = kInf;
+      const int count = friction ? 3 : 1;
+      for (int k = 0; k < count; ++k) {
+        const Eigen::Index col = first + k;
+        for (int i = 0; i < dof; ++i) contact_jt(i, col) = jac_link.col(i).dot(frame.col(k));
+        ContactRow row = normal;
+        if (k > 0) {
+          row = ContactRow{};
+          row.normal = first;
+        }
+        contact_rows.push_back(row);
+      }
+      contact_points.push_back(pt);
+      contact_frames.push_back(frame);
+      contact_first_row.push_back(first);
+    }
+  }
+
+  // W J^T and J W J^T of every contact row, once W = K^-1 is formed.
+  void prepare_contact_rows() {
+    const int dof = n();
+    for (std::size_t r = 0; r < contact_rows.size(); ++r) {
+      const auto c = static_cast<Eigen::Index>(r);
+      double mass = 0.0;
+      for (int i = 0; i < dof; ++i) {
+        double v = 0.0;
+        for (int k = 0; k < dof; ++k) v += w_mat(i, k) * contact_jt(k, c);
+        contact_wj(i, c) = v;
+        mass += contact_jt(i, c) * v;
+      }
+      contact_rows[r].mass = mass > kContactMassFloor ? mass : 0.0;
+    }
+  }
+
+  // A friction row's bounds from its normal row's impulse as it stands.
+  void contact_bounds(ContactRow& r) const {
+    if (r.normal < 0) return;
+    const double bound =
+        options.contact.friction * contact_rows[static_cast<std::size_t>(r.normal)].impulse;
+    r.lo = -bound;
+    r.hi = bound;
+  }
+
+  [[nodiscard]] double contact_speed(std::size_t k) const {
+    const auto c = static_cast<Eigen::Index>(k);
+    double v = 0.0;
+    for (int i = 0; i < n(); ++i) v += contact_jt(i, c) * u[i];
+    return v;
+  }
+
+  void move_contact(std::size_t k, double delta) {
+    contact_rows[k].impulse += delta;
+    const auto c = static_cast<Eigen::Index>(k);
+    for (int i = 0; i < n(); ++i) u[i] += contact_wj(i, c) * delta;
+  }
+
+  // After the solve: whether a contact row carried an impulse (then an RK4 step takes the
+  // semi-implicit positions, which the rows bound), and the reported contacts: every point that
+  // carried a normal impulse or whose shapes overlapped, its force on the link the impulse / h.
+  void finish_contacts(double h) {
+    const bool friction = options.contact.friction > 0.0;
+    for (std::size_t c = 0; c < contact_points.size(); ++c) {
+      const detail::ContactPoint& pt = contact_points[c];
+      const auto first = static_cast<std::size_t>(contact_first_row[c]);
+      const double ln = contact_rows[first].impulse;
+      const double lt1 = friction ? contact_rows[first + 1].impulse : 0.0;
+      const double lt2 = friction ? contact_rows[first + 2].impulse : 0.0;
+      if (ln != 0.0 || lt1 != 0.0 || lt2 != 0.0) contact_active = true;
+      if (!(ln > 0.0) && !(pt.distance < 0.0)) continue;
+      const Eigen::Matrix3d& frame = contact_frames[c];
+      Contact out;
+      out.link = pt.link;
+      if (pt.obstacle >= 0) {
+        out.other = Contact::Other::kObstacle;
+        out.other_index = obstacles[static_cast<std::size_t>(pt.obstacle)].id;
+      } else if (pt.other_link >= 0) {
+        out.other = Contact::Other::kLink;
+        out.other_index = pt.other_link;
+      } else {
+        out.other = Contact::Other::kBase;
+        out.other_index = -1;
+      }
+      out.position = pt.on_link;
+      out.normal = frame.col(0);
+      out.depth = std::max(0.0, -pt.distance);
+      out.normal_force = ln / h;
+      out.force = (ln * frame.col(0) + lt1 * frame.col(1) + lt2 * frame.col(2)) / h;
+      contacts.push_back(out);
+    }
   }
 
   // One exact step on the rows strictly inside their bounds (at most one per joint, a stop
@@ -691,9 +953,18 @@ struct Plant::Impl {
         }
       }
     }
-    const auto m = static_cast<Eigen::Index>(free_rows.size());
+    free_contact_rows.clear();
+    for (std::size_t k = 0; k < contact_rows.size(); ++k) {
+      ContactRow& r = contact_rows[k];
+      contact_bounds(r);
+      if (r.mass > 0.0 && r.impulse > r.lo && r.impulse < r.hi) {
+        free_contact_rows.push_back(static_cast<int>(k));
+      }
+    }
+    const auto mj = static_cast<Eigen::Index>(free_rows.size());
+    const auto m = mj + static_cast<Eigen::Index>(free_contact_rows.size());
     if (m == 0) return true;
-    for (Eigen::Index a = 0; a < m; ++a) {
+    for (Eigen::Index a = 0; a < mj; ++a) {
       const Row& ra = rows[static_cast<std::size_t>(free_rows[static_cast<std::size_t>(a)])];
       g_rhs[a] = ra.target - u[ra.joint];
       for (Eigen::Index b = 0; b <= a; ++b) {
@@ -701,19 +972,55 @@ struct Plant::Impl {
         g_chol(a, b) = w_mat(ra.joint, rb.joint);
       }
     }
-    cholesky(g_chol, m);
+    // Contact rows after the joint rows: W's entries become J_a W e_j = (W J_a^T)_j and
+    // J_a W J_b^T.
+    for (Eigen::Index a = mj; a < m; ++a) {
+      const auto ka = static_cast<std::size_t>(free_contact_rows[static_cast<std::size_t>(a - mj)]);
+      const auto ca = static_cast<Eigen::Index>(ka);
+      g_rhs[a] = contact_rows[ka].target - contact_speed(ka);
+      for (Eigen::Index b = 0; b < mj; ++b) {
+        const Row& rb = rows[static_cast<std::size_t>(free_rows[static_cast<std::size_t>(b)])];
+        g_chol(a, b) = contact_wj(rb.joint, ca);
+      }
+      for (Eigen::Index b = mj; b <= a; ++b) {
+        const auto cb =
+            static_cast<Eigen::Index>(free_contact_rows[static_cast<std::size_t>(b - mj)]);
+        double v = 0.0;
+        for (int i = 0; i < n(); ++i) v += contact_jt(i, ca) * contact_wj(i, cb);
+        g_chol(a, b) = v;
+      }
+      g_chol(a, a) *= 1.0 + kContactRegularization;
+    }
+    if (m == mj) {
+      cholesky(g_chol, m);
+    } else if (!cholesky_checked(g_chol, m)) {
+      return false;  // leave the rows to the sweeps
+    }
     cholesky_solve(g_chol, m, g_rhs);
     double t = 1.0;
-    for (Eigen::Index a = 0; a < m; ++a) {
+    for (Eigen::Index a = 0; a < mj; ++a) {
       const Row& r = rows[static_cast<std::size_t>(free_rows[static_cast<std::size_t>(a)])];
       const double next = *r.impulse + g_rhs[a];
       if (next > r.hi) t = std::min(t, (r.hi - *r.impulse) / g_rhs[a]);
       if (next < r.lo) t = std::min(t, (r.lo - *r.impulse) / g_rhs[a]);
     }
-    for (Eigen::Index a = 0; a < m; ++a) {
+    for (Eigen::Index a = mj; a < m; ++a) {
+      const ContactRow& r = contact_rows[static_cast<std::size_t>(
+          free_contact_rows[static_cast<std::size_t>(a - mj)])];
+      const double next = r.impulse + g_rhs[a];
+      if (next > r.hi) t = std::min(t, (r.hi - r.impulse) / g_rhs[a]);
+      if (next < r.lo) t = std::min(t, (r.lo - r.impulse) / g_rhs[a]);
+    }
+    for (Eigen::Index a = 0; a < mj; ++a) {
       Row& r = rows[static_cast<std::size_t>(free_rows[static_cast<std::size_t>(a)])];
       const double next = std::clamp(*r.impulse + t * g_rhs[a], r.lo, r.hi);
       move(r, next - *r.impulse);
+    }
+    for (Eigen::Index a = mj; a < m; ++a) {
+      const auto k = static_cast<std::size_t>(free_contact_rows[static_cast<std::size_t>(a - mj)]);
+      ContactRow& r = contact_rows[k];
+      const double next = std::clamp(r.impulse + t * g_rhs[a], r.lo, r.hi);
+      move_contact(k, next - r.impulse);
     }
     return t == 1.0;
   }
@@ -725,6 +1032,18 @@ struct Plant::Impl {
       const double gap = r.target - u[r.joint];
       if (*r.impulse >= r.hi && gap < -kSolverTolerance) return false;
       if (*r.impulse <= r.lo && gap > kSolverTolerance) return false;
+    }
+    for (std::size_t k = 0; k < contact_rows.size(); ++k) {
+      const ContactRow& r = contact_rows[k];
+      if (r.mass == 0.0) continue;
+      double lo = r.lo, hi = r.hi;
+      if (r.normal >= 0) {
+        hi = options.contact.friction * contact_rows[static_cast<std::size_t>(r.normal)].impulse;
+        lo = -hi;
+      }
+      const double gap = r.target - contact_speed(k);
+      if (r.impulse >= hi && gap < -kSolverTolerance) return false;
+      if (r.impulse <= lo && gap > kSolverTolerance) return false;
     }
     return true;
   }
@@ -886,5 +1205,13 @@ const Measurement& Plant::step(const Input& input) { return impl_->step(input); 
 const Measurement& Plant::measurement() const { return impl_->measured; }
 const Measurement& Plant::truth() const { return impl_->truth; }
 double Plant::mechanical_energy() const { return impl_->energy(); }
+void Plant::set_obstacles(const std::vector<ContactObstacle>& obstacles) {
+  impl_->set_obstacles(obstacles);
+}
+const std::vector<ContactObstacle>& Plant::obstacles() const { return impl_->obstacles; }
+const std::vector<Contact>& Plant::contacts() const { return impl_->contacts; }
+std::vector<std::string> Plant::excluded_contact_pairs() const {
+  return impl_->excluded_contact_pairs();
+}
 
 }  // namespace arm::plant

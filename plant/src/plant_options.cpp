@@ -37,6 +37,43 @@ int count(const YamlAt& at, const std::string& k, int fallback, int lo, int hi) 
   return static_cast<int>(v);
 }
 
+// plant.contact: true/false, or a mapping of the contact options (every key optional).
+void read_contact(const YamlAt& at, ContactOptions& c) {
+  if (at.node.IsScalar()) {
+    c.enabled = at.boolean();  // its error names the key: "must be true or false"
+    return;
+  }
+  if (!at.node.IsMap()) {
+    throw model::ModelError(fmt::format(
+        "{}: key '{}' must be true, false or a mapping (enabled, self_collision, distance, slop, "
+        "recovery, friction)",
+        at.file, at.key));
+  }
+  at.only_keys({"enabled", "self_collision", "distance", "slop", "recovery", "friction"});
+  c.enabled = flag(at, "enabled", c.enabled);
+  c.self_collision = flag(at, "self_collision", c.self_collision);
+  c.distance = non_negative(at, "distance", c.distance);
+  c.slop = non_negative(at, "slop", c.slop);
+  c.recovery = non_negative(at, "recovery", c.recovery);
+  c.friction = non_negative(at, "friction", c.friction);
+  if (!(c.distance > 0.0) || c.distance > 0.1) {
+    throw model::ModelError(fmt::format("{}: key '{}' must be in (0, 0.1] m, got {}", at.file,
+                                        at.path("distance"), c.distance));
+  }
+  if (!(c.slop < c.distance)) {
+    throw model::ModelError(fmt::format("{}: key '{}' must be below distance ({} m), got {}",
+                                        at.file, at.path("slop"), c.distance, c.slop));
+  }
+  if (c.recovery > 1.0) {
+    throw model::ModelError(fmt::format("{}: key '{}' must be in [0, 1], got {}", at.file,
+                                        at.path("recovery"), c.recovery));
+  }
+  if (c.friction > 10.0) {
+    throw model::ModelError(fmt::format("{}: key '{}' must be in [0, 10], got {}", at.file,
+                                        at.path("friction"), c.friction));
+  }
+}
+
 }  // namespace
 
 const char* integrator_name(Integrator integrator) {
@@ -62,7 +99,7 @@ PlantOptions load_plant_options(const std::string& file, const std::string& key)
     if (!key.empty()) at = at.child(key);
     at.only_keys({"dt", "integrator", "substeps", "motors", "inductance", "flexible", "friction",
                   "saturation", "gravity", "joint_limits", "solver_iterations", "sensors",
-                  "fallback", "max_command_age"});
+                  "fallback", "max_command_age", "contact"});
     PlantOptions o;
     o.dt = non_negative(at, "dt", o.dt);
     if (!(o.dt > 0.0) || o.dt > 0.1) {
@@ -105,6 +142,7 @@ PlantOptions load_plant_options(const std::string& file, const std::string& key)
       o.sensors.tau_noise = non_negative(s, "tau_noise", 0.0);
       o.sensors.seed = static_cast<std::uint64_t>(count(s, "seed", 1, 0, 2147483647));
     }
+    if (at.has("contact")) read_contact(at.child("contact"), o.contact);
     if (at.has("fallback")) {
       const YamlAt f = at.child("fallback");
       f.only_keys({"kp", "kd", "gravity"});

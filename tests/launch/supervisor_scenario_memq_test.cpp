@@ -119,6 +119,17 @@ TEST(SupervisorScenario, ThePandaIsPlannedAroundItsStallAndReachesTheGoalWithHan
   }
   EXPECT_GT(checked, 100);
 
+  // The plant has the wall too (plant.contact is on by default and takes the task's obstacles),
+  // and the whole run is contact-free: the gradient law's FIRAS term keeps the arm off the wall
+  // and the plan's 1 cm margin keeps the tracked motion off it and off the arm itself. Exact:
+  // one contact point in one state fails.
+  ASSERT_TRUE(s.plant.contact.enabled);
+  ASSERT_EQ(s.plant.contact.obstacles.size(), 1U);
+  EXPECT_EQ(s.plant.contact.obstacles[0].id, objective->obstacles[0].id);
+  long touching = 0;
+  for (const auto& st : states.all) touching += st.num_contacts > 0 ? 1 : 0;
+  EXPECT_EQ(touching, 0) << "states with a contact";
+
   // Both laws keep their certificates: no LYAPUNOV report is CERT_VIOLATED. Computed torque
   // tracks the trapezoidal plan with the exact model; the half step between the plant's q and
   // q' (lyapunov_monitor.hpp) made 1782 of its 2704 reports CERT_VIOLATED before the check

@@ -34,6 +34,7 @@ PlantOptions rigid(Integrator integrator, double dt) {
   o.motors = false;
   o.friction = false;
   o.saturation = false;
+  o.contact.enabled = false;  // the links' own motion: the free swings fold the Panda onto itself
   return o;
 }
 

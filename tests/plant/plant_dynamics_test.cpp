@@ -380,6 +380,7 @@ double worst_first_step_error(const model::RobotDescription& robot, const PlantO
 TEST_P(FreeStepVersusModel, WithoutMotorsTheStepIsSemiImplicitEulerOnTheBiasForces) {
   PlantOptions o = rigid_body_only();
   o.joint_limits = false;
+  o.contact.enabled = false;  // random states may put links into each other
   const double worst = worst_first_step_error(load_shipped(GetParam()), o, false, 20261223);
   std::printf("%s, no motors: worst relative error %.2e\n", GetParam().c_str(), worst);
 }
@@ -390,6 +391,7 @@ TEST_P(FreeStepVersusModel, WithRigidGearsTheRotorsAddTheirArmature) {
   o.friction = false;
   o.saturation = false;
   o.joint_limits = false;
+  o.contact.enabled = false;  // random states may put links into each other
   const double worst = worst_first_step_error(load_shipped(GetParam()), o, true, 20261224);
   std::printf("%s, rigid gears: worst relative error %.2e\n", GetParam().c_str(), worst);
 }

@@ -5,11 +5,13 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <atomic>
 #include <cerrno>
 #include <cstddef>
 
 #include "../model/test_support.hpp"
+#include "arm/model/kinematics.hpp"
 #include "arm/plant/plant.hpp"
 
 // glibc's own entry points (the interposed functions below forward to them; the names are
@@ -84,6 +86,56 @@ TEST_P(StepAllocations, AStepAllocatesNothing) {
   const long during = g_allocations.load() - before;
   EXPECT_EQ(during, 0);
   EXPECT_GT(plant.truth().joint_flags[3] & joint_flag::kAtUpperLimit, 0);  // the stop row ran
+}
+
+// The contact rows too: the Panda's hand pressed down onto a box (the floor of a work cell),
+// friction on, 500 steps with contact points in every one.
+TEST(StepAllocationsWithContact, AStepWithContactRowsAllocatesNothing) {
+  const model::RobotDescription robot = model::testing::load_shipped("panda");
+  PlantOptions o;
+  o.motors = false;
+  o.friction = false;
+  Plant plant(robot, o);
+  const int n = plant.dof();
+  Eigen::VectorXd q(n);
+  q << 0.0, 0.3, 0.0, -2.0, 0.0, 2.3, 0.785;  // the hand pointing down in front of the base
+  plant.set_state(q, Eigen::VectorXd::Zero(n));
+  model::Data data(robot.model);
+  // A slab 0.3 m square whose top face is 1 mm below the lowest shape point of the forearm and
+  // hand (bodies 4 on), under that point (away from the base and the upper arm).
+  double lowest = 1e9;
+  Eigen::Vector2d under = Eigen::Vector2d::Zero();
+  const auto& world_T_body = model::forward_kinematics(robot.model, data, q);
+  for (int b = 4; b < n; ++b) {
+    for (const model::Shape& s : robot.model.bodies[static_cast<std::size_t>(b)].collision) {
+      const Eigen::Isometry3d pose = world_T_body[static_cast<std::size_t>(b)] * s.origin;
+      const double az = std::abs(pose.linear()(2, 2));  // the shape's z axis, vertical part
+      // The shape's extent below its centre: the Panda's shapes are spheres and cylinders.
+      const double below = s.kind == model::Shape::Kind::kCylinder
+                               ? az * s.size.y() / 2 + s.size.x() * std::sqrt(1.0 - az * az)
+                               : s.size.x();
+      if (pose.translation().z() - below < lowest) {
+        lowest = pose.translation().z() - below;
+        under = pose.translation().head<2>();
+      }
+    }
+  }
+  ContactObstacle slab;
+  slab.id = 1;
+  slab.shape.kind = model::Shape::Kind::kBox;
+  slab.shape.size = Eigen::Vector3d(0.3, 0.3, 0.1);
+  slab.shape.origin.translation() = Eigen::Vector3d(under.x(), under.y(), lowest - 0.001 - 0.05);
+  plant.set_obstacles({slab});
+  Input input{InputMode::kTorque, Eigen::VectorXd::Zero(n)};  // gravity alone presses it down
+  long with_contacts = 0;
+  const long before = g_allocations.load();
+  for (int k = 0; k < 500; ++k) {
+    plant.step(input);
+    with_contacts += plant.contacts().empty() ? 0 : 1;
+  }
+  const long during = g_allocations.load() - before;
+  EXPECT_EQ(during, 0);
+  EXPECT_GT(with_contacts, 400) << "the arm rests on the slab";
 }
 
 INSTANTIATE_TEST_SUITE_P(

@@ -32,8 +32,8 @@ target_include_directories(armlog_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 # arm_plant_gate: the plant node's CommandGate and wire-count checks (resim, payload checks);
 # arm_plant_core: the plant node's core (resim runs it);
 # arm_controller_core: the controller node's core (replay-controller runs it) and its wire-count
-# checks for states, selects and references.
-target_link_libraries(armlog_lib PUBLIC arm_controller_plugins arm_log_reader arm_lcm_schema arm_messages arm_planner_io arm_plant arm_plant_gate arm_plant_core arm_model
+# checks for states, selects and references; arm_scenario: resim's plant obstacles.
+target_link_libraries(armlog_lib PUBLIC arm_scenario arm_controller_plugins arm_log_reader arm_lcm_schema arm_messages arm_planner_io arm_plant arm_plant_gate arm_plant_core arm_model
                       arm_controller_switch arm_controller_core fmt::fmt nlohmann_json::nlohmann_json)
 
 add_executable(armlog main.cpp)

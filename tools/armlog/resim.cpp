@@ -16,6 +16,7 @@
 #include <memory>
 #include <optional>
 
+#include "arm/launch/scenario.hpp"
 #include "arm/messages/decode.hpp"
 #include "arm/model/loaders.hpp"
 #include "arm/plant/plant.hpp"
@@ -183,6 +184,10 @@ int run_resim(const ResimOptions& o, std::ostream& out, std::ostream& err) {
   if (!o.scenario.empty()) {
     try {
       plant_options = plant::load_plant_options(o.scenario, "plant");
+      // The plant's obstacles come from the scenario's objective and task events, as arm-plant
+      // and arm-sim give them to it (launch/scenario).
+      plant_options.contact.obstacles =
+          launch::load_scenario(o.scenario, o.robots_dir, o.robot).plant.contact.obstacles;
     } catch (const std::exception& e) {
       throw InputError(fmt::format("--scenario {}: {}", o.scenario, e.what()));
     }

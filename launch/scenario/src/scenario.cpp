@@ -359,6 +359,29 @@ Scenario load_scenario(const std::string& file, const std::string& robots_dir,
       std::stable_sort(s.events.begin(), s.events.end(),
                        [](const ScenarioEvent& a, const ScenarioEvent& b) { return a.at < b.at; });
     }
+    // The plant's world: every distinct obstacle of the objective and task events, there from
+    // the start (the plant's obstacles are static; plant/README.md, "Contact").
+    for (const ScenarioEvent& ev : s.events) {
+      if (!ev.objective) continue;
+      for (const planner::Obstacle& o : ev.objective->obstacles) {
+        plant::ContactObstacle c;
+        c.id = o.id;
+        c.name = o.name;
+        c.shape.kind = o.shape == planner::Obstacle::Shape::kBox ? model::Shape::Kind::kBox
+                       : o.shape == planner::Obstacle::Shape::kCylinder
+                           ? model::Shape::Kind::kCylinder
+                           : model::Shape::Kind::kSphere;
+        c.shape.size = o.dims;
+        c.shape.origin = o.pose;
+        const bool seen = std::any_of(
+            s.plant.contact.obstacles.begin(), s.plant.contact.obstacles.end(),
+            [&](const plant::ContactObstacle& x) {
+              return x.id == c.id && x.shape.kind == c.shape.kind && x.shape.size == c.shape.size &&
+                     x.shape.origin.matrix() == c.shape.origin.matrix();
+            });
+        if (!seen) s.plant.contact.obstacles.push_back(std::move(c));
+      }
+    }
 
     if (doc.has("expect")) {
       const YamlAt x = doc.child("expect");

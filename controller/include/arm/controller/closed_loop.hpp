@@ -14,10 +14,10 @@
 
 namespace arm::controller {
 
-/// The rigid-body plant of Koditschek (1987)'s eq. 15: motors, friction, saturation and hard
-/// stops off, gravity as the robot file says. The laws' Lyapunov functions are statements about
-/// eq. 15; the actuator layer adds reflected rotor inertia N^2 J_m and friction the model
-/// library's M and k do not hold, and hard stops are outside forces.
+/// The rigid-body plant of Koditschek (1987)'s eq. 15: motors, friction, saturation, hard
+/// stops and contact off, gravity as the robot file says. The laws' Lyapunov functions are
+/// statements about eq. 15; the actuator layer adds reflected rotor inertia N^2 J_m and friction
+/// the model library's M and k do not hold, and hard stops and contacts are outside forces.
 plant::PlantOptions rigid_plant_options();
 
 using ReferenceAt = std::function<Reference(double t)>;

@@ -8,6 +8,8 @@
 #include <cstdint>
 #include <memory>
 #include <stdexcept>
+#include <string>
+#include <vector>
 
 #include "arm/model/loaders.hpp"
 #include "arm/plant/plant_options.hpp"
@@ -49,6 +51,21 @@ struct Measurement {
   Eigen::VectorXd voltage_applied;  ///< NaN without the motor layer
   Eigen::VectorXd current;          ///< NaN without the motor layer
   Eigen::VectorXi joint_flags;      ///< joint_flag bits
+};
+
+/// One contact point of the last step: a link touching an obstacle, the base's shapes or
+/// another link (the simulator's truth, not delayed or noisy like a Measurement).
+struct Contact {
+  enum class Other { kObstacle = 1, kLink = 2, kBase = 3 };
+  int link = 0;  ///< body (joint) index of the link the point lies on
+  Other other = Other::kObstacle;
+  int other_index = -1;  ///< kObstacle: the obstacle's id; kLink: its body index; kBase: -1
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();  ///< [m] on the link's surface, base frame
+  /// unit, base frame: from what the link touches towards the link (the normal force's direction)
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();
+  double depth = 0.0;         ///< [m] penetration of the two shapes (>= 0; 0 when only touching)
+  double normal_force = 0.0;  ///< [N] >= 0: the normal impulse over the step
+  Eigen::Vector3d force = Eigen::Vector3d::Zero();  ///< [N] on the link (normal + friction), base
 };
 
 /// A point mass on the last body (sim_control_t ACTION_SET_PAYLOAD, a scenario payload event).
@@ -103,6 +120,20 @@ class Plant {
   /// values or voltage mode without motors (the node refuses such commands before this).
   /// Returns the measurement after the step (through the sensor layer).
   const Measurement& step(const Input& input);
+
+  /// The world's fixed obstacles (replacing any before; PlantOptions::contact.obstacles at
+  /// construction). Allocates. Throws PlantError (and changes nothing) on a non-finite pose or
+  /// a size that is not > 0.
+  void set_obstacles(const std::vector<ContactObstacle>& obstacles);
+  [[nodiscard]] const std::vector<ContactObstacle>& obstacles() const;
+
+  /// The contacts of the last step (of its last sub-step): every point that carried a force or
+  /// whose shapes overlapped. Empty with contact off; cleared by set_state.
+  [[nodiscard]] const std::vector<Contact>& contacts() const;
+
+  /// The link pairs the plant never collides (parent and child, and pairs whose shapes overlap
+  /// in every sampled configuration), as "name-name (reason)".
+  [[nodiscard]] std::vector<std::string> excluded_contact_pairs() const;
 
   /// The latest measurement (sensor layer applied).
   [[nodiscard]] const Measurement& measurement() const;

@@ -6,6 +6,9 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <vector>
+
+#include "arm/model/model.hpp"
 
 namespace arm::plant {
 
@@ -23,6 +26,37 @@ struct FallbackOptions {
   double kp = 0.0;      ///< [N m / rad] stiffness about the held position (0: pure damping)
   double kd = 0.0;      ///< [N m s / rad] damping
   bool gravity = true;  ///< add the model's k(q)
+};
+
+/// A fixed obstacle of the plant's world: a primitive shape at a pose in the base frame (a
+/// scenario's objective and task obstacles, obstacle_t's convention).
+struct ContactObstacle {
+  int id = 0;        ///< obstacle_t.id, reported with each contact on it
+  std::string name;  ///< label for messages ("" allowed)
+  /// Box: full sides; cylinder: radius and full length along its z; sphere: radius [m].
+  /// shape.origin: the obstacle frame (origin at its centroid) in the base frame.
+  model::Shape shape;
+};
+
+/// Contact of the links with the obstacles and with each other (plant/README.md, "Contact"):
+/// Bullet's collision detection at the step's start, each contact a unilateral velocity row
+/// in the plant's joint-space solve (Stewart and Trinkle 1996), optionally with Coulomb friction.
+struct ContactOptions {
+  bool enabled = true;  ///< plant.contact (or plant.contact.enabled); false: links pass through
+  bool self_collision = true;  ///< non-adjacent links collide with each other and the base shapes
+  /// [m] contacts are set up when two shapes are closer than this (speculative rows: a point
+  /// approaching at up to distance / dt is stopped at the surface, not after it)
+  double distance = 0.005;
+  /// [m] penetration allowed without correction (overlap below it is left alone, so a link
+  /// resting on a surface does not jitter)
+  double slop = 1e-4;
+  /// fraction of the penetration beyond the slop removed per step (Bullet's contact ERP, 0.2)
+  double recovery = 0.2;
+  /// Coulomb coefficient mu of the links' surfaces (|f_t| <= mu f_n per tangent direction);
+  /// 0: frictionless contact
+  double friction = 0.5;
+  /// the world's fixed obstacles (the scenario's objective and task obstacles)
+  std::vector<ContactObstacle> obstacles;
 };
 
 /// How the links' smooth rigid-body motion (eq. 15: M(q) q'' + B(q, q') q' + k(q) = tau) is
@@ -53,6 +87,7 @@ struct PlantOptions {
   int solver_iterations = 10;  ///< Gauss-Seidel sweeps on the friction and stop rows per step
   SensorOptions sensors;
   FallbackOptions fallback;
+  ContactOptions contact;  ///< links against obstacles and each other (plant.contact)
   /// [s] realtime: arm-plant refuses commands answering a state published longer ago than this
   /// (its command gate, not the physics; --max-command-age overrides it); 0 = no limit
   double max_command_age = 0.02;
