@@ -12,6 +12,7 @@
 
 #include "arm/model/loaders.hpp"
 #include "arm_geometry.hpp"
+#include "arm_msgs/contact_t.hpp"
 #include "arm_msgs/lyapunov_report_t.hpp"
 #include "arm_msgs/reference_trajectory_t.hpp"
 #include "feed.hpp"
@@ -77,6 +78,39 @@ TEST(ViewerMessageJson, StateCarriesTheSessionNonceAsHexText) {
   auto s = two_link_state(1.0, 0.1);
   s.session_nonce = -2;  // all 64 bits matter: a JavaScript number would round them
   EXPECT_EQ(arm::viewer::state_json(s)["session_nonce"], "fffffffffffffffe");
+}
+
+// The plant's contacts go to the page as drawn: per point the link, what it touches, the point,
+// the normal and the force in the base frame, SI units; a state without contacts has an empty
+// list. Exact: the values are copied.
+TEST(ViewerMessageJson, StateCarriesItsContactPointsAndForces) {
+  auto s = two_link_state(1.0, 0.1);
+  EXPECT_EQ(arm::viewer::state_json(s)["contacts"], json::array());
+  arm_msgs::contact_t c{};
+  c.link = 1;
+  c.other_kind = arm_msgs::contact_t::OTHER_OBSTACLE;
+  c.other = 7;
+  for (int i = 0; i < 3; ++i) {
+    c.position[i] = 0.1 * (i + 1);
+    c.normal[i] = i == 1 ? -1.0 : 0.0;
+    c.force[i] = i == 1 ? -25.0 : 0.5;
+  }
+  c.depth = 5e-5;
+  c.normal_force = 25.0;
+  s.num_contacts = 1;
+  s.contacts = {c};
+  const json j = arm::viewer::state_json(s)["contacts"];
+  ASSERT_EQ(j.size(), 1U);
+  EXPECT_EQ(j[0]["link"], 1);
+  EXPECT_EQ(j[0]["other_kind"], "obstacle");
+  EXPECT_EQ(j[0]["other"], 7);
+  EXPECT_EQ(j[0]["position"], json::array({0.1, 0.2, 0.1 * 3}));
+  EXPECT_EQ(j[0]["normal"], json::array({0.0, -1.0, 0.0}));
+  EXPECT_EQ(j[0]["force"], json::array({0.5, -25.0, 0.5}));
+  EXPECT_EQ(j[0]["depth"], 5e-5);
+  EXPECT_EQ(j[0]["normal_force"], 25.0);
+  s.num_contacts = 0;  // the count rules, as for every array of the bus
+  EXPECT_EQ(arm::viewer::state_json(s)["contacts"], json::array());
 }
 
 // Sender ids are drawn at random over 63 bits; as JSON numbers the page would round them to
@@ -438,6 +472,37 @@ TEST(ViewerLogIndex, AVersion1LyapunovReportReplaysAsTheCurrentVersion) {
   ASSERT_EQ(l.decode(bytes.data(), 0, static_cast<int>(bytes.size())),
             static_cast<int>(bytes.size()));
   EXPECT_EQ(arm::viewer::lyapunov_json(l)["citation"], "Theorem 3, eq. 20");
+  std::filesystem::remove(path);
+}
+
+// A log of arm_state_t version 1 (before the contacts were appended: the same bytes without the
+// final num_contacts, under another fingerprint) replays as the current version with no
+// contacts: the index's payload is the current encoding of the same state.
+TEST(ViewerLogIndex, AVersion1StateReplaysAsTheCurrentVersionWithoutContacts) {
+  const std::string path =
+      (arm::test::unique_temp_path("viewer_log_index_state_v1", ".lcm")).string();
+  auto state = two_link_state(0.5, 0.25);
+  state.num_contacts = 0;
+  const auto current = encode(state);
+  std::vector<std::uint8_t> old(current.begin(), current.end() - 4);
+  const std::uint64_t fingerprint = 0xab5886543cbc681aULL;  // version 1's, big-endian first
+  for (int i = 0; i < 8; ++i)
+    old[static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(fingerprint >> (56 - 8 * i));
+  {
+    lcm::LogFile log(path, "w");
+    ASSERT_TRUE(log.good());
+    lcm::LogEvent ev{};
+    ev.eventnum = 0;
+    ev.timestamp = 1000;
+    ev.channel = "arm1/ARM_STATE";
+    ev.datalen = static_cast<std::int32_t>(old.size());
+    ev.data = old.data();
+    ASSERT_EQ(log.writeEvent(&ev), 0);
+  }
+  const arm::viewer::LogIndex index(path, "");
+  const auto last = index.last_of("ARM_STATE", index.entries().size());
+  ASSERT_TRUE(last.has_value());
+  EXPECT_EQ(index.payload(*last), current);
   std::filesystem::remove(path);
 }
 

@@ -217,6 +217,28 @@ json id_json(std::int64_t id) { return std::to_string(id); }
 
 json arm_flag_names(int flags) { return requests::arm_flag_names(flags); }
 
+// The state's contact points: what the page draws (a point and a force arrow each).
+json contacts_json(const arm_msgs::arm_state_t& s) {
+  json out = json::array();
+  const auto n = std::min(static_cast<std::size_t>(std::max(s.num_contacts, 0)), s.contacts.size());
+  for (std::size_t k = 0; k < n; ++k) {
+    const arm_msgs::contact_t& c = s.contacts[k];
+    const char* other = c.other_kind == arm_msgs::contact_t::OTHER_OBSTACLE ? "obstacle"
+                        : c.other_kind == arm_msgs::contact_t::OTHER_LINK   ? "link"
+                        : c.other_kind == arm_msgs::contact_t::OTHER_BASE   ? "base"
+                                                                            : "unknown";
+    out.push_back({{"link", c.link},
+                   {"other_kind", other},
+                   {"other", c.other},
+                   {"position", {c.position[0], c.position[1], c.position[2]}},
+                   {"normal", {c.normal[0], c.normal[1], c.normal[2]}},
+                   {"depth", c.depth},
+                   {"normal_force", c.normal_force},
+                   {"force", {c.force[0], c.force[1], c.force[2]}}});
+  }
+  return out;
+}
+
 json state_json(const arm_msgs::arm_state_t& s) {
   using S = arm_msgs::arm_state_t;
   return {{"type", "state"},
@@ -240,7 +262,8 @@ json state_json(const arm_msgs::arm_state_t& s) {
           {"commands_applied", s.num_commands_applied},
           {"commands_refused", s.num_commands_refused},
           // 64 bits do not fit a JavaScript number: the page gets the nonce as hex text.
-          {"session_nonce", fmt::format("{:016x}", static_cast<std::uint64_t>(s.session_nonce))}};
+          {"session_nonce", fmt::format("{:016x}", static_cast<std::uint64_t>(s.session_nonce))},
+          {"contacts", contacts_json(s)}};
 }
 
 json status_json(const arm_msgs::controller_status_t& c) {

@@ -34,6 +34,9 @@ nlohmann::json arm_flag_names(int flags);
 /// {"type": "state", "t" [s sim], q, qd, tau_applied, tau_measured, flags, watchdog, counters,
 /// session_nonce (16 hex digits)}.
 nlohmann::json state_json(const arm_msgs::arm_state_t& s);
+/// The state's contact points for the page: link, what it touches ("obstacle", "link", "base"),
+/// position, normal, depth, normal force and force (base frame, SI units), at most num_contacts.
+nlohmann::json contacts_json(const arm_msgs::arm_state_t& s);
 /// The active law's parameters in their own shapes, from controller_status_t's expanded
 /// names: [{name, shape, values}] in the order first named; shape "scalar" (values [x]),
 /// "vector" ("name[j]": values [x0, ..]), "diagonal" ("name[i,j]" zero off the diagonal: the

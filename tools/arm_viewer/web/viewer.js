@@ -9,7 +9,7 @@ import uPlot from '/lib/uplot/uPlot.esm.js';
 const $ = (id) => document.getElementById(id);
 const viewer = (window.armViewer = {
   mode: null, hello: null, state: null, drawn: null, status: null, lyapunov: null,
-  replay: null, replies: [], framesDrawn: 0, statesSeen: 0, obstacles: [],
+  replay: null, replies: [], framesDrawn: 0, statesSeen: 0, obstacles: [], contactsDrawn: [],
 });
 
 // ---- messages on the page ------------------------------------------------------------------
@@ -87,6 +87,10 @@ const arm = { root: new THREE.Group(), bodies: [], links: [], joints: [], ee: nu
 scene.add(arm.root);
 const taskGroup = new THREE.Group();
 scene.add(taskGroup);
+const contactGroup = new THREE.Group();  // the plant's contact points and force arrows
+scene.add(contactGroup);
+const contactMaterial = new THREE.MeshStandardMaterial({ color: 0xffd600 });
+const contactPoint = new THREE.SphereGeometry(0.008, 12, 8);
 let pathLine = null;
 
 function shapeMesh(s, material) {
@@ -171,6 +175,26 @@ function drawTask(m) {
     const kind = o.shape;
     const size = kind === 'box' ? o.dims : kind === 'cylinder' ? [o.dims[0], o.dims[1], 0] : [o.dims[0], 0, 0];
     taskGroup.add(shapeMesh({ kind, size, pose: [...o.position, ...o.quaternion] }, obstacleMaterial));
+  }
+}
+
+// Each contact of the state: a yellow dot on the link's surface and an arrow along the force on
+// the link, 0.05 m per decade of newtons (0.015 m at 1 N, 0.1 m at 100 N, at most 0.3 m).
+function drawContacts(contacts) {
+  contactGroup.clear();
+  viewer.contactsDrawn = [];
+  for (const c of contacts || []) {
+    const at = new THREE.Vector3(...c.position);
+    const dot = new THREE.Mesh(contactPoint, contactMaterial);
+    dot.position.copy(at);
+    contactGroup.add(dot);
+    const f = new THREE.Vector3(...c.force);
+    const newtons = f.length();
+    const length = Math.min(0.3, 0.05 * Math.log10(1 + newtons));
+    if (newtons > 0 && length > 1e-4) {
+      contactGroup.add(new THREE.ArrowHelper(f.clone().normalize(), at, length, 0xff6f00, 0.4 * Math.min(length, 0.05), 0.25 * Math.min(length, 0.05)));
+    }
+    viewer.contactsDrawn.push({ position: c.position.slice(), force: c.force.slice(), length });
   }
 }
 
@@ -272,6 +296,11 @@ function showState(s) {
   $('status-watchdog').className = s.watchdog ? 'warn' : '';
   $('status-flags').textContent = s.flags.length ? s.flags.join(' | ') : 'none';
   $('status-plant').textContent = `session nonce ${s.session_nonce}`;  // hex: 64 bits
+  const contacts = s.contacts || [];
+  drawContacts(contacts);
+  $('status-contacts').textContent = contacts.length
+    ? `${contacts.length}: ${contacts.map((c) => `link ${c.link} on ${c.other_kind}${c.other_kind === 'base' ? '' : ' ' + c.other} ${num(c.normal_force)} N, depth ${num(c.depth)} m`).join('; ')}`
+    : 'none';
   plotState(s);
   scheduleRedraw();
 }
