@@ -1,7 +1,8 @@
 // The Bullet multibody of one arm (internal): one Bullet link per body of the model, stepped
 // through Bullet's own dynamics and integrator stages (no btMultiBodyDynamicsWorld, no
-// colliders, no Bullet constraint rows). The plant puts its own joint-space solve
-// (transmissions, friction, stops) between the two halves of a semi-implicit Euler step:
+// colliders, no Bullet constraint rows; the plant's contact detection is contact_world.hpp's).
+// The plant puts its own joint-space solve (transmissions, friction, stops, contacts) between
+// the two halves of a semi-implicit Euler step:
 //   dynamics(M, b)          M(q) and b = B(q, q') q' + k(q) at the step's start, from the
 //                           BulletInverseDynamics tree of this multibody (bullet_tree_dynamics.hpp:
 //                           its composite-rigid-body algorithm and its Newton-Euler pass at

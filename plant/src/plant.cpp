@@ -70,6 +70,16 @@
 //     step (the method of Bullet's own constraint solver), then an exact re-solve of the rows
 //     inside their bounds (see polish_rows). The transmission impulses follow per joint from the
 //     final link velocities.
+//   Contact (plant.contact; contact_world.hpp): at the step's start Bullet's narrow phase gives
+//     the points where a link's shape is within `distance` of an obstacle, the base's shapes or
+//     a non-adjacent link, with normal n (towards the link) and signed distance phi. Each point
+//     is a unilateral row J_n q'+ >= -phi / h (recovery * (overlap - slop) / h when the shapes
+//     overlap), impulse >= 0, J_n = n^T (J_link - J_other) from the model's point Jacobians: the
+//     linearised non-penetration of Stewart and Trinkle (IJNME 39, 1996), inelastic; with
+//     friction two tangent rows J_t q'+ = 0 within |impulse| <= mu (normal impulse). They join
+//     the friction and stop rows' box LCP on W = K^-1 through W J^T and J W J^T (setup_contacts,
+//     prepare_contact_rows), so the rotors behind rigid gears are stopped with the links. A
+//     step without contact rows runs exactly the operations it ran before contact existed.
 //   RK4 (plant.integrator: rk4): the term h K^-1 (D^-1 b0 / h + phi) above is the first stage of
 //     fourth-order Runge-Kutta-Nystrom (rk4_stages) on K(q) q'' = tau_link + g - bias(q, q'),
 //     g = D^-1 b0 / h the transmission rows' torque held over the step at its implicit value
@@ -78,8 +88,9 @@
 //     untouched; the third at the second's position, bias only). The friction and stop rows then
 //     act as impulses at the step's start on W = K(q)^-1 (u = v_rk4 + W f, positions q + dq_rk4 +
 //     h W f), except that a joint with a stop row, or stuck by friction, takes q + h u: it ends
-//     within its limit, or exactly where it stood. The transmissions, the motor electrics and the
-//     rotors' update are those of the semi-implicit step.
+//     within its limit, or exactly where it stood; in a step where a contact row carried an
+//     impulse every joint takes q + h u, the position the contact rows bound. The transmissions,
+//     the motor electrics and the rotors' update are those of the semi-implicit step.
 #include "arm/plant/plant.hpp"
 
 #include <fmt/format.h>
