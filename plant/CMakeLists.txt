@@ -3,6 +3,7 @@ add_library(arm_plant
   src/plant.cpp
   src/bullet_arm.cpp
   src/bullet_tree_dynamics.cpp
+  src/contact_world.cpp
   src/plant_options.cpp
   src/fallback.cpp
 )
@@ -16,7 +17,7 @@ target_include_directories(arm_plant PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SO
 target_include_directories(arm_plant SYSTEM PRIVATE /usr/include/bullet
   ${PROJECT_SOURCE_DIR}/third_party/bullet3_inverse_dynamics)
 target_compile_definitions(arm_plant PRIVATE BT_USE_DOUBLE_PRECISION)
-target_link_libraries(arm_plant PUBLIC arm_model PRIVATE fmt::fmt yaml-cpp
+target_link_libraries(arm_plant PUBLIC arm_model PRIVATE arm_bullet_shape fmt::fmt yaml-cpp
   BulletInverseDynamicsUtils-float64 BulletInverseDynamics-float64
   BulletDynamics-float64 BulletCollision-float64 LinearMath-float64 Bullet3Common-float64)
 add_subdirectory(node)

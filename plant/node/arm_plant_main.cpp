@@ -134,6 +134,9 @@ static int run_plant(int argc, char** argv) {
     const auto given = [&](const char* name) { return app.count(name) > 0; };
     if (s) {
       plant_options = arm::plant::read_plant_section(*s);
+      for (auto& o : arm::plant::read_contact_obstacles(*s)) {
+        plant_options.contact.obstacles.push_back(std::move(o));
+      }
       const arm::plant::PlantNodeOptions f = arm::plant::plant_node_options_from(*s, plant_options);
       if (!given("--clock") && s->clock) {
         clock = *s->clock == arm::config::Clock::kLockstep ? "lockstep" : "realtime";

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <utility>
 
+#include "arm/planner/objective_file.hpp"
 #include "arm/plant/plant.hpp"
 
 namespace arm::plant {
@@ -64,6 +65,35 @@ PayloadEvent read_payload_event(const config::ScenarioFile& f, const config::Tim
     }
   }
   return p;
+}
+
+void add_contact_obstacles(const planner::Objective& objective,
+                           std::vector<ContactObstacle>& world) {
+  for (const planner::Obstacle& o : objective.obstacles) {
+    ContactObstacle c;
+    c.id = o.id;
+    c.name = o.name;
+    c.shape.kind = o.shape == planner::Obstacle::Shape::kBox        ? model::Shape::Kind::kBox
+                   : o.shape == planner::Obstacle::Shape::kCylinder ? model::Shape::Kind::kCylinder
+                                                                    : model::Shape::Kind::kSphere;
+    c.shape.size = o.dims;
+    c.shape.origin = o.pose;
+    const bool seen = std::any_of(world.begin(), world.end(), [&](const ContactObstacle& x) {
+      return x.id == c.id && x.shape.kind == c.shape.kind && x.shape.size == c.shape.size &&
+             x.shape.origin.matrix() == c.shape.origin.matrix();
+    });
+    if (!seen) world.push_back(std::move(c));
+  }
+}
+
+std::vector<ContactObstacle> read_contact_obstacles(const config::ScenarioFile& f) {
+  std::vector<ContactObstacle> world;
+  for (const config::TimedEntry& e : f.events) {
+    if (e.kind != "objective" && e.kind != "task") continue;
+    // (the id does not matter here: only the obstacles are kept)
+    add_contact_obstacles(planner::read_objective(e.value, f.robot_description.model, 1), world);
+  }
+  return world;
 }
 
 PlantNodeOptions plant_node_options_from(const config::ScenarioFile& f, const PlantOptions& plant,

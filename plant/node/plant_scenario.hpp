@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "arm/config/scenario_file.hpp"
+#include "arm/planner/objective.hpp"
 #include "arm/plant/plant_options.hpp"
 #include "plant_core.hpp"
 #include "plant_node.hpp"
@@ -29,6 +30,15 @@ std::vector<double> read_initial_q(const model::YamlAt& at, const model::Model& 
 /// robot's total link mass] (Plant::max_payload_mass), com finite and within kMaxPayloadOffset of
 /// the last body's origin. Throws model::ModelError naming file and key.
 PayloadEvent read_payload_event(const config::ScenarioFile& f, const config::TimedEntry& e);
+
+/// Adds every obstacle of `objective` that `world` does not hold yet (same id, shape, size and
+/// pose) as a contact obstacle of the plant.
+void add_contact_obstacles(const planner::Objective& objective, std::vector<ContactObstacle>& world);
+
+/// The plant's world of a scenario: every distinct obstacle of its objective and task events,
+/// there from the start (the plant's obstacles are static; plant/README.md, "Contact"). Throws
+/// model::ModelError naming file and key for an objective that does not read.
+std::vector<ContactObstacle> read_contact_obstacles(const config::ScenarioFile& f);
 
 /// `base` with the file's prefix, clock and duration (when given), initial_q (origin
 /// "<file>: initial_q"), plant.max_command_age and the payload events in time order (stable).

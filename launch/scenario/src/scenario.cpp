@@ -138,6 +138,11 @@ Scenario load_scenario(const std::string& file, const std::string& robots_dir,
     }
     std::stable_sort(s.events.begin(), s.events.end(),
                      [](const ScenarioEvent& a, const ScenarioEvent& b) { return a.at < b.at; });
+    // The plant's world: every distinct obstacle of the objective and task events, there from
+    // the start (the plant node reads the same with plant::read_contact_obstacles).
+    for (const ScenarioEvent& ev : s.events) {
+      if (ev.objective) plant::add_contact_obstacles(*ev.objective, s.plant.contact.obstacles);
+    }
 
     if (doc.has("expect")) {
       const YamlAt x = doc.child("expect");
