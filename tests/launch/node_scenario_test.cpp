@@ -148,7 +148,7 @@ TEST(PlannerScenario, ThePlannerReadsEveryShippedScenarioAsTheScenarioLibraryDoe
 }
 
 TEST(PlantScenario, ThePlantReadsEveryShippedScenarioAsTheScenarioLibraryDoes) {
-  int n = 0, payloads = 0;
+  int n = 0, payloads = 0, obstacles = 0;
   for (const auto& entry : fs::directory_iterator(fs::path(ARM_SHARE_DIR) / "scenarios")) {
     if (entry.path().extension() != ".yaml") continue;
     SCOPED_TRACE(entry.path().string());
@@ -175,10 +175,21 @@ TEST(PlantScenario, ThePlantReadsEveryShippedScenarioAsTheScenarioLibraryDoes) {
       EXPECT_EQ(a.payloads[i].origin, b.payloads[i].origin);
     }
     payloads += static_cast<int>(a.payloads.size());
+    // The plant's contact world: the obstacles of the objective and task events, exactly.
+    const std::vector<plant::ContactObstacle> world = plant::read_contact_obstacles(f);
+    ASSERT_EQ(world.size(), s.plant.contact.obstacles.size());
+    for (std::size_t i = 0; i < world.size(); ++i) {
+      EXPECT_EQ(world[i].id, s.plant.contact.obstacles[i].id);
+      EXPECT_EQ(world[i].shape.kind, s.plant.contact.obstacles[i].shape.kind);
+      EXPECT_EQ(world[i].shape.size, s.plant.contact.obstacles[i].shape.size);
+      EXPECT_TRUE(world[i].shape.origin.isApprox(s.plant.contact.obstacles[i].shape.origin, 0.0));
+    }
+    obstacles += static_cast<int>(world.size());
     ++n;
   }
   EXPECT_GE(n, 5);
   EXPECT_GE(payloads, 1) << "the shipped scenarios have a payload event to compare";
+  EXPECT_GE(obstacles, 1) << "and obstacles";
 }
 
 }  // namespace
