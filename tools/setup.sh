@@ -28,6 +28,8 @@ packages=(
   liburdfdom-dev liburdfdom-headers-dev libtinyxml-dev
   # URDF <mesh> files (STL, OBJ, COLLADA) for visual and collision shapes
   libassimp-dev
+  # the convex hulls of collision meshes (Qhull)
+  libqhull-dev
   # configuration, command lines, formatting, JSON
   libyaml-cpp-dev libcli11-dev libfmt-dev nlohmann-json3-dev
   # tests and benchmarks: GoogleTest, Google Benchmark, and KDL as the independent reference

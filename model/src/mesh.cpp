@@ -1,18 +1,20 @@
-// Mesh URIs, mesh files (assimp) and convex hulls (quickhull) for URDF <mesh> elements.
+// Mesh URIs, mesh files (assimp) and convex hulls (Qhull) for URDF <mesh> elements.
 #include "arm/model/mesh.hpp"
 
 #include <assimp/config.h>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
 #include <fmt/format.h>
+#include <libqhull_r/qhull_ra.h>
 
 #include <algorithm>
 #include <assimp/Importer.hpp>
 #include <cctype>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <cstdlib>
-#include <unordered_map>
+#include <string>
 
 namespace arm::model {
 
@@ -165,185 +167,29 @@ TriangleMesh read_mesh_file(const fs::path& file) {
 
 namespace {
 
-// Quickhull over distinct points: faces with their outside sets, a directed-edge map for the
-// neighbours, each step adding the farthest outside point of a face and replacing the faces it
-// sees (found by a walk from that face) with a fan from the horizon to it.
-class Quickhull {
+// qhull's own error text: it writes to a FILE, here a memory stream.
+class ErrorText {
  public:
-  explicit Quickhull(std::vector<Eigen::Vector3d> points) : p_(std::move(points)) {}
-
-  TriangleMesh run() {
-    if (p_.size() < 4)
-      throw ModelError(fmt::format("{} distinct points span no volume", p_.size()));
-    Eigen::Vector3d lo = p_[0], hi = p_[0];
-    for (const auto& q : p_) {
-      lo = lo.cwiseMin(q);
-      hi = hi.cwiseMax(q);
-    }
-    eps_ = 1e-9 * (hi - lo).norm();
-    initial_simplex();
-    for (std::size_t f = 0; f < faces_.size(); ++f) {
-      while (faces_[f].alive && !faces_[f].outside.empty()) add_point(f);
-    }
-    TriangleMesh out;
-    std::vector<int> index(p_.size(), -1);
-    for (const auto& face : faces_) {
-      if (!face.alive) continue;
-      Eigen::Vector3i t;
-      for (int k = 0; k < 3; ++k) {
-        int& i = index[static_cast<std::size_t>(face.v[k])];
-        if (i < 0) {
-          i = static_cast<int>(out.vertices.size());
-          out.vertices.push_back(p_[static_cast<std::size_t>(face.v[k])]);
-        }
-        t[k] = i;
-      }
-      out.triangles.push_back(t);
-    }
-    return out;
+  ErrorText() : file_(open_memstream(&buffer_, &size_)) {}
+  ErrorText(const ErrorText&) = delete;
+  ErrorText& operator=(const ErrorText&) = delete;
+  ~ErrorText() {
+    if (file_ != nullptr) std::fclose(file_);
+    std::free(buffer_);
+  }
+  [[nodiscard]] FILE* file() const { return file_; }
+  std::string text() {
+    if (file_ == nullptr) return "";
+    std::fflush(file_);
+    std::string t(buffer_, size_);
+    const auto end = t.find_last_not_of(" \n");
+    return end == std::string::npos ? "" : t.substr(0, end + 1);
   }
 
  private:
-  struct Face {
-    int v[3];
-    Eigen::Vector3d normal;
-    double offset = 0.0;  // normal . x = offset on the face's plane
-    bool alive = true;
-    std::vector<int> outside;  // points above this face, assigned to it
-  };
-
-  double distance(const Face& f, int i) const {
-    return f.normal.dot(p_[static_cast<std::size_t>(i)]) - f.offset;
-  }
-  static std::int64_t key(int a, int b) { return (static_cast<std::int64_t>(a) << 32) | b; }
-
-  void add_face(int a, int b, int c) {
-    Face f;
-    f.v[0] = a;
-    f.v[1] = b;
-    f.v[2] = c;
-    const Eigen::Vector3d& pa = p_[static_cast<std::size_t>(a)];
-    f.normal = (p_[static_cast<std::size_t>(b)] - pa).cross(p_[static_cast<std::size_t>(c)] - pa);
-    const double norm = f.normal.norm();
-    f.normal = norm > 0.0 ? Eigen::Vector3d(f.normal / norm) : Eigen::Vector3d(0.0, 0.0, 1.0);
-    f.offset = f.normal.dot(pa);
-    const int index = static_cast<int>(faces_.size());
-    for (int k = 0; k < 3; ++k) edges_[key(f.v[k], f.v[(k + 1) % 3])] = index;
-    faces_.push_back(std::move(f));
-  }
-
-  // Gives each point to the face it is farthest above (by more than eps_), if any.
-  void assign(const std::vector<int>& points, std::size_t first_face) {
-    for (int i : points) {
-      double best = eps_;
-      std::size_t owner = faces_.size();
-      for (std::size_t f = first_face; f < faces_.size(); ++f) {
-        if (!faces_[f].alive) continue;
-        const double d = distance(faces_[f], i);
-        if (d > best) {
-          best = d;
-          owner = f;
-        }
-      }
-      if (owner < faces_.size()) faces_[owner].outside.push_back(i);
-    }
-  }
-
-  void initial_simplex() {
-    const int n = static_cast<int>(p_.size());
-    auto farthest = [&](auto&& score) {
-      int best = 0;
-      double best_score = -1.0;
-      for (int i = 0; i < n; ++i) {
-        const double s = score(p_[static_cast<std::size_t>(i)]);
-        if (s > best_score) {
-          best_score = s;
-          best = i;
-        }
-      }
-      return std::pair{best, best_score};
-    };
-    const int a = farthest([](const Eigen::Vector3d& q) { return -q.x(); }).first;
-    const Eigen::Vector3d pa = p_[static_cast<std::size_t>(a)];
-    const auto [b, ab] = farthest([&](const Eigen::Vector3d& q) { return (q - pa).norm(); });
-    const Eigen::Vector3d u = (p_[static_cast<std::size_t>(b)] - pa).normalized();
-    const auto [c, line] =
-        farthest([&](const Eigen::Vector3d& q) { return (q - pa - u * u.dot(q - pa)).norm(); });
-    const Eigen::Vector3d normal = u.cross(p_[static_cast<std::size_t>(c)] - pa).normalized();
-    const auto [d, plane] =
-        farthest([&](const Eigen::Vector3d& q) { return std::abs(normal.dot(q - pa)); });
-    if (!(ab > eps_) || !(line > eps_) || !(plane > eps_)) {
-      throw ModelError(fmt::format("the {} distinct points lie on one {} and span no volume",
-                                   p_.size(), !(line > eps_) ? "line" : "plane"));
-    }
-    // Orient the tetrahedron's faces outward: d below the plane (a, b, c) means a, b, c turn
-    // counter-clockwise seen from outside.
-    if (normal.dot(p_[static_cast<std::size_t>(d)] - pa) < 0.0) {
-      add_face(a, b, c);
-      add_face(a, d, b);
-      add_face(b, d, c);
-      add_face(c, d, a);
-    } else {
-      add_face(a, c, b);
-      add_face(a, b, d);
-      add_face(b, c, d);
-      add_face(c, a, d);
-    }
-    std::vector<int> rest;
-    for (int i = 0; i < n; ++i) {
-      if (i != a && i != b && i != c && i != d) rest.push_back(i);
-    }
-    assign(rest, 0);
-  }
-
-  void add_point(std::size_t start) {
-    const Face& s = faces_[start];
-    int apex = s.outside.front();
-    for (int i : s.outside) {
-      if (distance(s, i) > distance(s, apex)) apex = i;
-    }
-    // The faces the apex sees, by a walk over neighbours from `start`; the horizon is the
-    // directed edges of seen faces whose neighbour across is not seen.
-    std::vector<std::size_t> seen{start};
-    std::vector<char> is_seen(faces_.size(), 0);
-    is_seen[start] = 1;
-    std::vector<std::pair<int, int>> horizon;
-    for (std::size_t k = 0; k < seen.size(); ++k) {
-      const Face& f = faces_[seen[k]];
-      for (int e = 0; e < 3; ++e) {
-        const int u = f.v[e], v = f.v[(e + 1) % 3];
-        const auto across = edges_.find(key(v, u));
-        if (across == edges_.end()) continue;  // cannot happen on a closed hull
-        const auto g = static_cast<std::size_t>(across->second);
-        if (is_seen[g] != 0) continue;
-        if (distance(faces_[g], apex) > eps_) {
-          is_seen[g] = 1;
-          seen.push_back(g);
-        } else {
-          horizon.emplace_back(u, v);
-        }
-      }
-    }
-    std::vector<int> orphans;
-    for (std::size_t f : seen) {
-      Face& face = faces_[f];
-      face.alive = false;
-      for (int e = 0; e < 3; ++e) edges_.erase(key(face.v[e], face.v[(e + 1) % 3]));
-      for (int i : face.outside) {
-        if (i != apex) orphans.push_back(i);
-      }
-      face.outside.clear();
-      face.outside.shrink_to_fit();
-    }
-    const std::size_t first_new = faces_.size();
-    for (const auto& [u, v] : horizon) add_face(u, v, apex);
-    assign(orphans, first_new);
-  }
-
-  std::vector<Eigen::Vector3d> p_;
-  std::vector<Face> faces_;
-  std::unordered_map<std::int64_t, int> edges_;  // directed edge (a, b) -> its face
-  double eps_ = 0.0;
+  char* buffer_ = nullptr;
+  std::size_t size_ = 0;
+  FILE* file_ = nullptr;
 };
 
 }  // namespace
@@ -358,7 +204,63 @@ TriangleMesh convex_hull(const std::vector<Eigen::Vector3d>& points) {
   };
   std::sort(distinct.begin(), distinct.end(), less);
   distinct.erase(std::unique(distinct.begin(), distinct.end()), distinct.end());
-  return Quickhull(std::move(distinct)).run();
+  if (distinct.size() < 4) {
+    throw ModelError(fmt::format("{} distinct points span no volume", distinct.size()));
+  }
+  std::vector<coordT> coords;
+  coords.reserve(3 * distinct.size());
+  for (const auto& q : distinct) coords.insert(coords.end(), {q.x(), q.y(), q.z()});
+
+  // Qhull (the reference implementation of quickhull) with triangulated output (Qt): every
+  // facet a triangle; coplanar points are merged into facets and are not vertices.
+  qhT qh_storage;
+  qhT* qh = &qh_storage;
+  ErrorText errors;
+  qh_zero(qh, errors.file());
+  char command[] = "qhull Qt";
+  const int code = qh_new_qhull(qh, 3, static_cast<int>(distinct.size()), coords.data(), False,
+                                command, nullptr, errors.file());
+  TriangleMesh out;
+  std::string failure;
+  if (code != 0) {
+    failure = errors.text();
+  } else {
+    std::vector<int> index(distinct.size(), -1);
+    facetT* facet = nullptr;
+    FORALLfacets {
+      if (facet->degenerate) continue;  // a zero-area triangle of Qt's triangulation
+      Eigen::Vector3i t;
+      int k = 0;
+      vertexT* vertex = nullptr;
+      vertexT** vertexp = nullptr;
+      FOREACHvertex_(facet->vertices) {
+        if (k == 3) break;
+        const auto id = static_cast<std::size_t>(qh_pointid(qh, vertex->point));
+        if (index[id] < 0) {
+          index[id] = static_cast<int>(out.vertices.size());
+          out.vertices.push_back(distinct[id]);
+        }
+        t[k++] = index[id];
+      }
+      if (k != 3) continue;
+      // Counter-clockwise seen from outside: along the facet's outward normal.
+      const Eigen::Vector3d& a = out.vertices[static_cast<std::size_t>(t[0])];
+      const Eigen::Vector3d n = (out.vertices[static_cast<std::size_t>(t[1])] - a)
+                                    .cross(out.vertices[static_cast<std::size_t>(t[2])] - a);
+      const Eigen::Vector3d outward(facet->normal[0], facet->normal[1], facet->normal[2]);
+      if (n.dot(outward) < 0.0) std::swap(t[1], t[2]);
+      out.triangles.push_back(t);
+    }
+  }
+  qh_freeqhull(qh, !qh_ALL);
+  int long_left = 0, short_left = 0;
+  qh_memfreeshort(qh, &long_left, &short_left);
+  if (code != 0) {
+    // QH6154: the initial simplex is flat (every point on one plane, or one line).
+    throw ModelError(fmt::format("{} distinct points span no volume (qhull: {})", distinct.size(),
+                                 failure.substr(0, failure.find('\n'))));
+  }
+  return out;
 }
 
 }  // namespace arm::model

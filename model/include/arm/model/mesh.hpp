@@ -41,11 +41,12 @@ std::vector<std::filesystem::path> mesh_package_path(
 /// unreadable file, no triangles, non-finite vertices).
 TriangleMesh read_mesh_file(const std::filesystem::path& file);
 
-/// The convex hull of `points` (quickhull, Barber, Dobkin and Huhdanpaa (1996), ACM TOMS 22(4)):
-/// its vertices (a subset of `points`) and its triangular faces, counter-clockwise seen from
-/// outside. A point within 1e-9 of the points' bounding-box diagonal outside a face counts as on
-/// it (round-off). Throws ModelError if the points span no volume (fewer than four, all on one
-/// plane).
+/// The convex hull of `points`, computed by Qhull (quickhull: Barber, Dobkin and Huhdanpaa
+/// (1996), ACM TOMS 22(4); options "Qt", triangulated output): its vertices (a subset of
+/// `points`; points on a face or an edge are not vertices) and its triangular faces,
+/// counter-clockwise seen from outside. Round-off is Qhull's (a point outside a face by less
+/// than its precision counts as on it). Throws ModelError if the points span no volume (fewer
+/// than four, all on one plane).
 TriangleMesh convex_hull(const std::vector<Eigen::Vector3d>& points);
 
 }  // namespace arm::model
