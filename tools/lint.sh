@@ -33,7 +33,7 @@ case "$mode" in
     ;;
   tidy)
     build="$3"
-    mapfile -t files < <(sources 'model/src/*.cpp' 'config/src/*.cpp' 'plant/src/*.cpp' 'plant/node/*.cpp' 'controller/src/*.cpp' 'controller/node/*.cpp' 'planner/*/src/*.cpp' 'planner/node/*.cpp' 'launch/*.cpp' 'messages/src/*.cpp' 'tools/*.cpp')
+    mapfile -t files < <(sources 'model/src/*.cpp' 'model/bullet/src/*.cpp' 'config/src/*.cpp' 'plant/src/*.cpp' 'plant/node/*.cpp' 'controller/src/*.cpp' 'controller/node/*.cpp' 'planner/*/src/*.cpp' 'planner/node/*.cpp' 'launch/*.cpp' 'messages/src/*.cpp' 'tools/*.cpp')
     # clang-tidy is slow on Eigen-heavy files; skip files whose text and flags are unchanged since
     # they last passed (a cache in the build directory), so only a fresh build checks them all.
     cache="$build/clang-tidy-passed"; mkdir -p "$cache"

@@ -17,16 +17,10 @@ namespace arm::plant::detail {
 
 namespace {
 
+using model::to_bullet;
+
 // Seed of the allowed-collision sampling (fixed: the excluded pairs are a function of the model).
 constexpr std::uint32_t kAcmSeed = 1;
-
-btTransform to_bullet(const Eigen::Isometry3d& pose) {
-  const Eigen::Matrix3d& r = pose.linear();
-  const Eigen::Vector3d& p = pose.translation();
-  return btTransform(
-      btMatrix3x3(r(0, 0), r(0, 1), r(0, 2), r(1, 0), r(1, 1), r(1, 2), r(2, 0), r(2, 1), r(2, 2)),
-      btVector3(p.x(), p.y(), p.z()));
-}
 
 Eigen::Vector3d from_bullet(const btVector3& v) { return {v.x(), v.y(), v.z()}; }
 

@@ -53,4 +53,12 @@ double bullet_inflation(const Shape& shape, double inflate) {
   return shape.kind == Shape::Kind::kMesh ? std::max(inflate, kMinBulletMargin) : inflate;
 }
 
+btTransform to_bullet(const Eigen::Isometry3d& pose) {
+  const Eigen::Matrix3d& r = pose.linear();
+  const Eigen::Vector3d& p = pose.translation();
+  return btTransform(
+      btMatrix3x3(r(0, 0), r(0, 1), r(0, 2), r(1, 0), r(1, 1), r(1, 2), r(2, 0), r(2, 1), r(2, 2)),
+      btVector3(p.x(), p.y(), p.z()));
+}
+
 }  // namespace arm::model

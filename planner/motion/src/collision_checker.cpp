@@ -21,15 +21,9 @@
 namespace arm::planner {
 namespace {
 
-constexpr double kUnguardedStep = 0.005;  // [m] motion step when the margin is 0
+using model::to_bullet;
 
-btTransform to_bullet(const Eigen::Isometry3d& pose) {
-  const Eigen::Matrix3d& r = pose.linear();
-  const Eigen::Vector3d& p = pose.translation();
-  return btTransform(
-      btMatrix3x3(r(0, 0), r(0, 1), r(0, 2), r(1, 0), r(1, 1), r(1, 2), r(2, 0), r(2, 1), r(2, 2)),
-      btVector3(p.x(), p.y(), p.z()));
-}
+constexpr double kUnguardedStep = 0.005;  // [m] motion step when the margin is 0
 
 // Index of the (a, b) cell of a groups x groups matrix stored row by row.
 std::size_t cell(int a, int b, int groups) {

@@ -3,6 +3,9 @@
 // BT_USE_DOUBLE_PRECISION for its users, as the Debian -float64 Bullet libraries need.
 #pragma once
 
+#include <LinearMath/btTransform.h>
+
+#include <Eigen/Geometry>
 #include <memory>
 
 #include "arm/model/model.hpp"
@@ -30,5 +33,8 @@ std::unique_ptr<btCollisionShape> make_bullet_shape(const Shape& shape, double i
 /// How far make_bullet_shape(shape, inflate) reaches beyond `shape` [m]: `inflate`, and for a
 /// mesh max(inflate, kMinBulletMargin). bounding_radius(shape) + this bounds the Bullet shape.
 double bullet_inflation(const Shape& shape, double inflate);
+
+/// A rigid transform as Bullet's (rotation matrix and translation, element by element).
+btTransform to_bullet(const Eigen::Isometry3d& pose);
 
 }  // namespace arm::model
