@@ -1,9 +1,13 @@
 // Bullet collision world of the arm's link shapes and the obstacles. Every shape is inflated by
 // half the margin (a Minkowski sum with a sphere, through Bullet's own convex margin), so two
 // inflated shapes intersect exactly when the real shapes are closer than the margin; this holds
-// for link-obstacle and for link-link pairs alike. A mesh link shape is the convex hull the
-// loader made of it (btConvexHullShape over the hull's vertices) and is inflated the same way.
-// The Bullet shapes come from model::make_bullet_shape (model/bullet), which the plant shares.
+// for link-obstacle and for link-link pairs alike, except box against box: Bullet's box-box
+// detector takes each inflated box as a box of the inflated sides with sharp corners, which
+// holds the rounded one, so such a pair is reported colliding early near edges and corners (at
+// clearances up to sqrt(3) times the margin, corner against corner): conservative, never late. A
+// mesh link shape is the convex hull the loader made of it (btConvexHullShape over the hull's
+// vertices) and is inflated the same way. The Bullet shapes come from model::make_bullet_shape
+// (model/bullet), which the plant shares.
 #include "arm/planner/collision_checker.hpp"
 
 #include <BulletCollision/btBulletCollisionCommon.h>
