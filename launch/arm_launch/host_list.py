@@ -135,7 +135,7 @@ class HostList:
         down = {}
         for name, _, prefix in self.entries:
             if not prefix:
-                continue  # this machine: nothing between the launcher and it
+                continue  # the launcher's own machine: nothing between the launcher and it
             try:
                 r = subprocess.run(prefix + ["ip", "-o", "link", "show"], capture_output=True,
                                    text=True, timeout=self.probe_timeout)
