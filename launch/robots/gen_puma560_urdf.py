@@ -57,7 +57,7 @@ COLLISION = {
     "link1": [("cylinder", (0.12, 0.28), (0.0, 0.0, 0.64))],          # rotating trunk / shoulder housing
     "link2": [("box", (0.62, 0.14, 0.10), (0.19, 0.0, 0.24))],        # upper arm incl. rear counterweight/motors
     "link3": [("box", (0.10, 0.43, 0.07), (0.02, 0.125, 0.15))],      # forearm
-    "link4": [("cylinder", (0.045, 0.10), (0.0, 0.0, 0.40))],         # wrist housing (joint-4 side)
+    "link4": [("cylinder", (0.045, 0.06), (0.0, 0.0, 0.37))],         # wrist housing (joint-4 side; ends 3 cm before the wrist centre, which link5 covers)
     "link5": [("sphere", (0.045,), (0.0, 0.0, 0.0))],                 # wrist centre
     "link6": [("cylinder", (0.03, 0.03), (0.0, 0.0, 0.04))],          # flange (ends 56 mm from the wrist centre)
 }

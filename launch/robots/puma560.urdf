@@ -85,8 +85,8 @@
       <inertia ixx="0.0018" ixy="0.0" ixz="0.0" iyy="0.0018" iyz="0.0" izz="0.0013"/>
     </inertial>
     <collision>
-      <origin xyz="0.0 0.0 0.4" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.045" length="0.1"/></geometry>
+      <origin xyz="0.0 0.0 0.37" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.045" length="0.06"/></geometry>
     </collision>
   </link>
   <joint name="joint5" type="revolute">

@@ -13,10 +13,6 @@ initial_q: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
 plant:
   motors: false
   friction: false
-  # The robot file's forearm cylinder (link4) reaches 1.8 cm past the wrist centre, so link6's
-  # cylinder meets it at q5 = -0.21 rad, short of the set point's -0.4: self-collision off, the
-  # links still stop at the world's obstacles (there are none here).
-  contact: {self_collision: false}
 controller:
   law: pd_gravity
   gains:

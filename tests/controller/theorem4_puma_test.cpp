@@ -97,9 +97,8 @@ plant::PlantOptions puma_rotor_plant_options() {
   o.friction = false;
   o.saturation = false;
   o.joint_limits = false;
-  // Theorem 4 bounds the free arm's motion; the random references fold the PUMA so that its
-  // collision cylinders meet (the forearm's reaches past the wrist), and contact would add
-  // forces the theorem does not have.
+  // Theorem 4 bounds the free arm's motion; the random references may fold the PUMA until its
+  // links meet, and contact would add forces the theorem does not have.
   o.contact.enabled = false;
   return o;
 }
