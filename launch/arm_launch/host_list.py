@@ -40,9 +40,6 @@ class RemoteHost:
     def exec(self, argv):
         return self.prefix + argv
 
-    def close(self):
-        pass
-
 
 def parse_host_list(path):
     """(url, [(name, roles, prefix)]) from the file at path; HostListError naming the line."""
@@ -105,6 +102,7 @@ class HostList:
         self.handles = {name: RemoteHost(name, prefix) for name, _, prefix in entries}
         self.by_role = by_role
         self.made = []  # nothing to delete
+        self.switch = None  # no bridge of ours (hosts.Hosts has one)
         # [s] between two probes of every host (each runs a program there; over ssh, a login)
         self.link_check_period = 2.0
 

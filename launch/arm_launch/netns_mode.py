@@ -129,7 +129,7 @@ class NetnsRun:
             results = stop_in_order(children)
             say_counts(children)
             if hosts is not None:
-                netns.say_udp(say, [nm for nm in hosts.made if nm != getattr(hosts, "switch", None)])
+                netns.say_udp(say, [nm for nm in hosts.made if nm != hosts.switch])
             else:
                 netns.say_udp(say, [n.name for n in (ns, ctl_ns) if n is not None and n.made])
             left = []
