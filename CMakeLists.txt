@@ -84,6 +84,7 @@ set(ARM_SHARE_DIR "${CMAKE_CURRENT_SOURCE_DIR}/launch")
 add_subdirectory(messages)
 add_subdirectory(model)
 add_subdirectory(config)
+add_subdirectory(task)
 add_subdirectory(plant)
 add_subdirectory(planner)
 add_subdirectory(controller)
@@ -107,12 +108,12 @@ include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 set(ARM_INSTALL_SHARE_DIR "${CMAKE_INSTALL_DATADIR}/lyapunov-arm")
 set(ARM_INSTALL_CMAKE_DIR "${CMAKE_INSTALL_LIBDIR}/cmake/lyapunov_arm")
-install(TARGETS arm_model arm_bullet_shape arm_objectives arm_controller arm_controller_plugins
+install(TARGETS arm_model arm_bullet_shape arm_task arm_controller arm_controller_plugins
                 arm_law_conformance arm_plant arm_messages arm_node_support
         EXPORT lyapunov_arm_targets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
         INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-foreach(_dir model model/bullet controller planner/objectives plant messages)
+foreach(_dir model model/bullet controller task plant messages)
   install(DIRECTORY ${PROJECT_SOURCE_DIR}/${_dir}/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 endforeach()
 install(DIRECTORY ${PROJECT_BINARY_DIR}/messages/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

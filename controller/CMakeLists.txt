@@ -31,7 +31,7 @@ add_library(arm_controller
 )
 target_include_directories(arm_controller PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                                 $<INSTALL_INTERFACE:include> PRIVATE src)
-target_link_libraries(arm_controller PUBLIC arm_model arm_objectives PRIVATE fmt::fmt)
+target_link_libraries(arm_controller PUBLIC arm_model arm_task PRIVATE fmt::fmt)
 set_target_properties(arm_controller PROPERTIES POSITION_INDEPENDENT_CODE ON)
 # Loading control-law plugins (plugin.hpp, plugin_loader.hpp): dlopen into a registry.
 add_library(arm_controller_plugins src/plugin_loader.cpp)

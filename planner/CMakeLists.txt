@@ -1,8 +1,6 @@
-# The planner: objective functions (task encoding, Koditschek (1987), sec. 4), OMPL motion planning, the
-# bus conversions and the arm-planner node. Libraries are pure (no LCM) except wire and node.
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/objectives/CMakeLists.txt)
-  add_subdirectory(objectives)
-endif()
+# The planner: OMPL motion planning, the bus conversions of objectives and plans, and the
+# arm-planner node (the objective functions are task/). Libraries are pure (no LCM) except wire
+# and node.
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/motion/CMakeLists.txt)
   add_subdirectory(motion)
 endif()

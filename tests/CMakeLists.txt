@@ -151,6 +151,7 @@ arm_add_test(mjcf_from_model_test
 target_include_directories(mjcf_from_model_test PRIVATE ${PROJECT_SOURCE_DIR}/bench
                            ${PROJECT_SOURCE_DIR}/tests/model ${MUJOCO_INCLUDE_DIR})
 include(plant_node/CMakeLists.txt)
+include(task/CMakeLists.txt)
 include(planner/CMakeLists.txt)
 include(controller/CMakeLists.txt)
 include(controller_node/CMakeLists.txt)

@@ -9,7 +9,7 @@ The parts, lowest first (a part may use every part on a lower line):
   model               the robot model library (and the YAML reading every configuration shares)
   config              the scenario file's common part (robot, prefix, clock, events), which every
                       node's --scenario and launch/scenario read
-  planner/objectives  the objectives (sec. 4) that the laws and the planner both evaluate
+  task                the objectives (sec. 4) that the laws and the planner both evaluate
   plant | controller  the simulated arm; the control laws (siblings: neither uses the other)
   planner             motion planning and the planner's message forms (planner/motion, planner/io)
   nodes               plant/node, controller/node, planner/node (siblings)
@@ -35,7 +35,7 @@ PARTS = [
     ("messages/", "messages", 0),
     ("model/", "model", 1),
     ("config/", "config", 1.5),
-    ("planner/objectives/", "planner/objectives", 2),
+    ("task/", "task", 2),
     ("plant/node/", "plant/node", 6),
     ("plant/", "plant", 3),
     ("controller/node/", "controller/node", 6),

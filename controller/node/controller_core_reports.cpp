@@ -238,7 +238,7 @@ void ControllerCore::publish_estimate() {
 
 void ControllerCore::check_stall() {
   const ControlLaw* law = switch_->active();
-  const planner::ObjectiveData* e = law != nullptr ? law->objective_evaluation() : nullptr;
+  const task::ObjectiveData* e = law != nullptr ? law->objective_evaluation() : nullptr;
   if (e == nullptr) return;
   const auto event = stall_.update(state_.time, state_.qd, *e);
   if (!event) {

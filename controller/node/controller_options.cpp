@@ -81,8 +81,8 @@ std::vector<TimedRequest> initial_requests(const ControllerNodeOptions& o,
     } else if (e.kind == ScheduledEvent::Kind::kObjective) {
       if (!e.objective) throw std::invalid_argument(fmt::format("{}: no objective", where));
       try {
-        planner::validate(*e.objective, robot);
-      } catch (const planner::ObjectiveError& err) {
+        task::validate(*e.objective, robot);
+      } catch (const task::ObjectiveError& err) {
         throw std::invalid_argument(fmt::format("{}: objective: {}", where, err.what()));
       }
       t.objective = e.objective;

@@ -21,7 +21,7 @@
 #include "arm/controller/stall_detector.hpp"
 #include "arm/messages/message_auth.hpp"
 #include "arm/model/model.hpp"
-#include "arm/planner/objective.hpp"
+#include "arm/task/objective.hpp"
 #include "controller_config.hpp"
 #include "parameter_estimate_wire.hpp"
 #include "selection_schedule.hpp"
@@ -44,8 +44,8 @@ struct ScheduledEvent {
   double at = 0.0;
   std::string law;
   ParameterValues parameters;
-  std::vector<double> set_point;                        ///< [rad], one per joint
-  std::shared_ptr<const planner::Objective> objective;  ///< kObjective (validated by the node)
+  std::vector<double> set_point;                     ///< [rad], one per joint
+  std::shared_ptr<const task::Objective> objective;  ///< kObjective (validated by the node)
   std::string origin;  ///< where it came from, for messages ("scenario.yaml: events[2]")
 };
 

@@ -36,7 +36,7 @@ ControllerNodeOptions controller_options_from(const config::ScenarioFile& f, dou
     } else if (t.kind == "objective") {
       ev.kind = ScheduledEvent::Kind::kObjective;
       // ids 1, 2, ... by position in the file, as load_scenario gives them
-      ev.objective = std::make_shared<const planner::Objective>(
+      ev.objective = std::make_shared<const task::Objective>(
           planner::read_objective(t.value, robot, static_cast<std::int64_t>(t.index) + 1));
     } else {
       continue;  // task: the planner's; payload: the plant's

@@ -42,14 +42,14 @@ ObjectiveInput::Outcome ObjectiveInput::receive(const void* data, int size) {
     out.text = c.error.text;
     return out;
   }
-  current_ = std::make_shared<const planner::Objective>(std::move(*c.objective));
+  current_ = std::make_shared<const task::Objective>(std::move(*c.objective));
   sender_ = m->sender_id;
   ++accepted_;
   out.kind = Outcome::Kind::kAccepted;
   return out;
 }
 
-void ObjectiveInput::set(std::shared_ptr<const planner::Objective> objective, std::int64_t sender) {
+void ObjectiveInput::set(std::shared_ptr<const task::Objective> objective, std::int64_t sender) {
   current_ = std::move(objective);
   sender_ = sender;
   ++accepted_;

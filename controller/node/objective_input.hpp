@@ -10,7 +10,7 @@
 #include <string>
 
 #include "arm/model/model.hpp"
-#include "arm/planner/objective.hpp"
+#include "arm/task/objective.hpp"
 
 namespace arm::controller {
 
@@ -27,20 +27,18 @@ class ObjectiveInput {
   };
   Outcome receive(const void* data, int size);
   /// An objective from elsewhere (a scenario event): replaces the current one.
-  void set(std::shared_ptr<const planner::Objective> objective, std::int64_t sender);
+  void set(std::shared_ptr<const task::Objective> objective, std::int64_t sender);
   /// Drops the objective (the arm's task-encoding laws then only damp).
   void clear();
 
-  [[nodiscard]] const std::shared_ptr<const planner::Objective>& current() const {
-    return current_;
-  }
+  [[nodiscard]] const std::shared_ptr<const task::Objective>& current() const { return current_; }
   [[nodiscard]] std::int64_t id() const { return current_ ? current_->id : 0; }
   [[nodiscard]] int version() const { return current_ ? current_->version : -1; }
   [[nodiscard]] std::int64_t accepted() const { return accepted_; }
 
  private:
   const model::Model& model_;
-  std::shared_ptr<const planner::Objective> current_;
+  std::shared_ptr<const task::Objective> current_;
   std::int64_t sender_ = 0;
   std::int64_t accepted_ = 0;
 };

@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "arm/controller/control_law.hpp"
-#include "arm/planner/objective.hpp"
+#include "arm/task/objective.hpp"
 
 namespace arm::controller {
 
@@ -23,8 +23,8 @@ struct TimedRequest {
   bool sim_clock = false;        ///< a scenario event: due by arm_state_t.sim_utime
   bool from_bus = false;         ///< counts against the bound on bus requests held
   bool set_point = false;        ///< a set-point event
-  std::shared_ptr<const planner::Objective> objective;  ///< an objective event
-  std::int64_t sender = 0;                              ///< 0: not a request (the initial --law)
+  std::shared_ptr<const task::Objective> objective;  ///< an objective event
+  std::int64_t sender = 0;                           ///< 0: not a request (the initial --law)
   std::int64_t request_id = 0;  ///< the request's id (a scenario event: its index + 1)
   int action = 0;
   std::string law;

@@ -23,7 +23,7 @@
 
 #include "arm/controller/certificate.hpp"
 #include "arm/controller/lyapunov_monitor.hpp"
-#include "arm/planner/objective.hpp"
+#include "arm/task/objective.hpp"
 #include "conformance_support.hpp"
 
 namespace arm::controller::conformance {
@@ -32,14 +32,13 @@ namespace {
 // The task-encoding laws follow an objective: eq. 19 in joint space towards the same target,
 // eps = 5 |q - target|^2 (a joint stiffness of 10 N m/rad); the other laws ignore it.
 ReferenceAt towards(const model::Model& model, const Eigen::VectorXd& target) {
-  auto goal = std::make_shared<planner::Objective>();
+  auto goal = std::make_shared<task::Objective>();
   goal->id = 1;
-  goal->goal_kind = planner::GoalKind::kJoint;
+  goal->goal_kind = task::GoalKind::kJoint;
   goal->q_goal = target;
-  goal->tool = planner::tool_point(model, "", Eigen::Vector3d::Zero());
-  goal->terms.push_back(
-      {planner::TermKind::kEndpointQuadratic, planner::Space::kJoint, "goal", 5.0, {}});
-  std::shared_ptr<const planner::Objective> objective = goal;
+  goal->tool = task::tool_point(model, "", Eigen::Vector3d::Zero());
+  goal->terms.push_back({task::TermKind::kEndpointQuadratic, task::Space::kJoint, "goal", 5.0, {}});
+  std::shared_ptr<const task::Objective> objective = goal;
   return [target, objective](double) {
     Reference r{
         target, Eigen::VectorXd::Zero(target.size()), Eigen::VectorXd::Zero(target.size()), {}, {}};

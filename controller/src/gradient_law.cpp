@@ -4,7 +4,7 @@
 //   tau = k-hat(q) - K2 q' - D_q eps~(q)^T                                     (eqs. 21-22)
 //
 // with eps~(q) = eps(g(q)) the task objective composed with the kinematics (the objective
-// library, planner/objectives), so D_q eps~^T = Dg(q)^T D_y eps^T for task-space terms.
+// library, task), so D_q eps~^T = Dg(q)^T D_y eps^T for task-space terms.
 // Where the code differs from the print: the text states u = k - K2 q' - D eps^T, but eq. 22
 // prints the closed loop with + signs (a scan error); with the
 // correct dynamics M q'' + B q' + k = tau (eq. 15) only the minus signs make v below decrease.
@@ -37,8 +37,8 @@
 namespace arm::controller::detail {
 namespace {
 
-using planner::Objective;
-using planner::ObjectiveData;
+using task::Objective;
+using task::ObjectiveData;
 
 // One objective with its workspace and the task damping its impedance terms ask for.
 struct Held {
@@ -52,15 +52,15 @@ struct Held {
     damping.setZero();
     if (!objective) return;
     data = std::make_unique<ObjectiveData>(model, *objective);
-    for (const planner::Term& t : objective->terms) {
-      if (t.kind == planner::TermKind::kImpedance && t.params.size() >= 6) {
+    for (const task::Term& t : objective->terms) {
+      if (t.kind == task::TermKind::kImpedance && t.params.size() >= 6) {
         for (std::size_t i = 0; i < 3; ++i)
           damping(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(i)) += t.params[3 + i];
       }
     }
   }
   double evaluate(const model::Model& model, const Eigen::VectorXd& q) {
-    return planner::evaluate(model, *objective, *data, q);
+    return task::evaluate(model, *objective, *data, q);
   }
 };
 

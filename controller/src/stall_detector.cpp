@@ -43,7 +43,7 @@ void StallDetector::reset() {
 }
 
 std::optional<StallEvent> StallDetector::update(double time, const Eigen::VectorXd& qd,
-                                                const planner::ObjectiveData& e) {
+                                                const task::ObjectiveData& e) {
   const double speed = qd.norm();
   const double grad = e.gradient.norm();
   const bool has_task = e.task_gradient.allFinite();

@@ -13,7 +13,7 @@
 
 #include "arm/messages/decode.hpp"
 #include "arm/messages/wire_reader.hpp"
-#include "arm/planner/objective.hpp"
+#include "arm/task/objective.hpp"
 #include "arm_msgs/arm_command_t.hpp"
 #include "arm_msgs/arm_state_t.hpp"
 #include "arm_msgs/controller_status_t.hpp"
@@ -455,11 +455,11 @@ std::string format_summary(const Scenario& s, const RunReport& r) {
                        r.final_state_t);
     const auto target = s.final_set_point();
     if (const auto objective = s.final_objective();
-        objective && objective->goal_kind != planner::GoalKind::kNone &&
+        objective && objective->goal_kind != task::GoalKind::kNone &&
         r.final_q.size() == static_cast<std::size_t>(s.dof())) {
-      planner::ObjectiveData data(s.robot_description.model, *objective);
-      planner::evaluate(s.robot_description.model, *objective, data,
-                        Eigen::Map<const Eigen::VectorXd>(r.final_q.data(), s.dof()));
+      task::ObjectiveData data(s.robot_description.model, *objective);
+      task::evaluate(s.robot_description.model, *objective, data,
+                     Eigen::Map<const Eigen::VectorXd>(r.final_q.data(), s.dof()));
       out += fmt::format("  final goal error {:.3g} (objective {}), |qd| = {:.3g} rad/s\n",
                          data.goal_error, objective->id, report_vectors::norm(r.final_qd));
     } else if (!target.empty()) {

@@ -6,7 +6,7 @@
 #include <cmath>
 #include <limits>
 
-#include "arm/planner/objective.hpp"
+#include "arm/task/objective.hpp"
 #include "arm_msgs/lyapunov_report_t.hpp"
 #include "run_report.hpp"
 #include "run_report_vectors.hpp"
@@ -297,9 +297,9 @@ std::vector<CheckResult> check_expectations(const Scenario& s, const RunReport& 
     if (r.final_q.size() != static_cast<std::size_t>(s.dof())) {
       c.detail = "no final state";
     } else {
-      planner::ObjectiveData data(s.robot_description.model, *objective);
-      planner::evaluate(s.robot_description.model, *objective, data,
-                        Eigen::Map<const Eigen::VectorXd>(r.final_q.data(), s.dof()));
+      task::ObjectiveData data(s.robot_description.model, *objective);
+      task::evaluate(s.robot_description.model, *objective, data,
+                     Eigen::Map<const Eigen::VectorXd>(r.final_q.data(), s.dof()));
       c.pass = data.goal_error < *e.final_goal_error_below;
       c.detail = fmt::format("goal error {:.4g} at t = {:.3f} s (objective {})", data.goal_error,
                              r.final_state_t, objective->id);

@@ -24,7 +24,7 @@ target_include_directories(arm_motion SYSTEM PUBLIC ${OMPL_INCLUDE_DIR})
 # (primitives and mesh hulls) are built by arm_bullet_shape (model/bullet).
 target_include_directories(arm_motion SYSTEM PRIVATE /usr/include/bullet)
 target_compile_definitions(arm_motion PRIVATE BT_USE_DOUBLE_PRECISION)
-target_link_libraries(arm_motion PUBLIC arm_model arm_objectives ${OMPL_LIBRARIES} Boost::serialization
+target_link_libraries(arm_motion PUBLIC arm_model arm_task ${OMPL_LIBRARIES} Boost::serialization
                       Boost::filesystem Boost::system
                       PRIVATE fmt::fmt arm_bullet_shape BulletCollision-float64 LinearMath-float64)
 set_target_properties(arm_motion PROPERTIES POSITION_INDEPENDENT_CODE ON)

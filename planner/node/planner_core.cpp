@@ -252,7 +252,7 @@ void PlannerCore::publish_objective(bool resend) {
   objective_->version = objective_version_;
   // The message names the tool point by a frame and an offset in it (frame_point inverts
   // tool_point exactly).
-  const FramePoint tool = frame_point(robot_.model, objective_->tool);
+  const task::FramePoint tool = task::frame_point(robot_.model, objective_->tool);
   wire::objective_to_message(*objective_, tool.frame, tool.offset, m);
   publisher_.objective(m);
   last_resend_utime_ = state_utime_;
@@ -357,7 +357,7 @@ void PlannerCore::request(const planner_request_t& msg) {
   answer();
 }
 
-void PlannerCore::execute_objective(Objective objective) {
+void PlannerCore::execute_objective(task::Objective objective) {
   objective_ = std::move(objective);
   knots_.clear();  // the task-encoding path now: no trajectory to splice into
   ++objective_version_;
@@ -438,7 +438,7 @@ void PlannerCore::plan_motion(const planner_request_t& m, const Eigen::VectorXd&
   PlanRequest r;
   r.planner = m.method;
   r.q_start = spliced ? knots_[splice].q : start;
-  r.goal_kind = static_cast<GoalKind>(m.goal_kind);
+  r.goal_kind = static_cast<task::GoalKind>(m.goal_kind);
   r.q_goal = Eigen::Map<const Eigen::VectorXd>(m.q_goal.data(), m.num_joints);
   r.goal_position = Eigen::Vector3d(m.goal_position[0], m.goal_position[1], m.goal_position[2]);
   r.goal_orientation = Eigen::Quaterniond(m.goal_quaternion[0], m.goal_quaternion[1],

@@ -26,8 +26,8 @@
 #include "arm/controller/control_law.hpp"
 #include "arm/messages/message_auth.hpp"
 #include "arm/model/loaders.hpp"
-#include "arm/planner/objective.hpp"
 #include "arm/planner/time_parameterization.hpp"
+#include "arm/task/objective.hpp"
 #include "planner_config.hpp"
 #include "supervisor.hpp"
 
@@ -53,7 +53,7 @@ class MotionPlanner;
 /// "objective" (and its supervisor, if on, watches it).
 struct ScheduledTask {
   double at = 0.0;  ///< [s]
-  Objective objective;
+  task::Objective objective;
   std::string origin;  ///< "file.yaml: events[0]", for the log
 };
 
@@ -149,7 +149,7 @@ class PlannerCore {
   void publish_objective(bool resend);
   /// Makes `objective` the one in force (a new version), publishes it, selects the gradient law
   /// (through the supervisor if on).
-  void execute_objective(Objective objective);
+  void execute_objective(task::Objective objective);
   /// Returns the controller_select_t request_id sent.
   std::int64_t select(const std::string& law, const controller::ParameterValues& gains);
   /// Selects `law` unless the controller's status says it is active; before the first status,
@@ -188,9 +188,9 @@ class PlannerCore {
   std::string active_law_;   // from the controller's newest status; "" before the first
   std::string pending_law_;  // to select once a status arrives ("" = none)
   controller::ParameterValues pending_gains_;
-  std::optional<Objective> objective_;  // in force (what ARM_OBJECTIVE carries)
-  std::int64_t objective_id_ = 0;       // the planner's one objective id (versions count up)
-  std::vector<TrajectoryKnot> knots_;   // the trajectory in force (as published)
+  std::optional<task::Objective> objective_;  // in force (what ARM_OBJECTIVE carries)
+  std::int64_t objective_id_ = 0;             // the planner's one objective id (versions count up)
+  std::vector<TrajectoryKnot> knots_;         // the trajectory in force (as published)
   // Its start (state clock): the controller's resolved start from its status, else (until a
   // status shows it) the state time at publication.
   std::int64_t trajectory_start_utime_ = 0;

@@ -82,13 +82,13 @@ double Supervisor::goal_error(const Eigen::VectorXd& q) {
   return data_->goal_error;
 }
 
-SupervisorDecision Supervisor::on_task(const Objective& objective, const Eigen::VectorXd& q) {
+SupervisorDecision Supervisor::on_task(const task::Objective& objective, const Eigen::VectorXd& q) {
   SupervisorDecision d;
   d.event = SupervisorEvent::kTask;
   d.from = mode_;
   planning_ = false;
   attempts_ = 0;
-  if (objective.goal_kind == GoalKind::kNone) {
+  if (objective.goal_kind == task::GoalKind::kNone) {
     objective_.reset();
     data_.reset();
     mode_ = SupervisorMode::kIdle;
@@ -100,7 +100,7 @@ SupervisorDecision Supervisor::on_task(const Objective& objective, const Eigen::
   }
   objective_ = objective;
   data_.emplace(model_, *objective_);
-  const FramePoint tool = frame_point(model_, objective_->tool);
+  const task::FramePoint tool = task::frame_point(model_, objective_->tool);
   tool_frame_ = tool.frame;
   tool_offset_ = tool.offset;
   mode_ = SupervisorMode::kGradient;

@@ -31,7 +31,7 @@
 
 #include "arm/model/model.hpp"
 #include "arm/planner/motion_planner.hpp"
-#include "arm/planner/objective.hpp"
+#include "arm/task/objective.hpp"
 
 namespace arm::planner {
 
@@ -105,13 +105,13 @@ class Supervisor {
   [[nodiscard]] SupervisorMode mode() const { return mode_; }
   [[nodiscard]] const SupervisorOptions& options() const { return options_; }
   /// The objective supervised (null in kIdle).
-  [[nodiscard]] const std::optional<Objective>& objective() const { return objective_; }
+  [[nodiscard]] const std::optional<task::Objective>& objective() const { return objective_; }
   /// [m | rad] the objective's goal error at q; NaN without an objective or goal.
   [[nodiscard]] double goal_error(const Eigen::VectorXd& q);
 
   /// A new task objective is in force (the gradient law follows it). Mode: gradient. An
   /// objective without a goal cannot be planned to: the supervisor stays idle.
-  SupervisorDecision on_task(const Objective& objective, const Eigen::VectorXd& q);
+  SupervisorDecision on_task(const task::Objective& objective, const Eigen::VectorXd& q);
   /// Someone else took over (an OMPL request from a user): the supervisor goes idle.
   void on_manual_override() {
     mode_ = SupervisorMode::kIdle;
@@ -131,8 +131,8 @@ class Supervisor {
   model::Model model_;
   SupervisorOptions options_;
   SupervisorMode mode_ = SupervisorMode::kIdle;
-  std::optional<Objective> objective_;
-  std::optional<ObjectiveData> data_;
+  std::optional<task::Objective> objective_;
+  std::optional<task::ObjectiveData> data_;
   int attempts_ = 0;
   bool planning_ = false;
   std::string tool_frame_;

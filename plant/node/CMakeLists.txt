@@ -31,7 +31,7 @@ target_link_libraries(arm_plant_node PUBLIC arm_plant_core PRIVATE fmt::fmt)
 
 add_library(arm_plant_scenario plant_scenario.cpp)
 target_include_directories(arm_plant_scenario PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(arm_plant_scenario PUBLIC arm_plant_core arm_plant arm_config arm_objectives
+target_link_libraries(arm_plant_scenario PUBLIC arm_plant_core arm_plant arm_config arm_task
                       PRIVATE arm_planner_io fmt::fmt)
 
 add_executable(arm-plant arm_plant_main.cpp)

@@ -67,15 +67,14 @@ PayloadEvent read_payload_event(const config::ScenarioFile& f, const config::Tim
   return p;
 }
 
-void add_contact_obstacles(const planner::Objective& objective,
-                           std::vector<ContactObstacle>& world) {
-  for (const planner::Obstacle& o : objective.obstacles) {
+void add_contact_obstacles(const task::Objective& objective, std::vector<ContactObstacle>& world) {
+  for (const task::Obstacle& o : objective.obstacles) {
     ContactObstacle c;
     c.id = o.id;
     c.name = o.name;
-    c.shape.kind = o.shape == planner::Obstacle::Shape::kBox        ? model::Shape::Kind::kBox
-                   : o.shape == planner::Obstacle::Shape::kCylinder ? model::Shape::Kind::kCylinder
-                                                                    : model::Shape::Kind::kSphere;
+    c.shape.kind = o.shape == task::Obstacle::Shape::kBox        ? model::Shape::Kind::kBox
+                   : o.shape == task::Obstacle::Shape::kCylinder ? model::Shape::Kind::kCylinder
+                                                                 : model::Shape::Kind::kSphere;
     c.shape.size = o.dims;
     c.shape.origin = o.pose;
     const bool seen = std::any_of(world.begin(), world.end(), [&](const ContactObstacle& x) {

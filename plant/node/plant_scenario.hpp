@@ -9,8 +9,8 @@
 #include <vector>
 
 #include "arm/config/scenario_file.hpp"
-#include "arm/planner/objective.hpp"
 #include "arm/plant/plant_options.hpp"
+#include "arm/task/objective.hpp"
 #include "plant_core.hpp"
 #include "plant_node.hpp"
 
@@ -33,8 +33,7 @@ PayloadEvent read_payload_event(const config::ScenarioFile& f, const config::Tim
 
 /// Adds every obstacle of `objective` that `world` does not hold yet (same id, shape, size and
 /// pose) as a contact obstacle of the plant.
-void add_contact_obstacles(const planner::Objective& objective,
-                           std::vector<ContactObstacle>& world);
+void add_contact_obstacles(const task::Objective& objective, std::vector<ContactObstacle>& world);
 
 /// The plant's world of a scenario: every distinct obstacle of its objective and task events,
 /// there from the start (the plant's obstacles are static; plant/README.md, "Contact"). Throws

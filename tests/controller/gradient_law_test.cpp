@@ -73,7 +73,7 @@ TEST(GradientLaw, BringsThePlanarArmToTaskGoalsFromRandomStartsWithVNeverRising)
     const Eigen::VectorXd q0 = random_configuration(robot.model, rng);
     const Eigen::Vector3d goal = regular_goal(robot.model, rng);
     auto objective =
-        std::make_shared<const planner::Objective>(endpoint_objective(robot.model, goal, 50.0));
+        std::make_shared<const task::Objective>(endpoint_objective(robot.model, goal, 50.0));
     plant::Plant plant(robot, rigid_plant_options());
     plant.set_state(q0, Eigen::VectorXd::Zero(2));
     auto law = gradient_law(robot, {{"kd", {1.0}}});
@@ -98,7 +98,7 @@ TEST(GradientLaw, BringsThePandaToTaskGoalsFromRandomStartsWithVNeverRising) {
     const Eigen::VectorXd q0 = random_configuration(robot.model, rng);
     const Eigen::Vector3d goal = regular_goal(robot.model, rng);
     auto objective =
-        std::make_shared<const planner::Objective>(endpoint_objective(robot.model, goal, 100.0));
+        std::make_shared<const task::Objective>(endpoint_objective(robot.model, goal, 100.0));
     plant::Plant plant(robot, rigid_plant_options());
     plant.set_state(q0, Eigen::VectorXd::Zero(7));
     auto law = gradient_law(robot, {{"kd", {5, 5, 5, 5, 1, 1, 1}}});
@@ -119,24 +119,21 @@ struct Pair {
   Eigen::VectorXd q0;
   Eigen::Vector3d goal;
 };
-std::vector<Pair> free_pairs(const model::Model& m, const planner::Obstacle& obstacle, int count,
+std::vector<Pair> free_pairs(const model::Model& m, const task::Obstacle& obstacle, int count,
                              std::uint32_t seed) {
   std::mt19937 rng(seed);
-  planner::Objective probe = endpoint_objective(m, Eigen::Vector3d::Zero(), 1.0);
+  task::Objective probe = endpoint_objective(m, Eigen::Vector3d::Zero(), 1.0);
   probe.obstacles.push_back(obstacle);
-  probe.terms.push_back({planner::TermKind::kObstacleFiras,
-                         planner::Space::kTask,
-                         "probe",
-                         0.0,
-                         {1.0, 0.1, 0.01, 1.0}});
-  planner::ObjectiveData data(m, probe);
+  probe.terms.push_back(
+      {task::TermKind::kObstacleFiras, task::Space::kTask, "probe", 0.0, {1.0, 0.1, 0.01, 1.0}});
+  task::ObjectiveData data(m, probe);
   std::vector<Pair> out;
   while (static_cast<int>(out.size()) < count) {
     const Eigen::VectorXd q0 = random_configuration(m, rng);
     const Eigen::VectorXd qg = random_configuration(m, rng);
-    planner::evaluate(m, probe, data, q0);
+    task::evaluate(m, probe, data, q0);
     if (data.clearance < 0.05) continue;
-    planner::evaluate(m, probe, data, qg);
+    task::evaluate(m, probe, data, qg);
     if (data.clearance < 0.05) continue;
     const Eigen::Vector3d goal = tool_position(m, qg);
     if ((goal - obstacle.pose.translation()).norm() < 0.3) continue;
@@ -145,12 +142,12 @@ std::vector<Pair> free_pairs(const model::Model& m, const planner::Obstacle& obs
   return out;
 }
 
-double min_clearance(const model::Model& m, const planner::Objective& o,
+double min_clearance(const model::Model& m, const task::Objective& o,
                      const std::vector<Eigen::VectorXd>& path) {
-  planner::ObjectiveData data(m, o);
+  task::ObjectiveData data(m, o);
   double c = std::numeric_limits<double>::infinity();
   for (const auto& q : path) {
-    planner::evaluate(m, o, data, q);
+    task::evaluate(m, o, data, q);
     c = std::min(c, data.clearance);
   }
   return c;
@@ -167,18 +164,15 @@ double min_clearance(const model::Model& m, const planner::Objective& o,
 TEST(GradientLaw, InverseSquareObstaclePotentialKeepsEveryLinkClearOnFiftyPairs) {
   const auto robot = load_shipped("panda");
   const model::Model& m = robot.model;
-  const planner::Obstacle ball = sphere(1, Eigen::Vector3d(0.45, 0.0, 0.45), 0.1);
+  const task::Obstacle ball = sphere(1, Eigen::Vector3d(0.45, 0.0, 0.45), 0.1);
   const double stated = 0.01;
   double worst = std::numeric_limits<double>::infinity();
   for (const Pair& pair : free_pairs(m, ball, 50, 2027)) {
-    planner::Objective o = endpoint_objective(m, pair.goal, 20.0);
+    task::Objective o = endpoint_objective(m, pair.goal, 20.0);
     o.obstacles.push_back(ball);
-    o.terms.push_back({planner::TermKind::kObstacleNewton,
-                       planner::Space::kTask,
-                       "avoid",
-                       0.05,
-                       {1.0, 0.0, 1.0}});
-    auto objective = std::make_shared<const planner::Objective>(o);
+    o.terms.push_back(
+        {task::TermKind::kObstacleNewton, task::Space::kTask, "avoid", 0.05, {1.0, 0.0, 1.0}});
+    auto objective = std::make_shared<const task::Objective>(o);
     plant::Plant plant(robot, rigid_plant_options());
     plant.set_state(pair.q0, Eigen::VectorXd::Zero(7));
     auto law = gradient_law(robot, {{"kd", {5, 5, 5, 5, 1, 1, 1}}});
@@ -201,20 +195,20 @@ TEST(GradientLaw, InverseSquareObstaclePotentialKeepsEveryLinkClearOnFiftyPairs)
 TEST(GradientLaw, FirasPotentialKeepsTheClearanceVZeroPredicts) {
   const auto robot = load_shipped("panda");
   const model::Model& m = robot.model;
-  const planner::Obstacle ball = sphere(1, Eigen::Vector3d(0.45, 0.0, 0.45), 0.1);
+  const task::Obstacle ball = sphere(1, Eigen::Vector3d(0.45, 0.0, 0.45), 0.1);
   const double w = 0.05, rho0 = 0.15, rho_min = 0.002;
   double worst_margin = std::numeric_limits<double>::infinity();
   for (const Pair& pair : free_pairs(m, ball, 50, 2028)) {
-    planner::Objective o = endpoint_objective(m, pair.goal, 20.0);
+    task::Objective o = endpoint_objective(m, pair.goal, 20.0);
     o.obstacles.push_back(ball);
-    o.terms.push_back({planner::TermKind::kObstacleFiras,
-                       planner::Space::kTask,
+    o.terms.push_back({task::TermKind::kObstacleFiras,
+                       task::Space::kTask,
                        "avoid",
                        w,
                        {1.0, rho0, rho_min, 1.0}});
-    auto objective = std::make_shared<const planner::Objective>(o);
-    planner::ObjectiveData data(m, *objective);
-    const double v0 = planner::evaluate(m, *objective, data, pair.q0);  // at rest
+    auto objective = std::make_shared<const task::Objective>(o);
+    task::ObjectiveData data(m, *objective);
+    const double v0 = task::evaluate(m, *objective, data, pair.q0);  // at rest
     const double bound = 1.0 / (1.0 / rho0 + std::sqrt(2.0 * v0 * (1.0 + kRiseTolerance) / w));
     ASSERT_GT(bound, rho_min);
     plant::Plant plant(robot, rigid_plant_options());
@@ -241,8 +235,8 @@ TEST(GradientLaw, ANewObjectiveRedirectsTheMovingArmWithoutATorqueJump) {
   const Eigen::VectorXd q0 =
       (Eigen::VectorXd(7) << 0, -0.785, 0, -2.356, 0, 1.571, 0.785).finished();
   const Eigen::Vector3d first(0.5, 0.3, 0.4), second(0.4, -0.3, 0.6);
-  auto a = std::make_shared<const planner::Objective>(endpoint_objective(m, first, 100.0, 1));
-  auto b = std::make_shared<const planner::Objective>(endpoint_objective(m, second, 100.0, 2));
+  auto a = std::make_shared<const task::Objective>(endpoint_objective(m, first, 100.0, 1));
+  auto b = std::make_shared<const task::Objective>(endpoint_objective(m, second, 100.0, 2));
   auto redirect = [&](double t) {
     Reference r = with_objective(q0, t < 1.0 ? a : b)(t);
     return r;

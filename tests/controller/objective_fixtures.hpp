@@ -7,28 +7,27 @@
 #include <vector>
 
 #include "arm/controller/control_law.hpp"
-#include "arm/planner/objective.hpp"
+#include "arm/task/objective.hpp"
 #include "closed_loop.hpp"
 
 namespace arm::controller::testing {
 
 /// eq. 19 in task space: eps = weight |y - goal|^2 for the end effector's origin.
-inline planner::Objective endpoint_objective(const model::Model& model, const Eigen::Vector3d& goal,
-                                             double weight, std::int64_t id = 1) {
-  planner::Objective o;
+inline task::Objective endpoint_objective(const model::Model& model, const Eigen::Vector3d& goal,
+                                          double weight, std::int64_t id = 1) {
+  task::Objective o;
   o.id = id;
-  o.goal_kind = planner::GoalKind::kTaskPosition;
+  o.goal_kind = task::GoalKind::kTaskPosition;
   o.goal_position = goal;
-  o.tool = planner::tool_point(model, "", Eigen::Vector3d::Zero());
-  o.terms.push_back(
-      {planner::TermKind::kEndpointQuadratic, planner::Space::kTask, "goal", weight, {}});
+  o.tool = task::tool_point(model, "", Eigen::Vector3d::Zero());
+  o.terms.push_back({task::TermKind::kEndpointQuadratic, task::Space::kTask, "goal", weight, {}});
   return o;
 }
 
-inline planner::Obstacle sphere(int id, const Eigen::Vector3d& centre, double radius) {
-  planner::Obstacle s;
+inline task::Obstacle sphere(int id, const Eigen::Vector3d& centre, double radius) {
+  task::Obstacle s;
   s.id = id;
-  s.shape = planner::Obstacle::Shape::kSphere;
+  s.shape = task::Obstacle::Shape::kSphere;
   s.pose.translation() = centre;
   s.dims = {radius, 0.0, 0.0};
   return s;
@@ -37,7 +36,7 @@ inline planner::Obstacle sphere(int id, const Eigen::Vector3d& centre, double ra
 /// A set point reference carrying an objective (the gradient law follows the objective, every
 /// other law the set point).
 inline ReferenceAt with_objective(const Eigen::VectorXd& q,
-                                  std::shared_ptr<const planner::Objective> objective) {
+                                  std::shared_ptr<const task::Objective> objective) {
   return [q, objective](double) {
     Reference r{q, Eigen::VectorXd::Zero(q.size()), Eigen::VectorXd::Zero(q.size()), {}, {}};
     r.objective = objective;

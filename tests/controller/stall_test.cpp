@@ -27,8 +27,8 @@ using testing::sphere;
 
 struct Synthetic {
   model::RobotDescription robot = load_shipped("planar_2link");
-  planner::Objective objective = endpoint_objective(robot.model, Eigen::Vector3d(0, 0.3, 0.6), 1.0);
-  planner::ObjectiveData data{robot.model, objective};
+  task::Objective objective = endpoint_objective(robot.model, Eigen::Vector3d(0, 0.3, 0.6), 1.0);
+  task::ObjectiveData data{robot.model, objective};
   Synthetic() {
     data.tool_jacobian = Eigen::MatrixXd::Zero(3, 2);
     data.tool_jacobian(1, 0) = 0.5;
@@ -170,7 +170,7 @@ struct GradientRun {
 
 // The gradient law with the detector fed once per cycle, as the node does.
 GradientRun run_gradient(const model::RobotDescription& robot, const Eigen::VectorXd& q0,
-                         std::shared_ptr<const planner::Objective> objective, double duration,
+                         std::shared_ptr<const task::Objective> objective, double duration,
                          const ParameterValues& gains) {
   auto law = default_registry().create("gradient");
   ControlContext c;
@@ -208,9 +208,9 @@ GradientRun run_gradient(const model::RobotDescription& robot, const Eigen::Vect
 struct GapWorld {
   model::RobotDescription robot = load_shipped("planar_2link");
   Eigen::Vector3d goal = in_plane(0.42, 0.0);
-  std::vector<planner::Obstacle> obstacles = {sphere(1, in_plane(0.30, 0.06), 0.05),
-                                              sphere(2, in_plane(0.30, -0.06), 0.05),
-                                              sphere(3, in_plane(0.0, 0.0), 0.05)};
+  std::vector<task::Obstacle> obstacles = {sphere(1, in_plane(0.30, 0.06), 0.05),
+                                           sphere(2, in_plane(0.30, -0.06), 0.05),
+                                           sphere(3, in_plane(0.0, 0.0), 0.05)};
   Eigen::VectorXd q0 = place_tool(robot.model, in_plane(0.15, 0.0), 1.0);
 };
 
@@ -219,16 +219,16 @@ struct GapWorld {
 // the summed objective has a minimum in front of the gap, ~0.1 m short of the goal.
 TEST(StallOnTheArm, ASummedObjectiveWithASpuriousMinimumStallsThereAsALocalMinimum) {
   GapWorld w;
-  planner::Objective o = endpoint_objective(w.robot.model, w.goal, 10.0);
+  task::Objective o = endpoint_objective(w.robot.model, w.goal, 10.0);
   o.obstacles = w.obstacles;
   for (int id : {1, 2})
-    o.terms.push_back({planner::TermKind::kObstacleNewton,
-                       planner::Space::kTask,
+    o.terms.push_back({task::TermKind::kObstacleNewton,
+                       task::Space::kTask,
                        "gap",
                        2e-3,
                        {static_cast<double>(id), 0.0, 0.0}});
-  const GradientRun r = run_gradient(w.robot, w.q0, std::make_shared<const planner::Objective>(o),
-                                     6.0, {{"kd", {0.5}}});
+  const GradientRun r =
+      run_gradient(w.robot, w.q0, std::make_shared<const task::Objective>(o), 6.0, {{"kd", {0.5}}});
   ASSERT_EQ(r.stalls.size(), 1U);
   EXPECT_EQ(r.stalls[0].reason, StallReason::kLocalMinimum) << r.stalls[0].text;
   EXPECT_GT(r.stalls[0].goal_error, 0.05) << "stalled short of the goal";
@@ -240,21 +240,18 @@ TEST(StallOnTheArm, ASummedObjectiveWithASpuriousMinimumStallsThereAsALocalMinim
 // claimed, and the arm reaches the goal (1 cm, the detector's goal tolerance) without a stall.
 TEST(StallOnTheArm, TheNavigationFunctionOnTheSameWorldReachesTheGoal) {
   GapWorld w;
-  planner::Objective o = endpoint_objective(w.robot.model, w.goal, 1.0);
+  task::Objective o = endpoint_objective(w.robot.model, w.goal, 1.0);
   o.obstacles = w.obstacles;
   o.terms.clear();
-  o.terms.push_back({planner::TermKind::kNavigation,
-                     planner::Space::kTask,
-                     "nav",
-                     10.0,
-                     {2.0, 0.5, 0.0, 0.0, 0.6}});
-  planner::NavigationCheck check = planner::check_navigation(o, w.robot.model);
+  o.terms.push_back(
+      {task::TermKind::kNavigation, task::Space::kTask, "nav", 10.0, {2.0, 0.5, 0.0, 0.0, 0.6}});
+  task::NavigationCheck check = task::check_navigation(o, w.robot.model);
   if (!check.guaranteed && std::isfinite(check.kappa_sufficient)) {
     o.terms[0].params[0] = check.kappa_sufficient;
-    check = planner::check_navigation(o, w.robot.model);
+    check = task::check_navigation(o, w.robot.model);
   }
   ASSERT_TRUE(check.guaranteed) << check.reason;
-  const GradientRun r = run_gradient(w.robot, w.q0, std::make_shared<const planner::Objective>(o),
+  const GradientRun r = run_gradient(w.robot, w.q0, std::make_shared<const task::Objective>(o),
                                      20.0, {{"kd", {0.5}}});
   EXPECT_TRUE(r.stalls.empty()) << r.stalls.front().text;
   EXPECT_LT((tool(w.robot.model, r.q_final) - w.goal).norm(), 1e-2);
@@ -267,7 +264,7 @@ TEST(StallOnTheArm, TheNavigationFunctionOnTheSameWorldReachesTheGoal) {
 // the task gradient along the arm, in ker Dg^T: a kinematic singularity.
 TEST(StallOnTheArm, AGoalBeyondReachEndsAtTheStretchedSingularity) {
   const auto robot = load_shipped("planar_2link");
-  auto o = std::make_shared<const planner::Objective>(
+  auto o = std::make_shared<const task::Objective>(
       endpoint_objective(robot.model, in_plane(0.8, 0.1), 10.0));
   const GradientRun r = run_gradient(robot, Eigen::Vector2d(0.3, 0.8), o, 6.0, {{"kd", {0.5}}});
   ASSERT_EQ(r.stalls.size(), 1U);

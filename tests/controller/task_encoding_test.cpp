@@ -15,7 +15,7 @@
 #include "arm/model/dynamics.hpp"
 #include "arm/model/kinematics.hpp"
 #include "arm/model/loaders.hpp"
-#include "arm/planner/objective.hpp"
+#include "arm/task/objective.hpp"
 #include "closed_loop.hpp"
 #include "objective_fixtures.hpp"
 
@@ -65,14 +65,14 @@ model::RobotDescription skewed_cartesian_arm() {
 // c2(z) = 0.8 z + 1.5 z^2, c3(z) = -0.6 z + 0.5 z^2 (params: coefficients of z, z^2).
 constexpr double kC2[] = {0.8, 1.5}, kC3[] = {-0.6, 0.5};
 
-planner::Objective curve_objective(double alpha) {
-  planner::Objective o;
+task::Objective curve_objective(double alpha) {
+  task::Objective o;
   o.id = 1;
-  o.goal_kind = planner::GoalKind::kTaskPosition;
+  o.goal_kind = task::GoalKind::kTaskPosition;
   o.goal_position = Eigen::Vector3d(0.4, -0.1, 0.3);  // [m] w_d = c(0)
   // alpha2 = alpha3 = alpha, the curve frame = the base frame, m = 2 coefficients per polynomial.
-  o.terms.push_back({planner::TermKind::kCurveTrace,
-                     planner::Space::kTask,
+  o.terms.push_back({task::TermKind::kCurveTrace,
+                     task::Space::kTask,
                      "curve",
                      1.0,
                      {alpha, alpha, 1.0, 0.0, 0.0, 0.0, 2.0, kC2[0], kC2[1], kC3[0], kC3[1]}});
@@ -91,15 +91,15 @@ struct FallLine {
 // s' = -2 alpha s + c' w1' ... gives, once the fast part exp(-2 alpha t) has died, the slow
 // manifold s = w1 c'(w1) / (alpha (1 + |c'(w1)|^2)) + O(1 / alpha^2), c' = (c2', c3'): the fall
 // line hugs the curve at a distance that falls as 1 / alpha. The gradient is the objective
-// library's (planner::evaluate_point), not written out here.
+// library's (task::evaluate_point), not written out here.
 FallLine fall_line(double alpha, const Eigen::Vector3d& w0) {
-  planner::Objective o = curve_objective(alpha);
+  task::Objective o = curve_objective(alpha);
   const model::Model arm = skewed_cartesian_arm().model;
-  o.tool = planner::tool_point(arm, "", Eigen::Vector3d::Zero());
-  planner::validate(o, arm);
+  o.tool = task::tool_point(arm, "", Eigen::Vector3d::Zero());
+  task::validate(o, arm);
   const auto gradient = [&](const Eigen::Vector3d& w) {
     Eigen::Vector3d g;
-    planner::evaluate_point(o, o.goal_position + w, g);
+    task::evaluate_point(o, o.goal_position + w, g);
     return Eigen::Vector3d(-g);
   };
   const auto poly = [](const double* a, double z, double& v, double& d) {
@@ -190,13 +190,13 @@ TEST(ImpedanceTerm, TaskDampingGivesThePredictedClosedLoopPoles) {
   const double k2 = 0.5;
   model::Data d(m);
   const Eigen::Vector3d q_goal(0.1, -0.2, 0.15);
-  auto objective = std::make_shared<planner::Objective>();
+  auto objective = std::make_shared<task::Objective>();
   objective->id = 1;
-  objective->goal_kind = planner::GoalKind::kTaskPosition;
+  objective->goal_kind = task::GoalKind::kTaskPosition;
   objective->goal_position = model::end_effector_pose(m, d, q_goal).translation();
-  objective->tool = planner::tool_point(m, "", Eigen::Vector3d::Zero());
-  objective->terms.push_back({planner::TermKind::kImpedance,
-                              planner::Space::kTask,
+  objective->tool = task::tool_point(m, "", Eigen::Vector3d::Zero());
+  objective->terms.push_back({task::TermKind::kImpedance,
+                              task::Space::kTask,
                               "impedance",
                               1.0,
                               {k[0], k[1], k[2], damping[0], damping[1], damping[2]}});

@@ -157,7 +157,7 @@ struct Observer {
     });
     (again ? stall_resends : stalls).push_back(*r);
   }
-  void objective(const planner::Objective& o, std::int64_t seq = 0) {
+  void objective(const task::Objective& o, std::int64_t seq = 0) {
     arm_msgs::task_objective_t m;
     m.utime = 0;
     m.sender_id = kTool;

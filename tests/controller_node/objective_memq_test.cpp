@@ -16,16 +16,15 @@ using namespace memq_testing;  // NOLINT(google-build-using-namespace): the fixt
 
 Eigen::Vector3d in_plane(double y, double z) { return {0.0, y, 0.6 + z}; }
 
-planner::Objective goal_objective(const model::Model& m, const Eigen::Vector3d& goal,
-                                  std::int64_t id, int version) {
-  planner::Objective o;
+task::Objective goal_objective(const model::Model& m, const Eigen::Vector3d& goal, std::int64_t id,
+                               int version) {
+  task::Objective o;
   o.id = id;
   o.version = version;
-  o.goal_kind = planner::GoalKind::kTaskPosition;
+  o.goal_kind = task::GoalKind::kTaskPosition;
   o.goal_position = goal;
-  o.tool = planner::tool_point(m, "", Eigen::Vector3d::Zero());
-  o.terms.push_back(
-      {planner::TermKind::kEndpointQuadratic, planner::Space::kTask, "goal", 50.0, {}});
+  o.tool = task::tool_point(m, "", Eigen::Vector3d::Zero());
+  o.terms.push_back({task::TermKind::kEndpointQuadratic, task::Space::kTask, "goal", 50.0, {}});
   return o;
 }
 
@@ -91,7 +90,7 @@ TEST(ObjectiveMemq, BadObjectivesAreRefusedNamingTheField) {
   Observer obs(lcm);
   obs.script = [&](const arm_state_t& s) {
     if (s.seq != 10) return;
-    planner::Objective negative = goal_objective(robot.model, in_plane(0.3, 0.0), 1, 0);
+    task::Objective negative = goal_objective(robot.model, in_plane(0.3, 0.0), 1, 0);
     negative.terms[0].weight = -1.0;
     obs.objective(negative, 0);
     arm_msgs::task_objective_t m;

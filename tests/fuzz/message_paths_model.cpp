@@ -55,7 +55,7 @@ void planner_request(const std::uint8_t* data, std::size_t size) {
 void embedded_obstacle(const std::uint8_t* data, std::size_t size) {
   const auto m = messages::decode<arm_msgs::obstacle_t>(data, as_int(size));
   if (!m) return;
-  std::vector<planner::Obstacle> out;
+  std::vector<task::Obstacle> out;
   (void)planner::wire::obstacles_from_messages({*m}, 1, out);
 }
 

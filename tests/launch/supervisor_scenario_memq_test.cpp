@@ -14,7 +14,7 @@
 #include "arm/launch/scenario.hpp"
 #include "arm/messages/decode.hpp"
 #include "arm/planner/collision_checker.hpp"
-#include "arm/planner/objective.hpp"
+#include "arm/task/objective.hpp"
 #include "arm_msgs/arm_state_t.hpp"
 #include "arm_msgs/controller_status_t.hpp"
 #include "arm_msgs/lyapunov_report_t.hpp"
@@ -101,8 +101,8 @@ TEST(SupervisorScenario, ThePandaIsPlannedAroundItsStallAndReachesTheGoalWithHan
   const model::Model& m = s.robot_description.model;
   const Eigen::VectorXd q_end = Eigen::Map<const Eigen::VectorXd>(last.q.data(), m.dof());
   const auto objective = s.final_objective();
-  planner::ObjectiveData data(m, *objective);
-  planner::evaluate(m, *objective, data, q_end);
+  task::ObjectiveData data(m, *objective);
+  task::evaluate(m, *objective, data, q_end);
   EXPECT_LT(data.goal_error, 5e-3);
 
   // While tracking, every state the plant reached is clear of the wall and of itself (the plan

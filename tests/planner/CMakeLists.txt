@@ -1,5 +1,5 @@
-# Planner tests: objectives (finite differences, navigation functions) and motion planning.
-foreach(part objectives motion)
+# Planner tests: motion planning, the planner's node and core.
+foreach(part motion)
   if(EXISTS ${CMAKE_CURRENT_LIST_DIR}/${part}/CMakeLists.txt)
     include(${CMAKE_CURRENT_LIST_DIR}/${part}/CMakeLists.txt)
   endif()

@@ -22,15 +22,15 @@ model::Model two_link() {
 }
 
 // Goal 0.42 m out along +y from the shoulder at (0, 0, 0.6) m, the tool point = the end effector.
-Objective objective(const model::Model& m) {
-  Objective o;
+task::Objective objective(const model::Model& m) {
+  task::Objective o;
   o.id = 1;
   o.version = 0;
-  o.goal_kind = GoalKind::kTaskPosition;
+  o.goal_kind = task::GoalKind::kTaskPosition;
   o.goal_position = Eigen::Vector3d(0.0, 0.42, 0.6);
-  o.tool = tool_point(m, "", Eigen::Vector3d::Zero());
-  Term endpoint;
-  endpoint.kind = TermKind::kEndpointQuadratic;
+  o.tool = task::tool_point(m, "", Eigen::Vector3d::Zero());
+  task::Term endpoint;
+  endpoint.kind = task::TermKind::kEndpointQuadratic;
   endpoint.weight = 10.0;
   o.terms.push_back(endpoint);
   return o;
@@ -45,12 +45,14 @@ SupervisorOptions on() {
   return o;
 }
 
-StallReport stall_of(const Objective& o) { return {o.id, o.version, kStallQ, "local minimum"}; }
+StallReport stall_of(const task::Objective& o) {
+  return {o.id, o.version, kStallQ, "local minimum"};
+}
 
 TEST(Supervisor, AStallOfTheObjectiveInForceAsksForAPlanFromTheStallToItsGoal) {
   const auto m = two_link();
   Supervisor sup(m, on());
-  const Objective o = objective(m);
+  const task::Objective o = objective(m);
   const SupervisorDecision task = sup.on_task(o, kStallQ);
   EXPECT_EQ(task.event, SupervisorEvent::kTask);
   EXPECT_EQ(task.to, SupervisorMode::kGradient);
@@ -63,11 +65,11 @@ TEST(Supervisor, AStallOfTheObjectiveInForceAsksForAPlanFromTheStallToItsGoal) {
   const auto& r = std::get<PlanRequest>(asked);
   EXPECT_EQ(r.planner, "RRTConnect");
   EXPECT_EQ(r.q_start, Eigen::VectorXd(kStallQ));
-  EXPECT_EQ(r.goal_kind, GoalKind::kTaskPosition);
+  EXPECT_EQ(r.goal_kind, task::GoalKind::kTaskPosition);
   EXPECT_EQ(r.goal_position, o.goal_position);
   EXPECT_DOUBLE_EQ(r.time_limit, 2.0);
   // The tool point the request names is the objective's (frame_point inverts tool_point).
-  const ArmPoint back = tool_point(m, r.tool_link, r.tool_point);
+  const task::ArmPoint back = task::tool_point(m, r.tool_link, r.tool_point);
   EXPECT_EQ(back.body, o.tool.body);
   EXPECT_LT((back.offset - o.tool.offset).norm(), 1e-12);
 }
@@ -75,7 +77,7 @@ TEST(Supervisor, AStallOfTheObjectiveInForceAsksForAPlanFromTheStallToItsGoal) {
 TEST(Supervisor, ASuccessfulPlanHandsOverToTrackingAndTheArmNearTheGoalHandsBack) {
   const auto m = two_link();
   Supervisor sup(m, on());
-  const Objective o = objective(m);
+  const task::Objective o = objective(m);
   sup.on_task(o, kStallQ);
   auto asked = sup.on_stall(stall_of(o));
   ASSERT_TRUE(std::holds_alternative<PlanRequest>(asked));
@@ -102,7 +104,7 @@ TEST(Supervisor, ASuccessfulPlanHandsOverToTrackingAndTheArmNearTheGoalHandsBack
 TEST(Supervisor, AnEndedTrajectoryHandsBackAfterTheSettleTimeWhateverTheGoalError) {
   const auto m = two_link();
   Supervisor sup(m, on());
-  const Objective o = objective(m);
+  const task::Objective o = objective(m);
   sup.on_task(o, kStallQ);
   MotionPlanner motion(m);
   const PlanOutcome out = motion.plan(std::get<PlanRequest>(sup.on_stall(stall_of(o))));
@@ -118,7 +120,7 @@ TEST(Supervisor, AnEndedTrajectoryHandsBackAfterTheSettleTimeWhateverTheGoalErro
 TEST(Supervisor, StallsOfOtherObjectivesOrOutsideGradientModeAreIgnoredWithTheReason) {
   const auto m = two_link();
   Supervisor sup(m, on());
-  const Objective o = objective(m);
+  const task::Objective o = objective(m);
   auto idle = sup.on_stall(stall_of(o));
   ASSERT_TRUE(std::holds_alternative<SupervisorDecision>(idle));
   EXPECT_EQ(std::get<SupervisorDecision>(idle).event, SupervisorEvent::kStallIgnored);
@@ -141,7 +143,7 @@ TEST(Supervisor, AFailedPlanKeepsTheGradientLawAndAttemptsAreBounded) {
   SupervisorOptions opt = on();
   opt.max_attempts = 2;
   Supervisor sup(m, opt);
-  Objective o = objective(m);
+  task::Objective o = objective(m);
   o.goal_position = Eigen::Vector3d(0.0, 2.0, 0.6);  // 2 m out: beyond the 0.52 m reach
   sup.on_task(o, kStallQ);
   MotionPlanner motion(m);
@@ -164,9 +166,9 @@ TEST(Supervisor, AFailedPlanKeepsTheGradientLawAndAttemptsAreBounded) {
 TEST(Supervisor, AnObjectiveWithoutAGoalIsNotSupervised) {
   const auto m = two_link();
   Supervisor sup(m, on());
-  Objective o = objective(m);
-  o.goal_kind = GoalKind::kNone;
-  o.terms.front().kind = TermKind::kJointLimit;
+  task::Objective o = objective(m);
+  o.goal_kind = task::GoalKind::kNone;
+  o.terms.front().kind = task::TermKind::kJointLimit;
   o.terms.front().params = {0.1, 1e-3};
   const SupervisorDecision d = sup.on_task(o, kStallQ);
   EXPECT_EQ(d.to, SupervisorMode::kIdle);

@@ -390,7 +390,7 @@ int cmd_objective(Bus& bus, const std::string& file, const std::string& robot) {
                                       "shipped robot's name)",
                                       e.what()));
   }
-  arm::planner::Objective o;
+  arm::task::Objective o;
   arm::planner::ToolSpec tool;
   try {
     const auto doc = arm::model::load_yaml_file(file);

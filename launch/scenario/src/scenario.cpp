@@ -45,7 +45,7 @@ const std::string& Scenario::channel_prefix() const {
   return prefix.empty() ? robot_description.model.name : prefix;
 }
 
-std::shared_ptr<const planner::Objective> Scenario::final_objective() const {
+std::shared_ptr<const task::Objective> Scenario::final_objective() const {
   for (std::size_t i = events.size(); i-- > 0;) {
     if (events[i].kind == ScenarioEvent::Kind::kObjective ||
         events[i].kind == ScenarioEvent::Kind::kTask)
@@ -128,7 +128,7 @@ Scenario load_scenario(const std::string& file, const std::string& robots_dir,
         ev.kind = t.kind == "task" ? ScenarioEvent::Kind::kTask : ScenarioEvent::Kind::kObjective;
         // ids 1, 2, ... by position in the file: unique within the controller's session (a
         // task's objective goes out under the planner's own id, versions counting up)
-        ev.objective = std::make_shared<const planner::Objective>(planner::read_objective(
+        ev.objective = std::make_shared<const task::Objective>(planner::read_objective(
             t.value, s.robot_description.model, static_cast<std::int64_t>(t.index) + 1));
       } else {
         ev.kind = ScenarioEvent::Kind::kSetPoint;
@@ -209,7 +209,7 @@ Scenario load_scenario(const std::string& file, const std::string& robots_dir,
       if (x.has("final_goal_error_below")) {
         const YamlAt g = x.child("final_goal_error_below");
         e.final_goal_error_below = positive(g);
-        if (!s.final_objective() || s.final_objective()->goal_kind == planner::GoalKind::kNone)
+        if (!s.final_objective() || s.final_objective()->goal_kind == task::GoalKind::kNone)
           fail(g, "needs an objective event with a goal to measure the error against");
       }
       if (x.has("stalls")) {

@@ -39,9 +39,9 @@ double points_code(const YamlAt& t) {
        fmt::format("'{}' is not 'tool' (the tool point only) or 'arm' (every control point)", v));
 }
 
-Obstacle read_obstacle(const YamlAt& o, int index) {
+task::Obstacle read_obstacle(const YamlAt& o, int index) {
   o.only_keys({"id", "name", "sphere", "box", "cylinder", "position", "quaternion"});
-  Obstacle ob;
+  task::Obstacle ob;
   ob.id = o.has("id") ? static_cast<int>(o.number("id")) : index + 1;
   if (o.has("name")) ob.name = o.child("name").text();
   const int shapes = int{o.has("sphere")} + int{o.has("box")} + int{o.has("cylinder")};
@@ -49,17 +49,17 @@ Obstacle read_obstacle(const YamlAt& o, int index) {
   if (o.has("sphere")) {
     const YamlAt s = o.child("sphere");
     s.only_keys({"radius"});
-    ob.shape = Obstacle::Shape::kSphere;
+    ob.shape = task::Obstacle::Shape::kSphere;
     ob.dims = {s.number("radius"), 0.0, 0.0};
   } else if (o.has("box")) {
     const YamlAt s = o.child("box");
     s.only_keys({"size"});
-    ob.shape = Obstacle::Shape::kBox;
+    ob.shape = task::Obstacle::Shape::kBox;
     ob.dims = s.child("size").vector3();
   } else {
     const YamlAt s = o.child("cylinder");
     s.only_keys({"radius", "length"});
-    ob.shape = Obstacle::Shape::kCylinder;
+    ob.shape = task::Obstacle::Shape::kCylinder;
     ob.dims = {s.number("radius"), s.number("length"), 0.0};
   }
   ob.pose = Eigen::Isometry3d::Identity();
@@ -73,31 +73,31 @@ Obstacle read_obstacle(const YamlAt& o, int index) {
   return ob;
 }
 
-Term read_term(const YamlAt& t) {
-  Term term;
+task::Term read_term(const YamlAt& t) {
+  task::Term term;
   const std::string kind = t.child("kind").text();
   term.weight = t.number_or("weight", 1.0);
   if (t.has("label")) term.label = t.child("label").text();
   auto& p = term.params;
   if (kind == "endpoint") {
     t.only_keys({"kind", "weight", "label", "space"});
-    term.kind = TermKind::kEndpointQuadratic;
+    term.kind = task::TermKind::kEndpointQuadratic;
     const std::string space = t.has("space") ? t.child("space").text() : "task";
     if (space != "task" && space != "joint")
       fail(t.child("space"), fmt::format("'{}' is not 'task' or 'joint'", space));
-    term.space = space == "task" ? Space::kTask : Space::kJoint;
+    term.space = space == "task" ? task::Space::kTask : task::Space::kJoint;
   } else if (kind == "newton") {
     t.only_keys({"kind", "weight", "label", "obstacle", "softening", "points"});
-    term.kind = TermKind::kObstacleNewton;
+    term.kind = task::TermKind::kObstacleNewton;
     p = {t.number_or("obstacle", -1.0), t.number_or("softening", 0.0), points_code(t)};
   } else if (kind == "firas") {
     t.only_keys({"kind", "weight", "label", "obstacle", "influence", "rho_min", "points"});
-    term.kind = TermKind::kObstacleFiras;
+    term.kind = task::TermKind::kObstacleFiras;
     p = {t.number_or("obstacle", -1.0), t.number("influence"), t.number_or("rho_min", 1e-3),
          points_code(t)};
   } else if (kind == "curve") {
     t.only_keys({"kind", "weight", "label", "alpha2", "alpha3", "frame", "a2", "a3"});
-    term.kind = TermKind::kCurveTrace;
+    term.kind = task::TermKind::kCurveTrace;
     const std::vector<double> a2 = t.has("a2") ? numbers(t.child("a2")) : std::vector<double>{};
     const std::vector<double> a3 = t.has("a3") ? numbers(t.child("a3")) : std::vector<double>{};
     const std::size_t m = std::max(a2.size(), a3.size());
@@ -109,7 +109,7 @@ Term read_term(const YamlAt& t) {
     for (std::size_t k = 0; k < m; ++k) p.push_back(k < a3.size() ? a3[k] : 0.0);
   } else if (kind == "impedance") {
     t.only_keys({"kind", "weight", "label", "stiffness", "damping"});
-    term.kind = TermKind::kImpedance;
+    term.kind = task::TermKind::kImpedance;
     const Eigen::Vector3d k = t.child("stiffness").vector3();
     p = {k.x(), k.y(), k.z()};
     if (t.has("damping")) {
@@ -118,14 +118,14 @@ Term read_term(const YamlAt& t) {
     }
   } else if (kind == "navigation") {
     t.only_keys({"kind", "weight", "label", "kappa", "workspace_radius", "workspace_center"});
-    term.kind = TermKind::kNavigation;
+    term.kind = task::TermKind::kNavigation;
     const Eigen::Vector3d c =
         t.has("workspace_center") ? t.child("workspace_center").vector3() : Eigen::Vector3d::Zero();
     p = {t.number("kappa"), t.number("workspace_radius"), c.x(), c.y(), c.z()};
   } else if (kind == "joint_limit") {
     t.only_keys({"kind", "weight", "label", "influence", "s_min"});
-    term.kind = TermKind::kJointLimit;
-    term.space = Space::kJoint;
+    term.kind = task::TermKind::kJointLimit;
+    term.space = task::Space::kJoint;
     p = {t.number("influence"), t.number_or("s_min", 1e-3)};
   } else {
     fail(t.child("kind"),
@@ -148,9 +148,9 @@ ToolSpec read_tool(const YamlAt& at) {
   return spec;
 }
 
-Objective read_objective(const YamlAt& at, const model::Model& model, std::int64_t id) {
+task::Objective read_objective(const YamlAt& at, const model::Model& model, std::int64_t id) {
   at.only_keys({"goal", "tool", "obstacles", "terms"});
-  Objective o;
+  task::Objective o;
   o.id = id;
   o.version = 0;
   if (at.has("goal")) {
@@ -166,16 +166,16 @@ Objective read_objective(const YamlAt& at, const model::Model& model, std::int64
       if (!position) fail(g, "an orientation goal needs a position");
       o.goal_orientation = quaternion(g.child("orientation"));
     }
-    o.goal_kind = g.has("orientation") ? GoalKind::kTaskPose
-                  : position && joints ? GoalKind::kJointAndTaskPosition
-                  : position           ? GoalKind::kTaskPosition
-                  : joints             ? GoalKind::kJoint
-                                       : GoalKind::kNone;
+    o.goal_kind = g.has("orientation") ? task::GoalKind::kTaskPose
+                  : position && joints ? task::GoalKind::kJointAndTaskPosition
+                  : position           ? task::GoalKind::kTaskPosition
+                  : joints             ? task::GoalKind::kJoint
+                                       : task::GoalKind::kNone;
   }
   const ToolSpec tool = read_tool(at);
   try {
-    o.tool = tool_point(model, tool.link, tool.point);
-  } catch (const ObjectiveError& e) {
+    o.tool = task::tool_point(model, tool.link, tool.point);
+  } catch (const task::ObjectiveError& e) {
     fail(at.child("tool"), e.what());
   }
   if (at.has("obstacles")) {
@@ -187,13 +187,14 @@ Objective read_objective(const YamlAt& at, const model::Model& model, std::int64
   for (std::size_t i = 0; i < terms.sequence_size(); ++i) o.terms.push_back(read_term(terms.at(i)));
   try {
     validate(o, model);
-  } catch (const ObjectiveError& e) {
+  } catch (const task::ObjectiveError& e) {
     fail(at, e.what());
   }
   return o;
 }
 
-Objective load_objective_file(const std::string& file, const model::Model& model, std::int64_t id) {
+task::Objective load_objective_file(const std::string& file, const model::Model& model,
+                                    std::int64_t id) {
   return read_objective(model::load_yaml_file(file), model, id);
 }
 

@@ -89,14 +89,14 @@ std::optional<std::string> request_counts_problem(const void* data, int size) {
   return fits("num_params", params, 5 + 8, r);
 }
 
-std::optional<Obstacle> obstacle_from_message(const arm_msgs::obstacle_t& m) {
+std::optional<task::Obstacle> obstacle_from_message(const arm_msgs::obstacle_t& m) {
   if (m.shape < arm_msgs::obstacle_t::SHAPE_SPHERE ||
       m.shape > arm_msgs::obstacle_t::SHAPE_CYLINDER)
     return std::nullopt;
-  Obstacle o;
+  task::Obstacle o;
   o.id = m.id;
   o.name = m.name;
-  o.shape = static_cast<Obstacle::Shape>(m.shape);
+  o.shape = static_cast<task::Obstacle::Shape>(m.shape);
   o.pose = Eigen::Isometry3d::Identity();
   o.pose.translation() = Eigen::Vector3d(m.position[0], m.position[1], m.position[2]);
   // Not normalised here: validate() refuses a quaternion that is not of unit norm.
@@ -108,7 +108,7 @@ std::optional<Obstacle> obstacle_from_message(const arm_msgs::obstacle_t& m) {
 }
 
 std::optional<FieldError> obstacles_from_messages(const std::vector<arm_msgs::obstacle_t>& in,
-                                                  int count, std::vector<Obstacle>& out) {
+                                                  int count, std::vector<task::Obstacle>& out) {
   for (int i = 0; i < count; ++i) {
     const auto& src = in[static_cast<std::size_t>(i)];
     if (!finite(src.position, 3) || !finite(src.quaternion, 4) || !finite(src.dims, 3)) {
@@ -125,7 +125,7 @@ std::optional<FieldError> obstacles_from_messages(const std::vector<arm_msgs::ob
   return std::nullopt;
 }
 
-arm_msgs::obstacle_t obstacle_to_message(const Obstacle& o) {
+arm_msgs::obstacle_t obstacle_to_message(const task::Obstacle& o) {
   arm_msgs::obstacle_t m;
   m.id = o.id;
   m.name = o.name;
@@ -170,18 +170,18 @@ Converted objective_from_message(const task_objective_t& m, const model::Model& 
   if (!finite(m.tool_point, 3)) {
     return fail(refusal_t::REASON_NOT_FINITE, "tool_point", "a value is NaN or infinite");
   }
-  Objective o;
+  task::Objective o;
   o.id = m.objective_id;
   o.version = m.version;
-  o.goal_kind = static_cast<GoalKind>(m.goal_kind);
+  o.goal_kind = static_cast<task::GoalKind>(m.goal_kind);
   o.q_goal = Eigen::Map<const Eigen::VectorXd>(m.q_goal.data(), m.num_joints);
   o.goal_position = Eigen::Vector3d(m.goal_position[0], m.goal_position[1], m.goal_position[2]);
   o.goal_orientation = Eigen::Quaterniond(m.goal_quaternion[0], m.goal_quaternion[1],
                                           m.goal_quaternion[2], m.goal_quaternion[3]);
   try {
-    o.tool = tool_point(model, m.tool_link,
-                        Eigen::Vector3d(m.tool_point[0], m.tool_point[1], m.tool_point[2]));
-  } catch (const ObjectiveError& e) {
+    o.tool = task::tool_point(model, m.tool_link,
+                              Eigen::Vector3d(m.tool_point[0], m.tool_point[1], m.tool_point[2]));
+  } catch (const task::ObjectiveError& e) {
     return fail(refusal_t::REASON_UNKNOWN_NAME, "tool_link", e.what());
   }
   if (auto bad = obstacles_from_messages(m.obstacles, m.num_obstacles, o.obstacles)) {
@@ -205,9 +205,9 @@ Converted objective_from_message(const task_objective_t& m, const model::Model& 
     if (!std::isfinite(src.weight) || !finite(src.params.data(), src.num_params)) {
       return fail(refusal_t::REASON_NOT_FINITE, field, "weight or a param is NaN or infinite");
     }
-    Term t;
-    t.kind = static_cast<TermKind>(src.kind);
-    t.space = static_cast<Space>(src.space);
+    task::Term t;
+    t.kind = static_cast<task::TermKind>(src.kind);
+    t.space = static_cast<task::Space>(src.space);
     t.label = src.label;
     t.weight = src.weight;
     t.params = src.params;
@@ -215,7 +215,7 @@ Converted objective_from_message(const task_objective_t& m, const model::Model& 
   }
   try {
     validate(o, model);
-  } catch (const ObjectiveError& e) {
+  } catch (const task::ObjectiveError& e) {
     return fail(refusal_t::REASON_OUT_OF_RANGE, "terms", e.what());
   }
   Converted c;
@@ -223,7 +223,7 @@ Converted objective_from_message(const task_objective_t& m, const model::Model& 
   return c;
 }
 
-void objective_to_message(const Objective& o, const std::string& tool_link,
+void objective_to_message(const task::Objective& o, const std::string& tool_link,
                           const Eigen::Vector3d& tool_offset, task_objective_t& m) {
   m.objective_id = o.id;
   m.version = o.version;
@@ -242,10 +242,10 @@ void objective_to_message(const Objective& o, const std::string& tool_link,
   m.tool_link = tool_link;
   m.num_obstacles = static_cast<std::int32_t>(o.obstacles.size());
   m.obstacles.clear();
-  for (const Obstacle& ob : o.obstacles) m.obstacles.push_back(obstacle_to_message(ob));
+  for (const task::Obstacle& ob : o.obstacles) m.obstacles.push_back(obstacle_to_message(ob));
   m.num_terms = static_cast<std::int32_t>(o.terms.size());
   m.terms.clear();
-  for (const Term& t : o.terms) {
+  for (const task::Term& t : o.terms) {
     arm_msgs::objective_term_t term;
     term.kind = static_cast<std::int32_t>(t.kind);
     term.space = static_cast<std::int32_t>(t.space);

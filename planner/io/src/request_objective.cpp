@@ -123,14 +123,14 @@ RequestObjective objective_for_request(const planner_request_t& m, const model::
     return fail(refusal_t::REASON_NOT_ALLOWED, "goal_kind",
                 "a navigation function is built in task space: give GOAL_TASK_POSITION");
   }
-  Objective o;
-  o.goal_kind = static_cast<GoalKind>(m.goal_kind);
+  task::Objective o;
+  o.goal_kind = static_cast<task::GoalKind>(m.goal_kind);
   o.q_goal = Eigen::Map<const Eigen::VectorXd>(m.q_goal.data(), m.num_joints);
   o.goal_position = Eigen::Vector3d(m.goal_position[0], m.goal_position[1], m.goal_position[2]);
   try {
-    o.tool = tool_point(model, m.tool_link,
-                        Eigen::Vector3d(m.tool_point[0], m.tool_point[1], m.tool_point[2]));
-  } catch (const ObjectiveError& e) {
+    o.tool = task::tool_point(model, m.tool_link,
+                              Eigen::Vector3d(m.tool_point[0], m.tool_point[1], m.tool_point[2]));
+  } catch (const task::ObjectiveError& e) {
     return fail(refusal_t::REASON_UNKNOWN_NAME, "tool_link", e.what());
   }
   if (auto bad = wire::obstacles_from_messages(m.obstacles, m.num_obstacles, o.obstacles)) {
@@ -142,48 +142,52 @@ RequestObjective objective_for_request(const planner_request_t& m, const model::
   if (m.method == "objective") {
     if (joint_goal && m.goal_kind == planner_request_t::GOAL_JOINT) {
       o.terms.push_back(
-          {TermKind::kEndpointQuadratic, Space::kJoint, "goal", p["goal_weight"], {}});
+          {task::TermKind::kEndpointQuadratic, task::Space::kJoint, "goal", p["goal_weight"], {}});
     } else {
-      o.terms.push_back({TermKind::kEndpointQuadratic, Space::kTask, "goal", p["goal_weight"], {}});
+      o.terms.push_back(
+          {task::TermKind::kEndpointQuadratic, task::Space::kTask, "goal", p["goal_weight"], {}});
       if (joint_goal && p["posture_weight"] > 0.0) {
-        o.terms.push_back(
-            {TermKind::kEndpointQuadratic, Space::kJoint, "posture", p["posture_weight"], {}});
+        o.terms.push_back({task::TermKind::kEndpointQuadratic,
+                           task::Space::kJoint,
+                           "posture",
+                           p["posture_weight"],
+                           {}});
       }
     }
     const double points = p["arm_points"] >= 0.5 ? 1.0 : 0.0;
     if (!o.obstacles.empty() && p["firas_weight"] > 0.0) {
-      o.terms.push_back({TermKind::kObstacleFiras,
-                         Space::kTask,
+      o.terms.push_back({task::TermKind::kObstacleFiras,
+                         task::Space::kTask,
                          "avoid (Khatib)",
                          p["firas_weight"],
                          {-1.0, p["firas_influence"], p["firas_rho_min"], points}});
     }
     if (!o.obstacles.empty() && p["newton_weight"] > 0.0) {
-      o.terms.push_back({TermKind::kObstacleNewton,
-                         Space::kTask,
+      o.terms.push_back({task::TermKind::kObstacleNewton,
+                         task::Space::kTask,
                          "avoid (inverse square)",
                          p["newton_weight"],
                          {-1.0, p["newton_softening"], points}});
     }
     if (p["joint_limit_weight"] > 0.0) {
-      o.terms.push_back({TermKind::kJointLimit,
-                         Space::kJoint,
+      o.terms.push_back({task::TermKind::kJointLimit,
+                         task::Space::kJoint,
                          "joint limits",
                          p["joint_limit_weight"],
                          {p["joint_limit_influence"], 0.1 * p["joint_limit_influence"]}});
     }
   } else {
     o.terms.push_back(
-        {TermKind::kNavigation,
-         Space::kTask,
+        {task::TermKind::kNavigation,
+         task::Space::kTask,
          "navigation",
          p["weight"],
          {p["kappa"] >= 1.0 ? p["kappa"] : 1.0, p["workspace_radius"], p["workspace_center_x"],
           p["workspace_center_y"], p["workspace_center_z"]}});
-    NavigationCheck check = check_navigation(o, model);
+    task::NavigationCheck check = task::check_navigation(o, model);
     if (p["kappa"] < 1.0 && !check.guaranteed && std::isfinite(check.kappa_sufficient)) {
       o.terms[0].params[0] = check.kappa_sufficient;  // the kappa the check found sufficient
-      check = check_navigation(o, model);
+      check = task::check_navigation(o, model);
     }
     if (!check.guaranteed && p["allow_unguaranteed"] < 0.5) {
       return fail(refusal_t::REASON_NOT_ALLOWED, "obstacles",
@@ -197,11 +201,11 @@ RequestObjective objective_for_request(const planner_request_t& m, const model::
   }
   try {
     validate(o, model);
-  } catch (const ObjectiveError& e) {
+  } catch (const task::ObjectiveError& e) {
     return fail(refusal_t::REASON_OUT_OF_RANGE, "params", e.what());
   }
   if (q_now.size() == n) {
-    ObjectiveData data(model, o);
+    task::ObjectiveData data(model, o);
     evaluate(model, o, data, q_now);
     if (!std::isfinite(data.value)) {
       return fail(refusal_t::REASON_INCONSISTENT, "obstacles",

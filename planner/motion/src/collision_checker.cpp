@@ -69,7 +69,7 @@ struct CollisionChecker::Impl {
   int groups = 0;
   std::vector<std::pair<int, int>> excluded;
   std::vector<std::string> excluded_reason;
-  std::vector<Obstacle> obstacles;
+  std::vector<task::Obstacle> obstacles;
   model::Data data;
 
   explicit Impl(const model::Model& model) : data(model) {}
@@ -303,13 +303,14 @@ CollisionChecker::~CollisionChecker() = default;
 CollisionChecker::CollisionChecker(CollisionChecker&&) noexcept = default;
 CollisionChecker& CollisionChecker::operator=(CollisionChecker&&) noexcept = default;
 
-void CollisionChecker::set_obstacles(const std::vector<Obstacle>& obstacles) {
+void CollisionChecker::set_obstacles(const std::vector<task::Obstacle>& obstacles) {
   for (const auto& obstacle : obstacles) {
     const bool finite = obstacle.dims.allFinite() && obstacle.pose.matrix().allFinite();
     const Eigen::Vector3d& d = obstacle.dims;
     bool positive = d.x() > 0.0;
-    if (obstacle.shape == Obstacle::Shape::kBox) positive = positive && d.y() > 0.0 && d.z() > 0.0;
-    if (obstacle.shape == Obstacle::Shape::kCylinder) positive = positive && d.y() > 0.0;
+    if (obstacle.shape == task::Obstacle::Shape::kBox)
+      positive = positive && d.y() > 0.0 && d.z() > 0.0;
+    if (obstacle.shape == task::Obstacle::Shape::kCylinder) positive = positive && d.y() > 0.0;
     if (!finite || !positive) {
       throw std::invalid_argument(
           fmt::format("obstacle {} '{}': sizes must be finite and > 0 and the pose finite",
@@ -325,8 +326,9 @@ void CollisionChecker::set_obstacles(const std::vector<Obstacle>& obstacles) {
     const auto& obstacle = obstacles[j];
     model::Shape shape;
     shape.kind = model::Shape::Kind::kSphere;
-    if (obstacle.shape == Obstacle::Shape::kBox) shape.kind = model::Shape::Kind::kBox;
-    if (obstacle.shape == Obstacle::Shape::kCylinder) shape.kind = model::Shape::Kind::kCylinder;
+    if (obstacle.shape == task::Obstacle::Shape::kBox) shape.kind = model::Shape::Kind::kBox;
+    if (obstacle.shape == task::Obstacle::Shape::kCylinder)
+      shape.kind = model::Shape::Kind::kCylinder;
     shape.size = obstacle.dims;
     impl.obstacle_items.push_back(
         Impl::make_item(shape, inflate, -static_cast<int>(j) - 1, -1, obstacle.pose));
@@ -334,7 +336,7 @@ void CollisionChecker::set_obstacles(const std::vector<Obstacle>& obstacles) {
   impl.build_obstacle_pairs();
 }
 
-const std::vector<Obstacle>& CollisionChecker::obstacles() const { return impl_->obstacles; }
+const std::vector<task::Obstacle>& CollisionChecker::obstacles() const { return impl_->obstacles; }
 
 bool CollisionChecker::in_collision(const Eigen::VectorXd& q) {
   ++num_checks_;

@@ -219,7 +219,7 @@ PlanOutcome MotionPlanner::plan_unguarded(const PlanRequest& request) {
   // ---- goal ----
   Eigen::VectorXd q_goal;
   switch (request.goal_kind) {
-    case GoalKind::kJoint: {
+    case task::GoalKind::kJoint: {
       if (request.q_goal.size() != n || !request.q_goal.allFinite()) {
         return finish(
             PlanResult::kInvalidRequest,
@@ -236,9 +236,9 @@ PlanOutcome MotionPlanner::plan_unguarded(const PlanRequest& request) {
       }
       break;
     }
-    case GoalKind::kTaskPosition:
-    case GoalKind::kTaskPose:
-    case GoalKind::kJointAndTaskPosition: {
+    case task::GoalKind::kTaskPosition:
+    case task::GoalKind::kTaskPose:
+    case task::GoalKind::kJointAndTaskPosition: {
       TaskGoal goal;
       if (!request.tool_link.empty()) {
         try {
@@ -252,7 +252,7 @@ PlanOutcome MotionPlanner::plan_unguarded(const PlanRequest& request) {
       if (!goal.point.allFinite() || !goal.position.allFinite()) {
         return finish(PlanResult::kInvalidRequest, "goal_position and tool_point must be finite");
       }
-      if (request.goal_kind == GoalKind::kTaskPose) {
+      if (request.goal_kind == task::GoalKind::kTaskPose) {
         const double norm = request.goal_orientation.norm();
         if (!std::isfinite(norm) || std::abs(norm - 1.0) > 1e-3) {
           return finish(PlanResult::kInvalidRequest,
@@ -261,7 +261,7 @@ PlanOutcome MotionPlanner::plan_unguarded(const PlanRequest& request) {
         goal.orientation = request.goal_orientation;
       }
       Eigen::VectorXd initial_guess = q_start;
-      if (request.goal_kind == GoalKind::kJointAndTaskPosition) {
+      if (request.goal_kind == task::GoalKind::kJointAndTaskPosition) {
         if (request.q_goal.size() != n || !request.q_goal.allFinite()) {
           return finish(
               PlanResult::kInvalidRequest,

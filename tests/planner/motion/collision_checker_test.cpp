@@ -18,11 +18,11 @@ namespace {
 
 using model::testing::load_shipped;
 
-Obstacle sphere_at(const Eigen::Vector3d& at, double radius, int id = 7) {
-  Obstacle o;
+task::Obstacle sphere_at(const Eigen::Vector3d& at, double radius, int id = 7) {
+  task::Obstacle o;
   o.id = id;
   o.name = "probe";
-  o.shape = Obstacle::Shape::kSphere;
+  o.shape = task::Obstacle::Shape::kSphere;
   o.pose = Eigen::Isometry3d(Eigen::Translation3d(at));
   o.dims = {radius, 0, 0};
   return o;
@@ -78,9 +78,9 @@ TEST(CollisionChecker, SphereAgainstBoxFaceAndZeroMargin) {
   const model::Model m = one_sphere_arm();
   CollisionChecker checker(m, {.margin = 0.0});
   const Eigen::VectorXd q = Eigen::VectorXd::Zero(1);
-  Obstacle box;
+  task::Obstacle box;
   box.name = "wall";
-  box.shape = Obstacle::Shape::kBox;
+  box.shape = task::Obstacle::Shape::kBox;
   box.dims = {0.2, 1.0, 1.0};  // face at x = centre - 0.1
   for (const double gap : {-1e-3, 1e-3}) {
     box.pose = Eigen::Isometry3d(Eigen::Translation3d(0.6 + 0.1 + gap, 0.0, 0.0));

@@ -25,7 +25,7 @@
 #include "arm/model/loaders.hpp"
 #include "arm/planner/collision_checker.hpp"
 #include "arm/planner/motion_planner.hpp"
-#include "arm/planner/objective.hpp"
+#include "arm/task/objective.hpp"
 #include "temp_path.hpp"
 #include "test_support.hpp"
 
@@ -148,12 +148,12 @@ TEST_F(MeshArmPlanning, CollisionCheckerAgreesWithThePrimitiveArmWithinTheMargin
   std::uniform_real_distribution<double> unit(-1.0, 1.0);
   int collisions = 0, free = 0;
   for (int scene = 0; scene < 30; ++scene) {
-    std::vector<Obstacle> obstacles;
+    std::vector<task::Obstacle> obstacles;
     for (int j = 0; j < 3; ++j) {
-      Obstacle o;
+      task::Obstacle o;
       o.id = j + 1;
       o.name = "o" + std::to_string(j);
-      o.shape = j == 0 ? Obstacle::Shape::kSphere : Obstacle::Shape::kCylinder;
+      o.shape = j == 0 ? task::Obstacle::Shape::kSphere : task::Obstacle::Shape::kCylinder;
       o.dims = j == 0 ? Eigen::Vector3d(0.03 + 0.03 * std::abs(unit(rng)), 0, 0)
                       : Eigen::Vector3d(0.03 + 0.03 * std::abs(unit(rng)),
                                         0.05 + 0.1 * std::abs(unit(rng)), 0);
@@ -187,7 +187,7 @@ TEST_F(MeshArmPlanning, CollisionCheckerAgreesWithThePrimitiveArmWithinTheMargin
 // Every hull vertex of every link is inside one of its body's control spheres (checked against
 // the spheres, not the covering rule). Tolerance 1e-12 m: round-off of the sphere offsets.
 TEST_F(MeshArmPlanning, ControlPointsCoverEveryHullVertex) {
-  const auto points = control_points(robot_->model, 0.05);
+  const auto points = task::control_points(robot_->model, 0.05);
   for (int b = 0; b < robot_->model.dof(); ++b) {
     for (const auto& shape : robot_->model.bodies[static_cast<std::size_t>(b)].collision) {
       ASSERT_EQ(shape.kind, model::Shape::Kind::kMesh);
@@ -214,10 +214,10 @@ TEST_F(MeshArmPlanning, ControlPointsCoverEveryHullVertex) {
 // of settling decays as exp(-10 t)).
 TEST_F(MeshArmPlanning, PlansAroundAnObstacleAndTheClosedLoopFollowsWithoutTouchingIt) {
   const model::Model& m = robot_->model;
-  Obstacle ball;
+  task::Obstacle ball;
   ball.id = 1;
   ball.name = "ball";
-  ball.shape = Obstacle::Shape::kSphere;
+  ball.shape = task::Obstacle::Shape::kSphere;
   ball.dims = Eigen::Vector3d(0.05, 0, 0);
   ball.pose.translation() = Eigen::Vector3d(0.07, 0.0, 0.1);
   const Eigen::Vector2d start(-1.2, 0.0), goal(1.2, 0.0);

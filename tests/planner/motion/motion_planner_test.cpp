@@ -157,7 +157,7 @@ TEST_F(PandaPlanning, StartInCollision) {
   PlanRequest r = request("RRTConnect", ready(), (*queries_)[0].second);
   model::Data data(*model_);
   const Eigen::Vector3d elbow = model::forward_kinematics(*model_, data, ready())[3].translation();
-  Obstacle o;
+  task::Obstacle o;
   o.id = 9;
   o.name = "intruder";
   o.pose = Eigen::Isometry3d(Eigen::Translation3d(elbow));
@@ -181,7 +181,7 @@ TEST_F(PandaPlanning, GoalInCollision) {
   EXPECT_NE(out.reason.find("goal configuration collides"), std::string::npos) << out.reason;
   // A task goal inside an obstacle: every IK solution puts the flange into it.
   PlanRequest task = request("RRTConnect", ready(), Eigen::VectorXd());
-  task.goal_kind = GoalKind::kTaskPosition;
+  task.goal_kind = task::GoalKind::kTaskPosition;
   task.goal_position = testing::panda_scene()[0].pose.translation();  // the ball's centre
   task.params = {{"ik_restarts", 20}};
   const PlanOutcome inside = planner_->plan(task);
@@ -190,7 +190,7 @@ TEST_F(PandaPlanning, GoalInCollision) {
 
 TEST_F(PandaPlanning, GoalUnreachable) {
   PlanRequest r = request("RRTConnect", ready(), Eigen::VectorXd());
-  r.goal_kind = GoalKind::kTaskPosition;
+  r.goal_kind = task::GoalKind::kTaskPosition;
   r.goal_position = {3.0, 0.0, 0.5};  // 3 m away; the Panda reaches about 0.86 m
   r.params = {{"ik_restarts", 10}};
   const PlanOutcome out = planner_->plan(r);
@@ -209,7 +209,7 @@ TEST_F(PandaPlanning, TaskGoalsReachTheToolPoint) {
   const Eigen::VectorXd other = (*queries_)[1].second;
   const Eigen::Isometry3d target = model::end_effector_pose(*model_, data, other);
   PlanRequest r = request("RRTConnect", ready(), Eigen::VectorXd());
-  r.goal_kind = GoalKind::kTaskPosition;
+  r.goal_kind = task::GoalKind::kTaskPosition;
   r.goal_position = target.translation();
   PlanOutcome out = planner_->plan(r);
   ASSERT_EQ(out.result, PlanResult::kSuccess) << out.reason;
@@ -217,7 +217,7 @@ TEST_F(PandaPlanning, TaskGoalsReachTheToolPoint) {
       (model::end_effector_pose(*model_, data, out.q_goal).translation() - target.translation())
           .norm(),
       1e-4);
-  r.goal_kind = GoalKind::kTaskPose;
+  r.goal_kind = task::GoalKind::kTaskPose;
   r.goal_orientation = Eigen::Quaterniond(target.linear());
   out = planner_->plan(r);
   ASSERT_EQ(out.result, PlanResult::kSuccess) << out.reason;

@@ -11,15 +11,15 @@
 
 #include "arm/model/model.hpp"
 #include "arm/planner/collision_checker.hpp"
-#include "arm/planner/obstacle.hpp"
+#include "arm/task/obstacle.hpp"
 
 namespace arm::planner::testing {
 
-inline std::vector<Obstacle> panda_scene() {
-  std::vector<Obstacle> scene;
-  auto add = [&](int id, const char* name, Obstacle::Shape shape, Eigen::Vector3d at,
+inline std::vector<task::Obstacle> panda_scene() {
+  std::vector<task::Obstacle> scene;
+  auto add = [&](int id, const char* name, task::Obstacle::Shape shape, Eigen::Vector3d at,
                  Eigen::Vector3d dims) {
-    Obstacle o;
+    task::Obstacle o;
     o.id = id;
     o.name = name;
     o.shape = shape;
@@ -27,11 +27,11 @@ inline std::vector<Obstacle> panda_scene() {
     o.dims = dims;
     scene.push_back(o);
   };
-  add(1, "ball", Obstacle::Shape::kSphere, {0.55, 0.0, 0.45}, {0.12, 0, 0});
-  add(2, "pillar", Obstacle::Shape::kBox, {0.35, -0.45, 0.4}, {0.15, 0.15, 0.8});
-  add(3, "post", Obstacle::Shape::kCylinder, {-0.35, 0.45, 0.4}, {0.07, 0.8, 0});
-  add(4, "shelf", Obstacle::Shape::kBox, {0.45, 0.4, 0.75}, {0.3, 0.25, 0.04});
-  add(5, "lamp", Obstacle::Shape::kSphere, {-0.2, -0.45, 0.95}, {0.1, 0, 0});
+  add(1, "ball", task::Obstacle::Shape::kSphere, {0.55, 0.0, 0.45}, {0.12, 0, 0});
+  add(2, "pillar", task::Obstacle::Shape::kBox, {0.35, -0.45, 0.4}, {0.15, 0.15, 0.8});
+  add(3, "post", task::Obstacle::Shape::kCylinder, {-0.35, 0.45, 0.4}, {0.07, 0.8, 0});
+  add(4, "shelf", task::Obstacle::Shape::kBox, {0.45, 0.4, 0.75}, {0.3, 0.25, 0.04});
+  add(5, "lamp", task::Obstacle::Shape::kSphere, {-0.2, -0.45, 0.95}, {0.1, 0, 0});
   return scene;
 }
 
@@ -53,7 +53,7 @@ inline Eigen::VectorXd random_valid(CollisionChecker& checker, std::mt19937& rng
 /// sampler's luck rather than the pipeline), and a straight segment between them that collides (so
 /// the planner has to go around something).
 inline std::vector<std::pair<Eigen::VectorXd, Eigen::VectorXd>> queries(
-    const model::Model& model, const std::vector<Obstacle>& obstacles, int count,
+    const model::Model& model, const std::vector<task::Obstacle>& obstacles, int count,
     std::uint32_t seed, double clearance = 0.03) {
   // The planner's default checker (1 cm), and one at the clearance (its allowed-collision
   // matrix sampled at the clearance too, or pairs always within it would never be free).

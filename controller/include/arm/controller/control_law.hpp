@@ -27,7 +27,7 @@
 
 #include "arm/model/data.hpp"
 #include "arm/model/model.hpp"
-#include "arm/planner/objective.hpp"
+#include "arm/task/objective.hpp"
 
 namespace arm::controller {
 
@@ -118,7 +118,7 @@ struct Reference {
   std::optional<TaskReference> task;
   /// The task objective eps~(q) (validated for this robot); null: none received. Shared, so a
   /// law can tell a new objective from the one it holds by the pointer.
-  std::shared_ptr<const planner::Objective> objective;
+  std::shared_ptr<const task::Objective> objective;
 };
 
 /// The law's Lyapunov function at a state, as the law's own model evaluates it.
@@ -206,9 +206,7 @@ class ControlLaw {
   /// Task-encoding laws: the objective evaluated at the state of the last compute() (value,
   /// gradients, Dg, goal error), for the node's stall detection; nullptr for every other law or
   /// before the first compute() with an objective.
-  [[nodiscard]] virtual const planner::ObjectiveData* objective_evaluation() const {
-    return nullptr;
-  }
+  [[nodiscard]] virtual const task::ObjectiveData* objective_evaluation() const { return nullptr; }
 
   /// Adaptive laws: the current estimate (set by activate(), moved by compute()); nullopt for
   /// the other laws and before activate().

@@ -17,7 +17,7 @@
 #include <optional>
 #include <string>
 
-#include "arm/planner/objective.hpp"
+#include "arm/task/objective.hpp"
 
 namespace arm::controller {
 
@@ -53,7 +53,7 @@ class StallDetector {
   /// One sample: the state time [s], the joint velocity and the objective evaluated at q.
   /// Returns the event on the cycle the stall is declared (once per stall).
   std::optional<StallEvent> update(double time, const Eigen::VectorXd& qd,
-                                   const planner::ObjectiveData& evaluation);
+                                   const task::ObjectiveData& evaluation);
   /// Forget the current candidate and arm again (a new objective, a swap, a reset).
   void reset();
   [[nodiscard]] const StallOptions& options() const { return options_; }

@@ -27,8 +27,8 @@
 #include "arm/controller/registry.hpp"
 #include "arm/controller/stall_detector.hpp"
 #include "arm/model/loaders.hpp"
-#include "arm/planner/objective.hpp"
 #include "arm/plant/plant_options.hpp"
+#include "arm/task/objective.hpp"
 #include "controller_config.hpp"
 #include "planner_config.hpp"
 
@@ -54,11 +54,11 @@ struct ScenarioEvent {
   double at = 0.0;  ///< [s] state time (sim time)
   std::string law;  ///< kSelect: registry name
   controller::ParameterValues gains;
-  std::vector<double> set_point;                        ///< kSetPoint: [rad], one per joint
-  std::shared_ptr<const planner::Objective> objective;  ///< kObjective, kTask: validated
-  std::string key;                                      ///< "events[2]", for messages
-  std::vector<double> payload_com;                      ///< kPayload: [m] x, y, z (last body)
-  double payload_mass = 0.0;                            ///< kPayload: [kg]
+  std::vector<double> set_point;                     ///< kSetPoint: [rad], one per joint
+  std::shared_ptr<const task::Objective> objective;  ///< kObjective, kTask: validated
+  std::string key;                                   ///< "events[2]", for messages
+  std::vector<double> payload_com;                   ///< kPayload: [m] x, y, z (last body)
+  double payload_mass = 0.0;                         ///< kPayload: [kg]
 };
 
 /// The `controller:` section: the controller's own configuration, read by the controller's
@@ -176,7 +176,7 @@ struct Scenario {
   /// else initial_q (empty if none of them is given).
   [[nodiscard]] std::vector<double> final_set_point() const;
   /// The objective in force at the end (the last objective event), or null.
-  [[nodiscard]] std::shared_ptr<const planner::Objective> final_objective() const;
+  [[nodiscard]] std::shared_ptr<const task::Objective> final_objective() const;
 };
 
 /// Loads and validates a scenario. `robots_dir` is searched first for a shipped robot name (see

@@ -17,7 +17,7 @@
 //     - {kind: joint_limit, weight: 0.01, influence: 0.2, s_min: 0.01}
 //
 // Formulas and units: messages/objective_term_t.lcm. Every error is a model::ModelError naming
-// the file, the key and the reason; the result has passed planner::validate().
+// the file, the key and the reason; the result has passed task::validate().
 #pragma once
 
 #include <cstdint>
@@ -25,16 +25,16 @@
 
 #include "arm/model/model.hpp"
 #include "arm/model/yaml_reading.hpp"
-#include "arm/planner/objective.hpp"
+#include "arm/task/objective.hpp"
 
 namespace arm::planner {
 
 /// The objective a YAML mapping describes, with the given id and version 0.
-Objective read_objective(const model::YamlAt& at, const model::Model& model, std::int64_t id);
+task::Objective read_objective(const model::YamlAt& at, const model::Model& model, std::int64_t id);
 
 /// A file holding one such mapping (at the top level).
-Objective load_objective_file(const std::string& file, const model::Model& model,
-                              std::int64_t id = 1);
+task::Objective load_objective_file(const std::string& file, const model::Model& model,
+                                    std::int64_t id = 1);
 
 /// The frame name and offset the objective's tool point was given with (for task_objective_t's
 /// tool_link / tool_point), as read_objective() read them.

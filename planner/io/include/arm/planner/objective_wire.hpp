@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "arm/model/model.hpp"
-#include "arm/planner/objective.hpp"
+#include "arm/task/objective.hpp"
 #include "arm_msgs/obstacle_t.hpp"
 #include "arm_msgs/task_objective_t.hpp"
 
@@ -30,10 +30,10 @@ struct FieldError {
   std::string text;
 };
 
-/// The objective a task_objective_t describes, validated against the model (planner::validate),
+/// The objective a task_objective_t describes, validated against the model (task::validate),
 /// or the first field that is wrong.
 struct Converted {
-  std::optional<Objective> objective;
+  std::optional<task::Objective> objective;
   FieldError error;
 };
 Converted objective_from_message(const arm_msgs::task_objective_t& message,
@@ -41,17 +41,17 @@ Converted objective_from_message(const arm_msgs::task_objective_t& message,
 
 /// An obstacle_t as the library's Obstacle (no validation beyond the shape code; validate()
 /// checks dims and quaternions); nullopt for an unknown shape code.
-std::optional<Obstacle> obstacle_from_message(const arm_msgs::obstacle_t& message);
-arm_msgs::obstacle_t obstacle_to_message(const Obstacle& obstacle);
+std::optional<task::Obstacle> obstacle_from_message(const arm_msgs::obstacle_t& message);
+arm_msgs::obstacle_t obstacle_to_message(const task::Obstacle& obstacle);
 /// The first `count` obstacles of a message appended to `out`; the first one with a non-finite
 /// value or an unknown shape code is the error ("obstacles[i]").
 std::optional<FieldError> obstacles_from_messages(const std::vector<arm_msgs::obstacle_t>& in,
-                                                  int count, std::vector<Obstacle>& out);
+                                                  int count, std::vector<task::Obstacle>& out);
 
 /// Fills every field of `out` except the header (utime, sender_id, seq) from the objective.
 /// `tool_link` and `tool_offset` are what the objective's tool point was built from with
 /// tool_point() ("" = the end effector; offset in that frame).
-void objective_to_message(const Objective& objective, const std::string& tool_link,
+void objective_to_message(const task::Objective& objective, const std::string& tool_link,
                           const Eigen::Vector3d& tool_offset, arm_msgs::task_objective_t& out);
 
 }  // namespace arm::planner::wire

@@ -14,8 +14,8 @@
 #include <vector>
 
 #include "arm/model/model.hpp"
-#include "arm/planner/objective.hpp"
 #include "arm/planner/objective_wire.hpp"
+#include "arm/task/objective.hpp"
 #include "arm_msgs/planner_request_t.hpp"
 
 namespace arm::planner {
@@ -34,9 +34,9 @@ std::vector<MethodParameter> objective_method_parameters(const std::string& meth
 bool is_objective_method(const std::string& method);
 
 struct RequestObjective {
-  std::optional<Objective> objective;  ///< id 0, version 0: the node numbers it
-  wire::FieldError error;              ///< when there is none: what is wrong in the request
-  std::string note;                    ///< what was chosen (e.g. the kappa used), for the status
+  std::optional<task::Objective> objective;  ///< id 0, version 0: the node numbers it
+  wire::FieldError error;                    ///< when there is none: what is wrong in the request
+  std::string note;  ///< what was chosen (e.g. the kappa used), for the status
 };
 
 /// Builds the objective `request` asks for on `model`. `q_now` is the newest measured state, used

@@ -14,7 +14,7 @@
 #include <vector>
 
 #include "arm/model/model.hpp"
-#include "arm/planner/obstacle.hpp"
+#include "arm/task/obstacle.hpp"
 
 namespace arm::planner {
 
@@ -51,8 +51,8 @@ class CollisionChecker {
 
   /// Replaces the obstacles (poses in the base frame). Throws std::invalid_argument for a
   /// non-positive or non-finite size, naming the obstacle.
-  void set_obstacles(const std::vector<Obstacle>& obstacles);
-  [[nodiscard]] const std::vector<Obstacle>& obstacles() const;
+  void set_obstacles(const std::vector<task::Obstacle>& obstacles);
+  [[nodiscard]] const std::vector<task::Obstacle>& obstacles() const;
 
   /// True when some checked pair is closer than the margin at q (no joint-limit check).
   bool in_collision(const Eigen::VectorXd& q);

@@ -14,9 +14,9 @@
 
 #include "arm/model/model.hpp"
 #include "arm/planner/collision_checker.hpp"
-#include "arm/planner/objective.hpp"
-#include "arm/planner/obstacle.hpp"
 #include "arm/planner/time_parameterization.hpp"
+#include "arm/task/objective.hpp"
+#include "arm/task/obstacle.hpp"
 
 namespace arm::planner {
 
@@ -36,13 +36,13 @@ const char* to_string(PlanResult result);
 struct PlanRequest {
   std::string planner = "RRTConnect";  ///< planner_registry.hpp
   Eigen::VectorXd q_start;             ///< [rad]
-  GoalKind goal_kind = GoalKind::kJoint;
+  task::GoalKind goal_kind = task::GoalKind::kJoint;
   Eigen::VectorXd q_goal;                                   ///< [rad]
   Eigen::Vector3d goal_position = Eigen::Vector3d::Zero();  ///< [m] base frame
   Eigen::Quaterniond goal_orientation = Eigen::Quaterniond::Identity();
   std::string tool_link;                                 ///< frame name; "": end effector
   Eigen::Vector3d tool_point = Eigen::Vector3d::Zero();  ///< [m] in tool_link's frame
-  std::vector<Obstacle> obstacles;                       ///< replace the checker's obstacles
+  std::vector<task::Obstacle> obstacles;                 ///< replace the checker's obstacles
   /// Named parameters: the pipeline's (planner_registry.hpp) or the planner's OMPL ParamSet
   /// (e.g. "range" [rad] of RRTConnect). Unknown names are refused.
   std::vector<std::pair<std::string, double>> params;

@@ -5,7 +5,7 @@
 
 #include "terms.hpp"
 
-namespace arm::planner::detail {
+namespace arm::task::detail {
 
 // eps = weight |q - q_goal|^2, D_q = 2 weight (q - q_goal).
 double endpoint_joint(const Term& term, const Objective& objective, const Eigen::VectorXd& q,
@@ -44,4 +44,4 @@ double joint_limit(const Term& term, const model::Model& model, const Eigen::Vec
   return value;
 }
 
-}  // namespace arm::planner::detail
+}  // namespace arm::task::detail

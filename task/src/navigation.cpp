@@ -25,9 +25,9 @@
 #include <limits>
 #include <vector>
 
-#include "arm/planner/objective.hpp"
+#include "arm/task/objective.hpp"
 
-namespace arm::planner {
+namespace arm::task {
 namespace {
 
 struct Ball {
@@ -425,4 +425,4 @@ NavigationCheck check_navigation(const Objective& objective, const model::Model&
   return out;
 }
 
-}  // namespace arm::planner
+}  // namespace arm::task

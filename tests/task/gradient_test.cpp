@@ -9,11 +9,11 @@
 #include <string>
 
 #include "arm/model/kinematics.hpp"
-#include "arm/planner/objective.hpp"
+#include "arm/task/objective.hpp"
 #include "objective_fixtures.hpp"
 #include "test_support.hpp"
 
-namespace arm::planner {
+namespace arm::task {
 namespace {
 
 using testing::base_objective;
@@ -211,4 +211,4 @@ TEST(Evaluate, EndpointQuadraticIsKoditscheksEquation19) {
 }
 
 }  // namespace
-}  // namespace arm::planner
+}  // namespace arm::task

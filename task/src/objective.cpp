@@ -1,6 +1,6 @@
 // The objective's description: kind names, the tool point and validate(), whose messages name
 // the term (index and label), the parameter (index and meaning) and the reason.
-#include "arm/planner/objective.hpp"
+#include "arm/task/objective.hpp"
 
 #include <fmt/format.h>
 
@@ -10,7 +10,7 @@
 
 #include "terms.hpp"
 
-namespace arm::planner {
+namespace arm::task {
 
 const char* term_kind_name(TermKind kind) {
   switch (kind) {
@@ -390,4 +390,4 @@ void validate(const Objective& objective, const model::Model& model) {
   }
 }
 
-}  // namespace arm::planner
+}  // namespace arm::task

@@ -6,7 +6,7 @@
 #include <Eigen/Geometry>
 #include <string>
 
-namespace arm::planner {
+namespace arm::task {
 
 /// A rigid primitive obstacle, pose in the base frame (same convention as obstacle_t).
 struct Obstacle {
@@ -31,4 +31,4 @@ SurfaceDistance surface_distance(const Obstacle& obstacle, const Eigen::Vector3d
 /// (the navigation function's sphere world uses it).
 double bounding_radius(const Obstacle& obstacle);
 
-}  // namespace arm::planner
+}  // namespace arm::task

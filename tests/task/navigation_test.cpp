@@ -10,11 +10,11 @@
 #include <random>
 #include <string>
 
-#include "arm/planner/objective.hpp"
+#include "arm/task/objective.hpp"
 #include "objective_fixtures.hpp"
 #include "test_support.hpp"
 
-namespace arm::planner {
+namespace arm::task {
 namespace {
 
 using testing::make_obstacle;
@@ -219,4 +219,4 @@ TEST(Navigation, CheckSaysTheGuaranteeIsForPhiAloneWhenOtherTermsAreSummed) {
 }
 
 }  // namespace
-}  // namespace arm::planner
+}  // namespace arm::task

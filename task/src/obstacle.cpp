@@ -2,12 +2,12 @@
 // Distances are exact Euclidean distances to the surface outside; inside, the (negative) depth
 // to the nearest face, so the gradient is the outward normal of the nearest surface point
 // everywhere except on the medial set (where it is one of the one-sided normals).
-#include "arm/planner/obstacle.hpp"
+#include "arm/task/obstacle.hpp"
 
 #include <algorithm>
 #include <cmath>
 
-namespace arm::planner {
+namespace arm::task {
 namespace {
 
 double sign_of(double x) { return x < 0.0 ? -1.0 : 1.0; }
@@ -95,4 +95,4 @@ double bounding_radius(const Obstacle& obstacle) {
   return 0.0;
 }
 
-}  // namespace arm::planner
+}  // namespace arm::task

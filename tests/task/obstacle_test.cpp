@@ -1,6 +1,6 @@
 // surface_distance against closed forms for spheres, boxes and cylinders (outside, inside,
 // gradient = outward normal), bounding_radius, and the control-point cover of the link shapes.
-#include "arm/planner/obstacle.hpp"
+#include "arm/task/obstacle.hpp"
 
 #include <gtest/gtest.h>
 
@@ -9,10 +9,10 @@
 #include <random>
 
 #include "arm/model/kinematics.hpp"
-#include "arm/planner/objective.hpp"
+#include "arm/task/objective.hpp"
 #include "test_support.hpp"
 
-namespace arm::planner {
+namespace arm::task {
 namespace {
 
 // Closed forms are a handful of operations on O(1) numbers: round-off ~1e-16, so 1e-12.
@@ -133,4 +133,4 @@ TEST(ControlPoints, SpacingBoundsTheDistanceBetweenNeighbours) {
 }
 
 }  // namespace
-}  // namespace arm::planner
+}  // namespace arm::task

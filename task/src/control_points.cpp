@@ -8,9 +8,9 @@
 #include <algorithm>
 #include <cmath>
 
-#include "arm/planner/objective.hpp"
+#include "arm/task/objective.hpp"
 
-namespace arm::planner {
+namespace arm::task {
 namespace {
 
 // Spheres at the centres of n equal segments of a prism of length `length` along `axis` (shape
@@ -100,4 +100,4 @@ std::vector<ArmPoint> control_points(const model::Model& model, double spacing) 
   return out;
 }
 
-}  // namespace arm::planner
+}  // namespace arm::task

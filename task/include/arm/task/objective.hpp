@@ -21,9 +21,9 @@
 
 #include "arm/model/data.hpp"
 #include "arm/model/model.hpp"
-#include "arm/planner/obstacle.hpp"
+#include "arm/task/obstacle.hpp"
 
-namespace arm::planner {
+namespace arm::task {
 
 /// Raised for an objective that cannot be evaluated on a model. The message names the term
 /// (index and label), the parameter and the reason, e.g. "term 2 (avoid): kind obstacle_firas:
@@ -189,4 +189,4 @@ struct NavigationCheck {
 };
 NavigationCheck check_navigation(const Objective& objective, const model::Model& model);
 
-}  // namespace arm::planner
+}  // namespace arm::task

@@ -7,10 +7,10 @@
 #include <Eigen/Core>
 
 #include "arm/model/model.hpp"
-#include "arm/planner/objective.hpp"
-#include "arm/planner/obstacle.hpp"
+#include "arm/task/objective.hpp"
+#include "arm/task/obstacle.hpp"
 
-namespace arm::planner::detail {
+namespace arm::task::detail {
 
 // Indices of the obstacle terms' optional last parameter: 0 = tool point, 1 = every point.
 inline constexpr std::size_t kNewtonPointsParam = 2;
@@ -48,4 +48,4 @@ double endpoint_joint(const Term& term, const Objective& objective, const Eigen:
 double joint_limit(const Term& term, const model::Model& model, const Eigen::VectorXd& q,
                    Eigen::VectorXd& grad);
 
-}  // namespace arm::planner::detail
+}  // namespace arm::task::detail

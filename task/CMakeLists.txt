@@ -1,5 +1,5 @@
 # The objective-function library (task encoding, Koditschek (1987), sec. 4.1): pure, no bus.
-add_library(arm_objectives
+add_library(arm_task
   src/obstacle.cpp
   src/control_points.cpp
   src/objective.cpp
@@ -9,7 +9,7 @@ add_library(arm_objectives
   src/evaluate.cpp
   src/navigation.cpp
 )
-target_include_directories(arm_objectives PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+target_include_directories(arm_task PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                                 $<INSTALL_INTERFACE:include> PRIVATE src)
-target_link_libraries(arm_objectives PUBLIC arm_model PRIVATE fmt::fmt)
-set_target_properties(arm_objectives PROPERTIES POSITION_INDEPENDENT_CODE ON)
+target_link_libraries(arm_task PUBLIC arm_model PRIVATE fmt::fmt)
+set_target_properties(arm_task PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -12,10 +12,10 @@
 #include <cmath>
 
 #include "arm/model/kinematics.hpp"
-#include "arm/planner/objective.hpp"
+#include "arm/task/objective.hpp"
 #include "terms.hpp"
 
-namespace arm::planner {
+namespace arm::task {
 
 ObjectiveData::ObjectiveData(const model::Model& model, const Objective& objective)
     : gradient(Eigen::VectorXd::Zero(model.dof())),
@@ -257,4 +257,4 @@ double evaluate_point(const Objective& objective, const Eigen::Vector3d& y,
   return total;
 }
 
-}  // namespace arm::planner
+}  // namespace arm::task

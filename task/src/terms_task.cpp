@@ -6,7 +6,7 @@
 
 #include "terms.hpp"
 
-namespace arm::planner::detail {
+namespace arm::task::detail {
 
 bool acts_on_all_points(const Term& term) {
   if (term.kind == TermKind::kObstacleNewton) {
@@ -142,4 +142,4 @@ double navigation(const Term& term, const Objective& objective, const Eigen::Vec
   return term.weight * gamma * s_root;
 }
 
-}  // namespace arm::planner::detail
+}  // namespace arm::task::detail

@@ -5,11 +5,11 @@
 #include <functional>
 #include <string>
 
-#include "arm/planner/objective.hpp"
+#include "arm/task/objective.hpp"
 #include "objective_fixtures.hpp"
 #include "test_support.hpp"
 
-namespace arm::planner {
+namespace arm::task {
 namespace {
 
 using testing::base_objective;
@@ -127,4 +127,4 @@ TEST_F(Validate, GoalNoneIsEnoughForObstacleAndJointLimitTerms) {
 }
 
 }  // namespace
-}  // namespace arm::planner
+}  // namespace arm::task

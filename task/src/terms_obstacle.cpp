@@ -6,7 +6,7 @@
 
 #include "terms.hpp"
 
-namespace arm::planner::detail {
+namespace arm::task::detail {
 
 // eps = weight / (|y - c|^2 + a^2), an isolated global maximum at the centroid c
 // (Koditschek (1987), sec. 4.1.1); D_y = -2 weight (y - c) / (|y - c|^2 + a^2)^2. a = 0 is the pure
@@ -45,4 +45,4 @@ double firas(const Term& term, const SurfaceDistance& distance, double radius,
   return 0.5 * term.weight * excess * excess;
 }
 
-}  // namespace arm::planner::detail
+}  // namespace arm::task::detail

@@ -6,9 +6,9 @@
 #include <vector>
 
 #include "arm/model/model.hpp"
-#include "arm/planner/objective.hpp"
+#include "arm/task/objective.hpp"
 
-namespace arm::planner::testing {
+namespace arm::task::testing {
 
 inline Obstacle make_obstacle(int id, Obstacle::Shape shape, const Eigen::Vector3d& position,
                               const Eigen::Vector3d& dims, double angle = 0.0,
@@ -92,4 +92,4 @@ inline std::vector<Term> every_term_kind(const model::Model& model) {
   };
 }
 
-}  // namespace arm::planner::testing
+}  // namespace arm::task::testing
