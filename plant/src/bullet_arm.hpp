@@ -64,7 +64,8 @@ class BulletArm {
   /// links' free acceleration is M^-1 (tau - b). No allocation.
   void dynamics(Eigen::MatrixXd& mass, Eigen::VectorXd& bias) { tree_->compute(*mb_, mass, bias); }
 
-  /// The same at the joint state (q, qd) (n each), the multibody left where it is.
+  /// The same at the joint state (q, qd) (n each), the multibody left where it is; fills only
+  /// the lower triangle and diagonal of `mass` (the upper one is left as it was).
   void dynamics_at(const Eigen::VectorXd& q, const Eigen::VectorXd& qd, Eigen::MatrixXd& mass,
                    Eigen::VectorXd& bias) {
     tree_->compute(q, qd, mass, bias);

@@ -41,6 +41,8 @@ class BulletTreeDynamics {
 
   /// The same at the joint positions `q` and velocities `qd` (n each) instead of the
   /// multibody's: a stage of the plant's RK4 step, which leaves the multibody where it is.
+  /// Fills only the lower triangle and diagonal of `mass` (all that the plant's Cholesky
+  /// factor reads); the entries above the diagonal are left as they were.
   void compute(const Eigen::VectorXd& q, const Eigen::VectorXd& qd, Eigen::MatrixXd& mass,
                Eigen::VectorXd& bias);
 

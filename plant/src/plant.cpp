@@ -651,13 +651,18 @@ struct Plant::Impl {
   // dq = q+ - q.
   void rk4_stages(double h) {
     const int dof = n();
-    stage_a = v_row / h;  // A1
-    for (int i = 0; i < dof; ++i) held[i] = joints[i].coupled_inertia * rhs[i] / h + tau_link[i];
-    v_sum = stage_a;  // A1 + 2 A2 + 2 A3 + A4 so far
-    dq = stage_a;     // A1 + A2 + A3 so far
-    // Stage 2.
-    stage_q = q_start + (0.5 * h) * v_start + (h * h / 8.0) * stage_a;
-    stage_v = v_start + (0.5 * h) * stage_a;
+    const double h2 = 0.5 * h, h8 = h * h / 8.0, hh2 = 0.5 * h * h;
+    // Stage 2's state from A1 (= v_row / h); v_sum = A1 + 2 A2 + 2 A3 + A4 and dq = A1 + A2 + A3
+    // are summed as the stages come. Plain loops: each is one pass over n entries.
+    for (int i = 0; i < dof; ++i) {
+      const double a1 = v_row[i] / h;
+      held[i] = joints[i].coupled_inertia * rhs[i] / h + tau_link[i];
+      v_sum[i] = a1;
+      dq[i] = a1;
+      stage_q[i] = q_start[i] + h2 * v_start[i] + h8 * a1;
+      stage_v[i] = v_start[i] + h2 * a1;
+    }
+    // Stage 2: K(Q2) and its factor, A2.
     arm->dynamics_at(stage_q, stage_v, stage_mass, stage_bias);
     for (int i = 0; i < dof; ++i) {
       stage_mass(i, i) += joints[i].coupled_inertia;
@@ -665,18 +670,22 @@ struct Plant::Impl {
     }
     cholesky(stage_mass, dof);
     cholesky_solve(stage_mass, dof, stage_a);  // A2
-    v_sum += 2.0 * stage_a;
-    dq += stage_a;
-    // Stage 3, at stage 2's position.
-    stage_v = v_start + (0.5 * h) * stage_a;
+    for (int i = 0; i < dof; ++i) {
+      v_sum[i] += 2.0 * stage_a[i];
+      dq[i] += stage_a[i];
+      stage_v[i] = v_start[i] + h2 * stage_a[i];
+    }
+    // Stage 3, at stage 2's position: the bias only, on K(Q2)'s factor.
     arm->bias_at(stage_q, stage_v, stage_bias);
-    stage_a = held - stage_bias;
+    for (int i = 0; i < dof; ++i) stage_a[i] = held[i] - stage_bias[i];
     cholesky_solve(stage_mass, dof, stage_a);  // A3
-    v_sum += 2.0 * stage_a;
-    dq += stage_a;
+    for (int i = 0; i < dof; ++i) {
+      v_sum[i] += 2.0 * stage_a[i];
+      dq[i] += stage_a[i];
+      stage_q[i] = q_start[i] + h * v_start[i] + hh2 * stage_a[i];
+      stage_v[i] = v_start[i] + h * stage_a[i];
+    }
     // Stage 4.
-    stage_q = q_start + h * v_start + (0.5 * h * h) * stage_a;
-    stage_v = v_start + h * stage_a;
     arm->dynamics_at(stage_q, stage_v, stage_mass, stage_bias);
     for (int i = 0; i < dof; ++i) {
       stage_mass(i, i) += joints[i].coupled_inertia;
@@ -684,9 +693,11 @@ struct Plant::Impl {
     }
     cholesky(stage_mass, dof);
     cholesky_solve(stage_mass, dof, stage_a);  // A4
-    v_sum += stage_a;
-    v_row = v_start + (h / 6.0) * v_sum;
-    dq = h * v_start + (h * h / 6.0) * dq;
+    const double h6 = h / 6.0, hh6 = h * h / 6.0;
+    for (int i = 0; i < dof; ++i) {
+      v_row[i] = v_start[i] + h6 * (v_sum[i] + stage_a[i]);
+      dq[i] = h * v_start[i] + hh6 * dq[i];
+    }
   }
 
   // RK4's positions q + dq, moved by h times what the rows changed the velocities (their

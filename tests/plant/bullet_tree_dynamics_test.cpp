@@ -10,7 +10,9 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
+#include <cmath>
 #include <cstdio>
+#include <limits>
 #include <random>
 #include <string>
 
@@ -205,6 +207,45 @@ TEST(BulletTreeDynamics, FollowsTheJointPositionsOfTheMultibody) {
   set_posture(b.arm, q2);
   b.arm.mass_matrix(mass);  // the tree's kinematics are recomputed, not cached from q1
   EXPECT_LT(relative_error(mass, model::mass_matrix(m, data, q2)), kMassMatrixTolerance);
+}
+
+// The RK4 stages' evaluations at a given (q, q') (dynamics_at, bias_at: the mass matrix's lower
+// triangle only, Bullet's matrix zeroed once at construction instead of every call) against the
+// step's own at the multibody's state, interleaved with full mass matrices at other postures.
+// Exact equality: both run the same Bullet passes on the same doubles (set_joint stores q, q'
+// as given), so any difference is a stale or missed entry, not rounding.
+TEST(BulletTreeDynamics, StageEvaluationsEqualTheStepsOwnAtTheSameState) {
+  const model::Model m = load_shipped("panda").model;
+  Bullet b(m);
+  std::mt19937 rng(11);
+  const int n = m.dof();
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  Eigen::MatrixXd full(n, n), stage(n, n);
+  Eigen::VectorXd bias(n), stage_bias(n), bias_only(n);
+  for (int k = 0; k < 20; ++k) {
+    const Eigen::VectorXd q = random_configuration(m, rng);
+    const Eigen::VectorXd qd = random_vector(n, kSpeed, rng);
+    set_posture(b.arm, random_configuration(m, rng));
+    b.arm.mass_matrix(full);  // a full matrix at another posture in between
+    stage.setConstant(nan);
+    b.arm.dynamics_at(q, qd, stage, stage_bias);
+    b.arm.bias_at(q, qd, bias_only);
+    for (int i = 0; i < n; ++i) b.arm.set_joint(i, q[i], qd[i]);
+    b.arm.dynamics(full, bias);
+    for (int j = 0; j < n; ++j) {
+      for (int i = 0; i < n; ++i) {
+        if (i >= j) {
+          EXPECT_EQ(stage(i, j), full(i, j)) << "state " << k << ", M(" << i << ", " << j << ")";
+        } else {
+          EXPECT_TRUE(std::isnan(stage(i, j))) << "state " << k << ": above the diagonal written";
+        }
+      }
+    }
+    for (int i = 0; i < n; ++i) {
+      EXPECT_EQ(stage_bias[i], bias[i]) << "state " << k << ", joint " << i;
+      EXPECT_EQ(bias_only[i], bias[i]) << "state " << k << ", joint " << i;
+    }
+  }
 }
 
 }  // namespace
