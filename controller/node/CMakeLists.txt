@@ -10,6 +10,8 @@
 #   arm_controller_node    ControllerNode: ControllerCore over an lcm::LCM it is given
 #   arm_controller_scenario  the controller's part of a scenario file (controller_scenario.hpp),
 #                          for arm-controller --scenario
+#   arm_plugin_option      the `--plugin FILE` option and its error, which arm-controller and
+#                          the tools that name laws (armctl, arm-lyapunov, arm-viewer, ...) share
 #   arm-controller         the command line
 # Paths are from this file's directory (CMAKE_CURRENT_LIST_DIR), so it also works by include().
 set(_cnode ${CMAKE_CURRENT_LIST_DIR})
@@ -40,7 +42,11 @@ target_include_directories(arm_controller_scenario PUBLIC ${_cnode})
 target_link_libraries(arm_controller_scenario PUBLIC arm_controller_core arm_config
                       PRIVATE arm_planner_io)
 
+add_library(arm_plugin_option ${_cnode}/plugin_option.cpp)
+target_include_directories(arm_plugin_option PUBLIC ${_cnode})
+target_link_libraries(arm_plugin_option PUBLIC arm_controller_plugins PRIVATE CLI11::CLI11 fmt::fmt)
+
 add_executable(arm-controller ${_cnode}/arm_controller_main.cpp)
 target_compile_options(arm-controller PRIVATE ${ARM_COLD_CODE_OPTIONS})
-target_link_libraries(arm-controller PRIVATE arm_node_support arm_controller_node arm_controller_plugins
+target_link_libraries(arm-controller PRIVATE arm_node_support arm_controller_node arm_plugin_option
                       arm_controller_scenario arm_plant CLI11::CLI11 fmt::fmt)

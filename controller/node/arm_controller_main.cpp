@@ -21,7 +21,6 @@
 
 #include "arm/config/scenario_file.hpp"
 #include "arm/controller/gains_reading.hpp"
-#include "arm/controller/plugin_loader.hpp"
 #include "arm/controller/registry.hpp"
 #include "arm/messages/command_line.hpp"
 #include "arm/messages/message_auth.hpp"
@@ -30,6 +29,7 @@
 #include "arm/plant/plant_options.hpp"
 #include "controller_node.hpp"
 #include "controller_scenario.hpp"
+#include "plugin_option.hpp"
 
 namespace {
 
@@ -78,12 +78,9 @@ static int run_controller(int argc, char** argv) {
       "channel prefix (default: the robot's name)");
   app.add_option("--law", cli.law, "initial law (registry name); default: none, answer unarmed");
   std::vector<std::string> plugins;
-  app.add_option("--plugin", plugins,
-                 "control-law plugin to load (a shared library implementing "
-                 "arm/controller/plugin.hpp); repeat it for several. Its laws are selectable by "
-                 "--law and over CONTROLLER_SELECT like the built-in ones; a library of another "
-                 "plugin interface version, or a law name already taken, is refused")
-      ->type_name("FILE");
+  arm::controller::add_plugin_option(
+      app, plugins,
+      "Its laws are selectable by --law and over CONTROLLER_SELECT like the built-in ones");
   app.add_option("--gain", gains,
                  "parameter of the initial law, name=value; repeat it (kp=20, kd[1]=0.5; a "
                  "repeated name appends, e.g. a full matrix row by row)");
@@ -242,12 +239,8 @@ static int run_controller(int argc, char** argv) {
   const auto given = [&](const char* name) { return app.count(name) > 0; };
   std::shared_ptr<const arm::controller::Registry> plugin_registry;
   if (!plugins.empty()) {
-    try {
-      plugin_registry = arm::controller::registry_with_plugins(plugins);
-    } catch (const arm::controller::PluginError& e) {
-      fmt::print(stderr, "arm-controller: error: --plugin: {}\n", e.what());
-      return 2;
-    }
+    plugin_registry = arm::controller::load_plugin_option(plugins, "arm-controller");
+    if (!plugin_registry) return 2;
   }
   if (list) {
     const arm::controller::Registry& laws =
@@ -294,12 +287,8 @@ static int run_controller(int argc, char** argv) {
       });
       if (!loaded_already) all.push_back(p);
     }
-    try {
-      opt.registry = arm::controller::registry_with_plugins(all);
-    } catch (const arm::controller::PluginError& e) {
-      fmt::print(stderr, "arm-controller: error: --plugin: {}\n", e.what());
-      return 2;
-    }
+    opt.registry = arm::controller::load_plugin_option(all, "arm-controller");
+    if (!opt.registry) return 2;
     opt.plugins = all;
   } else if (!opt.registry) {
     opt.registry = plugin_registry;

@@ -39,6 +39,15 @@ def common_controller(common):
     return out
 
 
+def viewer_plugins(info):
+    """--plugin FILE for each of the scenario's controller.plugins (arm-scenario check --json gives
+    them as absolute files), so that the viewer offers the laws the controller loaded."""
+    out = []
+    for p in info.get("plugins", []):
+        out += ["--plugin", p]
+    return out
+
+
 def run_netns(build, args, info, common, log, tty, clock):
     """Runs the scenario as separate processes; returns 0, 3 (a process failed) or 130."""
     return NetnsRun(build, args, info, common, log, tty, clock).run()
@@ -219,7 +228,8 @@ class NetnsRun:
         robots = ["--robots-dir", args.robots_dir] if args.robots_dir else []
         self.children["arm-viewer"] = Child("arm-viewer", [
             self.viewer_bin, "--netns", ns.name, "--lcm-url", self.urls[0], "--prefix", self.prefixes[0],
-            "--robot", self.info["robot"], "--port", str(args.viewer)] + robots + self.auth, self.tty)
+            "--robot", self.info["robot"], "--port", str(args.viewer)] + robots
+            + viewer_plugins(self.info) + self.auth, self.tty)
         return viewer_started(self.children["arm-viewer"], args, self.log)
 
     def start_nodes(self, controller_ns, planner_ns):

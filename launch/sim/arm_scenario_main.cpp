@@ -10,6 +10,7 @@
 #include <CLI/CLI.hpp>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -76,6 +77,11 @@ static int run_tool(int argc, char** argv) {
           j["duration"] = s.duration;
           j["dt"] = s.plant.dt;
           j["law"] = s.controller.law;
+          // controller.plugins as absolute files: the launcher passes them on (arm-viewer
+          // --plugin), from whatever directory it starts that program in.
+          j["plugins"] = nlohmann::json::array();
+          for (const auto& p : s.controller.plugins)
+            j["plugins"].push_back(std::filesystem::absolute(p).string());
           j["events"] = s.events.size();
           j["expectations"] = s.expect.count();
           fmt::print("{}\n", j.dump());

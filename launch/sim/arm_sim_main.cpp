@@ -41,6 +41,7 @@ std::unique_ptr<arm::viewer::LiveBridge> make_viewer(lcm::LCM& lcm, const arm::l
   arm::viewer::LiveBridgeOptions vopt;
   vopt.prefix = prefix;
   vopt.server = arm::viewer::page_server_options(port);
+  vopt.laws = s.controller.registry;  // the built-in laws and controller.plugins'
   return std::make_unique<arm::viewer::LiveBridge>(
       lcm, std::make_unique<arm::viewer::ArmGeometry>(s.robot_description.model), vopt);
 }

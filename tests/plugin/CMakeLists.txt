@@ -48,3 +48,10 @@ add_test(NAME plugin_scenario_swap_runs_and_reports
          COMMAND ${_pl}/plugin_scenario_test.sh $<TARGET_FILE:arm-sim> $<TARGET_FILE:arm-scenario>
                  $<TARGET_FILE:arm_custom_law_plugin> $<TARGET_FILE:arm_test_plugin_wrong_version>
                  $<TARGET_FILE:armlog>)
+
+# --plugin on armctl laws, arm-lyapunov and arm-viewer: the plugin's law listed and analysed; bad
+# plugins refused with arm-controller's message, exit 2.
+add_test(NAME tools_plugin_option_lists_and_refuses
+         COMMAND ${_pl}/tools_plugin_cli_test.sh $<TARGET_FILE:armctl> $<TARGET_FILE:arm-lyapunov>
+                 $<TARGET_FILE:arm-viewer> $<TARGET_FILE:arm_custom_law_plugin>
+                 $<TARGET_FILE:arm_test_plugin_wrong_version>)

@@ -9,7 +9,8 @@
 # naming the key and the file (exit 2). armlog replay-controller --plugin re-runs the plugin's
 # law on the logged states and must give the logged commands bit for bit (tolerance 0: the
 # same law code on the same states in lockstep; the commands before the swap are another law's
-# and are not compared), and refuses a missing plugin naming --plugin (exit 2).
+# and are not compared), and refuses a missing plugin naming --plugin (exit 2). The launcher
+# gives the viewer it starts the scenario's plugins (arm-scenario check --json, --plugin).
 #   usage: plugin_scenario_test.sh <arm-sim> <arm-scenario> <good plugin> <wrong-version plugin>
 #          <armlog>
 set -u
@@ -76,6 +77,21 @@ if [ $rc -eq 2 ] && [[ "$out" == *"--plugin"*"no_such_lib.so"* ]]; then
   ok "armlog replay-controller refuses a missing plugin naming --plugin"
 else
   bad "armlog replay-controller, missing plugin: exit $rc: $out"
+fi
+
+# The launcher passes the scenario's plugins on to the arm-viewer it starts: arm-scenario check
+# --json lists them as absolute files (resolved from the scenario's folder, whatever the working
+# directory), and arm_launch's viewer_plugins turns them into --plugin options.
+launch_dir="$(cd "$(dirname "$0")/../../launch" && pwd)"
+out=$(cd "$tmp/elsewhere" && "$scen" check "$tmp/plugin_swap.yaml" --json 2>&1 |
+  PYTHONPATH="$launch_dir" python3 -c '
+import json, sys
+from arm_launch.netns_mode import viewer_plugins
+print(" ".join(viewer_plugins(json.loads(sys.stdin.read()))))'); rc=$?
+if [ $rc -eq 0 ] && [ "$out" = "--plugin $tmp/libbounded_spring_pd.so" ]; then
+  ok "the launcher's viewer gets the scenario's plugin: $out"
+else
+  bad "arm-scenario check --json / viewer_plugins: exit $rc: $out"
 fi
 
 refused() {  # refused <description> <expected text> <plugin entry>

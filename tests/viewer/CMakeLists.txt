@@ -6,8 +6,12 @@
 set(_tv ${CMAKE_CURRENT_LIST_DIR})
 # Not arm_add_test: its tests get the prefix "viewer_bridge." so that ctest -R viewer runs them.
 add_executable(viewer_bridge_test ${_tv}/viewer_bridge_test.cpp)
-target_link_libraries(viewer_bridge_test PRIVATE arm_viewer_bridge arm_model fmt::fmt GTest::gtest
-                      GTest::gtest_main)
+target_link_libraries(viewer_bridge_test PRIVATE arm_viewer_bridge arm_controller_plugins arm_model
+                      fmt::fmt GTest::gtest GTest::gtest_main)
+# The law list with a plugin loaded: the plugin tests' library (tests/plugin).
+target_compile_definitions(viewer_bridge_test PRIVATE
+                           ARM_CUSTOM_LAW_PLUGIN="$<TARGET_FILE:arm_custom_law_plugin>")
+add_dependencies(viewer_bridge_test arm_custom_law_plugin)
 target_include_directories(viewer_bridge_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 gtest_discover_tests(viewer_bridge_test TEST_PREFIX "viewer_bridge." DISCOVERY_TIMEOUT 60)
 

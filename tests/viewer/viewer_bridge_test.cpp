@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "arm/controller/plugin_loader.hpp"
 #include "arm/model/loaders.hpp"
 #include "arm_geometry.hpp"
 #include "arm_msgs/contact_t.hpp"
@@ -21,6 +22,7 @@
 #include "mesh_arm.hpp"
 #include "message_json.hpp"
 #include "page_commands.hpp"
+#include "session_info.hpp"
 #include "temp_path.hpp"
 
 namespace {
@@ -219,6 +221,37 @@ TEST(ViewerGeometry, TheDescriptionCarriesVisualMeshesAndCollisionHulls) {
   for (const auto& v : small.vertices) {  // each kept vertex is one of the mesh's (exact)
     EXPECT_NE(std::find(mesh.vertices.begin(), mesh.vertices.end(), v), mesh.vertices.end());
   }
+}
+
+// The page's law list is the registry the viewer was given: with a plugin loaded (arm-viewer
+// --plugin), its law and its parameters are offered beside the built-in ones; without, not.
+TEST(ViewerSessionInfo, LiveHelloOffersAPluginsLawBesideTheBuiltInOnes) {
+  const auto with_plugin = arm::controller::registry_with_plugins({ARM_CUSTOM_LAW_PLUGIN});
+  const auto names = [](const json& hello) {
+    std::vector<std::string> out;
+    for (const auto& l : hello.at("laws")) out.push_back(l.at("name").get<std::string>());
+    return out;
+  };
+  const json hello = arm::viewer::hello_json(ViewerMode::kLive, "planar_2link", json::object(),
+                                             json::object(), *with_plugin);
+  const auto listed = names(hello);
+  EXPECT_EQ(listed, with_plugin->names());
+  const auto law = std::find_if(hello.at("laws").begin(), hello.at("laws").end(),
+                                [](const json& l) { return l.at("name") == "bounded_spring_pd"; });
+  ASSERT_NE(law, hello.at("laws").end());
+  std::vector<std::string> params;
+  for (const auto& p : law->at("params")) params.push_back(p.at("name").get<std::string>());
+  EXPECT_EQ(params, (std::vector<std::string>{"kp", "kd", "width"}));
+  EXPECT_NE(std::find(listed.begin(), listed.end(), "pd_gravity"), listed.end());
+
+  const auto built_in = names(arm::viewer::hello_json(ViewerMode::kLive, "planar_2link", {}));
+  EXPECT_EQ(std::find(built_in.begin(), built_in.end(), "bounded_spring_pd"), built_in.end());
+  EXPECT_EQ(built_in.size() + 1, listed.size());
+  // A replay offers no law to swap to, plugin or not.
+  EXPECT_TRUE(arm::viewer::hello_json(ViewerMode::kReplay, "planar_2link", json::object(),
+                                      json::object(), *with_plugin)
+                  .at("laws")
+                  .empty());
 }
 
 TEST(ViewerPageCommands, SelectBecomesTheControllerSelectArmctlSends) {

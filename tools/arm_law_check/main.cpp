@@ -14,6 +14,7 @@
 #include "arm/controller/plugin_loader.hpp"
 #include "arm/messages/command_line.hpp"
 #include "arm/model/loaders.hpp"
+#include "plugin_option.hpp"
 
 namespace {
 
@@ -27,13 +28,8 @@ struct Options {
 
 int run(const Options& o) {
   std::vector<ac::LoadedPlugin> loaded;
-  std::shared_ptr<const ac::Registry> registry;
-  try {
-    registry = ac::registry_with_plugins(o.plugins, &loaded);
-  } catch (const ac::PluginError& e) {
-    fmt::print(stderr, "arm-law-check: error: --plugin: {}\n", e.what());
-    return 2;
-  }
+  const auto registry = ac::load_plugin_option(o.plugins, "arm-law-check", &loaded);
+  if (!registry) return 2;
   // Which laws: those named, else every plugin's, else (no plugin) every built-in one.
   std::vector<std::pair<std::string, std::string>> laws;  // name, where it comes from
   const auto origin = [&](const std::string& name) -> std::string {
@@ -99,10 +95,7 @@ int parse_and_run(int argc, char** argv) {
       "failed, and exits 1 if any check fails (2 on a usage error or a plugin that cannot be "
       "loaded)."};
   Options o;
-  app.add_option("--plugin", o.plugins,
-                 "control-law plugin to load (arm/controller/plugin.hpp); repeat it for several. "
-                 "Without one the built-in laws are checked")
-      ->type_name("FILE");
+  ac::add_plugin_option(app, o.plugins, "Without one the built-in laws are checked");
   app.add_option("--law", o.laws,
                  "check only this law (repeatable); default: every law of the plugins");
   app.add_option("--check", o.checks,

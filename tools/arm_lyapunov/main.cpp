@@ -1,10 +1,13 @@
 // arm-lyapunov: Koditschek (1987)'s Lyapunov constants and envelope for a robot, a law and its
 // gains, in text or JSON, and optionally a simulation on the plant library that measures the error
-// against the envelope.
+// against the envelope. Any other law (a built-in one, or a plugin's with --plugin) is judged by
+// its own certificate: the envelope its envelope() gives, and its Lyapunov function at the start.
 //   arm-lyapunov pendulum_1dof --law pd_setpoint --gain kp=9.2e-4 --gain kd=6.7e-4 --delta0 0.05
 //   arm-lyapunov planar_2link --law pd_tracking --gain kp=0.074 --gain kd=0.27 --amplitude 0.001
 //       --rate 0.2 --e0 0.02 --domain 1 --simulate 20 --json
+//   arm-lyapunov planar_2link --plugin ./libbounded_spring_pd.so --law bounded_spring_pd
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <CLI/CLI.hpp>
 #include <cmath>
@@ -19,6 +22,7 @@
 #include "arm/model/dynamics.hpp"
 #include "arm/model/loaders.hpp"
 #include "arm/plant/plant.hpp"
+#include "plugin_option.hpp"
 
 namespace {
 
@@ -27,7 +31,7 @@ using nlohmann::json;
 
 struct Options {
   std::string robot, dir, law;
-  std::vector<std::string> gains;
+  std::vector<std::string> gains, plugins;
   double delta0 = 0.0, e0 = 0.1, domain = 1.0, amplitude = 0.0, rate = 0.0, simulate = 0.0;
   int samples = 2000;
   bool json = false;
@@ -40,8 +44,26 @@ double scalar_gain(const arm::controller::ParameterValues& v, const char* name) 
   return it->second[0];
 }
 
-// Runs the law on the rigid plant from q0 + e0 (every joint) at rest, reference q0 + A sin(W t),
-// and returns the largest |e(t)| / envelope(t) and the largest |e| over the last half.
+// The reference's centre q0: mid-range where a joint has limits, else 0.
+Eigen::VectorXd reference_centre(const arm::model::Model& model) {
+  const int n = model.dof();
+  Eigen::VectorXd q0 = Eigen::VectorXd::Zero(n);
+  for (int i = 0; i < n; ++i) {
+    const auto& j = model.bodies[static_cast<std::size_t>(i)].joint;
+    q0[i] = std::isfinite(j.lower) && std::isfinite(j.upper) ? 0.5 * (j.lower + j.upper) : 0.0;
+  }
+  return q0;
+}
+
+// The start: q0 + e0 / sqrt(n) on every joint (|e(0)| = e0 over all joints), at rest.
+Eigen::VectorXd start_q(const arm::model::Model& model, double e0) {
+  const int n = model.dof();
+  return reference_centre(model) +
+         Eigen::VectorXd::Constant(n, e0 / std::sqrt(static_cast<double>(n)));
+}
+
+// Runs the law on the rigid plant from the start at rest, reference q0 + A sin(W t), and returns
+// the largest |e(t)| / envelope(t) and the largest |e| over the last half.
 std::pair<double, double> simulate(const arm::model::RobotDescription& robot,
                                    arm::controller::ControlLaw& law, const Options& o,
                                    const Envelope& env) {
@@ -49,13 +71,8 @@ std::pair<double, double> simulate(const arm::model::RobotDescription& robot,
   arm::plant::PlantOptions po;
   po.motors = po.friction = po.saturation = po.joint_limits = false;
   arm::plant::Plant plant(robot, po);
-  Eigen::VectorXd q0 = Eigen::VectorXd::Zero(n);
-  for (int i = 0; i < n; ++i) {
-    const auto& j = robot.model.bodies[static_cast<std::size_t>(i)].joint;
-    q0[i] = std::isfinite(j.lower) && std::isfinite(j.upper) ? 0.5 * (j.lower + j.upper) : 0.0;
-  }
-  const double e1 = o.e0 / std::sqrt(static_cast<double>(n));  // |e(0)| = e0 over all joints
-  plant.set_state(q0 + Eigen::VectorXd::Constant(n, e1), Eigen::VectorXd::Zero(n));
+  const Eigen::VectorXd q0 = reference_centre(robot.model);
+  plant.set_state(start_q(robot.model, o.e0), Eigen::VectorXd::Zero(n));
   double worst = 0.0, late = 0.0;
   const auto steps = static_cast<long>(std::llround(o.simulate / plant.dt()));
   for (long k = 0; k <= steps; ++k) {
@@ -75,7 +92,57 @@ std::pair<double, double> simulate(const arm::model::RobotDescription& robot,
   return {worst, late};
 }
 
-int run(const Options& o) {
+// Any other law: the envelope its own envelope() gives (Theorem 2 / Theorem 4 style), and its
+// Lyapunov function at the start, as the law evaluates it.
+void own_certificate(arm::controller::ControlLaw& law, const arm::model::Model& model,
+                     const Options& o, json& out, Envelope& env, bool& valid, std::string& reason,
+                     std::string& text) {
+  const int n = model.dof();
+  const Eigen::VectorXd q0 = reference_centre(model);
+  const arm::controller::JointState s{0.0, start_q(model, o.e0), Eigen::VectorXd::Zero(n)};
+  arm::controller::Reference r;
+  r.q = q0;
+  r.qd = Eigen::VectorXd::Zero(n);
+  r.qdd = Eigen::VectorXd::Zero(n);
+  law.activate(s, r);
+  const auto v = law.lyapunov(s, r);
+  out["equation"] = law.equation();
+  out["lyapunov"] = {{"value", v.value},
+                     {"unit", v.unit},
+                     {"derivative", v.derivative ? json(*v.derivative + 0.0) : json(nullptr)},
+                     {"certified", v.certified},
+                     {"reason", v.reason},
+                     {"equation", v.equation}};
+  text = fmt::format("{} ({}): {}\n", law.name(), law.equation(), law.description());
+  text += fmt::format(
+      "at the start (|e(0)| = {:.4g}, at rest): V = {:.6g} {}{}, {}{} ({})\n", o.e0, v.value,
+      v.unit, v.derivative ? fmt::format(", V' = {:.6g} {}/s", *v.derivative + 0.0, v.unit) : "",
+      v.certified ? "certified" : "not certified", v.reason.empty() ? "" : ": " + v.reason,
+      v.equation);
+  arm::controller::EnvelopeRequest request;
+  request.e0_norm = o.e0;
+  request.reference_speed_bound =
+      o.delta0 > 0.0 ? o.delta0 : o.amplitude * o.rate * std::sqrt(static_cast<double>(n));
+  request.disturbance_bound = o.delta0;
+  request.domain_radius = o.domain;
+  const auto e = law.envelope(request);
+  if (!e) {
+    reason = fmt::format(
+        "law '{}' gives no error envelope (ControlLaw::envelope); arm-lyapunov's own bounds are "
+        "pd_setpoint's (eq. 8) and pd_tracking's (Theorem 4)",
+        law.name());
+    out["cites"] = v.equation;
+    return;
+  }
+  valid = e->valid;
+  reason = e->reason;
+  env.decay_rate = e->decay_rate;
+  env.chi = e->chi;
+  env.ultimate = e->ultimate;
+  out["cites"] = e->equation;
+}
+
+int run(const Options& o, const arm::controller::Registry& registry) {
   const auto robot = arm::model::load_robot(o.robot, arm::model::robot_search_path(o.dir));
   const int n = robot.model.dof();
   arm::controller::ParameterValues values;
@@ -83,9 +150,12 @@ int run(const Options& o) {
     const std::string bad = arm::launch::parse_gain(g, values);
     if (!bad.empty()) throw std::invalid_argument("--" + bad);
   }
-  const double kp = scalar_gain(values, "kp"), kd = scalar_gain(values, "kd");
-  const double w = std::sqrt(kp), zeta = kd / (2.0 * w);
-  auto law = arm::controller::default_registry().create(o.law);
+  if (!registry.contains(o.law)) {
+    throw std::invalid_argument(
+        fmt::format("--law: unknown law '{}'; known laws: {} (a plugin's law needs its --plugin)",
+                    o.law, fmt::join(registry.names(), ", ")));
+  }
+  auto law = registry.create(o.law);
   arm::controller::ControlContext c;
   c.model = robot.model;
   c.robot_model = robot.model;
@@ -93,15 +163,22 @@ int run(const Options& o) {
   if (!configured.ok)
     throw std::invalid_argument(fmt::format("--law {}: {}", o.law, configured.reason));
 
-  json out{{"robot", robot.model.name},
-           {"law", o.law},
-           {"kp", kp},
-           {"kd", kd},
-           {"omega", w},
-           {"zeta", zeta}};
+  json out{{"robot", robot.model.name}, {"law", o.law}};
   Envelope env;
   bool valid = false;
   std::string reason, text;
+  const bool ours = o.law == "pd_setpoint" || o.law == "pd_tracking";
+  double kp = 0.0, kd = 0.0, w = 0.0, zeta = 0.0;
+  if (ours) {
+    kp = scalar_gain(values, "kp");
+    kd = scalar_gain(values, "kd");
+    w = std::sqrt(kp);
+    zeta = kd / (2.0 * w);
+    out["kp"] = kp;
+    out["kd"] = kd;
+    out["omega"] = w;
+    out["zeta"] = zeta;
+  }
   if (o.law == "pd_setpoint") {
     if (n != 1) throw std::invalid_argument("pd_setpoint's eq. 8 bound is for a 1-DOF arm");
     arm::model::Data d(robot.model);
@@ -143,10 +220,7 @@ int run(const Options& o) {
         "delta0 = {:.4g} rad/s; gamma0 = {:.4g} (eq. 26: > {:.4g})\n",
         ib.smallest, ib.largest, mu_hat, o.samples, delta0, t4.gamma0, t4.gamma0_min);
   } else {
-    throw std::invalid_argument(fmt::format(
-        "--law {}: arm-lyapunov knows the bounds of pd_setpoint (1-DOF, eq. 8) and pd_tracking "
-        "(Theorem 4)",
-        o.law));
+    own_certificate(*law, robot.model, o, out, env, valid, reason, text);
   }
   out["valid"] = valid;
   out["reason"] = reason;
@@ -177,9 +251,14 @@ int parse_and_run(int argc, char** argv) {
   Options o;
   app.add_option("robot", o.robot, "shipped robot name or robot .yaml file")->required();
   app.add_option("--robots-dir", o.dir, "extra directory to search for robot files");
-  app.add_option("--law", o.law, "pd_setpoint (1-DOF, eq. 8) or pd_tracking (Theorem 4)")
+  app.add_option("--law", o.law,
+                 "pd_setpoint (1-DOF, eq. 8) or pd_tracking (Theorem 4); any other law (registry "
+                 "name) is judged by its own envelope() and its Lyapunov function at the start")
       ->required();
-  app.add_option("--gain", o.gains, "kp=<w^2> and kd=<2 zeta w>, scalars")->required();
+  app.add_option("--gain", o.gains,
+                 "name=value, repeatable; pd_setpoint and pd_tracking need kp=<w^2> and "
+                 "kd=<2 zeta w>, scalars; other laws take their parameters (default: theirs)");
+  arm::controller::add_plugin_option(app, o.plugins, "Its laws may be named by --law");
   app.add_option("--delta0", o.delta0,
                  "pd_setpoint: bound on the disturbance |d| [rad/s^2]; pd_tracking: bound on "
                  "|q_r'| [rad/s] (default: amplitude x rate x sqrt(n))")
@@ -196,8 +275,10 @@ int parse_and_run(int argc, char** argv) {
   app.add_flag("--json", o.json, "print JSON");
   if (const auto rc = arm::messages::parse_command_line(app, "arm-lyapunov", argc, argv))
     return *rc;
+  const auto registry = arm::controller::load_plugin_option(o.plugins, "arm-lyapunov");
+  if (!registry) return 2;
   try {
-    return run(o);
+    return run(o, *registry);
   } catch (const std::exception& e) {
     fmt::print(stderr, "arm-lyapunov: error: {}\n", e.what());
     return 2;

@@ -23,5 +23,5 @@ target_compile_definitions(arm_viewer_bridge PRIVATE
                            ARM_VIEWER_MODULES_DIR="${CMAKE_CURRENT_SOURCE_DIR}/node_modules")
 add_executable(arm-viewer main.cpp)
 target_compile_options(arm-viewer PRIVATE ${ARM_COLD_CODE_OPTIONS})
-target_link_libraries(arm-viewer PRIVATE arm_directory_reader arm_viewer_bridge arm_message_auth arm_node_support
+target_link_libraries(arm-viewer PRIVATE arm_directory_reader arm_viewer_bridge arm_plugin_option arm_message_auth arm_node_support
                       arm_model CLI11::CLI11 fmt::fmt)

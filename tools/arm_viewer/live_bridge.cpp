@@ -61,8 +61,10 @@ void LiveBridge::on_bus(const lcm::ReceiveBuffer* rbuf, const std::string& chann
 
 void LiveBridge::on_open(ClientId client) {
   json extra = {{"session", id_json(stamper_.session())}, {"bad_inputs", input_.bad_inputs()}};
-  server_->send(client, to_text(hello_json(ViewerMode::kLive, options_.prefix,
-                                           feed_.robot_description(), std::move(extra))));
+  server_->send(
+      client, to_text(hello_json(ViewerMode::kLive, options_.prefix, feed_.robot_description(),
+                                 std::move(extra),
+                                 options_.laws ? *options_.laws : controller::default_registry())));
   server_->send(client, to_text(feed_.snapshot()));
 }
 

@@ -14,6 +14,7 @@
 #include <string>
 #include <thread>
 
+#include "arm/controller/registry.hpp"
 #include "arm/messages/message_auth.hpp"
 #include "feed.hpp"
 #include "page_commands.hpp"
@@ -27,6 +28,9 @@ struct LiveBridgeOptions {
   WebServerOptions server;                    ///< port, web root, libraries
   std::optional<messages::AuthKey> auth_key;  ///< sign selections (--auth-key)
   double frame_period = 1.0 / 30.0;           ///< [s] between pushes to the page
+  /// The laws the page offers to swap to: the controller's (arm-viewer --plugin, a scenario's
+  /// controller.plugins in arm-sim); null = default_registry().
+  std::shared_ptr<const controller::Registry> laws;
 };
 
 class LiveBridge {

@@ -2,6 +2,7 @@
 //   arm-viewer --prefix panda [--port 8080] [--lcm-url URL] [--netns NS]     live
 //   arm-viewer --log run.lcm [--port 8080]                                  replay with seek
 //   arm-viewer --arm PREFIX [--netns NS]     live, an arm of arm-launch --arms (the arm directory)
+//   arm-viewer --prefix panda --plugin ./libmylaw.so        the page also offers the plugin's laws
 // Serves the page and its WebSocket on 127.0.0.1 only. --netns opens the bus inside a network
 // namespace (the launcher's) and still serves on the host's loopback, where a browser is.
 // Exit codes: 0 stopped by a signal, 2 bad usage or input, 3 the bus or the server failed.
@@ -17,6 +18,7 @@
 #include <string>
 #include <thread>
 #include <variant>
+#include <vector>
 
 #include "arm/messages/command_line.hpp"
 #include "arm/messages/message_auth.hpp"
@@ -26,6 +28,7 @@
 #include "arm_directory.hpp"
 #include "live_bridge.hpp"
 #include "page_files.hpp"
+#include "plugin_option.hpp"
 #include "replay_bridge.hpp"
 
 namespace {
@@ -103,6 +106,11 @@ static int run_viewer(int argc, char** argv) {
   app.add_option("--timeout", timeout, "[s] how long to wait for an arm when --prefix is not given")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
+  std::vector<std::string> plugins;
+  arm::controller::add_plugin_option(
+      app, plugins,
+      "Its laws are offered on the page's law list beside the built-in ones (give the plugins "
+      "the controller loaded)");
   app.add_option("--web-root", web_root, "the page's files (default: the source tree's)");
   app.add_option("--modules-dir", modules_dir,
                  "node_modules with three and uplot (default: tools/arm_viewer/node_modules)");
@@ -111,6 +119,8 @@ static int run_viewer(int argc, char** argv) {
     fmt::print(stderr, "arm-viewer: error: --prefix '{}' is not a channel prefix\n", prefix);
     return kUsage;
   }
+  const auto laws = arm::controller::load_plugin_option(plugins, "arm-viewer");
+  if (!laws) return kUsage;
   arm::messages::install_stop_handler([](void*) { g_stop = true; }, nullptr);
   const auto server = arm::viewer::page_server_options(port, web_root, modules_dir);
 
@@ -158,6 +168,7 @@ static int run_viewer(int argc, char** argv) {
   }
   arm::viewer::LiveBridgeOptions options;
   options.server = server;
+  options.laws = laws;
   if (!key_file.empty()) {
     auto key = arm::messages::load_auth_key(key_file);
     if (const auto* error = std::get_if<std::string>(&key)) {

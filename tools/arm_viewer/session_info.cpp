@@ -2,14 +2,11 @@
 
 #include <utility>
 
-#include "arm/controller/registry.hpp"
-
 namespace arm::viewer {
 
 using nlohmann::json;
 
-json laws_json() {
-  const auto& registry = controller::default_registry();
+json laws_json(const controller::Registry& registry) {
   json laws = json::array();
   for (const auto& name : registry.names()) {
     const auto law = registry.create(name);
@@ -34,12 +31,13 @@ json laws_json() {
   return laws;
 }
 
-json hello_json(ViewerMode mode, const std::string& prefix, json robot, json extra) {
+json hello_json(ViewerMode mode, const std::string& prefix, json robot, json extra,
+                const controller::Registry& laws) {
   extra["type"] = "hello";
   extra["mode"] = mode == ViewerMode::kLive ? "live" : "replay";
   extra["prefix"] = prefix;
   extra["robot"] = std::move(robot);
-  extra["laws"] = mode == ViewerMode::kLive ? laws_json() : json::array();
+  extra["laws"] = mode == ViewerMode::kLive ? laws_json(laws) : json::array();
   return extra;
 }
 

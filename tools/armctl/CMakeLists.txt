@@ -8,5 +8,5 @@ target_link_libraries(arm_bus_requests PUBLIC arm_messages arm_message_auth
                       PRIVATE arm_scenario arm_controller arm_node_support fmt::fmt)
 add_executable(armctl armctl.cpp commands.cpp)
 target_compile_options(armctl PRIVATE ${ARM_COLD_CODE_OPTIONS})
-target_link_libraries(armctl PRIVATE arm_directory_reader arm_bus_requests arm_scenario arm_controller arm_planner_io arm_messages arm_message_auth arm_node_support CLI11::CLI11
+target_link_libraries(armctl PRIVATE arm_directory_reader arm_bus_requests arm_scenario arm_controller arm_plugin_option arm_planner_io arm_messages arm_message_auth arm_node_support CLI11::CLI11
                       fmt::fmt)

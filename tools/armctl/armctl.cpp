@@ -1,6 +1,6 @@
 // armctl: talks to a running system over LCM.
 //   armctl status                                  the plant's state and the controller's status
-//   armctl laws [LAW]                              laws and their parameters (the registry)
+//   armctl laws [LAW] [--plugin libmylaw.so]       laws and their parameters (the registry)
 //   armctl select computed_torque --gain kp=100 --gain kd=20 [--at 2.0] [--validate]
 //   armctl deactivate
 //   armctl set-point 0.1,-0.5,0,-2,0,1.6,0.8       a fixed joint reference (ARM_REFERENCE)
@@ -26,6 +26,7 @@
 #include "arm_directory.hpp"
 #include "bus.hpp"
 #include "commands.hpp"
+#include "plugin_option.hpp"
 
 namespace arm::armctl {
 namespace {
@@ -55,6 +56,9 @@ int run_armctl(int argc, char** argv) {
   auto* laws = app.add_subcommand("laws", "list the laws and their parameters");
   std::string law_filter;
   laws->add_option("law", law_filter, "only this law");
+  std::vector<std::string> plugins;
+  arm::controller::add_plugin_option(*laws, plugins,
+                                     "Its laws are listed beside the built-in ones");
   auto* select = app.add_subcommand("select", "swap the controller to a law (hot-swap)");
   std::string law;
   std::vector<std::string> gains;
@@ -122,7 +126,11 @@ int run_armctl(int argc, char** argv) {
       "--robot", objective_robot,
       "robot the objective is for (default: the shipped robot named like the prefix)");
   if (const auto rc = arm::messages::parse_command_line(app, "armctl", argc, argv)) return *rc;
-  if (laws->parsed()) return cmd_laws(law_filter);
+  if (laws->parsed()) {
+    const auto registry = arm::controller::load_plugin_option(plugins, "armctl");
+    if (!registry) return kUsage;
+    return cmd_laws(law_filter, *registry);
+  }
   if (validate && update)
     throw Failure(kUsage, "select: --validate and --update exclude each other");
   if (!arm_prefix.empty()) {

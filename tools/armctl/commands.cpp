@@ -146,12 +146,13 @@ bool await_taken(Bus& bus, const std::function<bool()>& taken, const std::string
 
 }  // namespace
 
-int cmd_laws(const std::string& only) {
-  const auto& registry = arm::controller::default_registry();
+int cmd_laws(const std::string& only, const arm::controller::Registry& registry) {
   if (!only.empty() && !registry.contains(only)) {
     std::string known;
     for (const auto& n : registry.names()) known += (known.empty() ? "" : ", ") + n;
-    throw Failure(kUsage, fmt::format("unknown law '{}'; known laws: {}", only, known));
+    throw Failure(kUsage, fmt::format("unknown law '{}'; known laws: {} (a plugin's law needs its "
+                                      "--plugin)",
+                                      only, known));
   }
   for (const auto& name : registry.names()) {
     if (!only.empty() && name != only) continue;

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "arm/controller/registry.hpp"
 #include "bus.hpp"
 #include "requests.hpp"
 
@@ -17,7 +18,9 @@ struct GoalRequest {
   std::vector<std::string> obstacles;
 };
 
-int cmd_laws(const std::string& only);
+/// The laws of `registry` (default_registry() plus the --plugin laws) with their parameters;
+/// `only` non-empty: that law only (an unknown name is a usage error naming the known ones).
+int cmd_laws(const std::string& only, const arm::controller::Registry& registry);
 int cmd_status(Bus& bus);
 int cmd_select(Bus& bus, int action, const std::string& law, const std::vector<std::string>& gains,
                std::optional<double> at, bool sim_clock);

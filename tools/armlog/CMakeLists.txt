@@ -38,4 +38,4 @@ target_link_libraries(armlog_lib PUBLIC arm_scenario arm_controller_plugins arm_
 
 add_executable(armlog main.cpp)
 target_compile_options(armlog PRIVATE ${ARM_COLD_CODE_OPTIONS})
-target_link_libraries(armlog PRIVATE arm_node_support armlog_lib CLI11::CLI11 fmt::fmt)
+target_link_libraries(armlog PRIVATE arm_node_support armlog_lib arm_plugin_option CLI11::CLI11 fmt::fmt)

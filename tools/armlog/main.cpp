@@ -23,6 +23,7 @@
 #include "arm/messages/command_line.hpp"
 #include "commands.hpp"
 #include "common.hpp"
+#include "plugin_option.hpp"
 
 namespace {
 
@@ -152,9 +153,7 @@ int run(int argc, char** argv) {
   s_replay->add_option("--prefix", replay.prefix,
                        "channel prefix (default: the first ARM_STATE's)");
   s_replay->add_option("--law", replay.law, "registry name of the law")->required();
-  s_replay->add_option("--plugin", replay.plugins,
-                       "control-law plugin (shared library) whose laws --law may name, as "
-                       "arm-controller --plugin; repeatable");
+  arm::controller::add_plugin_option(*s_replay, replay.plugins, "Its laws --law may name");
   s_replay->add_option("--gain", gains, "name=value, repeatable (as arm-controller --gain)");
   s_replay
       ->add_option("--set-point", replay.set_point,
