@@ -56,7 +56,7 @@ d = json.load(sys.stdin)
 v = d["lyapunov"]
 e = 0.1 / math.sqrt(2)
 want = 2 * 20 * 0.3**2 * math.log(math.cosh(e / 0.3))
-assert d["law"] == "bounded_spring_pd" and not d["valid"], d
+assert d["law"] == "bounded_spring_pd" and not d["valid"] and d["envelope"] is None, d
 assert v["certified"] and abs(v["value"] - want) <= 1e-9 * want, (v, want)
 '; then ok; else bad "arm-lyapunov --plugin --json: V at the start is not the law's potential"; fi
 refuses "arm-lyapunov: plugin law without the plugin" "unknown law 'bounded_spring_pd'" \

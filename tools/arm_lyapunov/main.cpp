@@ -132,6 +132,7 @@ void own_certificate(arm::controller::ControlLaw& law, const arm::model::Model& 
         "pd_setpoint's (eq. 8) and pd_tracking's (Theorem 4)",
         law.name());
     out["cites"] = v.equation;
+    out["envelope"] = nullptr;
     return;
   }
   valid = e->valid;
@@ -224,7 +225,11 @@ int run(const Options& o, const arm::controller::Registry& registry) {
   }
   out["valid"] = valid;
   out["reason"] = reason;
-  out["envelope"] = {{"decay_rate", env.decay_rate}, {"chi", env.chi}, {"ultimate", env.ultimate}};
+  // null: the law gives no envelope at all (own_certificate), not one that failed
+  if (!out.contains("envelope")) {
+    out["envelope"] = {
+        {"decay_rate", env.decay_rate}, {"chi", env.chi}, {"ultimate", env.ultimate}};
+  }
   text += valid ? fmt::format("envelope |e(t)| <= exp(-{:.4g} t) {:.4g} + {:.4g}\n", env.decay_rate,
                               env.chi, env.ultimate)
                 : fmt::format("no certificate: {}\n", reason);
