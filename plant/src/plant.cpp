@@ -425,7 +425,8 @@ struct Plant::Impl {
     delay_ring.assign(options.sensors.delay_steps + 1, sized(dof));
   }
 
-  void set_obstacles(const std::vector<ContactObstacle>& list) {
+  bool set_obstacles(const std::vector<ContactObstacle>& list) {
+    if (same_obstacles(list, obstacles)) return false;  // allocates nothing
     for (const ContactObstacle& o : list) {
       const Eigen::Vector3d& d = o.shape.size;
       bool positive = d.x() > 0.0;
@@ -439,6 +440,22 @@ struct Plant::Impl {
     }
     obstacles = list;
     if (contact_world) contact_world->set_obstacles(obstacles);
+    return true;
+  }
+
+  // Same ids, names, shapes, sizes and poses in the same order (compared without allocating).
+  static bool same_obstacles(const std::vector<ContactObstacle>& a,
+                             const std::vector<ContactObstacle>& b) {
+    if (a.size() != b.size()) return false;
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      const ContactObstacle& x = a[i];
+      const ContactObstacle& y = b[i];
+      if (x.id != y.id || x.name != y.name || x.shape.kind != y.shape.kind ||
+          x.shape.size != y.shape.size || x.shape.origin.matrix() != y.shape.origin.matrix()) {
+        return false;
+      }
+    }
+    return true;
   }
 
   [[nodiscard]] std::vector<std::string> excluded_contact_pairs() const {
@@ -1216,8 +1233,8 @@ const Measurement& Plant::step(const Input& input) { return impl_->step(input); 
 const Measurement& Plant::measurement() const { return impl_->measured; }
 const Measurement& Plant::truth() const { return impl_->truth; }
 double Plant::mechanical_energy() const { return impl_->energy(); }
-void Plant::set_obstacles(const std::vector<ContactObstacle>& obstacles) {
-  impl_->set_obstacles(obstacles);
+bool Plant::set_obstacles(const std::vector<ContactObstacle>& obstacles) {
+  return impl_->set_obstacles(obstacles);
 }
 const std::vector<ContactObstacle>& Plant::obstacles() const { return impl_->obstacles; }
 const std::vector<Contact>& Plant::contacts() const { return impl_->contacts; }

@@ -410,6 +410,66 @@ TEST_F(ContactFile, RefusesBadInputNamingFileAndKey) {
   EXPECT_NE(error(distance).find("plant.contact.distance"), std::string::npos) << error(distance);
 }
 
+// Obstacles that change between steps (what the plant node does when a task objective brings
+// new ones): the PD law of the wall tests drives the arm from rest towards q_d = (1.2, 0) rad
+// with no obstacle; 0.1 s in (q1 about 0.2 rad, moving towards the wall at 2 rad/s) the wall
+// is set, and it stops the arm as if it had been there from the start; at 2 s the wall is
+// removed and the arm goes on to q_d. Tolerances: while the wall stands, the bounds of the
+// test above (no corner of link 2 past the face by more than slop + 1e-4 m); at 5 s within
+// 0.02 rad of q_d (as when contact is off: the law settles in about 1 s); setting the same list
+// again reports no change.
+TEST(Contact, AnObstacleSetMidRunStopsTheArmAndItsRemovalLetsItThrough) {
+  const auto robot = load_shipped("planar_2link");
+  const PlantOptions o = rigid_with_contact();
+  Plant plant(robot, o);
+  plant.set_state(Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero());
+  model::Data data(robot.model);
+  const Eigen::Vector2d q_d(1.2, 0.0), kp(50.0, 20.0), kd(10.0, 2.0);
+  auto step = [&] {
+    const Eigen::VectorXd q = plant.measurement().q, qd = plant.measurement().qd;
+    const Eigen::VectorXd tau =
+        model::gravity(robot.model, data, q) + kp.cwiseProduct(q_d - q) - kd.cwiseProduct(qd);
+    plant.step(Input{InputMode::kTorque, tau});
+  };
+  auto link2_max_y = [&] {
+    const model::Shape& box = robot.model.bodies[1].collision.at(0);
+    const Eigen::Isometry3d pose =
+        model::forward_kinematics(robot.model, data, plant.truth().q)[1] * box.origin;
+    double y = -1e9;
+    for (int c = 0; c < 8; ++c) {
+      const Eigen::Vector3d corner(((c & 1) != 0 ? 0.5 : -0.5) * box.size.x(),
+                                   ((c & 2) != 0 ? 0.5 : -0.5) * box.size.y(),
+                                   ((c & 4) != 0 ? 0.5 : -0.5) * box.size.z());
+      y = std::max(y, (pose * corner).y());
+    }
+    return y;
+  };
+  for (int k = 0; k < 100; ++k) step();
+  EXPECT_TRUE(plant.contacts().empty());
+  ASSERT_GT(plant.truth().qd[0], 1.0) << "moving freely towards the wall's place";
+  ASSERT_LT(link2_max_y(), 0.35 - 0.05) << "still well short of the wall's face";
+  EXPECT_TRUE(plant.set_obstacles({wall()}));
+  EXPECT_FALSE(plant.set_obstacles({wall()})) << "the same list again is no change";
+  double max_y = -1e9;
+  bool touched = false;
+  for (int k = 100; k < 2000; ++k) {
+    step();
+    max_y = std::max(max_y, link2_max_y());
+    for (const Contact& c : plant.contacts()) touched = touched || c.other_index == 7;
+  }
+  std::printf("wall set at 0.1 s: link 2 reached y = %.7f m (face at 0.35), q1 %.6f at 2 s\n",
+              max_y, plant.truth().q[0]);
+  EXPECT_TRUE(touched) << "the wall's contacts are reported";
+  EXPECT_LT(max_y, 0.35 + o.contact.slop + 1e-4);
+  EXPECT_GT(max_y, 0.35 - 1e-3) << "it reaches the wall";
+  EXPECT_LT(plant.truth().q[0], 1.0) << "held at the wall (0.89 rad, bent), short of q_d";
+  EXPECT_TRUE(plant.set_obstacles({}));
+  for (int k = 2000; k < 5000; ++k) step();
+  EXPECT_NEAR(plant.truth().q[0], 1.2, 0.02) << "through the wall's place once it is gone";
+  EXPECT_GT(link2_max_y(), 0.45);
+  EXPECT_TRUE(plant.contacts().empty());
+}
+
 TEST(Contact, AnObstacleWithoutASizeIsRefusedNamingIt) {
   Plant plant(load_shipped("planar_2link"), rigid_with_contact());
   ContactObstacle w = wall();

@@ -9,6 +9,7 @@
 #include <atomic>
 #include <cerrno>
 #include <cstddef>
+#include <vector>
 
 #include "../model/test_support.hpp"
 #include "arm/model/kinematics.hpp"
@@ -136,6 +137,33 @@ TEST(StepAllocationsWithContact, AStepWithContactRowsAllocatesNothing) {
   const long during = g_allocations.load() - before;
   EXPECT_EQ(during, 0);
   EXPECT_GT(with_contacts, 400) << "the arm rests on the slab";
+}
+
+// The plant node sets the obstacles of every objective it takes (re-sends included): the same
+// list again must cost a step nothing, and a step after a change allocates nothing either.
+TEST(StepAllocationsWithContact, SettingTheSameObstaclesAgainAllocatesNothing) {
+  const model::RobotDescription robot = model::testing::load_shipped("panda");
+  PlantOptions o;
+  o.motors = false;
+  o.friction = false;
+  Plant plant(robot, o);
+  const int n = plant.dof();
+  ContactObstacle wall;
+  wall.id = 3;
+  wall.name = "wall";
+  wall.shape.kind = model::Shape::Kind::kBox;
+  wall.shape.size = Eigen::Vector3d(0.4, 0.04, 0.6);
+  wall.shape.origin.translation() = Eigen::Vector3d(0.6, 0.0, 0.3);
+  const std::vector<ContactObstacle> world{wall};
+  ASSERT_TRUE(plant.set_obstacles(world));
+  Input input{InputMode::kTorque, Eigen::VectorXd::Zero(n)};
+  plant.step(input);
+  const long before = g_allocations.load();
+  for (int k = 0; k < 100; ++k) {
+    EXPECT_FALSE(plant.set_obstacles(world));
+    plant.step(input);
+  }
+  EXPECT_EQ(g_allocations.load() - before, 0);
 }
 
 INSTANTIATE_TEST_SUITE_P(

@@ -121,10 +121,14 @@ class Plant {
   /// Returns the measurement after the step (through the sensor layer).
   const Measurement& step(const Input& input);
 
-  /// The world's fixed obstacles (replacing any before; PlantOptions::contact.obstacles at
-  /// construction). Allocates. Throws PlantError (and changes nothing) on a non-finite pose or
-  /// a size that is not > 0.
-  void set_obstacles(const std::vector<ContactObstacle>& obstacles);
+  /// The world's obstacles from the next step on (replacing any before;
+  /// PlantOptions::contact.obstacles at construction). Call it between steps, as often as the
+  /// obstacles change: a list equal to the current one (same ids, names, shapes, sizes and poses
+  /// in the same order) changes nothing, allocates nothing and returns false; another list
+  /// rebuilds the contact world's obstacle pairs (allocates, and samples which link-obstacle
+  /// pairs always overlap) and returns true. The last step's contacts() stay as they were.
+  /// Throws PlantError (and changes nothing) on a non-finite pose or a size that is not > 0.
+  bool set_obstacles(const std::vector<ContactObstacle>& obstacles);
   [[nodiscard]] const std::vector<ContactObstacle>& obstacles() const;
 
   /// The contacts of the last step (of its last sub-step): every point that carried a force or
