@@ -77,6 +77,7 @@ plant::PlantNodeOptions plant_node_options(const Scenario& s, plant::PlantNodeOp
     p.origin = fmt::format("{}: {}", s.file, e.key);
     opt.payloads.push_back(std::move(p));
   }
+  opt.obstacle_events = plant_obstacle_events(s);
   return opt;
 }
 

@@ -18,8 +18,8 @@ controller::ControllerNodeOptions controller_options(const Scenario& s,
 /// where a key is absent) and the task events.
 planner::PlannerNodeOptions planner_options(const Scenario& s,
                                             planner::PlannerNodeOptions base = {});
-/// prefix, clock, duration, initial_q, plant.max_command_age and the payload events (the rest of
-/// `base` is kept).
+/// prefix, clock, duration, initial_q, plant.max_command_age, the payload events and the obstacle
+/// events after t = 0 (plant_obstacle_events; the rest of `base` is kept).
 plant::PlantNodeOptions plant_node_options(const Scenario& s, plant::PlantNodeOptions base = {});
 
 }  // namespace arm::launch

@@ -4,8 +4,8 @@
 #                   LCM calls): the node, armlog's resim and the fuzz harness share it
 #   arm_plant_state_fill  arm_state_t from the plant, its gate and the node's fields: the node and
 #                   armlog's resim share it
-#   arm_plant_core  PlantCore: every decision of the node (commands, sim controls, watchdog,
-#                   stepping in both clocks, the states to publish) with no LCM instance, bus
+#   arm_plant_core  PlantCore: every decision of the node (commands, sim controls, task
+#                   objectives' obstacles, watchdog, stepping in both clocks, the states to publish) with no LCM instance, bus
 #                   messages only as data: the node and armlog's resim run it
 #   arm_plant_node  the node's loop (PlantNode): PlantCore over an lcm::LCM it is given
 #   arm_plant_scenario  the plant's part of a scenario file (plant_scenario.hpp), for arm-plant
@@ -23,7 +23,7 @@ target_link_libraries(arm_plant_state_fill PUBLIC arm_plant_gate arm_plant arm_m
 
 add_library(arm_plant_core plant_core.cpp plant_core_inputs.cpp)
 target_include_directories(arm_plant_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(arm_plant_core PUBLIC arm_plant_gate arm_plant_command_fields arm_plant_state_fill arm_plant arm_model arm_messages arm_message_auth arm_node_support PRIVATE fmt::fmt)
+target_link_libraries(arm_plant_core PUBLIC arm_plant_gate arm_plant_command_fields arm_plant_state_fill arm_plant arm_model arm_messages arm_message_auth arm_node_support arm_planner_io PRIVATE fmt::fmt)
 
 add_library(arm_plant_node plant_node.cpp)
 target_include_directories(arm_plant_node PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

@@ -134,9 +134,9 @@ static int run_plant(int argc, char** argv) {
     const auto given = [&](const char* name) { return app.count(name) > 0; };
     if (s) {
       plant_options = arm::plant::read_plant_section(*s);
-      for (auto& o : arm::plant::read_contact_obstacles(*s)) {
-        plant_options.contact.obstacles.push_back(std::move(o));
-      }
+      // The obstacles in force at t = 0; the later objective and task events' come in
+      // plant_node_options_from's obstacle_events.
+      plant_options.contact.obstacles = arm::plant::read_obstacle_schedule(*s).initial;
       const arm::plant::PlantNodeOptions f = arm::plant::plant_node_options_from(*s, plant_options);
       if (!given("--clock") && s->clock) {
         clock = *s->clock == arm::config::Clock::kLockstep ? "lockstep" : "realtime";
@@ -148,7 +148,8 @@ static int run_plant(int argc, char** argv) {
         opt.initial_q_origin = f.initial_q_origin;
       }
       if (!given("--prefix")) prefix = f.prefix;
-      opt.payloads = f.payloads;  // the plant's own timed events: payload changes
+      opt.payloads = f.payloads;                // the plant's own timed events: payload changes
+      opt.obstacle_events = f.obstacle_events;  // and the objectives' obstacles
     }
     if (!integrator.empty()) plant_options.integrator = *arm::plant::parse_integrator(integrator);
     if (s) {

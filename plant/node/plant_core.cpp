@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include "arm/messages/node_support.hpp"
+#include "arm/planner/objective.hpp"
 #include "arm/plant/fallback.hpp"
 #include "arm_msgs/arm_command_t.hpp"
 #include "state_fill.hpp"
@@ -109,6 +110,27 @@ std::string payload_problem(const Plant& plant, double mass, const Eigen::Vector
   return "";
 }
 
+std::vector<ContactObstacle> contact_obstacles(const planner::Objective& objective) {
+  std::vector<ContactObstacle> out;
+  out.reserve(objective.obstacles.size());
+  for (const planner::Obstacle& o : objective.obstacles) {
+    ContactObstacle c;
+    c.id = o.id;
+    c.name = o.name;
+    c.shape.kind = o.shape == planner::Obstacle::Shape::kBox        ? model::Shape::Kind::kBox
+                   : o.shape == planner::Obstacle::Shape::kCylinder ? model::Shape::Kind::kCylinder
+                                                                    : model::Shape::Kind::kSphere;
+    c.shape.size = o.dims;
+    c.shape.origin = o.pose;
+    const bool seen = std::any_of(out.begin(), out.end(), [&](const ContactObstacle& x) {
+      return x.id == c.id && x.shape.kind == c.shape.kind && x.shape.size == c.shape.size &&
+             x.shape.origin.matrix() == c.shape.origin.matrix();
+    });
+    if (!seen) out.push_back(std::move(c));
+  }
+  return out;
+}
+
 PlantCore::PlantCore(const model::RobotDescription& robot, const PlantOptions& plant_options,
                      const PlantCoreOptions& options, PlantCoreChannels channels,
                      PlantClocks clocks, PlantPublisher& publisher,
@@ -164,6 +186,20 @@ PlantCore::PlantCore(const model::RobotDescription& robot, const PlantOptions& p
   }
   std::stable_sort(payloads_.begin(), payloads_.end(),
                    [](const PayloadEvent& a, const PayloadEvent& b) { return a.at < b.at; });
+  obstacle_events_ = options_.obstacle_events;
+  for (const ObstacleEvent& e : obstacle_events_) {
+    if (!std::isfinite(e.at) || e.at < 0.0) {
+      throw std::invalid_argument(
+          fmt::format("{}: obstacles: time {} s is not a finite number >= 0", e.origin, e.at));
+    }
+    if (e.obstacles.size() > static_cast<std::size_t>(kMaxContactObstacles)) {
+      throw std::invalid_argument(
+          fmt::format("{}: {} obstacles; the plant's world holds at most {}", e.origin,
+                      e.obstacles.size(), kMaxContactObstacles));
+    }
+  }
+  std::stable_sort(obstacle_events_.begin(), obstacle_events_.end(),
+                   [](const ObstacleEvent& a, const ObstacleEvent& b) { return a.at < b.at; });
 
   // Initial state.
   q_initial_.resize(n);
@@ -357,12 +393,27 @@ void PlantCore::refuse(bool on_command, const char* type_name, std::int64_t send
   } else {
     ++summary_.sim_controls_refused;
   }
+  send_refusal(on_command ? channels_.command : channels_.sim_control, count, type_name, sender,
+               seq, reason, field, text);
+}
+
+void PlantCore::refuse_objective(std::int64_t sender, std::int64_t seq, Reason reason,
+                                 const std::string& field, const std::string& text) {
+  // Not a command refusal: the state's refusal count and ARM_FLAG_INVALID_COMMAND stay the
+  // commands' (as for sim controls).
+  send_refusal(channels_.objective, ++summary_.objectives_refused, "task_objective_t", sender, seq,
+               reason, field, text);
+}
+
+void PlantCore::send_refusal(const std::string& channel, std::int64_t count, const char* type_name,
+                             std::int64_t sender, std::int64_t seq, Reason reason,
+                             const std::string& field, const std::string& text) {
   arm_msgs::refusal_t& r = refusal_;
   r.utime = stamp();
   r.sender_id = session_;
   r.seq = ++refusal_seq_;
   r.node_name = options_.node_name;
-  r.channel = on_command ? channels_.command : channels_.sim_control;
+  r.channel = channel;
   r.type_name = type_name;
   r.offending_sender_id = sender;
   r.offending_seq = seq;
@@ -387,8 +438,43 @@ void PlantCore::apply_due_payloads() {
   }
 }
 
+void PlantCore::apply_due_obstacles() {
+  const double t = plant_.time();
+  while (!obstacle_events_.empty() && obstacle_events_.front().at <= t + 1e-9) {
+    const ObstacleEvent& e = obstacle_events_.front();
+    std::string why;
+    if (!take_obstacles(e.obstacles, e.origin, &why) && options_.log != nullptr) {
+      fmt::print(options_.log, "{}: {}: obstacles not taken: {}\n", options_.node_name, e.origin,
+                 why);
+    }
+    // The version rule's objective in force is now the scenario's (the controller and the
+    // planner take it under their own sessions; this core's stands for them).
+    objective_sender_ = session_;
+    objective_id_ = e.objective_id;
+    objective_version_ = e.objective_version;
+    obstacle_events_.erase(obstacle_events_.begin());
+  }
+}
+
+bool PlantCore::take_obstacles(const std::vector<ContactObstacle>& obstacles,
+                               const std::string& from, std::string* why) {
+  try {
+    if (!plant_.set_obstacles(obstacles)) return true;  // the same world: nothing to do
+  } catch (const PlantError& e) {
+    *why = e.what();
+    return false;
+  }
+  ++summary_.obstacle_changes;
+  if (options_.log != nullptr) {
+    fmt::print(options_.log, "{}: t = {:.3f} s: {} obstacle(s) from {}\n", options_.node_name,
+               plant_.time(), obstacles.size(), from);
+  }
+  return true;
+}
+
 bool PlantCore::step_once() {
   apply_due_payloads();
+  apply_due_obstacles();
   const bool fallback = gate_.in_fallback();
   const Input* input = &held_input_;
   if (fallback) {

@@ -32,7 +32,12 @@
 namespace arm_msgs {
 class arm_command_t;
 class sim_control_t;
+class task_objective_t;
 }  // namespace arm_msgs
+
+namespace arm::planner {
+struct Objective;
+}  // namespace arm::planner
 
 namespace arm::plant {
 
@@ -42,6 +47,18 @@ struct PayloadEvent {
   Eigen::Vector3d com = Eigen::Vector3d::Zero();  ///< [m] in the last body's frame
   double at = 0.0;                                ///< [s] sim time
   double mass = 0.0;                              ///< [kg]
+  std::string origin;  ///< where it came from, for messages ("x.yaml: events[1]")
+};
+
+/// A scenario's objective or task event as the plant's world: at the first step from a state
+/// whose sim time is at or after `at`, the contact obstacles become `obstacles`
+/// (Plant::set_obstacles), as the controller's objective (an objective event) or the planner's
+/// (a task event) changes then.
+struct ObstacleEvent {
+  double at = 0.0;                         ///< [s] sim time
+  std::int64_t objective_id = 0;           ///< the event's objective id (task_objective_t's)
+  int objective_version = 0;               ///< and its version
+  std::vector<ContactObstacle> obstacles;  ///< the objective's, base frame
   std::string origin;  ///< where it came from, for messages ("x.yaml: events[1]")
 };
 
@@ -66,6 +83,10 @@ struct PlantCoreOptions {
   std::int64_t sender_id = 0;
   /// payload events in any order (applied in time order); checked at construction
   std::vector<PayloadEvent> payloads;
+  /// the scenario's objective and task events after the start (the one in force at t = 0 is
+  /// PlantOptions::contact.obstacles), in any order (applied in time order); checked at
+  /// construction
+  std::vector<ObstacleEvent> obstacle_events;
   /// [s] sim time between re-sends of <prefix>/PLANT_PAYLOAD while it does not change
   double payload_resend_period = 1.0;
   /// Authentication (off when empty): commands must carry the HMAC-SHA256 tag of this key
@@ -91,9 +112,15 @@ struct PlantNodeSummary {
   std::int64_t command_resyncs = 0;        ///< sessions taken again below a forged jump
   std::int64_t sim_controls_applied = 0;
   std::int64_t sim_controls_refused = 0;
-  std::int64_t payload_changes = 0;    ///< payloads set (bus and scenario)
-  std::int64_t payload_messages = 0;   ///< plant_payload_t published (re-sends included)
-  std::int64_t realtime_overruns = 0;  ///< times the loop fell > 0.1 s behind and resynchronised
+  std::int64_t payload_changes = 0;   ///< payloads set (bus and scenario)
+  std::int64_t payload_messages = 0;  ///< plant_payload_t published (re-sends included)
+  /// task objectives from the bus whose obstacles the plant took (realtime; re-sends excluded)
+  std::int64_t objectives_applied = 0;
+  /// valid task objectives from the bus not taken: lockstep follows the scenario's events only
+  std::int64_t objectives_ignored = 0;
+  std::int64_t objectives_refused = 0;  ///< task objectives refused (undecodable or malformed)
+  std::int64_t obstacle_changes = 0;    ///< times the contact obstacles changed (bus and scenario)
+  std::int64_t realtime_overruns = 0;   ///< times the loop fell > 0.1 s behind and resynchronised
 };
 
 /// The session_nonce of a lockstep plant with a fixed `sender_id`: a digest of the id and of the
@@ -110,6 +137,10 @@ std::string describe_non_finite(const Measurement& m, bool motors);
 /// Why `mass` [kg] at `com` [m] cannot be the plant's payload (the text starts with the field's
 /// name, "payload_mass" or "payload_com"), or "" if Plant::set_payload accepts it.
 std::string payload_problem(const Plant& plant, double mass, const Eigen::Vector3d& com);
+
+/// The contact obstacles of `objective` (obstacle_t's convention: the shape's frame at its
+/// centroid, base frame), in its order, exact duplicates (same id, shape, size and pose) left out.
+std::vector<ContactObstacle> contact_obstacles(const planner::Objective& objective);
 
 /// Where the core's outputs go, one call per message, in the order they are to be published.
 class PlantPublisher {
@@ -139,6 +170,7 @@ struct PlantClocks {
 struct PlantCoreChannels {
   std::string command;      ///< <prefix>/ARM_COMMAND
   std::string sim_control;  ///< <prefix>/SIM_CONTROL
+  std::string objective;    ///< <prefix>/ARM_OBJECTIVE (task objectives: the obstacles)
 };
 
 class PlantCore {
@@ -166,6 +198,16 @@ class PlantCore {
   void sim_control(const arm_msgs::sim_control_t& msg);
   /// A sim control that did not decode.
   void sim_control_undecodable(const std::string& why);
+  /// A decoded task objective (the node has checked its counts): refused if malformed (sender,
+  /// conversion and validation against the robot as the controller's ObjectiveInput does them,
+  /// more than kMaxContactObstacles obstacles, an obstacle the plant cannot build); ignored as a
+  /// re-send by the controller's version rule (the same sender and objective_id at a version not
+  /// above the one in force). Realtime: its obstacles become the plant's at once (between
+  /// steps). Lockstep: counted as ignored, the obstacles follow the scenario's events only (a
+  /// bus message reaches the plant at no fixed step; plant/README.md, "Contact").
+  void objective(const arm_msgs::task_objective_t& msg);
+  /// A task objective that did not decode (`why`): refused and counted.
+  void objective_undecodable(const std::string& why);
 
   // --- stepping
 
@@ -210,6 +252,15 @@ class PlantCore {
               Reason reason, const std::string& field, const std::string& text);
   void apply_reset(const Eigen::VectorXd& q, const Eigen::VectorXd& qd);
   void apply_due_payloads();
+  void apply_due_obstacles();
+  /// Makes `obstacles` the plant's (false if the plant refused them: `why` says why).
+  bool take_obstacles(const std::vector<ContactObstacle>& obstacles, const std::string& from,
+                      std::string* why);
+  void refuse_objective(std::int64_t sender, std::int64_t seq, Reason reason,
+                        const std::string& field, const std::string& text);
+  void send_refusal(const std::string& channel, std::int64_t count, const char* type_name,
+                    std::int64_t sender, std::int64_t seq, Reason reason, const std::string& field,
+                    const std::string& text);
   void publish_payload();
   void capture_hold_if_engaged();
   void note_watchdog_trip();  // hold where the arm is, log the first trips
@@ -232,7 +283,8 @@ class PlantCore {
   arm_msgs::arm_state_t state_;
   arm_msgs::refusal_t refusal_;
   arm_msgs::plant_payload_t payload_;
-  std::vector<PayloadEvent> payloads_;  // scenario events not yet applied, in time order
+  std::vector<PayloadEvent> payloads_;          // scenario events not yet applied, in time order
+  std::vector<ObstacleEvent> obstacle_events_;  // likewise
   Eigen::VectorXd q_initial_, q_hold_;
   Input held_input_;  // the held armed command's values
   Input step_input_;  // scratch
@@ -258,6 +310,9 @@ class PlantCore {
   std::int64_t decode_refused_ = 0;      // commands that did not decode (not seen by the gate)
   std::int64_t unauthenticated_ = 0;     // commands refused for their tag (not seen by the gate)
   std::int64_t refused_on_command_ = 0, refused_on_sim_ = 0;
+  // the objective whose obstacles are in force (the version rule): sender 0 before the first
+  std::int64_t objective_sender_ = 0, objective_id_ = 0;
+  int objective_version_ = -1;
   int decimation_ = 1;  // realtime: publish every this many ticks
   int applied_mode_ = 0;
 

@@ -5,8 +5,10 @@
 #include <algorithm>
 #include <cmath>
 
+#include "arm/planner/objective_wire.hpp"
 #include "arm_msgs/arm_command_t.hpp"
 #include "arm_msgs/sim_control_t.hpp"
+#include "arm_msgs/task_objective_t.hpp"
 #include "command_fields.hpp"
 #include "plant_core.hpp"
 
@@ -48,6 +50,61 @@ void PlantCore::command(const arm_msgs::arm_command_t& msg) {
       refuse(true, "arm_command_t", msg.sender_id, msg.seq, d.reason, d.field, d.text);
       break;
   }
+}
+
+void PlantCore::objective_undecodable(const std::string& why) {
+  refuse_objective(0, -1, Reason::kDecodeFailed, "", why);
+}
+
+void PlantCore::objective(const arm_msgs::task_objective_t& m) {
+  // The controller's rules (controller/node/objective_input.cpp), so the plant's obstacles are
+  // those of the objective the controller follows.
+  if (m.sender_id <= 0) {
+    refuse_objective(m.sender_id, m.seq, Reason::kOutOfRange, "sender_id", "must be > 0");
+    return;
+  }
+  if (objective_sender_ == m.sender_id && objective_id_ == m.objective_id &&
+      m.version <= objective_version_) {
+    return;  // a re-send (the planner re-sends its objective every resend_period)
+  }
+  if (m.num_obstacles > kMaxContactObstacles) {
+    refuse_objective(m.sender_id, m.seq, Reason::kOutOfRange, "num_obstacles",
+                     fmt::format("{} obstacles; the plant's world holds at most {}",
+                                 m.num_obstacles, kMaxContactObstacles));
+    return;
+  }
+  planner::wire::Converted c = planner::wire::objective_from_message(m, plant_.base_model());
+  if (!c.objective) {
+    refuse_objective(m.sender_id, m.seq, static_cast<Reason>(c.error.reason_code), c.error.field,
+                     c.error.text);
+    return;
+  }
+  std::vector<ContactObstacle> obstacles = contact_obstacles(*c.objective);
+  if (options_.clock == ClockMode::kLockstep && !same_obstacles(obstacles, plant_.obstacles())) {
+    // A bus message reaches a lockstep plant at no fixed step (the planner and armctl are not
+    // part of the handshake): taking it would make the run's states depend on scheduling.
+    if (options_.log != nullptr && summary_.objectives_ignored == 0) {
+      fmt::print(options_.log,
+                 "{}: objective {} v{} from sender {} not applied: in lockstep the plant's "
+                 "obstacles follow the scenario's objective and task events only "
+                 "(plant/README.md, \"Contact\")\n",
+                 options_.node_name, m.objective_id, m.version, m.sender_id);
+    }
+    ++summary_.objectives_ignored;
+    return;
+  }
+  std::string why;
+  if (!take_obstacles(
+          obstacles,
+          fmt::format("objective {} v{} of sender {}", m.objective_id, m.version, m.sender_id),
+          &why)) {
+    refuse_objective(m.sender_id, m.seq, Reason::kOutOfRange, "obstacles", why);
+    return;
+  }
+  objective_sender_ = m.sender_id;
+  objective_id_ = m.objective_id;
+  objective_version_ = m.version;
+  ++summary_.objectives_applied;
 }
 
 void PlantCore::sim_control_undecodable(const std::string& why) {

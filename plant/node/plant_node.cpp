@@ -12,11 +12,13 @@
 
 #include "arm/messages/decode.hpp"
 #include "arm/messages/node_support.hpp"
+#include "arm/planner/objective_wire.hpp"
 #include "arm_msgs/arm_command_t.hpp"
 #include "arm_msgs/arm_state_t.hpp"
 #include "arm_msgs/plant_payload_t.hpp"
 #include "arm_msgs/refusal_t.hpp"
 #include "arm_msgs/sim_control_t.hpp"
+#include "arm_msgs/task_objective_t.hpp"
 #include "wire_check.hpp"
 
 namespace arm::plant {
@@ -103,6 +105,7 @@ PlantNode::PlantNode(lcm::LCM& lcm, const model::RobotDescription& robot,
   ch_sim_ = options_.prefix + "/SIM_CONTROL";
   ch_refusal_ = options_.prefix + "/REFUSAL";
   ch_payload_ = options_.prefix + "/PLANT_PAYLOAD";
+  ch_objective_ = options_.prefix + "/ARM_OBJECTIVE";
   start_wall_ = messages::steady_seconds();
   publisher_ = std::make_unique<Publisher>(lcm_, options_, *this);
   PlantClocks clocks;
@@ -113,12 +116,13 @@ PlantNode::PlantNode(lcm::LCM& lcm, const model::RobotDescription& robot,
         .count();
   };
   core_ = std::make_unique<PlantCore>(robot, plant_options, options_,
-                                      PlantCoreChannels{ch_command_, ch_sim_}, std::move(clocks),
-                                      *publisher_);
+                                      PlantCoreChannels{ch_command_, ch_sim_, ch_objective_},
+                                      std::move(clocks), *publisher_);
 
   subscriptions_.push_back(lcm_.subscribe(ch_command_, &PlantNode::on_command, this));
   subscriptions_.back()->setQueueCapacity(options_.command_queue_capacity);
   subscriptions_.push_back(lcm_.subscribe(ch_sim_, &PlantNode::on_sim_control, this));
+  subscriptions_.push_back(lcm_.subscribe(ch_objective_, &PlantNode::on_objective, this));
 }
 
 PlantNode::~PlantNode() {
@@ -138,7 +142,7 @@ std::string PlantNode::banner() const {
              "{}: robot {} ({} joints: {}), {} clock, dt {} s x {} substeps ({}), motors {}, "
              "session {} (start nonce {:#018x}{}); "
              "publishes {} and {}, "
-             "listens on {} and {}; watchdog {:.3f} s{}",
+             "listens on {}, {} and {}; watchdog {:.3f} s{}",
              options_.node_name, m.name, m.dof(), joints,
              options_.clock == ClockMode::kLockstep ? "lockstep" : "realtime", o.dt,
              core_->plant().substeps(), integrator_name(o.integrator), o.motors ? "on" : "off",
@@ -146,7 +150,7 @@ std::string PlantNode::banner() const {
              options_.sender_id > 0 && options_.clock == ClockMode::kLockstep
                  ? ", fixed: lockstep with a fixed --sender-id"
                  : "",
-             ch_state_, ch_refusal_, ch_command_, ch_sim_, options_.watchdog_timeout,
+             ch_state_, ch_refusal_, ch_command_, ch_sim_, ch_objective_, options_.watchdog_timeout,
              options_.clock == ClockMode::kRealtime
                  ? fmt::format(", state every {} step(s) ({:.1f} Hz), {}", core_->decimation(),
                                1.0 / (core_->decimation() * o.dt),
@@ -181,6 +185,12 @@ std::string PlantNode::summary_line() const {
                         s.command_resyncs);
   if (options_.auth_key)
     line += fmt::format(", unauthenticated commands {}", s.commands_unauthenticated);
+  if (s.obstacle_changes > 0 || s.objectives_applied > 0 || s.objectives_ignored > 0 ||
+      s.objectives_refused > 0) {
+    line += fmt::format(
+        ", obstacle changes {} (objectives applied {} / ignored in lockstep {} / refused {})",
+        s.obstacle_changes, s.objectives_applied, s.objectives_ignored, s.objectives_refused);
+  }
   return line;
 }
 
@@ -217,6 +227,21 @@ void PlantNode::on_sim_control(const lcm::ReceiveBuffer* rbuf, const std::string
     return;
   }
   core_->sim_control(*msg);
+}
+
+void PlantNode::on_objective(const lcm::ReceiveBuffer* rbuf, const std::string& /*channel*/) {
+  const int size = static_cast<int>(rbuf->data_size);
+  if (auto bad = planner::wire::objective_counts_problem(rbuf->data, size)) {
+    core_->objective_undecodable(*bad);
+    return;
+  }
+  std::string why;
+  const auto msg = messages::decode<arm_msgs::task_objective_t>(rbuf->data, size, &why);
+  if (!msg) {
+    core_->objective_undecodable(why);
+    return;
+  }
+  core_->objective(*msg);
 }
 
 // ---------------------------------------------------------------------------------------------

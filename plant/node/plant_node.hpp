@@ -1,5 +1,6 @@
-// The arm-plant node: subscribes to <prefix>/ARM_COMMAND and <prefix>/SIM_CONTROL on an
-// lcm::LCM it is given, checks the counts and decodes, hands each message to its PlantCore
+// The arm-plant node: subscribes to <prefix>/ARM_COMMAND, <prefix>/SIM_CONTROL and
+// <prefix>/ARM_OBJECTIVE (task objectives: their obstacles) on an lcm::LCM it is given, checks
+// the counts and decodes, hands each message to its PlantCore
 // (plant_core.hpp: every decision, the watchdog, stepping, the states) and publishes what the
 // core puts out on <prefix>/ARM_STATE, <prefix>/REFUSAL and <prefix>/PLANT_PAYLOAD. It owns the
 // waiting: the wall-clock ticks of realtime, the wait for an answer in lockstep. main() only
@@ -79,6 +80,7 @@ class PlantNode {
   [[nodiscard]] const std::string& sim_control_channel() const { return ch_sim_; }
   [[nodiscard]] const std::string& refusal_channel() const { return ch_refusal_; }
   [[nodiscard]] const std::string& payload_channel() const { return ch_payload_; }
+  [[nodiscard]] const std::string& objective_channel() const { return ch_objective_; }
   /// One line for stderr at start: robot, clock, dt, session, channels, watchdog.
   [[nodiscard]] std::string banner() const;
 
@@ -87,6 +89,7 @@ class PlantNode {
 
   void on_command(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
   void on_sim_control(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
+  void on_objective(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
 
   int run_lockstep();
   int run_realtime();
@@ -98,7 +101,7 @@ class PlantNode {
   // (8-byte members first, flags last: no padding holes)
   lcm::LCM& lcm_;
   PlantNodeOptions options_;
-  std::string ch_state_, ch_command_, ch_sim_, ch_refusal_, ch_payload_;
+  std::string ch_state_, ch_command_, ch_sim_, ch_refusal_, ch_payload_, ch_objective_;
   std::unique_ptr<Publisher> publisher_;
   std::unique_ptr<PlantCore> core_;
   std::vector<lcm::Subscription*> subscriptions_;

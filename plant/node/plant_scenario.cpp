@@ -67,33 +67,40 @@ PayloadEvent read_payload_event(const config::ScenarioFile& f, const config::Tim
   return p;
 }
 
-void add_contact_obstacles(const planner::Objective& objective,
-                           std::vector<ContactObstacle>& world) {
-  for (const planner::Obstacle& o : objective.obstacles) {
-    ContactObstacle c;
-    c.id = o.id;
-    c.name = o.name;
-    c.shape.kind = o.shape == planner::Obstacle::Shape::kBox        ? model::Shape::Kind::kBox
-                   : o.shape == planner::Obstacle::Shape::kCylinder ? model::Shape::Kind::kCylinder
-                                                                    : model::Shape::Kind::kSphere;
-    c.shape.size = o.dims;
-    c.shape.origin = o.pose;
-    const bool seen = std::any_of(world.begin(), world.end(), [&](const ContactObstacle& x) {
-      return x.id == c.id && x.shape.kind == c.shape.kind && x.shape.size == c.shape.size &&
-             x.shape.origin.matrix() == c.shape.origin.matrix();
-    });
-    if (!seen) world.push_back(std::move(c));
+ObstacleSchedule obstacle_schedule(std::vector<TimedObjective> events) {
+  std::stable_sort(events.begin(), events.end(),
+                   [](const TimedObjective& a, const TimedObjective& b) { return a.at < b.at; });
+  ObstacleSchedule out;
+  for (const TimedObjective& e : events) {
+    if (e.at <= 0.0) {
+      out.initial = contact_obstacles(*e.objective);
+      continue;
+    }
+    ObstacleEvent ev;
+    ev.at = e.at;
+    ev.objective_id = e.objective->id;
+    ev.objective_version = e.objective->version;
+    ev.obstacles = contact_obstacles(*e.objective);
+    ev.origin = e.origin;
+    out.later.push_back(std::move(ev));
   }
+  return out;
 }
 
-std::vector<ContactObstacle> read_contact_obstacles(const config::ScenarioFile& f) {
-  std::vector<ContactObstacle> world;
+ObstacleSchedule read_obstacle_schedule(const config::ScenarioFile& f) {
+  std::vector<planner::Objective> objectives;
+  std::vector<const config::TimedEntry*> entries;
   for (const config::TimedEntry& e : f.events) {
     if (e.kind != "objective" && e.kind != "task") continue;
-    // (the id does not matter here: only the obstacles are kept)
-    add_contact_obstacles(planner::read_objective(e.value, f.robot_description.model, 1), world);
+    objectives.push_back(planner::read_objective(e.value, f.robot_description.model,
+                                                 static_cast<std::int64_t>(e.index) + 1));
+    entries.push_back(&e);
   }
-  return world;
+  std::vector<TimedObjective> timed;
+  for (std::size_t i = 0; i < entries.size(); ++i) {
+    timed.push_back({entries[i]->at, &objectives[i], f.origin(*entries[i])});
+  }
+  return obstacle_schedule(std::move(timed));
 }
 
 PlantNodeOptions plant_node_options_from(const config::ScenarioFile& f, const PlantOptions& plant,
@@ -115,6 +122,7 @@ PlantNodeOptions plant_node_options_from(const config::ScenarioFile& f, const Pl
   }
   std::stable_sort(opt.payloads.begin(), opt.payloads.end(),
                    [](const PayloadEvent& a, const PayloadEvent& b) { return a.at < b.at; });
+  opt.obstacle_events = read_obstacle_schedule(f).later;
   return opt;
 }
 

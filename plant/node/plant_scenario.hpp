@@ -31,18 +31,32 @@ std::vector<double> read_initial_q(const model::YamlAt& at, const model::Model& 
 /// the last body's origin. Throws model::ModelError naming file and key.
 PayloadEvent read_payload_event(const config::ScenarioFile& f, const config::TimedEntry& e);
 
-/// Adds every obstacle of `objective` that `world` does not hold yet (same id, shape, size and
-/// pose) as a contact obstacle of the plant.
-void add_contact_obstacles(const planner::Objective& objective,
-                           std::vector<ContactObstacle>& world);
+/// An objective or task event of a scenario, for the plant's world.
+struct TimedObjective {
+  double at = 0.0;                                ///< [s] sim time
+  const planner::Objective* objective = nullptr;  ///< not null
+  std::string origin;                             ///< "x.yaml: events[1]"
+};
 
-/// The plant's world of a scenario: every distinct obstacle of its objective and task events,
-/// there from the start (the plant's obstacles are static; plant/README.md, "Contact"). Throws
-/// model::ModelError naming file and key for an objective that does not read.
-std::vector<ContactObstacle> read_contact_obstacles(const config::ScenarioFile& f);
+/// The plant's world over a scenario: the obstacles in force at t = 0 (those of the last
+/// objective or task event at t <= 0, in time order, the file's order among equal times;
+/// PlantOptions::contact.obstacles) and one ObstacleEvent for each later event
+/// (PlantCoreOptions::obstacle_events), as the controller and the planner change their
+/// objective then (plant/README.md, "Contact").
+struct ObstacleSchedule {
+  std::vector<ContactObstacle> initial;
+  std::vector<ObstacleEvent> later;
+};
+ObstacleSchedule obstacle_schedule(std::vector<TimedObjective> events);
+
+/// obstacle_schedule of a scenario file's objective and task events (objective ids from their
+/// place in the file, as launch/scenario numbers them). Throws model::ModelError naming file and
+/// key for an objective that does not read.
+ObstacleSchedule read_obstacle_schedule(const config::ScenarioFile& f);
 
 /// `base` with the file's prefix, clock and duration (when given), initial_q (origin
-/// "<file>: initial_q"), plant.max_command_age and the payload events in time order (stable).
+/// "<file>: initial_q"), plant.max_command_age, the payload events in time order (stable) and
+/// the obstacle events after t = 0 (read_obstacle_schedule's `later`).
 PlantNodeOptions plant_node_options_from(const config::ScenarioFile& f, const PlantOptions& plant,
                                          PlantNodeOptions base = {});
 

@@ -427,6 +427,10 @@ struct Plant::Impl {
 
   bool set_obstacles(const std::vector<ContactObstacle>& list) {
     if (same_obstacles(list, obstacles)) return false;  // allocates nothing
+    if (list.size() > static_cast<std::size_t>(kMaxContactObstacles)) {
+      throw PlantError(fmt::format("{} obstacles: the plant's world holds at most {}", list.size(),
+                                   kMaxContactObstacles));
+    }
     for (const ContactObstacle& o : list) {
       const Eigen::Vector3d& d = o.shape.size;
       bool positive = d.x() > 0.0;
@@ -440,21 +444,6 @@ struct Plant::Impl {
     }
     obstacles = list;
     if (contact_world) contact_world->set_obstacles(obstacles);
-    return true;
-  }
-
-  // Same ids, names, shapes, sizes and poses in the same order (compared without allocating).
-  static bool same_obstacles(const std::vector<ContactObstacle>& a,
-                             const std::vector<ContactObstacle>& b) {
-    if (a.size() != b.size()) return false;
-    for (std::size_t i = 0; i < a.size(); ++i) {
-      const ContactObstacle& x = a[i];
-      const ContactObstacle& y = b[i];
-      if (x.id != y.id || x.name != y.name || x.shape.kind != y.shape.kind ||
-          x.shape.size != y.shape.size || x.shape.origin.matrix() != y.shape.origin.matrix()) {
-        return false;
-      }
-    }
     return true;
   }
 
@@ -1233,6 +1222,19 @@ const Measurement& Plant::step(const Input& input) { return impl_->step(input); 
 const Measurement& Plant::measurement() const { return impl_->measured; }
 const Measurement& Plant::truth() const { return impl_->truth; }
 double Plant::mechanical_energy() const { return impl_->energy(); }
+bool same_obstacles(const std::vector<ContactObstacle>& a, const std::vector<ContactObstacle>& b) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    const ContactObstacle& x = a[i];
+    const ContactObstacle& y = b[i];
+    if (x.id != y.id || x.name != y.name || x.shape.kind != y.shape.kind ||
+        x.shape.size != y.shape.size || x.shape.origin.matrix() != y.shape.origin.matrix()) {
+      return false;
+    }
+  }
+  return true;
+}
+
 bool Plant::set_obstacles(const std::vector<ContactObstacle>& obstacles) {
   return impl_->set_obstacles(obstacles);
 }

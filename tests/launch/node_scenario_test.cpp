@@ -148,7 +148,7 @@ TEST(PlannerScenario, ThePlannerReadsEveryShippedScenarioAsTheScenarioLibraryDoe
 }
 
 TEST(PlantScenario, ThePlantReadsEveryShippedScenarioAsTheScenarioLibraryDoes) {
-  int n = 0, payloads = 0, obstacles = 0;
+  int n = 0, payloads = 0, obstacles = 0, obstacle_events = 0;
   for (const auto& entry : fs::directory_iterator(fs::path(ARM_SHARE_DIR) / "scenarios")) {
     if (entry.path().extension() != ".yaml") continue;
     SCOPED_TRACE(entry.path().string());
@@ -175,8 +175,9 @@ TEST(PlantScenario, ThePlantReadsEveryShippedScenarioAsTheScenarioLibraryDoes) {
       EXPECT_EQ(a.payloads[i].origin, b.payloads[i].origin);
     }
     payloads += static_cast<int>(a.payloads.size());
-    // The plant's contact world: the obstacles of the objective and task events, exactly.
-    const std::vector<plant::ContactObstacle> world = plant::read_contact_obstacles(f);
+    // The plant's contact world: the obstacles in force at t = 0 and the later changes, exactly.
+    const plant::ObstacleSchedule schedule = plant::read_obstacle_schedule(f);
+    const std::vector<plant::ContactObstacle>& world = schedule.initial;
     ASSERT_EQ(world.size(), s.plant.contact.obstacles.size());
     for (std::size_t i = 0; i < world.size(); ++i) {
       EXPECT_EQ(world[i].id, s.plant.contact.obstacles[i].id);
@@ -185,11 +186,22 @@ TEST(PlantScenario, ThePlantReadsEveryShippedScenarioAsTheScenarioLibraryDoes) {
       EXPECT_TRUE(world[i].shape.origin.isApprox(s.plant.contact.obstacles[i].shape.origin, 0.0));
     }
     obstacles += static_cast<int>(world.size());
+    ASSERT_EQ(a.obstacle_events.size(), b.obstacle_events.size());
+    for (std::size_t i = 0; i < a.obstacle_events.size(); ++i) {
+      const plant::ObstacleEvent& x = a.obstacle_events[i];
+      const plant::ObstacleEvent& y = b.obstacle_events[i];
+      EXPECT_EQ(x.at, y.at);
+      EXPECT_EQ(x.objective_id, y.objective_id);
+      EXPECT_EQ(x.origin, y.origin);
+      EXPECT_TRUE(plant::same_obstacles(x.obstacles, y.obstacles)) << x.origin;
+    }
+    obstacle_events += static_cast<int>(a.obstacle_events.size());
     ++n;
   }
   EXPECT_GE(n, 5);
   EXPECT_GE(payloads, 1) << "the shipped scenarios have a payload event to compare";
   EXPECT_GE(obstacles, 1) << "and obstacles";
+  EXPECT_GE(obstacle_events, 1) << "and an objective event after the start";
 }
 
 }  // namespace

@@ -80,7 +80,8 @@ struct Rig {
   std::int64_t sim_seq = 0;
 
   explicit Rig(const PlantCoreOptions& o)
-      : core(robot, plant_options(), o, PlantCoreChannels{"arm1/ARM_COMMAND", "arm1/SIM_CONTROL"},
+      : core(robot, plant_options(), o,
+             PlantCoreChannels{"arm1/ARM_COMMAND", "arm1/SIM_CONTROL", "arm1/ARM_OBJECTIVE"},
              PlantClocks{[this] { return now; }, [] { return std::int64_t{1'000'000}; }}, out) {}
 
   // An armed gravity-holding command answering state `s`.
@@ -354,7 +355,7 @@ TEST(PlantCore, TheNonceIsTheGivenOneOrFixedOnlyForLockstepWithAFixedSenderId) {
   const auto robot = two_link();
   Recorder out;
   const PlantClocks clocks{[] { return 0.0; }, [] { return std::int64_t{0}; }};
-  const PlantCoreChannels ch{"a/ARM_COMMAND", "a/SIM_CONTROL"};
+  const PlantCoreChannels ch{"a/ARM_COMMAND", "a/SIM_CONTROL", "a/ARM_OBJECTIVE"};
   PlantCore given(robot, plant_options(), lockstep(), ch, clocks, out, 12345);
   EXPECT_EQ(given.nonce(), 12345);
   PlantCore fixed(robot, plant_options(), lockstep(), ch, clocks, out);

@@ -21,12 +21,16 @@
 #include "arm/messages/decode.hpp"
 #include "arm/messages/message_auth.hpp"
 #include "arm/model/dynamics.hpp"
+#include "arm/model/kinematics.hpp"
 #include "arm/model/loaders.hpp"
+#include "arm/planner/objective.hpp"
+#include "arm/planner/objective_wire.hpp"
 #include "arm_msgs/arm_command_t.hpp"
 #include "arm_msgs/arm_state_t.hpp"
 #include "arm_msgs/plant_payload_t.hpp"
 #include "arm_msgs/refusal_t.hpp"
 #include "arm_msgs/sim_control_t.hpp"
+#include "arm_msgs/task_objective_t.hpp"
 #include "plant_node.hpp"
 #include "torque_command.hpp"
 
@@ -448,6 +452,167 @@ TEST(PlantNodeMemq, PayloadsAreAppliedAnnouncedAndBadOnesRefused) {
   EXPECT_EQ(std::count_if(payloads.all.begin(), payloads.all.end(),
                           [](const auto& m) { return m.mass == 0.7; }),
             3);
+}
+
+// A task objective for the 2-link arm (goal at the tool's place, one endpoint term) with
+// `obstacles`, as the planner or armctl publishes it on <prefix>/ARM_OBJECTIVE.
+arm_msgs::task_objective_t objective_message(const model::Model& m, std::int64_t sender,
+                                             std::int64_t seq, std::int64_t id,
+                                             const std::vector<planner::Obstacle>& obstacles) {
+  planner::Objective o;
+  o.id = id;
+  o.version = 0;
+  o.goal_kind = planner::GoalKind::kTaskPosition;
+  model::Data d(m);
+  o.goal_position = model::end_effector_pose(m, d, Eigen::Vector2d::Zero()).translation();
+  o.tool = planner::tool_point(m, "", Eigen::Vector3d::Zero());
+  o.terms.push_back(
+      {planner::TermKind::kEndpointQuadratic, planner::Space::kTask, "goal", 1.0, {}});
+  o.obstacles = obstacles;
+  arm_msgs::task_objective_t msg;
+  msg.utime = 0;
+  msg.sender_id = sender;
+  msg.seq = seq;
+  planner::wire::objective_to_message(o, "", Eigen::Vector3d::Zero(), msg);
+  return msg;
+}
+
+// A sphere of 4 cm beside link 2's collision box at q = 0, 1 mm into its +y face (the box, 4 cm
+// square, lies 0.07 m along the joint axis from the tool point, beside link 1; its middle is
+// 0.12 m above the tool point), where the plant's fallback holds the arm when no controller
+// commands it.
+planner::Obstacle sphere_at_tool(const model::Model& m, int id) {
+  planner::Obstacle o;
+  o.id = id;
+  o.name = "ball";
+  o.shape = planner::Obstacle::Shape::kSphere;
+  model::Data d(m);
+  o.pose.translation() = model::end_effector_pose(m, d, Eigen::Vector2d::Zero()).translation() +
+                         Eigen::Vector3d(0.07, 0.02 + 0.04 - 0.001, 0.12);
+  o.dims = Eigen::Vector3d(0.04, 0.0, 0.0);
+  return o;
+}
+
+// Realtime: the arm rests in the plant's fallback; an objective with a sphere round link 2's
+// end makes the plant's states report contacts on it, a later objective without it ends them.
+// Before it, bad objectives are refused and counted on <prefix>/REFUSAL: one that does not
+// decode, one whose obstacle count does not fit its bytes, sender_id 0, a sphere of radius 0,
+// and one with more obstacles than the plant's world holds. No timing bound: the states are
+// told apart by what the plant had handled when it published them (memq delivers in order, so
+// a state published after the objective was handled carries its obstacles).
+TEST(PlantNodeMemq, RealtimeObjectivesOnTheBusChangeTheContactsInTheStates) {
+  lcm::LCM lcm("memq://");
+  const auto robot = two_link();
+  PlantNodeOptions options = lockstep_options(0.0);
+  options.clock = ClockMode::kRealtime;
+  PlantNode node(lcm, robot, plant_options(), options);
+  TestController ctrl(lcm, "arm1", robot);
+  const std::string channel = "arm1/ARM_OBJECTIVE";
+  constexpr std::int64_t kPlanner = 555;
+  std::int64_t seq = -1;
+  auto publish = [&](const arm_msgs::task_objective_t& m) { lcm.publish(channel, &m); };
+  std::int64_t with_ball_from = -1, without_from = -1;  // first state after each was handled
+  std::int64_t ball_states = 0;
+  bool touched_after_removal = false;
+  ctrl.script = [&](const arm_state_t& s) {
+    const bool ball = std::any_of(s.contacts.begin(), s.contacts.end(), [](const auto& c) {
+      return c.other_kind == arm_msgs::contact_t::OTHER_OBSTACLE && c.other == 9;
+    });
+    ball_states += ball ? 1 : 0;
+    if (without_from >= 0 && ball) touched_after_removal = true;
+    if (s.seq == 20) {
+      const std::uint8_t junk[] = {1, 2, 3};
+      lcm.publish(channel, junk, sizeof junk);  // does not decode
+      arm_msgs::task_objective_t m =
+          objective_message(robot.model, kPlanner, ++seq, 1, {sphere_at_tool(robot.model, 9)});
+      std::vector<std::uint8_t> bytes(static_cast<std::size_t>(m.getEncodedSize()));
+      m.encode(bytes.data(), 0, static_cast<int>(bytes.size()));
+      bytes.resize(bytes.size() / 2);  // the obstacle count claims more than the bytes hold
+      lcm.publish(channel, bytes.data(), static_cast<unsigned int>(bytes.size()));
+      m.sender_id = 0;
+      publish(m);
+      planner::Obstacle flat = sphere_at_tool(robot.model, 9);
+      flat.dims.x() = 0.0;
+      publish(objective_message(robot.model, kPlanner, ++seq, 2, {flat}));
+      std::vector<planner::Obstacle> many;
+      for (int k = 0; k <= kMaxContactObstacles; ++k) {
+        planner::Obstacle o = sphere_at_tool(robot.model, 100 + k);
+        o.pose.translation().x() = 1.0 + 0.1 * k;  // far away: only the count is wrong
+        many.push_back(o);
+      }
+      publish(objective_message(robot.model, kPlanner, ++seq, 3, many));
+    }
+    if (s.seq == 40)
+      publish(objective_message(robot.model, kPlanner, ++seq, 4, {sphere_at_tool(robot.model, 9)}));
+    if (with_ball_from < 0 && node.plant().obstacles().size() == 1) with_ball_from = s.seq + 1;
+    if (with_ball_from >= 0 && s.seq == with_ball_from + 50) {
+      publish(objective_message(robot.model, kPlanner, ++seq, 4,
+                                {sphere_at_tool(robot.model, 9)}));  // a re-send: ignored
+      publish(objective_message(robot.model, kPlanner, ++seq, 5, {}));
+    }
+    if (without_from < 0 && with_ball_from >= 0 && node.plant().obstacles().empty())
+      without_from = s.seq + 1;
+    if (without_from >= 0 && s.seq >= without_from + 100) node.request_stop();
+  };
+  ASSERT_EQ(node.run(), 0);
+  deliver_rest(lcm, ctrl);
+
+  ASSERT_GE(with_ball_from, 0) << "the objective with the sphere was taken";
+  ASSERT_GE(without_from, 0) << "and the one without it";
+  EXPECT_GT(ball_states, 0) << "states between the two report contacts on the sphere (id 9)";
+  EXPECT_FALSE(touched_after_removal) << "none after the sphere was removed";
+  for (const arm_state_t& s : ctrl.states) {
+    const bool ball = std::any_of(s.contacts.begin(), s.contacts.end(), [](const auto& c) {
+      return c.other_kind == arm_msgs::contact_t::OTHER_OBSTACLE && c.other == 9;
+    });
+    if (s.seq <= 40) {
+      EXPECT_FALSE(ball) << "state " << s.seq << ", before the objective";
+    }
+  }
+  std::vector<refusal_t> refused;
+  for (const refusal_t& r : ctrl.refusals) {
+    if (r.channel == channel) refused.push_back(r);
+  }
+  ASSERT_EQ(refused.size(), 5u);
+  const std::vector<int> codes = {refusal_t::REASON_DECODE_FAILED, refusal_t::REASON_DECODE_FAILED,
+                                  refusal_t::REASON_OUT_OF_RANGE, refusal_t::REASON_OUT_OF_RANGE,
+                                  refusal_t::REASON_OUT_OF_RANGE};
+  for (std::size_t k = 0; k < refused.size(); ++k) {
+    EXPECT_EQ(refused[k].reason_code, codes[k]) << refused[k].field << ": " << refused[k].reason;
+    EXPECT_EQ(refused[k].type_name, "task_objective_t");
+    EXPECT_EQ(refused[k].num_refused, static_cast<std::int64_t>(k + 1));
+  }
+  EXPECT_EQ(refused[2].field, "sender_id");
+  EXPECT_EQ(refused[4].field, "num_obstacles");
+  const PlantNodeSummary sum = node.summary();
+  EXPECT_EQ(sum.objectives_refused, 5);
+  EXPECT_EQ(sum.objectives_applied, 2);
+  EXPECT_EQ(sum.obstacle_changes, 2);
+  EXPECT_EQ(sum.commands_refused, 0) << "objective refusals are not command refusals";
+}
+
+// Lockstep: a valid objective on the bus with new obstacles is not taken (counted as ignored),
+// so the states are those of a run without it, byte for byte.
+TEST(PlantNodeMemq, LockstepIgnoresObjectivesFromTheBusAndStaysBitIdentical) {
+  const Eigen::Vector2d goal(1.0, -0.5);
+  const auto baseline = lockstep_run(goal);
+  lcm::LCM lcm("memq://");
+  const auto robot = two_link();
+  PlantNode node(lcm, robot, plant_options(), lockstep_options(0.5));
+  TestController ctrl(lcm, "arm1", robot);
+  ctrl.script = [&](const arm_state_t& s) {
+    if (s.seq == 10) {
+      const arm_msgs::task_objective_t m =
+          objective_message(robot.model, 555, 0, 1, {sphere_at_tool(robot.model, 9)});
+      lcm.publish("arm1/ARM_OBJECTIVE", &m);
+    }
+    ctrl.send(ctrl.command(s, ctrl.pd(s, goal)));
+  };
+  ASSERT_EQ(node.run(), 0);
+  deliver_rest(lcm, ctrl);
+  EXPECT_EQ(node.summary().objectives_ignored, 1);
+  EXPECT_TRUE(node.plant().obstacles().empty());
+  EXPECT_EQ(ctrl.state_bytes, baseline);
 }
 
 TEST(PlantNodeMemq, RealtimeWatchdogEngagesWithinTheTimeoutHoldsTheArmAndNeedsAReArm) {

@@ -48,10 +48,12 @@ using arm_msgs::sim_control_t;
 class LockstepPlant final : public plant::PlantPublisher {
  public:
   LockstepPlant(const model::RobotDescription& robot, const plant::PlantOptions& options,
-                const std::string& prefix, std::int64_t session, std::int64_t nonce,
-                const Eigen::VectorXd& q0, const std::string& q0_origin) {
+                const std::vector<plant::ObstacleEvent>& obstacle_events, const std::string& prefix,
+                std::int64_t session, std::int64_t nonce, const Eigen::VectorXd& q0,
+                const std::string& q0_origin) {
     plant::PlantCoreOptions o;
     o.clock = plant::ClockMode::kLockstep;
+    o.obstacle_events = obstacle_events;
     o.sender_id = session;
     o.initial_q.assign(q0.data(), q0.data() + q0.size());
     o.initial_q_origin = q0_origin;
@@ -64,7 +66,8 @@ class LockstepPlant final : public plant::PlantPublisher {
     };
     core_ = std::make_unique<plant::PlantCore>(
         robot, options, o,
-        plant::PlantCoreChannels{prefix + "/ARM_COMMAND", prefix + "/SIM_CONTROL"},
+        plant::PlantCoreChannels{prefix + "/ARM_COMMAND", prefix + "/SIM_CONTROL",
+                                 prefix + "/ARM_OBJECTIVE"},
         std::move(clocks), *this, nonce);
   }
 
@@ -181,13 +184,16 @@ int run_resim(const ResimOptions& o, std::ostream& out, std::ostream& err) {
     throw InputError(fmt::format("--robot {}: {}", o.robot, e.what()));
   }
   plant::PlantOptions plant_options;
+  std::vector<plant::ObstacleEvent> obstacle_events;
   if (!o.scenario.empty()) {
     try {
       plant_options = plant::load_plant_options(o.scenario, "plant");
       // The plant's obstacles come from the scenario's objective and task events, as arm-plant
-      // and arm-sim give them to it (launch/scenario).
-      plant_options.contact.obstacles =
-          launch::load_scenario(o.scenario, o.robots_dir, o.robot).plant.contact.obstacles;
+      // and arm-sim give them to it (launch/scenario): those in force at t = 0 and the later
+      // changes (a lockstep plant takes no obstacles from the bus).
+      const launch::Scenario s = launch::load_scenario(o.scenario, o.robots_dir, o.robot);
+      plant_options.contact.obstacles = s.plant.contact.obstacles;
+      obstacle_events = launch::plant_obstacle_events(s);
     } catch (const std::exception& e) {
       throw InputError(fmt::format("--scenario {}: {}", o.scenario, e.what()));
     }
@@ -288,7 +294,8 @@ int run_resim(const ResimOptions& o, std::ostream& out, std::ostream& err) {
             session = s->sender_id;
             nonce = s->session_nonce;
             try {
-              sim.emplace(robot, plant_options, prefix, session, nonce, q0, q0_origin);
+              sim.emplace(robot, plant_options, obstacle_events, prefix, session, nonce, q0,
+                          q0_origin);
             } catch (const std::exception& ex) {
               throw InputError(fmt::format("cannot build the plant: {}", ex.what()));
             }

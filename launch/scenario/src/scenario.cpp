@@ -45,6 +45,23 @@ const std::string& Scenario::channel_prefix() const {
   return prefix.empty() ? robot_description.model.name : prefix;
 }
 
+namespace {
+
+// The objective and task events, for the plant's world (plant::obstacle_schedule).
+std::vector<plant::TimedObjective> timed_objectives(const Scenario& s) {
+  std::vector<plant::TimedObjective> out;
+  for (const ScenarioEvent& e : s.events) {
+    if (e.objective) out.push_back({e.at, e.objective.get(), fmt::format("{}: {}", s.file, e.key)});
+  }
+  return out;
+}
+
+}  // namespace
+
+std::vector<plant::ObstacleEvent> plant_obstacle_events(const Scenario& s) {
+  return plant::obstacle_schedule(timed_objectives(s)).later;
+}
+
 std::shared_ptr<const planner::Objective> Scenario::final_objective() const {
   for (std::size_t i = events.size(); i-- > 0;) {
     if (events[i].kind == ScenarioEvent::Kind::kObjective ||
@@ -138,11 +155,10 @@ Scenario load_scenario(const std::string& file, const std::string& robots_dir,
     }
     std::stable_sort(s.events.begin(), s.events.end(),
                      [](const ScenarioEvent& a, const ScenarioEvent& b) { return a.at < b.at; });
-    // The plant's world: every distinct obstacle of the objective and task events, there from
-    // the start (the plant node reads the same with plant::read_contact_obstacles).
-    for (const ScenarioEvent& ev : s.events) {
-      if (ev.objective) plant::add_contact_obstacles(*ev.objective, s.plant.contact.obstacles);
-    }
+    // The plant's world at t = 0: the obstacles of the objective in force then (the later
+    // events' are plant_obstacle_events; the plant node reads the same with
+    // plant::read_obstacle_schedule).
+    s.plant.contact.obstacles = plant::obstacle_schedule(timed_objectives(s)).initial;
 
     if (doc.has("expect")) {
       const YamlAt x = doc.child("expect");

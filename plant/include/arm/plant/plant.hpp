@@ -77,6 +77,15 @@ struct Payload {
 /// Largest |com| of a payload [m].
 inline constexpr double kMaxPayloadOffset = 2.0;
 
+/// Most obstacles the plant's world holds (Plant::set_obstacles refuses more): each is checked
+/// against every link shape at each step's start (a bounding-sphere test, then Bullet's narrow
+/// phase), and a new list is sampled in 1000 configurations.
+inline constexpr int kMaxContactObstacles = 64;
+
+/// True when `a` and `b` hold the same obstacles (ids, names, shapes, sizes and poses) in the
+/// same order. Allocates nothing.
+bool same_obstacles(const std::vector<ContactObstacle>& a, const std::vector<ContactObstacle>& b);
+
 class Plant {
  public:
   /// Builds the multibody from the robot's model and the actuator layer from its actuator
@@ -127,7 +136,8 @@ class Plant {
   /// in the same order) changes nothing, allocates nothing and returns false; another list
   /// rebuilds the contact world's obstacle pairs (allocates, and samples which link-obstacle
   /// pairs always overlap) and returns true. The last step's contacts() stay as they were.
-  /// Throws PlantError (and changes nothing) on a non-finite pose or a size that is not > 0.
+  /// Throws PlantError (and changes nothing) on a non-finite pose, a size that is not > 0 or
+  /// more than kMaxContactObstacles obstacles.
   bool set_obstacles(const std::vector<ContactObstacle>& obstacles);
   [[nodiscard]] const std::vector<ContactObstacle>& obstacles() const;
 

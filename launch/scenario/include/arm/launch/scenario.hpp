@@ -31,6 +31,7 @@
 #include "arm/plant/plant_options.hpp"
 #include "controller_config.hpp"
 #include "planner_config.hpp"
+#include "plant_core.hpp"
 
 namespace arm::launch {
 
@@ -187,6 +188,11 @@ struct Scenario {
 /// on the robot's model, so a scenario that loads also starts.
 Scenario load_scenario(const std::string& file, const std::string& robots_dir = "",
                        const std::string& robot_override = "");
+
+/// The plant's obstacle changes after t = 0: one per objective or task event after the start, in
+/// time order (plant::obstacle_schedule; `plant.contact.obstacles` holds those in force at
+/// t = 0), for PlantCoreOptions::obstacle_events.
+std::vector<plant::ObstacleEvent> plant_obstacle_events(const Scenario& s);
 
 /// Parses "name=value" / "name[j]=value" gains as the command lines take them
 /// (arm/controller/gains_reading.hpp).
