@@ -1,6 +1,7 @@
 // arm-plant: the simulated arm on the bus. Parses the command line, loads the robot and the
-// scenario (its robot, plant:, clock, duration, initial_q, prefix and payload events; the
-// controller's sections are validated but are not the plant's business), opens LCM and runs
+// scenario (its robot, plant:, clock, duration, initial_q, prefix, payload events and the
+// obstacles of its objective and task events; the controller's sections are validated but are
+// not the plant's business), opens LCM and runs
 // PlantNode until --duration or SIGINT/SIGTERM. Options given on the command line override the
 // scenario.
 //   arm-plant --robot planar_2link --clock lockstep --duration 5
@@ -33,7 +34,8 @@ static int run_plant(int argc, char** argv) {
       "The simulated arm: a Bullet multibody with motors, transmissions, friction and saturation, "
       "on the LCM "
       "bus. Publishes <prefix>/ARM_STATE and <prefix>/REFUSAL, applies <prefix>/ARM_COMMAND, obeys "
-      "<prefix>/SIM_CONTROL."};
+      "<prefix>/SIM_CONTROL, takes its obstacles from <prefix>/ARM_OBJECTIVE (realtime; lockstep: "
+      "the scenario's events)."};
   std::string robot, robots_dir, scenario, lcm_url, prefix, clock = "realtime";
   arm::plant::PlantNodeOptions opt;
   std::int64_t sender_id = 0;
@@ -46,7 +48,8 @@ static int run_plant(int argc, char** argv) {
   app.add_option(
       "--scenario", scenario,
       "scenario YAML file: robot, clock, duration, initial_q, prefix and the plant: "
-      "section (dt, actuator parts, sensors, fallback gains) and payload events; options "
+      "section (dt, actuator parts, sensors, fallback gains), payload events and the objective "
+      "and task events' obstacles; options "
       "given here "
       "override it");
   app.add_option("--lcm-url", lcm_url,
