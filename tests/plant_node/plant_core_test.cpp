@@ -351,6 +351,42 @@ TEST(PlantCore, PayloadRequestsAreCheckedAppliedAndAnnouncedBeforeTheNextState) 
 
 // The nonce: the one given (armlog resim passes the logged start's), else fixed for lockstep
 // with a fixed sender id, else random.
+// The scenario's objective and task events after t = 0 change the plant's obstacles at a fixed
+// step (the first from a state at or after their time), whatever arrives on the bus: an event
+// at 0.010 s is in force for the step from state 10, one at 0.020 s (no obstacles) for the step
+// from state 20; a bad event is refused at construction naming its origin. Exact comparisons.
+TEST(PlantCore, ObstacleEventsChangeTheWorldAtTheFirstStepFromTheirTime) {
+  PlantCoreOptions o = lockstep();
+  ContactObstacle ball;
+  ball.id = 4;
+  ball.name = "ball";
+  ball.shape.kind = model::Shape::Kind::kSphere;
+  ball.shape.size = Eigen::Vector3d(0.05, 0.0, 0.0);
+  ball.shape.origin.translation() = Eigen::Vector3d(0.0, 0.4, 0.6);
+  o.obstacle_events.push_back({0.020, 2, 0, {}, "test: events[2]"});
+  o.obstacle_events.push_back({0.010, 1, 0, {ball}, "test: events[1]"});  // any order
+  Rig rig(o);
+  ASSERT_TRUE(rig.core.publish_state());
+  std::vector<std::size_t> counts;  // obstacles in force after each step
+  for (int k = 0; k < 25; ++k) {
+    rig.answer();
+    counts.push_back(rig.core.plant().obstacles().size());
+  }
+  for (int k = 0; k < 25; ++k) {  // the step from state k is step k + 1
+    EXPECT_EQ(counts[static_cast<std::size_t>(k)], k >= 10 && k < 20 ? 1u : 0u) << "step " << k + 1;
+  }
+  EXPECT_EQ(rig.core.summary().obstacle_changes, 2);
+
+  PlantCoreOptions bad = lockstep();
+  bad.obstacle_events.push_back({-1.0, 1, 0, {ball}, "test: events[5]"});
+  try {
+    Rig r(bad);
+    FAIL() << "accepted an event at -1 s";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("test: events[5]"), std::string::npos) << e.what();
+  }
+}
+
 TEST(PlantCore, TheNonceIsTheGivenOneOrFixedOnlyForLockstepWithAFixedSenderId) {
   const auto robot = two_link();
   Recorder out;
