@@ -1,6 +1,7 @@
 // arm-plant: the simulated arm on the bus. Parses the command line, loads the robot and the
-// scenario (its robot, plant:, clock, duration, initial_q, prefix and payload events; the
-// controller's sections are validated but are not the plant's business), opens LCM and runs
+// scenario (its robot, plant:, clock, duration, initial_q, prefix, payload events and the
+// obstacles of its objective and task events; the controller's sections are validated but are
+// not the plant's business), opens LCM and runs
 // PlantNode until --duration or SIGINT/SIGTERM. Options given on the command line override the
 // scenario.
 //   arm-plant --robot planar_2link --clock lockstep --duration 5
@@ -33,7 +34,8 @@ static int run_plant(int argc, char** argv) {
       "The simulated arm: a Bullet multibody with motors, transmissions, friction and saturation, "
       "on the LCM "
       "bus. Publishes <prefix>/ARM_STATE and <prefix>/REFUSAL, applies <prefix>/ARM_COMMAND, obeys "
-      "<prefix>/SIM_CONTROL."};
+      "<prefix>/SIM_CONTROL, takes its obstacles from <prefix>/ARM_OBJECTIVE (realtime; lockstep: "
+      "the scenario's events)."};
   std::string robot, robots_dir, scenario, lcm_url, prefix, clock = "realtime";
   arm::plant::PlantNodeOptions opt;
   std::int64_t sender_id = 0;
@@ -46,7 +48,8 @@ static int run_plant(int argc, char** argv) {
   app.add_option(
       "--scenario", scenario,
       "scenario YAML file: robot, clock, duration, initial_q, prefix and the plant: "
-      "section (dt, actuator parts, sensors, fallback gains) and payload events; options "
+      "section (dt, actuator parts, sensors, fallback gains), payload events and the objective "
+      "and task events' obstacles; options "
       "given here "
       "override it");
   app.add_option("--lcm-url", lcm_url,
@@ -134,9 +137,9 @@ static int run_plant(int argc, char** argv) {
     const auto given = [&](const char* name) { return app.count(name) > 0; };
     if (s) {
       plant_options = arm::plant::read_plant_section(*s);
-      for (auto& o : arm::plant::read_contact_obstacles(*s)) {
-        plant_options.contact.obstacles.push_back(std::move(o));
-      }
+      // The obstacles in force at t = 0; the later objective and task events' come in
+      // plant_node_options_from's obstacle_events.
+      plant_options.contact.obstacles = arm::plant::read_obstacle_schedule(*s).initial;
       const arm::plant::PlantNodeOptions f = arm::plant::plant_node_options_from(*s, plant_options);
       if (!given("--clock") && s->clock) {
         clock = *s->clock == arm::config::Clock::kLockstep ? "lockstep" : "realtime";
@@ -148,7 +151,8 @@ static int run_plant(int argc, char** argv) {
         opt.initial_q_origin = f.initial_q_origin;
       }
       if (!given("--prefix")) prefix = f.prefix;
-      opt.payloads = f.payloads;  // the plant's own timed events: payload changes
+      opt.payloads = f.payloads;                // the plant's own timed events: payload changes
+      opt.obstacle_events = f.obstacle_events;  // and the objectives' obstacles
     }
     if (!integrator.empty()) plant_options.integrator = *arm::plant::parse_integrator(integrator);
     if (s) {
