@@ -2,22 +2,7 @@
 
 #include <fmt/format.h>
 
-#include <cmath>
-
 namespace arm::controller {
-
-std::optional<std::string> rest_options_problem(const RestDetectorOptions& o) {
-  if (!(o.speed > 0.0) || !std::isfinite(o.speed)) {
-    return fmt::format("--rest-speed must be a positive number of rad/s, got {}", o.speed);
-  }
-  if (!(o.dwell > 0.0) || !std::isfinite(o.dwell)) {
-    return fmt::format("--rest-dwell must be a positive number of seconds, got {}", o.dwell);
-  }
-  if (!(o.tolerance > 0.0) || !std::isfinite(o.tolerance)) {
-    return fmt::format("--rest-tolerance must be a positive number of rad, got {}", o.tolerance);
-  }
-  return std::nullopt;
-}
 
 RestObservation RestDetector::update(double time, const Eigen::VectorXd& qd,
                                      const Eigen::VectorXd& e) {

@@ -86,16 +86,16 @@ Eigen::Isometry3d trans(double x, double z) {
 }  // namespace
 
 Model load_dh_file(const std::filesystem::path& path) {
-  const detail::YamlAt doc = detail::load_yaml_file(path.string());
+  const YamlAt doc = load_yaml_file(path.string());
   doc.only_keys({"name", "joints"});  // a misspelt optional key is an error, not a default
-  const detail::YamlAt joints = doc.child("joints");
+  const YamlAt joints = doc.child("joints");
   Model model;
   model.name = doc.has("name") ? doc.child("name").text() : path.stem().string();
   model.frames.push_back(Frame{"base", -1, Eigen::Isometry3d::Identity()});
   Eigen::Isometry3d previous_fixed = Eigen::Isometry3d::Identity();
   const std::size_t n = joints.sequence_size();
   for (std::size_t i = 0; i < n; ++i) {
-    const detail::YamlAt row = joints.at(i);
+    const YamlAt row = joints.at(i);
     row.only_keys({"type", "a", "alpha", "d", "theta", "name", "lower", "upper", "velocity",
                    "effort", "mass", "com", "inertia"});
     const std::string type = row.child("type").text();
@@ -134,7 +134,7 @@ Model load_dh_file(const std::filesystem::path& path) {
     b.joint.effort_limit = row.number_or("effort", b.joint.effort_limit);
     b.inertial.mass = row.number("mass");
     b.inertial.com = fixed * row.child("com").vector3();
-    const detail::YamlAt inertia = row.child("inertia");
+    const YamlAt inertia = row.child("inertia");
     if (inertia.sequence_size() != 6) {
       throw ModelError(fmt::format("{}: key '{}' must be [Ixx, Iyy, Izz, Ixy, Ixz, Iyz]",
                                    path.string(), inertia.key));

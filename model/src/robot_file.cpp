@@ -12,8 +12,6 @@ namespace arm::model {
 
 namespace {
 
-using detail::YamlAt;
-
 void require_non_negative(const YamlAt& at, const std::string& key, double v) {
   if (v < 0.0) {
     throw ModelError(fmt::format("{}: key '{}' must be >= 0, got {}", at.file, at.path(key), v));
@@ -143,7 +141,7 @@ RobotDescription load_robot(const std::string& name_or_path,
                                    names.empty() ? "none" : names));
     }
   }
-  const YamlAt doc = detail::load_yaml_file(file.string());
+  const YamlAt doc = load_yaml_file(file.string());
   doc.only_keys({"name", "description", "model", "gravity", "actuators"});
   RobotDescription out;
   out.file = file;

@@ -11,7 +11,7 @@ namespace arm::plant {
 
 namespace {
 
-using model::detail::YamlAt;
+using model::YamlAt;
 
 double non_negative(const YamlAt& at, const std::string& k, double fallback) {
   if (!at.has(k)) return fallback;
@@ -95,7 +95,7 @@ std::optional<Integrator> parse_integrator(const std::string& name) {
 
 PlantOptions load_plant_options(const std::string& file, const std::string& key) {
   try {
-    YamlAt at = model::detail::load_yaml_file(file);
+    YamlAt at = model::load_yaml_file(file);
     if (!key.empty()) at = at.child(key);
     at.only_keys({"dt", "integrator", "substeps", "motors", "inductance", "flexible", "friction",
                   "saturation", "gravity", "joint_limits", "solver_iterations", "sensors",

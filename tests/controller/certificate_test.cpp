@@ -55,13 +55,6 @@ TEST(RestDetector, CountsARestOnlyAfterTheDwellAndResetsWhenTheArmMoves) {
   EXPECT_FALSE(d.update(1.7, still, far).at_rest);
 }
 
-TEST(RestDetector, BadOptionsAreNamed) {
-  EXPECT_NE(rest_options_problem({-1.0, 0.5, 1e-2})->find("--rest-speed"), std::string::npos);
-  EXPECT_NE(rest_options_problem({1e-3, 0.0, 1e-2})->find("--rest-dwell"), std::string::npos);
-  EXPECT_NE(rest_options_problem({1e-3, 0.5, NAN})->find("--rest-tolerance"), std::string::npos);
-  EXPECT_FALSE(rest_options_problem({}));
-}
-
 // ---------------------------------------------------------------------------------------------
 // judge_certificate
 

@@ -113,13 +113,22 @@ TEST(ObjectiveMemq, BadObjectivesAreRefusedNamingTheField) {
   ASSERT_EQ(plant.run(), 0);
   while (lcm.handleTimeout(0) > 0) {
   }
-  ASSERT_EQ(obs.refusals.size(), 3U);
-  EXPECT_EQ(obs.refusals[0].reason_code, refusal_t::REASON_OUT_OF_RANGE);
-  EXPECT_NE(obs.refusals[0].reason.find("weight"), std::string::npos) << obs.refusals[0].reason;
-  EXPECT_EQ(obs.refusals[1].reason_code, refusal_t::REASON_UNKNOWN_NAME);
-  EXPECT_EQ(obs.refusals[1].field, "tool_link");
-  EXPECT_EQ(obs.refusals[2].reason_code, refusal_t::REASON_DECODE_FAILED);
-  EXPECT_NE(obs.refusals[2].reason.find("num_terms"), std::string::npos) << obs.refusals[2].reason;
+  // The plant checks every objective too (its contact obstacles follow them) and refuses the
+  // same three; the controller's refusals are those from its session.
+  std::vector<refusal_t> mine;
+  int from_plant = 0;
+  for (const refusal_t& r : obs.refusals) {
+    if (r.sender_id == kControllerSession) mine.push_back(r);
+    if (r.sender_id == kPlantSession) ++from_plant;
+  }
+  EXPECT_EQ(from_plant, 3);
+  ASSERT_EQ(mine.size(), 3U);
+  EXPECT_EQ(mine[0].reason_code, refusal_t::REASON_OUT_OF_RANGE);
+  EXPECT_NE(mine[0].reason.find("weight"), std::string::npos) << mine[0].reason;
+  EXPECT_EQ(mine[1].reason_code, refusal_t::REASON_UNKNOWN_NAME);
+  EXPECT_EQ(mine[1].field, "tool_link");
+  EXPECT_EQ(mine[2].reason_code, refusal_t::REASON_DECODE_FAILED);
+  EXPECT_NE(mine[2].reason.find("num_terms"), std::string::npos) << mine[2].reason;
   EXPECT_EQ(controller.counters().inputs_refused, 3);
   EXPECT_EQ(controller.counters().objectives_accepted, 0);
   EXPECT_EQ(obs.states.back().seq, 500);

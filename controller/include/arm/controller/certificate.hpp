@@ -50,9 +50,6 @@ struct RestDetectorOptions {
   double tolerance = 1e-2;  ///< [rad] |q - q_d| beyond which a rest is "away from q_d"
 };
 
-/// Why `options` cannot be used ("--rest-speed must be > 0 rad/s, got -1"); nullopt if fine.
-std::optional<std::string> rest_options_problem(const RestDetectorOptions& options);
-
 /// What the RestDetector saw at the newest sample.
 struct RestObservation {
   bool at_rest = false;   ///< |q'_j| < speed for every joint since `since` and for >= dwell

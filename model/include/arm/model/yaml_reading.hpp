@@ -162,11 +162,4 @@ struct YamlAt {  // NOLINT(bugprone-exception-escape)
 /// twice in one mapping is an error naming both lines.
 YamlAt load_yaml_file(const std::string& file);
 
-// The names these had while they were the model's own (plant/src/plant_options.cpp and the
-// model's loaders still use them).
-namespace detail {
-using model::load_yaml_file;
-using model::YamlAt;
-}  // namespace detail
-
 }  // namespace arm::model
