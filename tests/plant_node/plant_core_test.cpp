@@ -349,8 +349,6 @@ TEST(PlantCore, PayloadRequestsAreCheckedAppliedAndAnnouncedBeforeTheNextState) 
   EXPECT_EQ(rig.out.payload_before_state[1], 1u);  // before state 1
 }
 
-// The nonce: the one given (armlog resim passes the logged start's), else fixed for lockstep
-// with a fixed sender id, else random.
 // The scenario's objective and task events after t = 0 change the plant's obstacles at a fixed
 // step (the first from a state at or after their time), whatever arrives on the bus: an event
 // at 0.010 s is in force for the step from state 10, one at 0.020 s (no obstacles) for the step
@@ -387,6 +385,8 @@ TEST(PlantCore, ObstacleEventsChangeTheWorldAtTheFirstStepFromTheirTime) {
   }
 }
 
+// The nonce: the one given (armlog resim passes the logged start's), else fixed for lockstep
+// with a fixed sender id, else random.
 TEST(PlantCore, TheNonceIsTheGivenOneOrFixedOnlyForLockstepWithAFixedSenderId) {
   const auto robot = two_link();
   Recorder out;
