@@ -32,16 +32,19 @@ pend="$src/launch/scenarios/pd_setpoint_pendulum.yaml"
   --duration 20 --start-timeout 60 "$pend" >"$tmp/launch.out" 2>"$tmp/launch.err" &
 launch_pid=$!
 
-# netns_of <program>: the namespace (of ours) that a running process of that name is in
+# netns_of <program>: the namespace (of ours) that a running process of that name is in; fails
+# while none is (other tests running at the same time have processes of the same names in their
+# own namespaces, so only ours count; a process of this run started anywhere else is never seen
+# and the run ends with "not seen" below)
 netns_of() {
   local pid ino nm
-  pid=$(pgrep -x "$1" | head -n 1)
-  [ -n "$pid" ] || return 1
-  ino=$(stat -L -c %i "/proc/$pid/ns/net" 2>/dev/null) || return 1
-  for nm in $(ours); do
-    [ "$(stat -L -c %i "/run/netns/$nm" 2>/dev/null)" = "$ino" ] && { echo "$nm"; return 0; }
+  for pid in $(pgrep -x "$1"); do
+    ino=$(stat -L -c %i "/proc/$pid/ns/net" 2>/dev/null) || continue
+    for nm in $(ours); do
+      [ "$(stat -L -c %i "/run/netns/$nm" 2>/dev/null)" = "$ino" ] && { echo "$nm"; return 0; }
+    done
   done
-  echo "elsewhere"
+  return 1
 }
 seen=0
 while kill -0 "$launch_pid" 2>/dev/null; do
@@ -54,7 +57,8 @@ if [ $seen -eq 1 ]; then
     ok "plant and logger on host 1, controller on host 2, planner on host 3 (their /proc/PID/ns/net)" ||
     bad "placement: plant in $p, logger in $l, controller in $c, planner in $q"
 else
-  bad "the run ended before every process was seen"; cat "$tmp/launch.err"
+  bad "the run ended before every process was seen in one of its hosts' namespaces"
+  cat "$tmp/launch.err"
 fi
 wait "$launch_pid"
 rc=$?
