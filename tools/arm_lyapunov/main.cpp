@@ -62,6 +62,12 @@ Eigen::VectorXd start_q(const arm::model::Model& model, double e0) {
          Eigen::VectorXd::Constant(n, e0 / std::sqrt(static_cast<double>(n)));
 }
 
+// delta_0 of Theorem 4, the bound on |q_r'| [rad/s]: --delta0, else that of the reference sine
+// (amplitude x rate on each of the n joints).
+double reference_speed_bound(const Options& o, int n) {
+  return o.delta0 > 0.0 ? o.delta0 : o.amplitude * o.rate * std::sqrt(static_cast<double>(n));
+}
+
 // Runs the law on the rigid plant from the start at rest, reference q0 + A sin(W t), and returns
 // the largest |e(t)| / envelope(t) and the largest |e| over the last half.
 std::pair<double, double> simulate(const arm::model::RobotDescription& robot,
@@ -121,8 +127,7 @@ void own_certificate(arm::controller::ControlLaw& law, const arm::model::Model& 
       v.equation);
   arm::controller::EnvelopeRequest request;
   request.e0_norm = o.e0;
-  request.reference_speed_bound =
-      o.delta0 > 0.0 ? o.delta0 : o.amplitude * o.rate * std::sqrt(static_cast<double>(n));
+  request.reference_speed_bound = reference_speed_bound(o, n);
   request.disturbance_bound = o.delta0;
   request.domain_radius = o.domain;
   const auto e = law.envelope(request);
@@ -201,8 +206,7 @@ int run(const Options& o, const arm::controller::Registry& registry) {
   } else if (o.law == "pd_tracking") {
     const auto ib = arm::model::sample_inertia_bounds(robot.model, o.samples, 1);
     const double mu_hat = arm::controller::sample_coriolis_bound(robot.model, o.samples, 2);
-    const double delta0 =
-        o.delta0 > 0.0 ? o.delta0 : o.amplitude * o.rate * std::sqrt(static_cast<double>(n));
+    const double delta0 = reference_speed_bound(o, n);
     const auto t4 = arm::controller::theorem4_envelope(
         {w, zeta, ib.smallest, ib.largest, mu_hat, o.domain, delta0}, o.e0);
     valid = t4.valid;
@@ -266,7 +270,7 @@ int parse_and_run(int argc, char** argv) {
   arm::controller::add_plugin_option(app, o.plugins, "Its laws may be named by --law");
   app.add_option("--delta0", o.delta0,
                  "pd_setpoint: bound on the disturbance |d| [rad/s^2]; pd_tracking: bound on "
-                 "|q_r'| [rad/s] (default: amplitude x rate x sqrt(n))")
+                 "|q_r'| [rad/s] (default: amplitude x rate x sqrt(n)); any other law: both")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--e0", o.e0, "[rad, rad/s stacked] |e(0)|")->check(CLI::NonNegativeNumber);
   app.add_option("--domain", o.domain, "pd_tracking: radius of the domain of eq. 26")
